@@ -74,12 +74,13 @@ def _motion_rhs(e: float, ed: float, r: float) -> tuple[float, float]:
 
 
 @nb.njit(cache=True)
-def unit_motion(node_t, s, p0, r_buf, p_buf, phi, dphi, ddphi, stride):  # pragma: no cover - numba
+def unit_motion(node_t, s, p0, r_buf, p_buf, phi, dphi, ddphi, dddphi, stride):  # pragma: no cover - numba
     """Noise-free motion of e = q - qbar for e(0) = 1, qd(0) = 0 on ascending nodes ``node_t``.
 
-    ``node_t[0] = 0`` and ``node_t[-1] = t_f`` [s]. Writes position, velocity [1/s] and acceleration
-    [1/s^2] of the unit profile at every ``stride``-th node and at the last node into ``phi``, ``dphi``,
-    ``ddphi`` (length ``(len(node_t) - 1) // stride + 1``, plus one when the last node is off-stride).
+    ``node_t[0] = 0`` and ``node_t[-1] = t_f`` [s]. Writes position, velocity [1/s], acceleration
+    [1/s^2] and jerk [1/s^3] of the unit profile at every ``stride``-th node and at the last node into ``phi``,
+    ``dphi``, ``ddphi``, ``dddphi`` (length ``(len(node_t) - 1) // stride + 1``, plus one when the last node is
+    off-stride). The jerk at t = 0 is the right-sided one: the acceleration steps from 0 to ``ddphi[0]`` there.
     ``r_buf``, ``p_buf`` are scratch arrays of ``len(node_t)``.
     """
     n_nodes = node_t.shape[0]
@@ -98,7 +99,10 @@ def unit_motion(node_t, s, p0, r_buf, p_buf, phi, dphi, ddphi, stride):  # pragm
         if i % stride == 0 or i == n_nodes - 1:
             phi[out] = e
             dphi[out] = ed / s
-            ddphi[out] = (-0.5 * r0 * e - ed) * inv_s2
+            edd = -0.5 * r0 * e - ed
+            # third derivative: -(dR/dT) e / 2 - R e' / 2 - e'', dR/dT = -(2 Pn - R^2 / 2) in forward time
+            ddphi[out] = edd * inv_s2
+            dddphi[out] = ((p_buf[i] - 0.25 * r0 * r0) * e - 0.5 * r0 * ed - edd) * inv_s2 / s
             out += 1
         if i == n_nodes - 1:
             break
@@ -172,3 +176,136 @@ def gain_profiles(t_grid, s, a, b, qbar, vbar, out):  # pragma: no cover - numba
                 y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
                 out[i, j, c] = y[c]
             out[i, j, 2] = y[2] - 0.5 * (t_grid[n_nodes - 1] - t_grid[i]) / s[j]
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The smooth-onset (lagged) law, docs/lag_law.md. Per joint, dimensionless state x = (e, s qd, s^2 qdd) in
+# forward time T = t / s, lag L = lag / s; the Riccati matrix P of V = a x' P x, normalised as Q = P / P33
+# (the equation is homogeneous of degree one in P, eq. L9), obeys in reverse time tau (eq. L10)
+#     Q11' = -Q13^2 - g Q11          Q12' = Q11 - Q13 Q23 - g Q12     Q13' = Q12 - Q13 (1 + 1/L) - g Q13
+#     Q22' = 2 Q12 - Q23^2 - g Q22   Q23' = Q13 + Q22 - Q23 (1 + 1/L) - g Q23
+#     (log P33)' = g = 2 Q23 - 2/L - 1
+# from P(0) = [[1, 0, 0], [0, 1/P0, L/P0], [0, L/P0, L^2/P0 + C0]] (terminal cost on the position, on the velocity
+# the joint keeps once the lag has passed, qd + lag qdd, and C0 = c / (a s^4) >= 0 on the acceleration itself).
+# The law is u s^2 = -L (Q13 e + Q23 x2 + x3) (eq. L8).
+# ---------------------------------------------------------------------------------------------------------
+
+#: Number of states of the normalised lag Riccati system: Q11, Q12, Q13, Q22, Q23 and log P33.
+LAG_STATES = 6
+
+
+def lag_tau_step(p0: FloatArray | float, lag_ratio: FloatArray | float) -> FloatArray:
+    """Largest accurate Runge-Kutta step in dimensionless time for the lag law (``lag_ratio = lag / s``).
+
+    The lagged acceleration relaxes at rate ``1 + s / lag``, so the step of :func:`tau_step` shrinks with
+    ``lag / s`` once that is below one.
+    """
+    ratio = np.asarray(lag_ratio, dtype=float)
+    return tau_step(p0) * np.minimum(1.0, ratio / (1.0 + ratio))
+
+
+@nb.njit(cache=True, inline="always")
+def _lag_rhs(y, inv_lag, out):  # pragma: no cover - numba
+    q11, q12, q13, q22, q23 = y[0], y[1], y[2], y[3], y[4]
+    g = 2.0 * q23 - 2.0 * inv_lag - 1.0  # (dP33/dtau) / P33
+    relax = 1.0 + inv_lag
+    out[0] = -q13 * q13 - g * q11
+    out[1] = q11 - q13 * q23 - g * q12
+    out[2] = q12 - relax * q13 - g * q13
+    out[3] = 2.0 * q12 - q23 * q23 - g * q22
+    out[4] = q13 + q22 - relax * q23 - g * q23
+    out[5] = g
+
+
+@nb.njit(cache=True)
+def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
+    """Integrate the normalised lag Riccati system backward over ascending nodes ``node_t`` [s].
+
+    ``s`` is sigma, ``p0 = s^2 a / b``, ``c0 = c / (a s^4) >= 0`` and ``inv_lag = s / lag``; ``buf`` (N, 6)
+    receives (Q11, Q12, Q13, Q22, Q23, log P33) at every node, from P(t_f) of eq. L11 (see above).
+    """
+    n_nodes = node_t.shape[0]
+    y = np.empty(LAG_STATES)
+    k1 = np.empty(LAG_STATES)
+    k2 = np.empty(LAG_STATES)
+    k3 = np.empty(LAG_STATES)
+    k4 = np.empty(LAG_STATES)
+    tmp = np.empty(LAG_STATES)
+    lag_n = 1.0 / inv_lag
+    p33 = lag_n * lag_n / p0 + c0
+    y[0] = 1.0 / p33
+    y[1] = 0.0
+    y[2] = 0.0
+    y[3] = 1.0 / (p0 * p33)
+    y[4] = lag_n / (p0 * p33)
+    y[5] = math.log(p33)
+    for c in range(LAG_STATES):
+        buf[n_nodes - 1, c] = y[c]
+    for i in range(n_nodes - 2, -1, -1):
+        h = (node_t[i + 1] - node_t[i]) / s
+        _lag_rhs(y, inv_lag, k1)
+        for c in range(LAG_STATES):
+            tmp[c] = y[c] + 0.5 * h * k1[c]
+        _lag_rhs(tmp, inv_lag, k2)
+        for c in range(LAG_STATES):
+            tmp[c] = y[c] + 0.5 * h * k2[c]
+        _lag_rhs(tmp, inv_lag, k3)
+        for c in range(LAG_STATES):
+            tmp[c] = y[c] + h * k3[c]
+        _lag_rhs(tmp, inv_lag, k4)
+        for c in range(LAG_STATES):
+            y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
+            buf[i, c] = y[c]
+
+
+@nb.njit(cache=True, inline="always")
+def _lag_gain_slopes(row, inv_lag):  # pragma: no cover - numba
+    """dQ13/dtau and dQ23/dtau at a stored node (reverse time)."""
+    q11, q12, q13, q22, q23 = row[0], row[1], row[2], row[3], row[4]
+    g = 2.0 * q23 - 2.0 * inv_lag - 1.0
+    relax = 1.0 + inv_lag
+    return q12 - relax * q13 - g * q13, q13 + q22 - relax * q23 - g * q23
+
+
+@nb.njit(cache=True, inline="always")
+def _lag_motion_rhs(e, v, acc, q13, q23, relax):
+    return v, acc, -q13 * e - q23 * v - relax * acc
+
+
+@nb.njit(cache=True)
+def unit_motion_lag(node_t, s, p0, c0, inv_lag, buf, phi, dphi, ddphi, dddphi, stride):  # pragma: no cover
+    """Noise-free motion of the lag law for e(0) = 1 at rest with zero acceleration (see :func:`unit_motion`).
+
+    Writes position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] at every ``stride``-th node and at
+    the last one; ``buf`` is (len(node_t), 6) scratch for :func:`lag_riccati`. Returns the count written.
+    """
+    n_nodes = node_t.shape[0]
+    lag_riccati(node_t, s, p0, c0, inv_lag, buf)
+    relax = 1.0 + inv_lag
+    e, v, acc = 1.0, 0.0, 0.0  # dimensionless: e, de/dT, d2e/dT2 with T = t / s
+    out = 0
+    for i in range(n_nodes):
+        q13_0, q23_0 = buf[i, 2], buf[i, 4]
+        if i % stride == 0 or i == n_nodes - 1:
+            phi[out] = e
+            dphi[out] = v / s
+            ddphi[out] = acc / (s * s)
+            dddphi[out] = (-q13_0 * e - q23_0 * v - relax * acc) / (s * s * s)
+            out += 1
+        if i == n_nodes - 1:
+            break
+        h = (node_t[i + 1] - node_t[i]) / s
+        q13_1, q23_1 = buf[i + 1, 2], buf[i + 1, 4]
+        # forward-time slopes are minus the reverse-time ones; cubic Hermite values at the midpoint
+        r13_0, r23_0 = _lag_gain_slopes(buf[i], inv_lag)
+        r13_1, r23_1 = _lag_gain_slopes(buf[i + 1], inv_lag)
+        q13_m = 0.5 * (q13_0 + q13_1) + 0.125 * h * (r13_1 - r13_0)
+        q23_m = 0.5 * (q23_0 + q23_1) + 0.125 * h * (r23_1 - r23_0)
+        k1e, k1v, k1a = _lag_motion_rhs(e, v, acc, q13_0, q23_0, relax)
+        k2e, k2v, k2a = _lag_motion_rhs(e + 0.5 * h * k1e, v + 0.5 * h * k1v, acc + 0.5 * h * k1a, q13_m, q23_m, relax)
+        k3e, k3v, k3a = _lag_motion_rhs(e + 0.5 * h * k2e, v + 0.5 * h * k2v, acc + 0.5 * h * k2a, q13_m, q23_m, relax)
+        k4e, k4v, k4a = _lag_motion_rhs(e + h * k3e, v + h * k3v, acc + h * k3a, q13_1, q23_1, relax)
+        e += h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e)
+        v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v)
+        acc += h / 6.0 * (k1a + 2.0 * k2a + 2.0 * k3a + k4a)
+    return out

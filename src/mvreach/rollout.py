@@ -21,9 +21,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, choice, positive_per_joint, positive_scalar
-from mvreach.profile import tau_step, unit_motion
-from mvreach.settle import settle_order, settle_state, settle_travel
-from mvreach.weights import check_weights
+from mvreach.profile import LAG_STATES, lag_tau_step, tau_step, unit_motion, unit_motion_lag
+from mvreach.settle import settle_jerk, settle_order, settle_state, settle_travel
+from mvreach.weights import check_lag, check_weights
 
 #: Variance scale factor used when none is given [dimensionless, acts like a time constant in s].
 DEFAULT_SIGMA = 0.2
@@ -39,8 +39,11 @@ class Motion:
     ----------
     t : ndarray, shape (N,)
         Sample times [s]: ``k / rate`` up to the end, whose exact time ``duration + settle`` is the last.
-    q, qd, qdd : ndarray, shape (N, n) or (B, N, n)
-        Joint positions [rad], velocities [rad/s] and accelerations [rad/s^2].
+    q, qd, qdd, qddd : ndarray, shape (N, n) or (B, N, n)
+        Joint positions [rad], velocities [rad/s], accelerations [rad/s^2] and jerks [rad/s^3]. With
+        ``lag > 0`` the acceleration starts at 0 and is continuous everywhere, and the jerk is finite. With
+        ``lag = 0`` (the paper's law) the acceleration steps from 0 to ``qdd[0]`` at t = 0 (an impulse of
+        jerk that ``qddd`` does not hold: ``qddd[0]`` is the right-sided jerk).
     aim : ndarray, shape (n,) or (B, n)
         The law's target qbar [rad] (the goal itself with ``aim="paper"``).
     sigma : ndarray, shape (n,) or (B, n)
@@ -49,6 +52,8 @@ class Motion:
         Movement time t_f [s] of the optimal law; the settling phase follows it.
     settle : float
         Settling time T_s [s].
+    lag : ndarray, shape (n,) or (B, n)
+        Lag [s] of the smooth-onset law (0: the paper's law).
     hand : ndarray, shape (N, d) or (B, N, d), or None
         Hand positions [m] (d = 2 planar, 3 spatial) when an arm was given.
     joint_names : tuple of str, or None
@@ -59,10 +64,12 @@ class Motion:
     q: FloatArray
     qd: FloatArray
     qdd: FloatArray
+    qddd: FloatArray
     aim: FloatArray
     sigma: FloatArray
     duration: float
     settle: float
+    lag: FloatArray
     hand: FloatArray | None = None
     joint_names: tuple[str, ...] | None = None
 
@@ -85,7 +92,7 @@ def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
 
 
 @nb.njit(cache=True, parallel=True)
-def _reach_kernel(start, goal, s, p0, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, aim, residual):  # noqa: E501  # pragma: no cover
+def _reach_kernel(start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual):  # noqa: E501  # pragma: no cover
     batch, n_joints = start.shape
     n_samples = t_out.shape[0]
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
@@ -107,7 +114,12 @@ def _reach_kernel(start, goal, s, p0, substeps, t_out, dt, t_f, settle, land, q,
         phi = np.empty(n_move)
         dphi = np.empty(n_move)
         ddphi = np.empty(n_move)
-        unit_motion(node_t, s[b, j], p0[b, j], np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, m)
+        dddphi = np.empty(n_move)
+        if lag[b, j] > 0.0:
+            buf = np.empty((n_nodes, LAG_STATES))
+            unit_motion_lag(node_t, s[b, j], p0[b, j], c0[b, j], s[b, j] / lag[b, j], buf, phi, dphi, ddphi, dddphi, m)
+        else:
+            unit_motion(node_t, s[b, j], p0[b, j], np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, dddphi, m)
         order = settle_order(dphi[n_move - 1], ddphi[n_move - 1], settle)
         kappa = phi[n_move - 1] + settle_travel(dphi[n_move - 1], ddphi[n_move - 1], settle, order)
         residual[b, j] = kappa
@@ -123,26 +135,34 @@ def _reach_kernel(start, goal, s, p0, substeps, t_out, dt, t_f, settle, land, q,
         q_f = goal[b, j] + amplitude * (phi[n_move - 1] - offset)
         v_f = amplitude * dphi[n_move - 1]
         a_f = amplitude * ddphi[n_move - 1]
+        j_f = amplitude * dddphi[n_move - 1]
         for k in range(n_samples):
             if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
                 q[b, k, j] = goal[b, j] + amplitude * (phi[k] - offset)
                 qd[b, k, j] = amplitude * dphi[k]
                 qdd[b, k, j] = amplitude * ddphi[k]
+                qddd[b, k, j] = amplitude * dddphi[k]
             elif settle == 0.0:
                 q[b, k, j] = q_f
                 qd[b, k, j] = v_f
                 qdd[b, k, j] = a_f
+                qddd[b, k, j] = j_f
             else:
                 x = min(1.0, (t_out[k] - t_f) / settle)
                 dq, v, acc = settle_state(v_f, a_f, settle, order, x)
                 q[b, k, j] = q_f + dq
                 qd[b, k, j] = v
                 qdd[b, k, j] = acc
+                qddd[b, k, j] = settle_jerk(v_f, a_f, settle, order, x)
 
 
-def substeps_per_sample(sigma: FloatArray, p0: FloatArray, rate: float) -> np.ndarray:
-    """Runge-Kutta steps per sample interval so that every step is accurate (:func:`tau_step`)."""
-    return np.maximum(1, np.ceil((1.0 / rate) / (sigma * tau_step(p0)) - 1e-9)).astype(np.int64)
+def substeps_per_sample(sigma: FloatArray, p0: FloatArray, rate: float, lag: FloatArray | None = None) -> np.ndarray:
+    """Runge-Kutta steps per sample interval so that every step is accurate (:func:`tau_step`,
+    :func:`lag_tau_step` for joints with lag > 0)."""
+    step = tau_step(p0)
+    if lag is not None:
+        step = np.where(lag > 0.0, lag_tau_step(p0, lag / sigma), step)
+    return np.maximum(1, np.ceil((1.0 / rate) / (sigma * step) - 1e-9)).astype(np.int64)
 
 
 class JointLimitWarning(UserWarning):
@@ -157,6 +177,7 @@ def reach(
     weights: ArrayLike | None = None,
     arm: Any | None = None,
     settle: float = 0.3,
+    lag: ArrayLike = 0.0,
     rate: float = 1000.0,
     aim: str = "goal",
     goal_hand: ArrayLike | None = None,
@@ -175,6 +196,7 @@ def reach(
         two-link arms) or 7-DOF mapping; it needs ``arm``.
     weights : array_like, shape (2n,) or (B, 2n), optional
         ``diag(D)`` of the cost (12), positions first; default :func:`mvreach.weights.default_weights`.
+        With ``lag > 0`` also (3n,) / (B, 3n), accelerations last (:func:`mvreach.weights.check_weights`).
     arm : Arm, optional
         Fills ``Motion.hand`` by forward kinematics and enables ``sigma="auto"`` and ``goal_hand``. With an
         arm, start and goal must lie within its joint limits (``ValueError`` otherwise); a motion that
@@ -183,6 +205,11 @@ def reach(
     settle : float
         Settling time T_s [s] >= 0 after t_f (:mod:`mvreach.settle`). With 0 the motion ends at t_f,
         at the goal but generally still moving.
+    lag : float or array_like, shape (n,) or (B, n)
+        Time constant [s] >= 0 of a first-order lag between the law's command and the joint acceleration,
+        ``d(qdd)/dt = (u - qdd) / lag``, with the signal-dependent noise on u: the minimum-variance law of that
+        third-order plant (docs/lag_law.md) starts with zero acceleration and finite jerk. 0 (the default) is
+        the paper's law exactly.
     rate : float
         Sampling rate [Hz] > 0.
     aim : {"goal", "paper"}
@@ -230,11 +257,15 @@ def reach(
     if isinstance(sigma, str):
         sigma = _auto_sigma(sigma, arm, start_b, goal_b)
     sigma_b = positive_per_joint("sigma", sigma, n_joints, batch=batch)
-    weights_b = check_weights(weights, n_joints, batch=batch)
-    p0 = sigma_b**2 * weights_b[:, :n_joints] / weights_b[:, n_joints:]
+    lag_b = check_lag(lag, n_joints, batch=batch)
+    weights_b = check_weights(weights, n_joints, batch=batch, lag=lag_b)
+    p0 = sigma_b**2 * weights_b[:, :n_joints] / weights_b[:, n_joints : 2 * n_joints]
+    c0 = np.zeros_like(p0)
+    if weights_b.shape[1] == 3 * n_joints:
+        c0 = weights_b[:, 2 * n_joints :] / (weights_b[:, :n_joints] * sigma_b**4)
     t_out = sample_times(t_f, t_s, rate_hz)
     shape = (batch, t_out.shape[0], n_joints)
-    q, qd, qdd = np.empty(shape), np.empty(shape), np.empty(shape)
+    q, qd, qdd, qddd = np.empty(shape), np.empty(shape), np.empty(shape), np.empty(shape)
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
     _reach_kernel(
@@ -242,7 +273,9 @@ def reach(
         np.ascontiguousarray(goal_b),
         sigma_b,
         np.ascontiguousarray(p0),
-        substeps_per_sample(sigma_b, p0, rate_hz),
+        np.ascontiguousarray(c0),
+        lag_b,
+        substeps_per_sample(sigma_b, p0, rate_hz, lag_b),
         t_out,
         1.0 / rate_hz,
         t_f,
@@ -251,6 +284,7 @@ def reach(
         q,
         qd,
         qdd,
+        qddd,
         qbar,
         kappa,
     )
@@ -267,9 +301,9 @@ def reach(
         names = tuple(getattr(arm, "joint_names", ())) or None
         _warn_limit_violations(arm, q)
     if not batched:
-        q, qd, qdd, qbar, sigma_b = q[0], qd[0], qdd[0], qbar[0], sigma_b[0]
+        q, qd, qdd, qddd, qbar, sigma_b, lag_b = q[0], qd[0], qdd[0], qddd[0], qbar[0], sigma_b[0], lag_b[0]
         hand = None if hand is None else hand[0]
-    return Motion(t_out, q, qd, qdd, qbar, sigma_b, t_f, t_s, hand, names)
+    return Motion(t_out, q, qd, qdd, qddd, qbar, sigma_b, t_f, t_s, lag_b, hand, names)
 
 
 def _hand_path(arm: object, q: FloatArray) -> FloatArray:

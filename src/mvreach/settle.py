@@ -51,6 +51,17 @@ def settle_state(v0: float, a0: float, duration: float, order: float, x: float) 
 
 
 @nb.njit(cache=True, inline="always")
+def settle_jerk(v0: float, a0: float, duration: float, order: float, x: float) -> float:
+    """Jerk [rad/s^3] of the blend of :func:`settle_state` at phase fraction ``x``: finite, as ``order >= 2``."""
+    c = order
+    rest = 1.0 - x
+    slope = c * v0 + a0 * duration
+    return (-2.0 * c * slope * rest ** (c - 1.0) + c * (c - 1.0) * (v0 + slope * x) * rest ** (c - 2.0)) / (
+        duration * duration
+    )
+
+
+@nb.njit(cache=True, inline="always")
 def settle_travel(v0: float, a0: float, duration: float, order: float) -> float:
     """Distance [rad] the joint travels during a settling phase of ``duration`` T_s [s]; 0 if T_s = 0."""
     if duration <= 0.0:

@@ -1,4 +1,4 @@
-"""The terminal weights D = diag(d_1..d_2n) of the cost (12) and their documented default."""
+"""The terminal weights D of the cost (12) and their documented defaults, and the lag of the smooth-onset law."""
 
 from __future__ import annotations
 
@@ -18,19 +18,65 @@ def default_weights(n_joints: int) -> FloatArray:
     return np.concatenate([np.ones(n_joints), np.full(n_joints, DEFAULT_VELOCITY_WEIGHT)])
 
 
-def check_weights(weights: ArrayLike | None, n_joints: int, batch: int | None = None) -> FloatArray:
-    """``diag(D)`` as (2n,) or, with ``batch``, broadcast to (B, 2n); positions first, all > 0."""
+def check_weights(
+    weights: ArrayLike | None, n_joints: int, batch: int | None = None, lag: FloatArray | None = None
+) -> FloatArray:
+    """``diag(D)`` as (2n,) or, with ``batch``, broadcast to (B, 2n); positions first, all > 0.
+
+    With a positive ``lag`` [s] ((n,) or (B, n), from :func:`check_lag`) the state has accelerations too and D
+    is returned as (3n,) / (B, 3n): position weights, velocity weights, acceleration weights. With a lag the
+    velocity weight d_{n+i} applies to ``qd + lag qdd``, the velocity the joint keeps once the lag has passed,
+    and the acceleration weight d_{2n+i} >= 0 to ``qdd`` itself (docs/lag_law.md, section 2). Given as (2n,),
+    the acceleration weights are 0: the cost is then the paper's in the limit lag -> 0, with no boundary
+    layer at t_f.
+    """
+    lagged = lag is not None and bool(np.any(lag > 0.0))
+    sizes = (2 * n_joints, 3 * n_joints) if lagged else (2 * n_joints,)
     if weights is None:
         values = default_weights(n_joints)
     else:
         values = as_float_array("weights", weights)
-        if values.shape[-1:] != (2 * n_joints,) or values.ndim > (1 if batch is None else 2):
-            accepted = f"(2n,) = ({2 * n_joints},)" + ("" if batch is None else f" or (B, {2 * n_joints})")
+        if values.shape[-1:] not in [(size,) for size in sizes] or values.ndim > (1 if batch is None else 2):
+            shapes = " or ".join(f"({size},)" + ("" if batch is None else f" / (B, {size})") for size in sizes)
+            what = "positions, velocities, then accelerations (lag > 0)" if lagged else "positions first"
+            extra = "" if lagged else "; acceleration weights (3n) need lag > 0"
+            raise ValueError(f"weights must be diag(D) with shape {shapes}, {what}, got shape {values.shape}{extra}")
+        if np.any(values[..., : 2 * n_joints] <= 0.0) or np.any(values < 0.0):
             raise ValueError(
-                f"weights must be diag(D) with shape {accepted}, positions first, got shape {values.shape}"
+                f"weights must be > 0 for positions and velocities (and >= 0 for accelerations), got {values}"
             )
-        if np.any(values <= 0.0):
-            raise ValueError(f"weights must all be > 0 (D is positive definite), got {values}")
+    if lagged and values.shape[-1] == 2 * n_joints:
+        assert lag is not None
+        acceleration = np.zeros(np.broadcast_shapes(values[..., :n_joints].shape, lag.shape))
+        leading = np.broadcast_shapes(values.shape[:-1], acceleration.shape[:-1])
+        values = np.concatenate(
+            [np.broadcast_to(values, (*leading, 2 * n_joints)), np.broadcast_to(acceleration, (*leading, n_joints))],
+            axis=-1,
+        )
+    size = values.shape[-1]
     if batch is not None:
-        values = np.broadcast_to(values, (batch, 2 * n_joints))
+        values = np.broadcast_to(values, (batch, size))
     return np.ascontiguousarray(values)
+
+
+def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatArray:
+    """Lag [s] of the smooth-onset law as (n,) or, with ``batch``, (B, n).
+
+    A scalar or one value per joint, each >= 0; either every joint has lag 0 (the paper's law) or every joint
+    has lag > 0 (the lagged law of docs/lag_law.md): a motion does not mix the two.
+    """
+    array = as_float_array("lag", lag)
+    shape = (n_joints,) if batch is None else (batch, n_joints)
+    accepted = "a scalar or shape (n,)" + ("" if batch is None else " or (B, n)")
+    if array.ndim > len(shape):
+        raise ValueError(f"lag must be {accepted} with n = {n_joints}, got shape {array.shape}")
+    try:
+        array = np.broadcast_to(array, shape)
+    except ValueError as error:
+        raise ValueError(f"lag must be {accepted} with n = {n_joints}, got shape {array.shape}") from error
+    if np.any(array < 0.0):
+        raise ValueError(f"lag must be >= 0 [s] for every joint, got {array}")
+    zero = array == 0.0
+    if np.any(zero.any(axis=-1) & ~zero.all(axis=-1)):
+        raise ValueError(f"lag must be 0 for every joint or > 0 for every joint of a motion, got {array}")
+    return np.ascontiguousarray(array, dtype=np.float64)
