@@ -7,6 +7,11 @@ a minimum-jerk correction for whatever position the blend would miss the goal by
 (:func:`mvreach.settle.landing_acceleration`). Unperturbed the correction is zero and the controller
 reproduces reach(); perturbed, it still ends at rest at the goal at ``t_f + settle``. After that it commands
 zero acceleration.
+
+With a lag (docs/lag_law.md) the controller's output is the command u of the lagged plant
+``d(qdd)/dt = (u - qdd) / lag``, and it takes the measured acceleration too: ``controller(t, q, qd, qdd)``.
+During the settling phase it commands ``u = a_plan + lag j_plan``, which makes the lagged plant follow the
+planned acceleration a_plan (with jerk j_plan) exactly.
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ from mvreach._checks import FloatArray, as_positions, positive_scalar
 from mvreach.gains import solve_gains
 from mvreach.law import FeedbackLaw
 from mvreach.rollout import DEFAULT_SIGMA, reach
-from mvreach.settle import landing_acceleration
+from mvreach.settle import landing_acceleration, landing_jerk
 
 
 class ReachController:
@@ -30,7 +35,7 @@ class ReachController:
         Start and goal joint positions [rad].
     duration : float
         Movement time t_f [s] > 0 of the optimal law.
-    sigma, weights, settle, aim
+    sigma, weights, settle, aim, lag
         As in :func:`mvreach.reach` (``sigma`` numbers; resolve ``"auto"`` with :mod:`mvreach.sigma` first).
 
     Notes
@@ -59,38 +64,50 @@ class ReachController:
         weights: ArrayLike | None = None,
         settle: float = 0.3,
         aim: str = "goal",
+        lag: ArrayLike = 0.0,
     ) -> None:
         if isinstance(sigma, str):
             raise TypeError("sigma must be numbers here; resolve sigma='auto' with mvreach.sigma.for_arm first")
-        plan = reach(start, goal, duration, sigma=sigma, weights=weights, settle=settle, rate=1000.0, aim=aim)
+        plan = reach(start, goal, duration, sigma=sigma, weights=weights, settle=settle, rate=1000.0, aim=aim, lag=lag)
         if plan.is_batch:
             raise ValueError("start and goal must be single postures of shape (n,)")
         self.goal = np.asarray(goal, dtype=float)
         self.duration = positive_scalar("duration", duration)
         self.settle = plan.settle
         self.aim = plan.aim
-        self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.aim, weights))
+        self.lag = plan.lag
+        self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.aim, weights, lag=plan.lag))
         self._latched: tuple[float, FloatArray, FloatArray, FloatArray] | None = None
 
     def reset(self) -> None:
         """Forget the latched settling plan (to run the controller again from t = 0)."""
         self._latched = None
 
-    def __call__(self, t: float, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """Acceleration [rad/s^2] at time ``t`` [s] for the state (q, qd), each (n,) or a batch (B, n)."""
+    def __call__(self, t: float, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike | None = None) -> FloatArray:
+        """Acceleration [rad/s^2] (with a lag: the command u) at time ``t`` [s] for the state (q, qd), each
+        (n,) or a batch (B, n), and with a lag the measured acceleration ``qdd`` (required then)."""
         time = positive_scalar("t", t, allow_zero=True)
         n = self.law.n_joints
         q_array = as_positions("q", q, n_joints=n)
         qd_array = as_positions("qd", qd, n_joints=n)
         end = self.duration + self.settle
         if time < self.duration:
-            return self.law(time, q_array, qd_array)
+            return self.law(time, q_array, qd_array, qdd)
+        if qdd is not None or self.law.has_lag:  # the same checks as during the movement
+            self.law(self.duration, q_array, qd_array, qdd)
         if self.settle == 0.0 or time >= end:
             return np.zeros_like(q_array)
         if self._latched is None:
-            acceleration = self.law(self.duration, q_array, qd_array)
+            if self.law.has_lag:
+                acceleration = as_positions("qdd", qdd, n_joints=n).copy()
+            else:
+                acceleration = self.law(self.duration, q_array, qd_array)
             self._latched = (time, q_array.copy(), qd_array.copy(), acceleration)
         start_time, q0, v0, a0 = self._latched
         if q0.shape != q_array.shape:
             raise ValueError(f"q must keep the shape {q0.shape} it had when the settling phase began")
-        return landing_acceleration(q0, v0, a0, self.goal, end - start_time, (time - start_time) / (end - start_time))
+        remaining, x = end - start_time, (time - start_time) / (end - start_time)
+        planned = landing_acceleration(q0, v0, a0, self.goal, remaining, x)
+        if not self.law.has_lag:
+            return planned
+        return np.asarray(planned + self.lag * landing_jerk(q0, v0, a0, self.goal, remaining, x))

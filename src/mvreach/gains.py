@@ -14,8 +14,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, positive_per_joint, positive_scalar
-from mvreach.profile import gain_profiles, tau_step
-from mvreach.weights import check_weights
+from mvreach.profile import LAG_STATES, gain_profiles, lag_gain_slopes, lag_riccati, lag_tau_step, tau_step
+from mvreach.weights import check_lag, check_weights
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
@@ -25,15 +25,22 @@ MIN_INTERVALS = 200
 class Gains:
     """Gains of the minimum-variance law on a time grid.
 
+    Every law is ``u = -K_e (q - qbar) - K_v qd - K_a qdd - f`` with the gains ``feedback`` = (K_e, K_v, K_a)
+    and the goal-velocity term f = ``feedforward``; ``K_a = 0`` for the paper's law (lag 0), whose u is the
+    joint acceleration. With ``lag > 0`` u is the command of the lagged plant ``d(qdd)/dt = (u - qdd) / lag``
+    (docs/lag_law.md).
+
     Attributes
     ----------
     t : ndarray, shape (N,)
         Times [s] from 0 to t_f, uniform.
-    k : ndarray, shape (N, n, 5)
+    k : ndarray, shape (N, n, 5), or (N, n, 6) with lag > 0
         Raw gains k_i1..k_i5 of the value function (43) for every joint i. They shrink like
         ``exp(-(t_f - t) / sigma_i)`` and underflow to 0 for long horizons; the law uses the ratios below.
+        With lag > 0: the coefficients of V in the error, of e^2, qd^2, qdd^2, e qd, e qdd and qd qdd
+        (e = q - qbar, eq. L5).
     k0 : ndarray, shape (N,)
-        The constant term k0 of (43) (eq. 50).
+        The constant term k0 of (43) (eq. 50); with lag > 0 the constant of V written in q.
     sigma : ndarray, shape (n,)
         Variance scale factors.
     weights : ndarray, shape (2n,)
@@ -46,6 +53,17 @@ class Gains:
         ``log(k_i2)``, finite where k_i2 underflows.
     ratio_m, ratio_w : ndarray, shape (N, n)
         Goal-velocity parts M of k_i4 / k_i2 and W of sigma k_i3 / k_i2 (see :mod:`mvreach.profile`).
+        With lag > 0, ``ratio_r = 2 sigma^2 K_e`` (so :attr:`position_gain` keeps its meaning), ``log_k2`` is
+        the log of the qd^2 coefficient, and ``ratio_p``, ``ratio_m``, ``ratio_w`` are 0.
+    lag : ndarray, shape (n,)
+        Lag [s] of the smooth-onset law; 0 for the paper's law.
+    feedback, feedback_rate : ndarray, shape (N, n, 3)
+        (K_e [1/s^2], K_v [1/s], K_a [1]) and their time derivatives (per second).
+    feedforward, feedforward_rate : ndarray, shape (N, n)
+        The goal-velocity term f [rad/s^2] of the law and its time derivative.
+    riccati : ndarray, shape (N, n, 6)
+        With lag > 0 the normalised Riccati states (Q11, Q12, Q13, Q22, Q23, log P33) of eq. L10; empty
+        (shape (N, n, 0)) for lag 0.
     """
 
     t: FloatArray
@@ -59,6 +77,12 @@ class Gains:
     log_k2: FloatArray
     ratio_m: FloatArray
     ratio_w: FloatArray
+    lag: FloatArray
+    feedback: FloatArray
+    feedback_rate: FloatArray
+    feedforward: FloatArray
+    feedforward_rate: FloatArray
+    riccati: FloatArray
 
     @property
     def n_joints(self) -> int:
@@ -82,15 +106,34 @@ class Gains:
         """``1 / sigma_i`` [1/s], shape (n,): the constant velocity gain of the law."""
         return 1.0 / self.sigma
 
+    @property
+    def has_lag(self) -> bool:
+        """True for the smooth-onset law (lag > 0)."""
+        return bool(np.any(self.lag > 0.0))
+
     def proposition1_residual(self) -> FloatArray:
         """Relative residual of Proposition 1, shape (N, n).
 
         ``(k_i1 k_i2 - k_i5^2 / 4) / (d_i d_{n+i} exp(-(t_f - t) / sigma_i)) - 1``, computed in log space so
-        that it stays meaningful where the raw gains underflow.
+        that it stays meaningful where the raw gains underflow. With lag > 0 its analog (eq. L12):
+        ``det P / (a_i b_i c_i exp(-(1/sigma_i + 2/lag_i)(t_f - t))) - 1``, which needs acceleration weights
+        c_i > 0 (with c_i = 0, det P = 0 for all t). Computed from the normalised Riccati states, it loses
+        digits where det P falls far below the product of P's diagonal, i.e. where
+        ``(1/sigma_i + 2/lag_i)(t_f - t)`` is large (about 1e-9 at 10, 1e-5 at 20).
         """
         n = self.n_joints
-        a, b = self.weights[:n], self.weights[n:]
+        a, b = self.weights[:n], self.weights[n : 2 * n]
         tau = (self.t[-1] - self.t)[:, None] / self.sigma
+        if self.has_lag:
+            c = self.weights[2 * n :]
+            if np.any(c <= 0.0):
+                raise ValueError("the determinant invariant of the lag law needs acceleration weights > 0")
+            q11, q12, q13, q22, q23, log_p33 = np.moveaxis(self.riccati, -1, 0)
+            det_q = q11 * (q22 - q23**2) - q12 * (q12 - q23 * q13) + q13 * (q12 * q23 - q22 * q13)
+            # dimensionless det P = C0 / P0 exp(-(1 + 2 s / lag) tau), C0 / P0 = b c / (a^2 s^6)
+            log_lhs = 3.0 * log_p33 + np.log(det_q)
+            log_rhs = np.log(b * c / (a**2 * self.sigma**6)) - (1.0 + 2.0 * self.sigma / self.lag) * tau
+            return np.expm1(log_lhs - log_rhs)
         # k1 k2 - k5^2/4 = k2^2 Pn / s^2
         log_lhs = 2.0 * self.log_k2 + np.log(self.ratio_p) - 2.0 * np.log(self.sigma)
         log_rhs = np.log(a * b) - tau
@@ -118,6 +161,7 @@ def solve_gains(
     goal: ArrayLike,
     weights: ArrayLike | None = None,
     n_intervals: int | None = None,
+    lag: ArrayLike = 0.0,
 ) -> Gains:
     """Integrate the gain equations 45-50 backward from their boundary conditions 51-56.
 
@@ -132,11 +176,15 @@ def solve_gains(
         Desired final positions [rad], optionally followed by final velocities [rad/s] (eqs. 53-54).
         With an array ``sigma`` of length n, a length-2n goal is read as positions and velocities; with a
         scalar sigma, goal is positions only.
-    weights : array_like, shape (2n,), optional
-        ``diag(D)``, positions first; default :func:`mvreach.weights.default_weights`.
+    weights : array_like, shape (2n,) or, with lag > 0, (3n,), optional
+        ``diag(D)``, positions first; default :func:`mvreach.weights.default_weights`
+        (:func:`mvreach.weights.check_weights` for the acceleration weights of the lag law).
     n_intervals : int, optional
         Number of uniform grid intervals. By default it is fine enough for fourth-order Runge-Kutta to be
         accurate to about 1e-9 relative (:func:`mvreach.profile.tau_step`), and at least 200.
+    lag : float or array_like, shape (n,)
+        Lag [s] >= 0 of the smooth-onset law (docs/lag_law.md); 0 is the paper's law. Goal velocities need
+        lag 0.
 
     Returns
     -------
@@ -157,20 +205,30 @@ def solve_gains(
     n = qbar.shape[0]
     s = positive_per_joint("sigma", sigma, n)
     t_f = positive_scalar("duration", duration)
-    d = check_weights(weights, n)
-    a, b = d[:n], d[n:]
+    lags = check_lag(lag, n)
+    lagged = bool(np.any(lags > 0.0))
+    if lagged and np.any(vbar != 0.0):
+        raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
+    d = check_weights(weights, n, lag=lags)
+    a, b = d[:n], d[n : 2 * n]
     if n_intervals is None:
-        step = float(np.min(s * tau_step(s**2 * a / b)))
+        p0 = s**2 * a / b
+        step = float(np.min(s * (lag_tau_step(p0, lags / s) if lagged else tau_step(p0))))
         intervals = max(MIN_INTERVALS, math.ceil(t_f / step))
     else:
         if isinstance(n_intervals, bool) or not isinstance(n_intervals, int | np.integer) or n_intervals < 1:
             raise ValueError(f"n_intervals must be a positive integer, got {n_intervals!r}")
         intervals = int(n_intervals)
     t = np.linspace(0.0, t_f, intervals + 1)
+    if lagged:
+        return _lag_gains(t, s, d, qbar, lags)
     states = np.empty((t.shape[0], n, 6))
     gain_profiles(t, s, a, b, qbar, vbar, states)
     ratio_r, ratio_p, log_l, ratio_m, ratio_w, k0_parts = np.moveaxis(states, -1, 0)
     k = _raw_gains(s, b, qbar, vbar, ratio_r, ratio_p, log_l, ratio_m, ratio_w)
+    dr_dt = -(2.0 * ratio_p - 0.5 * ratio_r**2) / s  # forward time (tau runs backward, scaled by sigma)
+    dm_dt = -(ratio_w - ratio_m * ratio_r) / s
+    zeros = np.zeros_like(ratio_r)
     return Gains(
         t=t,
         k=k,
@@ -183,6 +241,54 @@ def solve_gains(
         log_k2=log_l + np.log(b),
         ratio_m=ratio_m,
         ratio_w=ratio_w,
+        lag=lags,
+        feedback=np.stack([ratio_r / (2.0 * s**2), np.broadcast_to(1.0 / s, ratio_r.shape), zeros], axis=-1),
+        feedback_rate=np.stack([dr_dt / (2.0 * s**2), zeros, zeros], axis=-1),
+        feedforward=0.5 * ratio_m * vbar / s,
+        feedforward_rate=0.5 * dm_dt * vbar / s,
+        riccati=np.empty((t.shape[0], n, 0)),
+    )
+
+
+def _lag_gains(t: FloatArray, s: FloatArray, d: FloatArray, qbar: FloatArray, lags: FloatArray) -> Gains:
+    """Gains of the lag law (eqs. L8-L11) on the grid ``t`` from the normalised Riccati states."""
+    n = s.shape[0]
+    a, b, c = d[:n], d[n : 2 * n], d[2 * n :]
+    riccati = np.empty((t.shape[0], n, LAG_STATES))
+    slopes = np.empty((t.shape[0], n, 2))
+    for j in range(n):
+        buf = np.empty((t.shape[0], LAG_STATES))
+        rates = np.empty((t.shape[0], 2))
+        inv_lag = s[j] / lags[j]
+        lag_riccati(t, s[j], s[j] ** 2 * a[j] / b[j], c[j] / (a[j] * s[j] ** 4), inv_lag, buf)
+        lag_gain_slopes(buf, inv_lag, rates)
+        riccati[:, j], slopes[:, j] = buf, rates
+    q11, q12, q13, q22, q23, log_p33 = np.moveaxis(riccati, -1, 0)
+    lag_n = lags / s
+    k_e, k_v = lag_n * q13 / s**2, lag_n * q23 / s  # eq. L8
+    zeros = np.zeros_like(k_e)
+    # V = a x' P x with x = (e, s qd, s^2 qdd) and P = exp(log P33) Q (eq. L5)
+    scale = a * np.exp(log_p33)
+    k = np.stack([q11, q22 * s**2, np.ones_like(q11) * s**4, 2 * q12 * s, 2 * q13 * s**2, 2 * q23 * s**3], axis=-1)
+    k = k * scale[..., None]
+    return Gains(
+        t=t,
+        k=k,
+        k0=np.sum(k[..., 0] * qbar**2, axis=1),
+        sigma=s,
+        weights=d,
+        goal=np.concatenate([qbar, np.zeros(n)]),
+        ratio_r=2.0 * s**2 * k_e,
+        ratio_p=zeros,
+        log_k2=log_p33 + np.log(a * q22 * s**2),
+        ratio_m=zeros,
+        ratio_w=zeros,
+        lag=lags,
+        feedback=np.stack([k_e, k_v, np.broadcast_to(lag_n, k_e.shape)], axis=-1),
+        feedback_rate=np.stack([-lag_n * slopes[..., 0] / s**3, -lag_n * slopes[..., 1] / s**2, zeros], axis=-1),
+        feedforward=zeros,
+        feedforward_rate=zeros,
+        riccati=riccati,
     )
 
 

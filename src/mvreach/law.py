@@ -1,4 +1,4 @@
-"""FeedbackLaw: the optimal control (eq. 44) at any time in [0, t_f] and any state, for online use."""
+"""FeedbackLaw: the optimal control (eq. 44, or eq. L8 with a lag) at any time in [0, t_f] and any state."""
 
 from __future__ import annotations
 
@@ -13,13 +13,18 @@ _TIME_SLACK = 1e-9
 
 
 class FeedbackLaw:
-    """``u = law(t, q, qd)``: joint accelerations [rad/s^2] of the minimum-variance law (eq. 44).
+    """``u = law(t, q, qd)`` (or ``law(t, q, qd, qdd)`` with a lag): the minimum-variance law.
 
-    In the ratio form of the gains,
+    For the paper's law (eq. 44, lag 0) u is the joint acceleration [rad/s^2]; in the ratio form of the gains,
 
         u_i = -R_i / (2 sigma_i^2) (q_i - qbar_i) - qd_i / sigma_i - M_i vbar_i / (2 sigma_i),
 
-    which equals ``-(2 k_i2 qd_i + k_i4 + k_i5 q_i) / (2 sigma_i k_i2)``. R and M are interpolated between
+    which equals ``-(2 k_i2 qd_i + k_i4 + k_i5 q_i) / (2 sigma_i k_i2)``. With lag > 0 (eq. L8 of
+    docs/lag_law.md) u is the command [rad/s^2] of the lagged plant ``d(qdd)/dt = (u - qdd) / lag``,
+
+        u_i = -K_e,i (q_i - qbar_i) - K_v,i qd_i - (lag_i / sigma_i) qdd_i,
+
+    and the state includes the acceleration qdd. The gains (:attr:`Gains.feedback`) are interpolated between
     grid times by cubic Hermite polynomials with their exact derivatives, so the law is as accurate between
     grid points as on them (error O(h^4)).
 
@@ -34,27 +39,35 @@ class FeedbackLaw:
     >>> law = mr.FeedbackLaw(mr.solve_gains(0.2, 0.8, goal=[1.0]))
     >>> law(0.0, [0.0], [0.0]).shape
     (1,)
+    >>> smooth = mr.FeedbackLaw(mr.solve_gains(0.2, 0.8, goal=[1.0], lag=0.05))
+    >>> smooth(0.0, [0.0], [0.0], qdd=[0.0]).shape
+    (1,)
     """
 
     def __init__(self, gains: Gains) -> None:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be a mvreach.Gains from solve_gains(), got {type(gains).__name__}")
         self.gains = gains
-        s = gains.sigma
-        self._inv_sigma = 1.0 / s
         self._qbar = gains.goal[: gains.n_joints]
-        self._vbar = gains.goal[gains.n_joints :]
-        # derivatives with respect to forward time t (tau runs backward, scaled by sigma)
-        self._dr_dt = -(2.0 * gains.ratio_p - 0.5 * gains.ratio_r**2) / s
-        self._dm_dt = -(gains.ratio_w - gains.ratio_m * gains.ratio_r) / s
+        n = gains.n_joints
+        # the time-dependent parts, interpolated together: K_e, K_v, K_a and f
+        self._values = np.concatenate([gains.feedback, gains.feedforward[..., None]], axis=-1).reshape(-1, 4 * n)
+        self._slopes = np.concatenate([gains.feedback_rate, gains.feedforward_rate[..., None]], axis=-1).reshape(
+            -1, 4 * n
+        )
 
     @property
     def n_joints(self) -> int:
         """Number of joints n."""
         return self.gains.n_joints
 
-    def _interpolate(self, t: float | FloatArray) -> tuple[FloatArray, FloatArray]:
-        """R and M at time(s) ``t``: shape (n,) for a scalar, (K, n) for times of shape (K,)."""
+    @property
+    def has_lag(self) -> bool:
+        """True for the smooth-onset law, whose state includes the acceleration."""
+        return self.gains.has_lag
+
+    def _interpolate(self, t: float | FloatArray) -> FloatArray:
+        """(K_e, K_v, K_a, f) at time(s) ``t``: shape (n, 4) for a scalar, (K, n, 4) for times of shape (K,)."""
         grid = self.gains.t
         index = np.clip(np.searchsorted(grid, t, side="right") - 1, 0, grid.shape[0] - 2)
         h = grid[index + 1] - grid[index]
@@ -62,25 +75,19 @@ class FeedbackLaw:
         h00, h10 = (1 + 2 * x) * (1 - x) ** 2, x * (1 - x) ** 2
         h01, h11 = x * x * (3 - 2 * x), x * x * (x - 1)
         step = np.asarray(h)[..., None]
+        values, slopes = self._values, self._slopes
+        mixed = h00 * values[index] + h10 * step * slopes[index] + h01 * values[index + 1]
+        mixed = mixed + h11 * step * slopes[index + 1]
+        return np.asarray(mixed).reshape(*np.shape(t), self.n_joints, 4)
 
-        def hermite(values: FloatArray, slopes: FloatArray) -> FloatArray:
-            return np.asarray(
-                h00 * values[index]
-                + h10 * step * slopes[index]
-                + h01 * values[index + 1]
-                + h11 * step * slopes[index + 1]
-            )
-
-        return (
-            hermite(self.gains.ratio_r, self._dr_dt),
-            hermite(self.gains.ratio_m, self._dm_dt),
-        )
+    def feedback(self, t: float | ArrayLike) -> FloatArray:
+        """Gains (K_e [1/s^2], K_v [1/s], K_a) at ``t``: shape (n, 3) for a scalar time, (K, n, 3) for (K,)."""
+        times = self._check_time(t) if np.ndim(t) == 0 else self._check_times(t)  # type: ignore[arg-type]
+        return np.asarray(self._interpolate(times)[..., :3])
 
     def position_gain(self, t: float | ArrayLike) -> FloatArray:
         """Position gain ``g_i(t)`` [1/s^2]: shape (n,) for a scalar time, (K, n) for times of shape (K,)."""
-        times = self._check_time(t) if np.ndim(t) == 0 else self._check_times(t)  # type: ignore[arg-type]
-        ratio_r, _ = self._interpolate(times)
-        return np.asarray(ratio_r * 0.5 * self._inv_sigma**2)
+        return np.asarray(self.feedback(t)[..., 0])
 
     def _check_times(self, t: ArrayLike) -> FloatArray:
         """Times (K,) in [0, t_f] (a hair past t_f is clamped to it), or ValueError naming ``t``."""
@@ -96,10 +103,11 @@ class FeedbackLaw:
         time = positive_scalar("t", t, allow_zero=True)
         return float(self._check_times([time])[0])
 
-    def __call__(self, t: float, q: ArrayLike, qd: ArrayLike) -> FloatArray:
-        """Control u [rad/s^2] at time ``t`` [s] for positions ``q`` and velocities ``qd``.
+    def __call__(self, t: float, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike | None = None) -> FloatArray:
+        """Control u [rad/s^2] at time ``t`` [s] for positions ``q``, velocities ``qd`` (and, with a lag, the
+        accelerations ``qdd``, required then and refused otherwise).
 
-        ``q`` and ``qd`` have shape (n,) for one state or (B, n) for a batch; u has the same shape.
+        The states have shape (n,) for one state or (B, n) for a batch; u has the same shape.
         """
         time = self._check_time(t)
         n = self.n_joints
@@ -107,8 +115,15 @@ class FeedbackLaw:
         qd_array = as_positions("qd", qd, n_joints=n)
         if q_array.shape != qd_array.shape:
             raise ValueError(f"q and qd must have the same shape, got {q_array.shape} and {qd_array.shape}")
-        ratio_r, ratio_m = self._interpolate(time)
-        inv_s = self._inv_sigma
-        return np.asarray(
-            -0.5 * ratio_r * inv_s**2 * (q_array - self._qbar) - qd_array * inv_s - 0.5 * ratio_m * self._vbar * inv_s
-        )
+        if self.has_lag and qdd is None:
+            raise TypeError("qdd is required with lag > 0: the joint acceleration is part of the lagged plant's state")
+        if not self.has_lag and qdd is not None:
+            raise TypeError("qdd is only taken with lag > 0 (the paper's law commands the acceleration itself)")
+        k_e, k_v, k_a, offset = np.moveaxis(self._interpolate(time), -1, 0)
+        u = -k_e * (q_array - self._qbar) - k_v * qd_array - offset
+        if qdd is not None:
+            qdd_array = as_positions("qdd", qdd, n_joints=n)
+            if qdd_array.shape != q_array.shape:
+                raise ValueError(f"q and qdd must have the same shape, got {q_array.shape} and {qdd_array.shape}")
+            u = u - k_a * qdd_array
+        return np.asarray(u)

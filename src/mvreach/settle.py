@@ -82,8 +82,24 @@ def landing_acceleration(
     and rest at the end are kept. On the nominal motion of :func:`mvreach.reach` the miss is zero and this is
     reach()'s settling phase; after a perturbation it still lands at ``goal``. Arrays broadcast.
     """
+    order, miss = _landing_plan(position, velocity, acceleration, goal, remaining)
+    blend = np.vectorize(settle_state)(velocity, acceleration, remaining, order, x)[2]
+    return np.asarray(blend + miss * (60.0 * x - 180.0 * x * x + 120.0 * x**3) / (remaining * remaining))
+
+
+def landing_jerk(
+    position: FloatArray, velocity: FloatArray, acceleration: FloatArray, goal: FloatArray, remaining: float, x: float
+) -> FloatArray:
+    """Jerk [rad/s^3] of the settling phase of :func:`landing_acceleration` at phase fraction ``x``."""
+    order, miss = _landing_plan(position, velocity, acceleration, goal, remaining)
+    blend = np.vectorize(settle_jerk)(velocity, acceleration, remaining, order, x)
+    return np.asarray(blend + miss * (60.0 - 360.0 * x + 360.0 * x * x) / remaining**3)
+
+
+def _landing_plan(
+    position: FloatArray, velocity: FloatArray, acceleration: FloatArray, goal: FloatArray, remaining: float
+) -> tuple[FloatArray, FloatArray]:
+    """Blend order and the position miss that the minimum-jerk quintic makes up."""
     order = np.vectorize(settle_order)(velocity, acceleration, remaining)
     travel = np.vectorize(settle_travel)(velocity, acceleration, remaining, order)
-    blend = np.vectorize(settle_state)(velocity, acceleration, remaining, order, x)[2]
-    miss = goal - position - travel
-    return np.asarray(blend + miss * (60.0 * x - 180.0 * x * x + 120.0 * x**3) / (remaining * remaining))
+    return order, goal - position - travel
