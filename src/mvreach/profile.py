@@ -267,6 +267,13 @@ def _lag_gain_slopes(row, inv_lag):  # pragma: no cover - numba
     return q12 - relax * q13 - g * q13, q13 + q22 - relax * q23 - g * q23
 
 
+@nb.njit(cache=True)
+def lag_gain_slopes(buf, inv_lag, out):  # pragma: no cover - numba
+    """dQ13/dtau and dQ23/dtau (reverse time) at every row of ``buf`` (N, 6) into ``out`` (N, 2)."""
+    for i in range(buf.shape[0]):
+        out[i, 0], out[i, 1] = _lag_gain_slopes(buf[i], inv_lag)
+
+
 @nb.njit(cache=True, inline="always")
 def _lag_motion_rhs(e, v, acc, q13, q23, relax):
     return v, acc, -q13 * e - q23 * v - relax * acc
