@@ -16,13 +16,15 @@ planned acceleration a_plan (with jerk j_plan) exactly.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, positive_scalar
 from mvreach.gains import solve_gains
 from mvreach.law import FeedbackLaw
-from mvreach.rollout import DEFAULT_SIGMA, reach
+from mvreach.rollout import reach
 from mvreach.settle import landing_acceleration, landing_jerk
 
 
@@ -35,8 +37,9 @@ class ReachController:
         Start and goal joint positions [rad].
     duration : float
         Movement time t_f [s] > 0 of the optimal law.
-    sigma, weights, settle, aim, lag
-        As in :func:`mvreach.reach` (``sigma`` numbers; resolve ``"auto"`` with :mod:`mvreach.sigma` first).
+    sigma, weights, settle, aim, lag, preset, arm
+        As in :func:`mvreach.reach` (``sigma`` numbers; resolve ``"auto"`` with :mod:`mvreach.sigma` first;
+        ``arm`` only checks the postures against its limits and places the preset's joint groups).
 
     Notes
     -----
@@ -60,15 +63,20 @@ class ReachController:
         start: ArrayLike,
         goal: ArrayLike,
         duration: float,
-        sigma: ArrayLike = DEFAULT_SIGMA,
+        sigma: ArrayLike | None = None,
         weights: ArrayLike | None = None,
-        settle: float = 0.3,
+        settle: float | None = None,
         aim: str = "goal",
-        lag: ArrayLike = 0.0,
+        lag: ArrayLike | None = None,
+        preset: Any = None,
+        arm: Any = None,
     ) -> None:
         if isinstance(sigma, str):
             raise TypeError("sigma must be numbers here; resolve sigma='auto' with mvreach.sigma.for_arm first")
-        plan = reach(start, goal, duration, sigma=sigma, weights=weights, settle=settle, rate=1000.0, aim=aim, lag=lag)
+        plan = reach(
+            start, goal, duration, sigma=sigma, weights=weights, settle=settle, rate=1000.0, aim=aim, lag=lag,
+            preset=preset, arm=arm,
+        )  # fmt: skip
         if plan.is_batch:
             raise ValueError("start and goal must be single postures of shape (n,)")
         self.goal = np.asarray(goal, dtype=float)
@@ -76,7 +84,7 @@ class ReachController:
         self.settle = plan.settle
         self.aim = plan.aim
         self.lag = plan.lag
-        self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.aim, weights, lag=plan.lag))
+        self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.aim, plan.weights, lag=plan.lag))
         self._latched: tuple[float, FloatArray, FloatArray, FloatArray] | None = None
 
     def reset(self) -> None:
@@ -98,7 +106,7 @@ class ReachController:
         if self.settle == 0.0 or time >= end:
             return np.zeros_like(q_array)
         if self._latched is None:
-            if self.law.has_lag:
+            if qdd is not None:  # with a lag: the measured acceleration (required, checked above)
                 acceleration = as_positions("qdd", qdd, n_joints=n).copy()
             else:
                 acceleration = self.law(self.duration, q_array, qd_array)

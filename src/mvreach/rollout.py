@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numba as nb
@@ -27,6 +28,8 @@ from mvreach.weights import check_lag, check_weights
 
 #: Variance scale factor used when none is given [dimensionless, acts like a time constant in s].
 DEFAULT_SIGMA = 0.2
+#: Settling time [s] after t_f used when none is given (the paper's 0.3 s, section 4.1).
+DEFAULT_SETTLE = 0.3
 #: Smallest accepted ``1 - kappa``: below it the motion barely moves and landing is ill-posed.
 _MIN_TRAVEL_FRACTION = 1e-6
 
@@ -54,6 +57,8 @@ class Motion:
         Settling time T_s [s].
     lag : ndarray, shape (n,) or (B, n)
         Lag [s] of the smooth-onset law (0: the paper's law).
+    weights : ndarray, shape (2n,) / (3n,), or (B, 2n) / (B, 3n)
+        ``diag(D)`` used (with a lag: position, velocity and acceleration weights).
     hand : ndarray, shape (N, d) or (B, N, d), or None
         Hand positions [m] (d = 2 planar, 3 spatial) when an arm was given.
     joint_names : tuple of str, or None
@@ -70,6 +75,7 @@ class Motion:
     duration: float
     settle: float
     lag: FloatArray
+    weights: FloatArray
     hand: FloatArray | None = None
     joint_names: tuple[str, ...] | None = None
 
@@ -173,15 +179,16 @@ def reach(
     start: ArrayLike,
     goal: ArrayLike | None = None,
     duration: float | None = None,
-    sigma: ArrayLike | str = DEFAULT_SIGMA,
+    sigma: ArrayLike | str | None = None,
     weights: ArrayLike | None = None,
     arm: Any | None = None,
-    settle: float = 0.3,
-    lag: ArrayLike = 0.0,
+    settle: float | None = None,
+    lag: ArrayLike | None = None,
     rate: float = 1000.0,
     aim: str = "goal",
     goal_hand: ArrayLike | None = None,
     goal_orientation: ArrayLike | None = None,
+    preset: Any = None,
 ) -> Motion:
     """Noise-free closed-loop motion of the minimum-variance law (eq. 44) plus the settling phase.
 
@@ -192,8 +199,8 @@ def reach(
     duration : float
         Movement time t_f [s] > 0 of the optimal law.
     sigma : float or array_like, shape (n,) or (B, n), or "auto"
-        Variance scale factors sigma_i > 0 (eq. 39). ``"auto"`` picks them from the paper's table (planar
-        two-link arms) or 7-DOF mapping; it needs ``arm``.
+        Variance scale factors sigma_i > 0 (eq. 39); default :data:`DEFAULT_SIGMA`. ``"auto"`` picks them from
+        the paper's table (planar two-link arms) or 7-DOF mapping; it needs ``arm``.
     weights : array_like, shape (2n,) or (B, 2n), optional
         ``diag(D)`` of the cost (12), positions first; default :func:`mvreach.weights.default_weights`.
         With ``lag > 0`` also (3n,) / (B, 3n), accelerations last (:func:`mvreach.weights.check_weights`).
@@ -203,8 +210,8 @@ def reach(
         leaves the limits on the way is returned unchanged with a :class:`JointLimitWarning` saying which
         joints and by how much (mvreach reports, it never clips).
     settle : float
-        Settling time T_s [s] >= 0 after t_f (:mod:`mvreach.settle`). With 0 the motion ends at t_f,
-        at the goal but generally still moving.
+        Settling time T_s [s] >= 0 after t_f (:mod:`mvreach.settle`); default :data:`DEFAULT_SETTLE`. With 0
+        the motion ends at t_f, at the goal but generally still moving.
     lag : float or array_like, shape (n,) or (B, n)
         Time constant [s] >= 0 of a first-order lag between the law's command and the joint acceleration,
         ``d(qdd)/dt = (u - qdd) / lag``, with the signal-dependent noise on u: the minimum-variance law of that
@@ -221,6 +228,12 @@ def reach(
         unreachable target raises ``ValueError`` naming it. Needs ``arm`` and one start posture.
     goal_orientation : array_like, shape (3, 3), optional
         Hand orientation (rotation matrix) to reach with ``goal_hand``, for arms with a pose (``fk_pose``).
+    preset : str, path or Preset, optional
+        Parameters fitted to human reaches (:mod:`mvreach.preset`): ``"human"`` is the one shipped with the
+        package, fitted on the UE-ADL recordings. It sets sigma per joint group (shoulder, elbow, the rest: from
+        the arm's ``shoulder_joints`` and ``elbow_joint``, or the HumanArm layout for 7 joints), the weights,
+        the lag and the settling time ``duration * f / (1 - f)`` for its settling share f. Arguments given
+        explicitly (``sigma``, ``weights``, ``lag``, ``settle``) override the preset's.
 
     Returns
     -------
@@ -251,13 +264,16 @@ def reach(
         ) from error
     batch = start_b.shape[0]
     t_f = positive_scalar("duration", duration)
-    t_s = positive_scalar("settle", settle, allow_zero=True)
+    if preset is not None:
+        sigma, weights, lag, settle = _preset_arguments(preset, arm, n_joints, t_f, sigma, weights, lag, settle)
+    sigma = DEFAULT_SIGMA if sigma is None else sigma
+    t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
     rate_hz = positive_scalar("rate", rate)
     aim_mode = choice("aim", aim, ("goal", "paper"))
     if isinstance(sigma, str):
         sigma = _auto_sigma(sigma, arm, start_b, goal_b)
     sigma_b = positive_per_joint("sigma", sigma, n_joints, batch=batch)
-    lag_b = check_lag(lag, n_joints, batch=batch)
+    lag_b = check_lag(0.0 if lag is None else lag, n_joints, batch=batch)
     weights_b = check_weights(weights, n_joints, batch=batch, lag=lag_b)
     p0 = sigma_b**2 * weights_b[:, :n_joints] / weights_b[:, n_joints : 2 * n_joints]
     c0 = np.zeros_like(p0)
@@ -302,8 +318,30 @@ def reach(
         _warn_limit_violations(arm, q)
     if not batched:
         q, qd, qdd, qddd, qbar, sigma_b, lag_b = q[0], qd[0], qdd[0], qddd[0], qbar[0], sigma_b[0], lag_b[0]
+        weights_b = weights_b[0]
         hand = None if hand is None else hand[0]
-    return Motion(t_out, q, qd, qdd, qddd, qbar, sigma_b, t_f, t_s, lag_b, hand, names)
+    return Motion(t_out, q, qd, qdd, qddd, qbar, sigma_b, t_f, t_s, lag_b, weights_b, hand, names)
+
+
+def _preset_arguments(
+    preset: Any, arm: Any, n_joints: int, duration: float, sigma: Any, weights: Any, lag: Any, settle: Any
+) -> tuple[Any, Any, Any, Any]:
+    """(sigma, weights, lag, settle) from ``preset``, keeping the ones given explicitly (not None)."""
+    from mvreach.preset import Preset, load_preset
+
+    if isinstance(preset, str | Path):
+        preset = load_preset(preset)
+    if not isinstance(preset, Preset):
+        raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
+    shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ()) or None
+    elbow = getattr(arm, "elbow_joint", None) if shoulder else None
+    fitted = preset.reach_arguments(n_joints, duration, shoulder_joints=shoulder, elbow_joint=elbow)
+    lag = fitted["lag"] if lag is None else lag
+    if weights is None:
+        weights = fitted["weights"]
+        if not np.any(np.asarray(lag) > 0.0):  # a lag of 0 given over a lagged preset: no acceleration weights
+            weights = weights[: 2 * n_joints]
+    return fitted["sigma"] if sigma is None else sigma, weights, lag, fitted["settle"] if settle is None else settle
 
 
 def _hand_path(arm: object, q: FloatArray) -> FloatArray:
