@@ -26,7 +26,7 @@ def _single(motion: Motion) -> None:
 
 
 def to_dict(motion: Motion) -> dict[str, Any]:
-    """Plain-dict form (lists of floats) of a single motion, as written to JSON."""
+    """Plain-dict form (lists of floats) of a single motion, as written to JSON (jerk ``qddd`` included)."""
     _single(motion)
     data: dict[str, Any] = {
         "joint_names": list(joint_names_of(motion)),
@@ -38,6 +38,8 @@ def to_dict(motion: Motion) -> dict[str, Any]:
         "q": motion.q.tolist(),
         "qd": motion.qd.tolist(),
         "qdd": motion.qdd.tolist(),
+        "qddd": motion.qddd.tolist(),
+        "lag": motion.lag.tolist(),
     }
     if motion.hand is not None:
         data["hand"] = motion.hand.tolist()
@@ -77,8 +79,8 @@ def write_motion(motion: Motion, path: str | Path, fmt: str | None = None) -> Pa
     target = Path(path)
     fmt = choice("fmt", fmt if fmt is not None else target.suffix.lstrip(".").lower(), FORMATS)
     if fmt == "npz":
-        arrays = {"t": motion.t, "q": motion.q, "qd": motion.qd, "qdd": motion.qdd, "aim": motion.aim}
-        arrays["sigma"] = motion.sigma
+        arrays = {"t": motion.t, "q": motion.q, "qd": motion.qd, "qdd": motion.qdd, "qddd": motion.qddd}
+        arrays.update(aim=motion.aim, sigma=motion.sigma, lag=motion.lag)
         if motion.hand is not None:
             arrays["hand"] = motion.hand
         arrays["joint_names"] = np.array(joint_names_of(motion))
