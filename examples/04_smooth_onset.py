@@ -16,7 +16,8 @@ smooth = mr.reach(start, goal, duration=0.8, sigma=0.2, lag=0.06)
 for name, motion in (("paper (lag 0)", paper), ("lag 60 ms", smooth)):
     print(
         f"{name:14s} qdd(0) = {np.abs(motion.qdd[0]).max():6.2f} rad/s^2, "
-        f"max |jerk| = {np.abs(motion.qddd).max():7.1f} rad/s^3, end error = {np.abs(motion.q[-1] - goal).max():.1e} rad"
+        f"max |jerk| = {np.abs(motion.qddd).max():7.1f} rad/s^3, "
+        f"end error = {np.abs(motion.q[-1] - goal).max():.1e} rad"
     )
 
 import matplotlib  # noqa: E402
