@@ -278,3 +278,29 @@ def test_goal_velocity_and_qdd_misuse_are_refused():
         mr.FeedbackLaw(mr.solve_gains(0.2, 0.8, [1.0], lag=0.05))(0.1, [0.0], [0.0])
     with pytest.raises(TypeError, match="qdd"):
         mr.FeedbackLaw(mr.solve_gains(0.2, 0.8, [1.0]))(0.1, [0.0], [0.0], qdd=[0.0])
+
+
+def test_a_lag_far_below_sigma_is_refused_with_advice():
+    with pytest.raises(ValueError, match="lag=0"):
+        mr.reach([0.0], [1.0], 0.8, sigma=0.2, lag=1e-5)
+    with pytest.raises(ValueError, match="lag=0"):
+        mr.solve_gains(0.2, 0.8, [1.0], lag=1e-5)
+
+
+def test_random_reaches_with_a_lag_land_and_stay_finite():
+    """Seeded sweep: sigma 0.02-1, lag 1e-3 sigma to 0.5 s, t_f 0.1-3 s, b/a 1e-4..1e4, with a settling phase."""
+    rng = np.random.default_rng(9)
+    for _ in range(40):
+        sigma = float(np.exp(rng.uniform(np.log(0.02), np.log(1.0))))
+        lag = float(np.exp(rng.uniform(np.log(1e-3 * sigma), np.log(0.5))))
+        duration = float(rng.uniform(0.1, 3.0))
+        ratio = float(np.exp(rng.uniform(np.log(1e-4), np.log(1e4))))
+        start, goal = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2)
+        try:
+            motion = mr.reach(start, goal, duration, sigma=sigma, lag=lag, weights=[1, 1, ratio, ratio], rate=200.0)
+        except ValueError as error:  # a lag long against t_f can leave too little motion to land
+            assert "too short" in str(error)
+            continue
+        assert np.all(np.isfinite(motion.q)) and np.all(np.isfinite(motion.qddd))
+        assert np.abs(motion.q[-1] - goal).max() < 1e-9 * max(1.0, np.abs(start - goal).max() / 1e-3)
+        assert np.all(motion.qd[-1] == 0.0) and np.all(motion.qdd[0] == 0.0)

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, positive_per_joint, positive_scalar
 from mvreach.profile import LAG_STATES, gain_profiles, lag_gain_slopes, lag_riccati, lag_tau_step, tau_step
-from mvreach.weights import check_lag, check_weights
+from mvreach.weights import check_lag, check_lag_ratio, check_weights
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
@@ -206,6 +206,7 @@ def solve_gains(
     s = positive_per_joint("sigma", sigma, n)
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
+    check_lag_ratio(lags, s)
     lagged = bool(np.any(lags > 0.0))
     if lagged and np.any(vbar != 0.0):
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")

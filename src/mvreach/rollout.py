@@ -24,7 +24,7 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray, as_positions, choice, positive_per_joint, positive_scalar
 from mvreach.profile import LAG_STATES, lag_tau_step, tau_step, unit_motion, unit_motion_lag
 from mvreach.settle import settle_jerk, settle_order, settle_state, settle_travel
-from mvreach.weights import check_lag, check_weights
+from mvreach.weights import check_lag, check_lag_ratio, check_weights
 
 #: Variance scale factor used when none is given [dimensionless, acts like a time constant in s].
 DEFAULT_SIGMA = 0.2
@@ -154,7 +154,7 @@ def _reach_kernel(start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle,
                 qdd[b, k, j] = a_f
                 qddd[b, k, j] = j_f
             else:
-                x = min(1.0, (t_out[k] - t_f) / settle)
+                x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
                 dq, v, acc = settle_state(v_f, a_f, settle, order, x)
                 q[b, k, j] = q_f + dq
                 qd[b, k, j] = v
@@ -274,6 +274,7 @@ def reach(
         sigma = _auto_sigma(sigma, arm, start_b, goal_b)
     sigma_b = positive_per_joint("sigma", sigma, n_joints, batch=batch)
     lag_b = check_lag(0.0 if lag is None else lag, n_joints, batch=batch)
+    check_lag_ratio(lag_b, sigma_b)
     weights_b = check_weights(weights, n_joints, batch=batch, lag=lag_b)
     p0 = sigma_b**2 * weights_b[:, :n_joints] / weights_b[:, n_joints : 2 * n_joints]
     c0 = np.zeros_like(p0)

@@ -80,3 +80,20 @@ def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatA
     if np.any(zero.any(axis=-1) & ~zero.all(axis=-1)):
         raise ValueError(f"lag must be 0 for every joint or > 0 for every joint of a motion, got {array}")
     return np.ascontiguousarray(array, dtype=np.float64)
+
+
+#: Smallest accepted lag relative to sigma. Below it the lag law's integration step (which shrinks with
+#: lag / sigma) makes it needlessly slow, and it is within about 1e-4 of the amplitude of the paper's law
+#: (first-order convergence, docs/lag_law.md section 6): use lag = 0 there.
+MIN_LAG_RATIO = 1e-3
+
+
+def check_lag_ratio(lag: FloatArray, sigma: FloatArray) -> None:
+    """ValueError naming ``lag`` where ``0 < lag < MIN_LAG_RATIO * sigma`` (arrays of one shape)."""
+    short = (lag > 0.0) & (lag < MIN_LAG_RATIO * sigma)
+    if np.any(short):
+        raise ValueError(
+            f"lag must be 0 or at least {MIN_LAG_RATIO:g} x sigma, got lag {lag[short].min():g} s for sigma "
+            f"{sigma[short][np.argmin(lag[short])]:g}: so short a lag is the paper's law to within about 1e-4 of "
+            "the amplitude; use lag=0"
+        )
