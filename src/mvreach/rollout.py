@@ -11,6 +11,7 @@ variance trade-off.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -20,6 +21,17 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, choice, positive_per_joint, positive_scalar
+from mvreach.limits import (
+    MAX_DURATION_OVER_SIGMA,
+    RELATIVE_TOLERANCE,
+    RateLimits,
+    check_rate_limits,
+    describe_break,
+    duration_lower_bound,
+    peak_rates,
+    shortest_duration,
+    worst_excess,
+)
 from mvreach.trajectory import Motion, sample_motion, sample_times, substeps_per_sample
 from mvreach.weights import check_lag, check_lag_ratio, check_weights
 
@@ -57,6 +69,9 @@ def reach(
     goal_hand: ArrayLike | None = None,
     goal_orientation: ArrayLike | None = None,
     preset: Any = None,
+    max_velocity: ArrayLike | None = None,
+    max_acceleration: ArrayLike | None = None,
+    max_jerk: ArrayLike | None = None,
 ) -> Motion:
     """Noise-free closed-loop motion of the minimum-variance law (eq. 44) plus the settling phase.
 
@@ -64,8 +79,9 @@ def reach(
     ----------
     start, goal : array_like, shape (n,) or (B, n)
         Start and goal joint positions [rad]. The arm starts at rest. A batch gives B motions at once.
-    duration : float
-        Movement time t_f [s] > 0 of the optimal law.
+    duration : float or None
+        Movement time t_f [s] > 0 of the optimal law. None (with limits) picks the shortest t_f at which the
+        motion respects every limit, sigma, weights, lag and settle kept as given (:mod:`mvreach.limits`).
     sigma : float or array_like, shape (n,) or (B, n), or "auto"
         Variance scale factors sigma_i > 0 (eq. 39); default :data:`DEFAULT_SIGMA`. ``"auto"`` picks them from
         the paper's table (planar two-link arms) or 7-DOF mapping; it needs ``arm``.
@@ -102,6 +118,13 @@ def reach(
         the arm's ``shoulder_joints`` and ``elbow_joint``, or the HumanArm layout for 7 joints), the weights,
         the lag and the settling time ``duration * f / (1 - f)`` for its settling share f. Arguments given
         explicitly (``sigma``, ``weights``, ``lag``, ``settle``) override the preset's.
+    max_velocity, max_acceleration, max_jerk : float or array_like, shape (n,), optional
+        Limits [rad/s, rad/s^2, rad/s^3] > 0 (``inf`` for none) on every sample of the motion, settling phase
+        included. With ``arm``, a limit not given defaults to the arm's own (``arm.max_velocity`` etc., e.g.
+        the URDF's ``<limit velocity=...>``). A ``duration`` whose motion breaks a limit raises ``ValueError``
+        naming the joint, the limit, the value reached and the shortest duration that respects them all.
+            ``max_jerk`` needs ``lag > 0``: the paper's law steps its acceleration at t = 0. With
+        ``duration=None`` and no ``settle`` given, the settling time keeps the paper's proportion 0.3 / 0.8 of t_f.
 
     Returns
     -------
@@ -116,8 +139,6 @@ def reach(
     True
     """
     start_array = as_positions("start", start)
-    if duration is None:
-        raise TypeError("duration is required: the movement time t_f [s] > 0")
     goal = _resolve_goal(arm, start_array, goal, goal_hand, goal_orientation)
     goal_array = as_positions("goal", goal, n_joints=start_array.shape[-1])
     if arm is not None:
@@ -131,29 +152,106 @@ def reach(
             f"start and goal must have matching batch sizes, got shapes {start_array.shape} and {goal_array.shape}"
         ) from error
     batch = start_b.shape[0]
-    t_f = positive_scalar("duration", duration)
+    limits = check_rate_limits(max_velocity, max_acceleration, max_jerk, n_joints, arm)
+    if duration is None and limits is None:
+        raise TypeError(
+            "duration is required: the movement time t_f [s] > 0 (or give max_velocity / max_acceleration / "
+            "max_jerk, or an arm that declares them, to pick the shortest duration within those limits)"
+        )
+    t_f = None if duration is None else positive_scalar("duration", duration)
+    # the settling time scales with t_f for a preset, and when the duration is searched (the paper's 0.3 / 0.8)
+    settle_per_second = DEFAULT_SETTLE / 0.8 if duration is None and settle is None else None
     if preset is not None:
-        sigma, weights, lag, settle = _preset_arguments(preset, arm, n_joints, t_f, sigma, weights, lag, settle)
+        sigma, weights, lag, preset_settle = _preset_arguments(preset, arm, n_joints, 1.0, sigma, weights, lag, None)
+        settle_per_second = preset_settle if settle is None else None
     sigma = DEFAULT_SIGMA if sigma is None else sigma
     t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
     rate_hz = positive_scalar("rate", rate)
     aim_mode = choice("aim", aim, ("goal", "paper"))
+    names = (tuple(getattr(arm, "joint_names", ())) or None) if arm is not None else None
     if isinstance(sigma, str):
         sigma = _auto_sigma(sigma, arm, start_b, goal_b)
     sigma_b = positive_per_joint("sigma", sigma, n_joints, batch=batch)
     lag_b = check_lag(0.0 if lag is None else lag, n_joints, batch=batch)
     check_lag_ratio(lag_b, sigma_b)
     weights_b = check_weights(weights, n_joints, batch=batch, lag=lag_b)
-    batch_motion = sample_motion(start_b, goal_b, t_f, t_s, rate_hz, sigma_b, weights_b, lag_b, aim_mode == "goal")
+    if limits is not None and limits.has_jerk and not np.any(lag_b > 0.0):
+        raise ValueError(
+            "max_jerk needs lag > 0: the paper's law (lag = 0) steps its acceleration at t = 0, an unbounded "
+            "jerk; give lag= (e.g. 0.05 s) for a smooth onset with finite jerk"
+        )
+
+    def plan(movement_time: float) -> Motion:
+        settling = t_s if settle_per_second is None else settle_per_second * movement_time
+        land = aim_mode == "goal"
+        return sample_motion(start_b, goal_b, movement_time, settling, rate_hz, sigma_b, weights_b, lag_b, land)
+
+    if limits is None:
+        assert t_f is not None
+        batch_motion = plan(t_f)
+    else:
+        amplitude = np.abs(goal_b - start_b).max(axis=0)
+        batch_motion = _plan_within_limits(plan, t_s, settle_per_second, t_f, limits, amplitude, sigma_b, names)
     q = batch_motion.q
     hand = None
-    names = None
     if arm is not None:
         hand = _hand_path(arm, q)
-        names = tuple(getattr(arm, "joint_names", ())) or None
         _warn_limit_violations(arm, q)
     motion = replace(batch_motion, hand=hand, joint_names=names)
     return motion if batched else motion.first()
+
+
+def _plan_within_limits(
+    plan: Any,
+    settle: float,
+    settle_per_second: float | None,
+    duration: float | None,
+    limits: RateLimits,
+    amplitude: FloatArray,
+    sigma: FloatArray,
+    joint_names: tuple[str, ...] | None,
+) -> Motion:
+    """The motion planned at ``duration``, checked against ``limits``; with ``duration`` None, at the
+    shortest duration that respects them (:func:`mvreach.limits.shortest_duration`)."""
+
+    def excess(movement_time: float) -> float:
+        try:
+            motion = plan(movement_time)
+        except ValueError:  # too short to land
+            return np.inf
+        return worst_excess(peak_rates(motion.qd, motion.qdd, motion.qddd), limits)[0]
+
+    def search() -> float:
+        fixed_settle = settle if settle_per_second is None else 0.0
+        lower = duration_lower_bound(amplitude, limits, fixed_settle, settle_per_second or 0.0)
+        upper = MAX_DURATION_OVER_SIGMA * float(sigma.max())
+        found = shortest_duration(excess, lower, max(upper, 2.0 * lower))
+        if found is None:
+            at_upper = plan(max(upper, 2.0 * lower))
+            peaks = peak_rates(at_upper.qd, at_upper.qdd, at_upper.qddd)
+            raise ValueError(
+                f"no duration up to {max(upper, 2.0 * lower):.4g} s keeps every joint within its limits with these "
+                f"sigma, weights and lag: there {describe_break(peaks, limits, joint_names)}. The law's own time "
+                "scale is sigma: a larger sigma (or a lag) slows it down"
+            )
+        return found
+
+    if duration is None:
+        return plan(search())
+    motion = plan(duration)
+    peaks = peak_rates(motion.qd, motion.qdd, motion.qddd)
+    if worst_excess(peaks, limits)[0] > 1.0 + RELATIVE_TOLERANCE:
+        raise ValueError(
+            f"duration = {duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; the shortest "
+            f"duration that respects every limit is {_round_up(search()):.6g} s (or pass duration=None to get it)"
+        )
+    return motion
+
+
+def _round_up(value: float, digits: int = 6) -> float:
+    """``value`` rounded up at its ``digits``-th significant digit (a quoted shortest duration stays feasible)."""
+    scale = 10.0 ** (digits - 1 - math.floor(math.log10(value)))
+    return math.ceil(value * scale) / scale
 
 
 def _preset_arguments(

@@ -135,11 +135,17 @@ class UrdfArm:
         :func:`mvreach.sigma.spatial`; default none (``()``).
     elbow_joint : int or str, optional
         The chain's elbow joint, likewise; default ``None``.
+    max_acceleration, max_jerk : float or array_like, shape (n,), optional
+        Joint acceleration [rad/s^2] and jerk [rad/s^3] limits, which URDF has no field for; default none.
 
     Attributes
     ----------
     n_joints, joint_names, limits, hand_dim
         The :class:`~mvreach.arms.base.Arm` protocol; ``limits`` (n, 2) come from the URDF.
+    max_velocity : ndarray, shape (n,)
+        Joint speed limits [rad/s] from the URDF's ``<limit velocity=...>`` (Pinocchio's
+        ``model.velocityLimit``); ``inf`` where a joint declares none (0 or absent). :func:`mvreach.reach` keeps
+        motions within them (and within ``max_acceleration`` / ``max_jerk`` if given) by default.
     model : pinocchio.Model
         The reduced model (chain joints only), with an extra frame ``"mvreach_tip"`` at the hand point.
 
@@ -155,9 +161,12 @@ class UrdfArm:
     tip_offset: FloatArray | None = None
     shoulder_joints: tuple[int | str, ...] = ()
     elbow_joint: int | None = None
+    max_acceleration: FloatArray | None = None
+    max_jerk: FloatArray | None = None
     n_joints: int = field(init=False)
     joint_names: tuple[str, ...] = field(init=False)
     limits: FloatArray = field(init=False)
+    max_velocity: FloatArray = field(init=False)
     hand_dim: int = field(init=False, default=3)
     model: Any = field(init=False, repr=False)
     _data: Any = field(init=False, repr=False)
@@ -194,7 +203,10 @@ class UrdfArm:
         base_pose = data.oMf[model.getFrameId(base)] if self.base is not None else pin.SE3.Identity()
         limits = np.stack([model.lowerPositionLimit, model.upperPositionLimit], axis=-1).astype(float)
         limits[np.abs(limits) >= 1e300] = np.copysign(np.inf, limits[np.abs(limits) >= 1e300])
+        speed = np.asarray(model.velocityLimit, dtype=float).copy()
+        speed[~(speed > 0.0) | (speed >= 1e300)] = np.inf
         values: dict[str, Any] = {
+            "max_velocity": speed,
             "tip_offset": offset,
             "n_joints": int(model.nq),
             "model": model,
@@ -211,6 +223,13 @@ class UrdfArm:
         elbow = None if self.elbow_joint is None else self._joint_index("elbow_joint", self.elbow_joint)
         if len(set(shoulder) | {elbow} - {None}) != len(shoulder) + (elbow is not None):
             raise ValueError(f"shoulder_joints {shoulder} and elbow_joint {elbow} must be distinct joints")
+        for name in ("max_acceleration", "max_jerk"):
+            value = getattr(self, name)
+            if value is not None:
+                limit = np.broadcast_to(np.asarray(value, dtype=float), (self.n_joints,)).copy()
+                if np.any(~(limit > 0.0)):
+                    raise ValueError(f"{name} must be > 0 for every joint (inf for none), got {limit}")
+                object.__setattr__(self, name, limit)
         object.__setattr__(self, "shoulder_joints", shoulder)
         object.__setattr__(self, "elbow_joint", elbow)
 

@@ -1,0 +1,133 @@
+"""Velocity, acceleration and jerk limits (mvreach.limits through reach()), property-tested with hypothesis.
+
+Each example draws a 7-joint problem (start, goal, sigma per joint, lag, limits per joint) and checks the
+three promises of reach(): a motion planned with duration=None respects every limit on every sample (to
+1e-9 relative); it is tight (1 % shorter breaks a limit, which reach() reports); and a breaking duration
+raises ValueError naming the joint, the limit, the value reached and the shortest duration.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, Phase, assume, given, settings
+from hypothesis import strategies as st
+
+import mvreach as mr
+from mvreach.limits import RELATIVE_TOLERANCE, check_rate_limits, peak_rates
+
+N = 7
+
+
+def _problem(seed: int):
+    """A 7-joint problem whose limits are 0.6-1.5 times the peaks of its own 0.6 s motion (so most are feasible)."""
+    rng = np.random.default_rng(seed)
+    start = rng.uniform(-1.5, 1.5, N)
+    goal = start + rng.uniform(-1.2, 1.2, N)
+    sigma = rng.uniform(0.08, 0.4, N)
+    lag = float(rng.choice([0.0, rng.uniform(0.02, 0.12)]))
+    nominal = mr.reach(start, goal, 0.6, sigma=sigma, lag=lag, settle=0.225)
+    peaks = peak_rates(nominal.qd, nominal.qdd, nominal.qddd) * rng.uniform(0.6, 1.5, (3, N))
+    limits = {"max_velocity": peaks[0], "max_acceleration": None, "max_jerk": None}
+    if rng.random() < 0.7:
+        limits["max_acceleration"] = peaks[1]
+    if lag > 0.0 and rng.random() < 0.7:
+        limits["max_jerk"] = peaks[2]
+    return start, goal, sigma, lag, limits
+
+
+def _within(motion, limits_kwargs):
+    limits = check_rate_limits(**limits_kwargs, n_joints=N)
+    peaks = peak_rates(motion.qd, motion.qdd, motion.qddd)
+    return np.all(peaks <= limits.values * (1.0 + RELATIVE_TOLERANCE))
+
+
+#: Seeds are drawn, not built: shrinking them teaches nothing, so hypothesis only generates.
+PROPERTY = settings(
+    max_examples=25,
+    deadline=None,
+    phases=[Phase.explicit, Phase.generate],
+    suppress_health_check=[HealthCheck.too_slow],
+)
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2**32 - 1), rate=st.sampled_from([250.0, 1000.0]))
+def test_shortest_duration_respects_every_limit_and_is_tight(seed, rate):
+    start, goal, sigma, lag, limits = _problem(seed)
+    try:
+        motion = mr.reach(start, goal, None, sigma=sigma, lag=lag, rate=rate, **limits)
+    except ValueError as error:  # limits below what the law reaches at any t_f (its time scale is sigma)
+        assert "no duration up to" in str(error)
+        assume(False)
+    assert _within(motion, limits)
+    assert motion.settle == pytest.approx(motion.duration * 0.3 / 0.8)
+    assert np.abs(motion.q[-1] - goal).max() < 1e-9 * max(1.0, np.abs(goal).max())
+    shorter = 0.99 * motion.duration
+    with pytest.raises(ValueError, match="breaks a limit") as caught:
+        mr.reach(start, goal, shorter, sigma=sigma, lag=lag, rate=rate, settle=0.3 / 0.8 * shorter, **limits)
+    message = str(caught.value)
+    assert re.search(
+        r"joint '\d' reaches [\d.e+-]+ rad/s(\^2|\^3)?, above its (velocity|acceleration|jerk) limit", message
+    )
+    shortest = float(re.search(r"shortest duration that respects every limit is ([\d.e+-]+) s", message).group(1))
+    # with the settling time held at the value given, the shortest duration is longer than the breaking one and
+    # respects every limit (it differs from motion.duration, whose settling time scaled with t_f)
+    assert shortest > shorter
+    within = mr.reach(start, goal, shortest, sigma=sigma, lag=lag, rate=rate, settle=0.3 / 0.8 * shorter, **limits)
+    assert _within(within, limits)
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2**32 - 1), factor=st.floats(1.0, 3.0))
+def test_a_given_duration_either_respects_the_limits_or_says_which(seed, factor):
+    start, goal, sigma, lag, limits = _problem(seed)
+    duration = factor * 0.3
+    try:
+        motion = mr.reach(start, goal, duration, sigma=sigma, lag=lag, **limits)
+    except ValueError as error:
+        assert "breaks a limit" in str(error) or "no duration" in str(error)
+        return
+    assert _within(motion, limits)
+
+
+def test_panda_defaults_to_its_urdf_velocity_limits():
+    panda = mr.load_arm("panda")
+    np.testing.assert_allclose(panda.max_velocity, [2.175] * 4 + [2.61] * 3)
+    q0 = panda.limits.mean(axis=1)
+    with pytest.raises(ValueError, match=r"joint 'panda_joint\d' reaches .* above its velocity limit 2\.175 rad/s"):
+        mr.reach(q0, q0 + 1.0, 0.3, arm=panda)
+    motion = mr.reach(q0, q0 + 1.0, None, arm=panda)
+    assert np.abs(motion.qd).max(axis=0).max() <= 2.175 * (1 + 1e-9)
+    assert np.abs(motion.qd).max() > 2.175 * 0.999  # tight
+    # limits given explicitly override the arm's; inf means none
+    free = mr.reach(q0, q0 + 1.0, 0.3, arm=panda, max_velocity=np.inf)
+    assert np.abs(free.qd).max() > 2.175
+
+
+def test_jerk_limit_needs_a_lag_and_arguments_are_checked():
+    with pytest.raises(ValueError, match="max_jerk needs lag > 0"):
+        mr.reach([0.0], [1.0], None, sigma=0.2, max_jerk=50.0)
+    with pytest.raises(TypeError, match="duration is required"):
+        mr.reach([0.0], [1.0], None, sigma=0.2)
+    for bad in (0.0, -1.0, float("nan"), [1.0, 2.0]):
+        with pytest.raises(ValueError, match="max_velocity"):
+            mr.reach([0.0], [1.0], 0.8, sigma=0.2, max_velocity=bad)
+    with pytest.raises(TypeError, match="max_acceleration"):
+        mr.reach([0.0], [1.0], 0.8, sigma=0.2, max_acceleration="fast")
+
+
+def test_infeasible_limits_are_reported():
+    with pytest.raises(ValueError, match="no duration up to"):
+        mr.reach([0.0], [1.0], None, sigma=0.02, settle=0.0, max_velocity=0.01)
+
+
+def test_batches_share_the_shortest_duration():
+    start = np.zeros((3, 2))
+    goal = np.array([[0.5, 0.2], [1.0, -0.4], [0.2, 0.1]])
+    batch = mr.reach(start, goal, None, sigma=0.2, max_velocity=1.0)
+    assert np.abs(batch.qd).max() <= 1.0 * (1 + 1e-9)
+    single = mr.reach(start[1], goal[1], None, sigma=0.2, max_velocity=1.0)
+    assert batch.duration == pytest.approx(single.duration, rel=1e-5)  # the largest reach decides
