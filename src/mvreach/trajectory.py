@@ -94,69 +94,96 @@ def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
     return np.append(np.arange(count) / rate, end)
 
 
-@nb.njit(cache=True, parallel=True)
-def _reach_kernel(start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual):  # noqa: E501  # pragma: no cover
+#: Integration steps (columns x samples x substeps) above which the batch kernel runs on numba's thread pool;
+#: below it one thread does all the work (measured crossover, benchmarks/run.py: see README "Speed").
+PARALLEL_WORK = 200_000
+
+
+@nb.njit(cache=True)
+def _fill_column(
+    column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+):  # noqa: E501  # pragma: no cover
+    """Motion of joint ``column % n`` of batch entry ``column // n`` into the output arrays."""
     batch, n_joints = start.shape
     n_samples = t_out.shape[0]
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     tail = t_f - last_on_grid * dt
     has_tail = tail > 1e-12 * max(1.0, t_f)
-    for column in nb.prange(batch * n_joints):
-        b = column // n_joints
-        j = column % n_joints
-        m = substeps[b, j]
-        m_tail = int(math.ceil(m * tail / dt)) if has_tail else 0
-        n_nodes = last_on_grid * m + m_tail + 1
-        node_t = np.empty(n_nodes)
-        for k in range(last_on_grid * m + 1):
-            node_t[k] = k * (dt / m)
-        for k in range(1, m_tail + 1):
-            node_t[last_on_grid * m + k] = last_on_grid * dt + k * (tail / m_tail)
-        node_t[n_nodes - 1] = t_f
-        n_move = last_on_grid + 1 + (1 if has_tail else 0)
-        phi = np.empty(n_move)
-        dphi = np.empty(n_move)
-        ddphi = np.empty(n_move)
-        dddphi = np.empty(n_move)
-        if lag[b, j] > 0.0:
-            buf = np.empty((n_nodes, LAG_STATES))
-            unit_motion_lag(node_t, s[b, j], p0[b, j], c0[b, j], s[b, j] / lag[b, j], buf, phi, dphi, ddphi, dddphi, m)
+    b = column // n_joints
+    j = column % n_joints
+    m = substeps[b, j]
+    m_tail = int(math.ceil(m * tail / dt)) if has_tail else 0
+    n_nodes = last_on_grid * m + m_tail + 1
+    node_t = np.empty(n_nodes)
+    for k in range(last_on_grid * m + 1):
+        node_t[k] = k * (dt / m)
+    for k in range(1, m_tail + 1):
+        node_t[last_on_grid * m + k] = last_on_grid * dt + k * (tail / m_tail)
+    node_t[n_nodes - 1] = t_f
+    n_move = last_on_grid + 1 + (1 if has_tail else 0)
+    phi = np.empty(n_move)
+    dphi = np.empty(n_move)
+    ddphi = np.empty(n_move)
+    dddphi = np.empty(n_move)
+    if lag[b, j] > 0.0:
+        buf = np.empty((n_nodes, LAG_STATES))
+        unit_motion_lag(node_t, s[b, j], p0[b, j], c0[b, j], s[b, j] / lag[b, j], buf, phi, dphi, ddphi, dddphi, m)
+    else:
+        unit_motion(node_t, s[b, j], p0[b, j], np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, dddphi, m)
+    order = settle_order(dphi[n_move - 1], ddphi[n_move - 1], settle)
+    kappa = phi[n_move - 1] + settle_travel(dphi[n_move - 1], ddphi[n_move - 1], settle, order)
+    residual[b, j] = kappa
+    # q - goal = amplitude (phi - offset); landing aims at qbar = goal - kappa amplitude, which makes
+    # q(end) - goal = amplitude (kappa - kappa) = 0; the paper aims at the goal (offset 0)
+    if land:
+        amplitude = (start[b, j] - goal[b, j]) / (1.0 - kappa)
+        offset = kappa
+    else:
+        amplitude = start[b, j] - goal[b, j]
+        offset = 0.0
+    aim[b, j] = goal[b, j] - offset * amplitude
+    q_f = goal[b, j] + amplitude * (phi[n_move - 1] - offset)
+    v_f = amplitude * dphi[n_move - 1]
+    a_f = amplitude * ddphi[n_move - 1]
+    j_f = amplitude * dddphi[n_move - 1]
+    for k in range(n_samples):
+        if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
+            q[b, k, j] = goal[b, j] + amplitude * (phi[k] - offset)
+            qd[b, k, j] = amplitude * dphi[k]
+            qdd[b, k, j] = amplitude * ddphi[k]
+            qddd[b, k, j] = amplitude * dddphi[k]
+        elif settle == 0.0:
+            q[b, k, j] = q_f
+            qd[b, k, j] = v_f
+            qdd[b, k, j] = a_f
+            qddd[b, k, j] = j_f
         else:
-            unit_motion(node_t, s[b, j], p0[b, j], np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, dddphi, m)
-        order = settle_order(dphi[n_move - 1], ddphi[n_move - 1], settle)
-        kappa = phi[n_move - 1] + settle_travel(dphi[n_move - 1], ddphi[n_move - 1], settle, order)
-        residual[b, j] = kappa
-        # q - goal = amplitude (phi - offset); landing aims at qbar = goal - kappa amplitude, which makes
-        # q(end) - goal = amplitude (kappa - kappa) = 0; the paper aims at the goal (offset 0)
-        if land:
-            amplitude = (start[b, j] - goal[b, j]) / (1.0 - kappa)
-            offset = kappa
-        else:
-            amplitude = start[b, j] - goal[b, j]
-            offset = 0.0
-        aim[b, j] = goal[b, j] - offset * amplitude
-        q_f = goal[b, j] + amplitude * (phi[n_move - 1] - offset)
-        v_f = amplitude * dphi[n_move - 1]
-        a_f = amplitude * ddphi[n_move - 1]
-        j_f = amplitude * dddphi[n_move - 1]
-        for k in range(n_samples):
-            if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
-                q[b, k, j] = goal[b, j] + amplitude * (phi[k] - offset)
-                qd[b, k, j] = amplitude * dphi[k]
-                qdd[b, k, j] = amplitude * ddphi[k]
-                qddd[b, k, j] = amplitude * dddphi[k]
-            elif settle == 0.0:
-                q[b, k, j] = q_f
-                qd[b, k, j] = v_f
-                qdd[b, k, j] = a_f
-                qddd[b, k, j] = j_f
-            else:
-                x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
-                dq, v, acc = settle_state(v_f, a_f, settle, order, x)
-                q[b, k, j] = q_f + dq
-                qd[b, k, j] = v
-                qdd[b, k, j] = acc
-                qddd[b, k, j] = settle_jerk(v_f, a_f, settle, order, x)
+            x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
+            dq, v, acc = settle_state(v_f, a_f, settle, order, x)
+            q[b, k, j] = q_f + dq
+            qd[b, k, j] = v
+            qdd[b, k, j] = acc
+            qddd[b, k, j] = settle_jerk(v_f, a_f, settle, order, x)
+
+
+@nb.njit(cache=True)
+def _reach_kernel_serial(
+    start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+):  # noqa: E501  # pragma: no cover
+    for column in range(start.shape[0] * start.shape[1]):
+        _fill_column(
+            column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+        )  # noqa: E501
+
+
+@nb.njit(cache=True, parallel=True)
+def _reach_kernel_parallel(
+    start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+):  # noqa: E501  # pragma: no cover
+    for column in nb.prange(start.shape[0] * start.shape[1]):
+        _fill_column(
+            column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+        )  # noqa: E501
 
 
 def substeps_per_sample(sigma: FloatArray, p0: FloatArray, rate: float, lag: FloatArray | None = None) -> np.ndarray:
@@ -194,14 +221,17 @@ def sample_motion(
     q, qd, qdd, qddd = np.empty(shape), np.empty(shape), np.empty(shape), np.empty(shape)
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
-    _reach_kernel(
+    substeps = substeps_per_sample(sigma, p0, rate, lag)
+    # one motion's work never waits on a thread pool: the pool only pays off for large batches
+    kernel = _reach_kernel_parallel if int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK else _reach_kernel_serial
+    kernel(
         np.ascontiguousarray(start),
         np.ascontiguousarray(goal),
         sigma,
         np.ascontiguousarray(p0),
         np.ascontiguousarray(c0),
         lag,
-        substeps_per_sample(sigma, p0, rate, lag),
+        substeps,
         t_out,
         1.0 / rate,
         duration,
