@@ -25,7 +25,7 @@ from mvreach._checks import FloatArray, as_positions, positive_scalar
 from mvreach.gains import solve_gains
 from mvreach.law import FeedbackLaw
 from mvreach.rollout import reach
-from mvreach.settle import landing_acceleration, landing_jerk
+from mvreach.settle import landing_acceleration, landing_rates
 
 
 class ReachController:
@@ -86,6 +86,31 @@ class ReachController:
         self.lag = plan.lag
         self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.aim, plan.weights, lag=plan.lag))
         self._latched: tuple[float, FloatArray, FloatArray, FloatArray] | None = None
+        self._phase = np.empty(self.law.n_joints)
+
+    def step(
+        self, t: float, q: FloatArray, qd: FloatArray, qdd: FloatArray | None = None, out: FloatArray | None = None
+    ) -> FloatArray:
+        """The controller for one state, compiled and unchecked, for 1-10 kHz control loops.
+
+        Same value as ``controller(t, q, qd, qdd)``, but ``q``, ``qd`` (and ``qdd`` with a lag) must be float64
+        arrays of shape (n,) and are not checked; ``out`` (n,), if given, receives the output and is returned.
+        Calls must come in increasing time, as for ``__call__`` (the two share the latched settling plan).
+        """
+        if out is None:
+            out = np.empty(self.law.n_joints)
+        if t < self.duration:
+            return self.law.step(t, q, qd, qdd, out)
+        end = self.duration + self.settle
+        if self.settle == 0.0 or t >= end:
+            out[:] = 0.0
+            return out
+        if self._latched is None:
+            acceleration = qdd.copy() if qdd is not None else self.law.step(self.duration, q, qd)
+            self._latched = (t, q.copy(), qd.copy(), acceleration)
+        start_time, q0, v0, a0 = self._latched
+        self._phase[:] = (t - start_time) / (end - start_time)
+        return landing_rates(q0, v0, a0, self.goal, end - start_time, self._phase, self.lag, out)
 
     def reset(self) -> None:
         """Forget the latched settling plan (to run the controller again from t = 0)."""
@@ -115,7 +140,4 @@ class ReachController:
         if q0.shape != q_array.shape:
             raise ValueError(f"q must keep the shape {q0.shape} it had when the settling phase began")
         remaining, x = end - start_time, (time - start_time) / (end - start_time)
-        planned = landing_acceleration(q0, v0, a0, self.goal, remaining, x)
-        if not self.law.has_lag:
-            return planned
-        return np.asarray(planned + self.lag * landing_jerk(q0, v0, a0, self.goal, remaining, x))
+        return landing_acceleration(q0, v0, a0, self.goal, remaining, x, lag=self.lag)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -10,6 +11,32 @@ from mvreach.gains import Gains
 
 #: Times this far outside [0, t_f] [s, relative to t_f] are clamped to the interval; beyond it, rejected.
 _TIME_SLACK = 1e-9
+
+
+@nb.njit(cache=True)
+def law_step(t, step, values, slopes, qbar, q, qd, qdd, out):  # pragma: no cover - numba
+    """u of every joint at time ``t`` (clamped to the grid) into ``out`` (n,); see :meth:`FeedbackLaw.step`.
+
+    ``values`` and ``slopes`` (N, n, 4) hold (K_e, K_v, K_a, f) and their time derivatives on the uniform grid
+    of spacing ``step`` [s]; cubic Hermite interpolation between nodes, as in :meth:`FeedbackLaw.__call__`.
+    """
+    last = values.shape[0] - 1
+    position = min(max(t / step, 0.0), float(last))
+    index = min(int(position), last - 1)
+    x = position - index
+    h00, h10 = (1.0 + 2.0 * x) * (1.0 - x) ** 2, x * (1.0 - x) ** 2
+    h01, h11 = x * x * (3.0 - 2.0 * x), x * x * (x - 1.0)
+    for j in range(q.shape[0]):
+        gain = np.empty(4)
+        for c in range(4):
+            gain[c] = (
+                h00 * values[index, j, c]
+                + h10 * step * slopes[index, j, c]
+                + h01 * values[index + 1, j, c]
+                + h11 * step * slopes[index + 1, j, c]
+            )
+        out[j] = -gain[0] * (q[j] - qbar[j]) - gain[1] * qd[j] - gain[2] * qdd[j] - gain[3]
+    return out
 
 
 class FeedbackLaw:
@@ -55,6 +82,9 @@ class FeedbackLaw:
         self._slopes = np.concatenate([gains.feedback_rate, gains.feedforward_rate[..., None]], axis=-1).reshape(
             -1, 4 * n
         )
+        self._grid_step = float(gains.t[1] - gains.t[0])
+        self._step_values = np.ascontiguousarray(self._values.reshape(-1, n, 4))
+        self._step_slopes = np.ascontiguousarray(self._slopes.reshape(-1, n, 4))
 
     @property
     def n_joints(self) -> int:
@@ -88,6 +118,22 @@ class FeedbackLaw:
     def position_gain(self, t: float | ArrayLike) -> FloatArray:
         """Position gain ``g_i(t)`` [1/s^2]: shape (n,) for a scalar time, (K, n) for times of shape (K,)."""
         return np.asarray(self.feedback(t)[..., 0])
+
+    def step(
+        self, t: float, q: FloatArray, qd: FloatArray, qdd: FloatArray | None = None, out: FloatArray | None = None
+    ) -> FloatArray:
+        """The law for one state, compiled and unchecked, for 1-10 kHz control loops.
+
+        Same value as ``law(t, q, qd, qdd)`` (to rounding), but ``q``, ``qd`` (and ``qdd`` with a lag) must be
+        float64 arrays of shape (n,) and are not checked; ``t`` [s] is clamped to [0, t_f]. ``out`` (n,), if
+        given, receives u and is returned, so a loop allocates nothing. Use ``law(...)`` for checked input.
+        """
+        if out is None:
+            out = np.empty(self.n_joints)
+        return law_step(
+            float(t), self._grid_step, self._step_values, self._step_slopes, self._qbar, q, qd,
+            qd if qdd is None else qdd, out,
+        )  # fmt: skip
 
     def _check_times(self, t: ArrayLike) -> FloatArray:
         """Times (K,) in [0, t_f] (a hair past t_f is clamped to it), or ValueError naming ``t``."""

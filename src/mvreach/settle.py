@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numba as nb
 import numpy as np
+from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray
 
@@ -70,8 +71,36 @@ def settle_travel(v0: float, a0: float, duration: float, order: float) -> float:
     return duration * (v0 / (order + 1.0) + slope / ((order + 1.0) * (order + 2.0)))
 
 
+@nb.njit(cache=True)
+def landing_rates(position, velocity, acceleration, goal, remaining, x, lag, out):  # pragma: no cover - numba
+    """Acceleration + ``lag`` x jerk of :func:`landing_acceleration` for flat (K,) arrays, into ``out`` (K,).
+
+    ``x`` and ``lag`` are (K,) too. With ``lag = 0`` it is the planned acceleration; with a lag it is the
+    command ``u = a + lag j`` that makes a lagged plant ``d(qdd)/dt = (u - qdd) / lag`` follow the plan exactly.
+    """
+    for i in range(position.shape[0]):
+        v0, a0, xi = velocity[i], acceleration[i], x[i]
+        order = settle_order(v0, a0, remaining)
+        miss = goal[i] - position[i] - settle_travel(v0, a0, remaining, order)
+        planned = settle_state(v0, a0, remaining, order, xi)[2]
+        planned += miss * (60.0 * xi - 180.0 * xi * xi + 120.0 * xi**3) / (remaining * remaining)
+        if lag[i] > 0.0:
+            jerk = (
+                settle_jerk(v0, a0, remaining, order, xi) + miss * (60.0 - 360.0 * xi + 360.0 * xi * xi) / remaining**3
+            )
+            planned += lag[i] * jerk
+        out[i] = planned
+    return out
+
+
 def landing_acceleration(
-    position: FloatArray, velocity: FloatArray, acceleration: FloatArray, goal: FloatArray, remaining: float, x: float
+    position: ArrayLike,
+    velocity: ArrayLike,
+    acceleration: ArrayLike,
+    goal: ArrayLike,
+    remaining: float,
+    x: ArrayLike,
+    lag: ArrayLike = 0.0,
 ) -> FloatArray:
     """Acceleration [rad/s^2] at phase fraction ``x`` of a settling phase that starts from the state
     (position, velocity, acceleration) and ends at rest at ``goal`` after ``remaining`` seconds.
@@ -80,26 +109,12 @@ def landing_acceleration(
     ``miss (10 x^3 - 15 x^4 + 6 x^5)`` that makes up the ``miss`` between ``goal`` and where the blend alone
     would stop; the quintic starts and ends with zero velocity and acceleration, so continuity at the switch
     and rest at the end are kept. On the nominal motion of :func:`mvreach.reach` the miss is zero and this is
-    reach()'s settling phase; after a perturbation it still lands at ``goal``. Arrays broadcast.
+    reach()'s settling phase; after a perturbation it still lands at ``goal``. Arrays broadcast. With ``lag``
+    [s] > 0 it returns the command ``a + lag j`` of a lagged plant instead (``j`` the plan's jerk).
     """
-    order, miss = _landing_plan(position, velocity, acceleration, goal, remaining)
-    blend = np.vectorize(settle_state)(velocity, acceleration, remaining, order, x)[2]
-    return np.asarray(blend + miss * (60.0 * x - 180.0 * x * x + 120.0 * x**3) / (remaining * remaining))
-
-
-def landing_jerk(
-    position: FloatArray, velocity: FloatArray, acceleration: FloatArray, goal: FloatArray, remaining: float, x: float
-) -> FloatArray:
-    """Jerk [rad/s^3] of the settling phase of :func:`landing_acceleration` at phase fraction ``x``."""
-    order, miss = _landing_plan(position, velocity, acceleration, goal, remaining)
-    blend = np.vectorize(settle_jerk)(velocity, acceleration, remaining, order, x)
-    return np.asarray(blend + miss * (60.0 - 360.0 * x + 360.0 * x * x) / remaining**3)
-
-
-def _landing_plan(
-    position: FloatArray, velocity: FloatArray, acceleration: FloatArray, goal: FloatArray, remaining: float
-) -> tuple[FloatArray, FloatArray]:
-    """Blend order and the position miss that the minimum-jerk quintic makes up."""
-    order = np.vectorize(settle_order)(velocity, acceleration, remaining)
-    travel = np.vectorize(settle_travel)(velocity, acceleration, remaining, order)
-    return order, goal - position - travel
+    values = (position, velocity, acceleration, goal, x, lag)
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in values))
+    p, v, a, g, phase, lags = (np.ascontiguousarray(array).ravel() for array in arrays)
+    out = np.empty(p.shape[0])
+    landing_rates(p, v, a, g, float(remaining), phase, lags, out)
+    return out.reshape(arrays[0].shape)

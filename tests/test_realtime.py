@@ -1,0 +1,41 @@
+"""The compiled, unchecked step APIs of FeedbackLaw and ReachController give the checked calls' values."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mvreach as mr
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_law_step_equals_the_checked_call(lag):
+    rng = np.random.default_rng(5)
+    goal = rng.uniform(-1, 1, 7)
+    law = mr.FeedbackLaw(mr.solve_gains(rng.uniform(0.1, 0.4, 7), 0.9, goal, lag=lag))
+    out = np.empty(7)
+    for t in np.concatenate([[0.0, 0.9], rng.uniform(0.0, 0.9, 50), law.gains.t[::37]]):
+        q, qd, qdd = rng.normal(size=(3, 7))
+        expected = law(float(t), q, qd, qdd if lag else None)
+        result = law.step(float(t), q, qd, qdd if lag else None, out=out)
+        assert result is out
+        np.testing.assert_allclose(result, expected, rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_controller_step_equals_the_checked_call_over_a_pushed_run(lag):
+    start, goal, dt = np.zeros(3), np.array([0.5, -0.3, 0.8]), 1e-3
+    fast = mr.ReachController(start, goal, 0.8, sigma=[0.2, 0.3, 0.15], lag=lag)
+    checked = mr.ReachController(start, goal, 0.8, sigma=[0.2, 0.3, 0.15], lag=lag)
+    q, qd, qdd, out = start.copy(), np.zeros(3), np.zeros(3), np.empty(3)
+    for k in range(1150):
+        t = k * dt
+        if k == 400:
+            qd = qd + 0.3
+        u = fast.step(t, q, qd, qdd if lag else None, out)
+        np.testing.assert_allclose(u, checked(t, q, qd, qdd if lag else None), rtol=1e-12, atol=1e-12)
+        if lag:
+            q, qd, qdd = q + qd * dt, qd + qdd * dt, qdd + (u - qdd) * dt / lag
+        else:
+            q, qd = q + qd * dt + 0.5 * u * dt**2, qd + u * dt
+    assert np.abs(q - goal).max() < 2e-3
