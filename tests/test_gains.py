@@ -300,7 +300,9 @@ def test_proposition1_residual_detects_a_wrong_gain():
     """proposition1_residual() is not identically 0: perturbing the stored ratio Pn by 1e-6 shows up."""
     sigma, duration, goal, weights = case(5, 2, "rest")
     gains = mr.solve_gains(sigma, duration, goal, weights)
-    broken = dataclasses.replace(gains, ratio_p=gains.ratio_p * (1.0 + 1e-6))
+    arrays = {name: getattr(gains, name) for name in mr.gains.TABLES}
+    arrays["ratio_p"] = gains.ratio_p * (1.0 + 1e-6)
+    broken = dataclasses.replace(gains, tables=lambda: arrays)
     assert np.abs(broken.proposition1_residual()).min() > 0.9e-6
 
 
@@ -422,3 +424,34 @@ def test_long_horizon_position_gain_reaches_the_riccati_fixed_point(name):
     # and not there yet near the end: the test can distinguish the transient
     near = (duration - gains.t)[:, None] / sigma < 2.0
     assert relative[near].max() > 0.1
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.04])
+def test_banked_universal_curves_equal_the_direct_integration(monkeypatch, lag):
+    """solve_gains samples cached universal curves (mvreach.universal); integrating the gain ODEs directly on
+    the grid gives the same gains (two ways to the same answer), goal velocities included for lag 0."""
+    rng = np.random.default_rng(17)
+    for _ in range(4):
+        n = 3
+        sigma = rng.uniform(0.05, 0.5, n)
+        duration = float(rng.uniform(0.2, 2.0))
+        goal = rng.uniform(-1, 1, 2 * n if lag == 0.0 else n)
+        weights = np.concatenate([rng.uniform(0.5, 2, n), rng.uniform(1e-3, 1, n)])
+        banked = mr.solve_gains(sigma, duration, goal, weights, lag=lag)
+        with monkeypatch.context() as patch:
+            patch.setattr(mr.gains, "_banked_gains", lambda *args: None)
+            direct = mr.solve_gains(sigma, duration, goal, weights, lag=lag)
+        for name in mr.gains.TABLES:
+            a, b = getattr(banked, name), getattr(direct, name)
+            if b.size == 0:
+                continue
+            scale = np.maximum(np.abs(b).max(axis=0), 1e-300)
+            tolerance = 1e-7 if name.endswith("rate") else 1e-9  # Hermite slopes are one order less accurate
+            assert (np.abs(a - b).max(axis=0) / scale).max() < tolerance, name
+
+
+def test_curves_too_long_to_bank_fall_back_to_direct_integration():
+    """A velocity weight 1e8 times smaller than the position weight needs a tiny step: not banked, still right."""
+    gains = mr.solve_gains([0.2], 0.3, [1.0], weights=[1.0, 1e-8])
+    assert mr.universal.PAPER.entry(0.04 / 1e-8) is None
+    assert np.abs(gains.proposition1_residual()).max() < 1e-8

@@ -17,7 +17,8 @@ def hand_path_summary(arm_name, count=100, seed=0):
     start, goal = random_postures(arm, count, rng), random_postures(arm, count, rng)
     with warnings.catch_warnings():
         warnings.simplefilter("error", mr.JointLimitWarning)
-        motion = mr.reach(start, goal, 1.0, sigma=0.2, arm=arm, rate=200.0)
+        # full-range random postures in 1 s exceed the URDF speed limits: these tests are about the path
+        motion = mr.reach(start, goal, 1.0, sigma=0.2, arm=arm, rate=200.0, max_velocity=np.inf)
     deviations = [mr.metrics.max_deviation_ratio(path) for path in motion.hand]
     peaks = [mr.metrics.peak_time_ratio(motion.t, mr.metrics.speed(motion.t, path), 1.0) for path in motion.hand]
     return arm, start, goal, motion, np.array(deviations), np.array(peaks)

@@ -18,6 +18,10 @@ FloatArray = NDArray[np.float64]
 
 def as_float_array(name: str, value: ArrayLike) -> FloatArray:
     """Convert ``value`` to a finite float64 array, or raise naming ``name``."""
+    if type(value) is np.ndarray and value.dtype == np.float64:  # the common case, without conversions
+        if not np.isfinite(value).all():
+            raise ValueError(f"{name} must be finite (no NaN or inf), got {value}")
+        return value
     if value is None:
         raise TypeError(f"{name} must be an array of numbers, got None")
     if isinstance(value, str | bytes):
@@ -26,7 +30,7 @@ def as_float_array(name: str, value: ArrayLike) -> FloatArray:
         array = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as error:
         raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}") from error
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise ValueError(f"{name} must be finite (no NaN or inf), got {array}")
     return array
 
@@ -81,7 +85,7 @@ def positive_per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | 
         array = np.broadcast_to(array, shape)
     except ValueError as error:
         raise ValueError(f"{name} must be {accepted} with n = {n_joints}, got shape {array.shape}") from error
-    if np.any(array <= 0.0):
+    if (array <= 0.0).any():
         raise ValueError(f"{name} must be > 0 for every joint, got {array}")
     return np.ascontiguousarray(array, dtype=np.float64)
 

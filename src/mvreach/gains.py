@@ -8,20 +8,49 @@ shrink like ``exp(-(t_f - t) / sigma)`` (Proposition 1) while the law's position
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, positive_per_joint, positive_scalar
+from mvreach.gain_tables import fill_lagged, fill_paper
 from mvreach.profile import LAG_STATES, gain_profiles, lag_gain_slopes, lag_riccati, lag_tau_step, tau_step
+from mvreach.universal import LAGGED, PAPER
 from mvreach.weights import check_lag, check_lag_ratio, check_weights
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
 
 
-@dataclass(frozen=True)
+#: The arrays of :class:`Gains` computed on first access (all at once, from one table function).
+TABLES: tuple[str, ...] = (
+    "k",
+    "k0",
+    "ratio_r",
+    "ratio_p",
+    "log_k2",
+    "ratio_m",
+    "ratio_w",
+    "feedback",
+    "feedback_rate",
+    "feedforward",
+    "feedforward_rate",
+    "riccati",
+)
+
+
+def _table(name: str) -> property:
+    def read(self: Gains) -> FloatArray:
+        return self._computed[name]
+
+    read.__doc__ = f"``{name}``: see the class docstring (computed on first access)."
+    return property(read)
+
+
+@dataclass(frozen=True, eq=False)
 class Gains:
     """Gains of the minimum-variance law on a time grid.
 
@@ -64,25 +93,38 @@ class Gains:
     riccati : ndarray, shape (N, n, 6)
         With lag > 0 the normalised Riccati states (Q11, Q12, Q13, Q22, Q23, log P33) of eq. L10; empty
         (shape (N, n, 0)) for lag 0.
+    tables : callable
+        Returns the dict of the arrays above (:data:`TABLES`); called once, on first access to any of them, so
+        that planning a law costs little until its gains are read (:func:`solve_gains`).
     """
 
     t: FloatArray
-    k: FloatArray
-    k0: FloatArray
     sigma: FloatArray
     weights: FloatArray
     goal: FloatArray
-    ratio_r: FloatArray
-    ratio_p: FloatArray
-    log_k2: FloatArray
-    ratio_m: FloatArray
-    ratio_w: FloatArray
     lag: FloatArray
-    feedback: FloatArray
-    feedback_rate: FloatArray
-    feedforward: FloatArray
-    feedforward_rate: FloatArray
-    riccati: FloatArray
+    tables: Callable[[], dict[str, FloatArray]] = field(repr=False)
+
+    @cached_property
+    def _computed(self) -> dict[str, FloatArray]:
+        arrays = self.tables()
+        missing = set(TABLES) - set(arrays)
+        if missing:
+            raise ValueError(f"Gains.tables() must return every array of TABLES, missing {sorted(missing)}")
+        return arrays
+
+    k = _table("k")
+    k0 = _table("k0")
+    ratio_r = _table("ratio_r")
+    ratio_p = _table("ratio_p")
+    log_k2 = _table("log_k2")
+    ratio_m = _table("ratio_m")
+    ratio_w = _table("ratio_w")
+    feedback = _table("feedback")
+    feedback_rate = _table("feedback_rate")
+    feedforward = _table("feedforward")
+    feedforward_rate = _table("feedforward_rate")
+    riccati = _table("riccati")
 
     @property
     def n_joints(self) -> int:
@@ -109,7 +151,7 @@ class Gains:
     @property
     def has_lag(self) -> bool:
         """True for the smooth-onset law (lag > 0)."""
-        return bool(np.any(self.lag > 0.0))
+        return bool((self.lag > 0.0).any())
 
     def proposition1_residual(self) -> FloatArray:
         """Relative residual of Proposition 1, shape (N, n).
@@ -207,8 +249,8 @@ def solve_gains(
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
     check_lag_ratio(lags, s)
-    lagged = bool(np.any(lags > 0.0))
-    if lagged and np.any(vbar != 0.0):
+    lagged = bool((lags > 0.0).any())
+    if lagged and (vbar != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
     a, b = d[:n], d[n : 2 * n]
@@ -220,7 +262,11 @@ def solve_gains(
         if isinstance(n_intervals, bool) or not isinstance(n_intervals, int | np.integer) or n_intervals < 1:
             raise ValueError(f"n_intervals must be a positive integer, got {n_intervals!r}")
         intervals = int(n_intervals)
-    t = np.linspace(0.0, t_f, intervals + 1)
+    t: FloatArray = np.arange(intervals + 1, dtype=np.float64) * (t_f / intervals)  # linspace, cheaper
+    t[-1] = t_f
+    banked = _banked_gains(t, s, d, qbar, vbar, lags)
+    if banked is not None:
+        return banked
     if lagged:
         return _lag_gains(t, s, d, qbar, lags)
     states = np.empty((t.shape[0], n, 6))
@@ -230,7 +276,7 @@ def solve_gains(
     dr_dt = -(2.0 * ratio_p - 0.5 * ratio_r**2) / s  # forward time (tau runs backward, scaled by sigma)
     dm_dt = -(ratio_w - ratio_m * ratio_r) / s
     zeros = np.zeros_like(ratio_r)
-    return Gains(
+    return _eager(
         t=t,
         k=k,
         k0=k0_parts.sum(axis=1),
@@ -249,6 +295,52 @@ def solve_gains(
         feedforward_rate=0.5 * dm_dt * vbar / s,
         riccati=np.empty((t.shape[0], n, 0)),
     )
+
+
+def _banked_gains(
+    t: FloatArray, s: FloatArray, d: FloatArray, qbar: FloatArray, vbar: FloatArray, lags: FloatArray
+) -> Gains | None:
+    """The gains from the banked universal curves (:mod:`mvreach.universal`), or None where a curve cannot be
+    banked (then :func:`solve_gains` integrates directly; both paths give the same gains to about 1e-9)."""
+    n = s.shape[0]
+    lagged = bool((lags > 0.0).any())
+    bank = LAGGED if lagged else PAPER
+    p0 = s**2 * d[:n] / d[n : 2 * n]
+    c0 = d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n)
+    ratio = lags / s
+    entries = [bank.entry(*key) for key in zip(p0.tolist(), c0.tolist(), ratio.tolist(), strict=True)]
+    if None in entries:
+        return None
+    table = bank.bank
+    offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
+    if table.shape[0] < (offsets + rows).max():
+        return None  # the bank was emptied while these curves were added (memory cap): integrate directly
+    size = t.shape[0]
+    table_args = (table, offsets, rows, steps, t, s)
+
+    def tables() -> dict[str, FloatArray]:
+        k0, feedback, rates = np.empty(size), np.empty((size, n, 3)), np.empty((size, n, 3))
+        zeros = np.zeros((size, n))
+        if lagged:
+            k, riccati, log_k2 = np.empty((size, n, 6)), np.empty((size, n, LAG_STATES)), np.empty((size, n))
+            fill_lagged(*table_args, d[:n], lags, qbar, k, k0, riccati, feedback, rates, log_k2)
+            return {"k": k, "k0": k0, "ratio_r": 2.0 * s**2 * feedback[..., 0], "ratio_p": zeros, "log_k2": log_k2,
+                    "ratio_m": zeros, "ratio_w": zeros, "feedback": feedback, "feedback_rate": rates,
+                    "feedforward": zeros, "feedforward_rate": zeros, "riccati": riccati}  # fmt: skip
+        k, ratios, ff = np.empty((size, n, 5)), np.empty((5, size, n)), np.empty((2, size, n))
+        fill_paper(*table_args, d[:n], d[n:], qbar, vbar, k, k0, ratios, feedback, rates, ff)
+        return {"k": k, "k0": k0, "ratio_r": ratios[0], "ratio_p": ratios[1], "log_k2": ratios[2],
+                "ratio_m": ratios[3], "ratio_w": ratios[4], "feedback": feedback, "feedback_rate": rates,
+                "feedforward": ff[0], "feedforward_rate": ff[1], "riccati": np.empty((size, n, 0))}  # fmt: skip
+
+    return Gains(t, s, d, np.concatenate([qbar, vbar]), lags, tables)
+
+
+def _eager(
+    t: FloatArray, sigma: FloatArray, weights: FloatArray, goal: FloatArray, lag: FloatArray, **arrays: FloatArray
+) -> Gains:
+    """Gains whose arrays were computed already (the direct integration paths)."""
+    return Gains(t, sigma, weights, goal, lag, lambda: arrays)
 
 
 def _lag_gains(t: FloatArray, s: FloatArray, d: FloatArray, qbar: FloatArray, lags: FloatArray) -> Gains:
@@ -272,7 +364,7 @@ def _lag_gains(t: FloatArray, s: FloatArray, d: FloatArray, qbar: FloatArray, la
     scale = a * np.exp(log_p33)
     k = np.stack([q11, q22 * s**2, np.ones_like(q11) * s**4, 2 * q12 * s, 2 * q13 * s**2, 2 * q23 * s**3], axis=-1)
     k = k * scale[..., None]
-    return Gains(
+    return _eager(
         t=t,
         k=k,
         k0=np.sum(k[..., 0] * qbar**2, axis=1),

@@ -7,7 +7,7 @@ Each step of length dt draws independent standard normals xi and updates, for ev
 with u = law(t, q, qd) evaluated at the start of the step (the Ito convention). With a lag (docs/lag_law.md)
 the noise enters the command and passes the lag:
 
-    q  <- q + qd dt,        qd <- qd + qdd dt,        qdd <- qdd + (u - qdd) / lag dt + sqrt(sigma) |u| / lag sqrt(dt) xi.
+    q <- q + qd dt,    qd <- qd + qdd dt,    qdd <- qdd + (u - qdd) / lag dt + sqrt(sigma) |u| / lag sqrt(dt) xi.
 
 The law is the paper's,
 aimed at ``goal`` with zero goal velocity, over the movement [0, t_f]. The endpoint distribution is

@@ -261,7 +261,7 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
 @nb.njit(cache=True, inline="always")
 def _lag_gain_slopes(row, inv_lag):  # pragma: no cover - numba
     """dQ13/dtau and dQ23/dtau at a stored node (reverse time)."""
-    q11, q12, q13, q22, q23 = row[0], row[1], row[2], row[3], row[4]
+    q12, q13, q22, q23 = row[1], row[2], row[3], row[4]
     g = 2.0 * q23 - 2.0 * inv_lag - 1.0
     relax = 1.0 + inv_lag
     return q12 - relax * q13 - g * q13, q13 + q22 - relax * q23 - g * q23

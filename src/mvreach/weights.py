@@ -30,7 +30,7 @@ def check_weights(
     the acceleration weights are 0: the cost is then the paper's in the limit lag -> 0, with no boundary
     layer at t_f.
     """
-    lagged = lag is not None and bool(np.any(lag > 0.0))
+    lagged = lag is not None and bool((lag > 0.0).any())
     sizes = (2 * n_joints, 3 * n_joints) if lagged else (2 * n_joints,)
     if weights is None:
         values = default_weights(n_joints)
@@ -65,8 +65,10 @@ def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatA
     A scalar or one value per joint, each >= 0; either every joint has lag 0 (the paper's law) or every joint
     has lag > 0 (the lagged law of docs/lag_law.md): a motion does not mix the two.
     """
-    array = as_float_array("lag", lag)
     shape = (n_joints,) if batch is None else (batch, n_joints)
+    if isinstance(lag, float | int) and lag == 0 and not isinstance(lag, bool):  # the paper's law, fast
+        return np.zeros(shape)
+    array = as_float_array("lag", lag)
     accepted = "a scalar or shape (n,)" + ("" if batch is None else " or (B, n)")
     if array.ndim > len(shape):
         raise ValueError(f"lag must be {accepted} with n = {n_joints}, got shape {array.shape}")
@@ -74,10 +76,10 @@ def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatA
         array = np.broadcast_to(array, shape)
     except ValueError as error:
         raise ValueError(f"lag must be {accepted} with n = {n_joints}, got shape {array.shape}") from error
-    if np.any(array < 0.0):
+    if (array < 0.0).any():
         raise ValueError(f"lag must be >= 0 [s] for every joint, got {array}")
     zero = array == 0.0
-    if np.any(zero.any(axis=-1) & ~zero.all(axis=-1)):
+    if (zero.any(axis=-1) & ~zero.all(axis=-1)).any():
         raise ValueError(f"lag must be 0 for every joint or > 0 for every joint of a motion, got {array}")
     return np.ascontiguousarray(array, dtype=np.float64)
 
@@ -90,8 +92,11 @@ MIN_LAG_RATIO = 1e-3
 
 def check_lag_ratio(lag: FloatArray, sigma: FloatArray) -> None:
     """ValueError naming ``lag`` where ``0 < lag < MIN_LAG_RATIO * sigma`` (arrays of one shape)."""
-    short = (lag > 0.0) & (lag < MIN_LAG_RATIO * sigma)
-    if np.any(short):
+    positive = lag > 0.0
+    if not positive.any():
+        return
+    short = positive & (lag < MIN_LAG_RATIO * sigma)
+    if short.any():
         raise ValueError(
             f"lag must be 0 or at least {MIN_LAG_RATIO:g} x sigma, got lag {lag[short].min():g} s for sigma "
             f"{sigma[short][np.argmin(lag[short])]:g}: so short a lag is the paper's law to within about 1e-4 of "

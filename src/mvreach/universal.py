@@ -1,0 +1,206 @@
+"""The universal gain profiles, integrated once per parameter set and cached in memory.
+
+DESIGN.md section 2: in reverse dimensionless time tau = (t_f - t) / sigma the gains of a joint depend on tau
+and on the dimensionless weights only (P0 = sigma^2 a / b for the paper's law; also C0 and the lag ratio for
+the lag law, docs/lag_law.md), not on t_f. A movement of any duration uses the first t_f / sigma of one
+curve. So each curve is integrated once, from tau = 0 until it reaches its steady state (the Riccati fixed
+point, where the states change by less than 1e-13 relative per unit tau), with the classical RK4 step
+of :mod:`mvreach.profile`, and kept in a bank. A gain at any tau is then a cubic Hermite interpolation
+between two bank rows, with the exact slopes from the ODEs; past the steady state the states continue along
+their last slope (constant for the ratios; linear for log P33 and for the goal-velocity parts M, W, whose
+linearised flow is nilpotent there). Curves that would need more than :data:`MAX_ROWS` rows (extreme weight
+ratios or lags far below sigma) are not banked: callers integrate them directly.
+
+Columns of the paper's bank: R, Pn, L + tau/2, M, W and the integrals I_RR, I_RM, I_MM of
+``exp(L) R R``, ``exp(L) R M``, ``exp(L) M M`` over tau, which give k0 (eq. 50) for any goal (see
+:mod:`mvreach.profile`). Columns of the lag bank: Q11, Q12, Q13, Q22, Q23, log P33 (eq. L10).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import numba as nb
+import numpy as np
+
+from mvreach._checks import FloatArray
+from mvreach.profile import LAG_STATES, _lag_rhs, lag_tau_step, tau_step
+
+#: Columns of the paper's bank.
+PAPER_STATES = 8
+#: Largest number of rows one curve may take; beyond it the caller integrates directly.
+MAX_ROWS = 400_000
+#: The banks are emptied when they would hold more than this many floats (about 256 MB).
+MAX_BANK_FLOATS = 32_000_000
+#: Relative change per unit tau below which a curve counts as steady.
+_STEADY = 1e-13
+
+
+@nb.njit(cache=True, inline="always")
+def _paper_rhs(y, tau, out):  # pragma: no cover - numba
+    r, p, log_k2, m_v, w_v = y[0], y[1], y[2] - 0.5 * tau, y[3], y[4]
+    decay = math.exp(log_k2)
+    out[0] = 2.0 * p - 0.5 * r * r
+    out[1] = p * (1.0 - 2.0 * r)
+    out[2] = r - 0.5
+    out[3] = w_v - m_v * r
+    out[4] = w_v * (1.0 - r) - 0.5 * m_v * r
+    out[5] = decay * r * r
+    out[6] = decay * r * m_v
+    out[7] = decay * m_v * m_v
+
+
+@nb.njit(cache=True, inline="always")
+def _settles(lag_law, column):  # pragma: no cover - numba
+    """True for the columns that become constant at steady state (the ratios and the integrals); the log
+    columns and the goal-velocity parts M, W keep a constant slope there."""
+    return column < 5 if lag_law else column in (0, 1, 5, 6, 7)
+
+
+@nb.njit(cache=True)
+def _integrate(lag_law, p0, c0, inv_lag, h, out):  # pragma: no cover - numba
+    """Fill ``out`` (rows, k) from tau = 0 with step h until steady; returns the rows used (0: not steady)."""
+    k = out.shape[1]
+    y = np.empty(k)
+    k1, k2, k3, k4, tmp = np.empty(k), np.empty(k), np.empty(k), np.empty(k), np.empty(k)
+    if lag_law:
+        lag_n = 1.0 / inv_lag
+        p33 = lag_n * lag_n / p0 + c0
+        y[:] = 0.0
+        y[0], y[3], y[4], y[5] = 1.0 / p33, 1.0 / (p0 * p33), lag_n / (p0 * p33), math.log(p33)
+    else:
+        y[:] = 0.0
+        y[1], y[3] = p0, -2.0
+    out[0] = y
+    for i in range(1, out.shape[0]):
+        tau = (i - 1) * h
+        for stage in range(4):
+            if stage == 0:
+                tmp[:] = y
+                t_stage, dest = tau, k1
+            elif stage == 1:
+                tmp[:] = y + 0.5 * h * k1
+                t_stage, dest = tau + 0.5 * h, k2
+            elif stage == 2:
+                tmp[:] = y + 0.5 * h * k2
+                t_stage, dest = tau + 0.5 * h, k3
+            else:
+                tmp[:] = y + h * k3
+                t_stage, dest = tau + h, k4
+            if lag_law:
+                _lag_rhs(tmp, inv_lag, dest)
+            else:
+                _paper_rhs(tmp, t_stage, dest)
+        change = 0.0
+        for c in range(k):
+            before = y[c]
+            y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
+            if _settles(lag_law, c):  # the change actually made (the ODE's rounding floor is ~1e-13)
+                change = max(change, abs(y[c] - before) / (h * max(1.0, abs(y[c]))))
+        out[i] = y
+        if change < _STEADY and i > 10:
+            return i + 1
+    return 0
+
+
+@nb.njit(cache=True)
+def sample(lag_law, bank, offset, rows, h, tau, out, scratch):  # pragma: no cover - numba
+    """States and their tau-slopes at ``tau`` from one banked curve: ``out`` (2, k) = (values, slopes);
+    ``scratch`` is (2, k) workspace."""
+    k = bank.shape[1]
+    y0, y1 = bank[offset + min(int(tau / h), rows - 1)], bank[offset + min(int(tau / h) + 1, rows - 1)]
+    d0, d1 = scratch[0], scratch[1]
+    position = tau / h
+    index = int(position)
+    if index >= rows - 1:  # steady: continue along the last slope
+        last = bank[offset + rows - 1]
+        tau_last = (rows - 1) * h
+        if lag_law:
+            _lag_rhs(last, bank_inv_lag(bank, offset), d0)
+        else:
+            _paper_rhs(last, tau_last, d0)
+        for c in range(k):
+            slope = 0.0 if _settles(lag_law, c) else d0[c]
+            out[0, c] = last[c] + (tau - tau_last) * slope
+            out[1, c] = slope
+        return
+    if lag_law:
+        inv_lag = bank_inv_lag(bank, offset)
+        _lag_rhs(y0, inv_lag, d0)
+        _lag_rhs(y1, inv_lag, d1)
+    else:
+        _paper_rhs(y0, index * h, d0)
+        _paper_rhs(y1, (index + 1) * h, d1)
+    x = position - index
+    h00, h10 = (1.0 + 2.0 * x) * (1.0 - x) ** 2, x * (1.0 - x) ** 2
+    h01, h11 = x * x * (3.0 - 2.0 * x), x * x * (x - 1.0)
+    g00, g10 = 6.0 * x * (x - 1.0) / h, (1.0 - x) * (1.0 - 3.0 * x)
+    g01, g11 = -6.0 * x * (x - 1.0) / h, x * (3.0 * x - 2.0)
+    for c in range(k):
+        out[0, c] = h00 * y0[c] + h10 * h * d0[c] + h01 * y1[c] + h11 * h * d1[c]
+        out[1, c] = g00 * y0[c] + g10 * d0[c] + g01 * y1[c] + g11 * d1[c]
+
+
+@nb.njit(cache=True, inline="always")
+def bank_inv_lag(bank, offset):  # pragma: no cover - numba
+    """The lag curves keep ``s / lag`` in the row before their first (see :class:`ProfileBank`)."""
+    return bank[offset - 1, 0]
+
+
+class ProfileBank:
+    """Banked universal curves of one law (the paper's, or the lag law), keyed by their dimensionless weights.
+
+    A lag curve is stored behind a header row whose first entry is ``s / lag`` (the Riccati system needs it
+    to give the slopes). Thread-safe: one lock guards additions.
+    """
+
+    def __init__(self, lag_law: bool) -> None:
+        self.lag_law = lag_law
+        self.columns = LAG_STATES if lag_law else PAPER_STATES
+        self.bank = np.zeros((1, self.columns))
+        self._entries: dict[tuple[float, ...], tuple[int, int, float] | None] = {}
+        self._lock = threading.Lock()
+
+    def entry(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> tuple[int, int, float] | None:
+        """(offset, rows, step) of the curve for P0 (and C0, lag / s), integrating it first if needed; None if
+        it would not fit in :data:`MAX_ROWS` rows."""
+        key = (p0, c0, lag_ratio)
+        if key in self._entries:
+            return self._entries[key]
+        with self._lock:
+            step = float(lag_tau_step(p0, lag_ratio) if self.lag_law else tau_step(p0))
+            inv_lag = 1.0 / lag_ratio if self.lag_law else 0.0
+            rows = 4096
+            while True:
+                curve = np.empty((rows, self.columns))
+                used = _integrate(self.lag_law, p0, c0, inv_lag, step, curve)
+                if used or rows >= MAX_ROWS:
+                    break
+                rows = min(4 * rows, MAX_ROWS)
+            if not used:
+                self._entries[key] = None
+                return None
+            header = np.zeros((1, self.columns))
+            header[0, 0] = inv_lag
+            if self.bank.size + (used + 1) * self.columns > MAX_BANK_FLOATS:
+                self.bank, self._entries = np.zeros((1, self.columns)), {}
+            offset = self.bank.shape[0] + 1
+            self.bank = np.concatenate([self.bank, header, curve[:used]])
+            self._entries[key] = (offset, used, step)
+            return self._entries[key]
+
+
+PAPER = ProfileBank(lag_law=False)
+LAGGED = ProfileBank(lag_law=True)
+
+
+def sample_curve(bank: ProfileBank, entry: tuple[int, int, float], tau: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Values and tau-slopes (K, k) of a banked curve at the reverse dimensionless times ``tau`` (K,)."""
+    offset, rows, step = entry
+    values, slopes = np.empty((tau.shape[0], bank.columns)), np.empty((tau.shape[0], bank.columns))
+    out, scratch = np.empty((2, bank.columns)), np.empty((2, bank.columns))
+    for i, value in enumerate(tau):
+        sample(bank.lag_law, bank.bank, offset, rows, step, float(value), out, scratch)
+        values[i], slopes[i] = out
+    return values, slopes
