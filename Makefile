@@ -28,6 +28,7 @@ validate: $(BIN)/.installed
 	MPLBACKEND=Agg $(BIN)/mvreach validate-human ../shared/data/ue-adl --out report/human
 
 bench: $(BIN)/.installed
+	$(BIN)/python -m pip install --quiet -e ".[dev,bench]"
 	$(BIN)/python benchmarks/run.py
 
 clean:

@@ -1,67 +1,208 @@
-"""Speed benchmarks of mvreach. Prints a table; warm timings (after a first call), median of several runs.
+"""Speed benchmarks of mvreach beside Ruckig, idle and under load. Prints one table.
 
-Run: python benchmarks/run.py
+Every figure is measured twice, each time in a fresh Python process (warm: after first calls): idle, and busy,
+with ``cores + 1`` busy-loop processes running, each started in a session of its own
+(``start_new_session=True``): the kernel schedules each session as one group, so busy loops started in the
+benchmark's own session would hide the effect. p50 and p99 of single calls; rates for the batch rows.
+
+Ruckig (the optional ``bench`` extra) runs in the same process: ``calculate`` plus sampling its trajectory at
+every 1 kHz time step, for the same 7-joint rest-to-rest move, with the limits mvreach's motion reaches.
+
+Run: python benchmarks/run.py        (or make bench)
 """
 
 from __future__ import annotations
 
-import statistics
+import json
+import os
+import subprocess
+import sys
 import time
 from collections.abc import Callable
 
 import numpy as np
 
-import mvreach as mr
+BUSY_LOOP = "while True: pass"
+ROWS_PER_SECOND = "rate"
 
 
-def measure(function: Callable[[], object], repeats: int) -> float:
-    """Median wall time [s] of ``repeats`` warm calls."""
+def timings(function: Callable[[], object], repeats: int, seconds: float = 2.0) -> tuple[float, float]:
+    """(p50, p99) wall time [s] of warm single calls: ``repeats`` calls or ``seconds``, whichever ends first."""
     function()
-    times = []
-    for _ in range(repeats):
+    function()
+    samples = []
+    deadline = time.perf_counter() + seconds
+    while len(samples) < repeats and time.perf_counter() < deadline:
         start = time.perf_counter()
         function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        samples.append(time.perf_counter() - start)
+    return float(np.percentile(samples, 50)), float(np.percentile(samples, 99))
+
+
+def measure() -> dict[str, tuple[float, float]]:
+    """Every row of the table in this process: name -> (p50, p99) seconds, or (rate p50, rate p99) per second."""
+    import mvreach as mr
+
+    rng = np.random.default_rng(0)
+    n = 7
+    start, goal = rng.uniform(-0.8, 0.8, n), rng.uniform(-0.8, 0.8, n)
+    sigma = rng.uniform(0.1, 0.4, n)
+    results: dict[str, tuple[float, float]] = {}
+    results["solve_gains, 7 joints, t_f = 1 s"] = timings(lambda: mr.solve_gains(sigma, 1.0, goal), 3000)
+    gains = mr.solve_gains(sigma, 1.0, goal)
+    results["solve_gains + FeedbackLaw (gains read), 7 joints"] = timings(
+        lambda: mr.FeedbackLaw(mr.solve_gains(sigma, 1.0, goal)), 1000
+    )
+    law = mr.FeedbackLaw(gains)
+    q, qd, out = start.copy(), np.zeros(n), np.empty(n)
+    results["FeedbackLaw.step, 7 joints"] = timings(lambda: law.step(0.37, q, qd, out=out), 20000)
+    results["FeedbackLaw(t, q, qd) (checked), 7 joints"] = timings(lambda: law(0.37, q, qd), 5000)
+    controller = mr.ReachController(start, goal, 1.0, sigma=sigma)
+    results["ReachController.step, 7 joints"] = timings(lambda: controller.step(0.37, q, qd, out=out), 20000)
+    plan = lambda: mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3)  # noqa: E731
+    results["reach, one 7-joint motion, 1 kHz, 1.3 s"] = timings(plan, 2000)
+    results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s"] = timings(
+        lambda: mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3, lag=0.05), 2000
+    )
+    results["reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz"] = timings(
+        lambda: mr.reach([0.3, 1.2], [0.8, 0.6], 0.44, sigma=0.2, settle=0.16, rate=100.0), 5000
+    )
+    motion = plan()
+    try:
+        results.update(_ruckig(start, goal, motion))
+    except ImportError:
+        pass
+    batch = 1000
+    starts, goals = rng.uniform(-1, 1, (batch, n)), rng.uniform(-1, 1, (batch, n))
+    sigmas = rng.uniform(0.05, 0.5, (batch, n))
+    for dtype in ("float64", "float32"):
+        p50, p99 = timings(lambda d=dtype: mr.reach(starts, goals, 1.0, sigma=sigmas, dtype=d), 7, seconds=20.0)
+        results[f"reach, batch of 1,000 7-joint motions, own sigma, {dtype} [motions/s]"] = (batch / p50, batch / p99)
+    results["simulate, 10,000 samples of one 7-joint motion, dt = 1 ms"] = timings(
+        lambda: mr.simulate(start, goal, 1.0, sigma, n_samples=10_000, seed=1), 3, seconds=20.0
+    )
+    return results
+
+
+def _ruckig(start: np.ndarray, goal: np.ndarray, motion: object) -> dict[str, tuple[float, float]]:
+    """Ruckig's calculate + sampling at every 1 kHz step, with the peaks of mvreach's motion as its limits."""
+    from ruckig import InputParameter, Ruckig, Trajectory
+
+    n = start.shape[0]
+    planner, parameters, trajectory = Ruckig(n), InputParameter(n), Trajectory(n)
+    parameters.current_position, parameters.target_position = start.tolist(), goal.tolist()
+    parameters.max_velocity = np.abs(motion.qd).max(axis=0).tolist()  # type: ignore[attr-defined]
+    parameters.max_acceleration = np.abs(motion.qdd).max(axis=0).tolist()  # type: ignore[attr-defined]
+    parameters.max_jerk = (10.0 * np.abs(motion.qdd).max(axis=0)).tolist()  # type: ignore[attr-defined]
+    times = np.asarray(motion.t)  # type: ignore[attr-defined]
+
+    def plan_and_sample() -> None:
+        planner.calculate(parameters, trajectory)
+        for t in times:
+            trajectory.at_time(float(t))
+
+    return {
+        "Ruckig calculate, 7 joints": timings(lambda: planner.calculate(parameters, trajectory), 5000),
+        "Ruckig calculate + 1,301 at_time samples, 7 joints": timings(plan_and_sample, 2000),
+    }
+
+
+def ruckig_duration_ratios(count: int = 20) -> list[float]:
+    """mvreach's shortest duration under velocity/acceleration/jerk limits over Ruckig's time-optimal one
+    (whole motion: t_f + settle), for random 7-joint moves (lag 0.05 s, limits from a 1 s motion)."""
+    from ruckig import InputParameter, Ruckig, Trajectory
+
+    import mvreach as mr
+    from mvreach.limits import peak_rates
+
+    rng = np.random.default_rng(3)
+    ratios = []
+    for _ in range(count):
+        start, goal = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
+        sigma = rng.uniform(0.1, 0.3, 7)
+        nominal = mr.reach(start, goal, 1.0, sigma=sigma, lag=0.05)
+        peaks = peak_rates(nominal.qd, nominal.qdd, nominal.qddd)
+        limits = {"max_velocity": peaks[0], "max_acceleration": peaks[1], "max_jerk": peaks[2]}
+        try:
+            motion = mr.reach(start, goal, None, sigma=sigma, lag=0.05, **limits)
+        except ValueError:
+            continue
+        planner, parameters, trajectory = Ruckig(7), InputParameter(7), Trajectory(7)
+        parameters.current_position, parameters.target_position = start.tolist(), goal.tolist()
+        parameters.max_velocity, parameters.max_acceleration = peaks[0].tolist(), peaks[1].tolist()
+        parameters.max_jerk = peaks[2].tolist()
+        planner.calculate(parameters, trajectory)
+        ratios.append((motion.duration + motion.settle) / trajectory.duration)
+    return ratios
+
+
+TARGETS: dict[str, str] = {
+    "solve_gains, 7 joints, t_f = 1 s": "p50 <= 20 us",
+    "FeedbackLaw.step, 7 joints": "p50 <= 5 us",
+    "ReachController.step, 7 joints": "p50 <= 10 us",
+    "reach, one 7-joint motion, 1 kHz, 1.3 s": "p50 <= 0.5 x Ruckig",
+    "reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz": "p50 <= 30 us",
+    "reach, batch of 1,000 7-joint motions, own sigma, float64 [motions/s]": ">= 5,000 /s",
+}
+
+
+def _in_fresh_process() -> dict[str, tuple[float, float]]:
+    output = subprocess.run([sys.executable, __file__, "--measure"], check=True, capture_output=True, text=True).stdout
+    return {key: tuple(value) for key, value in json.loads(output.splitlines()[-1]).items()}  # type: ignore[misc]
+
+
+def _busy_processes() -> list[subprocess.Popen[bytes]]:
+    cores = os.cpu_count() or 1
+    return [subprocess.Popen([sys.executable, "-c", BUSY_LOOP], start_new_session=True) for _ in range(cores + 1)]
+
+
+def _shown(name: str, value: float) -> str:
+    if name.endswith("[motions/s]"):
+        return f"{value:,.0f}"
+    return f"{value * 1e6:,.1f} us" if value < 1e-3 else f"{value * 1e3:,.3f} ms"
 
 
 def main() -> None:
-    rng = np.random.default_rng(0)
-    n = 7
-    start, goal = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
-    sigma = rng.uniform(0.1, 0.4, n)
-    batch_start = rng.uniform(-1, 1, (1000, n))
-    batch_goal = rng.uniform(-1, 1, (1000, n))
-    batch_sigma = rng.uniform(0.05, 0.5, (1000, n))
-    rows = [
-        ("solve_gains, 7 joints, t_f = 1 s", lambda: mr.solve_gains(sigma, 1.0, goal), 50, None),
-        (
-            "reach, one 7-joint motion, 1 kHz, 1 s (+0.3 s settle)",
-            lambda: mr.reach(start, goal, 1.0, sigma),
-            200,
-            1e-3,
-        ),
-        (
-            "reach, batch of 1,000 7-joint motions, own start/goal/sigma",
-            lambda: mr.reach(batch_start, batch_goal, 1.0, batch_sigma),
-            7,
-            0.5,
-        ),
-        (
-            "simulate, 10,000 samples of one 7-joint motion, dt = 1 ms",
-            lambda: mr.simulate(start, goal, 1.0, sigma, n_samples=10_000, seed=1),
-            3,
-            None,
-        ),
-    ]
-    print(f"{'benchmark':<64} {'median':>11} {'target':>9}  ok")
-    print("-" * 92)
-    for label, function, repeats, target in rows:
-        seconds = measure(function, repeats)
-        verdict = "" if target is None else ("yes" if seconds < target else "NO")
-        shown_target = "" if target is None else f"{target * 1e3:.0f} ms"
-        print(f"{label:<64} {seconds * 1e3:>8.3f} ms {shown_target:>9}  {verdict}")
+    idle = _in_fresh_process()
+    busy_loops = _busy_processes()
+    try:
+        time.sleep(0.5)
+        busy = _in_fresh_process()
+    finally:
+        for process in busy_loops:
+            process.kill()
+            process.wait()
+    cores = os.cpu_count()
+    print(
+        f"mvreach benchmarks ({cores} cores; busy = {cores + 1 if cores else '?'} busy-loop processes, "
+        "each in a session of its own)"
+    )
+    header = f"{'benchmark':<72} {'idle p50':>11} {'idle p99':>11} {'busy p50':>11} {'busy p99':>11}  target"
+    print(header)
+    print("-" * len(header))
+    for name, (p50, p99) in idle.items():
+        b50, b99 = busy.get(name, (float("nan"), float("nan")))
+        row = [_shown(name, v) for v in (p50, p99, b50, b99)]
+        print(f"{name:<72} {row[0]:>11} {row[1]:>11} {row[2]:>11} {row[3]:>11}  {TARGETS.get(name, '')}")
+    reach_name, ruckig_name = (
+        "reach, one 7-joint motion, 1 kHz, 1.3 s",
+        "Ruckig calculate + 1,301 at_time samples, 7 joints",
+    )
+    if ruckig_name in idle:
+        for label, table in (("idle", idle), ("busy", busy)):
+            ratio50 = table[reach_name][0] / table[ruckig_name][0]
+            ratio99 = table[reach_name][1] / table[ruckig_name][1]
+            print(f"reach / Ruckig plan+sample, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
+        ratios = ruckig_duration_ratios()
+        if ratios:
+            print(
+                f"shortest mvreach duration (lag 0.05 s) / Ruckig time-optimal duration, same limits, {len(ratios)} "
+                f"random 7-joint moves: median {np.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}"
+            )
 
 
 if __name__ == "__main__":
-    main()
+    if "--measure" in sys.argv:
+        print(json.dumps(measure()))
+    else:
+        main()

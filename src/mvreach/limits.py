@@ -60,6 +60,8 @@ def check_rate_limits(
     """Limits from the arguments (a scalar or one value per joint, each > 0), falling back on the arm's own
     ``max_velocity`` / ``max_acceleration`` / ``max_jerk`` where an argument is None. None when no limit is set.
     """
+    if max_velocity is None and max_acceleration is None and max_jerk is None and arm is None:
+        return None
     given = {"velocity": max_velocity, "acceleration": max_acceleration, "jerk": max_jerk}
     rows = []
     for kind, value in given.items():

@@ -72,6 +72,7 @@ def reach(
     max_velocity: ArrayLike | None = None,
     max_acceleration: ArrayLike | None = None,
     max_jerk: ArrayLike | None = None,
+    dtype: str = "float64",
 ) -> Motion:
     """Noise-free closed-loop motion of the minimum-variance law (eq. 44) plus the settling phase.
 
@@ -125,6 +126,9 @@ def reach(
         naming the joint, the limit, the value reached and the shortest duration that respects them all.
             ``max_jerk`` needs ``lag > 0``: the paper's law steps its acceleration at t = 0. With
         ``duration=None`` and no ``settle`` given, the settling time keeps the paper's proportion 0.3 / 0.8 of t_f.
+    dtype : {"float64", "float32"}
+        Precision of the sampled q, qd, qdd, qddd (computed in float64 either way); float32 halves the memory
+        of large batches.
 
     Returns
     -------
@@ -168,6 +172,7 @@ def reach(
     t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
     rate_hz = positive_scalar("rate", rate)
     aim_mode = choice("aim", aim, ("goal", "paper"))
+    out_type = {"float64": np.float64, "float32": np.float32}[choice("dtype", dtype, ("float64", "float32"))]
     names = (tuple(getattr(arm, "joint_names", ())) or None) if arm is not None else None
     if isinstance(sigma, str):
         sigma = _auto_sigma(sigma, arm, start_b, goal_b)
@@ -184,7 +189,9 @@ def reach(
     def plan(movement_time: float) -> Motion:
         settling = t_s if settle_per_second is None else settle_per_second * movement_time
         land = aim_mode == "goal"
-        return sample_motion(start_b, goal_b, movement_time, settling, rate_hz, sigma_b, weights_b, lag_b, land)
+        return sample_motion(
+            start_b, goal_b, movement_time, settling, rate_hz, sigma_b, weights_b, lag_b, land, out_type, names
+        )
 
     if limits is None:
         assert t_f is not None
@@ -192,13 +199,10 @@ def reach(
     else:
         amplitude = np.abs(goal_b - start_b).max(axis=0)
         batch_motion = _plan_within_limits(plan, t_s, settle_per_second, t_f, limits, amplitude, sigma_b, names)
-    q = batch_motion.q
-    hand = None
     if arm is not None:
-        hand = _hand_path(arm, q)
-        _warn_limit_violations(arm, q)
-    motion = replace(batch_motion, hand=hand, joint_names=names)
-    return motion if batched else motion.first()
+        batch_motion = replace(batch_motion, hand=_hand_path(arm, batch_motion.q))
+        _warn_limit_violations(arm, batch_motion.q)
+    return batch_motion if batched else batch_motion.first()
 
 
 def _plan_within_limits(

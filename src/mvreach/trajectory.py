@@ -190,7 +190,7 @@ def substeps_per_sample(sigma: FloatArray, p0: FloatArray, rate: float, lag: Flo
     """Runge-Kutta steps per sample interval so that every step is accurate (:func:`tau_step`,
     :func:`lag_tau_step` for joints with lag > 0)."""
     step = tau_step(p0)
-    if lag is not None:
+    if lag is not None and (lag > 0.0).any():
         step = np.where(lag > 0.0, lag_tau_step(p0, lag / sigma), step)
     return np.maximum(1, np.ceil((1.0 / rate) / (sigma * step) - 1e-9)).astype(np.int64)
 
@@ -205,6 +205,8 @@ def sample_motion(
     weights: FloatArray,
     lag: FloatArray,
     land: bool,
+    dtype: type = np.float64,
+    joint_names: tuple[str, ...] | None = None,
 ) -> Motion:
     """Batched motion (B, N, n) for checked arguments: start, goal, sigma, lag (B, n), weights (B, 2n | 3n).
 
@@ -213,12 +215,13 @@ def sample_motion(
     """
     batch, n_joints = start.shape
     p0 = sigma**2 * weights[:, :n_joints] / weights[:, n_joints : 2 * n_joints]
-    c0 = np.zeros_like(p0)
+    c0 = p0 * 0.0
     if weights.shape[1] == 3 * n_joints:
         c0 = weights[:, 2 * n_joints :] / (weights[:, :n_joints] * sigma**4)
     t_out = sample_times(duration, settle, rate)
     shape = (batch, t_out.shape[0], n_joints)
-    q, qd, qdd, qddd = np.empty(shape), np.empty(shape), np.empty(shape), np.empty(shape)
+    outputs: list[FloatArray] = [np.empty(shape, dtype=dtype) for _ in range(4)]  # computed in float64 anyway
+    q, qd, qdd, qddd = outputs
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
     substeps = substeps_per_sample(sigma, p0, rate, lag)
@@ -250,4 +253,4 @@ def sample_motion(
             f"than {_MIN_TRAVEL_FRACTION:g} of the way, so it cannot land at the goal; use a longer duration, "
             "a larger settle or aim='paper'"
         )
-    return Motion(t_out, q, qd, qdd, qddd, qbar, sigma, duration, settle, lag, weights)
+    return Motion(t_out, q, qd, qdd, qddd, qbar, sigma, duration, settle, lag, weights, None, joint_names)
