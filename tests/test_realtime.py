@@ -39,3 +39,27 @@ def test_controller_step_equals_the_checked_call_over_a_pushed_run(lag):
         else:
             q, qd = q + qd * dt + 0.5 * u * dt**2, qd + u * dt
     assert np.abs(q - goal).max() < 2e-3
+
+
+def test_float32_batches_round_the_float64_motion():
+    rng = np.random.default_rng(2)
+    start, goal, sigma = rng.uniform(-1, 1, (20, 7)), rng.uniform(-1, 1, (20, 7)), rng.uniform(0.1, 0.4, (20, 7))
+    single = mr.reach(start, goal, 1.0, sigma=sigma, dtype="float32")
+    double = mr.reach(start, goal, 1.0, sigma=sigma)
+    assert single.q.dtype == np.float32 and single.qddd.dtype == np.float32
+    for name in ("q", "qd", "qdd", "qddd"):
+        a, b = getattr(single, name), getattr(double, name)
+        assert np.abs(a - b).max() <= 1e-6 * np.abs(b).max()  # float32 rounding (2^-24 = 6e-8 relative)
+    with pytest.raises(ValueError, match="dtype"):
+        mr.reach(start, goal, 1.0, sigma=sigma, dtype="float16")
+
+
+def test_serial_and_parallel_kernels_give_the_same_motions(monkeypatch):
+    rng = np.random.default_rng(4)
+    start, goal, sigma = rng.uniform(-1, 1, (6, 3)), rng.uniform(-1, 1, (6, 3)), rng.uniform(0.1, 0.4, (6, 3))
+    monkeypatch.setattr(mr.trajectory, "PARALLEL_WORK", 0)
+    parallel = mr.reach(start, goal, 0.8, sigma=sigma, lag=0.05)
+    monkeypatch.setattr(mr.trajectory, "PARALLEL_WORK", 10**15)
+    serial = mr.reach(start, goal, 0.8, sigma=sigma, lag=0.05)
+    np.testing.assert_array_equal(parallel.q, serial.q)
+    np.testing.assert_array_equal(parallel.qddd, serial.qddd)
