@@ -71,20 +71,26 @@ def positive_scalar(name: str, value: object, allow_zero: bool = False) -> float
     return number
 
 
-def positive_per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | None = None) -> FloatArray:
-    """A positive parameter given as a scalar, ``(n,)`` or, with ``batch``, ``(B, n)``.
-
-    Returns an array broadcast to ``(n,)`` or ``(B, n)``.
-    """
+def per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | None = None) -> FloatArray:
+    """A finite parameter given as a scalar, ``(n,)`` or, with ``batch``, ``(B, n)``, broadcast to that shape
+    (read-only view)."""
     array = as_float_array(name, value)
     shape = (n_joints,) if batch is None else (batch, n_joints)
     accepted = "a scalar or shape (n,)" + ("" if batch is None else " or (B, n)")
     if array.ndim > len(shape):
         raise ValueError(f"{name} must be {accepted} with n = {n_joints}, got shape {array.shape}")
     try:
-        array = np.broadcast_to(array, shape)
+        return np.broadcast_to(array, shape)
     except ValueError as error:
         raise ValueError(f"{name} must be {accepted} with n = {n_joints}, got shape {array.shape}") from error
+
+
+def positive_per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | None = None) -> FloatArray:
+    """A positive parameter given as a scalar, ``(n,)`` or, with ``batch``, ``(B, n)``.
+
+    Returns an array broadcast to ``(n,)`` or ``(B, n)``.
+    """
+    array = per_joint(name, value, n_joints, batch)
     if (array <= 0.0).any():
         raise ValueError(f"{name} must be > 0 for every joint, got {array}")
     return np.ascontiguousarray(array, dtype=np.float64)

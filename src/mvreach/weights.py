@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_float_array
+from mvreach._checks import FloatArray, as_float_array, per_joint
 
 #: Default velocity weight d_{n+i} relative to the position weight d_i = 1. The paper calls D arbitrary;
 #: this value is chosen in README "Modeling choices": with sigma in (0, 0.5] and t_f around 0.5-1.5 s it
@@ -68,14 +68,7 @@ def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatA
     shape = (n_joints,) if batch is None else (batch, n_joints)
     if isinstance(lag, float | int) and lag == 0 and not isinstance(lag, bool):  # the paper's law, fast
         return np.zeros(shape)
-    array = as_float_array("lag", lag)
-    accepted = "a scalar or shape (n,)" + ("" if batch is None else " or (B, n)")
-    if array.ndim > len(shape):
-        raise ValueError(f"lag must be {accepted} with n = {n_joints}, got shape {array.shape}")
-    try:
-        array = np.broadcast_to(array, shape)
-    except ValueError as error:
-        raise ValueError(f"lag must be {accepted} with n = {n_joints}, got shape {array.shape}") from error
+    array = per_joint("lag", lag, n_joints, batch)
     if (array < 0.0).any():
         raise ValueError(f"lag must be >= 0 [s] for every joint, got {array}")
     zero = array == 0.0
