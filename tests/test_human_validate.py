@@ -7,16 +7,22 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from click.testing import CliRunner
 from test_human_dataset import DATA, Q_END, Q_START, make_dataset
 
 from mvreach.arms.human import HumanArm
+from mvreach.cli import main
 from mvreach.human.baselines import minimum_jerk_fraction, minimum_jerk_hand, minimum_jerk_joint
 from mvreach.human.dataset import Participant, Trial, TrialId
 from mvreach.human.onset import detect_movement
 from mvreach.human.validate import (
+    CALIBRATED,
+    HUMAN,
+    HUMAN_CV,
     MODELS,
     LawSettings,
     compare_trial,
+    participant_folds,
     path_rmse,
     peak_time,
     r_squared,
@@ -25,6 +31,7 @@ from mvreach.human.validate import (
     rmse,
     run_validation,
 )
+from mvreach.preset import Preset
 
 RATE = 100.0
 ARM = HumanArm(0.32, 0.25, 0.18)
@@ -173,18 +180,72 @@ def test_run_validation_on_a_synthetic_folder(tmp_path: Path) -> None:
     names = ["SUB01FR1", "SUB01AL1", "SUB02FR1", "SUB02AR1"]
     root = make_dataset(tmp_path / "data", people, names)
     (root / "angles" / "SUB02AR1angles.csv").write_text("garbage\n")
-    summary = run_validation(root, tmp_path / "out", progress=False)
+    summary = run_validation(root, tmp_path / "out", progress=False, preset_folds=2, fit_evaluations=24)
     assert summary["n_trials"] == 3 and any("SUB02AR1" in note for note in summary["skipped"])
-    assert set(summary["aggregate"]) == {*MODELS, "mvreach_calibrated"}
+    assert set(summary["aggregate"]) == {*MODELS, CALIBRATED, HUMAN, HUMAN_CV}
     assert summary["aggregate"]["minimum_jerk_joint"]["joint_rmse_deg"] == pytest.approx(0.0, abs=1e-6)
-    assert set(summary["calibration"]) == {"fold1", "fold2"}
+    assert set(summary["calibration"]) == {"fold1", "fold2"} and set(summary["preset_cv"]) == {"fold1", "fold2"}
+    for fold, test in (("fold1", "SUB01"), ("fold2", "SUB02")):  # fitted without the participant it tests
+        assert summary["preset_cv"][fold]["test"] == [test]
+        assert summary["preset_cv"][fold]["train"] == [p for p in ("SUB01", "SUB02") if p != test]
+        assert summary["preset_cv"][fold]["fitted_on"] == summary["preset_cv"][fold]["train"]
+    assert summary["preset"]["source"] == "human"
     assert summary["closest"]["joint_rmse_deg"].startswith("minimum_jerk_joint")
+    assert summary["beats_minimum_jerk"][HUMAN]["all"] is False  # nothing beats an exact minimum-jerk recording
     written = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert set(written) >= {"trials", "aggregate", "human", "closest"} and len(written["trials"]) == 3
     for figure in summary["figures"]:
         assert (tmp_path / "out" / figure).stat().st_size > 10_000
     report = (tmp_path / "out" / "report.md").read_text()
     assert "minimum_jerk_joint" in report and "Calibration" in report
+    assert f"| {HUMAN} |" in report and f"| {HUMAN_CV} |" in report and "Closest to the humans in" in report
+
+
+def test_participant_folds_cover_everyone_once() -> None:
+    people = [f"P{k}" for k in (3, 1, 5, 2, 4)]
+    folds = participant_folds(people, 2)
+    assert folds == [["P1", "P2"], ["P3", "P4", "P5"]] or folds == [["P1", "P2", "P3"], ["P4", "P5"]]
+    assert sorted(sum(participant_folds(people, 5), [])) == sorted(people)
+    assert all(len(fold) == 1 for fold in participant_folds(people, 5))
+
+
+def test_validate_human_cli_with_a_preset_file(tmp_path: Path) -> None:
+    people = {"SUB01": (1.7, 320.0, 250.0), "SUB02": (1.6, 290.0, 240.0)}
+    root = make_dataset(tmp_path / "data", people, ["SUB01FR1", "SUB02AL1"])
+    preset = Preset(
+        0.12, 0.2, 0.3, velocity_weight=0.2, lag=0.05, settle_fraction=0.2, provenance={"participants": ["X"]}
+    )
+    path = preset.save(tmp_path / "mine.json")
+    args = ["validate-human", str(root), "--out", str(tmp_path / "out"), "--preset", str(path)]
+    result = CliRunner().invoke(
+        main, [*args, "--preset-folds", "2", "--fit-evaluations", "20", "--no-figures", "--no-calibrate", "--quiet"]
+    )
+    assert result.exit_code == 0, result.output
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert {HUMAN, HUMAN_CV} <= set(summary["aggregate"])
+    assert set(summary["aggregate"][HUMAN]) == set(summary["aggregate"]["minimum_jerk_joint"])
+    assert summary["preset"]["lag"] == 0.05 and summary["preset"]["source"] == str(path)
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "0 of the 2 participants validated here were used to fit it" in report
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["--preset", "nonsense"], "unknown preset 'nonsense'"),
+        (["--preset-folds", "1"], "--preset-folds"),
+        (["--preset", "missing.json"], "not found"),
+    ],
+)
+def test_validate_human_cli_bad_inputs(tmp_path: Path, extra: list[str], message: str) -> None:
+    root = make_dataset(tmp_path / "data", {"SUB01": (1.7, 320.0, 250.0)}, ["SUB01FR1"])
+    result = CliRunner().invoke(main, ["validate-human", str(root), "--out", str(tmp_path / "out"), *extra])
+    assert result.exit_code != 0 and message in result.output
+
+
+def test_run_validation_bad_preset_folds(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="preset_folds"):
+        run_validation(tmp_path, tmp_path / "out", preset_folds=-1)
 
 
 @pytest.mark.skipif(not DATA.is_dir(), reason="ue-adl dataset not present")
@@ -193,3 +254,5 @@ def test_run_validation_on_real_trials(tmp_path: Path) -> None:
     assert summary["n_trials"] == 6 and not summary["skipped"]
     assert 0.0 < summary["aggregate"]["mvreach"]["joint_rmse_deg"] < 20.0
     assert 0.1 < summary["human"]["peak_time_ratio"] < 0.7
+    assert HUMAN in summary["aggregate"] and HUMAN_CV not in summary["aggregate"]  # one participant: no folds
+    assert any(HUMAN_CV in note for note in summary["notes"])

@@ -25,6 +25,8 @@ _STYLE = {
     "minimum_jerk_joint": dict(color="C2", lw=1.2, label="minimum jerk (joint)"),
     "minimum_jerk_hand": dict(color="C3", lw=1.2, ls="-.", label="minimum jerk (hand)"),
     "mvreach_calibrated": dict(color="C4", lw=1.2, label="mvreach calibrated"),
+    "mvreach_human": dict(color="C0", lw=1.8, label="mvreach preset 'human'"),
+    "mvreach_human_cv": dict(color="C5", lw=1.2, ls="--", label="mvreach preset, fitted on other participants"),
 }
 _JOINTS = (
     "horizontal adduction",
@@ -66,23 +68,29 @@ def representative_trials(
     return names
 
 
-def plot_trial_overlay(curves: TrialCurves, result: TrialResult, path: str | Path | None = None) -> Figure:
-    """Joint angles, hand path (top and side views) and hand speed of the human and every model for one trial.
+def plot_trial_overlay(
+    curves: TrialCurves, result: TrialResult, path: str | Path | None = None, models: Sequence[str] | None = None
+) -> Figure:
+    """Joint angles, hand path (top and side views) and hand speed of the human and the models for one trial.
 
     Parameters
     ----------
     curves : TrialCurves
-        Curves on normalised time from :func:`mvreach.human.validate.compare_trial`.
+        Curves on normalised time from :func:`mvreach.human.compare.compare_trial`.
     result : TrialResult
         Its metrics (the joint RMSE of each model goes into the legend).
     path : path, optional
         Where to save the figure as PNG; it is closed after saving.
+    models : sequence of str, optional
+        Models to draw (those of ``curves`` among them), e.g. ``("mvreach_human", "minimum_jerk_joint")``;
+        default every model of ``curves``.
     """
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 5, figsize=(19, 7.5))
     flat = list(axes.ravel())
-    models = [name for name in curves.q if name != "human"]
+    available = [name for name in curves.q if name != "human"]
+    models = available if models is None else [name for name in models if name in available]
     tau = curves.tau
     for joint in range(7):
         ax = flat[joint]
@@ -192,10 +200,71 @@ def _number(value: float) -> str:
     return "0" if abs(value) < 1e-9 else f"{value:.3g}"
 
 
+def _headline(summary: dict[str, Any], measures: Sequence[str]) -> list[str]:
+    """The four headline measures per model, which model is closest per measure, and who beats minimum jerk."""
+    agg, beats = summary["aggregate"], summary.get("beats_minimum_jerk", {})
+    lines = [
+        "",
+        "## Headline: the four measures against minimum jerk in joint space",
+        "",
+        "| model | " + " | ".join(_LABELS[m] for m in measures) + " | beats minimum_jerk_joint on all four |",
+        "|---" * (len(measures) + 2) + "|",
+    ]
+    for model in summary["models"]:
+        verdict = "(reference)" if model == "minimum_jerk_joint" else ("yes" if beats[model]["all"] else "no")
+        lines.append(f"| {model} | " + " | ".join(_number(agg[model][m]) for m in measures) + f" | {verdict} |")
+    lines += [""] + [f"- Closest to the humans in {_LABELS[m]}: **{summary['closest'][m]}**." for m in measures]
+    return lines
+
+
+def _preset_section(summary: dict[str, Any], name: str) -> list[str]:
+    preset = summary["preset"]
+    provenance = preset.get("provenance", {})
+    objective = provenance.get("objective", {})
+    overlap = set(provenance.get("participants", [])) & set(summary["participants"])
+    sigma = ", ".join(f"{group} {value:.3g}" for group, value in preset["sigma"].items())
+    return [
+        "",
+        f"## {name}: the preset, applied untouched (nothing fitted on this folder)",
+        "",
+        f"- Source `{preset['source']}`: sigma {sigma}; velocity weight {preset['velocity_weight']:.3g}; "
+        f"acceleration factor {preset['acceleration_factor']:.3g}; lag {1e3 * preset['lag']:.0f} ms; settling "
+        f"fraction {preset['settle_fraction']:.3f}.",
+        f"- Fitted on {', '.join(provenance.get('participants', ['?']))} ({provenance.get('n_trials', '?')} "
+        f"trials), mvreach {provenance.get('package_version', '?')}, {provenance.get('date', '?')}: "
+        f"`{provenance.get('command', '?')}`; objective {objective.get('value', float('nan')):.4f} "
+        f"(start {objective.get('start_value', float('nan')):.4f}).",
+        f"- {len(overlap)} of the {len(summary['participants'])} participants validated here were used to fit "
+        "it" + (": its figures are in-sample; `mvreach_human_cv` gives fold-out ones." if overlap else "."),
+    ]
+
+
+def _preset_cv_section(summary: dict[str, Any], name: str) -> list[str]:
+    lines = [
+        "",
+        f"## {name}: the preset fitted on other participants (participant-split cross-validation)",
+        "",
+        "Every fold's fit starts from the fixed defaults of `mvreach.human.fit` (not from the shipped preset); "
+        "each participant is evaluated exactly once, by the fit of the folds that exclude it.",
+        "",
+    ]
+    for fold, c in summary["preset_cv"].items():
+        p = c["parameters"]
+        sigma = "/".join(f"{value:.3g}" for value in p["sigma"].values())
+        lines.append(
+            f"- {fold}: train {', '.join(c['train'])} -> test {', '.join(c['test'])}: sigma (shoulder/elbow/distal) "
+            f"{sigma}, velocity weight {p['velocity_weight']:.3g}, acceleration factor "
+            f"{p['acceleration_factor']:.3g}, lag {1e3 * p['lag']:.0f} ms, settling fraction "
+            f"{p['settle_fraction']:.3f}; train objective {c['start_objective']:.3f} -> {c['train_objective']:.4f} "
+            f"in {c['evaluations']} evaluations ({c['runtime_s']:.0f} s)"
+        )
+    return lines
+
+
 def format_report(summary: dict[str, Any]) -> str:
     """Markdown report of a :func:`~mvreach.human.validate.run_validation` summary: per metric the medians of
     every model and the humans, the model closest to the humans, and where the data and the paper disagree."""
-    from mvreach.human.validate import CALIBRATED, CALIBRATION_GRID
+    from mvreach.human.validate import CALIBRATED, CALIBRATION_GRID, HEADLINE_MEASURES, HUMAN, HUMAN_CV
 
     agg, human, models, trials = summary["aggregate"], summary["human"], summary["models"], summary["trials"]
     warned = sum(any("SigmaRangeWarning" in note for note in t["notes"]) for t in trials)
@@ -204,7 +273,8 @@ def format_report(summary: dict[str, Any]) -> str:
         f"{len(summary['participants'])} participants)",
         "",
         f"Dataset: `{summary['dataset']}`. Medians over trials; human = the recordings. Run time "
-        f"{summary.get('runtime_s', float('nan')):.0f} s. Definitions: `mvreach.human.validate`.",
+        f"{summary.get('runtime_s', float('nan')):.0f} s. Definitions: `mvreach.human.compare` (measures), "
+        "`mvreach.human.validate` (models).",
         "",
         "| metric | human | " + " | ".join(models) + " | closest |",
         "|---" * (len(models) + 3) + "|",
@@ -216,6 +286,11 @@ def format_report(summary: dict[str, Any]) -> str:
             + " | ".join(cells)
             + f" | {summary['closest'].get(metric, '-')} |"
         )
+    lines += _headline(summary, HEADLINE_MEASURES)
+    if summary.get("preset"):
+        lines += _preset_section(summary, HUMAN)
+    if summary.get("preset_cv"):
+        lines += _preset_cv_section(summary, HUMAN_CV)
     mv = agg.get("mvreach", {})
     lines += [
         "",

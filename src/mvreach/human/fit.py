@@ -1,0 +1,482 @@
+"""Fit a :class:`~mvreach.preset.Preset` to recorded reaches: all four comparison measures at once.
+
+Measures (the definitions of :mod:`mvreach.human.compare`, computed here without its per-trial overhead and
+checked equal to them in the tests): joint RMSE [deg], R^2 of the peak-normalised hand speed, peak-time error
+``|model - human|`` (fraction of T) and hand path RMSE [mm] against the recorded fingertip after the
+per-trial rigid registration of FK(recorded angles). Fitting joint angles alone is what cost the
+grid-calibrated model its speed profile (:mod:`mvreach.human.calibration`), so the objective weighs all four.
+
+Objective (:class:`Objective`; smaller is better), relative to minimum jerk in joint space on the same training
+trials (:func:`~mvreach.human.baselines.minimum_jerk_joint`, computed on those trials, never a stored number).
+Per measure the error is the value itself, except ``1 - R^2`` for the speed profile; the peak-time error uses
+the peak refined between grid samples (:func:`~mvreach.human.measures.refined_peak_time`), which changes
+continuously with the parameters (the reported one moves in steps of 1/100 of T). With ``S`` the mean of the
+central 40 % of the trials (30 % trimmed at each end: close to the median that validation reports, but
+continuous in the parameters) and ``M`` the median, the ratios ``r_m = S(model_m) / S(minjerk_m)`` and::
+
+    J = 0.5 mean_m r_m + 0.5 smoothmax_m r_m + 10 sum_m max(0, M(model_m) / M(minjerk_m) - 0.97)^2
+        + 10 * (share of trials whose motion cannot be computed)
+
+The mean balances the four measures; the smooth maximum (temperature 0.05) keeps the worst one - on these
+data the joint RMSE - from being traded for large gains in the others; the median term charges any median
+not at least 3 % better than minimum jerk, the acceptance test of the human validation.
+
+Search: the parameters are mapped to an unbounded vector (logs of sigma, velocity weight, acceleration factor
+and lag; logit of the settling fraction), clipped to :data:`BOUNDS`. The start :data:`DEFAULT_START` - fixed
+numbers, never a shipped preset, so that a cross-validation fold knows nothing about its test participants -
+and a deterministic Sobol screen of :data:`DEFAULT_SCREEN` points over the bounds (the objective has several
+basins) are evaluated, then Nelder-Mead (adaptive simplex) runs from the best point, and restarts once from its
+result with a smaller simplex. Deterministic. An evaluation needs one :func:`mvreach.reach` of three
+unit-amplitude joints per distinct trial length (:func:`preset_motions`) plus array arithmetic on
+precomputed human curves (:class:`TrialTarget`): about 0.15 s for 160 trials, 500 evaluations in about a minute.
+"""
+
+from __future__ import annotations
+
+import datetime
+import functools
+import inspect
+import math
+import time
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from mvreach._checks import FloatArray
+from mvreach.arms.human import HumanArm
+from mvreach.human.baselines import minimum_jerk_joint
+from mvreach.human.dataset import RECORDED_LIMITS, Trial
+from mvreach.human.measures import GRID_SIZE, peak_time, refined_peak_time, resample, rigid_transform
+from mvreach.preset import Preset
+from mvreach.rollout import reach
+
+#: The four fitted measures (summary.json names).
+MEASURES: tuple[str, ...] = ("joint_rmse_deg", "speed_r2", "peak_time_error", "hand_path_rmse_mm")
+#: Fitted parameters in the order of the search vector, with their bounds. The lower bound of the lag and
+#: the upper bounds of sigma keep every evaluation cheap: a lag much shorter than sigma makes the lagged law
+#: stiff (a 5 ms lag with sigma 3 costs 40 times a 60 ms lag with sigma 0.2 per reach).
+BOUNDS: dict[str, tuple[float, float]] = {
+    "shoulder_sigma": (0.02, 2.0),
+    "elbow_sigma": (0.02, 2.0),
+    "distal_sigma": (0.02, 2.0),
+    "velocity_weight": (1e-3, 10.0),
+    "acceleration_factor": (1e-2, 100.0),
+    "lag": (0.02, 0.3),
+    "settle_fraction": (0.02, 0.5),
+}
+#: Where every fit starts (fixed numbers; see the module docstring).
+DEFAULT_START = Preset(0.2, 0.3, 0.4, velocity_weight=0.05, acceleration_factor=1.0, lag=0.06, settle_fraction=0.2)
+#: Objective evaluations of one fit (screen, Nelder-Mead and its restart).
+DEFAULT_EVALUATIONS = 500
+#: Sobol points screened before the local search.
+DEFAULT_SCREEN = 32
+#: Measures charged to a trial whose motion cannot be computed (joint RMSE deg, R^2, peak error, hand mm).
+_FAILED = (90.0, -1.0, 1.0, 500.0)
+#: Smallest error statistics a ratio is taken against (joint deg, 1 - R^2, peak error, hand mm): a perfect
+#: baseline (synthetic data) would otherwise divide by zero.
+_FLOORS = np.array([0.01, 1e-4, 0.005, 0.1])
+
+
+def reach_has_lag() -> bool:
+    """Whether :func:`mvreach.reach` takes the smooth-onset ``lag`` keyword (the lag law is available)."""
+    return "lag" in inspect.signature(reach).parameters
+
+
+@dataclass(frozen=True)
+class TrialTarget:
+    """One trial prepared for fast evaluation: what the measures compare with, on normalised time.
+
+    Attributes: ``name``, ``participant``; the trial itself (``trial``, for :func:`preset_motion`); its arm;
+    ``index`` / ``weight`` (M,) linear interpolation from the N samples onto the M-point grid; the human
+    ``q`` (M, 7) [rad], ``hand`` (M, 3) [m], peak-normalised ``speed`` (M,), ``peak`` and ``refined_peak``
+    (fractions of T); the registration ``rotation`` (3, 3) and ``translation`` (3,) of FK paths into the
+    recording; ``reference`` (5,), the measures of minimum jerk in joint space (:func:`measure_motion`).
+    """
+
+    name: str
+    participant: str
+    trial: Trial
+    arm: HumanArm
+    index: np.ndarray
+    weight: FloatArray
+    q: FloatArray
+    hand: FloatArray
+    speed: FloatArray
+    peak: float
+    refined_peak: float
+    rotation: FloatArray
+    translation: FloatArray
+    reference: FloatArray = field(default_factory=lambda: np.zeros(5))
+
+
+def _on_grid(target: TrialTarget, values: FloatArray) -> FloatArray:
+    """Samples (N, ...) at the trial's times -> (M, ...) on the normalised grid."""
+    w = target.weight.reshape((-1,) + (1,) * (values.ndim - 1))
+    return values[target.index] * (1.0 - w) + values[target.index + 1] * w
+
+
+@functools.lru_cache(maxsize=256)
+def _arm(upper_arm: float, forearm: float, hand: float, side: str) -> HumanArm:
+    """The recording arm (:meth:`Trial.arm`), one instance per size, so that FK can batch its trials."""
+    limits = np.asarray(RECORDED_LIMITS, dtype=float)
+    return HumanArm(upper_arm, forearm, hand, side="right" if side == "R" else "left", limits=limits)
+
+
+def prepare_target(trial: Trial) -> TrialTarget:
+    """Precompute the human curves, the rigid registration and the minimum-jerk reference of a trial."""
+    from mvreach import metrics as path_measures
+
+    t = trial.t
+    arm = _arm(trial.upper_arm, trial.forearm, trial.hand_length, trial.id.side)
+    position = np.linspace(0.0, 1.0, GRID_SIZE) * (t.shape[0] - 1)
+    index = np.minimum(np.floor(position).astype(np.int64), t.shape[0] - 2)
+    recorded_fk = resample(t, arm.fk(trial.q))
+    hand = resample(t, trial.hand)
+    rotation, translation = rigid_transform(recorded_fk, hand)
+    speed = resample(t, path_measures.speed(t, trial.hand))
+    target = TrialTarget(
+        trial.id.name,
+        trial.id.participant,
+        trial,
+        arm,
+        index,
+        position - index,
+        resample(t, trial.q),
+        hand,
+        speed / speed.max(),
+        peak_time(speed),
+        refined_peak_time(speed),
+        rotation,
+        translation,
+    )
+    baseline = minimum_jerk_joint(trial.q[0], trial.q[-1], t).q
+    return replace(target, reference=measure_motion(target, t, baseline))
+
+
+def measure_motion(target: TrialTarget, t: FloatArray, q: FloatArray, tip: FloatArray | None = None) -> FloatArray:
+    """Measures (5,) of a motion q (N, 7) [rad] at times t (N,) against the trial (see the module docstring).
+
+    Order: joint RMSE [deg], speed R^2, peak-time error, hand path RMSE [mm], refined peak-time error.
+    ``tip`` (N, 3) [m] is FK(q) on the trial's arm if already computed.
+    """
+    tip = np.asarray(target.arm.fk(q)) if tip is None else tip
+    speed = np.linalg.norm(np.gradient(tip, t, axis=0), axis=1)
+    if t.shape[0] == target.trial.q.shape[0]:  # sampled like the recording: precomputed interpolation
+        grid_q, grid_tip, grid_speed = _on_grid(target, q), _on_grid(target, tip), _on_grid(target, speed)
+    else:
+        grid_q, grid_tip, grid_speed = resample(t, q), resample(t, tip), resample(t, speed)
+    hand = grid_tip @ target.rotation.T + target.translation
+    profile = grid_speed / grid_speed.max()
+    residual = float(np.sum((target.speed - profile) ** 2))
+    total = float(np.sum((target.speed - target.speed.mean()) ** 2))
+    return np.array(
+        [
+            math.degrees(math.sqrt(float(np.mean((grid_q - target.q) ** 2)))),
+            1.0 - residual / total,
+            abs(peak_time(grid_speed) - target.peak),
+            1e3 * math.sqrt(float(np.mean(np.sum((hand - target.hand) ** 2, axis=1)))),
+            abs(refined_peak_time(grid_speed) - target.refined_peak),
+        ]
+    )
+
+
+def preset_motions(preset: Preset, targets: Sequence[TrialTarget]) -> dict[int, tuple[FloatArray, FloatArray]]:
+    """Times (N,) and joint angles (N, 7) of ``preset`` on each trial that it can run, keyed by position.
+
+    The same motions as :func:`~mvreach.human.models.preset_motion` trial by trial, computed with far fewer
+    reaches: the noise-free motion of a joint is linear in its amplitude (:mod:`mvreach.rollout`), ``q_j(t) =
+    goal_j + (start_j - goal_j) u_g(t)``, where the unit motion ``u_g`` depends only on the joint's group g (its
+    sigma and weights), the lag, the durations and the rate. So one :func:`mvreach.reach` of one unit-amplitude
+    joint per group serves every trial of the same length and rate. Trials it cannot run are left out.
+    """
+    groups = preset.groups(7)
+    column = np.empty(7, dtype=np.int64)
+    for g, joints in enumerate(groups.values()):
+        column[list(joints)] = g
+    sigma = np.array([getattr(preset, f"{name}_sigma") for name in groups])
+    by_length: dict[tuple[int, float], list[int]] = {}
+    for k, target in enumerate(targets):
+        by_length.setdefault((target.trial.q.shape[0], target.trial.rate), []).append(k)
+    motions: dict[int, tuple[FloatArray, FloatArray]] = {}
+    for (_, rate), members in by_length.items():
+        total = targets[members[0]].trial.duration
+        duration = (1.0 - preset.settle_fraction) * total
+        arguments: dict[str, Any] = {"sigma": sigma, "weights": preset.weights(len(groups))}
+        if preset.lag > 0.0:
+            arguments["lag"] = preset.lag
+        try:
+            unit = reach(
+                np.ones(len(groups)), np.zeros(len(groups)), duration, settle=total - duration, rate=rate, **arguments
+            )
+        except (ValueError, FloatingPointError, ZeroDivisionError):
+            continue
+        shape = unit.q[:, column]  # (N, 7): 1 at the start, 0 at the goal
+        for k in members:
+            q = targets[k].trial.q
+            motions[k] = (unit.t, q[-1] + (q[0] - q[-1]) * shape)
+    return motions
+
+
+def measure_preset(preset: Preset, targets: Sequence[TrialTarget]) -> tuple[FloatArray, np.ndarray]:
+    """Measures (K, 5) of ``preset`` on K trials (:func:`measure_motion`) and which trials failed (K,) bool.
+
+    A trial fails when :func:`mvreach.reach` refuses the settings (e.g. too short to land) or its measures are
+    not finite; it is charged the poor values of ``_FAILED``. FK runs once per arm on all its trials' motions.
+    """
+    values = np.array([(*_FAILED, _FAILED[2])] * len(targets))
+    failed = np.ones(len(targets), dtype=bool)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        motions = preset_motions(preset, targets)
+        by_arm: dict[int, list[int]] = {}
+        for k in motions:
+            by_arm.setdefault(id(targets[k].arm), []).append(k)
+        for members in by_arm.values():
+            tips = np.asarray(targets[members[0]].arm.fk(np.concatenate([motions[k][1] for k in members])))
+            ends = np.cumsum([motions[k][1].shape[0] for k in members])[:-1]
+            for k, tip in zip(members, np.split(tips, ends), strict=True):
+                measured = measure_motion(targets[k], *motions[k], tip=tip)
+                if np.all(np.isfinite(measured)):
+                    values[k], failed[k] = measured, False
+    return values, failed
+
+
+def trimmed_mean(values: FloatArray, share: float = 0.1) -> FloatArray:
+    """Mean over axis 0 of the values between the ``share`` and ``1 - share`` quantiles (per column)."""
+    ordered = np.sort(values, axis=0)
+    cut = min(int(math.floor(share * ordered.shape[0])), (ordered.shape[0] - 1) // 2)
+    return np.asarray(ordered[cut : ordered.shape[0] - cut].mean(axis=0))
+
+
+def _errors(values: FloatArray) -> FloatArray:
+    """Measures (K, 5) -> the four fitted errors (K, 4): RMSE, 1 - R^2, refined peak error, hand RMSE."""
+    return np.stack([values[:, 0], 1.0 - values[:, 1], values[:, 4], values[:, 3]], axis=1)
+
+
+@dataclass(frozen=True)
+class Objective:
+    """The fit objective (see the module docstring); every field is a dimensionless setting.
+
+    Attributes
+    ----------
+    trim : float
+        Share of trials cut at each end of the trimmed mean S (0.3: the mean of the central 40 %).
+    worst_weight : float
+        Weight a in [0, 1] of the smooth maximum over measures against their mean: the ratio term is
+        ``(1 - a) mean_m r_m + a T log sum_m exp(r_m / T)``; a > 0 keeps the worst measure in view.
+    temperature : float
+        T of the smooth maximum.
+    margin : float
+        Median ratios above ``margin`` are charged ``penalty * (ratio - margin)^2``.
+    penalty : float
+        Weight of the median and failed-trial terms.
+    """
+
+    trim: float = 0.3
+    worst_weight: float = 0.5
+    temperature: float = 0.05
+    margin: float = 0.97
+    penalty: float = 10.0
+
+    def terms(self, values: FloatArray, failed: np.ndarray, reference: FloatArray) -> dict[str, Any]:
+        """J and its parts for measures (K, 5) against the minimum-jerk reference (K, 5)."""
+        model, base = _errors(values), _errors(reference)
+        ratio = trimmed_mean(model, self.trim) / np.maximum(trimmed_mean(base, self.trim), _FLOORS)
+        median_ratio = np.median(model, axis=0) / np.maximum(np.median(base, axis=0), _FLOORS)
+        worst = self.temperature * float(np.log(np.sum(np.exp((ratio - ratio.max()) / self.temperature))))
+        balance = (1.0 - self.worst_weight) * float(np.mean(ratio)) + self.worst_weight * (float(ratio.max()) + worst)
+        penalty = self.penalty * float(np.sum(np.maximum(0.0, median_ratio - self.margin) ** 2))
+        return {
+            "value": balance + penalty + self.penalty * float(np.mean(failed)),
+            "ratio": dict(zip(MEASURES, ratio.tolist(), strict=True)),
+            "median_ratio": dict(zip(MEASURES, median_ratio.tolist(), strict=True)),
+            "median_penalty": penalty,
+            "failed_trials": int(np.sum(failed)),
+        }
+
+
+def medians(values: FloatArray) -> dict[str, float]:
+    """Median of each of the four measures over trials, keyed as in summary.json."""
+    return {name: float(np.median(values[:, k])) for k, name in enumerate(MEASURES)}
+
+
+def _to_vector(preset: Preset, names: Sequence[str]) -> FloatArray:
+    return np.array([_to_scalar(name, float(getattr(preset, name))) for name in names])
+
+
+def _to_preset(vector: FloatArray, names: Sequence[str], base: Preset) -> Preset:
+    values: dict[str, Any] = {}
+    for name, x in zip(names, vector, strict=True):
+        low, high = BOUNDS[name]
+        value = 1.0 / (1.0 + math.exp(-float(x))) if name == "settle_fraction" else math.exp(float(x))
+        values[name] = min(max(value, low), high)
+    return replace(base, **values)
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """Outcome of :func:`fit_preset`.
+
+    ``preset`` (with provenance), ``objective`` and ``start_objective`` (J at the start), ``terms`` (its parts,
+    :meth:`Objective.terms`), ``evaluations``, the training-trial medians of the four measures for the preset
+    (``medians``) and for minimum jerk (``reference_medians``), ``runtime_s`` and ``history``, the best J
+    after each evaluation.
+    """
+
+    preset: Preset
+    objective: float
+    start_objective: float
+    terms: dict[str, Any]
+    evaluations: int
+    medians: dict[str, float]
+    reference_medians: dict[str, float]
+    runtime_s: float
+    history: tuple[float, ...] = ()
+
+
+def _screen_points(names: Sequence[str], count: int) -> FloatArray:
+    """``count`` scrambled Sobol points (seed 0: deterministic) spread over the bounds of ``names`` (search
+    coordinates, shape (count, len(names)))."""
+    from scipy.stats import qmc
+
+    low = np.array([_to_scalar(name, BOUNDS[name][0]) for name in names])
+    high = np.array([_to_scalar(name, BOUNDS[name][1]) for name in names])
+    unit = qmc.Sobol(len(names), scramble=True, seed=0).random_base2(max(0, math.ceil(math.log2(count))))[:count]
+    return np.asarray(low + unit * (high - low))
+
+
+def _to_scalar(name: str, value: float) -> float:
+    return math.log(value / (1.0 - value)) if name == "settle_fraction" else math.log(value)
+
+
+def fit_preset(
+    trials: Sequence[Trial] | Sequence[TrialTarget],
+    max_evaluations: int = DEFAULT_EVALUATIONS,
+    fixed: Mapping[str, float] | None = None,
+    start: Preset = DEFAULT_START,
+    progress: bool = False,
+    command: str = "mvreach.human.fit.fit_preset",
+    objective: Objective = Objective(),
+    screen: int = DEFAULT_SCREEN,
+) -> FitResult:
+    """Fit every :class:`~mvreach.preset.Preset` parameter on ``trials`` (see the module docstring).
+
+    Parameters
+    ----------
+    trials : sequence of Trial or TrialTarget
+        Training trials (:func:`prepare_target` is applied to Trials).
+    max_evaluations : int
+        Objective evaluations in all (>= 20); each is one reach per trial.
+    fixed : dict of str to float, optional
+        Parameters held at the given values (names of :data:`BOUNDS`). If :func:`mvreach.reach` has no
+        ``lag`` keyword, ``lag`` is fixed at 0 (and ``acceleration_factor`` at 1), and the provenance says so.
+    start : Preset
+        Starting point (default :data:`DEFAULT_START`; never the shipped preset inside a cross-validation).
+    progress : bool
+        Show a tqdm progress bar of the evaluations.
+    command : str
+        Recorded in the provenance (the CLI passes its command line).
+    objective : Objective
+        The objective's settings.
+    screen : int
+        Points of the deterministic Sobol screen evaluated before the local search (0: none; at most half
+        of ``max_evaluations`` are used).
+
+    Returns
+    -------
+    FitResult
+    """
+    from tqdm import tqdm
+
+    from mvreach import __version__
+
+    started = time.perf_counter()
+    if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or max_evaluations < 20:
+        raise ValueError(f"max_evaluations must be an integer >= 20, got {max_evaluations!r}")
+    if isinstance(screen, bool) or not isinstance(screen, int) or screen < 0:
+        raise ValueError(f"screen must be an integer >= 0, got {screen!r}")
+    screen = min(screen, max_evaluations // 2)
+    if len(trials) == 0:
+        raise ValueError("trials must hold at least one trial")
+    targets = [t if isinstance(t, TrialTarget) else prepare_target(t) for t in trials]
+    held = dict(fixed or {})
+    unknown = sorted(set(held) - set(BOUNDS))
+    if unknown:
+        raise ValueError(f"fixed: unknown parameter {unknown[0]!r} (known: {', '.join(BOUNDS)})")
+    notes = []
+    if not reach_has_lag() and held.get("lag", 0.0) == 0.0:
+        held.setdefault("lag", 0.0)
+        notes.append("lag fixed at 0: this mvreach.reach has no lag keyword")
+    if held.get("lag", None) == 0.0:
+        held.setdefault("acceleration_factor", 1.0)  # no acceleration weights without a lag
+    base = replace(start, **held, provenance={})
+    names = [name for name in BOUNDS if name not in held]
+    reference = np.array([target.reference for target in targets])
+    bar = tqdm(total=max_evaluations, desc="fit-preset", unit="eval", disable=not progress, leave=False)
+    best: dict[str, Any] = {"value": math.inf, "vector": None, "count": 0}
+    history: list[float] = []
+
+    def score(vector: FloatArray) -> float:
+        values, failed = measure_preset(_to_preset(vector, names, base), targets)
+        value = objective.terms(values, failed, reference)["value"]
+        best["count"] += 1
+        if value < best["value"]:
+            best.update(value=value, vector=np.array(vector))
+        history.append(best["value"])
+        bar.update(1)
+        bar.set_postfix(J=f"{best['value']:.4f}", refresh=False)
+        return value
+
+    start_value = score(_to_vector(base, names))
+    if names:
+        from scipy.optimize import minimize
+
+        for point in _screen_points(names, screen) if screen else []:
+            score(point)
+        for share, scale in ((0.7, 0.4), (1.0, 0.15)):  # a wide simplex, then a restart from the best point
+            remaining = int(round(share * max_evaluations)) - best["count"]
+            if remaining < len(names) + 2:
+                continue
+            x0 = best["vector"]
+            options = {"maxfev": remaining, "adaptive": True, "xatol": 1e-3, "fatol": 1e-5}
+            options["initial_simplex"] = np.vstack([x0, x0 + scale * np.eye(len(names))])
+            minimize(score, x0, method="Nelder-Mead", options=options)
+    bar.close()
+    fitted = _to_preset(best["vector"], names, base)
+    values, failed = measure_preset(fitted, targets)
+    terms = objective.terms(values, failed, reference)
+    provenance = {
+        "participants": sorted({target.participant for target in targets}),
+        "n_trials": len(targets),
+        "command": command,
+        "package_version": __version__,
+        "objective": {
+            "name": "balance of trimmed-mean(model) / trimmed-mean(minimum_jerk_joint) over joint RMSE, 1 - speed "
+            "R^2, peak-time error and hand path RMSE, plus a median penalty (mvreach.human.fit.Objective)",
+            "settings": asdict(objective),
+            "value": terms["value"],
+            "start_value": start_value,
+            "evaluations": best["count"],
+            "ratio": terms["ratio"],
+            "median_ratio": terms["median_ratio"],
+        },
+        "train_medians": medians(values),
+        "train_medians_minimum_jerk_joint": medians(reference),
+        "fixed": held,
+        "notes": notes,
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
+    return FitResult(
+        replace(fitted, provenance=provenance),
+        terms["value"],
+        start_value,
+        terms,
+        best["count"],
+        medians(values),
+        medians(reference),
+        time.perf_counter() - started,
+        tuple(history),
+    )

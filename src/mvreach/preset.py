@@ -1,0 +1,316 @@
+"""Presets: every parameter of the feedback law fitted to recorded human reaches, in one file with its provenance.
+
+A :class:`Preset` turns a start, a goal and a duration into the remaining arguments of :func:`mvreach.reach`:
+variance scale factors per joint group, the terminal weights D, the smooth-onset lag and the split of a
+recorded duration T into movement time and settling phase. ``load_preset("human")`` gives the one shipped
+with the package (``mvreach/data/preset_human.json``, fitted by ``mvreach fit-preset`` on the UE-ADL
+development set, see :mod:`mvreach.human.fit`).
+
+Parameters (all fitted)
+-----------------------
+* Three sigma groups: ``shoulder`` (q1-q3 of :class:`~mvreach.arms.human.HumanArm`, or an arm's
+  ``shoulder_joints``), ``elbow`` (q4, ``elbow_joint``) and ``distal`` (the remaining joints: forearm rotation
+  and the wrist). Why these groups: in the UE-ADL recordings the shoulder leads and the elbow lags (median
+  speed peaks at 0.37 and 0.51 of T; the elbow has covered only a tenth of its way at 0.3 T, the shoulder
+  flexion a third), a smaller sigma moves a joint earlier, and one common sigma cannot do both. Fitting one
+  sigma per joint with the other parameters held at the shipped values gives 0.11, 0.16, 0.10 for q1-q3,
+  0.33 for the elbow and 0.72, 0.40, 0.45 for q5-q7, and lowers the fit objective by only 2 % against the
+  three groups; three groups keep that order with fewer values to fit, and map onto any arm that declares
+  its shoulder and elbow joints.
+* ``velocity_weight``: d_{n+i} / d_i, the same for every joint (position weights d_i = 1).
+* ``lag`` [s] >= 0: first-order lag between the law's command and the joint acceleration (0: the original
+  law). With ``lag > 0`` the acceleration weights are ``acceleration_factor * velocity_weight * lag**2``;
+  :meth:`Preset.weights` then always gives all 3n weights, so a preset never depends on the default that
+  :func:`mvreach.reach` applies to 2n weights with a lag.
+* ``settle_fraction`` f in [0, 1): the share of a recorded duration T given to the settling phase, so that
+  the movement time is ``t_f = (1 - f) T`` and the settling time ``T_s = f T``.
+
+``provenance`` records where the values come from (participants, command line, package version, objective
+and its value, date); it is carried along but takes no part in comparisons (``==``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mvreach._checks import FloatArray
+
+#: Joint groups that share a sigma, in order.
+GROUPS: tuple[str, ...] = ("shoulder", "elbow", "distal")
+#: Presets shipped with the package: name -> file in ``mvreach/data``.
+SHIPPED_PRESETS: dict[str, str] = {"human": "preset_human.json"}
+#: Value of the ``format`` field of a preset file.
+FILE_FORMAT = "mvreach-preset"
+#: Joints of the groups on a 7-joint arm without declared ones (the HumanArm layout).
+HUMAN_SHOULDER_JOINTS: tuple[int, ...] = (0, 1, 2)
+HUMAN_ELBOW_JOINT = 3
+_FIELDS = ("sigma", "velocity_weight", "acceleration_factor", "lag", "settle_fraction")
+
+
+def _number(name: str, value: object, low: float, high: float = math.inf, low_open: bool = True) -> float:
+    """A finite float in (low, high) (or [low, high) with ``low_open=False``), else ValueError naming it."""
+    accepted = f"{'(' if low_open else '['}{low:g}, {high:g})"
+    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
+        raise ValueError(f"{name} must be a number in {accepted}, got {value!r}")
+    number = float(value)
+    if not math.isfinite(number) or number < low or (low_open and number == low) or number >= high:
+        raise ValueError(f"{name} must be a number in {accepted}, got {number!r}")
+    return number
+
+
+@dataclass(frozen=True)
+class Preset:
+    """Parameters of :func:`mvreach.reach` fitted to human reaches (see the module docstring).
+
+    Attributes
+    ----------
+    shoulder_sigma, elbow_sigma, distal_sigma : float
+        Variance scale factors > 0 of the three joint groups (eq. 39).
+    velocity_weight : float
+        Velocity weight of D relative to the position weight, d_{n+i} / d_i > 0.
+    acceleration_factor : float
+        Acceleration weights of D = ``acceleration_factor * velocity_weight * lag**2`` (> 0; used if lag > 0).
+    lag : float
+        First-order lag [s] >= 0 between command and joint acceleration (0 = the original law).
+    settle_fraction : float
+        Share f in [0, 1) of a recorded duration T given to settling: ``t_f = (1 - f) T``, ``T_s = f T``.
+    provenance : dict
+        Where the values come from (not compared by ``==``).
+    """
+
+    shoulder_sigma: float
+    elbow_sigma: float
+    distal_sigma: float
+    velocity_weight: float
+    acceleration_factor: float = 1.0
+    lag: float = 0.0
+    settle_fraction: float = 0.3 / 1.1
+    provenance: Mapping[str, Any] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        for group in GROUPS:
+            name = f"{group}_sigma"
+            object.__setattr__(self, name, _number(name, getattr(self, name), 0.0))
+        for name in ("velocity_weight", "acceleration_factor"):
+            object.__setattr__(self, name, _number(name, getattr(self, name), 0.0))
+        object.__setattr__(self, "lag", _number("lag", self.lag, 0.0, low_open=False))
+        object.__setattr__(
+            self, "settle_fraction", _number("settle_fraction", self.settle_fraction, 0.0, 1.0, low_open=False)
+        )
+        if not isinstance(self.provenance, Mapping):
+            raise ValueError(f"provenance must be a dict, got {type(self.provenance).__name__}")
+        object.__setattr__(self, "provenance", dict(self.provenance))
+
+    @property
+    def group_sigma(self) -> dict[str, float]:
+        """Sigma per group, ``{"shoulder": .., "elbow": .., "distal": ..}``."""
+        return {group: getattr(self, f"{group}_sigma") for group in GROUPS}
+
+    def groups(
+        self, n_joints: int, shoulder_joints: Sequence[int] | None = None, elbow_joint: int | None = None
+    ) -> dict[str, tuple[int, ...]]:
+        """Joint indices of each group on an arm of ``n_joints`` joints.
+
+        Parameters
+        ----------
+        n_joints : int
+            Number of joints n >= 2.
+        shoulder_joints : sequence of int, optional
+            The arm's shoulder joints (an arm's ``shoulder_joints`` attribute). Without them and
+            ``elbow_joint``, a 7-joint arm is taken to have the HumanArm layout (shoulder q1-q3, elbow q4);
+            other joint counts raise ``ValueError``: the groups are only defined where the shoulder and the
+            elbow are known.
+        elbow_joint : int, optional
+            The arm's elbow joint (``elbow_joint``).
+        """
+        if isinstance(n_joints, bool) or not isinstance(n_joints, int | np.integer) or n_joints < 2:
+            raise ValueError(f"n_joints must be an integer >= 2, got {n_joints!r}")
+        if shoulder_joints is None and elbow_joint is None:
+            if n_joints != 7:
+                raise ValueError(
+                    f"the preset's sigma groups (shoulder, elbow, distal) are defined for 7-joint human-like arms "
+                    f"(shoulder q1-q3, elbow q4); for n_joints = {n_joints} give shoulder_joints and elbow_joint "
+                    "(e.g. an arm's attributes of those names)"
+                )
+            shoulder_joints, elbow_joint = HUMAN_SHOULDER_JOINTS, HUMAN_ELBOW_JOINT
+        if shoulder_joints is None or elbow_joint is None or len(shoulder_joints) == 0:
+            raise ValueError(
+                f"give both shoulder_joints (at least one) and elbow_joint, got {shoulder_joints!r} and {elbow_joint!r}"
+            )
+        shoulder = tuple(int(j) for j in shoulder_joints)
+        chosen = (*shoulder, int(elbow_joint))
+        if len(set(chosen)) != len(chosen) or not all(0 <= j < n_joints for j in chosen):
+            raise ValueError(
+                f"shoulder_joints {shoulder} and elbow_joint {elbow_joint} must be distinct joint indices in "
+                f"[0, {n_joints})"
+            )
+        distal = tuple(j for j in range(n_joints) if j not in chosen)
+        return {"shoulder": shoulder, "elbow": (int(elbow_joint),), "distal": distal}
+
+    def sigma(
+        self, n_joints: int, shoulder_joints: Sequence[int] | None = None, elbow_joint: int | None = None
+    ) -> FloatArray:
+        """Variance scale factors (n,): each joint gets its group's sigma (groups: :meth:`groups`)."""
+        values = np.empty(n_joints)
+        for group, joints in self.groups(n_joints, shoulder_joints, elbow_joint).items():
+            values[list(joints)] = getattr(self, f"{group}_sigma")
+        return values
+
+    def weights(self, n_joints: int) -> FloatArray:
+        """``diag(D)``: (3n,) positions, velocities, accelerations if ``lag > 0``, else (2n,) (eq. 12)."""
+        if isinstance(n_joints, bool) or not isinstance(n_joints, int | np.integer) or n_joints < 1:
+            raise ValueError(f"n_joints must be a positive integer, got {n_joints!r}")
+        parts = [np.ones(n_joints), np.full(n_joints, self.velocity_weight)]
+        if self.lag > 0.0:
+            parts.append(np.full(n_joints, self.acceleration_factor * self.velocity_weight * self.lag**2))
+        return np.concatenate(parts)
+
+    def reach_arguments(
+        self,
+        n_joints: int,
+        duration: float,
+        shoulder_joints: Sequence[int] | None = None,
+        elbow_joint: int | None = None,
+    ) -> dict[str, Any]:
+        """Keyword arguments of :func:`mvreach.reach` for a movement time ``duration`` = t_f [s] > 0.
+
+        Returns ``{"sigma": (n,), "weights": (3n,) or (2n,), "lag": float [s], "settle": float [s]}`` with
+        ``settle = duration * f / (1 - f)`` (f = :attr:`settle_fraction`), so that ``duration + settle`` is the
+        whole recorded-like span. ``shoulder_joints`` / ``elbow_joint``: see :meth:`groups`.
+        """
+        t_f = _number("duration", duration, 0.0)
+        fraction = self.settle_fraction
+        return {
+            "sigma": self.sigma(n_joints, shoulder_joints, elbow_joint),
+            "weights": self.weights(n_joints),
+            "lag": self.lag,
+            "settle": t_f * fraction / (1.0 - fraction),
+        }
+
+    def reach_kwargs(self, arm: Any, total_duration: float) -> dict[str, Any]:
+        """Keyword arguments of :func:`mvreach.reach` spanning a recorded duration T = ``total_duration`` [s].
+
+        ``arm`` is an arm (its ``n_joints``, and ``shoulder_joints`` / ``elbow_joint`` if it declares them) or a
+        joint count. Returns ``{"duration": (1 - f) T, "settle": f T, "sigma", "weights", "lag"}``.
+        """
+        if isinstance(arm, int | np.integer) and not isinstance(arm, bool):
+            n_joints, shoulder, elbow = int(arm), None, None
+        elif isinstance(getattr(arm, "n_joints", None), int):
+            n_joints, shoulder, elbow = arm.n_joints, getattr(arm, "shoulder_joints", None), None
+            elbow = getattr(arm, "elbow_joint", None)
+            if not shoulder or elbow is None:
+                shoulder, elbow = None, None
+        else:
+            raise TypeError(f"arm must be an arm with n_joints or a joint count, got {type(arm).__name__}")
+        total = _number("total_duration", total_duration, 0.0)
+        t_f = (1.0 - self.settle_fraction) * total
+        arguments = self.reach_arguments(n_joints, t_f, shoulder, elbow)
+        return {"duration": t_f, **arguments, "settle": total - t_f}
+
+    def as_dict(self) -> dict[str, Any]:
+        """The preset file's content as a plain dict (see :func:`preset_from_dict`)."""
+        return {
+            "format": FILE_FORMAT,
+            "format_version": 1,
+            "sigma": self.group_sigma,
+            "velocity_weight": self.velocity_weight,
+            "acceleration_factor": self.acceleration_factor,
+            "lag": self.lag,
+            "settle_fraction": self.settle_fraction,
+            "provenance": dict(self.provenance),
+        }
+
+    def to_json(self) -> str:
+        """The preset file's text (JSON, indented)."""
+        return json.dumps(self.as_dict(), indent=1) + "\n"
+
+    def save(self, path: str | Path) -> Path:
+        """Write :meth:`to_json` to ``path`` (parent folders are created); returns the path."""
+        target = Path(path)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(self.to_json())
+        return target
+
+
+def preset_from_dict(data: object, source: str = "preset") -> Preset:
+    """A :class:`Preset` from the dict of a preset file; ``ValueError`` naming ``source`` and the bad field.
+
+    Required fields: ``sigma`` ({"shoulder", "elbow", "distal"} -> number), ``velocity_weight``, ``lag``,
+    ``settle_fraction``; optional: ``acceleration_factor`` (1), ``provenance`` ({}), ``format`` (must be
+    ``"mvreach-preset"`` if given), ``format_version`` (1). Unknown fields are refused (they are typos).
+    """
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{source}: a preset must be a JSON object, got {type(data).__name__}")
+    known = {*_FIELDS, "provenance", "format", "format_version"}
+    unknown = sorted(set(data) - known)
+    if unknown:
+        raise ValueError(f"{source}: unknown field {unknown[0]!r} (known: {', '.join(sorted(known))})")
+    if data.get("format", FILE_FORMAT) != FILE_FORMAT:
+        raise ValueError(f"{source}: field 'format' must be {FILE_FORMAT!r}, got {data['format']!r}")
+    if data.get("format_version", 1) != 1:
+        raise ValueError(f"{source}: field 'format_version' must be 1, got {data['format_version']!r}")
+    for name in ("sigma", "velocity_weight", "lag", "settle_fraction"):
+        if name not in data:
+            raise ValueError(f"{source}: missing field {name!r}")
+    sigma = data["sigma"]
+    if not isinstance(sigma, Mapping) or set(sigma) != set(GROUPS):
+        raise ValueError(
+            f"{source}: field 'sigma' must map exactly the groups {', '.join(GROUPS)} to numbers, got {sigma!r}"
+        )
+    try:
+        return Preset(
+            shoulder_sigma=sigma["shoulder"],
+            elbow_sigma=sigma["elbow"],
+            distal_sigma=sigma["distal"],
+            velocity_weight=data["velocity_weight"],
+            acceleration_factor=data.get("acceleration_factor", 1.0),
+            lag=data["lag"],
+            settle_fraction=data["settle_fraction"],
+            provenance=data.get("provenance", {}),
+        )
+    except ValueError as error:
+        text = str(error)
+        for group in GROUPS:  # the file spells the group sigmas sigma.<group>
+            text = text.replace(f"{group}_sigma must", f"sigma.{group} must")
+        raise ValueError(f"{source}: field {text}") from None
+
+
+def load_preset(name_or_path: str | Path | Preset) -> Preset:
+    """A shipped preset by name (``"human"``) or a preset JSON file by path (a Preset is returned as is).
+
+    A :class:`~pathlib.Path`, or a string that contains a path separator or ends in ``.json``, is read as a
+    file (``FileNotFoundError`` if missing); any other string must be a shipped name (:data:`SHIPPED_PRESETS`),
+    else ``ValueError``. A malformed file raises ``ValueError`` naming the file and the field.
+    """
+    if isinstance(name_or_path, Preset):
+        return name_or_path
+    if not isinstance(name_or_path, str | Path):
+        raise TypeError(f"name_or_path must be a preset name or a path, got {type(name_or_path).__name__}")
+    text_name = str(name_or_path)
+    is_path = isinstance(name_or_path, Path) or "/" in text_name or "\\" in text_name or text_name.endswith(".json")
+    if not is_path and text_name in SHIPPED_PRESETS:
+        source = f"shipped preset {text_name!r}"
+        text = resources.files("mvreach").joinpath("data", SHIPPED_PRESETS[text_name]).read_text()
+    elif is_path or Path(text_name).is_file():
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: preset file not found")
+        source, text = str(path), path.read_text()
+    else:
+        raise ValueError(
+            f"unknown preset {text_name!r}: give a shipped name ({', '.join(SHIPPED_PRESETS)}) or the path of a "
+            "preset JSON file"
+        )
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{source}: not valid JSON ({error})") from None
+    return preset_from_dict(data, source)
