@@ -142,3 +142,26 @@ TWO_LINK_URDF = """<robot name="two_link">
     <origin xyz="0.35 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
   <joint name="hand" type="fixed"><parent link="fore"/><child link="tip"/><origin xyz="0.35 0 0"/></joint>
 </robot>"""
+
+
+def test_plan_with_lag_preset_and_limits(tmp_path):
+    runner = CliRunner()
+    base = ["plan", "--start", "0,1.5", "--goal", "0.4,1.0", "--rate", "500"]
+    result = runner.invoke(main, [*base, "--lag", "0.05", "--max-velocity", "0.5", "--max-jerk", "80"])
+    assert result.exit_code == 0, result.output
+    data = json.loads(result.output)
+    reference = mr.reach([0, 1.5], [0.4, 1.0], None, lag=0.05, max_velocity=0.5, max_jerk=80.0, rate=500)
+    assert data["duration"] == pytest.approx(reference.duration) and data["lag"] == [0.05, 0.05]
+    assert np.abs(np.array(data["qd"])).max() <= 0.5 * (1 + 1e-9) and data["qdd"][0] == [0.0, 0.0]
+    result = runner.invoke(main, [*base, "--duration", "0.3", "--max-velocity", "0.5"])
+    assert result.exit_code != 0 and "breaks a limit" in result.output and "Traceback" not in result.output
+    result = runner.invoke(main, [*base, "--max-jerk", "40"])
+    assert result.exit_code != 0 and "needs lag > 0" in result.output
+    human = ["plan", "--arm", "human", "--start", "0,-1,0,1.5,0,0,0", "--goal", "0.3,0,0,0.5,0,0,0"]
+    result = runner.invoke(main, [*human, "--duration", "0.8", "--preset", "human", "--rate", "200"])
+    assert result.exit_code == 0, result.output
+    preset = mr.reach(np.array([0, -1, 0, 1.5, 0, 0, 0]), np.array([0.3, 0, 0, 0.5, 0, 0, 0]), 0.8,
+                      arm=mr.HumanArm(), preset="human", rate=200)  # fmt: skip
+    np.testing.assert_allclose(np.array(json.loads(result.output)["q"]), preset.q, atol=1e-12)
+    result = runner.invoke(main, [*human, "--preset", "nonsense"])
+    assert result.exit_code != 0 and "nonsense" in result.output and "Traceback" not in result.output

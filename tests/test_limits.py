@@ -70,7 +70,7 @@ def test_shortest_duration_respects_every_limit_and_is_tight(seed, rate):
         mr.reach(start, goal, shorter, sigma=sigma, lag=lag, rate=rate, settle=0.3 / 0.8 * shorter, **limits)
     message = str(caught.value)
     assert re.search(
-        r"joint '\d' reaches [\d.e+-]+ rad/s(\^2|\^3)?, above its (velocity|acceleration|jerk) limit", message
+        r"joint 'joint\d' reaches [\d.e+-]+ rad/s(\^2|\^3)?, above its (velocity|acceleration|jerk) limit", message
     )
     shortest = float(re.search(r"shortest duration that respects every limit is ([\d.e+-]+) s", message).group(1))
     # with the settling time held at the value given, the shortest duration is longer than the breaking one and

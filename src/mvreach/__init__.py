@@ -11,6 +11,7 @@ from mvreach.gains import Gains, solve_gains
 from mvreach.law import FeedbackLaw
 from mvreach.moments import Moments, endpoint_moments, state_moments
 from mvreach.noise import Ensemble, simulate
+from mvreach.preset import Preset, load_preset
 from mvreach.rollout import DEFAULT_SIGMA, JointLimitWarning, Motion, reach
 from mvreach.weights import DEFAULT_VELOCITY_WEIGHT, default_weights
 
@@ -28,12 +29,14 @@ __all__ = [
     "Moments",
     "Motion",
     "PlanarArm",
+    "Preset",
     "ReachController",
     "UrdfArm",
     "default_weights",
     "endpoint_moments",
     "limit_violations",
     "load_arm",
+    "load_preset",
     "metrics",
     "reach",
     "sigma",

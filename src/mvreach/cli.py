@@ -28,6 +28,11 @@ def parse_numbers(text: str | None, name: str) -> Any:
     return values
 
 
+def _scalar_or_array(values: Any) -> Any:
+    """One parsed number as a float (shared by every joint), several as the array, None as None."""
+    return float(values[0]) if values is not None and values.size == 1 else values
+
+
 def library_errors(function: Callable[..., Any]) -> Callable[..., Any]:
     """Turn the library's ValueError/TypeError and file errors into a one-line CLI error, not a traceback."""
 
@@ -83,14 +88,23 @@ def main() -> None:
     default=None,
     help="Hand-space goal [m], 'x,y' (planar) or 'x,y,z', solved by inverse kinematics within the limits.",
 )
-@click.option("--duration", type=float, default=0.8, show_default=True, help="Movement time t_f [s].")
+@click.option(
+    "--duration",
+    type=float,
+    default=None,
+    help="Movement time t_f [s] [default: 0.8; with --max-* limits, the shortest within them (and the arm's)].",
+)
 @click.option(
     "--sigma",
-    default="0.2",
-    show_default=True,
-    help="Variance scale factor(s): one number, one per joint (comma-separated), or 'auto' (needs an arm).",
+    default=None,
+    help="Variance scale factor(s): one number, one per joint (comma-separated), or 'auto' (needs an arm) "
+    "[default: 0.2, or the preset's].",
 )
-@click.option("--weights", default=None, help="diag(D): 2n numbers, positions first [default: 1 and 0.1].")
+@click.option(
+    "--weights",
+    default=None,
+    help="diag(D): 2n numbers, positions first (3n with --lag: accelerations last) [default: 1 and 0.1].",
+)
 @click.option("--lengths", default=None, help="Link lengths [m] of a planar arm, to compute the hand path.")
 @click.option(
     "--arm",
@@ -102,7 +116,18 @@ def main() -> None:
 @click.option("--urdf", type=click.Path(exists=True, dir_okay=False, path_type=Path), default=None,
               help="A URDF file of any serial robot (with --tip).")  # fmt: skip
 @click.option("--tip", default=None, help="Tip frame of the --urdf chain (the hand point).")
-@click.option("--settle", type=float, default=0.3, show_default=True, help="Settling time after t_f [s].")
+@click.option(
+    "--settle", type=float, default=None, help="Settling time after t_f [s] [default: 0.3, or the preset's share]."
+)
+@click.option("--lag", type=float, default=None, help="Smooth onset: lag [s] between command and acceleration [0].")
+@click.option(
+    "--preset",
+    default=None,
+    help="Fitted parameters: 'human' (shipped, fitted on recorded reaches) or a preset file (mvreach fit-preset).",
+)
+@click.option("--max-velocity", default=None, help="Joint speed limit(s) [rad/s]: one number or one per joint.")
+@click.option("--max-acceleration", default=None, help="Joint acceleration limit(s) [rad/s^2].")
+@click.option("--max-jerk", default=None, help="Joint jerk limit(s) [rad/s^3] (needs --lag > 0).")
 @click.option("--rate", type=float, default=1000.0, show_default=True, help="Sampling rate [Hz].")
 @click.option(
     "--aim",
@@ -137,14 +162,19 @@ def plan(
     start: str,
     goal: str | None,
     goal_hand: str | None,
-    duration: float,
-    sigma: str,
+    duration: float | None,
+    sigma: str | None,
     weights: str | None,
     lengths: str | None,
     arm_name: str | None,
     urdf: Path | None,
     tip: str | None,
-    settle: float,
+    settle: float | None,
+    lag: float | None,
+    preset: str | None,
+    max_velocity: str | None,
+    max_acceleration: str | None,
+    max_jerk: str | None,
     rate: float,
     aim: str,
     output: Path | None,
@@ -160,6 +190,9 @@ def plan(
     Examples:
       mvreach plan --start 0,1.5 --goal 0.4,1.0 --duration 0.8 --lengths 0.35,0.35 -o m.csv --plot m.png
       mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal-hand 0.5,0.2,0.4 --duration 1 -o m.json
+      mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal 0.3,0,0,-1.5,0,1.8,0.8 --lag 0.05 \
+          --max-acceleration 10 --max-jerk 200 -o fastest.csv      (the shortest duration within the limits)
+      mvreach plan --arm human --start 0,-1,0,1.5,0,0,0 --goal 0.3,0,0,0.5,0,0,0 --duration 0.8 --preset human
     """
     import json
 
@@ -169,9 +202,18 @@ def plan(
     arm = build_arm(lengths, arm_name, urdf, tip)
     if (goal is None) == (goal_hand is None):
         raise click.UsageError("give exactly one of --goal (joint angles) or --goal-hand (a hand position)")
-    sigma_value: Any = "auto" if sigma.strip() == "auto" else parse_numbers(sigma, "--sigma")
-    if sigma_value is not None and not isinstance(sigma_value, str) and sigma_value.size == 1:
-        sigma_value = float(sigma_value[0])
+    sigma_value: Any = None
+    if sigma is not None:
+        sigma_value = "auto" if sigma.strip() == "auto" else parse_numbers(sigma, "--sigma")
+    if not isinstance(sigma_value, str):
+        sigma_value = _scalar_or_array(sigma_value)
+    limits = {
+        "max_velocity": _scalar_or_array(parse_numbers(max_velocity, "--max-velocity")),
+        "max_acceleration": _scalar_or_array(parse_numbers(max_acceleration, "--max-acceleration")),
+        "max_jerk": _scalar_or_array(parse_numbers(max_jerk, "--max-jerk")),
+    }
+    if duration is None and all(value is None for value in limits.values()):
+        duration = 0.8
     motion = reach(
         parse_numbers(start, "--start"),
         parse_numbers(goal, "--goal"),
@@ -181,8 +223,11 @@ def plan(
         weights=parse_numbers(weights, "--weights"),
         arm=arm,
         settle=settle,
+        lag=lag,
+        preset=preset,
         rate=rate,
         aim=aim,
+        **limits,
     )
     if output is None:
         if fmt not in (None, "json"):
@@ -194,7 +239,7 @@ def plan(
     if plot is not None:
         from mvreach.plotting.motion import plot_motion
 
-        figure = plot_motion(motion, title=f"mvreach plan: {duration:g} s + {settle:g} s settling")
+        figure = plot_motion(motion, title=f"mvreach plan: {motion.duration:g} s + {motion.settle:g} s settling")
         figure.savefig(plot, dpi=120)
         click.echo(f"wrote {plot}", err=True)
 

@@ -152,7 +152,7 @@ def shortest_duration(
 def describe_break(peaks: FloatArray, limits: RateLimits, joint_names: tuple[str, ...] | None) -> str:
     """'joint NAME reaches 4.89 rad/s, above its velocity limit 2.175 rad/s' for the worst excess."""
     _, kind, joint = worst_excess(peaks, limits)
-    name = joint_names[joint] if joint_names else f"{joint}"
+    name = joint_names[joint] if joint_names else f"joint{joint + 1}"  # as in mvreach.export
     label = KINDS[kind]
     return (
         f"joint {name!r} reaches {peaks[kind, joint]:.4g} {UNITS[label]}, above its {label} limit "

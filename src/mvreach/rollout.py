@@ -247,7 +247,8 @@ def _plan_within_limits(
     if worst_excess(peaks, limits)[0] > 1.0 + RELATIVE_TOLERANCE:
         raise ValueError(
             f"duration = {duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; the shortest "
-            f"duration that respects every limit is {_round_up(search()):.6g} s (or pass duration=None to get it)"
+            f"duration that respects every limit is {_round_up(search()):.6g} s (duration=None, or no --duration "
+            "on the command line, plans at it)"
         )
     return motion
 
