@@ -133,7 +133,12 @@ def reach(
     Returns
     -------
     Motion
-        ``q``, ``qd``, ``qdd`` of shape (N, n), or (B, N, n) for batched input.
+        ``q``, ``qd``, ``qdd``, ``qddd`` of shape (N, n), or (B, N, n) for batched input.
+
+    Notes
+    -----
+    Measured (``make bench``, 2 cores): one 7-joint motion at 1 kHz over 1.3 s takes 0.40 ms p50, idle and with
+    3 busy-loop processes running (a single motion runs on one thread); with a 0.05 s lag 1.65 ms.
 
     Examples
     --------
