@@ -439,7 +439,7 @@ def test_banked_universal_curves_equal_the_direct_integration(monkeypatch, lag):
         weights = np.concatenate([rng.uniform(0.5, 2, n), rng.uniform(1e-3, 1, n)])
         banked = mr.solve_gains(sigma, duration, goal, weights, lag=lag)
         with monkeypatch.context() as patch:
-            patch.setattr(mr.gains, "_banked_gains", lambda *args: None)
+            patch.setattr(mr.gains, "_banked_curves", lambda *args: None)
             direct = mr.solve_gains(sigma, duration, goal, weights, lag=lag)
         for name in mr.gains.TABLES:
             a, b = getattr(banked, name), getattr(direct, name)

@@ -76,6 +76,8 @@ def per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | None = No
     (read-only view)."""
     array = as_float_array(name, value)
     shape = (n_joints,) if batch is None else (batch, n_joints)
+    if array.shape == shape:
+        return array
     accepted = "a scalar or shape (n,)" + ("" if batch is None else " or (B, n)")
     if array.ndim > len(shape):
         raise ValueError(f"{name} must be {accepted} with n = {n_joints}, got shape {array.shape}")

@@ -245,28 +245,32 @@ def solve_gains(
     n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
     qbar, vbar = check_goal(goal, n_joints)
     n = qbar.shape[0]
-    s = positive_per_joint("sigma", sigma, n)
+    s = positive_per_joint("sigma", sigma_array, n)
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
-    check_lag_ratio(lags, s)
     lagged = bool((lags > 0.0).any())
+    if lagged:
+        check_lag_ratio(lags, s)
     if lagged and (vbar != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
     a, b = d[:n], d[n : 2 * n]
+    curves = _banked_curves(s, d, lags)
     if n_intervals is None:
-        p0 = s**2 * a / b
-        step = float(np.min(s * (lag_tau_step(p0, lags / s) if lagged else tau_step(p0))))
-        intervals = max(MIN_INTERVALS, math.ceil(t_f / step))
+        if curves is not None:  # the banked curves were integrated with the accurate step
+            steps = curves[3]
+        else:
+            p0 = s**2 * a / b
+            steps = lag_tau_step(p0, lags / s) if lagged else tau_step(p0)
+        intervals = max(MIN_INTERVALS, math.ceil(t_f / float((s * steps).min())))
     else:
         if isinstance(n_intervals, bool) or not isinstance(n_intervals, int | np.integer) or n_intervals < 1:
             raise ValueError(f"n_intervals must be a positive integer, got {n_intervals!r}")
         intervals = int(n_intervals)
     t: FloatArray = np.arange(intervals + 1, dtype=np.float64) * (t_f / intervals)  # linspace, cheaper
     t[-1] = t_f
-    banked = _banked_gains(t, s, d, qbar, vbar, lags)
-    if banked is not None:
-        return banked
+    if curves is not None:
+        return _banked_gains(t, s, d, qbar, vbar, lags, curves)
     if lagged:
         return _lag_gains(t, s, d, qbar, lags)
     states = np.empty((t.shape[0], n, 6))
@@ -297,24 +301,52 @@ def solve_gains(
     )
 
 
-def _banked_gains(
-    t: FloatArray, s: FloatArray, d: FloatArray, qbar: FloatArray, vbar: FloatArray, lags: FloatArray
-) -> Gains | None:
-    """The gains from the banked universal curves (:mod:`mvreach.universal`), or None where a curve cannot be
-    banked (then :func:`solve_gains` integrates directly; both paths give the same gains to about 1e-9)."""
-    n = s.shape[0]
+#: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> (bank array, offsets, rows, steps).
+_RECENT_CURVES: dict[bytes, tuple[FloatArray, np.ndarray, np.ndarray, FloatArray]] = {}
+
+
+def _banked_curves(
+    s: FloatArray, d: FloatArray, lags: FloatArray
+) -> tuple[FloatArray, np.ndarray, np.ndarray, FloatArray] | None:
+    """(bank array, offsets, rows, steps) of every joint's universal curve (:mod:`mvreach.universal`), or None
+    where a curve cannot be banked. Remembered per parameter set, so a control loop that replans with the same
+    sigma, weights and lag looks nothing up twice."""
+    key = s.tobytes() + d.tobytes() + lags.tobytes()
+    found = _RECENT_CURVES.get(key)
     lagged = bool((lags > 0.0).any())
     bank = LAGGED if lagged else PAPER
+    if found is not None and found[0] is bank.bank:
+        return found
+    n = s.shape[0]
     p0 = s**2 * d[:n] / d[n : 2 * n]
     c0 = d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n)
-    ratio = lags / s
-    entries = [bank.entry(*key) for key in zip(p0.tolist(), c0.tolist(), ratio.tolist(), strict=True)]
+    entries = [bank.entry(*key) for key in zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True)]
     if None in entries:
         return None
     table = bank.bank
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
     if table.shape[0] < (offsets + rows).max():
         return None  # the bank was emptied while these curves were added (memory cap): integrate directly
+    if len(_RECENT_CURVES) > 256:
+        _RECENT_CURVES.clear()
+    _RECENT_CURVES[key] = (table, offsets, rows, steps)
+    return _RECENT_CURVES[key]
+
+
+def _banked_gains(
+    t: FloatArray,
+    s: FloatArray,
+    d: FloatArray,
+    qbar: FloatArray,
+    vbar: FloatArray,
+    lags: FloatArray,
+    curves: tuple[FloatArray, np.ndarray, np.ndarray, FloatArray],
+) -> Gains:
+    """The gains from the banked universal curves (see :func:`_banked_curves`), computed on first read in one
+    compiled pass; the direct integration of :func:`solve_gains` gives the same gains to about 1e-9."""
+    n = s.shape[0]
+    lagged = bool((lags > 0.0).any())
+    table, offsets, rows, steps = curves
     size = t.shape[0]
     table_args = (table, offsets, rows, steps, t, s)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -16,6 +18,14 @@ DEFAULT_VELOCITY_WEIGHT = 0.1
 def default_weights(n_joints: int) -> FloatArray:
     """``diag(D)`` of shape (2n,): position weights 1, velocity weights :data:`DEFAULT_VELOCITY_WEIGHT`."""
     return np.concatenate([np.ones(n_joints), np.full(n_joints, DEFAULT_VELOCITY_WEIGHT)])
+
+
+@functools.lru_cache(maxsize=64)
+def _shared_default_weights(n_joints: int) -> FloatArray:
+    """:func:`default_weights`, one read-only array per joint count (check_weights hands it out)."""
+    values = default_weights(n_joints)
+    values.flags.writeable = False
+    return values
 
 
 def check_weights(
@@ -33,7 +43,7 @@ def check_weights(
     lagged = lag is not None and bool((lag > 0.0).any())
     sizes = (2 * n_joints, 3 * n_joints) if lagged else (2 * n_joints,)
     if weights is None:
-        values = default_weights(n_joints)
+        values = _shared_default_weights(n_joints)
     else:
         values = as_float_array("weights", weights)
         if values.shape[-1:] not in [(size,) for size in sizes] or values.ndim > (1 if batch is None else 2):
