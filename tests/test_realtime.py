@@ -63,3 +63,18 @@ def test_serial_and_parallel_kernels_give_the_same_motions(monkeypatch):
     serial = mr.reach(start, goal, 0.8, sigma=sigma, lag=0.05)
     np.testing.assert_array_equal(parallel.q, serial.q)
     np.testing.assert_array_equal(parallel.qddd, serial.qddd)
+
+
+def test_cached_unit_profiles_give_the_batch_kernel_motion():
+    """Single motions reuse the unit profiles of earlier calls with the same settings (new start and goal):
+    bit for bit the motion the batch kernel computes afresh."""
+    rng = np.random.default_rng(8)
+    sigma = rng.uniform(0.1, 0.4, 4)
+    for lag in (0.0, 0.05):
+        pairs = rng.uniform(-1, 1, (3, 2, 4))
+        batch = mr.reach(pairs[:, 0], pairs[:, 1], 0.7, sigma=sigma, lag=lag, rate=250.0)
+        for k in range(3):  # the first call fills the cache, the others reuse it
+            single = mr.reach(pairs[k, 0], pairs[k, 1], 0.7, sigma=sigma, lag=lag, rate=250.0)
+            for name in ("q", "qd", "qdd", "qddd"):
+                np.testing.assert_array_equal(getattr(single, name), getattr(batch, name)[k])
+            np.testing.assert_array_equal(single.aim, batch.aim[k])

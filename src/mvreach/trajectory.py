@@ -8,8 +8,8 @@ for exact landing (see :mod:`mvreach.rollout`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
-from typing import Any
+import struct
+from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
@@ -81,17 +81,20 @@ class Motion:
         """The first motion of a batch as a single motion (N, n)."""
         if not self.is_batch:
             raise ValueError("first() takes a batch (B, N, n); this motion is a single one")
-        batched = ("q", "qd", "qdd", "qddd", "aim", "sigma", "lag", "weights", "hand")
-        first: dict[str, Any] = {name: getattr(self, name) for name in batched}
-        sliced: dict[str, Any] = {name: None if value is None else value[0] for name, value in first.items()}
-        return replace(self, **sliced)
+        hand = None if self.hand is None else self.hand[0]
+        return Motion(
+            self.t, self.q[0], self.qd[0], self.qdd[0], self.qddd[0], self.aim[0], self.sigma[0], self.duration,
+            self.settle, self.lag[0], self.weights[0], hand, self.joint_names,
+        )  # fmt: skip
 
 
 def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
     """Times ``k / rate`` before ``duration + settle`` followed by that end time itself, shape (N,)."""
     end = duration + settle
     count = max(1, math.ceil(end * rate - 1e-9))
-    return np.append(np.arange(count) / rate, end)
+    times = np.arange(count + 1, dtype=np.float64) / rate
+    times[-1] = end
+    return times
 
 
 #: Integration steps (columns x samples x substeps) above which the batch kernel runs on numba's thread pool;
@@ -100,18 +103,14 @@ PARALLEL_WORK = 200_000
 
 
 @nb.njit(cache=True)
-def _fill_column(
-    column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
-):  # noqa: E501  # pragma: no cover
-    """Motion of joint ``column % n`` of batch entry ``column // n`` into the output arrays."""
-    batch, n_joints = start.shape
+def _unit_column(s, p0, c0, lag, m, t_out, dt, t_f, settle, unit):  # pragma: no cover - numba
+    """Unit motion of one joint (e(0) = 1 at rest, law aimed at 0) at the sample times, settling included:
+    ``unit`` (4, N) receives e, de/dt, d2e/dt2, d3e/dt3. Returns kappa = e(t_f + settle), the residual fraction
+    that landing compensates (:mod:`mvreach.rollout`). Every motion is its amplitude times this profile."""
     n_samples = t_out.shape[0]
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     tail = t_f - last_on_grid * dt
     has_tail = tail > 1e-12 * max(1.0, t_f)
-    b = column // n_joints
-    j = column % n_joints
-    m = substeps[b, j]
     m_tail = int(math.ceil(m * tail / dt)) if has_tail else 0
     n_nodes = last_on_grid * m + m_tail + 1
     node_t = np.empty(n_nodes)
@@ -125,16 +124,32 @@ def _fill_column(
     dphi = np.empty(n_move)
     ddphi = np.empty(n_move)
     dddphi = np.empty(n_move)
-    if lag[b, j] > 0.0:
+    if lag > 0.0:
         buf = np.empty((n_nodes, LAG_STATES))
-        unit_motion_lag(node_t, s[b, j], p0[b, j], c0[b, j], s[b, j] / lag[b, j], buf, phi, dphi, ddphi, dddphi, m)
+        unit_motion_lag(node_t, s, p0, c0, s / lag, buf, phi, dphi, ddphi, dddphi, m)
     else:
-        unit_motion(node_t, s[b, j], p0[b, j], np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, dddphi, m)
-    order = settle_order(dphi[n_move - 1], ddphi[n_move - 1], settle)
-    kappa = phi[n_move - 1] + settle_travel(dphi[n_move - 1], ddphi[n_move - 1], settle, order)
+        unit_motion(node_t, s, p0, np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, dddphi, m)
+    e_f, v_f, a_f, j_f = phi[n_move - 1], dphi[n_move - 1], ddphi[n_move - 1], dddphi[n_move - 1]
+    order = settle_order(v_f, a_f, settle)
+    for k in range(n_samples):
+        if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
+            unit[0, k], unit[1, k], unit[2, k], unit[3, k] = phi[k], dphi[k], ddphi[k], dddphi[k]
+        elif settle == 0.0:
+            unit[0, k], unit[1, k], unit[2, k], unit[3, k] = e_f, v_f, a_f, j_f
+        else:
+            x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
+            displacement, velocity, acceleration = settle_state(v_f, a_f, settle, order, x)
+            unit[0, k], unit[1, k], unit[2, k] = e_f + displacement, velocity, acceleration
+            unit[3, k] = settle_jerk(v_f, a_f, settle, order, x)
+    return e_f + settle_travel(v_f, a_f, settle, order)
+
+
+@nb.njit(cache=True, inline="always")
+def _write_column(unit, kappa, start, goal, land, b, j, q, qd, qdd, qddd, aim, residual):  # pragma: no cover
+    """Joint j of motion b from its unit profile: q - goal = amplitude (e - offset)."""
     residual[b, j] = kappa
-    # q - goal = amplitude (phi - offset); landing aims at qbar = goal - kappa amplitude, which makes
-    # q(end) - goal = amplitude (kappa - kappa) = 0; the paper aims at the goal (offset 0)
+    # landing aims at qbar = goal - kappa amplitude, which makes q(end) - goal = amplitude (kappa - kappa) = 0;
+    # the paper aims at the goal (offset 0)
     if land:
         amplitude = (start[b, j] - goal[b, j]) / (1.0 - kappa)
         offset = kappa
@@ -142,28 +157,42 @@ def _fill_column(
         amplitude = start[b, j] - goal[b, j]
         offset = 0.0
     aim[b, j] = goal[b, j] - offset * amplitude
-    q_f = goal[b, j] + amplitude * (phi[n_move - 1] - offset)
-    v_f = amplitude * dphi[n_move - 1]
-    a_f = amplitude * ddphi[n_move - 1]
-    j_f = amplitude * dddphi[n_move - 1]
-    for k in range(n_samples):
-        if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
-            q[b, k, j] = goal[b, j] + amplitude * (phi[k] - offset)
-            qd[b, k, j] = amplitude * dphi[k]
-            qdd[b, k, j] = amplitude * ddphi[k]
-            qddd[b, k, j] = amplitude * dddphi[k]
-        elif settle == 0.0:
-            q[b, k, j] = q_f
-            qd[b, k, j] = v_f
-            qdd[b, k, j] = a_f
-            qddd[b, k, j] = j_f
-        else:
-            x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
-            dq, v, acc = settle_state(v_f, a_f, settle, order, x)
-            q[b, k, j] = q_f + dq
-            qd[b, k, j] = v
-            qdd[b, k, j] = acc
-            qddd[b, k, j] = settle_jerk(v_f, a_f, settle, order, x)
+    for k in range(unit.shape[1]):
+        q[b, k, j] = goal[b, j] + amplitude * (unit[0, k] - offset)
+        qd[b, k, j] = amplitude * unit[1, k]
+        qdd[b, k, j] = amplitude * unit[2, k]
+        qddd[b, k, j] = amplitude * unit[3, k]
+
+
+@nb.njit(cache=True)
+def _fill_column(
+    column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+):  # noqa: E501  # pragma: no cover
+    """Motion of joint ``column % n`` of batch entry ``column // n`` into the output arrays."""
+    b, j = column // start.shape[1], column % start.shape[1]
+    unit = np.empty((4, t_out.shape[0]))
+    kappa = _unit_column(s[b, j], p0[b, j], c0[b, j], lag[b, j], substeps[b, j], t_out, dt, t_f, settle, unit)
+    _write_column(unit, kappa, start, goal, land, b, j, q, qd, qdd, qddd, aim, residual)
+
+
+@nb.njit(cache=True)
+def _unit_profiles(s, p0, c0, lag, substeps, t_out, dt, t_f, settle, units, kappa):  # pragma: no cover - numba
+    """The unit profiles (n, 4, N) and kappa (n,) of one motion's joints (parameters of shape (n,))."""
+    for j in range(s.shape[0]):
+        kappa[j] = _unit_column(s[j], p0[j], c0[j], lag[j], substeps[j], t_out, dt, t_f, settle, units[j])
+
+
+@nb.njit(cache=True)
+def _write_motion(units, kappa, start, goal, land, q, qd, qdd, qddd, aim, residual):  # pragma: no cover - numba
+    """One motion (batch entry 0) from the unit profiles of its joints."""
+    for j in range(start.shape[1]):
+        _write_column(units[j], kappa[j], start, goal, land, 0, j, q, qd, qdd, qddd, aim, residual)
+
+
+#: Unit profiles of recent single motions, keyed by every parameter but start and goal (see sample_motion).
+_RECENT_PROFILES: dict[bytes, tuple[FloatArray, FloatArray]] = {}
+#: Profiles kept at most (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB).
+_MAX_RECENT_PROFILES = 64
 
 
 @nb.njit(cache=True)
@@ -224,6 +253,21 @@ def sample_motion(
     q, qd, qdd, qddd = outputs
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
+    if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
+        key = b"".join(v.tobytes() for v in (sigma, p0, c0, lag)) + struct.pack("3d", duration, settle, rate)
+        profiles = _RECENT_PROFILES.get(key)
+        if profiles is None:
+            units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
+            args = (t_out, 1.0 / rate, duration, settle, units, kappas)
+            substeps = substeps_per_sample(sigma, p0, rate, lag)
+            _unit_profiles(sigma[0], p0[0], c0[0], lag[0], substeps[0], *args)
+            if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
+                _RECENT_PROFILES.clear()
+            profiles = _RECENT_PROFILES[key] = (units, kappas)
+        _write_motion(*profiles, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
+        return _finish(
+            start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa
+        )
     substeps = substeps_per_sample(sigma, p0, rate, lag)
     # one motion's work never waits on a thread pool: the pool only pays off for large batches
     kernel = _reach_kernel_parallel if int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK else _reach_kernel_serial
@@ -247,10 +291,30 @@ def sample_motion(
         qbar,
         kappa,
     )
+    return _finish(start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa)
+
+
+def _finish(
+    start: FloatArray,
+    goal: FloatArray,
+    duration: float,
+    settle: float,
+    sigma: FloatArray,
+    weights: FloatArray,
+    lag: FloatArray,
+    land: bool,
+    joint_names: tuple[str, ...] | None,
+    t_out: FloatArray,
+    outputs: list[FloatArray],
+    qbar: FloatArray,
+    kappa: FloatArray,
+) -> Motion:
+    """The Motion, after the check that landing is possible."""
     if land and np.any(1.0 - kappa < _MIN_TRAVEL_FRACTION):
         raise ValueError(
             f"duration = {duration:g} s is too short for sigma = {sigma.min():g}: the law would move the arm less "
             f"than {_MIN_TRAVEL_FRACTION:g} of the way, so it cannot land at the goal; use a longer duration, "
             "a larger settle or aim='paper'"
         )
+    q, qd, qdd, qddd = outputs
     return Motion(t_out, q, qd, qdd, qddd, qbar, sigma, duration, settle, lag, weights, None, joint_names)
