@@ -60,9 +60,21 @@ def measure() -> dict[str, tuple[float, float]]:
     controller = mr.ReachController(start, goal, 1.0, sigma=sigma)
     results["ReachController.step, 7 joints"] = timings(lambda: controller.step(0.37, q, qd, out=out), 20000)
     plan = lambda: mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3)  # noqa: E731
-    results["reach, one 7-joint motion, 1 kHz, 1.3 s"] = timings(plan, 2000)
-    results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s"] = timings(
-        lambda: mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3, lag=0.05), 2000
+    targets = rng.uniform(-0.8, 0.8, (64, 2, n))
+    calls = iter(range(10**9))
+
+    def replan() -> object:  # same settings, a new start and goal each call: the unit profiles are reused
+        k = next(calls) % 64
+        return mr.reach(targets[k, 0], targets[k, 1], 1.0, sigma=sigma, settle=0.3)
+
+    def cold() -> object:  # a new sigma each call: everything is integrated afresh
+        k = next(calls)
+        return mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * k), settle=0.3)
+
+    results["reach, one 7-joint motion, 1 kHz, 1.3 s"] = timings(replan, 2000)
+    results["reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call"] = timings(cold, 2000)
+    results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s, new sigma each call"] = timings(
+        lambda: mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * next(calls)), settle=0.3, lag=0.05), 2000
     )
     results["reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz"] = timings(
         lambda: mr.reach([0.3, 1.2], [0.8, 0.6], 0.44, sigma=0.2, settle=0.16, rate=100.0), 5000
@@ -141,6 +153,7 @@ TARGETS: dict[str, str] = {
     "FeedbackLaw.step, 7 joints": "p50 <= 5 us",
     "ReachController.step, 7 joints": "p50 <= 10 us",
     "reach, one 7-joint motion, 1 kHz, 1.3 s": "p50 <= 0.5 x Ruckig",
+    "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": "(p50 <= 0.5 x Ruckig)",
     "reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz": "p50 <= 30 us",
     "reach, batch of 1,000 7-joint motions, own sigma, float64 [motions/s]": ">= 5,000 /s",
 }
@@ -189,10 +202,11 @@ def main() -> None:
         "Ruckig calculate + 1,301 at_time samples, 7 joints",
     )
     if ruckig_name in idle:
-        for label, table in (("idle", idle), ("busy", busy)):
-            ratio50 = table[reach_name][0] / table[ruckig_name][0]
-            ratio99 = table[reach_name][1] / table[ruckig_name][1]
-            print(f"reach / Ruckig plan+sample, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
+        for name in (reach_name, f"{reach_name}, new sigma each call"):
+            for label, table in (("idle", idle), ("busy", busy)):
+                ratio50 = table[name][0] / table[ruckig_name][0]
+                ratio99 = table[name][1] / table[ruckig_name][1]
+                print(f"{name} / Ruckig plan+sample, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
         ratios = ruckig_duration_ratios()
         if ratios:
             print(

@@ -102,11 +102,23 @@ def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
 PARALLEL_WORK = 200_000
 
 
+@nb.njit(cache=True, inline="always")
+def _aim(kappa, start, goal, land):  # pragma: no cover - numba
+    """(amplitude, offset) with q - goal = amplitude (e - offset) for the unit profile e of residual kappa.
+
+    Landing aims at qbar = goal - kappa amplitude, which makes q(end) - goal = amplitude (kappa - kappa) = 0;
+    the paper aims at the goal itself (offset 0)."""
+    if land:
+        return (start - goal) / (1.0 - kappa), kappa
+    return start - goal, 0.0
+
+
 @nb.njit(cache=True)
-def _unit_column(s, p0, c0, lag, m, t_out, dt, t_f, settle, unit):  # pragma: no cover - numba
-    """Unit motion of one joint (e(0) = 1 at rest, law aimed at 0) at the sample times, settling included:
-    ``unit`` (4, N) receives e, de/dt, d2e/dt2, d3e/dt3. Returns kappa = e(t_f + settle), the residual fraction
-    that landing compensates (:mod:`mvreach.rollout`). Every motion is its amplitude times this profile."""
+def _motion_column(s, p0, c0, lag, m, t_out, dt, t_f, settle, start, goal, land, q, qd, qdd, qddd):  # noqa: E501  # pragma: no cover
+    """One joint's motion from ``start`` to ``goal`` at the sample times, settling included, into the 1-D
+    (N,) views ``q, qd, qdd, qddd``. Returns kappa = e(t_f + settle) of its unit profile e (e(0) = 1 at rest,
+    law aimed at 0): every motion is ``goal + amplitude (e - offset)`` (:func:`_aim`). With start 1, goal 0
+    and ``land`` False the outputs are the unit profile itself and its derivatives."""
     n_samples = t_out.shape[0]
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     tail = t_f - last_on_grid * dt
@@ -131,37 +143,22 @@ def _unit_column(s, p0, c0, lag, m, t_out, dt, t_f, settle, unit):  # pragma: no
         unit_motion(node_t, s, p0, np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, dddphi, m)
     e_f, v_f, a_f, j_f = phi[n_move - 1], dphi[n_move - 1], ddphi[n_move - 1], dddphi[n_move - 1]
     order = settle_order(v_f, a_f, settle)
+    kappa = e_f + settle_travel(v_f, a_f, settle, order)
+    amplitude, offset = _aim(kappa, start, goal, land)
     for k in range(n_samples):
         if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
-            unit[0, k], unit[1, k], unit[2, k], unit[3, k] = phi[k], dphi[k], ddphi[k], dddphi[k]
+            e, v, acc, jerk = phi[k], dphi[k], ddphi[k], dddphi[k]
         elif settle == 0.0:
-            unit[0, k], unit[1, k], unit[2, k], unit[3, k] = e_f, v_f, a_f, j_f
+            e, v, acc, jerk = e_f, v_f, a_f, j_f
         else:
             x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
-            displacement, velocity, acceleration = settle_state(v_f, a_f, settle, order, x)
-            unit[0, k], unit[1, k], unit[2, k] = e_f + displacement, velocity, acceleration
-            unit[3, k] = settle_jerk(v_f, a_f, settle, order, x)
-    return e_f + settle_travel(v_f, a_f, settle, order)
-
-
-@nb.njit(cache=True, inline="always")
-def _write_column(unit, kappa, start, goal, land, b, j, q, qd, qdd, qddd, aim, residual):  # pragma: no cover
-    """Joint j of motion b from its unit profile: q - goal = amplitude (e - offset)."""
-    residual[b, j] = kappa
-    # landing aims at qbar = goal - kappa amplitude, which makes q(end) - goal = amplitude (kappa - kappa) = 0;
-    # the paper aims at the goal (offset 0)
-    if land:
-        amplitude = (start[b, j] - goal[b, j]) / (1.0 - kappa)
-        offset = kappa
-    else:
-        amplitude = start[b, j] - goal[b, j]
-        offset = 0.0
-    aim[b, j] = goal[b, j] - offset * amplitude
-    for k in range(unit.shape[1]):
-        q[b, k, j] = goal[b, j] + amplitude * (unit[0, k] - offset)
-        qd[b, k, j] = amplitude * unit[1, k]
-        qdd[b, k, j] = amplitude * unit[2, k]
-        qddd[b, k, j] = amplitude * unit[3, k]
+            displacement, v, acc = settle_state(v_f, a_f, settle, order, x)
+            e, jerk = e_f + displacement, settle_jerk(v_f, a_f, settle, order, x)
+        q[k] = goal + amplitude * (e - offset)
+        qd[k] = amplitude * v
+        qdd[k] = amplitude * acc
+        qddd[k] = amplitude * jerk
+    return kappa
 
 
 @nb.njit(cache=True)
@@ -170,23 +167,39 @@ def _fill_column(
 ):  # noqa: E501  # pragma: no cover
     """Motion of joint ``column % n`` of batch entry ``column // n`` into the output arrays."""
     b, j = column // start.shape[1], column % start.shape[1]
-    unit = np.empty((4, t_out.shape[0]))
-    kappa = _unit_column(s[b, j], p0[b, j], c0[b, j], lag[b, j], substeps[b, j], t_out, dt, t_f, settle, unit)
-    _write_column(unit, kappa, start, goal, land, b, j, q, qd, qdd, qddd, aim, residual)
+    kappa = _motion_column(
+        s[b, j], p0[b, j], c0[b, j], lag[b, j], substeps[b, j], t_out, dt, t_f, settle, start[b, j], goal[b, j],
+        land, q[b, :, j], qd[b, :, j], qdd[b, :, j], qddd[b, :, j],
+    )  # fmt: skip
+    amplitude, offset = _aim(kappa, start[b, j], goal[b, j], land)
+    residual[b, j] = kappa
+    aim[b, j] = goal[b, j] - offset * amplitude
 
 
 @nb.njit(cache=True)
 def _unit_profiles(s, p0, c0, lag, substeps, t_out, dt, t_f, settle, units, kappa):  # pragma: no cover - numba
     """The unit profiles (n, 4, N) and kappa (n,) of one motion's joints (parameters of shape (n,))."""
     for j in range(s.shape[0]):
-        kappa[j] = _unit_column(s[j], p0[j], c0[j], lag[j], substeps[j], t_out, dt, t_f, settle, units[j])
+        unit = units[j]
+        kappa[j] = _motion_column(
+            s[j], p0[j], c0[j], lag[j], substeps[j], t_out, dt, t_f, settle, 1.0, 0.0, False,
+            unit[0], unit[1], unit[2], unit[3],
+        )  # fmt: skip
 
 
 @nb.njit(cache=True)
 def _write_motion(units, kappa, start, goal, land, q, qd, qdd, qddd, aim, residual):  # pragma: no cover - numba
-    """One motion (batch entry 0) from the unit profiles of its joints."""
+    """One motion (batch entry 0) from the unit profiles of its joints: the arithmetic of _motion_column."""
     for j in range(start.shape[1]):
-        _write_column(units[j], kappa[j], start, goal, land, 0, j, q, qd, qdd, qddd, aim, residual)
+        amplitude, offset = _aim(kappa[j], start[0, j], goal[0, j], land)
+        residual[0, j] = kappa[j]
+        aim[0, j] = goal[0, j] - offset * amplitude
+        unit = units[j]
+        for k in range(unit.shape[1]):
+            q[0, k, j] = goal[0, j] + amplitude * (unit[0, k] - offset)
+            qd[0, k, j] = amplitude * unit[1, k]
+            qdd[0, k, j] = amplitude * unit[2, k]
+            qddd[0, k, j] = amplitude * unit[3, k]
 
 
 #: Unit profiles of recent single motions, keyed by every parameter but start and goal (see sample_motion).
