@@ -7,6 +7,7 @@ numpy, numba or Pinocchio.
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Sequence
 
@@ -59,6 +60,8 @@ def as_positions(name: str, value: ArrayLike, n_joints: int | None = None) -> Fl
 
 def positive_scalar(name: str, value: object, allow_zero: bool = False) -> float:
     """A finite real number > 0 (or >= 0 with ``allow_zero``)."""
+    if type(value) is float and math.isfinite(value) and (value > 0.0 or allow_zero and value == 0.0):
+        return value  # the common case, without the slower checks below
     if isinstance(value, bool) or not isinstance(value, numbers.Real | np.floating | np.integer):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
     number = float(value)
@@ -78,6 +81,8 @@ def per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | None = No
     shape = (n_joints,) if batch is None else (batch, n_joints)
     if array.shape == shape:
         return array
+    if array.ndim == 0:  # a scalar shared by every joint
+        return np.full(shape, float(array))
     accepted = "a scalar or shape (n,)" + ("" if batch is None else " or (B, n)")
     if array.ndim > len(shape):
         raise ValueError(f"{name} must be {accepted} with n = {n_joints}, got shape {array.shape}")

@@ -156,7 +156,10 @@ def reach(
     n_joints = start_array.shape[-1]
     batched = start_array.ndim == 2 or goal_array.ndim == 2
     try:
-        start_b, goal_b = np.broadcast_arrays(np.atleast_2d(start_array), np.atleast_2d(goal_array))
+        if start_array.shape == goal_array.shape and start_array.ndim == 1:
+            start_b, goal_b = start_array[None], goal_array[None]
+        else:
+            start_b, goal_b = np.broadcast_arrays(np.atleast_2d(start_array), np.atleast_2d(goal_array))
     except ValueError as error:
         raise ValueError(
             f"start and goal must have matching batch sizes, got shapes {start_array.shape} and {goal_array.shape}"

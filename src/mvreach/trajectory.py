@@ -323,7 +323,7 @@ def _finish(
     kappa: FloatArray,
 ) -> Motion:
     """The Motion, after the check that landing is possible."""
-    if land and np.any(1.0 - kappa < _MIN_TRAVEL_FRACTION):
+    if land and (1.0 - kappa < _MIN_TRAVEL_FRACTION).any():
         raise ValueError(
             f"duration = {duration:g} s is too short for sigma = {sigma.min():g}: the law would move the arm less "
             f"than {_MIN_TRAVEL_FRACTION:g} of the way, so it cannot land at the goal; use a longer duration, "

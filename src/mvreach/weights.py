@@ -65,7 +65,7 @@ def check_weights(
         )
     size = values.shape[-1]
     if batch is not None:
-        values = np.broadcast_to(values, (batch, size))
+        values = values[None] if batch == 1 and values.ndim == 1 else np.broadcast_to(values, (batch, size))
     return np.ascontiguousarray(values)
 
 
