@@ -131,3 +131,53 @@ def test_batches_share_the_shortest_duration():
     assert np.abs(batch.qd).max() <= 1.0 * (1 + 1e-9)
     single = mr.reach(start[1], goal[1], None, sigma=0.2, max_velocity=1.0)
     assert batch.duration == pytest.approx(single.duration, rel=1e-5)  # the largest reach decides
+
+
+def _random_arm_urdf(rng: np.random.Generator, velocity: np.ndarray) -> str:
+    """A random 7-revolute-joint serial URDF: random offsets, axes and position limits, the given velocity limits."""
+    links = "".join(f'<link name="l{i}"/>' for i in range(9))
+    joints = []
+    for i in range(7):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        offset = rng.uniform(-0.3, 0.3, 3)
+        low = -float(rng.uniform(1.0, 3.0))
+        joints.append(
+            f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+            f'<origin xyz="{offset[0]:.4f} {offset[1]:.4f} {offset[2]:.4f}"/>'
+            f'<axis xyz="{axis[0]:.4f} {axis[1]:.4f} {axis[2]:.4f}"/>'
+            f'<limit lower="{low:.3f}" upper="{-low:.3f}" effort="10" velocity="{velocity[i]:.9g}"/></joint>'
+        )
+    tip = '<joint name="tip" type="fixed"><parent link="l7"/><child link="l8"/><origin xyz="0.1 0 0"/></joint>'
+    return f'<robot name="random">{links}{"".join(joints)}{tip}</robot>'
+
+
+@PROPERTY
+@given(seed=st.integers(0, 2**32 - 1))
+def test_random_urdf_arms_limits_default_to_the_urdf_and_hold(seed):
+    """Random 7-DOF URDF arms: the URDF's velocity limits (plus random acceleration and jerk limits given to the
+    arm) hold on every sample of the shortest motion, which is tight."""
+    rng = np.random.default_rng(seed)
+    state = rng.bit_generator.state
+    probe = mr.UrdfArm(_random_arm_urdf(rng, np.ones(N)), tip="l8")
+    start = rng.uniform(0.0, 0.5, N) * probe.limits[:, 0]
+    goal = rng.uniform(0.0, 0.5, N) * probe.limits[:, 1]
+    lag = 0.05
+    nominal = mr.reach(start, goal, 0.6, sigma=0.2, lag=lag, settle=0.225, arm=probe, max_velocity=np.inf)
+    peaks = peak_rates(nominal.qd, nominal.qdd, nominal.qddd) * rng.uniform(0.6, 1.5, (3, N))
+    rng.bit_generator.state = state  # the same random arm, now with velocity limits from the peaks
+    arm = mr.UrdfArm(_random_arm_urdf(rng, peaks[0]), tip="l8", max_acceleration=peaks[1], max_jerk=peaks[2])
+    assert np.all(np.isfinite(arm.max_velocity))
+    try:
+        motion = mr.reach(start, goal, None, sigma=0.2, lag=lag, arm=arm)
+    except ValueError as error:
+        assert "no duration up to" in str(error)
+        assume(False)
+    np.testing.assert_allclose(arm.max_velocity, peaks[0], rtol=1e-8)  # read from the URDF (9 digits written)
+    limits = {"max_velocity": arm.max_velocity, "max_acceleration": peaks[1], "max_jerk": peaks[2]}
+    assert _within(motion, limits)
+    assert np.allclose(motion.hand[-1], arm.fk(goal), atol=1e-9)
+    with pytest.raises(ValueError, match=r"joint 'j\d' reaches .* above its (velocity|acceleration|jerk) limit"):
+        mr.reach(
+            start, goal, 0.99 * motion.duration, sigma=0.2, lag=lag, arm=arm, settle=0.375 * 0.99 * motion.duration
+        )
