@@ -137,9 +137,9 @@ def reach(
 
     Notes
     -----
-    Measured (``make bench``, 2 cores): one 7-joint motion at 1 kHz over 1.3 s takes 0.09 ms p50 when replanned
+    Measured (``make bench``, 2 cores): one 7-joint motion at 1 kHz over 1.3 s takes 0.08 ms p50 when replanned
     with the settings of a recent call (its unit profiles are reused) and 0.44 ms with new ones, idle and with
-    3 busy-loop processes running alike (a single motion runs on one thread); with a 0.05 s lag 1.74 ms.
+    3 busy-loop processes running alike (a single motion runs on one thread); with a 0.05 s lag 1.73 ms.
 
     Examples
     --------
