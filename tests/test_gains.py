@@ -455,3 +455,18 @@ def test_curves_too_long_to_bank_fall_back_to_direct_integration():
     gains = mr.solve_gains([0.2], 0.3, [1.0], weights=[1.0, 1e-8])
     assert mr.universal.PAPER.entry(0.04 / 1e-8) is None
     assert np.abs(gains.proposition1_residual()).max() < 1e-8
+
+
+def test_a_bank_emptied_by_its_memory_cap_still_gives_the_right_gains(monkeypatch):
+    """With a cap so small that every new curve empties the bank, solve_gains falls back to direct integration
+    whenever its curves went stale, and the gains stay right (the generation check of mvreach.gains)."""
+    monkeypatch.setattr(mr.universal, "MAX_BANK_FLOATS", 1)
+    monkeypatch.setattr(mr.universal, "PAPER", mr.universal.ProfileBank(lag_law=False))
+    monkeypatch.setattr(mr.gains, "PAPER", mr.universal.PAPER)
+    sigma = np.array([0.2, 0.3, 0.25])
+    gains = mr.solve_gains(sigma, 0.8, [0.5, 1.0, -0.2])
+    assert mr.universal.PAPER.generation > 0
+    with monkeypatch.context() as patch:
+        patch.setattr(mr.gains, "_banked_curves", lambda *args: None)
+        direct = mr.solve_gains(sigma, 0.8, [0.5, 1.0, -0.2])
+    np.testing.assert_allclose(gains.feedback, direct.feedback, rtol=1e-9, atol=0)

@@ -320,13 +320,12 @@ def _banked_curves(
     n = s.shape[0]
     p0 = s**2 * d[:n] / d[n : 2 * n]
     c0 = d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n)
+    generation = bank.generation
     entries = [bank.entry(*key) for key in zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True)]
-    if None in entries:
-        return None
     table = bank.bank
+    if None in entries or bank.generation != generation:
+        return None  # not bankable, or the bank was emptied meanwhile (memory cap): integrate directly
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
-    if table.shape[0] < (offsets + rows).max():
-        return None  # the bank was emptied while these curves were added (memory cap): integrate directly
     if len(_RECENT_CURVES) > 256:
         _RECENT_CURVES.clear()
     _RECENT_CURVES[key] = (table, offsets, rows, steps)

@@ -24,7 +24,6 @@ import threading
 import numba as nb
 import numpy as np
 
-from mvreach._checks import FloatArray
 from mvreach.profile import LAG_STATES, _lag_rhs, lag_tau_step, tau_step
 
 #: Columns of the paper's bank.
@@ -161,6 +160,8 @@ class ProfileBank:
         self.bank = np.zeros((1, self.columns))
         self._entries: dict[tuple[float, ...], tuple[int, int, float] | None] = {}
         self._lock = threading.Lock()
+        #: Counts the times the bank was emptied: offsets taken before a change of generation are stale.
+        self.generation = 0
 
     def entry(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> tuple[int, int, float] | None:
         """(offset, rows, step) of the curve for P0 (and C0, lag / s), integrating it first if needed; None if
@@ -169,6 +170,8 @@ class ProfileBank:
         if key in self._entries:
             return self._entries[key]
         with self._lock:
+            if key in self._entries:  # added by another thread meanwhile
+                return self._entries[key]
             step = float(lag_tau_step(p0, lag_ratio) if self.lag_law else tau_step(p0))
             inv_lag = 1.0 / lag_ratio if self.lag_law else 0.0
             rows = 4096
@@ -185,6 +188,7 @@ class ProfileBank:
             header[0, 0] = inv_lag
             if self.bank.size + (used + 1) * self.columns > MAX_BANK_FLOATS:
                 self.bank, self._entries = np.zeros((1, self.columns)), {}
+                self.generation += 1
             offset = self.bank.shape[0] + 1
             self.bank = np.concatenate([self.bank, header, curve[:used]])
             self._entries[key] = (offset, used, step)
@@ -193,14 +197,3 @@ class ProfileBank:
 
 PAPER = ProfileBank(lag_law=False)
 LAGGED = ProfileBank(lag_law=True)
-
-
-def sample_curve(bank: ProfileBank, entry: tuple[int, int, float], tau: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Values and tau-slopes (K, k) of a banked curve at the reverse dimensionless times ``tau`` (K,)."""
-    offset, rows, step = entry
-    values, slopes = np.empty((tau.shape[0], bank.columns)), np.empty((tau.shape[0], bank.columns))
-    out, scratch = np.empty((2, bank.columns)), np.empty((2, bank.columns))
-    for i, value in enumerate(tau):
-        sample(bank.lag_law, bank.bank, offset, rows, step, float(value), out, scratch)
-        values[i], slopes[i] = out
-    return values, slopes
