@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_positions, positive_scalar
+from mvreach._checks import FloatArray, positive_scalar
 from mvreach.gains import solve_gains
 from mvreach.law import FeedbackLaw
 from mvreach.rollout import reach
@@ -102,16 +102,7 @@ class ReachController:
             out = np.empty(self.law.n_joints)
         if t < self.duration:
             return self.law.step(t, q, qd, qdd, out)
-        end = self.duration + self.settle
-        if self.settle == 0.0 or t >= end:
-            out[:] = 0.0
-            return out
-        if self._latched is None:
-            acceleration = qdd.copy() if qdd is not None else self.law.step(self.duration, q, qd)
-            self._latched = (t, q.copy(), qd.copy(), acceleration)
-        start_time, q0, v0, a0 = self._latched
-        self._phase[:] = (t - start_time) / (end - start_time)
-        return landing_rates(q0, v0, a0, self.goal, end - start_time, self._phase, self.lag, out)
+        return self._settling(t, q, qd, qdd, out)
 
     def reset(self) -> None:
         """Forget the latched settling plan (to run the controller again from t = 0)."""
@@ -121,24 +112,27 @@ class ReachController:
         """Acceleration [rad/s^2] (with a lag: the command u) at time ``t`` [s] for the state (q, qd), each
         (n,) or a batch (B, n), and with a lag the measured acceleration ``qdd`` (required then)."""
         time = positive_scalar("t", t, allow_zero=True)
-        n = self.law.n_joints
-        q_array = as_positions("q", q, n_joints=n)
-        qd_array = as_positions("qd", qd, n_joints=n)
-        end = self.duration + self.settle
+        q_array, qd_array, qdd_array = self.law.check_state(q, qd, qdd)
         if time < self.duration:
-            return self.law(time, q_array, qd_array, qdd)
-        if qdd is not None or self.law.has_lag:  # the same checks as during the movement
-            self.law(self.duration, q_array, qd_array, qdd)
-        if self.settle == 0.0 or time >= end:
-            return np.zeros_like(q_array)
+            return self.law(time, q_array, qd_array, qdd_array)
+        if self._latched is not None and self._latched[1].shape != q_array.shape:
+            raise ValueError(f"q must keep the shape {self._latched[1].shape} it had when the settling phase began")
+        return self._settling(time, q_array, qd_array, qdd_array, np.empty_like(q_array))
+
+    def _settling(self, t: float, q: FloatArray, qd: FloatArray, qdd: FloatArray | None, out: FloatArray) -> FloatArray:
+        """The output at or after t_f into ``out`` (the shape of q): the landing plan latched at the first such
+        call from the state then (with a lag its measured acceleration, else the law's), zero after the end."""
+        end = self.duration + self.settle
+        if self.settle == 0.0 or t >= end:
+            out[...] = 0.0
+            return out
         if self._latched is None:
-            if qdd is not None:  # with a lag: the measured acceleration (required, checked above)
-                acceleration = as_positions("qdd", qdd, n_joints=n).copy()
-            else:
-                acceleration = self.law(self.duration, q_array, qd_array)
-            self._latched = (time, q_array.copy(), qd_array.copy(), acceleration)
+            acceleration = qdd.copy() if qdd is not None else self.law(self.duration, q, qd)
+            self._latched = (t, q.copy(), qd.copy(), acceleration)
         start_time, q0, v0, a0 = self._latched
-        if q0.shape != q_array.shape:
-            raise ValueError(f"q must keep the shape {q0.shape} it had when the settling phase began")
-        remaining, x = end - start_time, (time - start_time) / (end - start_time)
-        return landing_acceleration(q0, v0, a0, self.goal, remaining, x, lag=self.lag)
+        remaining = end - start_time
+        self._phase[...] = (t - start_time) / remaining
+        if out.shape == self._phase.shape:  # one state: compiled, into out
+            return landing_rates(q0, v0, a0, self.goal, remaining, self._phase, self.lag, out)
+        out[...] = landing_acceleration(q0, v0, a0, self.goal, remaining, self._phase[0], lag=self.lag)
+        return out

@@ -17,8 +17,8 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, positive_per_joint, positive_scalar
 from mvreach.gain_tables import fill_lagged, fill_paper
-from mvreach.profile import LAG_STATES, gain_profiles, lag_gain_slopes, lag_riccati, lag_tau_step, tau_step
-from mvreach.universal import LAGGED, PAPER
+from mvreach.profile import LAG_STATES, lag_tau_step, tau_step
+from mvreach.universal import LAGGED, PAPER, integrate_curves
 from mvreach.weights import check_lag, check_lag_ratio, check_weights
 
 #: Fewest grid intervals solve_gains uses.
@@ -254,13 +254,12 @@ def solve_gains(
     if lagged and (vbar != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
-    a, b = d[:n], d[n : 2 * n]
     curves = _banked_curves(s, d, lags)
     if n_intervals is None:
         if curves is not None:  # the banked curves were integrated with the accurate step
             steps = curves[3]
         else:
-            p0 = s**2 * a / b
+            p0 = s**2 * d[:n] / d[n : 2 * n]
             steps = lag_tau_step(p0, lags / s) if lagged else tau_step(p0)
         intervals = max(MIN_INTERVALS, math.ceil(t_f / float((s * steps).min())))
     else:
@@ -269,36 +268,17 @@ def solve_gains(
         intervals = int(n_intervals)
     t: FloatArray = np.arange(intervals + 1, dtype=np.float64) * (t_f / intervals)  # linspace, cheaper
     t[-1] = t_f
-    if curves is not None:
-        return _banked_gains(t, s, d, qbar, vbar, lags, curves)
-    if lagged:
-        return _lag_gains(t, s, d, qbar, lags)
-    states = np.empty((t.shape[0], n, 6))
-    gain_profiles(t, s, a, b, qbar, vbar, states)
-    ratio_r, ratio_p, log_l, ratio_m, ratio_w, k0_parts = np.moveaxis(states, -1, 0)
-    k = _raw_gains(s, b, qbar, vbar, ratio_r, ratio_p, log_l, ratio_m, ratio_w)
-    dr_dt = -(2.0 * ratio_p - 0.5 * ratio_r**2) / s  # forward time (tau runs backward, scaled by sigma)
-    dm_dt = -(ratio_w - ratio_m * ratio_r) / s
-    zeros = np.zeros_like(ratio_r)
-    return _eager(
-        t=t,
-        k=k,
-        k0=k0_parts.sum(axis=1),
-        sigma=s,
-        weights=d,
-        goal=np.concatenate([qbar, vbar]),
-        ratio_r=ratio_r,
-        ratio_p=ratio_p,
-        log_k2=log_l + np.log(b),
-        ratio_m=ratio_m,
-        ratio_w=ratio_w,
-        lag=lags,
-        feedback=np.stack([ratio_r / (2.0 * s**2), np.broadcast_to(1.0 / s, ratio_r.shape), zeros], axis=-1),
-        feedback_rate=np.stack([dr_dt / (2.0 * s**2), zeros, zeros], axis=-1),
-        feedforward=0.5 * ratio_m * vbar / s,
-        feedforward_rate=0.5 * dm_dt * vbar / s,
-        riccati=np.empty((t.shape[0], n, 0)),
-    )
+    if curves is None:  # not bankable (extreme weights or lags): integrate the same curves on this grid
+        p0, c0 = _dimensionless_weights(s, d, lagged)
+        curves = integrate_curves(lagged, p0, c0, lags / s, (t_f / intervals) / s, intervals + 1)
+    return _banked_gains(t, s, d, qbar, vbar, lags, curves)
+
+
+def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[FloatArray, FloatArray]:
+    """P0 = s^2 a / b and C0 = c / (a s^4) of every joint (C0 = 0 without a lag)."""
+    n = s.shape[0]
+    p0 = s**2 * d[:n] / d[n : 2 * n]
+    return p0, (d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n))
 
 
 #: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> (bank array, offsets, rows, steps).
@@ -317,9 +297,7 @@ def _banked_curves(
     bank = LAGGED if lagged else PAPER
     if found is not None and found[0] is bank.bank:
         return found
-    n = s.shape[0]
-    p0 = s**2 * d[:n] / d[n : 2 * n]
-    c0 = d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n)
+    p0, c0 = _dimensionless_weights(s, d, lagged)
     generation = bank.generation
     entries = [bank.entry(*key) for key in zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True)]
     table = bank.bank
@@ -365,63 +343,3 @@ def _banked_gains(
                 "feedforward": ff[0], "feedforward_rate": ff[1], "riccati": np.empty((size, n, 0))}  # fmt: skip
 
     return Gains(t, s, d, np.concatenate([qbar, vbar]), lags, tables)
-
-
-def _eager(
-    t: FloatArray, sigma: FloatArray, weights: FloatArray, goal: FloatArray, lag: FloatArray, **arrays: FloatArray
-) -> Gains:
-    """Gains whose arrays were computed already (the direct integration paths)."""
-    return Gains(t, sigma, weights, goal, lag, lambda: arrays)
-
-
-def _lag_gains(t: FloatArray, s: FloatArray, d: FloatArray, qbar: FloatArray, lags: FloatArray) -> Gains:
-    """Gains of the lag law (eqs. L8-L11) on the grid ``t`` from the normalised Riccati states."""
-    n = s.shape[0]
-    a, b, c = d[:n], d[n : 2 * n], d[2 * n :]
-    riccati = np.empty((t.shape[0], n, LAG_STATES))
-    slopes = np.empty((t.shape[0], n, 2))
-    for j in range(n):
-        buf = np.empty((t.shape[0], LAG_STATES))
-        rates = np.empty((t.shape[0], 2))
-        inv_lag = s[j] / lags[j]
-        lag_riccati(t, s[j], s[j] ** 2 * a[j] / b[j], c[j] / (a[j] * s[j] ** 4), inv_lag, buf)
-        lag_gain_slopes(buf, inv_lag, rates)
-        riccati[:, j], slopes[:, j] = buf, rates
-    q11, q12, q13, q22, q23, log_p33 = np.moveaxis(riccati, -1, 0)
-    lag_n = lags / s
-    k_e, k_v = lag_n * q13 / s**2, lag_n * q23 / s  # eq. L8
-    zeros = np.zeros_like(k_e)
-    # V = a x' P x with x = (e, s qd, s^2 qdd) and P = exp(log P33) Q (eq. L5)
-    scale = a * np.exp(log_p33)
-    k = np.stack([q11, q22 * s**2, np.ones_like(q11) * s**4, 2 * q12 * s, 2 * q13 * s**2, 2 * q23 * s**3], axis=-1)
-    k = k * scale[..., None]
-    return _eager(
-        t=t,
-        k=k,
-        k0=np.sum(k[..., 0] * qbar**2, axis=1),
-        sigma=s,
-        weights=d,
-        goal=np.concatenate([qbar, np.zeros(n)]),
-        ratio_r=2.0 * s**2 * k_e,
-        ratio_p=zeros,
-        log_k2=log_p33 + np.log(a * q22 * s**2),
-        ratio_m=zeros,
-        ratio_w=zeros,
-        lag=lags,
-        feedback=np.stack([k_e, k_v, np.broadcast_to(lag_n, k_e.shape)], axis=-1),
-        feedback_rate=np.stack([-lag_n * slopes[..., 0] / s**3, -lag_n * slopes[..., 1] / s**2, zeros], axis=-1),
-        feedforward=zeros,
-        feedforward_rate=zeros,
-        riccati=riccati,
-    )
-
-
-def _raw_gains(s, b, qbar, vbar, ratio_r, ratio_p, log_l, ratio_m, ratio_w) -> FloatArray:
-    """k_i1..k_i5 (N, n, 5) from the ratio form: k2 = b e^L, k5 = k2 R / s, k1 = k2 (Pn + R^2/4) / s^2,
-    k3 = -2 k1 qbar + k2 W vbar / s, k4 = -k5 qbar + k2 M vbar (eqs. 22 and 53-54)."""
-    k2 = b * np.exp(log_l)
-    k5 = k2 * ratio_r / s
-    k1 = k2 * (ratio_p + 0.25 * ratio_r**2) / s**2
-    k3 = -2.0 * k1 * qbar + k2 * ratio_w * vbar / s
-    k4 = -k5 * qbar + k2 * ratio_m * vbar
-    return np.stack([k1, k2, k3, k4, k5], axis=-1)

@@ -157,6 +157,17 @@ class FeedbackLaw:
         The states have shape (n,) for one state or (B, n) for a batch; u has the same shape.
         """
         time = self._check_time(t)
+        q_array, qd_array, qdd_array = self.check_state(q, qd, qdd)
+        k_e, k_v, k_a, offset = np.moveaxis(self._interpolate(time), -1, 0)
+        u = -k_e * (q_array - self._qbar) - k_v * qd_array - offset
+        if qdd_array is not None:
+            u = u - k_a * qdd_array
+        return np.asarray(u)
+
+    def check_state(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray | None]:
+        """(q, qd, qdd) as arrays of one shape, (n,) or (B, n); ``qdd`` is required with a lag, refused without."""
         n = self.n_joints
         q_array = as_positions("q", q, n_joints=n)
         qd_array = as_positions("qd", qd, n_joints=n)
@@ -166,11 +177,9 @@ class FeedbackLaw:
             raise TypeError("qdd is required with lag > 0: the joint acceleration is part of the lagged plant's state")
         if not self.has_lag and qdd is not None:
             raise TypeError("qdd is only taken with lag > 0 (the paper's law commands the acceleration itself)")
-        k_e, k_v, k_a, offset = np.moveaxis(self._interpolate(time), -1, 0)
-        u = -k_e * (q_array - self._qbar) - k_v * qd_array - offset
-        if qdd is not None:
-            qdd_array = as_positions("qdd", qdd, n_joints=n)
-            if qdd_array.shape != q_array.shape:
-                raise ValueError(f"q and qdd must have the same shape, got {q_array.shape} and {qdd_array.shape}")
-            u = u - k_a * qdd_array
-        return np.asarray(u)
+        if qdd is None:
+            return q_array, qd_array, None
+        qdd_array = as_positions("qdd", qdd, n_joints=n)
+        if qdd_array.shape != q_array.shape:
+            raise ValueError(f"q and qdd must have the same shape, got {q_array.shape} and {qdd_array.shape}")
+        return q_array, qd_array, qdd_array

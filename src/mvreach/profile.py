@@ -13,9 +13,11 @@ that never underflow:
     L' = R - 1,                    L(0) = 0,       k_i2 = b exp(L), integrated as L + tau/2
     M' = W - M R,                  M(0) = -2,      goal-velocity part of k_i4 / k_i2
     W' = W (1 - R) - M R / 2,      W(0) = 0,       goal-velocity part of s k_i3 / k_i2
-    C' = -b exp(L) m^2 / 4,        C(0) = a qbar^2 + b vbar^2,   joint i's share of k0 (eq. 50)
 
-where m = k_i4 / k_i2 = -R qbar / s + M vbar. With zero goal velocity the law (44) is
+and joint i's share of k0 (eq. 50) is C = a qbar^2 + b vbar^2 - (b/4) integral of exp(L) m^2 dtau, with
+m = k_i4 / k_i2 = -R qbar / s + M vbar (:mod:`mvreach.universal` integrates these states and the three integrals
+of exp(L) R R, R M, M M; :mod:`mvreach.gain_tables` turns them into the gains). With zero goal velocity the
+law (44) is
 
     u = -R / (2 s^2) (q - qbar) - qd / s,
 
@@ -121,63 +123,6 @@ def unit_motion(node_t, s, p0, r_buf, p_buf, phi, dphi, ddphi, dddphi, stride): 
     return out
 
 
-@nb.njit(cache=True, inline="always")
-def _full_rhs(y, tau, s, b, qbar, vbar, out):  # pragma: no cover - numba
-    # y[2] is L + tau / 2, which tends to a constant: integrating it instead of L avoids adding -1/2 per
-    # unit of tau for thousands of steps, which would let rounding drift into log(k_i2)
-    r, p, log_k2, m_v, w_v = y[0], y[1], y[2] - 0.5 * tau, y[3], y[4]
-    out[0] = 2.0 * p - 0.5 * r * r
-    out[1] = p * (1.0 - 2.0 * r)
-    out[2] = r - 0.5
-    out[3] = w_v - m_v * r
-    out[4] = w_v * (1.0 - r) - 0.5 * m_v * r
-    ratio = -r * qbar / s + m_v * vbar  # k_i4 / k_i2
-    out[5] = -0.25 * b * math.exp(log_k2) * ratio * ratio
-
-
-@nb.njit(cache=True)
-def gain_profiles(t_grid, s, a, b, qbar, vbar, out):  # pragma: no cover - numba
-    """Integrate (R, Pn, L, M, W, C) of every joint backward over ``t_grid`` (N,) [s], ascending.
-
-    ``s, a, b, qbar, vbar`` have shape (n,); ``out`` has shape (N, n, 6) and receives the six states
-    (R, Pn, L, M, W, C).
-    """
-    n_nodes = t_grid.shape[0]
-    n_joints = s.shape[0]
-    y = np.empty(6)
-    k1 = np.empty(6)
-    k2 = np.empty(6)
-    k3 = np.empty(6)
-    k4 = np.empty(6)
-    tmp = np.empty(6)
-    for j in range(n_joints):
-        y[0] = 0.0
-        y[1] = s[j] * s[j] * a[j] / b[j]
-        y[2] = 0.0
-        y[3] = -2.0
-        y[4] = 0.0
-        y[5] = a[j] * qbar[j] * qbar[j] + b[j] * vbar[j] * vbar[j]
-        for c in range(6):
-            out[n_nodes - 1, j, c] = y[c]
-        for i in range(n_nodes - 2, -1, -1):
-            h = (t_grid[i + 1] - t_grid[i]) / s[j]
-            tau = (t_grid[n_nodes - 1] - t_grid[i + 1]) / s[j]
-            _full_rhs(y, tau, s[j], b[j], qbar[j], vbar[j], k1)
-            for c in range(6):
-                tmp[c] = y[c] + 0.5 * h * k1[c]
-            _full_rhs(tmp, tau + 0.5 * h, s[j], b[j], qbar[j], vbar[j], k2)
-            for c in range(6):
-                tmp[c] = y[c] + 0.5 * h * k2[c]
-            _full_rhs(tmp, tau + 0.5 * h, s[j], b[j], qbar[j], vbar[j], k3)
-            for c in range(6):
-                tmp[c] = y[c] + h * k3[c]
-            _full_rhs(tmp, tau + h, s[j], b[j], qbar[j], vbar[j], k4)
-            for c in range(6):
-                y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
-                out[i, j, c] = y[c]
-            out[i, j, 2] = y[2] - 0.5 * (t_grid[n_nodes - 1] - t_grid[i]) / s[j]
-
-
 # ---------------------------------------------------------------------------------------------------------
 # The smooth-onset (lagged) law, docs/lag_law.md. Per joint, dimensionless state x = (e, s qd, s^2 qdd) in
 # forward time T = t / s, lag L = lag / s; the Riccati matrix P of V = a x' P x, normalised as Q = P / P33
@@ -217,6 +162,15 @@ def _lag_rhs(y, inv_lag, out):  # pragma: no cover - numba
     out[5] = g
 
 
+@nb.njit(cache=True, inline="always")
+def lag_terminal(p0, c0, inv_lag, y):  # pragma: no cover - numba
+    """The normalised states (Q, log P33) at t_f (eq. L11) into ``y`` (6,)."""
+    lag_n = 1.0 / inv_lag
+    p33 = lag_n * lag_n / p0 + c0
+    y[0], y[1], y[2] = 1.0 / p33, 0.0, 0.0
+    y[3], y[4], y[5] = 1.0 / (p0 * p33), lag_n / (p0 * p33), math.log(p33)
+
+
 @nb.njit(cache=True)
 def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
     """Integrate the normalised lag Riccati system backward over ascending nodes ``node_t`` [s].
@@ -231,14 +185,7 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
     k3 = np.empty(LAG_STATES)
     k4 = np.empty(LAG_STATES)
     tmp = np.empty(LAG_STATES)
-    lag_n = 1.0 / inv_lag
-    p33 = lag_n * lag_n / p0 + c0
-    y[0] = 1.0 / p33
-    y[1] = 0.0
-    y[2] = 0.0
-    y[3] = 1.0 / (p0 * p33)
-    y[4] = lag_n / (p0 * p33)
-    y[5] = math.log(p33)
+    lag_terminal(p0, c0, inv_lag, y)
     for c in range(LAG_STATES):
         buf[n_nodes - 1, c] = y[c]
     for i in range(n_nodes - 2, -1, -1):
@@ -259,22 +206,6 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
 
 
 @nb.njit(cache=True, inline="always")
-def _lag_gain_slopes(row, inv_lag):  # pragma: no cover - numba
-    """dQ13/dtau and dQ23/dtau at a stored node (reverse time)."""
-    q12, q13, q22, q23 = row[1], row[2], row[3], row[4]
-    g = 2.0 * q23 - 2.0 * inv_lag - 1.0
-    relax = 1.0 + inv_lag
-    return q12 - relax * q13 - g * q13, q13 + q22 - relax * q23 - g * q23
-
-
-@nb.njit(cache=True)
-def lag_gain_slopes(buf, inv_lag, out):  # pragma: no cover - numba
-    """dQ13/dtau and dQ23/dtau (reverse time) at every row of ``buf`` (N, 6) into ``out`` (N, 2)."""
-    for i in range(buf.shape[0]):
-        out[i, 0], out[i, 1] = _lag_gain_slopes(buf[i], inv_lag)
-
-
-@nb.njit(cache=True, inline="always")
 def _lag_motion_rhs(e, v, acc, q13, q23, relax):
     return v, acc, -q13 * e - q23 * v - relax * acc
 
@@ -291,6 +222,8 @@ def unit_motion_lag(node_t, s, p0, c0, inv_lag, buf, phi, dphi, ddphi, dddphi, s
     relax = 1.0 + inv_lag
     e, v, acc = 1.0, 0.0, 0.0  # dimensionless: e, de/dT, d2e/dT2 with T = t / s
     out = 0
+    slope_0, slope_1 = np.empty(LAG_STATES), np.empty(LAG_STATES)  # reverse-time slopes at nodes i, i + 1
+    _lag_rhs(buf[0], inv_lag, slope_0)
     for i in range(n_nodes):
         q13_0, q23_0 = buf[i, 2], buf[i, 4]
         if i % stride == 0 or i == n_nodes - 1:
@@ -304,10 +237,10 @@ def unit_motion_lag(node_t, s, p0, c0, inv_lag, buf, phi, dphi, ddphi, dddphi, s
         h = (node_t[i + 1] - node_t[i]) / s
         q13_1, q23_1 = buf[i + 1, 2], buf[i + 1, 4]
         # forward-time slopes are minus the reverse-time ones; cubic Hermite values at the midpoint
-        r13_0, r23_0 = _lag_gain_slopes(buf[i], inv_lag)
-        r13_1, r23_1 = _lag_gain_slopes(buf[i + 1], inv_lag)
-        q13_m = 0.5 * (q13_0 + q13_1) + 0.125 * h * (r13_1 - r13_0)
-        q23_m = 0.5 * (q23_0 + q23_1) + 0.125 * h * (r23_1 - r23_0)
+        _lag_rhs(buf[i + 1], inv_lag, slope_1)
+        q13_m = 0.5 * (q13_0 + q13_1) + 0.125 * h * (slope_1[2] - slope_0[2])
+        q23_m = 0.5 * (q23_0 + q23_1) + 0.125 * h * (slope_1[4] - slope_0[4])
+        slope_0, slope_1 = slope_1, slope_0
         k1e, k1v, k1a = _lag_motion_rhs(e, v, acc, q13_0, q23_0, relax)
         k2e, k2v, k2a = _lag_motion_rhs(e + 0.5 * h * k1e, v + 0.5 * h * k1v, acc + 0.5 * h * k1a, q13_m, q23_m, relax)
         k3e, k3v, k3a = _lag_motion_rhs(e + 0.5 * h * k2e, v + 0.5 * h * k2v, acc + 0.5 * h * k2a, q13_m, q23_m, relax)

@@ -175,8 +175,8 @@ def reach(
     # the settling time scales with t_f for a preset, and when the duration is searched (the paper's 0.3 / 0.8)
     settle_per_second = DEFAULT_SETTLE / 0.8 if duration is None and settle is None else None
     if preset is not None:
-        sigma, weights, lag, preset_settle = _preset_arguments(preset, arm, n_joints, 1.0, sigma, weights, lag, None)
-        settle_per_second = preset_settle if settle is None else None
+        sigma, weights, lag, preset_settle_per_second = _preset_arguments(preset, arm, n_joints, sigma, weights, lag)
+        settle_per_second = preset_settle_per_second if settle is None else None
     sigma = DEFAULT_SIGMA if sigma is None else sigma
     t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
     rate_hz = positive_scalar("rate", rate)
@@ -269,9 +269,10 @@ def _round_up(value: float, digits: int = 6) -> float:
 
 
 def _preset_arguments(
-    preset: Any, arm: Any, n_joints: int, duration: float, sigma: Any, weights: Any, lag: Any, settle: Any
-) -> tuple[Any, Any, Any, Any]:
-    """(sigma, weights, lag, settle) from ``preset``, keeping the ones given explicitly (not None)."""
+    preset: Any, arm: Any, n_joints: int, sigma: Any, weights: Any, lag: Any
+) -> tuple[Any, Any, Any, float]:
+    """(sigma, weights, lag) from ``preset``, keeping the ones given explicitly (not None), and the preset's
+    settling time per second of movement time."""
     from mvreach.preset import Preset, load_preset
 
     if isinstance(preset, str | Path):
@@ -280,13 +281,13 @@ def _preset_arguments(
         raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
     shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ()) or None
     elbow = getattr(arm, "elbow_joint", None) if shoulder else None
-    fitted = preset.reach_arguments(n_joints, duration, shoulder_joints=shoulder, elbow_joint=elbow)
+    fitted = preset.reach_arguments(n_joints, 1.0, shoulder_joints=shoulder, elbow_joint=elbow)
     lag = fitted["lag"] if lag is None else lag
     if weights is None:
         weights = fitted["weights"]
         if not np.any(np.asarray(lag) > 0.0):  # a lag of 0 given over a lagged preset: no acceleration weights
             weights = weights[: 2 * n_joints]
-    return fitted["sigma"] if sigma is None else sigma, weights, lag, fitted["settle"] if settle is None else settle
+    return fitted["sigma"] if sigma is None else sigma, weights, lag, fitted["settle"]
 
 
 def _hand_path(arm: object, q: FloatArray) -> FloatArray:

@@ -154,11 +154,17 @@ def _motion_column(s, p0, c0, lag, m, t_out, dt, t_f, settle, start, goal, land,
             x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
             displacement, v, acc = settle_state(v_f, a_f, settle, order, x)
             e, jerk = e_f + displacement, settle_jerk(v_f, a_f, settle, order, x)
-        q[k] = goal + amplitude * (e - offset)
-        qd[k] = amplitude * v
-        qdd[k] = amplitude * acc
-        qddd[k] = amplitude * jerk
+        _write_sample(q, qd, qdd, qddd, k, goal, amplitude, offset, e, v, acc, jerk)
     return kappa
+
+
+@nb.njit(cache=True, inline="always")
+def _write_sample(q, qd, qdd, qddd, k, goal, amplitude, offset, e, v, acc, jerk):  # pragma: no cover - numba
+    """Sample k of a motion from its unit profile's (e, de/dt, d2e/dt2, d3e/dt3): q = goal + amplitude (e - offset)."""
+    q[k] = goal + amplitude * (e - offset)
+    qd[k] = amplitude * v
+    qdd[k] = amplitude * acc
+    qddd[k] = amplitude * jerk
 
 
 @nb.njit(cache=True)
@@ -189,17 +195,15 @@ def _unit_profiles(s, p0, c0, lag, substeps, t_out, dt, t_f, settle, units, kapp
 
 @nb.njit(cache=True)
 def _write_motion(units, kappa, start, goal, land, q, qd, qdd, qddd, aim, residual):  # pragma: no cover - numba
-    """One motion (batch entry 0) from the unit profiles of its joints: the arithmetic of _motion_column."""
+    """One motion (batch entry 0) from the unit profiles of its joints, written as _motion_column writes it."""
     for j in range(start.shape[1]):
         amplitude, offset = _aim(kappa[j], start[0, j], goal[0, j], land)
         residual[0, j] = kappa[j]
         aim[0, j] = goal[0, j] - offset * amplitude
-        unit = units[j]
+        unit, q_j, qd_j, qdd_j, qddd_j = units[j], q[0, :, j], qd[0, :, j], qdd[0, :, j], qddd[0, :, j]
         for k in range(unit.shape[1]):
-            q[0, k, j] = goal[0, j] + amplitude * (unit[0, k] - offset)
-            qd[0, k, j] = amplitude * unit[1, k]
-            qdd[0, k, j] = amplitude * unit[2, k]
-            qddd[0, k, j] = amplitude * unit[3, k]
+            e, v, acc, jerk = unit[0, k], unit[1, k], unit[2, k], unit[3, k]
+            _write_sample(q_j, qd_j, qdd_j, qddd_j, k, goal[0, j], amplitude, offset, e, v, acc, jerk)
 
 
 #: Unit profiles of recent single motions, keyed by every parameter but start and goal (see sample_motion).

@@ -24,7 +24,8 @@ import threading
 import numba as nb
 import numpy as np
 
-from mvreach.profile import LAG_STATES, _lag_rhs, lag_tau_step, tau_step
+from mvreach._checks import FloatArray
+from mvreach.profile import LAG_STATES, _lag_rhs, lag_tau_step, lag_terminal, tau_step
 
 #: Columns of the paper's bank.
 PAPER_STATES = 8
@@ -59,17 +60,13 @@ def _settles(lag_law, column):  # pragma: no cover - numba
 
 @nb.njit(cache=True)
 def _integrate(lag_law, p0, c0, inv_lag, h, out):  # pragma: no cover - numba
-    """Fill ``out`` (rows, k) from tau = 0 with step h until steady; returns the rows used (0: not steady)."""
+    """Fill ``out`` (rows, k) from tau = 0 with step h until steady or full; returns (rows filled, steady)."""
     k = out.shape[1]
-    y = np.empty(k)
+    y = np.zeros(k)
     k1, k2, k3, k4, tmp = np.empty(k), np.empty(k), np.empty(k), np.empty(k), np.empty(k)
     if lag_law:
-        lag_n = 1.0 / inv_lag
-        p33 = lag_n * lag_n / p0 + c0
-        y[:] = 0.0
-        y[0], y[3], y[4], y[5] = 1.0 / p33, 1.0 / (p0 * p33), lag_n / (p0 * p33), math.log(p33)
+        lag_terminal(p0, c0, inv_lag, y)
     else:
-        y[:] = 0.0
         y[1], y[3] = p0, -2.0
     out[0] = y
     for i in range(1, out.shape[0]):
@@ -99,8 +96,8 @@ def _integrate(lag_law, p0, c0, inv_lag, h, out):  # pragma: no cover - numba
                 change = max(change, abs(y[c] - before) / (h * max(1.0, abs(y[c]))))
         out[i] = y
         if change < _STEADY and i > 10:
-            return i + 1
-    return 0
+            return i + 1, True
+    return out.shape[0], False
 
 
 @nb.njit(cache=True)
@@ -119,8 +116,9 @@ def sample(lag_law, bank, offset, rows, h, tau, out, scratch):  # pragma: no cov
             _lag_rhs(last, bank_inv_lag(bank, offset), d0)
         else:
             _paper_rhs(last, tau_last, d0)
+        beyond = tau > tau_last * (1.0 + 1e-12)  # past a steady curve's end (not at the end of a grid curve)
         for c in range(k):
-            slope = 0.0 if _settles(lag_law, c) else d0[c]
+            slope = 0.0 if beyond and _settles(lag_law, c) else d0[c]
             out[0, c] = last[c] + (tau - tau_last) * slope
             out[1, c] = slope
         return
@@ -173,27 +171,53 @@ class ProfileBank:
             if key in self._entries:  # added by another thread meanwhile
                 return self._entries[key]
             step = float(lag_tau_step(p0, lag_ratio) if self.lag_law else tau_step(p0))
-            inv_lag = 1.0 / lag_ratio if self.lag_law else 0.0
             rows = 4096
             while True:
-                curve = np.empty((rows, self.columns))
-                used = _integrate(self.lag_law, p0, c0, inv_lag, step, curve)
-                if used or rows >= MAX_ROWS:
+                block, used, steady = _header_and_curve(self.lag_law, p0, c0, lag_ratio, step, rows)
+                if steady or rows >= MAX_ROWS:
                     break
                 rows = min(4 * rows, MAX_ROWS)
-            if not used:
+            if not steady:
                 self._entries[key] = None
                 return None
-            header = np.zeros((1, self.columns))
-            header[0, 0] = inv_lag
-            if self.bank.size + (used + 1) * self.columns > MAX_BANK_FLOATS:
+            if self.bank.size + block.size > MAX_BANK_FLOATS:
                 self.bank, self._entries = np.zeros((1, self.columns)), {}
                 self.generation += 1
             offset = self.bank.shape[0] + 1
-            self.bank = np.concatenate([self.bank, header, curve[:used]])
+            self.bank = np.concatenate([self.bank, block])
             self._entries[key] = (offset, used, step)
             return self._entries[key]
 
 
 PAPER = ProfileBank(lag_law=False)
 LAGGED = ProfileBank(lag_law=True)
+
+
+def _header_and_curve(
+    lag_law: bool, p0: float, c0: float, lag_ratio: float, step: float, rows: int
+) -> tuple[FloatArray, int, bool]:
+    """One curve behind its header row (``s / lag`` first, see :class:`ProfileBank`): (block, rows, steady)."""
+    columns = LAG_STATES if lag_law else PAPER_STATES
+    block = np.zeros((rows + 1, columns))
+    inv_lag = 1.0 / lag_ratio if lag_law else 0.0
+    block[0, 0] = inv_lag
+    used, steady = _integrate(lag_law, p0, c0, inv_lag, step, block[1:])
+    return block[: used + 1], used, steady
+
+
+def integrate_curves(
+    lag_law: bool, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, steps: FloatArray, rows: int
+) -> tuple[FloatArray, np.ndarray, np.ndarray, FloatArray]:
+    """Curves of several joints integrated with the given tau steps (n,) over ``rows`` rows (or until steady),
+    laid out like a bank but not kept: (array, offsets, rows, steps), as :func:`mvreach.gains` samples them.
+    For curves too long to bank, integrated on the time grid of the gains instead."""
+    blocks = [np.zeros((1, LAG_STATES if lag_law else PAPER_STATES))]
+    offsets, used_rows = [], []
+    for j in range(p0.shape[0]):
+        block, used, _ = _header_and_curve(
+            lag_law, float(p0[j]), float(c0[j]), float(lag_ratio[j]), float(steps[j]), rows
+        )
+        offsets.append(sum(b.shape[0] for b in blocks) + 1)
+        used_rows.append(used)
+        blocks.append(block)
+    return np.concatenate(blocks), np.array(offsets), np.array(used_rows), np.asarray(steps, dtype=float)

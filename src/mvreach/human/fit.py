@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import datetime
 import functools
-import inspect
 import math
 import time
 import warnings
@@ -78,11 +77,6 @@ _FAILED = (90.0, -1.0, 1.0, 500.0)
 #: Smallest error statistics a ratio is taken against (joint deg, 1 - R^2, peak error, hand mm): a perfect
 #: baseline (synthetic data) would otherwise divide by zero.
 _FLOORS = np.array([0.01, 1e-4, 0.005, 0.1])
-
-
-def reach_has_lag() -> bool:
-    """Whether :func:`mvreach.reach` takes the smooth-onset ``lag`` keyword (the lag law is available)."""
-    return "lag" in inspect.signature(reach).parameters
 
 
 @dataclass(frozen=True)
@@ -204,9 +198,7 @@ def preset_motions(preset: Preset, targets: Sequence[TrialTarget]) -> dict[int, 
     for (_, rate), members in by_length.items():
         total = targets[members[0]].trial.duration
         duration = (1.0 - preset.settle_fraction) * total
-        arguments: dict[str, Any] = {"sigma": sigma, "weights": preset.weights(len(groups))}
-        if preset.lag > 0.0:
-            arguments["lag"] = preset.lag
+        arguments: dict[str, Any] = {"sigma": sigma, "weights": preset.weights(len(groups)), "lag": preset.lag}
         try:
             unit = reach(
                 np.ones(len(groups)), np.zeros(len(groups)), duration, settle=total - duration, rate=rate, **arguments
@@ -406,10 +398,6 @@ def fit_preset(
     unknown = sorted(set(held) - set(BOUNDS))
     if unknown:
         raise ValueError(f"fixed: unknown parameter {unknown[0]!r} (known: {', '.join(BOUNDS)})")
-    notes = []
-    if not reach_has_lag() and held.get("lag", 0.0) == 0.0:
-        held.setdefault("lag", 0.0)
-        notes.append("lag fixed at 0: this mvreach.reach has no lag keyword")
     if held.get("lag", None) == 0.0:
         held.setdefault("acceleration_factor", 1.0)  # no acceleration weights without a lag
     base = replace(start, **held, provenance={})
@@ -466,7 +454,7 @@ def fit_preset(
         "train_medians": medians(values),
         "train_medians_minimum_jerk_joint": medians(reference),
         "fixed": held,
-        "notes": notes,
+        "notes": [],
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
     return FitResult(

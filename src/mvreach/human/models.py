@@ -62,12 +62,9 @@ class LawSettings:
 def preset_motion(preset: Preset, trial: Trial, arm: Any = None) -> Motion:
     """The motion of :func:`mvreach.reach` with ``preset`` over ``trial`` (aim "goal", the trial's rate).
 
-    ``arm`` (optional) fills the hand path; the groups are those of the 7-joint HumanArm. ``lag`` is passed
-    only when it is > 0, so that a lag-free preset runs on any version of :func:`mvreach.reach`.
+    ``arm`` (optional) fills the hand path; the groups are those of the 7-joint HumanArm.
     """
     arguments = preset.reach_kwargs(trial.q.shape[1], trial.duration)
-    if arguments["lag"] == 0.0:
-        del arguments["lag"]
     return reach(trial.q[0], trial.q[-1], arm=arm, rate=trial.rate, aim="goal", **arguments)
 
 
