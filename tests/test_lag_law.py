@@ -304,3 +304,21 @@ def test_random_reaches_with_a_lag_land_and_stay_finite():
         assert np.all(np.isfinite(motion.q)) and np.all(np.isfinite(motion.qddd))
         assert np.abs(motion.q[-1] - goal).max() < 1e-9 * max(1.0, np.abs(start - goal).max() / 1e-3)
         assert np.all(motion.qd[-1] == 0.0) and np.all(motion.qdd[0] == 0.0)
+
+
+def test_unperturbed_lagged_controller_reproduces_reach_at_first_order_in_dt():
+    """Run on the lagged plant (explicit Euler), the controller follows reach(lag=...) through the settling
+    phase, where it commands a + lag j: its error halves with dt (a wrong jerk feedforward would not)."""
+    start, goal, lag = np.array([0.0, 1.5]), np.array([0.4, 1.0]), 0.05
+    motion = mr.reach(start, goal, 0.8, sigma=0.2, lag=lag, rate=1000.0)
+    errors = []
+    for dt in (1e-4, 5e-5):
+        controller = mr.ReachController(start, goal, duration=0.8, sigma=0.2, lag=lag)
+        q, qd, qdd, worst, stride = start.copy(), np.zeros(2), np.zeros(2), 0.0, int(round(1e-3 / dt))
+        for k in range(int(round(1.1 / dt)) + 1):
+            if k % stride == 0:
+                worst = max(worst, np.abs(q - motion.q[k // stride]).max())
+            u = controller(k * dt, q, qd, qdd)
+            q, qd, qdd = q + qd * dt, qd + qdd * dt, qdd + (u - qdd) * dt / lag
+        errors.append(worst)
+    assert errors[1] < 1e-4 and 1.7 < errors[0] / errors[1] < 2.3, errors
