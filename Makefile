@@ -5,7 +5,7 @@ PYTHON ?= python3
 VENV ?= .venv
 BIN = $(VENV)/bin
 
-.PHONY: report test lint bench validate clean
+.PHONY: report test lint bench fuzz validate clean
 
 $(BIN)/.installed: pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -23,6 +23,9 @@ lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy src
+
+fuzz: $(BIN)/.installed
+	MPLBACKEND=Agg MVREACH_FUZZ=1 $(BIN)/python -m pytest -q -m fuzz
 
 validate: $(BIN)/.installed
 	MPLBACKEND=Agg $(BIN)/mvreach validate-human ../shared/data/ue-adl --out report/human
