@@ -76,50 +76,58 @@ def _motion_rhs(e: float, ed: float, r: float) -> tuple[float, float]:
 
 
 @nb.njit(cache=True)
-def unit_motion(node_t, s, p0, r_buf, p_buf, phi, dphi, ddphi, dddphi, stride):  # pragma: no cover - numba
-    """Noise-free motion of e = q - qbar for e(0) = 1, qd(0) = 0 on ascending nodes ``node_t``.
+def unit_motions(node_t, s, p0, joints, r_buf, p_buf, profiles, stride):  # pragma: no cover - numba
+    """Noise-free motions of e = q - qbar for e(0) = 1, qd(0) = 0 of the joints ``joints`` on shared nodes.
 
-    ``node_t[0] = 0`` and ``node_t[-1] = t_f`` [s]. Writes position, velocity [1/s], acceleration
-    [1/s^2] and jerk [1/s^3] of the unit profile at every ``stride``-th node and at the last node into ``phi``,
-    ``dphi``, ``ddphi``, ``dddphi`` (length ``(len(node_t) - 1) // stride + 1``, plus one when the last node is
-    off-stride). The jerk at t = 0 is the right-sided one: the acceleration steps from 0 to ``ddphi[0]`` there.
-    ``r_buf``, ``p_buf`` are scratch arrays of ``len(node_t)``.
+    ``node_t`` holds ascending nodes [s] with ``node_t[0] = 0`` and ``node_t[-1] = t_f``; ``s`` and ``p0``
+    (n,) are every joint's sigma and P0, ``joints`` (k,) the indices integrated here. Writes position,
+    velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] of joint j's unit profile at every ``stride``-th node
+    and at the last node into ``profiles[j, 0:4]`` (``profiles`` (n, 4, M) with ``M = (len(node_t) - 1) //
+    stride + 1``, plus one when the last node is off-stride). The jerk at t = 0 is the right-sided one: the
+    acceleration steps from 0 to ``profiles[j, 2, 0]`` there. ``r_buf``, ``p_buf`` are (len(node_t), k)
+    scratch. The joints are integrated side by side (independent dependency chains in one loop), which is
+    what makes a many-joint motion cheap.
     """
-    n_nodes = node_t.shape[0]
-    r_buf[n_nodes - 1] = 0.0
-    p_buf[n_nodes - 1] = p0
-    r, p = 0.0, p0
+    n_nodes, k = node_t.shape[0], joints.shape[0]
+    inv_s, e, ed = np.empty(k), np.ones(k), np.zeros(k)  # ed is de/dtau in forward dimensionless time
+    for jj in range(k):
+        inv_s[jj] = 1.0 / s[joints[jj]]
+        r_buf[n_nodes - 1, jj] = 0.0
+        p_buf[n_nodes - 1, jj] = p0[joints[jj]]
     for i in range(n_nodes - 2, -1, -1):  # backward in t = forward in tau
-        r, p = _riccati_step(r, p, (node_t[i + 1] - node_t[i]) / s)
-        r_buf[i] = r
-        p_buf[i] = p
-    e, ed = 1.0, 0.0  # ed is de/dtau in forward dimensionless time
+        step = node_t[i + 1] - node_t[i]
+        for jj in range(k):
+            r, p = _riccati_step(r_buf[i + 1, jj], p_buf[i + 1, jj], step * inv_s[jj])
+            r_buf[i, jj] = r
+            p_buf[i, jj] = p
     out = 0
-    inv_s2 = 1.0 / (s * s)
     for i in range(n_nodes):
-        r0 = r_buf[i]
         if i % stride == 0 or i == n_nodes - 1:
-            phi[out] = e
-            dphi[out] = ed / s
-            edd = -0.5 * r0 * e - ed
-            # third derivative: -(dR/dT) e / 2 - R e' / 2 - e'', dR/dT = -(2 Pn - R^2 / 2) in forward time
-            ddphi[out] = edd * inv_s2
-            dddphi[out] = ((p_buf[i] - 0.25 * r0 * r0) * e - 0.5 * r0 * ed - edd) * inv_s2 / s
+            for jj in range(k):
+                j, r0, w = joints[jj], r_buf[i, jj], inv_s[jj]
+                edd = -0.5 * r0 * e[jj] - ed[jj]
+                profiles[j, 0, out] = e[jj]
+                profiles[j, 1, out] = ed[jj] * w
+                profiles[j, 2, out] = edd * w * w
+                # third derivative: -(dR/dT) e / 2 - R e' / 2 - e'', dR/dT = -(2 Pn - R^2 / 2) in forward time
+                profiles[j, 3, out] = ((p_buf[i, jj] - 0.25 * r0 * r0) * e[jj] - 0.5 * r0 * ed[jj] - edd) * w * w * w
             out += 1
         if i == n_nodes - 1:
             break
-        h = (node_t[i + 1] - node_t[i]) / s
-        r1 = r_buf[i + 1]
-        # dR/dtau_forward = -(2 Pn - R^2/2); cubic Hermite value at the midpoint
-        rd0 = -(2.0 * p_buf[i] - 0.5 * r0 * r0)
-        rd1 = -(2.0 * p_buf[i + 1] - 0.5 * r1 * r1)
-        rm = 0.5 * (r0 + r1) + 0.125 * h * (rd0 - rd1)
-        k1e, k1d = _motion_rhs(e, ed, r0)
-        k2e, k2d = _motion_rhs(e + 0.5 * h * k1e, ed + 0.5 * h * k1d, rm)
-        k3e, k3d = _motion_rhs(e + 0.5 * h * k2e, ed + 0.5 * h * k2d, rm)
-        k4e, k4d = _motion_rhs(e + h * k3e, ed + h * k3d, r1)
-        e += h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e)
-        ed += h / 6.0 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d)
+        step = node_t[i + 1] - node_t[i]
+        for jj in range(k):
+            h, r0, r1 = step * inv_s[jj], r_buf[i, jj], r_buf[i + 1, jj]
+            # dR/dtau_forward = -(2 Pn - R^2/2); cubic Hermite value at the midpoint
+            rd0 = -(2.0 * p_buf[i, jj] - 0.5 * r0 * r0)
+            rd1 = -(2.0 * p_buf[i + 1, jj] - 0.5 * r1 * r1)
+            rm = 0.5 * (r0 + r1) + 0.125 * h * (rd0 - rd1)
+            e0, ed0 = e[jj], ed[jj]
+            k1e, k1d = _motion_rhs(e0, ed0, r0)
+            k2e, k2d = _motion_rhs(e0 + 0.5 * h * k1e, ed0 + 0.5 * h * k1d, rm)
+            k3e, k3d = _motion_rhs(e0 + 0.5 * h * k2e, ed0 + 0.5 * h * k2d, rm)
+            k4e, k4d = _motion_rhs(e0 + h * k3e, ed0 + h * k3d, r1)
+            e[jj] = e0 + h / 6.0 * (k1e + 2.0 * k2e + 2.0 * k3e + k4e)
+            ed[jj] = ed0 + h / 6.0 * (k1d + 2.0 * k2d + 2.0 * k3d + k4d)
     return out
 
 
@@ -212,7 +220,7 @@ def _lag_motion_rhs(e, v, acc, q13, q23, relax):
 
 @nb.njit(cache=True)
 def unit_motion_lag(node_t, s, p0, c0, inv_lag, buf, phi, dphi, ddphi, dddphi, stride):  # pragma: no cover
-    """Noise-free motion of the lag law for e(0) = 1 at rest with zero acceleration (see :func:`unit_motion`).
+    """Noise-free motion of the lag law for e(0) = 1 at rest with zero acceleration (see :func:`unit_motions`).
 
     Writes position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] at every ``stride``-th node and at
     the last one; ``buf`` is (len(node_t), 6) scratch for :func:`lag_riccati`. Returns the count written.

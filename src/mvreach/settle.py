@@ -34,32 +34,35 @@ def settle_order(v0: float, a0: float, duration: float) -> float:
 
 
 @nb.njit(cache=True, inline="always")
-def settle_state(v0: float, a0: float, duration: float, order: float, x: float) -> tuple[float, float, float]:
-    """Displacement since t_f [rad], velocity [rad/s] and acceleration [rad/s^2] at phase fraction ``x``.
-
-    ``duration`` is T_s [s] > 0, ``order`` is c from :func:`settle_order` and ``x = (t - t_f) / T_s``.
-    """
+def settle_sample(v0: float, a0: float, duration: float, order: float, x: float) -> tuple[float, float, float, float]:
+    """Displacement since t_f [rad], velocity [rad/s], acceleration [rad/s^2] and jerk [rad/s^3] at phase
+    fraction ``x = (t - t_f) / T_s`` of the blend for (v0, a0), ``duration`` T_s [s] > 0 and ``order`` c from
+    :func:`settle_order`. The jerk is finite, as c >= 2. One power per call: (1 - x)^(c - 2)."""
     c = order
     rest = 1.0 - x
-    rest_c = rest**c
-    span = a0 * duration
-    slope = c * v0 + span  # v = (v0 + slope x) (1 - x)^c
+    rest_c2 = 1.0 if c == 2.0 else rest ** (c - 2.0)
+    rest_c1 = rest_c2 * rest
+    rest_c = rest_c1 * rest
+    slope = c * v0 + a0 * duration  # v = (v0 + slope x) (1 - x)^c
     # integral of (v0 + slope y)(1 - y)^c dy from 0 to x, with w = 1 - y
     integral = (v0 + slope) * (1.0 - rest_c * rest) / (c + 1.0) - slope * (1.0 - rest_c * rest * rest) / (c + 2.0)
     velocity = (v0 + slope * x) * rest_c
-    acceleration = (slope * rest_c - c * (v0 + slope * x) * rest ** (c - 1.0)) / duration
-    return duration * integral, velocity, acceleration
+    acceleration = (slope * rest_c - c * (v0 + slope * x) * rest_c1) / duration
+    jerk = (-2.0 * c * slope * rest_c1 + c * (c - 1.0) * (v0 + slope * x) * rest_c2) / (duration * duration)
+    return duration * integral, velocity, acceleration, jerk
+
+
+@nb.njit(cache=True, inline="always")
+def settle_state(v0: float, a0: float, duration: float, order: float, x: float) -> tuple[float, float, float]:
+    """Displacement since t_f [rad], velocity [rad/s] and acceleration [rad/s^2] of :func:`settle_sample`."""
+    displacement, velocity, acceleration, _ = settle_sample(v0, a0, duration, order, x)
+    return displacement, velocity, acceleration
 
 
 @nb.njit(cache=True, inline="always")
 def settle_jerk(v0: float, a0: float, duration: float, order: float, x: float) -> float:
-    """Jerk [rad/s^3] of the blend of :func:`settle_state` at phase fraction ``x``: finite, as ``order >= 2``."""
-    c = order
-    rest = 1.0 - x
-    slope = c * v0 + a0 * duration
-    return (-2.0 * c * slope * rest ** (c - 1.0) + c * (c - 1.0) * (v0 + slope * x) * rest ** (c - 2.0)) / (
-        duration * duration
-    )
+    """Jerk [rad/s^3] of :func:`settle_sample` at phase fraction ``x``."""
+    return settle_sample(v0, a0, duration, order, x)[3]
 
 
 @nb.njit(cache=True, inline="always")

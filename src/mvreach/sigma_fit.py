@@ -50,6 +50,7 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray
 from mvreach.rollout import reach
 from mvreach.sigma import SigmaTable
+from mvreach.threads import share_out
 
 #: Package data path of the shipped table (written by :func:`regenerate_table`).
 SHIPPED_TABLE_PATH = Path(__file__).parent / "data" / "sigma_table.json"
@@ -164,11 +165,12 @@ def _hand(l1, l2, q1, q2):  # pragma: no cover - numba
     return l1 * math.cos(q1) + l2 * math.cos(q1 + q2), l1 * math.sin(q1) + l2 * math.sin(q1 + q2)
 
 
-@nb.njit(cache=True, parallel=True)
-def _cost_kernel(profiles, t, uniform, coef, q2_start, dq1, dq2, idx1, idx2, l1, l2, area, t_peak):  # pragma: no cover
-    n_cells, n_pairs = idx1.shape
+@nb.njit(cache=True, nogil=True)
+def _cost_kernel(first, last, profiles, t, uniform, coef, q2_start, dq1, dq2, idx1, idx2, l1, l2, area, t_peak):  # noqa: E501  # pragma: no cover
+    """J_traj and t_peak of the (cell, pair) items first ... last - 1 (item = cell * pairs + pair)."""
+    n_pairs = idx1.shape[1]
     n = t.shape[0]
-    for item in nb.prange(n_cells * n_pairs):
+    for item in range(first, last):
         c = item // n_pairs
         p = item % n_pairs
         pa = profiles[idx1[c, p]]
@@ -235,7 +237,10 @@ class _Evaluator:
         area = np.empty(idx1.shape)
         t_peak = np.empty(idx1.shape)
         l1, l2 = self.settings.link_lengths
-        _cost_kernel(
+        share_out(
+            _cost_kernel,
+            idx1.size,
+            True,
             self.profiles,
             self.t,
             self.uniform,

@@ -15,8 +15,9 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.profile import LAG_STATES, lag_tau_step, tau_step, unit_motion, unit_motion_lag
-from mvreach.settle import settle_jerk, settle_order, settle_state, settle_travel
+from mvreach.profile import LAG_STATES, lag_tau_step, tau_step, unit_motion_lag, unit_motions
+from mvreach.settle import settle_order, settle_sample, settle_travel
+from mvreach.threads import share_out
 
 #: Smallest accepted ``1 - kappa``: below it the motion barely moves and landing is ill-posed.
 _MIN_TRAVEL_FRACTION = 1e-6
@@ -97,8 +98,9 @@ def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
     return times
 
 
-#: Integration steps (columns x samples x substeps) above which the batch kernel runs on numba's thread pool;
-#: below it one thread does all the work (measured crossover, benchmarks/run.py: see README "Speed").
+#: Integration steps (joints x samples x substeps) above which a batch is shared out over threads
+#: (:func:`mvreach.threads.share_out`); below it the calling thread does all the work (measured crossover,
+#: benchmarks/run.py: see README "Speed").
 PARALLEL_WORK = 200_000
 
 
@@ -114,16 +116,11 @@ def _aim(kappa, start, goal, land):  # pragma: no cover - numba
 
 
 @nb.njit(cache=True)
-def _motion_column(s, p0, c0, lag, m, t_out, dt, t_f, settle, start, goal, land, q, qd, qdd, qddd):  # noqa: E501  # pragma: no cover
-    """One joint's motion from ``start`` to ``goal`` at the sample times, settling included, into the 1-D
-    (N,) views ``q, qd, qdd, qddd``. Returns kappa = e(t_f + settle) of its unit profile e (e(0) = 1 at rest,
-    law aimed at 0): every motion is ``goal + amplitude (e - offset)`` (:func:`_aim`). With start 1, goal 0
-    and ``land`` False the outputs are the unit profile itself and its derivatives."""
-    n_samples = t_out.shape[0]
+def _movement_nodes(m, dt, t_f):  # pragma: no cover - numba
+    """Integration nodes [s] from 0 to t_f: m per sample interval, and m spread over the last partial one."""
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     tail = t_f - last_on_grid * dt
-    has_tail = tail > 1e-12 * max(1.0, t_f)
-    m_tail = int(math.ceil(m * tail / dt)) if has_tail else 0
+    m_tail = int(math.ceil(m * tail / dt)) if tail > 1e-12 * max(1.0, t_f) else 0
     n_nodes = last_on_grid * m + m_tail + 1
     node_t = np.empty(n_nodes)
     for k in range(last_on_grid * m + 1):
@@ -131,79 +128,79 @@ def _motion_column(s, p0, c0, lag, m, t_out, dt, t_f, settle, start, goal, land,
     for k in range(1, m_tail + 1):
         node_t[last_on_grid * m + k] = last_on_grid * dt + k * (tail / m_tail)
     node_t[n_nodes - 1] = t_f
-    n_move = last_on_grid + 1 + (1 if has_tail else 0)
-    phi = np.empty(n_move)
-    dphi = np.empty(n_move)
-    ddphi = np.empty(n_move)
-    dddphi = np.empty(n_move)
-    if lag > 0.0:
-        buf = np.empty((n_nodes, LAG_STATES))
-        unit_motion_lag(node_t, s, p0, c0, s / lag, buf, phi, dphi, ddphi, dddphi, m)
-    else:
-        unit_motion(node_t, s, p0, np.empty(n_nodes), np.empty(n_nodes), phi, dphi, ddphi, dddphi, m)
-    e_f, v_f, a_f, j_f = phi[n_move - 1], dphi[n_move - 1], ddphi[n_move - 1], dddphi[n_move - 1]
-    order = settle_order(v_f, a_f, settle)
-    kappa = e_f + settle_travel(v_f, a_f, settle, order)
-    amplitude, offset = _aim(kappa, start, goal, land)
-    for k in range(n_samples):
-        if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
-            e, v, acc, jerk = phi[k], dphi[k], ddphi[k], dddphi[k]
-        elif settle == 0.0:
-            e, v, acc, jerk = e_f, v_f, a_f, j_f
-        else:
-            x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
-            displacement, v, acc = settle_state(v_f, a_f, settle, order, x)
-            e, jerk = e_f + displacement, settle_jerk(v_f, a_f, settle, order, x)
-        _write_sample(q, qd, qdd, qddd, k, goal, amplitude, offset, e, v, acc, jerk)
-    return kappa
-
-
-@nb.njit(cache=True, inline="always")
-def _write_sample(q, qd, qdd, qddd, k, goal, amplitude, offset, e, v, acc, jerk):  # pragma: no cover - numba
-    """Sample k of a motion from its unit profile's (e, de/dt, d2e/dt2, d3e/dt3): q = goal + amplitude (e - offset)."""
-    q[k] = goal + amplitude * (e - offset)
-    qd[k] = amplitude * v
-    qdd[k] = amplitude * acc
-    qddd[k] = amplitude * jerk
-
-
-@nb.njit(cache=True)
-def _fill_column(
-    column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
-):  # noqa: E501  # pragma: no cover
-    """Motion of joint ``column % n`` of batch entry ``column // n`` into the output arrays."""
-    b, j = column // start.shape[1], column % start.shape[1]
-    kappa = _motion_column(
-        s[b, j], p0[b, j], c0[b, j], lag[b, j], substeps[b, j], t_out, dt, t_f, settle, start[b, j], goal[b, j],
-        land, q[b, :, j], qd[b, :, j], qdd[b, :, j], qddd[b, :, j],
-    )  # fmt: skip
-    amplitude, offset = _aim(kappa, start[b, j], goal[b, j], land)
-    residual[b, j] = kappa
-    aim[b, j] = goal[b, j] - offset * amplitude
+    return node_t
 
 
 @nb.njit(cache=True)
 def _unit_profiles(s, p0, c0, lag, substeps, t_out, dt, t_f, settle, units, kappa):  # pragma: no cover - numba
-    """The unit profiles (n, 4, N) and kappa (n,) of one motion's joints (parameters of shape (n,))."""
-    for j in range(s.shape[0]):
+    """The unit profiles ``units`` (n, 4, N) (e and its first three time derivatives at the sample times,
+    settling included) and their residuals ``kappa`` (n,) = e(t_f + settle) of one motion's joints, from the
+    parameters (n,) of its joints. e(0) = 1 at rest, law aimed at 0: every motion is ``goal + amplitude (e -
+    offset)`` (:func:`_aim`). Joints of the paper's law with the same substep count are integrated side by side
+    (:func:`unit_motions`); lagged joints one by one."""
+    n_joints, n_samples = s.shape[0], t_out.shape[0]
+    last_on_grid = int(math.floor(t_f / dt + 1e-9))
+    has_tail = t_f - last_on_grid * dt > 1e-12 * max(1.0, t_f)
+    n_move = last_on_grid + 1 + (1 if has_tail else 0)
+    move = np.empty((n_joints, 4, n_move))
+    done = np.zeros(n_joints, dtype=np.bool_)
+    for j in range(n_joints):
+        if done[j]:
+            continue
+        node_t = _movement_nodes(substeps[j], dt, t_f)
+        if lag[j] > 0.0:
+            buf = np.empty((node_t.shape[0], LAG_STATES))
+            unit_motion_lag(node_t, s[j], p0[j], c0[j], s[j] / lag[j], buf, move[j, 0], move[j, 1], move[j, 2],
+                            move[j, 3], substeps[j])  # fmt: skip
+            done[j] = True
+            continue
+        group = np.empty(n_joints, dtype=np.int64)
+        k = 0
+        for jj in range(j, n_joints):
+            if not done[jj] and lag[jj] == 0.0 and substeps[jj] == substeps[j]:
+                group[k] = jj
+                done[jj] = True
+                k += 1
+        scratch = np.empty((2, node_t.shape[0], k))
+        unit_motions(node_t, s, p0, group[:k], scratch[0], scratch[1], move, substeps[j])
+    for j in range(n_joints):
+        e_f, v_f, a_f, j_f = (
+            move[j, 0, n_move - 1],
+            move[j, 1, n_move - 1],
+            move[j, 2, n_move - 1],
+            move[j, 3, n_move - 1],
+        )
+        order = settle_order(v_f, a_f, settle)
+        kappa[j] = e_f + settle_travel(v_f, a_f, settle, order)
         unit = units[j]
-        kappa[j] = _motion_column(
-            s[j], p0[j], c0[j], lag[j], substeps[j], t_out, dt, t_f, settle, 1.0, 0.0, False,
-            unit[0], unit[1], unit[2], unit[3],
-        )  # fmt: skip
+        for k in range(n_samples):
+            if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
+                for c in range(4):
+                    unit[c, k] = move[j, c, k]
+            elif settle == 0.0:
+                unit[0, k], unit[1, k], unit[2, k], unit[3, k] = e_f, v_f, a_f, j_f
+            else:
+                x = 1.0 if k == n_samples - 1 else min(1.0, (t_out[k] - t_f) / settle)  # the end exactly
+                displacement, unit[1, k], unit[2, k], unit[3, k] = settle_sample(v_f, a_f, settle, order, x)
+                unit[0, k] = e_f + displacement
 
 
 @nb.njit(cache=True)
-def _write_motion(units, kappa, start, goal, land, q, qd, qdd, qddd, aim, residual):  # pragma: no cover - numba
-    """One motion (batch entry 0) from the unit profiles of its joints, written as _motion_column writes it."""
-    for j in range(start.shape[1]):
-        amplitude, offset = _aim(kappa[j], start[0, j], goal[0, j], land)
-        residual[0, j] = kappa[j]
-        aim[0, j] = goal[0, j] - offset * amplitude
-        unit, q_j, qd_j, qdd_j, qddd_j = units[j], q[0, :, j], qd[0, :, j], qdd[0, :, j], qddd[0, :, j]
-        for k in range(unit.shape[1]):
-            e, v, acc, jerk = unit[0, k], unit[1, k], unit[2, k], unit[3, k]
-            _write_sample(q_j, qd_j, qdd_j, qddd_j, k, goal[0, j], amplitude, offset, e, v, acc, jerk)
+def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, residual):  # pragma: no cover - numba
+    """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
+    which lands exactly when e ends at offset = kappa."""
+    n_joints = start.shape[1]
+    amplitude, offset = np.empty(n_joints), np.empty(n_joints)
+    for j in range(n_joints):
+        amplitude[j], offset[j] = _aim(kappa[j], start[b, j], goal[b, j], land)
+        residual[b, j] = kappa[j]
+        aim[b, j] = goal[b, j] - offset[j] * amplitude[j]
+    for k in range(units.shape[2]):  # rows of the time-major outputs are contiguous
+        for j in range(n_joints):
+            q[b, k, j] = goal[b, j] + amplitude[j] * (units[j, 0, k] - offset[j])
+            qd[b, k, j] = amplitude[j] * units[j, 1, k]
+            qdd[b, k, j] = amplitude[j] * units[j, 2, k]
+            qddd[b, k, j] = amplitude[j] * units[j, 3, k]
 
 
 #: Unit profiles of recent single motions, keyed by every parameter but start and goal (see sample_motion).
@@ -212,24 +209,16 @@ _RECENT_PROFILES: dict[bytes, tuple[FloatArray, FloatArray]] = {}
 _MAX_RECENT_PROFILES = 64
 
 
-@nb.njit(cache=True)
-def _reach_kernel_serial(
-    start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+@nb.njit(cache=True, nogil=True)
+def _reach_kernel(
+    first, last, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
 ):  # noqa: E501  # pragma: no cover
-    for column in range(start.shape[0] * start.shape[1]):
-        _fill_column(
-            column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
-        )  # noqa: E501
-
-
-@nb.njit(cache=True, parallel=True)
-def _reach_kernel_parallel(
-    start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
-):  # noqa: E501  # pragma: no cover
-    for column in nb.prange(start.shape[0] * start.shape[1]):
-        _fill_column(
-            column, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
-        )  # noqa: E501
+    """Batch entries first ... last - 1, without the GIL (threads of :func:`mvreach.threads.share_out` share a
+    batch)."""
+    units, kappa = np.empty((start.shape[1], 4, t_out.shape[0])), np.empty(start.shape[1])
+    for b in range(first, last):
+        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], t_out, dt, t_f, settle, units, kappa)
+        _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, residual)
 
 
 def substeps_per_sample(sigma: FloatArray, p0: FloatArray, rate: float, lag: FloatArray | None = None) -> np.ndarray:
@@ -270,44 +259,24 @@ def sample_motion(
     q, qd, qdd, qddd = outputs
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
+    substeps = substeps_per_sample(sigma, p0, rate, lag)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
         key = b"".join(v.tobytes() for v in (sigma, p0, c0, lag)) + struct.pack("3d", duration, settle, rate)
         profiles = _RECENT_PROFILES.get(key)
         if profiles is None:
             units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
-            args = (t_out, 1.0 / rate, duration, settle, units, kappas)
-            substeps = substeps_per_sample(sigma, p0, rate, lag)
-            _unit_profiles(sigma[0], p0[0], c0[0], lag[0], substeps[0], *args)
+            _unit_profiles(
+                sigma[0], p0[0], c0[0], lag[0], substeps[0], t_out, 1.0 / rate, duration, settle, units, kappas
+            )
             if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
                 _RECENT_PROFILES.clear()
             profiles = _RECENT_PROFILES[key] = (units, kappas)
-        _write_motion(*profiles, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
-        return _finish(
-            start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa
-        )
-    substeps = substeps_per_sample(sigma, p0, rate, lag)
-    # one motion's work never waits on a thread pool: the pool only pays off for large batches
-    kernel = _reach_kernel_parallel if int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK else _reach_kernel_serial
-    kernel(
-        np.ascontiguousarray(start),
-        np.ascontiguousarray(goal),
-        sigma,
-        np.ascontiguousarray(p0),
-        np.ascontiguousarray(c0),
-        lag,
-        substeps,
-        t_out,
-        1.0 / rate,
-        duration,
-        settle,
-        land,
-        q,
-        qd,
-        qdd,
-        qddd,
-        qbar,
-        kappa,
-    )
+        _write_motion(profiles[0], profiles[1], 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
+    else:
+        args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
+                np.ascontiguousarray(c0), lag, substeps, t_out, 1.0 / rate, duration, settle, land,
+                q, qd, qdd, qddd, qbar, kappa)  # fmt: skip
+        share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
     return _finish(start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa)
 
 

@@ -1,0 +1,61 @@
+"""Sharing compiled work out over plain threads: fork-safe and thread-safe parallelism.
+
+The compiled kernels release the GIL (``nogil=True``) and take a range of work items, so a pool of Python
+threads runs them side by side. No OpenMP or TBB runtime is involved (numba's ``parallel=True`` would start
+one): a process that has run mvreach can fork (multiprocessing's default on Linux) and the child works, and
+calls from several threads at once are safe. Small work never waits on the pool.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+
+#: Threads of the pool: the CPUs this process may run on, or the environment variable ``MVREACH_NUM_THREADS``.
+THREADS = int(os.environ.get("MVREACH_NUM_THREADS", "0") or 0) or len(os.sched_getaffinity(0))
+#: Chunks per thread, so that threads finishing early take more work.
+_CHUNKS_PER_THREAD = 4
+
+_pool: ThreadPoolExecutor | None = None
+_pool_lock = threading.Lock()
+
+
+def _forget_pool() -> None:
+    """After fork the child has none of the parent's threads: it starts a pool of its own when it needs one."""
+    global _pool, _pool_lock
+    _pool, _pool_lock = None, threading.Lock()
+
+
+os.register_at_fork(after_in_child=_forget_pool)
+
+
+def _thread_pool() -> ThreadPoolExecutor:
+    global _pool
+    with _pool_lock:
+        if _pool is None:
+            _pool = ThreadPoolExecutor(THREADS, thread_name_prefix="mvreach")
+        return _pool
+
+
+def share_out(kernel: Callable[..., None], n_items: int, parallel: bool, *args: object) -> None:
+    """Run ``kernel(first, last, *args)`` over the items ``0 ... n_items - 1``.
+
+    With ``parallel`` False, or one thread, or one item, the calling thread runs ``kernel(0, n_items, *args)``;
+    otherwise contiguous chunks run on the pool and this returns when all are done (re-raising the first
+    error). The kernel must release the GIL and write only to the items of its range.
+    """
+    threads = min(THREADS, n_items)
+    if not parallel or threads <= 1:
+        kernel(0, n_items, *args)
+        return
+    bounds = np.linspace(0, n_items, _CHUNKS_PER_THREAD * threads + 1).astype(np.int64)
+    pool = _thread_pool()
+    futures = [
+        pool.submit(kernel, int(a), int(b), *args) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a
+    ]
+    for future in futures:
+        future.result()
