@@ -290,6 +290,7 @@ def test_a_lag_far_below_sigma_is_refused_with_advice():
 def test_random_reaches_with_a_lag_land_and_stay_finite():
     """Seeded sweep: sigma 0.02-1, lag 1e-3 sigma to 0.5 s, t_f 0.1-3 s, b/a 1e-4..1e4, with a settling phase."""
     rng = np.random.default_rng(9)
+    refused = 0
     for _ in range(40):
         sigma = float(np.exp(rng.uniform(np.log(0.02), np.log(1.0))))
         lag = float(np.exp(rng.uniform(np.log(1e-3 * sigma), np.log(0.5))))
@@ -298,12 +299,15 @@ def test_random_reaches_with_a_lag_land_and_stay_finite():
         start, goal = rng.uniform(-1, 1, 2), rng.uniform(-1, 1, 2)
         try:
             motion = mr.reach(start, goal, duration, sigma=sigma, lag=lag, weights=[1, 1, ratio, ratio], rate=200.0)
-        except ValueError as error:  # a lag long against t_f can leave too little motion to land
-            assert "too short" in str(error)
+        except ValueError as error:  # a lag long against t_f can leave too little motion to land, and a
+            # lag short against sigma with a stiff P0 can need more steps than the budget (mvreach.steady)
+            assert "too short" in str(error) or "Runge-Kutta steps (more than" in str(error)
+            refused += 1
             continue
         assert np.all(np.isfinite(motion.q)) and np.all(np.isfinite(motion.qddd))
         assert np.abs(motion.q[-1] - goal).max() < 1e-9 * max(1.0, np.abs(start - goal).max() / 1e-3)
         assert np.all(motion.qd[-1] == 0.0) and np.all(motion.qdd[0] == 0.0)
+    assert refused <= 10
 
 
 def test_unperturbed_lagged_controller_reproduces_reach_at_first_order_in_dt():

@@ -52,6 +52,32 @@ def tau_step(p0: FloatArray | float) -> FloatArray:
     return MAX_TAU_STEP / np.maximum(1.0, 2.0 * np.sqrt(np.asarray(p0, dtype=float)))
 
 
+#: Largest accepted P0 = sigma^2 a / b (see :func:`check_p0`).
+MAX_P0 = 1e4
+
+
+def check_p0(p0: FloatArray, sigma: FloatArray, weights: FloatArray) -> None:
+    """Refuse dimensionless weights with P0 above :data:`MAX_P0` (or not positive), naming ``weights`` and the
+    joint.
+
+    Above it the law is stiff: its position gain rises to about 2 sqrt(P0) / sigma^2 at the end, so the
+    accurate step (:func:`tau_step`) shrinks and the cost grows like sqrt(P0). A tiny P0 is fine: the gains
+    grow from it exponentially in tau and settle within about ln(1 / P0) + 150. ``p0`` and ``sigma`` are
+    (..., n), ``weights`` (..., 2n or 3n).
+    """
+    bad = ~((p0 > 0.0) & (p0 <= MAX_P0))
+    if bad.any():
+        where = tuple(int(i[0]) for i in np.nonzero(bad))
+        n = p0.shape[-1]
+        a, b = weights[where[:-1] + (where[-1],)], weights[where[:-1] + (where[-1] + n,)]
+        raise ValueError(
+            f"weights: joint {where[-1]} has position weight a = {a:g} and velocity weight b = {b:g}, so "
+            f"P0 = sigma^2 a / b = {p0[where]:g} (sigma = {sigma[where]:g}); accepted 0 < P0 <= {MAX_P0:g}: "
+            "above it the law is too stiff to integrate at bounded cost (its gain grows like sqrt(P0)); "
+            "raise the velocity weight or lower the position weight"
+        )
+
+
 @nb.njit(cache=True, inline="always")
 def _riccati_rhs(r: float, p: float) -> tuple[float, float]:
     return 2.0 * p - 0.5 * r * r, p * (1.0 - 2.0 * r)
@@ -76,22 +102,23 @@ def _motion_rhs(e: float, ed: float, r: float) -> tuple[float, float]:
 
 
 @nb.njit(cache=True)
-def unit_motions(node_t, s, p0, joints, r_buf, p_buf, profiles, stride):  # pragma: no cover - numba
-    """Noise-free motions of e = q - qbar for e(0) = 1, qd(0) = 0 of the joints ``joints`` on shared nodes.
+def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, first):  # pragma: no cover - numba
+    """Noise-free motions of e = q - qbar of the joints ``joints`` on shared nodes, the law aimed at 0.
 
-    ``node_t`` holds ascending nodes [s] with ``node_t[0] = 0`` and ``node_t[-1] = t_f``; ``s`` and ``p0``
-    (n,) are every joint's sigma and P0, ``joints`` (k,) the indices integrated here. Writes position,
-    velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] of joint j's unit profile at every ``stride``-th node
-    and at the last node into ``profiles[j, 0:4]`` (``profiles`` (n, 4, M) with ``M = (len(node_t) - 1) //
-    stride + 1``, plus one when the last node is off-stride). The jerk at t = 0 is the right-sided one: the
-    acceleration steps from 0 to ``profiles[j, 2, 0]`` there. ``r_buf``, ``p_buf`` are (len(node_t), k)
-    scratch. The joints are integrated side by side (independent dependency chains in one loop), which is
-    what makes a many-joint motion cheap.
+    ``node_t`` holds ascending nodes [s] ending at ``node_t[-1] = t_f``; ``s`` and ``p0`` (n,) are every
+    joint's sigma and P0, ``joints`` (k,) the indices integrated here, ``state`` (n, >= 2) every joint's e and
+    de/dT (T = t / sigma) at ``node_t[0]`` (1 and 0 for the unit profile from rest at t = 0). Writes position,
+    velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] of joint j at node ``outputs[o]`` into ``profiles[j,
+    0:4, first + o]`` (``profiles`` (n, 4, M)). The jerk at t = 0 is the right-sided one: the acceleration steps
+    from 0 to ``profiles[j, 2, 0]`` there. ``r_buf``, ``p_buf`` are (len(node_t), k) scratch. The joints are
+    integrated side by side (independent dependency chains in one loop), which is what makes a many-joint
+    motion cheap.
     """
     n_nodes, k = node_t.shape[0], joints.shape[0]
-    inv_s, e, ed = np.empty(k), np.ones(k), np.zeros(k)  # ed is de/dtau in forward dimensionless time
+    inv_s, e, ed = np.empty(k), np.empty(k), np.empty(k)  # ed is de/dtau in forward dimensionless time
     for jj in range(k):
         inv_s[jj] = 1.0 / s[joints[jj]]
+        e[jj], ed[jj] = state[joints[jj], 0], state[joints[jj], 1]
         r_buf[n_nodes - 1, jj] = 0.0
         p_buf[n_nodes - 1, jj] = p0[joints[jj]]
     for i in range(n_nodes - 2, -1, -1):  # backward in t = forward in tau
@@ -102,15 +129,16 @@ def unit_motions(node_t, s, p0, joints, r_buf, p_buf, profiles, stride):  # prag
             p_buf[i, jj] = p
     out = 0
     for i in range(n_nodes):
-        if i % stride == 0 or i == n_nodes - 1:
+        if out < outputs.shape[0] and outputs[out] == i:
             for jj in range(k):
                 j, r0, w = joints[jj], r_buf[i, jj], inv_s[jj]
                 edd = -0.5 * r0 * e[jj] - ed[jj]
-                profiles[j, 0, out] = e[jj]
-                profiles[j, 1, out] = ed[jj] * w
-                profiles[j, 2, out] = edd * w * w
+                profiles[j, 0, first + out] = e[jj]
+                profiles[j, 1, first + out] = ed[jj] * w
+                profiles[j, 2, first + out] = edd * w * w
                 # third derivative: -(dR/dT) e / 2 - R e' / 2 - e'', dR/dT = -(2 Pn - R^2 / 2) in forward time
-                profiles[j, 3, out] = ((p_buf[i, jj] - 0.25 * r0 * r0) * e[jj] - 0.5 * r0 * ed[jj] - edd) * w * w * w
+                jerk = (p_buf[i, jj] - 0.25 * r0 * r0) * e[jj] - 0.5 * r0 * ed[jj] - edd
+                profiles[j, 3, first + out] = jerk * w * w * w
             out += 1
         if i == n_nodes - 1:
             break
@@ -219,26 +247,27 @@ def _lag_motion_rhs(e, v, acc, q13, q23, relax):
 
 
 @nb.njit(cache=True)
-def unit_motion_lag(node_t, s, p0, c0, inv_lag, buf, phi, dphi, ddphi, dddphi, stride):  # pragma: no cover
-    """Noise-free motion of the lag law for e(0) = 1 at rest with zero acceleration (see :func:`unit_motions`).
+def unit_motion_lag(node_t, s, p0, c0, inv_lag, state, buf, profile, outputs, first):  # pragma: no cover
+    """Noise-free motion of the lag law from ``state`` (3,) = (e, de/dT, d2e/dT2) at ``node_t[0]`` (1, 0, 0:
+    at rest with zero acceleration at t = 0), on the nodes as :func:`unit_motions` takes them.
 
-    Writes position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] at every ``stride``-th node and at
-    the last one; ``buf`` is (len(node_t), 6) scratch for :func:`lag_riccati`. Returns the count written.
+    Writes position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] at node ``outputs[o]`` into
+    ``profile[0:4, first + o]``; ``buf`` is (len(node_t), 6) scratch for :func:`lag_riccati`.
     """
     n_nodes = node_t.shape[0]
     lag_riccati(node_t, s, p0, c0, inv_lag, buf)
     relax = 1.0 + inv_lag
-    e, v, acc = 1.0, 0.0, 0.0  # dimensionless: e, de/dT, d2e/dT2 with T = t / s
+    e, v, acc = state[0], state[1], state[2]  # dimensionless: e, de/dT, d2e/dT2 with T = t / s
     out = 0
     slope_0, slope_1 = np.empty(LAG_STATES), np.empty(LAG_STATES)  # reverse-time slopes at nodes i, i + 1
     _lag_rhs(buf[0], inv_lag, slope_0)
     for i in range(n_nodes):
         q13_0, q23_0 = buf[i, 2], buf[i, 4]
-        if i % stride == 0 or i == n_nodes - 1:
-            phi[out] = e
-            dphi[out] = v / s
-            ddphi[out] = acc / (s * s)
-            dddphi[out] = (-q13_0 * e - q23_0 * v - relax * acc) / (s * s * s)
+        if out < outputs.shape[0] and outputs[out] == i:
+            profile[0, first + out] = e
+            profile[1, first + out] = v / s
+            profile[2, first + out] = acc / (s * s)
+            profile[3, first + out] = (-q13_0 * e - q23_0 * v - relax * acc) / (s * s * s)
             out += 1
         if i == n_nodes - 1:
             break

@@ -15,8 +15,9 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.profile import LAG_STATES, lag_tau_step, tau_step, unit_motion_lag, unit_motions
+from mvreach.profile import LAG_STATES, check_p0, unit_motion_lag, unit_motions
 from mvreach.settle import settle_order, settle_sample, settle_travel
+from mvreach.steady import MAX_STEPS, integration_steps, steady_tails
 from mvreach.threads import share_out
 
 #: Smallest accepted ``1 - kappa``: below it the motion barely moves and landing is ill-posed.
@@ -111,58 +112,102 @@ def _aim(kappa, start, goal, land):  # pragma: no cover - numba
     Landing aims at qbar = goal - kappa amplitude, which makes q(end) - goal = amplitude (kappa - kappa) = 0;
     the paper aims at the goal itself (offset 0)."""
     if land:
-        return (start - goal) / (1.0 - kappa), kappa
+        travel = 1.0 - kappa
+        return ((start - goal) / travel if travel > 0.0 else 0.0), kappa  # no travel: refused by _finish
     return start - goal, 0.0
 
 
 @nb.njit(cache=True)
-def _movement_nodes(m, dt, t_f):  # pragma: no cover - numba
-    """Integration nodes [s] from 0 to t_f: m per sample interval, and m spread over the last partial one."""
+def _movement_nodes(t_start, first, h_max, dt, t_f):  # pragma: no cover - numba
+    """Integration nodes [s] from ``t_start`` to t_f, at most ``h_max`` apart, through the sample times
+    ``k dt`` for ``first <= k <= t_f / dt`` and t_f itself: (nodes, node index of each of those outputs)."""
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
-    tail = t_f - last_on_grid * dt
-    m_tail = int(math.ceil(m * tail / dt)) if tail > 1e-12 * max(1.0, t_f) else 0
-    n_nodes = last_on_grid * m + m_tail + 1
-    node_t = np.empty(n_nodes)
-    for k in range(last_on_grid * m + 1):
-        node_t[k] = k * (dt / m)
-    for k in range(1, m_tail + 1):
-        node_t[last_on_grid * m + k] = last_on_grid * dt + k * (tail / m_tail)
-    node_t[n_nodes - 1] = t_f
-    return node_t
+    has_tail = t_f - last_on_grid * dt > 1e-12 * max(1.0, t_f)
+    n_out = last_on_grid + 1 - first + (1 if has_tail else 0)
+    ends = np.empty(n_out)
+    for o in range(n_out):
+        ends[o] = (first + o) * dt
+    ends[n_out - 1] = t_f
+    counts = np.empty(n_out, dtype=np.int64)
+    previous, n_nodes = t_start, 1
+    for o in range(n_out):
+        counts[o] = max(0, int(math.ceil((ends[o] - previous) / h_max - 1e-9)))
+        n_nodes += counts[o]
+        previous = ends[o]
+    node_t, outputs = np.empty(n_nodes), np.empty(n_out, dtype=np.int64)
+    node_t[0], previous, i = t_start, t_start, 0
+    for o in range(n_out):
+        width = (ends[o] - previous) / max(1, counts[o])
+        for c in range(1, counts[o]):
+            node_t[i + c] = previous + c * width
+        i += counts[o]
+        node_t[i] = ends[o]
+        outputs[o] = i
+        previous = ends[o]
+    return node_t, outputs
 
 
 @nb.njit(cache=True)
-def _unit_profiles(s, p0, c0, lag, substeps, t_out, dt, t_f, settle, units, kappa):  # pragma: no cover - numba
+def _steady_samples(mats, times, s, profile):  # pragma: no cover - numba
+    """Samples 0 ... k_sw of a joint whose gains are steady before its switch time t_sw (see
+    :func:`steady_tails`): exact propagation of the constant-gain motion, x(k + 1) = Phi x(k), into ``profile``
+    (4, M). Returns the state (e, de/dT, d2e/dT2) at t_sw."""
+    phi, to_switch, rates = mats[0], mats[1], mats[2]
+    x, y = np.array([1.0, 0.0, 0.0]), np.empty(3)
+    for k in range(int(times[2]) + 1):
+        profile[0, k] = x[0]
+        profile[1, k] = x[1] / s
+        profile[2, k] = (rates[0, 0] * x[0] + rates[0, 1] * x[1] + rates[0, 2] * x[2]) / (s * s)
+        profile[3, k] = (rates[1, 0] * x[0] + rates[1, 1] * x[1] + rates[1, 2] * x[2]) / (s * s * s)
+        transition = to_switch if k == int(times[2]) else phi
+        for r in range(3):
+            y[r] = transition[r, 0] * x[0] + transition[r, 1] * x[1] + transition[r, 2] * x[2]
+        x[:] = y
+    return x
+
+
+@nb.njit(cache=True)
+def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out, dt, t_f, settle, units, kappa):  # noqa: E501  # pragma: no cover
     """The unit profiles ``units`` (n, 4, N) (e and its first three time derivatives at the sample times,
     settling included) and their residuals ``kappa`` (n,) = e(t_f + settle) of one motion's joints, from the
     parameters (n,) of its joints. e(0) = 1 at rest, law aimed at 0: every motion is ``goal + amplitude (e -
     offset)`` (:func:`_aim`). Joints of the paper's law with the same substep count are integrated side by side
-    (:func:`unit_motions`); lagged joints one by one."""
+    (:func:`unit_motions`); lagged joints one by one. Joints with ``tails[j] >= 0`` have a steady-state
+    tail (:func:`steady_tails`, row ``tails[j]`` of ``tail_mats``, ``tail_times``): exact propagation up to
+    their switch time, Runge-Kutta only after it."""
     n_joints, n_samples = s.shape[0], t_out.shape[0]
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     has_tail = t_f - last_on_grid * dt > 1e-12 * max(1.0, t_f)
     n_move = last_on_grid + 1 + (1 if has_tail else 0)
     move = np.empty((n_joints, 4, n_move))
+    state = np.zeros((n_joints, 3))
     done = np.zeros(n_joints, dtype=np.bool_)
     for j in range(n_joints):
         if done[j]:
             continue
-        node_t = _movement_nodes(substeps[j], dt, t_f)
+        state[j, 0] = 1.0
+        t_start, first, h_max = 0.0, 0, dt / substeps[j]
+        if tails[j] >= 0:
+            times = tail_times[tails[j]]
+            state[j] = _steady_samples(tail_mats[tails[j]], times, s[j], move[j])
+            t_start, first, h_max = times[0], int(times[2]) + 1, times[1]
+        node_t, outputs = _movement_nodes(t_start, first, h_max, dt, t_f)
         if lag[j] > 0.0:
             buf = np.empty((node_t.shape[0], LAG_STATES))
-            unit_motion_lag(node_t, s[j], p0[j], c0[j], s[j] / lag[j], buf, move[j, 0], move[j, 1], move[j, 2],
-                            move[j, 3], substeps[j])  # fmt: skip
+            unit_motion_lag(node_t, s[j], p0[j], c0[j], s[j] / lag[j], state[j], buf, move[j], outputs, first)
             done[j] = True
             continue
         group = np.empty(n_joints, dtype=np.int64)
         k = 0
         for jj in range(j, n_joints):
-            if not done[jj] and lag[jj] == 0.0 and substeps[jj] == substeps[j]:
+            same = lag[jj] == 0.0 and substeps[jj] == substeps[j] and tails[jj] < 0 and tails[j] < 0
+            if jj == j or not done[jj] and same:
                 group[k] = jj
                 done[jj] = True
+                state[jj, 0] = 1.0 if jj != j else state[j, 0]
                 k += 1
         scratch = np.empty((2, node_t.shape[0], k))
-        unit_motions(node_t, s, p0, group[:k], scratch[0], scratch[1], move, substeps[j])
+        unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, first)
     for j in range(n_joints):
         e_f, v_f, a_f, j_f = (
             move[j, 0, n_move - 1],
@@ -211,23 +256,44 @@ _MAX_RECENT_PROFILES = 64
 
 @nb.njit(cache=True, nogil=True)
 def _reach_kernel(
-    first, last, start, goal, s, p0, c0, lag, substeps, t_out, dt, t_f, settle, land, q, qd, qdd, qddd, aim, residual
+    first,
+    last,
+    start,
+    goal,
+    s,
+    p0,
+    c0,
+    lag,
+    substeps,
+    tails,
+    tail_mats,
+    tail_times,
+    t_out,
+    dt,
+    t_f,
+    settle,
+    land,
+    q,
+    qd,
+    qdd,
+    qddd,
+    aim,
+    residual,
 ):  # noqa: E501  # pragma: no cover
     """Batch entries first ... last - 1, without the GIL (threads of :func:`mvreach.threads.share_out` share a
     batch)."""
     units, kappa = np.empty((start.shape[1], 4, t_out.shape[0])), np.empty(start.shape[1])
     for b in range(first, last):
-        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], t_out, dt, t_f, settle, units, kappa)
+        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, t_out, dt, t_f,
+                       settle, units, kappa)  # fmt: skip
         _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, residual)
 
 
 def substeps_per_sample(sigma: FloatArray, p0: FloatArray, rate: float, lag: FloatArray | None = None) -> np.ndarray:
-    """Runge-Kutta steps per sample interval so that every step is accurate (:func:`tau_step`,
-    :func:`lag_tau_step` for joints with lag > 0)."""
-    step = tau_step(p0)
-    if lag is not None and (lag > 0.0).any():
-        step = np.where(lag > 0.0, lag_tau_step(p0, lag / sigma), step)
-    return np.maximum(1, np.ceil((1.0 / rate) / (sigma * step) - 1e-9)).astype(np.int64)
+    """Runge-Kutta steps per sample interval so that every step is accurate
+    (:func:`mvreach.steady.integration_steps`); at most :data:`mvreach.steady.MAX_STEPS`."""
+    step = integration_steps(sigma, p0, np.zeros_like(sigma) if lag is None else lag)
+    return np.clip(np.ceil((1.0 / rate) / (sigma * step) - 1e-9), 1, MAX_STEPS).astype(np.int64)
 
 
 def sample_motion(
@@ -259,22 +325,24 @@ def sample_motion(
     q, qd, qdd, qddd = outputs
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
+    check_p0(p0, sigma, weights)
     substeps = substeps_per_sample(sigma, p0, rate, lag)
+    tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
         key = b"".join(v.tobytes() for v in (sigma, p0, c0, lag)) + struct.pack("3d", duration, settle, rate)
         profiles = _RECENT_PROFILES.get(key)
         if profiles is None:
             units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
-            _unit_profiles(
-                sigma[0], p0[0], c0[0], lag[0], substeps[0], t_out, 1.0 / rate, duration, settle, units, kappas
-            )
+            parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times)
+            _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
             if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
                 _RECENT_PROFILES.clear()
             profiles = _RECENT_PROFILES[key] = (units, kappas)
         _write_motion(profiles[0], profiles[1], 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
     else:
         args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
-                np.ascontiguousarray(c0), lag, substeps, t_out, 1.0 / rate, duration, settle, land,
+                np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
+                settle, land,
                 q, qd, qdd, qddd, qbar, kappa)  # fmt: skip
         share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
     return _finish(start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa)

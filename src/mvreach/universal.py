@@ -25,7 +25,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.profile import LAG_STATES, _lag_rhs, lag_tau_step, lag_terminal, tau_step
+from mvreach.profile import LAG_STATES, _lag_rhs, _riccati_step, lag_tau_step, lag_terminal, tau_step
 
 #: Columns of the paper's bank.
 PAPER_STATES = 8
@@ -58,46 +58,94 @@ def _settles(lag_law, column):  # pragma: no cover - numba
     return column < 5 if lag_law else column in (0, 1, 5, 6, 7)
 
 
+@nb.njit(cache=True, inline="always")
+def _rk4_step(lag_law, inv_lag, y, tau, h, k1, k2, k3, k4, tmp):  # pragma: no cover - numba
+    """One classical RK4 step of length h from tau, in place on ``y``; returns the largest relative change per
+    unit tau of the columns that settle (the steady test)."""
+    k = y.shape[0]
+    for stage in range(4):  # explicit loops: no temporary arrays
+        if stage == 0:
+            weight, previous, dest = 0.0, k1, k1
+        elif stage == 1:
+            weight, previous, dest = 0.5, k1, k2
+        elif stage == 2:
+            weight, previous, dest = 0.5, k2, k3
+        else:
+            weight, previous, dest = 1.0, k3, k4
+        for c in range(k):
+            tmp[c] = y[c] + weight * h * previous[c]
+        if lag_law:
+            _lag_rhs(tmp, inv_lag, dest)
+        else:
+            _paper_rhs(tmp, tau + weight * h, dest)
+    change = 0.0
+    for c in range(k):
+        before = y[c]
+        y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
+        if _settles(lag_law, c):  # the change actually made (the ODE's rounding floor is ~1e-13)
+            change = max(change, abs(y[c] - before) / (h * max(1.0, abs(y[c]))))
+    return change
+
+
+@nb.njit(cache=True, inline="always")
+def _terminal(lag_law, p0, c0, inv_lag, y):  # pragma: no cover - numba
+    """The states at tau = 0 into ``y``."""
+    y[:] = 0.0
+    if lag_law:
+        lag_terminal(p0, c0, inv_lag, y)
+    else:
+        y[1], y[3] = p0, -2.0
+
+
+@nb.njit(cache=True, inline="always")
+def _earliest_steady(lag_law, p0, inv_lag):  # pragma: no cover - numba
+    """The tau before which no curve counts as steady: the states start near P0 (P0 / lag^2 for the lag law)
+    and grow at a rate of at least one, so tiny terminal values would pass the change test long before the
+    fixed point."""
+    start = p0 * inv_lag * inv_lag if lag_law else p0
+    return 10.0 + max(0.0, -math.log(min(p0, 1.0))) + max(0.0, -math.log(min(start, 1.0)))
+
+
 @nb.njit(cache=True)
 def _integrate(lag_law, p0, c0, inv_lag, h, out):  # pragma: no cover - numba
     """Fill ``out`` (rows, k) from tau = 0 with step h until steady or full; returns (rows filled, steady)."""
     k = out.shape[1]
     y = np.zeros(k)
     k1, k2, k3, k4, tmp = np.empty(k), np.empty(k), np.empty(k), np.empty(k), np.empty(k)
-    if lag_law:
-        lag_terminal(p0, c0, inv_lag, y)
-    else:
-        y[1], y[3] = p0, -2.0
+    _terminal(lag_law, p0, c0, inv_lag, y)
     out[0] = y
+    earliest = _earliest_steady(lag_law, p0, inv_lag)
     for i in range(1, out.shape[0]):
-        tau = (i - 1) * h
-        for stage in range(4):
-            if stage == 0:
-                tmp[:] = y
-                t_stage, dest = tau, k1
-            elif stage == 1:
-                tmp[:] = y + 0.5 * h * k1
-                t_stage, dest = tau + 0.5 * h, k2
-            elif stage == 2:
-                tmp[:] = y + 0.5 * h * k2
-                t_stage, dest = tau + 0.5 * h, k3
-            else:
-                tmp[:] = y + h * k3
-                t_stage, dest = tau + h, k4
-            if lag_law:
-                _lag_rhs(tmp, inv_lag, dest)
-            else:
-                _paper_rhs(tmp, t_stage, dest)
-        change = 0.0
-        for c in range(k):
-            before = y[c]
-            y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
-            if _settles(lag_law, c):  # the change actually made (the ODE's rounding floor is ~1e-13)
-                change = max(change, abs(y[c] - before) / (h * max(1.0, abs(y[c]))))
+        change = _rk4_step(lag_law, inv_lag, y, (i - 1) * h, h, k1, k2, k3, k4, tmp)
         out[i] = y
-        if change < _STEADY and i > 10:
+        if change < _STEADY and i > 10 and i * h > earliest:
             return i + 1, True
     return out.shape[0], False
+
+
+@nb.njit(cache=True)
+def steady_point(lag_law, p0, c0, inv_lag, h, max_steps, y):  # pragma: no cover - numba
+    """Integrate the states the motion needs (R, Pn of the paper's law; Q and log P33 of the lag law) from
+    tau = 0 with step h, keeping nothing, until they are steady as the bank decides it; they go to ``y``
+    (2 or 6,). Returns the tau of the steady point, or -1.0 if it takes more than ``max_steps`` steps."""
+    earliest = _earliest_steady(lag_law, p0, inv_lag)
+    if not lag_law:
+        r, p = 0.0, p0
+        for i in range(1, max_steps + 1):
+            r_next, p_next = _riccati_step(r, p, h)
+            change = max(abs(r_next - r) / max(1.0, abs(r_next)), abs(p_next - p) / max(1.0, abs(p_next))) / h
+            r, p = r_next, p_next
+            if change < _STEADY and i > 10 and i * h > earliest:
+                y[0], y[1] = r, p
+                return i * h
+        return -1.0
+    k1, k2, k3, k4, tmp = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
+    _terminal(True, p0, c0, inv_lag, y)
+    for i in range(1, max_steps + 1):
+        change = _rk4_step(True, inv_lag, y, (i - 1) * h, h, k1, k2, k3, k4, tmp)
+        if change < _STEADY and i > 10 and i * h > earliest:
+            return i * h
+    return -1.0
 
 
 @nb.njit(cache=True)

@@ -1,0 +1,118 @@
+"""The steady-state tail of long motions: bounded time and memory for any t_f / sigma.
+
+In reverse dimensionless time tau = (t_f - t) / sigma the gains of a joint settle on the Riccati fixed point
+(for the paper's law R = 1/2, Pn = 1/16: a critically damped joint) after some tau_s that depends on the
+dimensionless weights only (:func:`mvreach.universal.steady_point` finds it, with the bank's steady test:
+a relative change below 1e-13 per unit tau). Before the switch time t_sw = t_f - sigma (tau_s + 1) the
+motion obeys a linear ODE with constant coefficients, x' = A x for x = (e, de/dT, d2e/dT2) and T = t /
+sigma, so it is propagated exactly from sample to sample with Phi = expm(A dt / sigma); Runge-Kutta integrates
+only the last tau_s + 1 of dimensionless time. A joint then costs at most :data:`MAX_STEPS` Runge-Kutta steps
+(about 60 ms and 16 bytes x steps of scratch per paper-law joint, 48 bytes per lagged joint) plus one 3x3
+product per sample, whatever t_f / sigma is; a motion that would need more is refused with a ValueError
+that says which parameter to change.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import scipy.linalg
+
+from mvreach._checks import FloatArray
+from mvreach.profile import LAG_STATES, lag_tau_step, tau_step
+from mvreach.universal import steady_point
+
+#: Joints with t_f / sigma above this look for a steady-state tail; shorter motions are integrated whole.
+TAIL_MIN_TAU = 20.0
+#: Most Runge-Kutta steps one joint's motion may take.
+MAX_STEPS = 4_000_000
+
+
+def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> FloatArray:
+    """The accurate Runge-Kutta step in dimensionless time of every joint (:func:`mvreach.profile.tau_step`,
+    :func:`mvreach.profile.lag_tau_step` for lagged joints); arrays of one shape."""
+    step = tau_step(p0)
+    if (lag > 0.0).any():
+        step = np.where(lag > 0.0, lag_tau_step(p0, lag / sigma), step)
+    return step
+
+
+def steady_tails(
+    sigma: FloatArray, p0: FloatArray, c0: FloatArray, lag: FloatArray, duration: float, rate: float
+) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    """The steady-state tails of a batch of motions (parameters (B, n)).
+
+    Returns
+    -------
+    index : ndarray of int64, shape (B, n)
+        Row of the joint's tail in the two other arrays, or -1 where the joint is integrated whole.
+    mats : ndarray, shape (K, 3, 3, 3)
+        Per tail: Phi = expm(A dt / sigma), the propagator from the last sample before t_sw to t_sw, and the
+        rows that give (d2e/dT2, d3e/dT3) from x (third row zero).
+    times : ndarray, shape (K, 3)
+        Per tail: t_sw [s], the largest Runge-Kutta step after it [s], and the index k_sw of the last sample
+        at or before t_sw.
+
+    Raises
+    ------
+    ValueError
+        When a joint would need more than :data:`MAX_STEPS` Runge-Kutta steps.
+    """
+    step = integration_steps(sigma, p0, lag)
+    span = duration / sigma
+    steps_needed = span / step
+    index = np.full(sigma.shape, -1, dtype=np.int64)
+    mats: list[FloatArray] = []
+    times: list[list[float]] = []
+    dt = 1.0 / rate
+    for b, j in zip(*np.nonzero((span > TAIL_MIN_TAU) | (steps_needed > MAX_STEPS)), strict=True):
+        s, h, lagged = float(sigma[b, j]), float(step[b, j]), bool(lag[b, j] > 0.0)
+        inv_lag = s / float(lag[b, j]) if lagged else 0.0
+        y = np.empty(LAG_STATES if lagged else 2)
+        limit = int(min(MAX_STEPS, math.ceil(steps_needed[b, j])))
+        tau_s = steady_point(lagged, float(p0[b, j]), float(c0[b, j]), inv_lag, h, limit, y)
+        if tau_s < 0.0 or tau_s + 1.0 >= span[b, j]:
+            if steps_needed[b, j] > MAX_STEPS:
+                raise ValueError(_too_stiff(b, j, s, float(lag[b, j]), float(p0[b, j]), steps_needed[b, j]))
+            continue
+        if lagged:
+            q13, q23 = y[2], y[4]
+            a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-q13, -q23, -(1.0 + inv_lag)]])
+            rates = np.array([[0.0, 0.0, 1.0], [-q13, -q23, -(1.0 + inv_lag)], [0.0, 0.0, 0.0]])
+        else:  # e'' = -(R/2) e - e', e''' = (Pn - R^2/4) e - (R/2) e' - e'' (profile.unit_motions)
+            r, pn = y[0], y[1]
+            a = np.array([[0.0, 1.0, 0.0], [-0.5 * r, -1.0, 0.0], [0.0, 0.0, 0.0]])
+            rates = np.array([[-0.5 * r, -1.0, 0.0], [pn - 0.25 * r * r + 0.5 * r, 1.0 - 0.5 * r, 0.0], [0, 0, 0]])
+        t_switch = duration - s * (tau_s + 1.0)
+        k_switch = min(int(math.floor(t_switch * rate)), int(math.floor(duration * rate + 1e-9)))
+        index[b, j] = len(mats)
+        mats.append(np.stack([_expm(a, dt / s), _expm(a, (t_switch - k_switch * dt) / s), rates]))
+        times.append([t_switch, s * h, float(k_switch)])
+    if not mats:
+        return index, np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
+    return index, np.array(mats), np.array(times)
+
+
+def _expm(a: FloatArray, tau: float) -> FloatArray:
+    """expm(A tau) of a stable A: scipy's expm of A tau / 2^k, then k squarings that flush entries below 1e-250
+    to zero (subnormal numbers would make a long step thousands of times slower, and are zero at this scale)."""
+    squarings = max(0, math.ceil(math.log2(max(1.0, tau * float(np.abs(a).sum(axis=0).max())))))
+    result = scipy.linalg.expm(a * (tau / 2.0**squarings))
+    for _ in range(squarings):
+        result = result @ result
+        result[np.abs(result) < 1e-250] = 0.0
+    return result
+
+
+def _too_stiff(b: int, j: int, sigma: float, lag: float, p0: float, steps: float) -> str:
+    where = f"joint {j}" + (f" of motion {b}" if b else "")
+    cause = (
+        f"lag = {lag:g} s is small against sigma = {sigma:g} (lag / sigma = {lag / sigma:g}); use a larger lag"
+        if lag > 0.0
+        else f"P0 = sigma^2 a / b = {p0:g} makes the law stiff; use a larger velocity weight"
+    )
+    return (
+        f"{where} would need {steps:.3g} Runge-Kutta steps (more than {MAX_STEPS:,}) and its gains do not settle "
+        f"before t = 0: {cause}, or a shorter duration"
+    )

@@ -1,0 +1,84 @@
+"""Long motions (large t_f / sigma) and stiff weights: the steady-state tail and the cost bounds."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import mvreach as mr
+from mvreach import steady
+
+
+def _whole_and_tail(monkeypatch, **kwargs):
+    tail = mr.reach(**kwargs)
+    monkeypatch.setattr(steady, "TAIL_MIN_TAU", np.inf)  # integrate the whole motion
+    mr.trajectory._RECENT_PROFILES.clear()
+    whole = mr.reach(**kwargs)
+    return tail, whole
+
+
+@pytest.mark.parametrize(
+    ("ratio", "lag", "velocity_weight"),
+    [
+        (120.0, 0.0, 0.1),
+        (121.0, 0.5, 0.1),
+        (400.0, 0.0, 0.1),
+        (300.0, 0.5, 0.1),
+        (2000.0, 0.5, 0.1),
+        (1e4, 0.0, 1e8),
+        (3e3, 2.0, 1e12),
+    ],  # fmt: skip
+)
+def test_the_steady_tail_gives_the_whole_integration(monkeypatch, ratio, lag, velocity_weight):
+    """Exact propagation before the switch and Runge-Kutta after it give the motion integrated whole with the
+    accurate step, to the integrator's accuracy (1e-9 of the amplitude). The last two cases have P0 = 1e-14
+    and below, whose states start tiny and pass the change test long before the fixed point."""
+    sigma = np.array([0.8 / ratio, 1.6 / ratio])
+    weights = [1.0, 1.0, velocity_weight, velocity_weight] + ([0.0, 0.0] if lag else [])
+    kwargs = dict(start=[0.0, 0.3], goal=[1.0, -0.5], duration=0.8, sigma=sigma, lag=lag * sigma, weights=weights)
+    tails = steady.steady_tails(sigma[None], (sigma**2 / velocity_weight)[None], 0 * sigma[None], lag * sigma[None],
+                                0.8, 1000.0)[0]  # fmt: skip
+    assert tails[0, 0] >= 0  # joint 0 has a tail (t_f / sigma beyond the steady point)
+    tail, whole = _whole_and_tail(monkeypatch, rate=1000.0, **kwargs)
+    for name in ("q", "qd", "qdd", "qddd"):
+        a, b = getattr(tail, name), getattr(whole, name)
+        assert np.abs(a - b).max() <= 1e-9 * np.abs(b).max(), name
+    np.testing.assert_allclose(tail.q[-1], [1.0, -0.5], rtol=0, atol=1e-12)
+
+
+def test_a_long_paper_motion_is_the_critically_damped_closed_form():
+    """Far from t_f the paper's gains sit at the fixed point R = 1/2, where e'' = -e/4 - e' (T = t / sigma):
+    e = (1 + T/2) exp(-T/2). At t_f / sigma = 1e5 the motion is that closed form (aimed at the goal)."""
+    sigma, duration, rate = 2e-4, 20.0, 2e4
+    motion = mr.reach([0.0], [1.0], duration, sigma=sigma, rate=rate, aim="paper", settle=0.0)
+    t = motion.t[motion.t < 0.5 * duration]
+    big_t = t / sigma
+    expected = 1.0 - (1.0 + big_t / 2.0) * np.exp(-big_t / 2.0)
+    np.testing.assert_allclose(motion.q[: t.size, 0], expected, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(motion.qd[: t.size, 0], big_t / 4.0 * np.exp(-big_t / 2.0) / sigma, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("ratio", [1e5, 1e6, 1e9])
+@pytest.mark.parametrize("lag", [0.0, 0.5])
+def test_extreme_duration_over_sigma_lands_finite(ratio, lag):
+    """t_f / sigma = 1e5 took 5 s and 0.7 GB, 1e6 51 s and 4.8 GB; the tail makes the cost independent of it
+    (at most steady.MAX_STEPS Runge-Kutta steps per joint)."""
+    sigma = 0.8 / ratio
+    motion = mr.reach([0.0, 0.5], [1.0, -0.2], 0.8, sigma=sigma, lag=lag * sigma)
+    for name in ("q", "qd", "qdd", "qddd"):
+        assert np.isfinite(getattr(motion, name)).all()
+    np.testing.assert_array_equal(motion.q[-1], [1.0, -0.2])
+    np.testing.assert_allclose(motion.qd[-1], 0.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("weights", [[1e40, 1.0], [1e12, 1.0], [1.0, 0.0 + 1e-300]])
+def test_stiff_weights_are_refused_naming_weights_and_p0(weights):
+    with pytest.raises(ValueError, match=r"weights: joint 0 .*P0 = sigma\^2 a / b"):
+        mr.reach([0.0], [1.0], 0.8, sigma=0.2, weights=weights)
+
+
+def test_a_motion_beyond_the_step_budget_is_refused_naming_the_lag():
+    """lag / sigma = 1.5e-3 needs steps of 1.5e-5 in tau: the gains settle only after about 8e6 steps, beyond
+    the budget, so a motion longer than the budget is refused instead of taking minutes and gigabytes."""
+    with pytest.raises(ValueError, match=r"joint 0 would need .* Runge-Kutta steps .*use a larger lag"):
+        mr.reach([0.0], [1.0], 100.0, sigma=0.2, lag=0.2 * 1.5e-3, rate=100.0)
