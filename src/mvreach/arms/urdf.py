@@ -6,12 +6,20 @@ not on it (grippers, fingers, other limbs) is locked at Pinocchio's neutral conf
 only 1-DOF revolute and prismatic joints may remain. Positions and
 Jacobians are expressed in the base frame; batches of postures are evaluated in a Python loop (a 7-DOF
 posture takes a few microseconds in Pinocchio).
+
+``<mimic>`` joints on the chain follow their joint, ``multiplier * q + offset``, and are not coordinates of
+``q`` (a mimic of a mimic composes; a chain joint that mimics a locked joint is locked with it). Before
+Pinocchio reads the file, every ``<joint>`` is checked: finite numbers, a non-zero axis on movable joints,
+``lower <= upper``, a ``<mimic>`` that names an existing joint; a bad one is a ``ValueError`` naming the file,
+the joint and the field.
 """
 
 from __future__ import annotations
 
+import math
 import os
 import tempfile
+import threading
 import xml.etree.ElementTree as ElementTree
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -26,17 +34,34 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray, as_vector
 from mvreach.arms.base import check_joint_positions
 
-_ONE_DOF_JOINTS = {
-    "JointModelRX",
-    "JointModelRY",
-    "JointModelRZ",
-    "JointModelRevoluteUnaligned",
-    "JointModelPX",
-    "JointModelPY",
-    "JointModelPZ",
-    "JointModelPrismaticUnaligned",
+_ONE_DOF_JOINTS = {f"JointModel{kind}" for kind in ("RX", "RY", "RZ", "RevoluteUnaligned")} | {
+    f"JointModel{kind}" for kind in ("PX", "PY", "PZ", "PrismaticUnaligned")
 }
 _TIP_FRAME = "mvreach_tip"
+_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
+_AXIS_JOINTS = ("revolute", "continuous", "prismatic", "planar")  # their <axis> must not be the zero vector
+_MIMIC_JOINTS = ("revolute", "continuous", "prismatic")  # joints with one coordinate to follow
+#: The numeric attributes of a <joint>'s elements and how many numbers each holds.
+_NUMBERS = {
+    "origin": {"xyz": 3, "rpy": 3},
+    "axis": {"xyz": 3},
+    "limit": {"lower": 1, "upper": 1, "effort": 1, "velocity": 1},
+    "mimic": {"multiplier": 1, "offset": 1},
+    "dynamics": {"damping": 1, "friction": 1},
+    "safety_controller": {"soft_lower_limit": 1, "soft_upper_limit": 1, "k_position": 1, "k_velocity": 1},
+    "calibration": {"rising": 1, "falling": 1},
+}
+#: _captured_stderr swaps the process-wide file descriptor 2: one model is built at a time.
+_BUILD_LOCK = threading.Lock()
+
+
+@dataclass(frozen=True)
+class _Mimic:
+    """``<mimic joint=primary multiplier=... offset=...>``: this joint's q = multiplier * q_primary + offset."""
+
+    primary: str
+    multiplier: float
+    offset: float
 
 
 @contextmanager
@@ -58,30 +83,106 @@ def _captured_stderr() -> Iterator[list[str]]:
                     lines.append(line.strip().removeprefix("Error:").strip())
 
 
-def _read_urdf(urdf: object) -> tuple[str, str]:
-    """The URDF text and a short description of where it came from."""
+def _read_urdf(urdf: object) -> tuple[str, ElementTree.Element, str]:
+    """The URDF text, its parsed root element and a short description of where it came from."""
+    raw: bytes | None = None
     if isinstance(urdf, bytes):
-        urdf = urdf.decode()
-    if isinstance(urdf, str) and urdf.lstrip().startswith("<"):
-        text, origin = urdf, "the URDF string"
+        raw, origin = urdf, "XML bytes"
+    elif isinstance(urdf, str) and urdf.lstrip("\ufeff \t\r\n").startswith("<"):
+        text, origin = urdf.lstrip("\ufeff"), "XML string"
     elif isinstance(urdf, str | os.PathLike):
         path = Path(urdf)
         if not path.is_file():
             raise ValueError(f"urdf must be a URDF file path or an XML string; no file at {str(path)!r}")
-        text, origin = path.read_text(), str(path)
+        origin = f"file {str(path)!r}"
+        try:
+            raw = path.read_bytes()
+        except OSError as error:
+            raise ValueError(f"urdf ({origin}) cannot be read: {error.strerror or error}") from None
     else:
         raise TypeError(f"urdf must be a file path or a URDF XML string, got {type(urdf).__name__}")
+    if raw is not None:
+        try:
+            text = raw.decode("utf-8-sig")
+        except UnicodeDecodeError as error:
+            raise ValueError(
+                f"urdf ({origin}) is not valid UTF-8 XML: byte 0x{raw[error.start]:02x} at offset {error.start} "
+                "is not UTF-8 (save the file as UTF-8)"
+            ) from None
     try:
         root = ElementTree.fromstring(text)
     except ElementTree.ParseError as error:
         raise ValueError(f"urdf is not well-formed XML ({origin}): {error}") from None
     if root.tag != "robot":
         raise ValueError(f"urdf must have a <robot> root element ({origin}), got <{root.tag}>")
-    return text, origin
+    return text, root, origin
+
+
+def _numbers(element: ElementTree.Element, attribute: str, count: int, where: str) -> tuple[float, ...] | None:
+    """The ``count`` finite numbers of ``element``'s ``attribute``; None if it is absent."""
+    value = element.get(attribute)
+    if value is None:
+        return None
+    try:
+        numbers = tuple(float(part) for part in value.split())
+    except ValueError:
+        numbers = ()
+    if len(numbers) != count or not all(math.isfinite(number) for number in numbers):
+        what = "a finite number" if count == 1 else f"{count} finite numbers"
+        raise ValueError(f"{where}: <{element.tag} {attribute}> must be {what}, got {value!r}")
+    return numbers
+
+
+def _check_joints(root: ElementTree.Element, origin: str) -> dict[str, _Mimic]:
+    """Check every ``<joint>`` of the URDF (before urdfdom and Pinocchio, whose errors name neither the file nor
+    the field); return the mimic joints by name."""
+    types: dict[str, str] = {}
+    mimics: dict[str, _Mimic] = {}
+    for number, element in enumerate(root.findall("joint"), start=1):
+        name, kind = element.get("name"), element.get("type")
+        if not name:
+            raise ValueError(f"urdf ({origin}): <joint> number {number} has no name attribute")
+        where = f"urdf ({origin}), joint {name!r}"
+        if kind not in _JOINT_TYPES:
+            raise ValueError(f"{where}: type must be one of {', '.join(_JOINT_TYPES)}, got {kind!r}")
+        values = {
+            (tag, attribute): _numbers(child, attribute, count, where)
+            for tag, attributes in _NUMBERS.items()
+            for child in element.findall(tag)
+            for attribute, count in attributes.items()
+        }
+        axis = values.get(("axis", "xyz"))
+        if kind in _AXIS_JOINTS and axis is not None and not any(axis):
+            raise ValueError(f"{where}: <axis xyz> is the zero vector; a {kind} joint needs a non-zero axis")
+        (lower,), (upper,) = values.get(("limit", "lower")) or (0.0,), values.get(("limit", "upper")) or (0.0,)
+        if kind in ("revolute", "prismatic") and lower > upper:
+            raise ValueError(
+                f"{where}: <limit lower> = {lower:g} is greater than <limit upper> = {upper:g}; lower must be <= upper"
+            )
+        (velocity,) = values.get(("limit", "velocity")) or (0.0,)
+        if velocity < 0.0:
+            raise ValueError(f"{where}: <limit velocity> must be >= 0 (0 for no limit), got {velocity:g}")
+        mimic = element.find("mimic")
+        if mimic is not None:
+            (multiplier,), (offset,) = (
+                values.get(("mimic", "multiplier")) or (1.0,),
+                values.get(("mimic", "offset")) or (0.0,),
+            )
+            mimics[name] = _Mimic(mimic.get("joint", ""), multiplier, offset)
+        types[name] = kind
+    for name, follower in mimics.items():
+        kind = types.get(follower.primary)
+        if follower.primary == name or kind not in _MIMIC_JOINTS:
+            found = "itself" if follower.primary == name else f"a {kind} joint" if kind else "no joint of the URDF"
+            raise ValueError(
+                f"urdf ({origin}), joint {name!r}: <mimic joint> must name another joint of type "
+                f"{', '.join(_MIMIC_JOINTS)}; {follower.primary!r} is {found}"
+            )
+    return mimics
 
 
 def _build_model(text: str, origin: str) -> Any:
-    with _captured_stderr() as messages:
+    with _BUILD_LOCK, _captured_stderr() as messages:
         try:
             model = pin.buildModelFromXML(text)
         except (ValueError, RuntimeError) as error:
@@ -92,27 +193,93 @@ def _build_model(text: str, origin: str) -> Any:
     return model
 
 
-def _frame_id(model: Any, name: object, argument: str) -> int:
+def _frame_id(model: Any, name: object, argument: str, origin: str) -> int:
     if not isinstance(name, str):
         raise TypeError(f"{argument} must be a frame name (str), got {type(name).__name__}")
     if not model.existFrame(name):
         links = [frame.name for frame in model.frames if frame.type == pin.FrameType.BODY]
-        raise ValueError(f"{argument} {name!r} is not a frame of this URDF; its links are {links}")
+        raise ValueError(f"{argument} {name!r} is not a frame of this URDF ({origin}); its links are {links}")
     return int(model.getFrameId(name))
 
 
-def _chain_joints(model: Any, tip_joint: int, base_joint: int, tip: str, base: str) -> list[int]:
+def _chain_joints(model: Any, tip_joint: int, base_joint: int, tip: str, base: str, origin: str) -> list[int]:
     """Joint ids from just below ``base_joint`` down to ``tip_joint``, root first."""
     chain = []
     joint = tip_joint
     while joint != base_joint:
         if joint == 0:
-            raise ValueError(f"base {base!r} is not on the path from the root of the URDF to tip {tip!r}")
+            raise ValueError(f"base {base!r} is not on the path from the root of the URDF to tip {tip!r} ({origin})")
         chain.append(joint)
         joint = int(model.parents[joint])
+    if model.njoints == 1:
+        raise ValueError(f"urdf ({origin}) has no movable joint (revolute or prismatic): there is nothing to move")
     if not chain:
-        raise ValueError(f"there is no joint between base {base!r} and tip {tip!r}")
+        raise ValueError(f"there is no joint between base {base!r} and tip {tip!r} ({origin})")
     return chain[::-1]
+
+
+def _followers(
+    model: Any, chain: list[int], mimics: dict[str, _Mimic], origin: str
+) -> dict[int, tuple[int, float, float]]:
+    """The chain's mimic joints: joint id -> (id of the joint it follows in the end, multiplier, offset).
+
+    A mimic of a mimic composes: q = m1 (m2 q_primary + o2) + o1.
+    """
+    followers = {}
+    for joint in chain:
+        name = primary = model.names[joint]
+        multiplier, offset, seen = 1.0, 0.0, [name]
+        while primary in mimics:
+            mimic = mimics[primary]
+            multiplier, offset = multiplier * mimic.multiplier, multiplier * mimic.offset + offset
+            primary = mimic.primary
+            if primary in seen:
+                raise ValueError(f"urdf ({origin}): the mimic joints {' -> '.join([*seen, primary])} form a cycle")
+            seen.append(primary)
+        if primary != name:
+            followers[joint] = (int(model.getJointId(primary)), multiplier, offset)
+    return followers
+
+
+def _couple(
+    model: Any,
+    kept: dict[int, int],
+    joint_ids: list[int],
+    followers: dict[int, tuple[int, float, float]],
+    limits: FloatArray,
+    speed: FloatArray,
+    origin: str,
+) -> tuple[tuple[FloatArray, FloatArray], FloatArray, FloatArray]:
+    """The map ``q_model = A q + b`` from the arm's joints to the reduced model's (mimic joints included),
+    and the arm's position limits (n, 2) and speed limits (n,), narrowed to keep the mimic joints within theirs.
+
+    ``kept`` maps full-model joint ids to reduced ones; ``followers`` is keyed by full-model ids.
+    """
+    full_id = {reduced: full for full, reduced in kept.items()}
+    index = {joint: k for k, joint in enumerate(joint_ids)}  # reduced joint id -> entry of q
+    rows = [int(model.joints[j].idx_q) for j in joint_ids]
+    matrix, shift = np.zeros((model.nq, len(joint_ids))), np.zeros(model.nq)
+    own, own_speed = limits[rows].copy(), speed[rows].copy()
+    for joint in range(1, model.njoints):
+        row = int(model.joints[joint].idx_q)
+        if joint in index:
+            matrix[row, index[joint]] = 1.0
+            continue
+        primary, multiplier, offset = followers[full_id[joint]]
+        k = index[kept[primary]]
+        matrix[row, k], shift[row] = multiplier, offset
+        if multiplier != 0.0:
+            bounds = np.sort((limits[row] - offset) / multiplier)
+            own[k] = max(own[k, 0], bounds[0]), min(own[k, 1], bounds[1])
+            own_speed[k] = min(own_speed[k], speed[row] / abs(multiplier))
+            if own[k, 0] > own[k, 1]:
+                name, primary_name = model.names[joint], model.names[joint_ids[k]]
+                raise ValueError(
+                    f"urdf ({origin}), joint {name!r}: it mimics {primary_name!r} (q[{name!r}] = {multiplier:g} "
+                    f"q[{primary_name!r}] + {offset:g}), but no position of {primary_name!r} within its limits keeps "
+                    f"{name!r} within its own limits [{limits[row, 0]:g}, {limits[row, 1]:g}]"
+                )
+    return (matrix, shift), own, own_speed
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,8 +288,9 @@ class UrdfArm:
 
     Parameters
     ----------
-    urdf : str or path-like
-        URDF file path, or the URDF XML itself (a string starting with ``<``). Meshes are not loaded.
+    urdf : str, bytes or path-like
+        URDF file path, or the URDF XML itself (a string starting with ``<``, or UTF-8 bytes). Meshes are not
+        loaded.
     tip : str
         Name of the frame (link, joint or fixed frame) whose origin is the hand point.
     base : str, optional
@@ -141,26 +309,40 @@ class UrdfArm:
     Attributes
     ----------
     n_joints, joint_names, limits, hand_dim
-        The :class:`~mvreach.arms.base.Arm` protocol; ``limits`` (n, 2) come from the URDF.
+        The :class:`~mvreach.arms.base.Arm` protocol; ``limits`` (n, 2) come from the URDF. The chain's mimic
+        joints are not among them: a joint that mimicking joints follow has its limits narrowed to the range
+        that keeps them within theirs, too.
     max_velocity : ndarray, shape (n,)
         Joint speed limits [rad/s] from the URDF's ``<limit velocity=...>`` (Pinocchio's
-        ``model.velocityLimit``); ``inf`` where a joint declares none (0 or absent). :func:`mvreach.reach` keeps
-        motions within them (and within ``max_acceleration`` / ``max_jerk`` if given) by default.
+        ``model.velocityLimit``), narrowed likewise by mimicking joints; ``inf`` where a joint declares none
+        (0 or absent). :func:`mvreach.reach` keeps motions within them (and within ``max_acceleration`` /
+        ``max_jerk`` if given) by default.
     model : pinocchio.Model
-        The reduced model (chain joints only), with an extra frame ``"mvreach_tip"`` at the hand point.
+        The reduced model (chain joints, mimic joints included, so ``model.nq >= n_joints``), with an extra
+        frame ``"mvreach_tip"`` at the hand point.
+
+    Raises
+    ------
+    ValueError
+        If the file is missing, unreadable, not UTF-8 or not well-formed XML; if a ``<joint>`` has a
+        non-finite number, a zero axis, ``lower > upper`` or a ``<mimic>`` naming no joint, or mimic joints
+        form a cycle; if ``tip`` or ``base`` is no frame of the URDF, the chain between them has no movable
+        joint or a joint that is not 1-DOF revolute or prismatic. The message names the file and the element.
+    TypeError
+        If ``urdf`` is not a path or XML, or ``tip`` / ``base`` is not a string.
 
     Notes
     -----
-    One ``pinocchio.Data`` is shared by all calls, so an instance must not be used from several threads
-    at once.
+    Thread-safe: each thread evaluates with its own ``pinocchio.Data`` (``threading.local``, created on the
+    thread's first call), so threads may call one arm at once without waiting for each other.
     """
 
-    urdf: str | os.PathLike[str] = field(repr=False)
+    urdf: str | bytes | os.PathLike[str] = field(repr=False)
     tip: str
     base: str | None = None
     tip_offset: FloatArray | None = None
     shoulder_joints: tuple[int | str, ...] = ()
-    elbow_joint: int | None = None
+    elbow_joint: int | str | None = None
     max_acceleration: FloatArray | None = None
     max_jerk: FloatArray | None = None
     n_joints: int = field(init=False)
@@ -169,28 +351,44 @@ class UrdfArm:
     max_velocity: FloatArray = field(init=False)
     hand_dim: int = field(init=False, default=3)
     model: Any = field(init=False, repr=False)
-    _data: Any = field(init=False, repr=False)
+    _local: threading.local = field(init=False, repr=False)
     _tip_id: int = field(init=False, repr=False)
     _base_rotation: FloatArray = field(init=False, repr=False)
     _base_position: FloatArray = field(init=False, repr=False)
+    _joint_ids: list[int] = field(init=False, repr=False)  # reduced-model joint id of each entry of q
+    _columns: list[int] = field(init=False, repr=False)  # and its velocity index
+    _coupling: tuple[FloatArray, FloatArray] | None = field(init=False, repr=False)  # q_model = A q + b
 
     def __post_init__(self) -> None:
-        text, origin = _read_urdf(self.urdf)
+        text, root, origin = _read_urdf(self.urdf)
+        mimics = _check_joints(root, origin)
         full = _build_model(text, origin)
-        tip_id = _frame_id(full, self.tip, "tip")
-        base = self.base if self.base is not None else full.frames[0].name
-        base_id = _frame_id(full, base, "base") if self.base is not None else 0
-        chain = _chain_joints(full, full.frames[tip_id].parentJoint, full.frames[base_id].parentJoint, self.tip, base)
+        tip_id = _frame_id(full, self.tip, "tip", origin)
+        base = self.base if self.base is not None else "the root link"
+        base_id = _frame_id(full, self.base, "base", origin) if self.base is not None else 0
+        chain = _chain_joints(
+            full, full.frames[tip_id].parentJoint, full.frames[base_id].parentJoint, self.tip, base, origin
+        )
         for joint in chain:
             kind = full.joints[joint].shortname()
             if kind not in _ONE_DOF_JOINTS:
                 raise ValueError(
-                    f"joint {full.names[joint]!r} on the chain from {base!r} to {self.tip!r} is a {kind}; "
+                    f"joint {full.names[joint]!r} on the chain from {base!r} to {self.tip!r} is a {kind} ({origin}); "
                     "only 1-DOF revolute and prismatic joints are supported (continuous joints: give them "
                     "limits and type revolute)"
                 )
         reference = pin.neutral(full)  # off-chain joints cannot move the tip: any reference will do
-        locked = [j for j in range(1, full.njoints) if j not in chain]
+        followers = _followers(full, chain, mimics, origin)
+        # a chain joint that follows a locked joint (at 0, its neutral position) is locked at its offset
+        stuck = {joint for joint, (primary, _, _) in followers.items() if primary not in chain}
+        for joint in stuck:
+            reference[full.joints[joint].idx_q] = followers[joint][2]
+        locked = [j for j in range(1, full.njoints) if j not in chain or j in stuck]
+        if len(locked) == full.njoints - 1:
+            raise ValueError(
+                f"the chain from {base!r} to {self.tip!r} has no movable joint ({origin}): its joints "
+                f"{[full.names[j] for j in chain]} mimic joints off the chain, which are locked"
+            )
         model = pin.buildReducedModel(full, locked, reference) if locked else full
         offset = np.zeros(3) if self.tip_offset is None else as_vector("tip_offset", self.tip_offset, 3)
         tip_frame = model.frames[model.getFrameId(self.tip)]
@@ -205,17 +403,25 @@ class UrdfArm:
         limits[np.abs(limits) >= 1e300] = np.copysign(np.inf, limits[np.abs(limits) >= 1e300])
         speed = np.asarray(model.velocityLimit, dtype=float).copy()
         speed[~(speed > 0.0) | (speed >= 1e300)] = np.inf
+        kept = {full.getJointId(model.names[j]): j for j in range(1, model.njoints)}  # full id -> reduced id
+        joint_ids = [j for full_id, j in kept.items() if full_id not in followers]
+        coupling = None
+        if len(joint_ids) < model.nq:
+            coupling, limits, speed = _couple(model, kept, joint_ids, followers, limits, speed, origin)
         values: dict[str, Any] = {
             "max_velocity": speed,
             "tip_offset": offset,
-            "n_joints": int(model.nq),
+            "n_joints": len(joint_ids),
             "model": model,
-            "_data": data,
-            "joint_names": tuple(model.names[1:]),
+            "_local": threading.local(),
+            "joint_names": tuple(model.names[j] for j in joint_ids),
             "limits": limits,
             "_tip_id": model.getFrameId(_TIP_FRAME),
             "_base_rotation": np.array(base_pose.rotation),
             "_base_position": np.array(base_pose.translation),
+            "_joint_ids": joint_ids,
+            "_columns": [int(model.joints[j].idx_v) for j in joint_ids],
+            "_coupling": coupling,
         }
         for name, value in values.items():
             object.__setattr__(self, name, value)
@@ -233,6 +439,14 @@ class UrdfArm:
         object.__setattr__(self, "shoulder_joints", shoulder)
         object.__setattr__(self, "elbow_joint", elbow)
 
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        del state["_local"]  # per-thread Data, made afresh on use
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state, _local=threading.local())
+
     def _joint_index(self, argument: str, joint: object) -> int:
         if isinstance(joint, str):
             if joint not in self.joint_names:
@@ -242,42 +456,67 @@ class UrdfArm:
             raise ValueError(f"{argument} must hold joint names or indices in [0, {self.n_joints}), got {joint!r}")
         return int(joint)
 
+    def _data(self) -> Any:
+        """This thread's ``pinocchio.Data`` (Pinocchio writes every result into it)."""
+        try:
+            return self._local.data
+        except AttributeError:
+            data = self._local.data = self.model.createData()
+            return data
+
     def _each(self, q: ArrayLike, evaluate: Any, shape: tuple[int, ...]) -> FloatArray:
         q = check_joint_positions(self, "q", q)
         flat = q.reshape(-1, self.n_joints)
+        if self._coupling is not None:
+            flat = flat @ self._coupling[0].T + self._coupling[1]
+        data = self._data()
         out = np.empty((flat.shape[0], *shape))
         for k, posture in enumerate(flat):
-            out[k] = evaluate(posture)
+            out[k] = evaluate(data, posture)
         return out.reshape(*q.shape[:-1], *shape)
 
-    def _position(self, posture: FloatArray) -> FloatArray:
-        pin.forwardKinematics(self.model, self._data, posture)
-        world = pin.updateFramePlacement(self.model, self._data, self._tip_id).translation
+    def _position(self, data: Any, posture: FloatArray) -> FloatArray:
+        pin.forwardKinematics(self.model, data, posture)
+        world = pin.updateFramePlacement(self.model, data, self._tip_id).translation
         return self._base_rotation.T @ (world - self._base_position)
 
-    def _pose(self, posture: FloatArray) -> FloatArray:
-        pin.forwardKinematics(self.model, self._data, posture)
-        world = pin.updateFramePlacement(self.model, self._data, self._tip_id)
+    def _pose(self, data: Any, posture: FloatArray) -> FloatArray:
+        pin.forwardKinematics(self.model, data, posture)
+        world = pin.updateFramePlacement(self.model, data, self._tip_id)
         pose = np.eye(4)
         pose[:3, :3] = self._base_rotation.T @ world.rotation
         pose[:3, 3] = self._base_rotation.T @ (world.translation - self._base_position)
         return pose
 
-    def _pose_jacobian(self, posture: FloatArray) -> FloatArray:
-        jacobian = pin.computeFrameJacobian(self.model, self._data, posture, self._tip_id, pin.LOCAL_WORLD_ALIGNED)
+    def _world_jacobian(self, data: Any, posture: FloatArray) -> FloatArray:
+        """Linear and angular Jacobian (6, n) of the hand, in world axes."""
+        jacobian = pin.computeFrameJacobian(self.model, data, posture, self._tip_id, pin.LOCAL_WORLD_ALIGNED)
+        if jacobian.ndim == 1:  # Pinocchio returns a (6,) vector for a one-joint model
+            jacobian = jacobian[:, None]
+        if self._coupling is not None:
+            jacobian = jacobian @ self._coupling[0]  # chain rule through q_model = A q + b
+        return jacobian
+
+    def _position_jacobian(self, data: Any, posture: FloatArray) -> FloatArray:
+        return self._base_rotation.T @ self._world_jacobian(data, posture)[:3]
+
+    def _pose_jacobian(self, data: Any, posture: FloatArray) -> FloatArray:
+        jacobian = self._world_jacobian(data, posture)
         return np.concatenate([self._base_rotation.T @ jacobian[:3], self._base_rotation.T @ jacobian[3:]])
 
-    def _frames(self, posture: FloatArray) -> FloatArray:
-        jacobians = pin.computeJointJacobians(self.model, self._data, posture)  # world frame, one column each
-        origins = np.array([self._data.oMi[j].translation for j in range(1, self.n_joints + 1)])
-        axes = np.where(np.linalg.norm(jacobians[3:], axis=0) > 0.5, jacobians[3:], jacobians[:3]).T
+    def _frames(self, data: Any, posture: FloatArray) -> FloatArray:
+        jacobians = pin.computeJointJacobians(self.model, data, posture)  # world frame, one column each
+        columns = (jacobians[:, None] if jacobians.ndim == 1 else jacobians)[:, self._columns]
+        origins = np.array([data.oMi[j].translation for j in self._joint_ids])
+        axes = np.where(np.linalg.norm(columns[3:], axis=0) > 0.5, columns[3:], columns[:3]).T
         return np.stack([(origins - self._base_position) @ self._base_rotation, axes @ self._base_rotation])
 
     def joint_frames(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """A point on each joint axis [m] and the unit axis, both ``(..., n, 3)`` in the base frame.
 
         The point is the joint frame's origin; the axis is the rotation axis (revolute) or the direction of
-        travel (prismatic). This is the interface of :func:`mvreach.sigma.spatial`.
+        travel (prismatic). Mimic joints, which have no entry in ``q``, have none here. This is the interface
+        of :func:`mvreach.sigma.spatial`.
         """
         frames = self._each(q, self._frames, (2, self.n_joints, 3))
         return frames[..., 0, :, :], frames[..., 1, :, :]
@@ -292,7 +531,7 @@ class UrdfArm:
 
     def jacobian(self, q: ArrayLike) -> FloatArray:
         """Position Jacobian of the hand point in the base frame, shape ``(..., 3, n)`` [m/rad or m/m]."""
-        return self._each(q, lambda posture: self._pose_jacobian(posture)[:3], (3, self.n_joints))
+        return self._each(q, self._position_jacobian, (3, self.n_joints))
 
     def pose_jacobian(self, q: ArrayLike) -> FloatArray:
         """Linear (rows 0-2) and angular (rows 3-5) velocity Jacobian of the hand, ``(..., 6, n)``.
