@@ -233,7 +233,7 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
 @nb.njit(cache=True)
 def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, residual):  # pragma: no cover - numba
     """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
-    which lands exactly when e ends at offset = kappa."""
+    which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit."""
     n_joints = start.shape[1]
     amplitude, offset = np.empty(n_joints), np.empty(n_joints)
     for j in range(n_joints):
@@ -246,6 +246,8 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, res
             qd[b, k, j] = amplitude[j] * units[j, 1, k]
             qdd[b, k, j] = amplitude[j] * units[j, 2, k]
             qddd[b, k, j] = amplitude[j] * units[j, 3, k]
+    for j in range(n_joints):  # e(0) = 1 exactly: the start as given, not within rounding of it
+        q[b, 0, j] = start[b, j]
 
 
 #: Unit profiles of recent single motions, keyed by every parameter but start and goal (see sample_motion).
