@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import multiprocessing
+import os
+import subprocess
+import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -31,7 +34,7 @@ def test_a_fork_pool_runs_reach_after_reach_and_a_threaded_batch_in_the_parent(m
 def test_threads_calling_reach_at_once_get_the_serial_answers(monkeypatch):
     monkeypatch.setattr(mr.trajectory, "PARALLEL_WORK", 0)  # batches inside the threads use the pool as well
     rng = np.random.default_rng(1)
-    cases = [(rng.uniform(-1, 1, (b, 3)), rng.uniform(-1, 1, (b, 3)), rng.uniform(0.1, 0.4, (b, 3))) for b in (1, 5) * 8]
+    cases = [tuple(rng.uniform(*bounds, (b, 3)) for bounds in ((-1, 1), (-1, 1), (0.1, 0.4))) for b in (1, 5) * 8]
     serial = [mr.reach(*case[:2], 0.7, sigma=case[2], lag=0.03 * (k % 2)).q for k, case in enumerate(cases)]
     with ThreadPoolExecutor(8) as threads:
         parallel = list(
@@ -39,3 +42,22 @@ def test_threads_calling_reach_at_once_get_the_serial_answers(monkeypatch):
         )
     for expected, result in zip(serial, parallel, strict=True):
         np.testing.assert_array_equal(result, expected)
+
+
+def test_threaded_calls_under_numbas_workqueue_layer_do_not_abort():
+    """numba's workqueue threading layer aborted the process on concurrent calls into parallel kernels; mvreach
+    has none (its pool is plain threads), so the layer does not matter."""
+    script = (
+        "import numpy as np, mvreach as mr\n"
+        "from concurrent.futures import ThreadPoolExecutor\n"
+        "mr.trajectory.PARALLEL_WORK = 0\n"
+        "rng = np.random.default_rng(0)\n"
+        "call = lambda k: mr.reach(rng.uniform(-1, 1, (8, 3)), np.zeros((8, 3)), 0.6, sigma=0.1 + 0.01 * k).q.sum()\n"
+        "with ThreadPoolExecutor(6) as pool:\n"
+        "    print(len(list(pool.map(call, range(24)))))\n"
+    )
+    environment = {**os.environ, "NUMBA_THREADING_LAYER": "workqueue"}
+    command = [sys.executable, "-c", script]
+    result = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "24"
