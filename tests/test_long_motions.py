@@ -82,3 +82,10 @@ def test_a_motion_beyond_the_step_budget_is_refused_naming_the_lag():
     the budget, so a motion longer than the budget is refused instead of taking minutes and gigabytes."""
     with pytest.raises(ValueError, match=r"joint 0 would need .* Runge-Kutta steps .*use a larger lag"):
         mr.reach([0.0], [1.0], 100.0, sigma=0.2, lag=0.2 * 1.5e-3, rate=100.0)
+
+
+@pytest.mark.parametrize(("duration", "rate"), [(1.0, 1e9), (1e5, 1e5), (0.8, 1e300)])
+def test_an_output_beyond_the_memory_bound_is_refused_before_allocating(duration, rate):
+    """--rate 1e9 and --duration 1e6 ended in MemoryError (and 1e308 in OverflowError) from numpy."""
+    with pytest.raises(ValueError, match=r"samples per joint: .* GiB, more than the 8 GiB a call may allocate"):
+        mr.reach([0.0], [1.0], duration, sigma=0.2, rate=rate, settle=0.3)

@@ -99,6 +99,22 @@ def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
     return times
 
 
+#: Largest output one call may allocate [bytes]: q, qd, qdd and qddd together.
+MAX_OUTPUT_BYTES = 8 * 2**30
+
+
+def check_output_size(end: float, rate: float, batch: int, n_joints: int, itemsize: int = 8) -> None:
+    """Refuse, before allocating, a motion whose four output arrays would exceed :data:`MAX_OUTPUT_BYTES`."""
+    samples = end * rate + 2.0
+    size = 4.0 * samples * batch * n_joints * itemsize
+    if not size <= MAX_OUTPUT_BYTES:  # also catches inf
+        raise ValueError(
+            f"duration + settle = {end:g} s at rate = {rate:g} Hz gives {samples:.3g} samples per joint: "
+            f"{batch} motion(s) x {n_joints} joint(s) would take {size / 2**30:.3g} GiB, more than the "
+            f"{MAX_OUTPUT_BYTES / 2**30:g} GiB a call may allocate; lower the rate or the duration, or split the batch"
+        )
+
+
 #: Integration steps (joints x samples x substeps) above which a batch is shared out over threads
 #: (:func:`mvreach.threads.share_out`); below it the calling thread does all the work (measured crossover,
 #: benchmarks/run.py: see README "Speed").
@@ -321,6 +337,7 @@ def sample_motion(
     c0 = p0 * 0.0
     if weights.shape[1] == 3 * n_joints:
         c0 = weights[:, 2 * n_joints :] / (weights[:, :n_joints] * sigma**4)
+    check_output_size(duration + settle, rate, batch, n_joints, np.dtype(dtype).itemsize)
     t_out = sample_times(duration, settle, rate)
     shape = (batch, t_out.shape[0], n_joints)
     outputs: list[FloatArray] = [np.empty(shape, dtype=dtype) for _ in range(4)]  # computed in float64 anyway
