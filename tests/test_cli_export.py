@@ -122,7 +122,7 @@ def test_plan_with_ready_made_and_urdf_arms(tmp_path):
     urdf.write_text(TWO_LINK_URDF)
     result = runner.invoke(main, ["plan", "--urdf", str(urdf), "--tip", "tip", "--start", "0,1.5",
                                   "--goal-hand", "0.3,0.3", "--rate", "100"])  # fmt: skip
-    assert result.exit_code != 0 and "target_position must have length 3" in result.output
+    assert result.exit_code != 0 and "goal_hand must have length 3" in result.output
     result = runner.invoke(main, ["plan", "--urdf", str(urdf), "--tip", "tip", "--start", "0,1.5",
                                   "--goal", "0.4,1.0", "--rate", "100"])  # fmt: skip
     assert result.exit_code == 0, result.output

@@ -70,7 +70,7 @@ def test_other_joint_counts_need_declared_groups() -> None:
     ],
 )
 def test_invalid_values_name_the_field(change: dict[str, object], message: str) -> None:
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises((ValueError, TypeError), match=message):  # a bool is a TypeError
         replace(PRESET, **change)  # type: ignore[arg-type]
 
 

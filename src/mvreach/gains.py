@@ -15,7 +15,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_float_array, as_vector, positive_per_joint, positive_scalar
+from mvreach._checks import FloatArray, as_float_array, as_vector, count, positive_per_joint, positive_scalar
 from mvreach.gain_tables import fill_lagged, fill_paper
 from mvreach.profile import LAG_STATES, lag_tau_step, tau_step
 from mvreach.universal import LAGGED, PAPER, integrate_curves
@@ -240,8 +240,8 @@ def solve_gains(
     ((2, 5), True)
     """
     sigma_array = as_float_array("sigma", sigma)
-    if sigma_array.ndim > 1:
-        raise ValueError(f"sigma must be a scalar or shape (n,), got shape {sigma_array.shape}")
+    if sigma_array.ndim > 1 or sigma_array.shape == (0,):
+        raise ValueError(f"sigma must be a scalar or shape (n,) with n >= 1, got shape {sigma_array.shape}")
     n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
     qbar, vbar = check_goal(goal, n_joints)
     n = qbar.shape[0]
@@ -263,9 +263,7 @@ def solve_gains(
             steps = lag_tau_step(p0, lags / s) if lagged else tau_step(p0)
         intervals = max(MIN_INTERVALS, math.ceil(t_f / float((s * steps).min())))
     else:
-        if isinstance(n_intervals, bool) or not isinstance(n_intervals, int | np.integer) or n_intervals < 1:
-            raise ValueError(f"n_intervals must be a positive integer, got {n_intervals!r}")
-        intervals = int(n_intervals)
+        intervals = count("n_intervals", n_intervals, minimum=1)
     t: FloatArray = np.arange(intervals + 1, dtype=np.float64) * (t_f / intervals)  # linspace, cheaper
     t[-1] = t_f
     if curves is None:  # not bankable (extreme weights or lags): integrate the same curves on this grid

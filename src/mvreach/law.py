@@ -112,7 +112,8 @@ class FeedbackLaw:
 
     def feedback(self, t: float | ArrayLike) -> FloatArray:
         """Gains (K_e [1/s^2], K_v [1/s], K_a) at ``t``: shape (n, 3) for a scalar time, (K, n, 3) for (K,)."""
-        times = self._check_time(t) if np.ndim(t) == 0 else self._check_times(t)  # type: ignore[arg-type]
+        sequence = isinstance(t, list | tuple) or isinstance(t, np.ndarray) and t.ndim > 0
+        times = self._check_times(t) if sequence else self._check_time(t)  # type: ignore[arg-type]
         return np.asarray(self._interpolate(times)[..., :3])
 
     def position_gain(self, t: float | ArrayLike) -> FloatArray:
@@ -145,9 +146,7 @@ class FeedbackLaw:
         return np.minimum(times, t_f)
 
     def _check_time(self, t: float) -> float:
-        if np.ndim(t):
-            raise TypeError(f"t must be a scalar time [s], got an array of shape {np.shape(t)}")
-        time = positive_scalar("t", t, allow_zero=True)
+        time = positive_scalar("t", t, allow_zero=True)  # refuses arrays, bools, complex, ... naming t
         return float(self._check_times([time])[0])
 
     def __call__(self, t: float, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike | None = None) -> FloatArray:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_float_array, as_vector, positive_scalar
+from mvreach._checks import FloatArray, as_float_array, as_vector, increasing_times, positive_scalar
 
 
 def _check_path(path: ArrayLike, name: str = "path") -> FloatArray:
@@ -53,13 +53,12 @@ def max_deviation_ratio(path: ArrayLike) -> float:
 
 
 def speed(t: ArrayLike, path: ArrayLike) -> FloatArray:
-    """Tangential speed [m/s] along a path sampled at times ``t`` (N,), by second-order differences."""
-    times = as_vector("t", t)
+    """Tangential speed [m/s] along a path sampled at strictly increasing times ``t`` (N,), by second-order
+    differences."""
+    times = increasing_times("t", t)
     points = _check_path(path)
     if points.shape[0] != times.shape[0]:
         raise ValueError(f"t and path must have the same length, got {times.shape[0]} and {points.shape[0]}")
-    if np.any(np.diff(times) <= 0.0):
-        raise ValueError("t must be strictly increasing")
     return np.asarray(np.linalg.norm(np.gradient(points, times, axis=0), axis=1))
 
 
@@ -67,16 +66,20 @@ def peak_time_ratio(t: ArrayLike, speed_profile: ArrayLike, duration: float | No
     """Time of peak speed, from the first sample, divided by ``duration`` (default: the whole span of t).
 
     The paper's J_vel (section 2.4) compares t_peak with t_f / 2: pass the movement time t_f as duration.
+    ``t`` (N,), N >= 2, must be strictly increasing; ``speed_profile`` has shape (N,).
     """
-    times = as_vector("t", t)
+    times = increasing_times("t", t)
     values = as_vector("speed_profile", speed_profile, size=times.shape[0])
     span = float(times[-1] - times[0]) if duration is None else positive_scalar("duration", duration)
     return float((times[int(np.argmax(values))] - times[0]) / span)
 
 
 def peak_to_mean_speed(t: ArrayLike, speed_profile: ArrayLike) -> float:
-    """Peak speed over mean speed (1.875 for a minimum-jerk profile, 1.5 for a parabola)."""
-    times = as_vector("t", t)
+    """Peak speed over mean speed (1.875 for a minimum-jerk profile, 1.5 for a parabola).
+
+    ``t`` (N,), N >= 2, must be strictly increasing; ``speed_profile`` has shape (N,).
+    """
+    times = increasing_times("t", t)
     values = as_vector("speed_profile", speed_profile, size=times.shape[0])
     mean = np.trapezoid(values, times) / (times[-1] - times[0])
     if mean <= 0.0:
@@ -118,6 +121,12 @@ def path_metrics(t: ArrayLike, path: ArrayLike, duration: float | None = None) -
     )
 
 
+#: Smallest spread of the indices of difficulty, relative to their size, that fitts_fit fits a line through:
+#: below it the least-squares slope is a ratio of rounding errors (the design matrix is singular to within
+#: ~1e-16 relative).
+_MIN_DIFFICULTY_SPREAD = 1e-9
+
+
 @dataclass(frozen=True)
 class FittsFit:
     """Least-squares line ``duration = intercept + slope * index_of_difficulty``.
@@ -146,16 +155,19 @@ def fitts_fit(durations: ArrayLike, amplitudes: ArrayLike, widths: ArrayLike) ->
     Parameters
     ----------
     durations : array_like, shape (K,)
-        Movement times T [s], K >= 3.
+        Movement times T [s] > 0, K >= 3.
     amplitudes : float or array_like, shape (K,)
         Movement amplitudes A (any unit, > 0).
     widths : array_like, shape (K,)
-        Target widths W (same unit as A, > 0), e.g. the RMS endpoint error.
+        Target widths W (same unit as A, > 0), e.g. the RMS endpoint error. The indices of difficulty
+        ``log2(2A / W)`` must not all be equal (a line through one point is not defined): ``ValueError``.
     """
     times = as_vector("durations", durations)
     count = times.shape[0]
     if count < 3:
         raise ValueError(f"durations must hold at least 3 movements to fit a line, got {count}")
+    if np.any(times <= 0.0):
+        raise ValueError(f"durations must be > 0 [s], got {times.tolist()}")
     amplitude = as_float_array("amplitudes", amplitudes)
     if amplitude.shape not in ((), (count,)):
         raise ValueError(
@@ -163,9 +175,19 @@ def fitts_fit(durations: ArrayLike, amplitudes: ArrayLike, widths: ArrayLike) ->
         )
     amplitude = np.broadcast_to(amplitude, (count,))
     width = as_vector("widths", widths, size=count)
-    if np.any(amplitude <= 0.0) or np.any(width <= 0.0):
-        raise ValueError("amplitudes and widths must be > 0")
-    difficulty = np.log2(2.0 * amplitude / width)
+    for name, values in (("amplitudes", amplitude), ("widths", width)):
+        if np.any(values <= 0.0):
+            raise ValueError(f"{name} must be > 0, got {values.tolist()}")
+    with np.errstate(over="ignore", under="ignore"):
+        difficulty = np.log2(2.0 * amplitude / width)
+    if not np.isfinite(difficulty).all():
+        raise ValueError("widths and amplitudes must have finite ratios 2 A / W (within the float range)")
+    spread = float(difficulty.max() - difficulty.min())
+    if not spread > _MIN_DIFFICULTY_SPREAD * max(1.0, float(np.abs(difficulty).max())):
+        raise ValueError(
+            "widths and amplitudes must give at least two different indices of difficulty log2(2 A / W) to fit "
+            f"a line, got {difficulty.min():.6g} to {difficulty.max():.6g} bits (vary the widths or the amplitudes)"
+        )
     slope, intercept = np.polyfit(difficulty, times, 1)
     residual = times - (intercept + slope * difficulty)
     total = np.sum((times - times.mean()) ** 2)

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import resources
@@ -41,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from mvreach._checks import FloatArray
+from mvreach._checks import MIN_SETTLE_RATIO, FloatArray, count, file_path, real_scalar
 
 #: Joint groups that share a sigma, in order.
 GROUPS: tuple[str, ...] = ("shoulder", "elbow", "distal")
@@ -56,14 +57,21 @@ _FIELDS = ("sigma", "velocity_weight", "acceleration_factor", "lag", "settle_fra
 
 
 def _number(name: str, value: object, low: float, high: float = math.inf, low_open: bool = True) -> float:
-    """A finite float in (low, high) (or [low, high) with ``low_open=False``), else ValueError naming it."""
+    """A finite real number in (low, high) (or [low, high) with ``low_open=False``): ``TypeError`` naming it for
+    a non-number (bools included), ``ValueError`` out of range (:func:`mvreach._checks.real_scalar`)."""
     accepted = f"{'(' if low_open else '['}{low:g}, {high:g})"
-    if isinstance(value, bool) or not isinstance(value, int | float | np.floating | np.integer):
-        raise ValueError(f"{name} must be a number in {accepted}, got {value!r}")
-    number = float(value)
-    if not math.isfinite(number) or number < low or (low_open and number == low) or number >= high:
+    try:
+        number = real_scalar(name, value)
+    except ValueError:
+        raise ValueError(f"{name} must be a number in {accepted}, got {value!r}") from None
+    if number < low or (low_open and number == low) or number >= high:
         raise ValueError(f"{name} must be a number in {accepted}, got {number!r}")
     return number
+
+
+def _joint_index(name: str, value: object) -> int:
+    """A joint index >= 0 (int or numpy integer)."""
+    return count(name, value, minimum=0)
 
 
 @dataclass(frozen=True)
@@ -81,7 +89,8 @@ class Preset:
     lag : float
         First-order lag [s] >= 0 between command and joint acceleration (0 = the original law).
     settle_fraction : float
-        Share f in [0, 1) of a recorded duration T given to settling: ``t_f = (1 - f) T``, ``T_s = f T``.
+        Share f in [0, 1) of a recorded duration T given to settling: ``t_f = (1 - f) T``, ``T_s = f T``; 0 or
+        at least :data:`mvreach._checks.MIN_SETTLE_RATIO` (1e-6), as reach() refuses shorter settling phases.
     provenance : dict
         Where the values come from (not compared by ``==``).
     """
@@ -102,11 +111,15 @@ class Preset:
         for name in ("velocity_weight", "acceleration_factor"):
             object.__setattr__(self, name, _number(name, getattr(self, name), 0.0))
         object.__setattr__(self, "lag", _number("lag", self.lag, 0.0, low_open=False))
-        object.__setattr__(
-            self, "settle_fraction", _number("settle_fraction", self.settle_fraction, 0.0, 1.0, low_open=False)
-        )
+        fraction = _number("settle_fraction", self.settle_fraction, 0.0, 1.0, low_open=False)
+        if 0.0 < fraction < MIN_SETTLE_RATIO:  # settle = duration f / (1 - f) >= MIN_SETTLE_RATIO x duration
+            raise ValueError(
+                f"settle_fraction must be 0 or at least {MIN_SETTLE_RATIO:g} (a shorter settling phase is too "
+                f"abrupt to compute: see mvreach._checks.MIN_SETTLE_RATIO), got {fraction!r}"
+            )
+        object.__setattr__(self, "settle_fraction", fraction)
         if not isinstance(self.provenance, Mapping):
-            raise ValueError(f"provenance must be a dict, got {type(self.provenance).__name__}")
+            raise TypeError(f"provenance must be a dict, got {type(self.provenance).__name__}")
         object.__setattr__(self, "provenance", dict(self.provenance))
 
     @property
@@ -131,22 +144,29 @@ class Preset:
         elbow_joint : int, optional
             The arm's elbow joint (``elbow_joint``).
         """
-        if isinstance(n_joints, bool) or not isinstance(n_joints, int | np.integer) or n_joints < 2:
-            raise ValueError(f"n_joints must be an integer >= 2, got {n_joints!r}")
+        n_joints = count("n_joints", n_joints, minimum=2)
+        if shoulder_joints is not None and (
+            isinstance(shoulder_joints, str | bytes) or not isinstance(shoulder_joints, Sequence | np.ndarray)
+        ):
+            raise TypeError(
+                f"shoulder_joints must be a sequence of joint indices, got {type(shoulder_joints).__name__}"
+            )
         if shoulder_joints is None and elbow_joint is None:
             if n_joints != 7:
                 raise ValueError(
-                    f"the preset's sigma groups (shoulder, elbow, distal) are defined for 7-joint human-like arms "
-                    f"(shoulder q1-q3, elbow q4); for n_joints = {n_joints} give shoulder_joints and elbow_joint "
-                    "(e.g. an arm's attributes of those names)"
+                    f"shoulder_joints and elbow_joint are needed for n_joints = {n_joints}: the preset's sigma groups "
+                    "(shoulder, elbow, distal) have a default only for 7-joint human-like arms (shoulder q1-q3, "
+                    "elbow q4); give them (e.g. an arm's attributes of those names)"
                 )
             shoulder_joints, elbow_joint = HUMAN_SHOULDER_JOINTS, HUMAN_ELBOW_JOINT
         if shoulder_joints is None or elbow_joint is None or len(shoulder_joints) == 0:
             raise ValueError(
-                f"give both shoulder_joints (at least one) and elbow_joint, got {shoulder_joints!r} and {elbow_joint!r}"
+                f"shoulder_joints (at least one) and elbow_joint must both be given, got {shoulder_joints!r} and "
+                f"{elbow_joint!r}"
             )
-        shoulder = tuple(int(j) for j in shoulder_joints)
-        chosen = (*shoulder, int(elbow_joint))
+        shoulder = tuple(_joint_index("shoulder_joints", j) for j in shoulder_joints)
+        elbow_joint = _joint_index("elbow_joint", elbow_joint)
+        chosen = (*shoulder, elbow_joint)
         if len(set(chosen)) != len(chosen) or not all(0 <= j < n_joints for j in chosen):
             raise ValueError(
                 f"shoulder_joints {shoulder} and elbow_joint {elbow_joint} must be distinct joint indices in "
@@ -159,15 +179,15 @@ class Preset:
         self, n_joints: int, shoulder_joints: Sequence[int] | None = None, elbow_joint: int | None = None
     ) -> FloatArray:
         """Variance scale factors (n,): each joint gets its group's sigma (groups: :meth:`groups`)."""
-        values = np.empty(n_joints)
-        for group, joints in self.groups(n_joints, shoulder_joints, elbow_joint).items():
+        groups = self.groups(n_joints, shoulder_joints, elbow_joint)
+        values = np.empty(int(n_joints))
+        for group, joints in groups.items():
             values[list(joints)] = getattr(self, f"{group}_sigma")
         return values
 
     def weights(self, n_joints: int) -> FloatArray:
         """``diag(D)``: (3n,) positions, velocities, accelerations if ``lag > 0``, else (2n,) (eq. 12)."""
-        if isinstance(n_joints, bool) or not isinstance(n_joints, int | np.integer) or n_joints < 1:
-            raise ValueError(f"n_joints must be a positive integer, got {n_joints!r}")
+        n_joints = count("n_joints", n_joints, minimum=1)
         parts = [np.ones(n_joints), np.full(n_joints, self.velocity_weight)]
         if self.lag > 0.0:
             parts.append(np.full(n_joints, self.acceleration_factor * self.velocity_weight * self.lag**2))
@@ -234,7 +254,7 @@ class Preset:
 
     def save(self, path: str | Path) -> Path:
         """Write :meth:`to_json` to ``path`` (parent folders are created); returns the path."""
-        target = Path(path)
+        target = file_path("path", path)
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(self.to_json())
         return target
@@ -250,12 +270,13 @@ def preset_from_dict(data: object, source: str = "preset") -> Preset:
     if not isinstance(data, Mapping):
         raise ValueError(f"{source}: a preset must be a JSON object, got {type(data).__name__}")
     known = {*_FIELDS, "provenance", "format", "format_version"}
-    unknown = sorted(set(data) - known)
+    unknown = sorted(repr(key) for key in data if key not in known)  # repr: keys of any type sort
     if unknown:
-        raise ValueError(f"{source}: unknown field {unknown[0]!r} (known: {', '.join(sorted(known))})")
+        raise ValueError(f"{source}: unknown field {unknown[0]} (known: {', '.join(sorted(known))})")
     if data.get("format", FILE_FORMAT) != FILE_FORMAT:
         raise ValueError(f"{source}: field 'format' must be {FILE_FORMAT!r}, got {data['format']!r}")
-    if data.get("format_version", 1) != 1:
+    version = data.get("format_version", 1)
+    if isinstance(version, bool) or version != 1:
         raise ValueError(f"{source}: field 'format_version' must be 1, got {data['format_version']!r}")
     for name in ("sigma", "velocity_weight", "lag", "settle_fraction"):
         if name not in data:
@@ -276,41 +297,62 @@ def preset_from_dict(data: object, source: str = "preset") -> Preset:
             settle_fraction=data["settle_fraction"],
             provenance=data.get("provenance", {}),
         )
-    except ValueError as error:
+    except (ValueError, TypeError) as error:  # a bad value or a wrong type: either way a malformed file
         text = str(error)
         for group in GROUPS:  # the file spells the group sigmas sigma.<group>
             text = text.replace(f"{group}_sigma must", f"sigma.{group} must")
         raise ValueError(f"{source}: field {text}") from None
 
 
-def load_preset(name_or_path: str | Path | Preset) -> Preset:
+def load_preset(name_or_path: str | os.PathLike[str] | Preset) -> Preset:
     """A shipped preset by name (``"human"``) or a preset JSON file by path (a Preset is returned as is).
 
-    A :class:`~pathlib.Path`, or a string that contains a path separator or ends in ``.json``, is read as a
-    file (``FileNotFoundError`` if missing); any other string must be a shipped name (:data:`SHIPPED_PRESETS`),
-    else ``ValueError``. A malformed file raises ``ValueError`` naming the file and the field.
+    An :class:`os.PathLike` (e.g. a :class:`~pathlib.Path`), or a string that contains a path separator or ends
+    in ``.json``, is read as a file (``FileNotFoundError`` if missing); any other string must be a shipped name
+    (:data:`SHIPPED_PRESETS`) or an existing file, else ``ValueError``. Other types raise ``TypeError``. A path
+    that cannot name a file, a folder, a file that is not UTF-8 text or JSON, and a malformed preset raise
+    ``ValueError`` naming the argument or the file (and the field).
     """
     if isinstance(name_or_path, Preset):
         return name_or_path
-    if not isinstance(name_or_path, str | Path):
-        raise TypeError(f"name_or_path must be a preset name or a path, got {type(name_or_path).__name__}")
-    text_name = str(name_or_path)
-    is_path = isinstance(name_or_path, Path) or "/" in text_name or "\\" in text_name or text_name.endswith(".json")
-    if not is_path and text_name in SHIPPED_PRESETS:
+    if not isinstance(name_or_path, str | os.PathLike):
+        raise TypeError(f"name_or_path must be a preset name, a path or a Preset, got {type(name_or_path).__name__}")
+    text_name = name_or_path if isinstance(name_or_path, str) else None
+    is_path = text_name is None or "/" in text_name or "\\" in text_name or text_name.endswith(".json")
+    if text_name is not None and not is_path and text_name in SHIPPED_PRESETS:
         source = f"shipped preset {text_name!r}"
         text = resources.files("mvreach").joinpath("data", SHIPPED_PRESETS[text_name]).read_text()
-    elif is_path or Path(text_name).is_file():
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: preset file not found")
-        source, text = str(path), path.read_text()
-    else:
+        return preset_from_dict(_parse_json(text, source), source)
+    if not is_path and (not text_name or "\x00" in text_name or not _is_file(Path(text_name))):
         raise ValueError(
-            f"unknown preset {text_name!r}: give a shipped name ({', '.join(SHIPPED_PRESETS)}) or the path of a "
-            "preset JSON file"
+            f"name_or_path: unknown preset {text_name!r}: give a shipped name ({', '.join(SHIPPED_PRESETS)}) or "
+            "the path of a preset JSON file"
         )
+    path = file_path("name_or_path", name_or_path)
+    if not _is_file(path):
+        if path.is_dir():
+            raise ValueError(f"name_or_path {str(path)!r} is a folder, not a preset file")
+        raise FileNotFoundError(f"{path}: preset file not found")
     try:
-        data = json.loads(text)
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a preset file (not UTF-8 text)") from None
+    return preset_from_dict(_parse_json(text, str(path)), str(path))
+
+
+def _is_file(path: Path) -> bool:
+    """``path.is_file()``, with a path the system cannot even look up (too long, ...) a ``ValueError``."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError) as error:
+        shown = str(path) if len(str(path)) <= 60 else str(path)[:57] + "..."
+        raise ValueError(f"name_or_path {shown!r} cannot name a file: {error}") from None
+
+
+def _parse_json(text: str, source: str) -> object:
+    try:
+        return json.loads(text)
     except json.JSONDecodeError as error:
         raise ValueError(f"{source}: not valid JSON ({error})") from None
-    return preset_from_dict(data, source)
+    except RecursionError:
+        raise ValueError(f"{source}: not a preset (JSON nested too deeply)") from None

@@ -12,15 +12,26 @@ variance trade-off.
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from dataclasses import replace
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_positions, choice, positive_per_joint, positive_scalar
+from mvreach._checks import (
+    FloatArray,
+    as_float_array,
+    as_positions,
+    as_vector,
+    choice,
+    has_attributes,
+    positive_limits,
+    positive_per_joint,
+    positive_scalar,
+    settling_time,
+)
 from mvreach.limits import (
     MAX_DURATION_OVER_SIGMA,
     RELATIVE_TOLERANCE,
@@ -95,8 +106,9 @@ def reach(
         leaves the limits on the way is returned unchanged with a :class:`JointLimitWarning` saying which
         joints and by how much (mvreach reports, it never clips).
     settle : float
-        Settling time T_s [s] >= 0 after t_f (:mod:`mvreach.settle`); default :data:`DEFAULT_SETTLE`. With 0
-        the motion ends at t_f, at the goal but generally still moving.
+        Settling time T_s [s] after t_f (:mod:`mvreach.settle`); default :data:`DEFAULT_SETTLE`. With 0
+        the motion ends at t_f, at the goal but generally still moving; a nonzero T_s must be at least
+        :data:`mvreach._checks.MIN_SETTLE_RATIO` (1e-6) x t_f (``ValueError`` below: see there why).
     lag : float or array_like, shape (n,) or (B, n)
         Time constant [s] >= 0 of a first-order lag between the law's command and the joint acceleration,
         ``d(qdd)/dt = (u - qdd) / lag``, with the signal-dependent noise on u: the minimum-variance law of that
@@ -149,6 +161,8 @@ def reach(
     True
     """
     start_array = as_positions("start", start)
+    if arm is not None:
+        has_attributes("arm", arm, ("n_joints", "joint_names", "limits", "fk"), "an Arm (PlanarArm, HumanArm, UrdfArm)")
     goal = _resolve_goal(arm, start_array, goal, goal_hand, goal_orientation)
     goal_array = as_positions("goal", goal, n_joints=start_array.shape[-1])
     if arm is not None:
@@ -165,6 +179,10 @@ def reach(
             f"start and goal must have matching batch sizes, got shapes {start_array.shape} and {goal_array.shape}"
         ) from error
     batch = start_b.shape[0]
+    given_limits = {"max_velocity": max_velocity, "max_acceleration": max_acceleration, "max_jerk": max_jerk}
+    max_velocity, max_acceleration, max_jerk = (
+        None if value is None else positive_limits(name, value, n_joints) for name, value in given_limits.items()
+    )
     limits = check_rate_limits(max_velocity, max_acceleration, max_jerk, n_joints, arm)
     if duration is None and limits is None:
         raise TypeError(
@@ -197,6 +215,7 @@ def reach(
 
     def plan(movement_time: float) -> Motion:
         settling = t_s if settle_per_second is None else settle_per_second * movement_time
+        settling_time(settling, movement_time)  # 0 or at least MIN_SETTLE_RATIO x movement_time
         land = aim_mode == "goal"
         return sample_motion(
             start_b, goal_b, movement_time, settling, rate_hz, sigma_b, weights_b, lag_b, land, out_type, names
@@ -275,7 +294,7 @@ def _preset_arguments(
     settling time per second of movement time."""
     from mvreach.preset import Preset, load_preset
 
-    if isinstance(preset, str | Path):
+    if isinstance(preset, str | os.PathLike):
         preset = load_preset(preset)
     if not isinstance(preset, Preset):
         raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
@@ -316,9 +335,14 @@ def _resolve_goal(
         raise ValueError("goal_hand needs arm= to solve the inverse kinematics")
     if start.ndim != 1:
         raise ValueError(f"goal_hand works with one start posture of shape (n,), got start of shape {start.shape}")
+    target = as_vector("goal_hand", goal_hand, size=getattr(arm, "hand_dim", None))
+    if orientation is not None:
+        orientation = as_float_array("goal_orientation", orientation)
+        if orientation.shape != (3, 3):
+            raise ValueError(f"goal_orientation must be a 3x3 rotation matrix, got shape {orientation.shape}")
     from mvreach.arms.ik import solve_ik
 
-    return solve_ik(arm, goal_hand, start, target_orientation=orientation)
+    return solve_ik(arm, target, start, target_orientation=orientation)
 
 
 def _check_arm_postures(arm: Any, start: FloatArray, goal: FloatArray) -> None:

@@ -7,7 +7,7 @@ import functools
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_float_array, per_joint
+from mvreach._checks import FloatArray, as_float_array, count, per_joint
 
 #: Default velocity weight d_{n+i} relative to the position weight d_i = 1. The paper calls D arbitrary;
 #: this value is chosen in README "Modeling choices": with sigma in (0, 0.5] and t_f around 0.5-1.5 s it
@@ -16,7 +16,11 @@ DEFAULT_VELOCITY_WEIGHT = 0.1
 
 
 def default_weights(n_joints: int) -> FloatArray:
-    """``diag(D)`` of shape (2n,): position weights 1, velocity weights :data:`DEFAULT_VELOCITY_WEIGHT`."""
+    """``diag(D)`` of shape (2n,): position weights 1, velocity weights :data:`DEFAULT_VELOCITY_WEIGHT`.
+
+    ``n_joints`` is an integer n >= 1 (``TypeError`` / ``ValueError`` naming it otherwise).
+    """
+    n_joints = count("n_joints", n_joints, minimum=1)
     return np.concatenate([np.ones(n_joints), np.full(n_joints, DEFAULT_VELOCITY_WEIGHT)])
 
 

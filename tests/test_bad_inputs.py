@@ -1,0 +1,1014 @@
+"""Every public function x every class of invalid input: a ValueError or TypeError whose message names the argument.
+
+The table below lists each public function (everything exported by ``mvreach``, ``mvreach.arms``,
+``mvreach.metrics``, ``mvreach.sigma``, ``mvreach.preset`` and ``mvreach.export``) with a valid call and the
+kind of each argument. From the kind, :func:`invalid_values` generates the invalid classes (NaN, inf,
+complex, bool, datetime64 / timedelta64, objects, ragged and string sequences, None, dicts, sets, generators,
+wrong shapes, empty, out of range, ...) and the valid 0-d numpy forms of scalar arguments (``np.float64(x)``,
+``np.array(x)``, ...), which must be accepted. Each case changes one argument of the valid call, so it can
+only fail because of that argument; the valid calls themselves are checked to run.
+
+A case that still fails because of a file this test's author does not own is marked ``xfail(strict=True)``
+in :data:`KNOWN_GAPS` with the change it needs (strict: once fixed, the marker must go).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from decimal import Decimal
+from fractions import Fraction
+from functools import cache
+from typing import Any
+
+import numpy as np
+import pytest
+from conftest import budget
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import mvreach as mr
+from mvreach import export, metrics
+from mvreach import sigma as sigma_tables
+from mvreach._checks import MIN_SETTLE_RATIO, as_float_array
+from mvreach.arms import load_human_right_arm, load_panda, require_within_limits
+from mvreach.preset import Preset, preset_from_dict
+
+NAN, INF = math.nan, math.inf
+
+
+@dataclass(frozen=True)
+class Arg:
+    """How one argument is checked.
+
+    kind: "array" (numbers of any shape, ``good`` gives the valid shape), "times" (strictly increasing
+    1-D), "scalar", "count" (an integer >= ``minimum``), "choice" (one of a few strings) or "object"
+    (``extra`` lists the invalid values). ``none_ok``: None is valid (a default); ``inf_ok``: inf is valid
+    (no limit); ``match``: regex the message must start with (default: the argument's name).
+    """
+
+    kind: str
+    good: Any
+    none_ok: bool = False
+    inf_ok: bool = False
+    minimum: int = 0
+    wrong_shapes: tuple[Any, ...] | None = None
+    extra: tuple[tuple[str, Any], ...] = ()
+    match: str | None = None
+    skip: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A public function: ``call(**kwargs)`` with the valid keyword arguments of ``args``."""
+
+    call: Callable[..., Any]
+    args: dict[str, Arg] = field(default_factory=dict)
+
+
+class Opaque:
+    """An object that is no number, no array and no path."""
+
+
+def _float_array(good: Any) -> np.ndarray:
+    return np.array(good, dtype=float)
+
+
+def _first_set(good: Any, value: Any) -> Any:
+    """``good`` as a nested list with its first number replaced by ``value`` (``[value]`` for a scalar)."""
+    array = _float_array(good)
+    if array.ndim == 0:
+        return [value]
+    nested = array.tolist()
+    inner = nested
+    while isinstance(inner[0], list):
+        inner = inner[0]
+    inner[0] = value
+    return nested
+
+
+def _with_first(good: Any, value: float) -> np.ndarray:
+    array = _float_array(good)
+    array.flat[0] = value
+    return array
+
+
+def _scalar_forms(good: Any) -> list[tuple[str, Any]]:
+    """The valid numpy forms of a real scalar ``good``: they must be accepted."""
+    forms: list[tuple[str, Any]] = [("accept-np.float64", np.float64(good)), ("accept-0d-array", np.array(good))]
+    if float(np.float32(good)) == float(good):
+        forms.append(("accept-np.float32", np.float32(good)))
+    if float(good).is_integer():
+        forms += [("accept-np.int64", np.int64(int(good))), ("accept-0d-int-array", np.array(int(good)))]
+    return forms
+
+
+def _array_cases(arg: Arg) -> list[tuple[str, Any]]:
+    good = _float_array(arg.good)
+    n = good.size
+    cases: list[tuple[str, Any]] = [
+        ("nan", _with_first(good, NAN)),
+        ("minus-inf", _with_first(good, -INF)),
+        ("nan-in-list", _first_set(good, NAN)),
+        ("complex-array", good + 0.5j),
+        ("complex-in-list", _first_set(good, complex(good.flat[0], 1.0))),
+        ("bool-array", np.ones(good.shape, dtype=bool)),
+        ("bool-in-list", _first_set(good, True)),
+        ("numpy-bool-in-list", _first_set(good, np.True_)),
+        ("datetime64", np.full(good.shape, np.datetime64("2024-01-01"))),
+        ("timedelta64", np.full(good.shape, np.timedelta64(1, "s"))),
+        ("object-array", np.full(good.shape, Opaque(), dtype=object)),
+        ("object", Opaque()),
+        ("none-in-list", _first_set(good, None)),
+        ("ragged", [[1.0, 2.0], [3.0]]),
+        ("ragged-deep", [[[1.0], [2.0, 3.0]]]),
+        ("string", "0.5"),
+        ("bytes", b"0.5"),
+        ("strings-nested", [["0.1", "0.2"]]),
+        ("string-in-list", _first_set(good, "x")),
+        ("dict", {"value": 1.0}),
+        ("set", {1.0, 2.0}),
+        ("generator", (float(x) for x in good.ravel())),
+        ("huge-int", _first_set(good, 10**400)),
+        ("decimal", Decimal("0.5")),
+        ("empty", []),
+    ]
+    if not arg.inf_ok:
+        cases.append(("inf", _with_first(good, INF)))
+    if not arg.none_ok:
+        cases.append(("none", None))
+    shapes = arg.wrong_shapes if arg.wrong_shapes is not None else (np.broadcast_to(good, (1, 1, 1, *good.shape)),)
+    cases += [(f"wrong-shape-{i}", np.array(value)) for i, value in enumerate(shapes)]
+    if good.ndim == 0:
+        cases += [("bool", True), ("complex", complex(float(good), 0.5)), *_scalar_forms(float(good))]
+    if arg.kind == "times" and n >= 2:
+        cases += [("decreasing", good[::-1].copy()), ("duplicate", np.concatenate([good[:1], good[:-1]]))]
+        cases += [("single-sample", good[:1].copy())]
+    return cases
+
+
+def _scalar_cases(arg: Arg) -> list[tuple[str, Any]]:
+    good = float(arg.good)
+    cases: list[tuple[str, Any]] = [
+        ("nan", NAN),
+        ("inf", INF),
+        ("minus-inf", -INF),
+        ("numpy-nan", np.float64(NAN)),
+        ("0d-inf", np.array(INF)),
+        ("complex", complex(good, 0.5)),
+        ("complex-real-valued", complex(good, 0.0)),
+        ("numpy-complex", np.complex128(good)),
+        ("0d-complex", np.array(good + 0.5j)),
+        ("bool", True),
+        ("bool-false", False),
+        ("numpy-bool", np.True_),
+        ("0d-bool", np.array(True)),
+        ("string", str(good)),
+        ("numpy-string", np.str_(str(good))),
+        ("bytes", str(good).encode()),
+        ("object", Opaque()),
+        ("list", [good]),
+        ("array-1", np.array([good])),
+        ("array-2x1", np.array([[good]])),
+        ("datetime64", np.datetime64("2024-01-01")),
+        ("timedelta64", np.timedelta64(1, "s")),
+        ("dict", {"value": good}),
+        ("generator", (x for x in [good])),
+        ("decimal", Decimal(str(good))),
+        ("huge-int", 10**400),
+        *_scalar_forms(good),
+        ("accept-fraction", Fraction(good).limit_denominator(10**6) if good != 0 else Fraction(0)),
+    ]
+    if not arg.none_ok:
+        cases.append(("none", None))
+    return cases
+
+
+def _count_cases(arg: Arg) -> list[tuple[str, Any]]:
+    good = int(arg.good)
+    cases: list[tuple[str, Any]] = [
+        ("below-minimum", arg.minimum - 1),
+        ("float", good + 0.5),
+        ("integral-float", float(good)),
+        ("numpy-float", np.float64(good)),
+        ("nan", NAN),
+        ("inf", INF),
+        ("complex", complex(good, 1.0)),
+        ("bool", True),
+        ("numpy-bool", np.True_),
+        ("string", str(good)),
+        ("object", Opaque()),
+        ("list", [good]),
+        ("array-1", np.array([good])),
+        ("timedelta64", np.timedelta64(good, "s")),
+        ("accept-np.int64", np.int64(good)),
+        ("accept-np.int32", np.int32(good)),
+        ("accept-0d-int-array", np.array(good)),
+    ]
+    if not arg.none_ok:
+        cases.append(("none", None))
+    return cases
+
+
+def _choice_cases(arg: Arg) -> list[tuple[str, Any]]:
+    cases: list[tuple[str, Any]] = [
+        ("unknown", "nonsense"),
+        ("empty-string", ""),
+        ("wrong-case", str(arg.good).upper()),
+        ("number", 3),
+        ("bool", True),
+        ("bytes", str(arg.good).encode()),
+        ("list", [arg.good]),
+        ("object", Opaque()),
+        ("accept-numpy-str", np.str_(arg.good)),
+    ]
+    if not arg.none_ok:
+        cases.append(("none", None))
+    return cases
+
+
+def invalid_values(arg: Arg) -> list[tuple[str, Any]]:
+    """(case id, value) of every generated case of ``arg``; ids starting with "accept-" are valid values."""
+    generate = {
+        "array": _array_cases,
+        "times": _array_cases,
+        "scalar": _scalar_cases,
+        "count": _count_cases,
+        "choice": _choice_cases,
+        "object": lambda arg: [],
+    }[arg.kind]
+    cases = generate(arg) + list(arg.extra)
+    return [(case, value) for case, value in cases if case not in arg.skip]
+
+
+# ---- shared valid objects (built once, on first use) --------------------------------------------------------
+
+PLANAR_URDF = """<robot name="planar"><link name="base"/><link name="l1"/><link name="l2"/><link name="hand"/>
+<joint name="shoulder" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="elbow" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/>
+<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="fixed" type="fixed"><parent link="l2"/><child link="hand"/><origin xyz="0.3 0 0"/></joint>
+</robot>"""
+
+
+@cache
+def planar_arm() -> mr.PlanarArm:
+    return mr.PlanarArm([0.35, 0.35])
+
+
+@cache
+def human_arm() -> mr.HumanArm:
+    return mr.HumanArm()
+
+
+@cache
+def urdf_arm() -> mr.UrdfArm:
+    return mr.UrdfArm(PLANAR_URDF, tip="hand")
+
+
+@cache
+def gains() -> mr.Gains:
+    return mr.solve_gains(0.25, 0.5, goal=[0.5, 1.5])
+
+
+@cache
+def law() -> mr.FeedbackLaw:
+    return mr.FeedbackLaw(gains())
+
+
+@cache
+def lag_law() -> mr.FeedbackLaw:
+    return mr.FeedbackLaw(mr.solve_gains(0.25, 0.5, goal=[0.5, 1.5], lag=0.05))
+
+
+@cache
+def controller() -> mr.ReachController:
+    return mr.ReachController([0.0, 1.0], [0.5, 1.5], 0.5, sigma=0.25)
+
+
+@cache
+def motion() -> mr.Motion:
+    return mr.reach([0.0, 1.0], [0.5, 1.5], 0.5, sigma=0.25, rate=100.0)
+
+
+PRESET = Preset(0.1, 0.2, 0.3, velocity_weight=0.05, acceleration_factor=2.0, lag=0.04, settle_fraction=0.25)
+HUMAN_MIDDLE = [0.5, 0.25, 0.0, 1.0, 0.0, 0.0, 0.0]
+HUMAN_POSE = mr.HumanArm().fk_pose(HUMAN_MIDDLE)
+T3 = [0.0, 0.5, 1.0]
+PATH3 = [[0.0, 0.0], [0.5, 0.25], [1.0, 0.0]]
+
+# ---- the table: every public function, with a valid call ---------------------------------------------------
+
+REACH_COMMON = {
+    "start": Arg("array", [0.0, 1.0]),
+    "goal": Arg("array", [0.5, 1.5]),
+    "duration": Arg("scalar", 0.5),
+    "sigma": Arg("array", 0.25, none_ok=True, extra=(("unknown-string", "fast"),)),
+    "weights": Arg("array", [1.0, 1.0, 0.125, 0.125], none_ok=True),
+    "settle": Arg("scalar", 0.25, none_ok=True, extra=(("below-floor", 1e-300), ("negative", -0.25))),
+    "lag": Arg("array", 0.0, none_ok=True),
+    "aim": Arg("choice", "goal"),
+}
+POSITIVE = (("zero", 0.0), ("negative", -1.0))
+
+FUNCTIONS: dict[str, Entry] = {
+    "reach": Entry(
+        mr.reach,
+        {
+            **REACH_COMMON,
+            "duration": Arg("scalar", 0.5, none_ok=True),  # None: the shortest within max_velocity, ...
+            "rate": Arg("scalar", 500.0, extra=POSITIVE),
+            "dtype": Arg("choice", "float64"),
+            "max_velocity": Arg("array", 100.0, none_ok=True, inf_ok=True, extra=POSITIVE),
+            "max_acceleration": Arg("array", [1e4, 1e4], none_ok=True, inf_ok=True),
+            "preset": Arg(
+                "object",
+                None,
+                none_ok=True,
+                match="preset|name_or_path",
+                extra=(("number", 3), ("object", Opaque()), ("unknown-name", "robot"), ("list", ["human"])),
+            ),
+            "arm": Arg("object", None, none_ok=True, extra=(("number", 3), ("string", "human"), ("object", Opaque()))),
+        },
+    ),
+    "reach[lag]": Entry(
+        mr.reach,
+        {
+            "start": Arg("array", [0.0, 1.0]),
+            "goal": Arg("array", [0.5, 1.5]),
+            "duration": Arg("scalar", 0.5, none_ok=True),
+            "sigma": Arg("array", [0.25, 0.25], none_ok=True),
+            "lag": Arg(
+                "array", 0.0625, extra=(("negative", -0.0625), ("too-short", 1e-9)), match="lag|max_jerk needs lag"
+            ),
+            "max_jerk": Arg("array", 1e9, none_ok=True, inf_ok=True, extra=POSITIVE),
+        },
+    ),
+    "reach[arm]": Entry(
+        mr.reach,
+        {
+            "start": Arg("array", [0.0, 1.0]),
+            "goal": Arg("array", [0.25, 1.5], none_ok=True),
+            "duration": Arg("scalar", 0.5),
+            "arm": Arg("object", planar_arm),
+            "sigma": Arg("object", "auto", extra=(("unknown-string", "Auto"), ("none-with-list", [None, 0.2]))),
+        },
+    ),
+    "reach[goal_hand]": Entry(
+        mr.reach,
+        {
+            "start": Arg("array", [0.0, 1.0]),
+            "goal_hand": Arg(
+                "array", [0.25, 0.5], match="goal_hand|goal is required", extra=(("3-d", [0.25, 0.5, 0.0]),)
+            ),
+            "duration": Arg("scalar", 0.5),
+            "arm": Arg("object", planar_arm),
+        },
+    ),
+    "solve_gains": Entry(
+        mr.solve_gains,
+        {
+            "sigma": Arg("array", [0.25, 0.5], extra=(("zero", 0.0),)),
+            "duration": Arg("scalar", 0.5, extra=POSITIVE),
+            "goal": Arg("array", [0.5, 1.5]),
+            "weights": Arg("array", [1.0, 1.0, 0.125, 0.125], none_ok=True),
+            "n_intervals": Arg("count", 200, none_ok=True, minimum=1),
+            "lag": Arg("array", 0.0),
+        },
+    ),
+    "FeedbackLaw": Entry(
+        mr.FeedbackLaw,
+        {"gains": Arg("object", gains, extra=(("none", None), ("dict", {"t": [0.0, 1.0]}), ("law", law)))},
+    ),
+    "FeedbackLaw.__call__": Entry(
+        lambda **kw: law()(**kw),
+        {
+            "t": Arg("scalar", 0.25, extra=(("negative", -0.25), ("after-t_f", 1.0))),
+            "q": Arg("array", [0.0, 1.0]),
+            "qd": Arg("array", [0.0, 0.0]),
+        },
+    ),
+    "FeedbackLaw.__call__[lag]": Entry(
+        lambda **kw: lag_law()(**kw),
+        {
+            "t": Arg("scalar", 0.25),
+            "q": Arg("array", [0.0, 1.0]),
+            "qd": Arg("array", [0.0, 0.0]),
+            "qdd": Arg("array", [0.0, 0.0]),
+        },
+    ),
+    "FeedbackLaw.feedback": Entry(
+        lambda **kw: law().feedback(**kw),
+        {
+            "t": Arg(
+                "array",
+                [0.0, 0.25, 0.5],
+                extra=(("after-t_f", [0.0, 1.0]), *_scalar_forms(0.25), ("accept-list", [0.25]), ("after-t_f-0d", 1.0)),
+            )
+        },
+    ),
+    "FeedbackLaw.position_gain": Entry(
+        lambda **kw: law().position_gain(**kw), {"t": Arg("array", [0.25, 0.5], extra=_scalar_forms(0.25))}
+    ),
+    "ReachController": Entry(mr.ReachController, {k: v for k, v in REACH_COMMON.items() if k != "sigma"}),
+    "ReachController.__call__": Entry(
+        lambda **kw: controller()(**kw),
+        {"t": Arg("scalar", 0.25), "q": Arg("array", [0.0, 1.0]), "qd": Arg("array", [0.0, 0.0])},
+    ),
+    "simulate": Entry(
+        mr.simulate,
+        {
+            "start": Arg("array", [0.0, 1.0]),
+            "goal": Arg("array", [0.5, 1.5]),
+            "duration": Arg("scalar", 0.5),
+            "sigma": Arg("array", 0.25),
+            "n_samples": Arg("count", 2, minimum=1),
+            "seed": Arg("count", 1, none_ok=True, skip=("below-minimum",)),
+            "dt": Arg("scalar", 0.0625, extra=POSITIVE),
+            "weights": Arg("array", [1.0, 1.0, 0.125, 0.125], none_ok=True),
+            "save_every": Arg("count", 2, none_ok=True, minimum=1),
+            "progress": Arg("object", False, extra=(("string", "yes"), ("number", 1), ("none", None))),
+            "lag": Arg("array", 0.0),
+        },
+    ),
+    "state_moments": Entry(
+        mr.state_moments,
+        {
+            "start": Arg("array", [0.0]),
+            "goal": Arg("array", [0.5]),
+            "duration": Arg("scalar", 0.5),
+            "sigma": Arg("array", 0.25),
+            "weights": Arg("array", [1.0, 0.125], none_ok=True),
+            "times": Arg(
+                "times", [0.0, 0.25, 0.5], none_ok=True, extra=(("outside", [0.0, 1.0]),), skip=("single-sample",)
+            ),
+            "lag": Arg("array", 0.0),
+        },
+    ),
+    "endpoint_moments": Entry(
+        mr.endpoint_moments,
+        {
+            "start": Arg("array", [0.0]),
+            "goal": Arg("array", [0.5]),
+            "duration": Arg("scalar", 0.5),
+            "sigma": Arg("array", 0.25),
+            "weights": Arg("array", [1.0, 0.125], none_ok=True),
+            "lag": Arg("array", 0.0),
+        },
+    ),
+    "default_weights": Entry(mr.default_weights, {"n_joints": Arg("count", 2, minimum=1)}),
+    "metrics.path_area": Entry(metrics.path_area, {"path": Arg("array", PATH3)}),
+    "metrics.max_deviation_ratio": Entry(metrics.max_deviation_ratio, {"path": Arg("array", PATH3)}),
+    "metrics.speed": Entry(metrics.speed, {"t": Arg("times", T3), "path": Arg("array", PATH3)}),
+    "metrics.peak_time_ratio": Entry(
+        metrics.peak_time_ratio,
+        {
+            "t": Arg("times", T3),
+            "speed_profile": Arg("array", [0.0, 1.0, 0.0]),
+            "duration": Arg("scalar", 1.0, none_ok=True, extra=POSITIVE),
+        },
+    ),
+    "metrics.peak_to_mean_speed": Entry(
+        metrics.peak_to_mean_speed, {"t": Arg("times", T3), "speed_profile": Arg("array", [0.0, 1.0, 0.0])}
+    ),
+    "metrics.path_metrics": Entry(
+        metrics.path_metrics,
+        {"t": Arg("times", T3), "path": Arg("array", PATH3), "duration": Arg("scalar", 1.0, none_ok=True)},
+    ),
+    "metrics.fitts_fit": Entry(
+        metrics.fitts_fit,
+        {
+            "durations": Arg("array", [0.5, 0.625, 0.75], extra=(("two", [0.5, 0.625]), ("zero", [0.0, 0.5, 0.75]))),
+            "amplitudes": Arg("array", 0.25, extra=(("zero", 0.0),)),
+            "widths": Arg(
+                "array",
+                [0.125, 0.0625, 0.03125],
+                extra=(("equal-widths", [0.0625, 0.0625, 0.0625]), ("negative", [0.125, -0.0625, 0.03125])),
+                match="widths",
+            ),
+        },
+    ),
+    "PlanarArm": Entry(
+        mr.PlanarArm,
+        {
+            "lengths": Arg("array", [0.35, 0.35], extra=(("zero", [0.35, 0.0]),)),
+            "limits": Arg("array", [[-3.0, 3.0], [-3.0, 3.0]], none_ok=True, inf_ok=True, skip=("minus-inf",)),
+        },
+    ),
+    "PlanarArm.fk": Entry(
+        lambda **kw: planar_arm().fk(**kw), {"q": Arg("array", [0.0, 1.0], wrong_shapes=([0.0, 1.0, 2.0], 0.0))}
+    ),
+    "PlanarArm.jacobian": Entry(
+        lambda **kw: planar_arm().jacobian(**kw), {"q": Arg("array", [0.0, 1.0], wrong_shapes=([0.0], 0.0))}
+    ),
+    "HumanArm": Entry(
+        mr.HumanArm,
+        {
+            "upper_arm": Arg("scalar", 0.25, extra=POSITIVE),
+            "forearm": Arg("scalar", 0.25),
+            "hand": Arg("scalar", 0.125),
+            "side": Arg("choice", "right"),
+            "limits": Arg("array", np.tile([-3.0, 3.0], (7, 1)), none_ok=True, inf_ok=True, skip=("minus-inf",)),
+        },
+    ),
+    "HumanArm.from_height": Entry(
+        mr.HumanArm.from_height, {"height": Arg("scalar", 1.75, extra=POSITIVE), "side": Arg("choice", "left")}
+    ),
+    "HumanArm.fk": Entry(
+        lambda **kw: human_arm().fk(**kw), {"q": Arg("array", HUMAN_MIDDLE, wrong_shapes=(np.zeros(6), 0.0))}
+    ),
+    "HumanArm.fk_pose": Entry(
+        lambda **kw: human_arm().fk_pose(**kw), {"q": Arg("array", HUMAN_MIDDLE, wrong_shapes=(np.zeros((2, 8)),))}
+    ),
+    "HumanArm.jacobian": Entry(
+        lambda **kw: human_arm().jacobian(**kw), {"q": Arg("array", HUMAN_MIDDLE, wrong_shapes=(np.zeros(8),))}
+    ),
+    "UrdfArm": Entry(
+        mr.UrdfArm,
+        {
+            "urdf": Arg(
+                "object",
+                PLANAR_URDF,
+                extra=(("none", None), ("number", 3), ("object", Opaque()), ("not-xml-or-file", "no such file")),
+            ),
+            "tip": Arg("object", "hand", extra=(("unknown", "nose"), ("number", 3), ("none", None))),
+            "tip_offset": Arg("array", [0.0, 0.0, 0.125], none_ok=True),
+            "max_acceleration": Arg("array", 10.0, none_ok=True, inf_ok=True, extra=POSITIVE),
+            "max_jerk": Arg("array", [100.0, 100.0], none_ok=True, inf_ok=True),
+        },
+    ),
+    "UrdfArm.fk": Entry(
+        lambda **kw: urdf_arm().fk(**kw), {"q": Arg("array", [0.0, 1.0], wrong_shapes=(np.zeros(3), 0.0))}
+    ),
+    "load_arm": Entry(mr.load_arm, {"name": Arg("choice", "human")}),
+    "arms.load_panda": Entry(
+        load_panda, {"tip": Arg("object", "panda_hand_tcp", extra=(("number", 3), ("none", None), ("unknown", "nose")))}
+    ),
+    "arms.load_human_right_arm": Entry(
+        load_human_right_arm, {"tip_offset": Arg("array", [0.0, -0.125, 0.0], none_ok=True)}
+    ),
+    "limit_violations": Entry(
+        mr.limit_violations,
+        {
+            "arm": Arg("object", planar_arm, extra=(("none", None), ("number", 3), ("object", Opaque()))),
+            "q_path": Arg("array", [[0.0, 1.0], [0.5, 1.5]], wrong_shapes=([0.0, 1.0], np.zeros((2, 3)))),
+            "tolerance": Arg("scalar", 0.0, extra=(("negative", -1.0),)),
+        },
+    ),
+    "require_within_limits": Entry(
+        require_within_limits,
+        {
+            "arm": Arg("object", planar_arm),
+            "name": Arg("object", "q"),
+            "q": Arg("array", [0.0, 1.0], wrong_shapes=(np.zeros(3),)),
+            "tolerance": Arg("scalar", 0.0),
+        },
+    ),
+    "solve_ik": Entry(
+        mr.solve_ik,
+        {
+            "arm": Arg("object", planar_arm, extra=(("none", None), ("object", Opaque()))),
+            "target_position": Arg("array", [0.25, 0.5]),
+            "q_start": Arg("array", [0.0, 1.0]),
+            "target_orientation": Arg("object", None, none_ok=True, extra=(("on-a-planar-arm", np.eye(3)),)),
+            "tolerance": Arg("scalar", 1e-6, extra=POSITIVE),
+            "orientation_weight": Arg("scalar", 0.125),
+            "max_iterations": Arg("count", 100, minimum=1),
+            "restarts": Arg("count", 2, minimum=0),
+        },
+    ),
+    "solve_ik[orientation]": Entry(
+        mr.solve_ik,
+        {
+            "arm": Arg("object", human_arm),
+            "target_position": Arg("array", HUMAN_POSE[:3, 3]),
+            "q_start": Arg("array", HUMAN_MIDDLE),
+            "target_orientation": Arg(
+                "array", HUMAN_POSE[:3, :3], none_ok=True, extra=(("not-a-rotation", 2.0 * np.eye(3)),)
+            ),
+            "restarts": Arg("count", 0, minimum=0),
+        },
+    ),
+    "load_preset": Entry(
+        mr.load_preset,
+        {
+            "name_or_path": Arg(
+                "object",
+                "human",
+                match=r"name_or_path|/",
+                extra=(
+                    ("none", None),
+                    ("number", 3),
+                    ("bytes", b"human"),
+                    ("list", ["human"]),
+                    ("object", Opaque()),
+                    ("unknown-name", "robot"),
+                    ("empty-string", ""),
+                    ("nul-byte", "pre\x00set.json"),
+                    ("name-too-long", "p" * 5000 + ".json"),
+                    ("folder", "/"),
+                ),
+            )
+        },
+    ),
+    "Preset": Entry(
+        Preset,
+        {
+            "shoulder_sigma": Arg("scalar", 0.125, extra=POSITIVE),
+            "elbow_sigma": Arg("scalar", 0.25),
+            "distal_sigma": Arg("scalar", 0.375),
+            "velocity_weight": Arg("scalar", 0.0625, extra=POSITIVE),
+            "acceleration_factor": Arg("scalar", 2.0),
+            "lag": Arg("scalar", 0.0625, extra=(("negative", -0.0625),)),
+            "settle_fraction": Arg("scalar", 0.25, extra=(("one", 1.0), ("below-floor", 1e-12), ("negative", -0.25))),
+            "provenance": Arg("object", {}, extra=(("list", [1]), ("string", "x"))),
+        },
+    ),
+    "Preset.reach_arguments": Entry(
+        PRESET.reach_arguments,
+        {"n_joints": Arg("count", 7, minimum=2), "duration": Arg("scalar", 0.75, extra=POSITIVE)},
+    ),
+    "Preset.reach_arguments[groups]": Entry(
+        PRESET.reach_arguments,
+        {
+            "n_joints": Arg("count", 4, minimum=2),
+            "duration": Arg("scalar", 0.75),
+            "shoulder_joints": Arg(
+                "object", (0, 1), extra=(("string", "01"), ("float", (0.5, 1)), ("out-of-range", (0, 9)), ("number", 3))
+            ),
+            "elbow_joint": Arg(
+                "count",
+                2,
+                extra=(("taken", 0), ("out-of-range", 9)),
+                match=r"elbow_joint|shoulder_joints .*and elbow_joint",
+            ),
+        },
+    ),
+    "Preset.weights": Entry(PRESET.weights, {"n_joints": Arg("count", 7, minimum=1)}),
+    "Preset.reach_kwargs": Entry(
+        PRESET.reach_kwargs,
+        {
+            "arm": Arg("object", 7, extra=(("string", "seven"), ("none", None), ("bool", True))),
+            "total_duration": Arg("scalar", 1.0, extra=POSITIVE),
+        },
+    ),
+    "preset_from_dict": Entry(
+        preset_from_dict,
+        {
+            "data": Arg(
+                "object",
+                PRESET.as_dict(),
+                match="preset",
+                extra=(
+                    ("list", [1, 2]),
+                    ("string", "x"),
+                    ("none", None),
+                    ("number", 3),
+                    ("non-string-key", {**PRESET.as_dict(), 1: 2}),
+                    ("bool-field", {**PRESET.as_dict(), "lag": True}),
+                    ("string-field", {**PRESET.as_dict(), "velocity_weight": "0.1"}),
+                    ("nan-field", {**PRESET.as_dict(), "lag": NAN}),
+                    ("null-field", {**PRESET.as_dict(), "settle_fraction": None}),
+                    ("list-field", {**PRESET.as_dict(), "lag": [0.1]}),
+                    ("sigma-not-object", {**PRESET.as_dict(), "sigma": [0.1, 0.2, 0.3]}),
+                    ("bool-version", {**PRESET.as_dict(), "format_version": True}),
+                    ("provenance-list", {**PRESET.as_dict(), "provenance": [1]}),
+                ),
+            )
+        },
+    ),
+    "Preset.save": Entry(
+        PRESET.save,
+        {
+            "path": Arg(
+                "object",
+                "TMP/saved.json",
+                extra=(("none", None), ("number", 3), ("bytes", b"p.json"), ("nul-byte", "p\x00.json"), ("empty", "")),
+            )
+        },
+    ),
+    "sigma.use_table": Entry(
+        sigma_tables.use_table,
+        {
+            "table": Arg(
+                "object",
+                None,
+                none_ok=True,
+                extra=(("number", 3), ("object", Opaque()), ("bytes", b"t.json"), ("folder", "/"), ("list", [1])),
+            )
+        },
+    ),
+    "sigma.planar": Entry(
+        sigma_tables.planar,
+        {
+            "q_start": Arg("array", [0.0, 1.5]),
+            "q_goal": Arg("array", [0.25, 1.25]),
+            "out_of_range": Arg("choice", "ignore"),
+        },
+    ),
+    "sigma.spatial": Entry(
+        sigma_tables.spatial,
+        {
+            "arm": Arg("object", human_arm, extra=(("none", None), ("object", Opaque()), ("planar", planar_arm))),
+            "q_start": Arg("array", HUMAN_MIDDLE),
+            "q_goal": Arg("array", [0.75, 0.25, 0.0, 1.25, 0.0, 0.0, 0.0]),
+            "rotation": Arg("choice", "link"),
+            "out_of_range": Arg("choice", "ignore"),
+        },
+    ),
+    "sigma.for_arm": Entry(
+        sigma_tables.for_arm,
+        {
+            "arm": Arg("object", planar_arm, extra=(("none", None), ("object", Opaque()))),
+            "start": Arg("array", [0.0, 1.5]),
+            "goal": Arg("array", [0.25, 1.25]),
+        },
+    ),
+    "export.to_dict": Entry(
+        export.to_dict, {"motion": Arg("object", motion, extra=(("none", None), ("dict", {"t": [0.0]})))}
+    ),
+    "export.to_joint_trajectory": Entry(
+        export.to_joint_trajectory, {"motion": Arg("object", motion, extra=(("none", None), ("object", Opaque())))}
+    ),
+    "export.write_motion": Entry(
+        export.write_motion,
+        {
+            "motion": Arg("object", motion, extra=(("none", None), ("object", Opaque()))),
+            "path": Arg("object", "TMP/motion.json", extra=(("none", None), ("number", 3), ("nul-byte", "m\x00.json"))),
+            "fmt": Arg("choice", "json", none_ok=True),
+        },
+    ),
+}
+
+_URDF_LIMIT_GAPS = (
+    "complex-array", "complex-in-list", "bool-array", "bool-in-list", "numpy-bool-in-list", "datetime64",
+    "timedelta64", "object-array", "object", "ragged", "ragged-deep", "string", "bytes", "strings-nested",
+    "string-in-list", "dict", "set", "generator", "huge-int", "decimal", "empty", "wrong-shape-0",
+)  # fmt: skip
+_ARM_LIMIT_GAPS = (
+    "complex-array", "complex-in-list", "bool-in-list", "numpy-bool-in-list", "object-array", "object", "ragged",
+    "ragged-deep", "string-in-list", "dict", "set", "generator", "huge-int",
+)  # fmt: skip
+_COUNT_GAPS = ("timedelta64", "accept-0d-int-array")
+_NOISE = "noise.py: take n_samples, seed and save_every through mvreach._checks.count"
+_IK_COUNT = "arms/ik.py: _count -> mvreach._checks.count (refuses timedelta64, takes 0-d integer arrays)"
+_HAS_ARM = "arms/base.py check_joint_positions: _checks.has_attributes('arm', arm, ('n_joints', 'limits'), 'an Arm')"
+_FOR_ARM = "sigma.py for_arm: check arm, start and goal under their own names (now: q_start, q_goal, sigma='auto')"
+_EXPORT = "export.py: TypeError naming motion unless it is a Motion; path through mvreach._checks.file_path"
+
+#: (function, argument) -> (the change it needs, in a file the author of this test does not own; the cases it
+#: fails, None for every case but the accepted values).
+KNOWN_GAPS: dict[tuple[str, str], tuple[str, tuple[str, ...] | None]] = {
+    ("simulate", "n_samples"): (_NOISE, _COUNT_GAPS),
+    ("simulate", "seed"): (_NOISE, _COUNT_GAPS),
+    ("simulate", "save_every"): (_NOISE, _COUNT_GAPS),
+    ("simulate", "progress"): ("noise.py: progress = mvreach._checks.flag('progress', progress)", None),
+    ("PlanarArm", "limits"): ("arms/planar.py: as_float_array('limits', limits, allow_inf=True)", _ARM_LIMIT_GAPS),
+    ("HumanArm", "limits"): ("arms/human.py: as_float_array('limits', limits, allow_inf=True)", _ARM_LIMIT_GAPS),
+    ("UrdfArm", "max_acceleration"): (
+        "arms/urdf.py: mvreach._checks.positive_limits(name, value, n_joints)",
+        (*_URDF_LIMIT_GAPS, "bool", "complex"),
+    ),
+    ("UrdfArm", "max_jerk"): ("arms/urdf.py: mvreach._checks.positive_limits(name, value, n_joints)", _URDF_LIMIT_GAPS),
+    ("limit_violations", "arm"): (_HAS_ARM, None),
+    ("solve_ik", "arm"): (_HAS_ARM, None),
+    ("require_within_limits", "tolerance"): (
+        "arms/ik.py require_within_limits: positive_scalar('tolerance', tolerance, allow_zero=True)",
+        None,
+    ),
+    ("solve_ik", "max_iterations"): (_IK_COUNT, _COUNT_GAPS),
+    ("solve_ik", "restarts"): (_IK_COUNT, _COUNT_GAPS),
+    ("solve_ik[orientation]", "restarts"): (_IK_COUNT, _COUNT_GAPS),
+    ("sigma.for_arm", "arm"): (_FOR_ARM, None),
+    ("sigma.for_arm", "start"): (_FOR_ARM, None),
+    ("sigma.for_arm", "goal"): (_FOR_ARM, None),
+    ("sigma.use_table", "table"): ("sigma.py use_table: a SigmaTable or mvreach._checks.file_path('table', ...)", None),
+    ("export.to_dict", "motion"): (_EXPORT, None),
+    ("export.to_joint_trajectory", "motion"): (_EXPORT, None),
+    ("export.write_motion", "motion"): (_EXPORT, None),
+    ("export.write_motion", "path"): (_EXPORT, None),
+}
+
+
+def _gap_reason(function: str, argument: str, case: str) -> str | None:
+    reason, cases = KNOWN_GAPS.get((function, argument), (None, ()))
+    if cases is None:
+        return None if case.startswith("accept-") else reason
+    return reason if case in cases else None
+
+
+def _cases() -> list[Any]:
+    params = []
+    for function, entry in FUNCTIONS.items():
+        for argument, arg in entry.args.items():
+            for case, value in invalid_values(arg):
+                reason = _gap_reason(function, argument, case)
+                marks = [] if reason is None else [pytest.mark.xfail(strict=True, reason=reason)]
+                case_id = f"{function}-{argument}-{case}"
+                params.append(pytest.param(function, argument, case, value, id=case_id, marks=marks))
+    return params
+
+
+CASES = _cases()
+
+
+def _good_kwargs(entry: Entry, tmp_path: Any) -> dict[str, Any]:
+    return {name: _resolve(arg.good, tmp_path) for name, arg in entry.args.items()}
+
+
+def _resolve(value: Any, tmp_path: Any) -> Any:
+    """Shared objects are built on first use (their factories are cached); paths go to ``tmp_path``."""
+    if hasattr(value, "cache_info"):
+        return value()
+    if isinstance(value, str) and value.startswith("TMP/"):
+        return str(tmp_path / value.removeprefix("TMP/"))
+    return value
+
+
+@pytest.fixture(scope="module")
+def workdir(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    """One folder for the files the cases write (a tmp_path per case would cost more than the case)."""
+    return tmp_path_factory.mktemp("bad_inputs")
+
+
+def test_the_table_generates_enough_cases() -> None:
+    assert len(CASES) > 1000, len(CASES)
+
+
+@pytest.mark.parametrize("function", list(FUNCTIONS))
+def test_valid_call_runs(function: str, workdir: Any) -> None:
+    """The base call of every row is valid: each case fails only because of the argument it changes."""
+    entry = FUNCTIONS[function]
+    entry.call(**_good_kwargs(entry, workdir))
+
+
+@pytest.mark.filterwarnings("ignore::mvreach.sigma.SigmaRangeWarning")
+@pytest.mark.parametrize(("function", "argument", "case", "value"), CASES)
+def test_bad_input(function: str, argument: str, case: str, value: Any, workdir: Any) -> None:
+    entry = FUNCTIONS[function]
+    arg = entry.args[argument]
+    kwargs = _good_kwargs(entry, workdir)
+    kwargs[argument] = _resolve(value, workdir)
+    if case.startswith("accept-"):
+        entry.call(**kwargs)
+        return
+    with pytest.raises((ValueError, TypeError)) as caught:
+        entry.call(**kwargs)
+    message = str(caught.value)
+    pattern = arg.match if arg.match is not None else re.escape(argument)
+    assert re.match(rf"({pattern})\b", message), f"message does not start with {argument!r}: {message!r}"
+    assert type(caught.value) in (ValueError, TypeError), f"a subclass {type(caught.value).__name__}: {message!r}"
+
+
+# ---- regression tests of the fixes, one by one ---------------------------------------------------------------
+
+
+@pytest.mark.parametrize("settle", [1e-300, 1e-20, 1e-12, 0.49e-6])
+def test_tiny_settle_is_refused_naming_the_floor(settle: float) -> None:
+    """A settle below 1e-6 x duration used to end 'at rest' by rounding (t_f + settle == t_f) or crash."""
+    with pytest.raises(ValueError, match=r"^settle must be 0 or at least 1e-06 x duration = 5e-07 s"):
+        mr.reach([0.0, 1.0], [0.5, 1.5], 0.5, sigma=0.25, settle=settle)
+    with pytest.raises(ValueError, match=r"^settle must be 0 or at least"):
+        mr.ReachController([0.0, 1.0], [0.5, 1.5], 0.5, sigma=0.25, settle=settle)
+
+
+def test_settle_at_the_floor_ends_at_rest_after_t_f() -> None:
+    duration = 0.5
+    motion = mr.reach([0.0, 1.0], [0.5, 1.5], duration, sigma=0.25, settle=MIN_SETTLE_RATIO * duration)
+    assert motion.t[-1] > duration and motion.t[-2] == duration  # the settling phase is a real interval
+    assert np.abs(motion.q[-1] - [0.5, 1.5]).max() < 1e-12
+    assert np.abs(motion.qd[-1]).max() < 1e-9 * np.abs(motion.qd[-2]).max()
+    assert np.isfinite(motion.qddd).all()
+    assert mr.reach([0.0], [0.5], duration, sigma=0.25, settle=0.0).t[-1] == duration  # 0 stays valid
+
+
+def test_preset_settle_fraction_has_the_same_floor() -> None:
+    with pytest.raises(ValueError, match=r"^settle_fraction must be 0 or at least 1e-06"):
+        Preset(0.1, 0.2, 0.3, velocity_weight=0.05, settle_fraction=1e-9)
+    assert Preset(0.1, 0.2, 0.3, velocity_weight=0.05, settle_fraction=0.0).settle_fraction == 0.0
+
+
+@pytest.mark.parametrize(
+    "t", [[0.0, 0.5, 0.25], [0.0, 0.5, 0.5], [1.0, 0.5, 0.0], [0.0, 0.0, 1.0]], ids=["back", "dup", "rev", "dup0"]
+)
+def test_metrics_refuse_times_that_do_not_increase(t: list[float]) -> None:
+    profile = [0.0, 1.0, 0.0]
+    for call in (
+        lambda: metrics.peak_time_ratio(t, profile),
+        lambda: metrics.peak_to_mean_speed(t, profile),
+        lambda: metrics.speed(t, PATH3),
+        lambda: metrics.path_metrics(t, PATH3),
+    ):
+        with pytest.raises(ValueError, match=r"^t must be strictly increasing, got t\[\d\] = "):
+            call()
+
+
+@pytest.mark.parametrize(
+    ("amplitudes", "widths"),
+    [(0.25, [0.0625] * 3), ([0.25, 0.5, 1.0], [0.0625, 0.125, 0.25]), (1.0, [0.1, 0.1 * (1 + 1e-13), 0.1])],
+    ids=["equal-widths", "same-ratio", "equal-to-rounding"],
+)
+def test_fitts_fit_refuses_one_index_of_difficulty(amplitudes: Any, widths: list[float]) -> None:
+    with pytest.raises(ValueError, match=r"^widths and amplitudes must give at least two different indices"):
+        metrics.fitts_fit([0.5, 0.625, 0.75], amplitudes, widths)
+
+
+def test_fitts_fit_still_fits_close_indices() -> None:
+    widths = np.array([0.1, 0.1 * (1 - 1e-6), 0.1 * (1 - 2e-6)])
+    difficulty = np.log2(2 * 0.3 / widths)
+    fit = metrics.fitts_fit(0.2 + 0.15 * difficulty, 0.3, widths)
+    assert fit.slope == pytest.approx(0.15, rel=1e-4)
+
+
+@pytest.mark.parametrize(
+    ("value", "error", "message"),
+    [
+        ([0.25, 0.5j], TypeError, "complex numbers"),
+        (np.array([0.25, 0.5]) + 0j, TypeError, "complex numbers"),
+        (True, TypeError, "bool"),
+        ([0.25, True], TypeError, "bool"),
+        (np.array([np.datetime64("2024-01-01")] * 2), TypeError, "datetime64"),
+        (np.array([1, 2], dtype="timedelta64[s]"), TypeError, "timedelta64"),
+        (np.array([Opaque(), Opaque()]), TypeError, "Opaque"),
+        ([[0.25], [0.5, 0.5]], ValueError, "ragged"),
+        ([["0.25", "0.5"]], TypeError, "strings"),
+        ({"sigma": 0.25}, TypeError, "dict"),
+        ((s for s in [0.25, 0.5]), TypeError, "generator"),
+    ],
+)
+def test_sigma_of_reach_refuses_what_numpy_would_convert_or_choke_on(value: Any, error: type, message: str) -> None:
+    with pytest.raises(error, match=rf"^sigma must .*{message}"):
+        mr.reach([0.0, 1.0], [0.5, 1.5], 0.5, sigma=value)
+
+
+@pytest.mark.parametrize(
+    "duration", [np.float64(0.5), np.array(0.5), np.float32(0.5), Fraction(1, 2)], ids=lambda v: type(v).__name__
+)
+def test_0d_numpy_scalars_are_accepted_and_give_the_same_motion(duration: Any) -> None:
+    reference = mr.reach([0.0, 1.0], [0.5, 1.5], 0.5, sigma=0.25, settle=0.25)
+    motion = mr.reach([0.0, 1.0], [0.5, 1.5], duration, sigma=np.array(0.25), settle=np.array(0.25))
+    np.testing.assert_array_equal(motion.q, reference.q)
+    assert type(motion.duration) is float
+
+
+def test_load_preset_names_the_file_for_files_that_are_no_preset(workdir: Any) -> None:
+    for name, content in [("list.json", b"[1, 2]"), ("binary.json", b"\xff\xfe\x00"), ("deep.json", b"[" * 100000)]:
+        path = workdir / name
+        path.write_bytes(content)
+        with pytest.raises(ValueError, match=rf"^{re.escape(str(path))}: "):
+            mr.load_preset(path)
+        with pytest.raises(ValueError, match=rf"^{re.escape(str(path))}: "):
+            mr.reach([0.0] * 7, [0.5] * 7, 0.5, preset=path)
+
+
+def test_load_preset_takes_any_path_like(workdir: Any) -> None:
+    class PathLike:
+        def __fspath__(self) -> str:
+            return str(workdir / "preset.json")
+
+    PRESET.save(workdir / "preset.json")
+    assert mr.load_preset(PathLike()) == PRESET
+
+
+# ---- fuzz: as_float_array on random nested lists ------------------------------------------------------------
+
+ELEMENTS = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.integers(-(10**6), 10**6),
+    st.booleans(),
+    st.complex_numbers(allow_nan=False, allow_infinity=False, max_magnitude=10.0),
+    st.none(),
+    st.text(max_size=3),
+)
+
+
+def _rectangular(value: Any) -> bool:
+    if not isinstance(value, list):
+        return True
+    if not value:
+        return True
+    lengths = {len(item) if isinstance(item, list) else -1 for item in value}
+    return len(lengths) == 1 and all(_rectangular(item) for item in value)
+
+
+def _flat(value: Any) -> list[Any]:
+    return [x for item in value for x in _flat(item)] if isinstance(value, list) else [value]
+
+
+def _numeric(element: Any) -> bool:
+    return isinstance(element, int | float) and not isinstance(element, bool) and math.isfinite(element)
+
+
+@pytest.mark.fuzz
+@settings(max_examples=budget(300, 20000))
+@given(st.recursive(ELEMENTS, lambda inner: st.lists(inner, max_size=4), max_leaves=12))
+def test_as_float_array_converts_exactly_the_real_finite_rectangular_inputs(value: Any) -> None:
+    valid = _rectangular(value) and all(_numeric(x) for x in _flat(value))
+    if valid:
+        np.testing.assert_array_equal(as_float_array("x", value), np.array(value, dtype=float))
+    else:
+        with pytest.raises((ValueError, TypeError), match=r"^x must "):
+            as_float_array("x", value)
