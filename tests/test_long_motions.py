@@ -89,3 +89,13 @@ def test_an_output_beyond_the_memory_bound_is_refused_before_allocating(duration
     """--rate 1e9 and --duration 1e6 ended in MemoryError (and 1e308 in OverflowError) from numpy."""
     with pytest.raises(ValueError, match=r"samples per joint: .* GiB, more than the 8 GiB a call may allocate"):
         mr.reach([0.0], [1.0], duration, sigma=0.2, rate=rate, settle=0.3)
+
+
+def test_solve_gains_refuses_stiff_weights_and_oversized_grids_before_allocating():
+    """A weight ratio of 1e12 grew to 17 GB before a MemoryError; t_f / sigma = 1e5 needs 1e7 grid intervals."""
+    with pytest.raises(ValueError, match=r"weights: joint 0 .*P0 = sigma\^2 a / b = 4e\+10"):
+        mr.solve_gains([0.2], 0.8, [1.0], weights=[1e12, 1.0])
+    with pytest.raises(ValueError, match=r"needs 10,000,000 grid intervals .* n_intervals for a coarser grid"):
+        mr.solve_gains([0.8e-5], 0.8, [1.0])
+    coarse = mr.solve_gains([0.8e-5], 0.8, [1.0], n_intervals=1000)  # asked for explicitly: allowed
+    assert coarse.t.shape == (1001,)

@@ -17,12 +17,14 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, positive_per_joint, positive_scalar
 from mvreach.gain_tables import fill_lagged, fill_paper
-from mvreach.profile import LAG_STATES, lag_tau_step, tau_step
+from mvreach.profile import LAG_STATES, check_p0, lag_tau_step, tau_step
 from mvreach.universal import LAGGED, PAPER, integrate_curves
 from mvreach.weights import check_lag, check_lag_ratio, check_weights
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
+#: Most grid values (intervals x joints) per gain table: the tables take about 160 bytes per value.
+MAX_GRID_VALUES = 2_000_000
 
 
 #: The arrays of :class:`Gains` computed on first access (all at once, from one table function).
@@ -254,6 +256,7 @@ def solve_gains(
     if lagged and (vbar != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
+    check_p0(_dimensionless_weights(s, d, lagged)[0], s, d)
     curves = _banked_curves(s, d, lags)
     if n_intervals is None:
         if curves is not None:  # the banked curves were integrated with the accurate step
@@ -264,6 +267,13 @@ def solve_gains(
         intervals = max(MIN_INTERVALS, math.ceil(t_f / float((s * steps).min())))
     else:
         intervals = count("n_intervals", n_intervals, minimum=1)
+    if intervals * n > MAX_GRID_VALUES:
+        raise ValueError(
+            f"duration / sigma = {t_f / s.min():.3g} needs {intervals:,} grid intervals for accurate gains, "
+            f"{intervals * n:,} values per table for {n} joint(s), more than {MAX_GRID_VALUES:,} (about "
+            f"{MAX_GRID_VALUES * 160 / 2**30:.2g} GiB of gain tables); use a shorter duration, a larger sigma, or "
+            "n_intervals for a coarser grid"
+        )
     t: FloatArray = np.arange(intervals + 1, dtype=np.float64) * (t_f / intervals)  # linspace, cheaper
     t[-1] = t_f
     if curves is None:  # not bankable (extreme weights or lags): integrate the same curves on this grid
