@@ -451,9 +451,10 @@ def test_banked_universal_curves_equal_the_direct_integration(monkeypatch, lag):
 
 
 def test_curves_too_long_to_bank_fall_back_to_direct_integration():
-    """A velocity weight 1e8 times smaller than the position weight needs a tiny step: not banked, still right."""
-    gains = mr.solve_gains([0.2], 0.3, [1.0], weights=[1.0, 1e-8])
-    assert mr.universal.PAPER.entry(0.04 / 1e-8) is None
+    """A velocity weight 2.5e4 times smaller than the position weight (P0 = 1e3) needs a small step: its curve
+    does not settle within the bank's rows, so it is not banked, and the gains are still right."""
+    gains = mr.solve_gains([0.2], 0.3, [1.0], weights=[1.0, 4e-5])
+    assert mr.universal.PAPER.entry(0.04 / 4e-5) is None
     assert np.abs(gains.proposition1_residual()).max() < 1e-8
 
 
