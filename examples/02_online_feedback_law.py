@@ -1,5 +1,6 @@
 """Run the motion online at 500 Hz with a push half-way through: the controller is a feedback law during the
-movement and re-plans its landing at t_f, so it still ends at rest at the goal.
+movement and re-plans its landing from the measured state at every call after t_f, then holds the goal, so it
+still ends at rest at the goal.
 
 Run: python examples/02_online_feedback_law.py
 """

@@ -1,23 +1,60 @@
-"""ReachController: the whole motion of :func:`mvreach.reach` as an online controller.
+"""ReachController: the whole motion of :func:`mvreach.reach` as an online controller, closed loop to the end.
 
-During the movement, ``[0, t_f]``, it is the minimum-variance feedback law (eq. 44) aimed for exact landing
-(the target ``Motion.aim`` of reach()). At the first call at or after t_f it plans the settling phase from the
-state it is given: reach()'s settling blend from the measured velocity and the law's acceleration there, plus
-a minimum-jerk correction for whatever position the blend would miss the goal by
-(:func:`mvreach.settle.landing_acceleration`). Unperturbed the correction is zero and the controller
-reproduces reach(); perturbed, it still ends at rest at the goal at ``t_f + settle``. After that it commands
-zero acceleration.
+Three phases, each a feedback law on the measured state (q, qd), and with a lag (q, qd, qdd):
 
-With a lag (docs/lag_law.md) the controller's output is the command u of the lagged plant
-``d(qdd)/dt = (u - qdd) / lag``, and it takes the measured acceleration too: ``controller(t, q, qd, qdd)``.
-During the settling phase it commands ``u = a_plan + lag j_plan``, which makes the lagged plant follow the
-planned acceleration a_plan (with jerk j_plan) exactly.
+1. **Movement**, ``[0, t_f)``: the minimum-variance feedback law (eq. 44, or L8 with a lag) aimed for exact
+   landing (the target ``Motion.aim`` of reach()).
+2. **Settling**, ``[t_f, t_f + T_s)``. At the first call at or after t_f the controller latches a reference,
+   reach()'s landing plan from the state then (:func:`mvreach.settle.landing_state`: the settling blend from
+   the measured velocity and the law's acceleration there, plus a minimum-jerk quintic for whatever position
+   the blend would miss the goal by). At every call it then *replans from the measured state*: the plan is
+   the rest of the reference plus the lowest-degree polynomial correction that takes the measured deviation
+   from it to zero, with zero velocity and acceleration, at ``t_f + T_s``. With ``R`` the time left
+   (floored at :attr:`ReachController.horizon_floor`, so the gains stay bounded) and ``e``, ``de`` the
+   position and velocity deviations, the correction is a quartic and the command is its acceleration now,
+
+       a_cmd = a_ref - 12 e / R^2 - 6 de / R.
+
+   Unperturbed, e = de = 0 and this is reach()'s settling phase exactly; after a push it lands at
+   ``t_f + T_s`` (the deviation decays like R^3 while R is above the floor).
+3. **Holding**, from ``t_f + T_s`` on: a critically damped PD law toward the goal, at rest,
+
+       a_cmd = -w^2 (q - goal) - 2 w qd,    w = 1 / :attr:`ReachController.hold_time`,
+
+   which brings any later push back to rest at the goal (double pole at -w; before this law existed the
+   controller commanded zero acceleration here, so a push after t_f left the joint drifting forever).
+
+**Time scales.** The hold time constant is ``T_s / 10`` (a push is absorbed in about one settling time),
+clipped to [:data:`MIN_HOLD_TIME`, :data:`MAX_HOLD_TIME`] = [1/40, 1/24] s: the lower end keeps the sampled
+loop stable and well damped for control periods up to 10 ms (w dt <= 0.4; the sampled PD needs w dt < 1),
+the upper end brings a push of 5 rad/s back to rest at the goal (1e-3 rad, 1e-2 rad/s) within 0.5 s. So
+over the usual settling times (0.05-0.5 s) the clipping, not T_s, sets the hold for all but T_s = 0.25-0.42 s.
+The settling horizon floor is ``3 x hold_time``, where the quartic's velocity gain 6 / R equals the hold's
+2 w: below it the settling law is a PD of the same speed (damping ratio sqrt(3)/2) around the moving plan.
+
+**With a lag** (docs/lag_law.md) the output is the command u of the lagged plant
+``d(qdd)/dt = (u - qdd) / lag``, and the controller takes the measured acceleration too:
+``controller(t, q, qd, qdd)``. After t_f the acceleration a_cmd above (with the measured qdd in its time
+derivative) is the desired acceleration, and the command sets the plant's jerk to
+
+    qddd = d(a_cmd)/dt - p (qdd - a_cmd),    u = qdd + lag qddd,    p = max(r, 1 / lag),
+
+with ``r = 3 / R`` while settling and ``r = 2 w`` while holding. Unperturbed, qdd = a_ref and u is
+``a_ref + lag j_ref``, reach()'s settling phase exactly. While settling with ``lag >= R / 3`` this is the jerk
+now of the quintic from the measured (q, qd, qdd) to rest at the goal: the settling plan recomputed from the
+measured state. A shorter lag (p = 1 / lag) gives ``u = a_cmd + lag d(a_cmd)/dt``, the lag-free law passed
+through the lag's inverse, which works however short the lag is against the control period (a jerk law
+does not: with a 1 ms lag and 10 ms periods it barely moves the joint). Holding, the closed-loop poles are
+a double -w and -max(2 w, 1 / lag).
+
+The controller is compiled (:meth:`ReachController.step`) in every phase.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -25,7 +62,51 @@ from mvreach._checks import FloatArray, positive_scalar
 from mvreach.gains import solve_gains
 from mvreach.law import FeedbackLaw
 from mvreach.rollout import reach
-from mvreach.settle import landing_acceleration, landing_rates
+from mvreach.settle import landing_state
+
+#: Share of the settling time T_s that is the hold time constant (before clipping).
+HOLD_SHARE = 0.1
+#: Shortest hold time constant [s]: stable and well damped for control periods up to 10 ms.
+MIN_HOLD_TIME = 1.0 / 40.0
+#: Longest hold time constant [s]: a push of 5 rad/s comes back to rest at the goal within 0.5 s.
+MAX_HOLD_TIME = 1.0 / 24.0
+
+
+@nb.njit(cache=True)
+def after_movement(t, end, hold_time, settling, start_time, q0, v0, a0, goal, lag, q, qd, qdd, out):  # pragma: no cover
+    """Command of every element at time ``t >= t_f`` into ``out`` (K,); see the module docstring.
+
+    ``end`` = t_f + T_s [s]; ``settling`` is True when a reference plan is latched and ``t < end``; it
+    started at ``start_time`` [s] from ``(q0, v0, a0)``. ``goal`` and ``lag`` [s] are (K,), as are the
+    measured ``q``, ``qd`` and ``qdd`` (``qdd`` is read only where ``lag > 0``).
+    """
+    floor = 3.0 * hold_time
+    span = end - start_time
+    x = (t - start_time) / span if settling else 1.0
+    if settling:
+        left = end - t
+        horizon = max(left, floor)
+        k_e, k_v, rate = 12.0 / (horizon * horizon), 6.0 / horizon, 3.0 / horizon
+        # the gains grow as the time left shrinks (d/dt of 12 / R^2 and 6 / R), until the floor
+        dk_e, dk_v = (24.0 / left**3, 6.0 / (left * left)) if left > floor else (0.0, 0.0)
+    else:
+        w = 1.0 / hold_time
+        k_e, k_v, dk_e, dk_v, rate = w * w, 2.0 * w, 0.0, 0.0, 2.0 * w
+    for i in range(q.shape[0]):
+        if settling:
+            q_ref, v_ref, a_ref, j_ref = landing_state(q0[i], v0[i], a0[i], goal[i], span, x)
+        else:
+            q_ref, v_ref, a_ref, j_ref = goal[i], 0.0, 0.0, 0.0
+        e, de = q[i] - q_ref, qd[i] - v_ref
+        wanted = a_ref - k_e * e - k_v * de
+        if lag[i] > 0.0:
+            dde = qdd[i] - a_ref
+            wanted_rate = j_ref - k_e * de - k_v * dde - dk_e * e - dk_v * de
+            pole = max(rate, 1.0 / lag[i])
+            out[i] = qdd[i] + lag[i] * (wanted_rate - pole * (qdd[i] - wanted))
+        else:
+            out[i] = wanted
+    return out
 
 
 class ReachController:
@@ -41,10 +122,21 @@ class ReachController:
         As in :func:`mvreach.reach` (``sigma`` numbers; resolve ``"auto"`` with :mod:`mvreach.sigma` first;
         ``arm`` only checks the postures against its limits and places the preset's joint groups).
 
+    Attributes
+    ----------
+    hold_time : float
+        Time constant [s] of the holding law after ``t_f + settle`` (module docstring).
+    horizon_floor : float
+        Smallest time left [s] the settling law replans over, ``3 x hold_time``.
+
     Notes
     -----
-    The controller keeps one piece of state: the settling plan latched at the first call at or after t_f.
-    Call :meth:`reset` before running it again from the start. Calls must come in increasing time.
+    The controller is a feedback law in every phase (module docstring): during the movement the optimal
+    law, while settling reach()'s landing plan re-planned from the measured state at every call, after it a
+    critically damped hold at the goal. So it ends at rest at the goal after any push, at any time. Its one
+    piece of state is the settling reference latched at the first call at or after t_f (if that call leaves
+    at least half the settling time; a later first call goes straight to the hold). Call :meth:`reset`
+    before running it again from the start. Calls must come in increasing time.
 
     Examples
     --------
@@ -85,8 +177,12 @@ class ReachController:
         self.aim = plan.aim
         self.lag = plan.lag
         self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.aim, plan.weights, lag=plan.lag))
+        self.hold_time = min(max(HOLD_SHARE * self.settle, MIN_HOLD_TIME), MAX_HOLD_TIME)
+        self.horizon_floor = 3.0 * self.hold_time
+        self._end = self.duration + self.settle
         self._latched: tuple[float, FloatArray, FloatArray, FloatArray] | None = None
-        self._phase = np.empty(self.law.n_joints)
+        self._flat: tuple[FloatArray, FloatArray] | None = None  # goal and lag tiled to a batch's size
+        self._shape: tuple[int, ...] = (self.law.n_joints,)  # of the states, when the reference was latched
 
     def step(
         self, t: float, q: FloatArray, qd: FloatArray, qdd: FloatArray | None = None, out: FloatArray | None = None
@@ -95,17 +191,19 @@ class ReachController:
 
         Same value as ``controller(t, q, qd, qdd)``, but ``q``, ``qd`` (and ``qdd`` with a lag) must be float64
         arrays of shape (n,) and are not checked; ``out`` (n,), if given, receives the output and is returned.
-        Calls must come in increasing time, as for ``__call__`` (the two share the latched settling plan).
-        Measured (``make bench``, 7 joints, 2 cores): 1.2 us p50 idle and with 3 busy-loop processes running.
+        Calls must come in increasing time, as for ``__call__`` (the two share the latched settling reference).
+        Measured (``make bench``, 7 joints, 2 cores): 1.2 us p50 idle and with 3 busy-loop processes running;
+        after t_f (settling and holding) about 1.8 us p50 (timed alone, not by ``make bench``).
         """
         if out is None:
             out = np.empty(self.law.n_joints)
         if t < self.duration:
             return self.law.step(t, q, qd, qdd, out)
-        return self._settling(t, q, qd, qdd, out)
+        self._shape = q.shape
+        return self._after_movement(t, q, qd, qdd, out, self.goal, self.lag)
 
     def reset(self) -> None:
-        """Forget the latched settling plan (to run the controller again from t = 0)."""
+        """Forget the latched settling reference (to run the controller again from t = 0)."""
         self._latched = None
 
     def __call__(self, t: float, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike | None = None) -> FloatArray:
@@ -115,24 +213,52 @@ class ReachController:
         q_array, qd_array, qdd_array = self.law.check_state(q, qd, qdd)
         if time < self.duration:
             return self.law(time, q_array, qd_array, qdd_array)
-        if self._latched is not None and self._latched[1].shape != q_array.shape:
-            raise ValueError(f"q must keep the shape {self._latched[1].shape} it had when the settling phase began")
-        return self._settling(time, q_array, qd_array, qdd_array, np.empty_like(q_array))
+        if self._latched is not None and self._shape != q_array.shape:
+            raise ValueError(f"q must keep the shape {self._shape} it had when the settling phase began")
+        self._shape = q_array.shape
+        if q_array.ndim == 1:
+            return self._after_movement(time, q_array, qd_array, qdd_array, np.empty_like(q_array), self.goal, self.lag)
+        size = q_array.size
+        if self._flat is None or self._flat[0].shape[0] != size:
+            shape = q_array.shape
+            self._flat = (np.broadcast_to(self.goal, shape).ravel(), np.broadcast_to(self.lag, shape).ravel())
+        flat = [np.ascontiguousarray(array).ravel() for array in (q_array, qd_array)]
+        flat_qdd = None if qdd_array is None else np.ascontiguousarray(qdd_array).ravel()
+        out = self._after_movement(time, flat[0], flat[1], flat_qdd, np.empty(size), *self._flat)
+        return out.reshape(q_array.shape)
 
-    def _settling(self, t: float, q: FloatArray, qd: FloatArray, qdd: FloatArray | None, out: FloatArray) -> FloatArray:
-        """The output at or after t_f into ``out`` (the shape of q): the landing plan latched at the first such
-        call from the state then (with a lag its measured acceleration, else the law's), zero after the end."""
-        end = self.duration + self.settle
-        if self.settle == 0.0 or t >= end:
-            out[...] = 0.0
-            return out
-        if self._latched is None:
-            acceleration = qdd.copy() if qdd is not None else self.law(self.duration, q, qd)
+    def _after_movement(
+        self,
+        t: float,
+        q: FloatArray,
+        qd: FloatArray,
+        qdd: FloatArray | None,
+        out: FloatArray,
+        goal: FloatArray,
+        lag: FloatArray,
+    ) -> FloatArray:
+        """The command at or after t_f into ``out`` for flat (K,) states and their ``goal`` and ``lag``.
+
+        Latches the settling reference at the first call here, from the state then (with a lag its measured
+        acceleration, else the law's at t_f), if that call leaves at least half the settling time.
+        """
+        if self._latched is None and self._end - t > 0.0 and self._end - t >= 0.5 * self.settle:
+            acceleration = qdd.copy() if qdd is not None else self._law_at_end(q, qd)
             self._latched = (t, q.copy(), qd.copy(), acceleration)
+        measured_qdd = qd if qdd is None else qdd
+        if self._latched is None:
+            return after_movement(
+                t, self._end, self.hold_time, False, t, q, q, q, goal, lag, q, qd, measured_qdd, out
+            )  # fmt: skip
         start_time, q0, v0, a0 = self._latched
-        remaining = end - start_time
-        self._phase[...] = (t - start_time) / remaining
-        if out.shape == self._phase.shape:  # one state: compiled, into out
-            return landing_rates(q0, v0, a0, self.goal, remaining, self._phase, self.lag, out)
-        out[...] = landing_acceleration(q0, v0, a0, self.goal, remaining, self._phase[0], lag=self.lag)
-        return out
+        settling = t < self._end
+        return after_movement(
+            t, self._end, self.hold_time, settling, start_time, q0, v0, a0, goal, lag, q, qd, measured_qdd, out,
+        )  # fmt: skip
+
+    def _law_at_end(self, q: FloatArray, qd: FloatArray) -> FloatArray:
+        """The law's acceleration at t_f for flat (K,) states (a batch is flattened, n joints a row)."""
+        n = self.law.n_joints
+        if q.shape[0] == n:
+            return self.law.step(self.duration, q, qd, None, np.empty(n))
+        return np.asarray(self.law(self.duration, q.reshape(-1, n), qd.reshape(-1, n))).ravel()

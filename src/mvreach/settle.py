@@ -121,3 +121,22 @@ def landing_acceleration(
     out = np.empty(p.shape[0])
     landing_rates(p, v, a, g, float(remaining), phase, lags, out)
     return out.reshape(arrays[0].shape)
+
+
+@nb.njit(cache=True, inline="always")
+def landing_state(position, velocity, acceleration, goal, remaining, x):  # pragma: no cover - numba
+    """Position [rad], velocity [rad/s], acceleration [rad/s^2] and jerk [rad/s^3] at phase fraction ``x`` of
+    the landing plan of :func:`landing_acceleration` (scalars): the blend of :func:`settle_state` from the
+    state (position, velocity, acceleration) plus the minimum-jerk quintic that makes up its ``miss`` of
+    ``goal``, over ``remaining`` seconds > 0. At ``x = 1`` it is at rest at ``goal``; its acceleration is the
+    one :func:`landing_rates` gives with ``lag = 0``.
+    """
+    order = settle_order(velocity, acceleration, remaining)
+    miss = goal - position - settle_travel(velocity, acceleration, remaining, order)
+    displacement, v, a = settle_state(velocity, acceleration, remaining, order, x)
+    j = settle_jerk(velocity, acceleration, remaining, order, x)
+    q = position + displacement + miss * (10.0 * x**3 - 15.0 * x**4 + 6.0 * x**5)
+    v += miss * (30.0 * x * x - 60.0 * x**3 + 30.0 * x**4) / remaining
+    a += miss * (60.0 * x - 180.0 * x * x + 120.0 * x**3) / (remaining * remaining)  # as in landing_rates
+    j += miss * (60.0 - 360.0 * x + 360.0 * x * x) / remaining**3
+    return q, v, a, j
