@@ -59,6 +59,9 @@ def measure() -> dict[str, tuple[float, float]]:
     results["FeedbackLaw(t, q, qd) (checked), 7 joints"] = timings(lambda: law(0.37, q, qd), 5000)
     controller = mr.ReachController(start, goal, 1.0, sigma=sigma)
     results["ReachController.step, 7 joints"] = timings(lambda: controller.step(0.37, q, qd, out=out), 20000)
+    results["ReachController.step after t_f (settling, re-planned each call), 7 joints"] = timings(
+        lambda: controller.step(1.1, q, qd, out=out), 20000
+    )
     plan = lambda: mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3)  # noqa: E731
     targets = rng.uniform(-0.8, 0.8, (64, 2, n))
     calls = iter(range(10**9))

@@ -34,6 +34,7 @@ from mvreach import export, metrics
 from mvreach import sigma as sigma_tables
 from mvreach._checks import MIN_SETTLE_RATIO, as_float_array
 from mvreach.arms import load_human_right_arm, load_panda, require_within_limits
+from mvreach.limits import check_rate_limits
 from mvreach.preset import Preset, preset_from_dict
 
 NAN, INF = math.nan, math.inf
@@ -743,20 +744,8 @@ FUNCTIONS: dict[str, Entry] = {
     ),
 }
 
-_URDF_LIMIT_GAPS = (
-    "complex-array", "complex-in-list", "bool-array", "bool-in-list", "numpy-bool-in-list", "datetime64",
-    "timedelta64", "object-array", "object", "ragged", "ragged-deep", "string", "bytes", "strings-nested",
-    "string-in-list", "dict", "set", "generator", "huge-int", "decimal", "empty", "wrong-shape-0",
-)  # fmt: skip
-_ARM_LIMIT_GAPS = (
-    "complex-array", "complex-in-list", "bool-in-list", "numpy-bool-in-list", "object-array", "object", "ragged",
-    "ragged-deep", "string-in-list", "dict", "set", "generator", "huge-int",
-)  # fmt: skip
 _COUNT_GAPS = ("timedelta64", "accept-0d-int-array")
 _NOISE = "noise.py: take n_samples, seed and save_every through mvreach._checks.count"
-_IK_COUNT = "arms/ik.py: _count -> mvreach._checks.count (refuses timedelta64, takes 0-d integer arrays)"
-_HAS_ARM = "arms/base.py check_joint_positions: _checks.has_attributes('arm', arm, ('n_joints', 'limits'), 'an Arm')"
-_FOR_ARM = "sigma.py for_arm: check arm, start and goal under their own names (now: q_start, q_goal, sigma='auto')"
 _EXPORT = "export.py: TypeError naming motion unless it is a Motion; path through mvreach._checks.file_path"
 
 #: (function, argument) -> (the change it needs, in a file the author of this test does not own; the cases it
@@ -766,26 +755,6 @@ KNOWN_GAPS: dict[tuple[str, str], tuple[str, tuple[str, ...] | None]] = {
     ("simulate", "seed"): (_NOISE, _COUNT_GAPS),
     ("simulate", "save_every"): (_NOISE, _COUNT_GAPS),
     ("simulate", "progress"): ("noise.py: progress = mvreach._checks.flag('progress', progress)", None),
-    ("PlanarArm", "limits"): ("arms/planar.py: as_float_array('limits', limits, allow_inf=True)", _ARM_LIMIT_GAPS),
-    ("HumanArm", "limits"): ("arms/human.py: as_float_array('limits', limits, allow_inf=True)", _ARM_LIMIT_GAPS),
-    ("UrdfArm", "max_acceleration"): (
-        "arms/urdf.py: mvreach._checks.positive_limits(name, value, n_joints)",
-        (*_URDF_LIMIT_GAPS, "bool", "complex"),
-    ),
-    ("UrdfArm", "max_jerk"): ("arms/urdf.py: mvreach._checks.positive_limits(name, value, n_joints)", _URDF_LIMIT_GAPS),
-    ("limit_violations", "arm"): (_HAS_ARM, None),
-    ("solve_ik", "arm"): (_HAS_ARM, None),
-    ("require_within_limits", "tolerance"): (
-        "arms/ik.py require_within_limits: positive_scalar('tolerance', tolerance, allow_zero=True)",
-        None,
-    ),
-    ("solve_ik", "max_iterations"): (_IK_COUNT, _COUNT_GAPS),
-    ("solve_ik", "restarts"): (_IK_COUNT, _COUNT_GAPS),
-    ("solve_ik[orientation]", "restarts"): (_IK_COUNT, _COUNT_GAPS),
-    ("sigma.for_arm", "arm"): (_FOR_ARM, None),
-    ("sigma.for_arm", "start"): (_FOR_ARM, None),
-    ("sigma.for_arm", "goal"): (_FOR_ARM, None),
-    ("sigma.use_table", "table"): ("sigma.py use_table: a SigmaTable or mvreach._checks.file_path('table', ...)", None),
     ("export.to_dict", "motion"): (_EXPORT, None),
     ("export.to_joint_trajectory", "motion"): (_EXPORT, None),
     ("export.write_motion", "motion"): (_EXPORT, None),
@@ -973,6 +942,179 @@ def test_load_preset_takes_any_path_like(workdir: Any) -> None:
     assert mr.load_preset(PathLike()) == PRESET
 
 
+# ---- regression tests of the gaps closed in limits, arms and sigma (issue 11) --------------------------------
+
+
+@pytest.mark.parametrize(
+    ("value", "error", "message"),
+    [
+        (True, TypeError, "booleans"),
+        (np.True_, TypeError, "booleans"),
+        (2.0 + 1j, TypeError, "complex numbers"),
+        ([1.0, True], TypeError, "a bool in it"),
+        ([1.0, 2.0 + 0j], TypeError, "complex numbers"),
+        (np.timedelta64(1, "s"), TypeError, "timedelta64"),
+        ([[1.0], [2.0, 3.0]], ValueError, "a rectangular array"),
+        ([1.0, NAN], ValueError, "not be NaN"),
+        ([1.0, -INF], ValueError, r"> 0 \[rad/s\^2\] for every joint"),
+        ([1.0, 2.0, 3.0], ValueError, r"a scalar or one value per joint \(2,\)"),
+    ],
+    ids=["bool", "numpy-bool", "complex", "bool-in-list", "complex-in-list", "timedelta", "ragged", "nan", "-inf", "3"],
+)
+def test_check_rate_limits_refuses_bools_complex_and_ragged_limits(value: Any, error: type, message: str) -> None:
+    """The CLI and reach() rely on check_rate_limits; it used to turn True into 1.0 and drop imaginary parts."""
+    with pytest.raises(error, match=rf"^max_acceleration must .*{message}"):
+        check_rate_limits(None, value, None, 2)
+
+
+def test_check_rate_limits_names_the_arms_own_limits_and_keeps_inf() -> None:
+    class Arm:
+        max_velocity = [2.0, 0.0]
+
+    with pytest.raises(ValueError, match=r"^arm\.max_velocity must be > 0 \[rad/s\] for every joint"):
+        check_rate_limits(None, None, None, 2, Arm())
+    Arm.max_velocity = [2.0, INF]
+    limits = check_rate_limits(None, np.float32(4.0), None, 2, Arm())
+    assert limits is not None
+    np.testing.assert_array_equal(limits.values, [[2.0, INF], [4.0, 4.0], [INF, INF]])
+
+
+#: kind -> (make the arm from its limits, number of joints)
+ARMS_WITH_LIMITS: dict[str, tuple[Callable[[Any], Any], int]] = {
+    "planar": (lambda limits: mr.PlanarArm([0.35, 0.35], limits=limits), 2),
+    "human": (lambda limits: mr.HumanArm(limits=limits), 7),
+}
+
+
+@pytest.mark.parametrize("kind", list(ARMS_WITH_LIMITS))
+def test_arm_limits_name_the_crossed_row_and_are_copied(kind: str) -> None:
+    make, n = ARMS_WITH_LIMITS[kind]
+    limits = np.tile([-1.0, INF], (n, 1))
+    arm = make(limits)
+    limits[0, 0] = 0.5  # the caller's array changes afterwards: the arm keeps what it was given
+    assert arm.limits[0, 0] == -1.0 and arm.limits[1, 1] == INF
+    crossed = np.tile([-1.0, 1.0], (n, 1))
+    crossed[1] = [1.0, 1.0]
+    with pytest.raises(ValueError, match=r"^limits must have lower < upper in every row \[rad\], got limits\[1\] = "):
+        make(crossed)
+    with pytest.raises(TypeError, match=r"^limits must hold numbers, got a list with a bool in it"):
+        make([[-1.0, True]] * n)
+
+
+LIMIT_ELEMENTS = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 5), st.booleans())
+
+
+@pytest.mark.fuzz
+@settings(max_examples=budget(200, 10000))
+@given(st.lists(st.lists(LIMIT_ELEMENTS, min_size=2, max_size=2), min_size=2, max_size=2))
+def test_planar_arm_takes_exactly_the_real_limits_with_lower_below_upper(rows: list[list[Any]]) -> None:
+    numbers = all(not isinstance(x, bool) for row in rows for x in row)
+    if numbers and all(lower < upper for lower, upper in rows):  # NaN fails every comparison
+        np.testing.assert_array_equal(mr.PlanarArm([0.35, 0.35], limits=rows).limits, rows)
+    else:
+        with pytest.raises((ValueError, TypeError), match=r"^limits must "):
+            mr.PlanarArm([0.35, 0.35], limits=rows)
+
+
+def test_require_within_limits_checks_and_applies_its_tolerance() -> None:
+    arm = mr.PlanarArm([0.35, 0.35], limits=[[-1.0, 1.0], [-1.0, 1.0]])
+    outside = [1.0 + 1e-3, 0.0]
+    np.testing.assert_array_equal(require_within_limits(arm, "q", outside, tolerance=np.float64(2e-3)), outside)
+    with pytest.raises(ValueError, match=r"^q breaks the limits of joint 'joint1'"):
+        require_within_limits(arm, "q", outside, tolerance=0.0)
+    with pytest.raises(ValueError, match=r"^tolerance must be >= 0, got -0.001"):
+        require_within_limits(arm, "q", [1.0, 0.0], tolerance=-1e-3)  # used to refuse q at its limit instead
+
+
+class _LimitsOnly:
+    """Joint limits but no kinematics: enough for check_joint_positions, not for solve_ik."""
+
+    n_joints = 2
+    limits = np.tile([-3.0, 3.0], (2, 1))
+
+
+def test_ik_functions_name_the_arm_attributes_they_miss() -> None:
+    with pytest.raises(TypeError, match=r"^arm must be an Arm, got _LimitsOnly without joint_names, hand_dim, fk"):
+        mr.solve_ik(_LimitsOnly(), [0.25, 0.5], [0.0, 1.0])
+    with pytest.raises(TypeError, match=r"^arm must be an Arm, got _LimitsOnly without joint_names$"):
+        mr.limit_violations(_LimitsOnly(), [[0.0, 4.0]])
+    with pytest.raises(TypeError, match=r"^arm must be an Arm, got int without n_joints, limits$"):
+        require_within_limits(3, "q", [0.0, 1.0])  # type: ignore[arg-type]
+
+
+def test_for_arm_errors_name_arm_start_and_goal() -> None:
+    arm = planar_arm()
+    with pytest.raises(ValueError, match=r"^start and goal must have matching batch sizes"):
+        sigma_tables.for_arm(arm, np.zeros((2, 2)), np.ones((3, 2)))
+    with pytest.raises(ValueError, match=r"^goal must have 2 joints in its last axis"):
+        sigma_tables.for_arm(arm, [0.0, 1.5], [0.25, 1.25, 0.0])
+    three_links = mr.PlanarArm([0.3, 0.3, 0.2])
+    with pytest.raises(ValueError, match=r"^arm must be a two-link planar arm .* for sigma='auto'; got PlanarArm"):
+        sigma_tables.for_arm(three_links, np.zeros(3), np.ones(3))
+    with pytest.raises(ValueError, match=r"^arm must be a two-link planar arm"):  # reach(sigma="auto") says it too
+        mr.reach(np.zeros(3), np.full(3, 0.25), 0.5, sigma="auto", arm=three_links)
+
+    class FloatJoints:
+        n_joints = 2.0
+
+    with pytest.raises(TypeError, match=r"^arm\.n_joints must be an integer"):
+        sigma_tables.for_arm(FloatJoints(), [0.0, 1.5], [0.25, 1.25])
+    np.testing.assert_array_equal(
+        sigma_tables.for_arm(arm, [0.0, 1.5], [0.25, 1.25]), [sigma_tables.planar([0.0, 1.5], [0.25, 1.25])]
+    )
+
+
+def _bad_table_files(folder: Any) -> list[tuple[Any, type, str]]:
+    table = sigma_tables.shipped_table()
+    files = {
+        "not-json.json": b"{",
+        "list.json": b"[1]",
+        "binary.json": b"\xff\xfe",
+        "no-arrays.json": b'{"format": "mvreach.sigma_table"}',
+        "bad-shape.json": table.to_json().replace('"sigma1": [', '"sigma1": [[1.0],', 1).encode(),
+    }
+    for name, content in files.items():
+        (folder / name).write_bytes(content)
+    return [
+        (3, TypeError, "must be a path"),
+        (b"t.json", TypeError, "must be a path"),
+        ([1], TypeError, "must be a path"),
+        ("", ValueError, "must be a non-empty path"),
+        (folder, ValueError, "is a folder"),
+        (folder / "missing.json", FileNotFoundError, "sigma table file not found"),
+        ("t" * 5000 + ".json", ValueError, "cannot be read"),
+        (folder / "not-json.json", ValueError, "Expecting"),
+        (folder / "list.json", ValueError, "not a sigma table"),
+        (folder / "binary.json", ValueError, "not UTF-8"),
+        (folder / "no-arrays.json", ValueError, "the JSON has no q2_start, heading"),
+        (folder / "bad-shape.json", ValueError, "sigma1 must be a rectangular array of numbers"),
+    ]
+
+
+def test_use_table_refuses_what_is_no_table_and_keeps_the_table_in_use(workdir: Any) -> None:
+    """use_table used to drop the table in use before it read the new one, and let OSError / KeyError out."""
+    shipped = sigma_tables.shipped_table()
+    half = sigma_tables.SigmaTable(
+        shipped.q2_start, shipped.heading, shipped.sigma1 * 0.5, shipped.sigma2 * 0.5, shipped.path_area,
+        shipped.peak_time,
+    )  # fmt: skip
+    folder = workdir / "tables"
+    folder.mkdir()
+    try:
+        assert sigma_tables.use_table(half) is half
+        for value, error, message in _bad_table_files(folder):
+            with pytest.raises(error, match=rf"^table .*{message}") as caught:
+                sigma_tables.use_table(value)
+            assert type(caught.value) is error, (value, caught.value)
+            assert sigma_tables.active_table() is half, value
+        half.save(folder / "half.json")
+        loaded = sigma_tables.use_table(folder / "half.json")
+        np.testing.assert_array_equal(loaded.sigma1, half.sigma1)
+    finally:
+        sigma_tables.use_table(None)
+    assert sigma_tables.active_table() is shipped
+
+
 # ---- fuzz: as_float_array on random nested lists ------------------------------------------------------------
 
 ELEMENTS = st.one_of(
@@ -985,13 +1127,19 @@ ELEMENTS = st.one_of(
 )
 
 
-def _rectangular(value: Any) -> bool:
+def _shape(value: Any) -> tuple[int, ...] | None:
+    """Shape of a nested list, None if ragged (items of different shapes, also of different depths)."""
     if not isinstance(value, list):
-        return True
-    if not value:
-        return True
-    lengths = {len(item) if isinstance(item, list) else -1 for item in value}
-    return len(lengths) == 1 and all(_rectangular(item) for item in value)
+        return ()
+    shapes = {_shape(item) for item in value}
+    if None in shapes or len(shapes) > 1:
+        return None
+    inner = shapes.pop() if shapes else ()
+    return None if inner is None else (len(value), *inner)
+
+
+def _rectangular(value: Any) -> bool:
+    return _shape(value) is not None
 
 
 def _flat(value: Any) -> list[Any]:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray
+from mvreach._checks import FloatArray, positive_limits
 
 #: Names of the three limits, in the order of :attr:`RateLimits.values`.
 KINDS: tuple[str, ...] = ("velocity", "acceleration", "jerk")
@@ -59,6 +59,10 @@ def check_rate_limits(
 ) -> RateLimits | None:
     """Limits from the arguments (a scalar or one value per joint, each > 0), falling back on the arm's own
     ``max_velocity`` / ``max_acceleration`` / ``max_jerk`` where an argument is None. None when no limit is set.
+
+    Each limit is checked by :func:`mvreach._checks.positive_limits` (real numbers > 0, ``inf`` for none; a
+    scalar or shape (n,)); a bad one raises ``ValueError`` / ``TypeError`` naming ``max_<kind>`` (or
+    ``arm.max_<kind>`` for the arm's own) and its unit.
     """
     if max_velocity is None and max_acceleration is None and max_jerk is None and arm is None:
         return None
@@ -68,22 +72,11 @@ def check_rate_limits(
         name = f"max_{kind}"
         if value is None and arm is not None:
             value = getattr(arm, name, None)
+            name = f"arm.{name}"  # the arm's own limit: say where a bad one comes from
         if value is None:
             rows.append(np.full(n_joints, np.inf))
             continue
-        if isinstance(value, str | bytes | bool):
-            raise TypeError(f"{name} must be a number or one number per joint [{UNITS[kind]}], got {value!r}")
-        try:
-            limit = np.asarray(value, dtype=float)
-        except (TypeError, ValueError) as error:
-            raise TypeError(
-                f"{name} must be a number or one number per joint [{UNITS[kind]}], got {value!r}"
-            ) from error
-        if limit.ndim > 1 or (limit.ndim == 1 and limit.shape[0] != n_joints):
-            raise ValueError(f"{name} must be a scalar or one value per joint ({n_joints},), got shape {limit.shape}")
-        if np.any(~(limit > 0.0)):
-            raise ValueError(f"{name} must be > 0 [{UNITS[kind]}] for every joint (inf for none), got {limit}")
-        rows.append(np.broadcast_to(limit, (n_joints,)).astype(float))
+        rows.append(positive_limits(name, value, n_joints, UNITS[kind]))
     values = np.stack(rows)
     return RateLimits(values) if np.isfinite(values).any() else None
 

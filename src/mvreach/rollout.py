@@ -27,7 +27,6 @@ from mvreach._checks import (
     as_vector,
     choice,
     has_attributes,
-    positive_limits,
     positive_per_joint,
     positive_scalar,
     settling_time,
@@ -179,10 +178,6 @@ def reach(
             f"start and goal must have matching batch sizes, got shapes {start_array.shape} and {goal_array.shape}"
         ) from error
     batch = start_b.shape[0]
-    given_limits = {"max_velocity": max_velocity, "max_acceleration": max_acceleration, "max_jerk": max_jerk}
-    max_velocity, max_acceleration, max_jerk = (
-        None if value is None else positive_limits(name, value, n_joints) for name, value in given_limits.items()
-    )
     limits = check_rate_limits(max_velocity, max_acceleration, max_jerk, n_joints, arm)
     if duration is None and limits is None:
         raise TypeError(

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 import warnings
 from dataclasses import dataclass, field
 from importlib import resources
@@ -45,7 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_positions, choice
+from mvreach._checks import FloatArray, as_float_array, as_positions, choice, count, file_path, has_attributes
 
 #: Amplitudes sqrt(dq1^2 + dq2^2) [rad] inside which the 0.5 rad table is used without a warning.
 AMPLITUDE_RANGE: tuple[float, float] = (0.25, 1.0)
@@ -121,11 +122,18 @@ class SigmaTable:
 
     @classmethod
     def from_json(cls, text: str) -> SigmaTable:
-        """Inverse of :meth:`to_json`."""
+        """Inverse of :meth:`to_json`; ``ValueError`` / ``TypeError`` if ``text`` holds no sigma table."""
         data = json.loads(text)
         if not isinstance(data, dict) or data.get("format") != _FORMAT:
             raise ValueError(f"not a sigma table: the JSON must have format {_FORMAT!r}")
-        arrays = {name: np.array(data[name], dtype=float) for name in _ARRAYS}
+        missing = [name for name in (*_ARRAYS, "metadata") if name not in data]
+        if missing:
+            raise ValueError(f"not a sigma table: the JSON has no {', '.join(missing)}")
+        arrays = {name: as_float_array(name, data[name]) for name in _ARRAYS}  # numbers only, no NaN
+        if not isinstance(data["metadata"], dict):
+            raise ValueError(
+                f"not a sigma table: metadata must be a JSON object, got {type(data['metadata']).__name__}"
+            )
         return cls(**arrays, metadata=dict(data["metadata"]))
 
     def save(self, path: str | Path) -> None:
@@ -147,13 +155,42 @@ def shipped_table() -> SigmaTable:
 _ACTIVE: list[SigmaTable] = []  # the table set by use_table(), if any
 
 
-def use_table(table: SigmaTable | str | Path | None) -> SigmaTable:
+def use_table(table: SigmaTable | str | os.PathLike[str] | None) -> SigmaTable:
     """Make ``table`` (a SigmaTable or the path of a saved one) the default of :func:`planar`, :func:`spatial`
-    and ``reach(sigma="auto")``; ``None`` restores the shipped table. Returns the table now in use."""
+    and ``reach(sigma="auto")``; ``None`` restores the shipped table. Returns the table now in use.
+
+    Raises ``TypeError`` for anything else than a SigmaTable, a path (``str`` / :class:`os.PathLike`) or None,
+    ``FileNotFoundError`` for a missing file and ``ValueError`` for a folder, an unreadable file or one that
+    holds no sigma table, each naming ``table``. On an error the table in use stays as it was.
+    """
+    chosen = None
+    if isinstance(table, SigmaTable):
+        chosen = table
+    elif table is not None:
+        chosen = _read_table(file_path("table", table))
     _ACTIVE.clear()
-    if table is not None:
-        _ACTIVE.append(table if isinstance(table, SigmaTable) else SigmaTable.load(table))
+    if chosen is not None:
+        _ACTIVE.append(chosen)
     return active_table()
+
+
+def _read_table(path: Path) -> SigmaTable:
+    """The table saved at ``path``; errors name the argument ``table`` and the path."""
+    shown = repr(str(path)) if len(str(path)) <= 60 else repr(str(path)[:57] + "...")
+    try:
+        if path.is_dir():
+            raise ValueError(f"table {shown} is a folder, not a sigma table file")
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FileNotFoundError(f"table {shown}: sigma table file not found") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"table {shown}: not a sigma table (not UTF-8 text)") from None
+    except OSError as error:  # a name too long, no permission, ...
+        raise ValueError(f"table {shown} cannot be read: {error.strerror or error}") from None
+    try:
+        return SigmaTable.from_json(text)
+    except (ValueError, TypeError, RecursionError) as error:  # bad JSON, no table, malformed arrays
+        raise ValueError(f"table {shown}: {error}") from None
 
 
 def active_table() -> SigmaTable:
@@ -187,15 +224,17 @@ def planar(
     return sigma if np.ndim(q_start) == 2 or np.ndim(q_goal) == 2 else sigma[0]
 
 
-def _pair(q_start: ArrayLike, q_goal: ArrayLike, n_joints: int) -> tuple[FloatArray, FloatArray]:
-    """Start and goal as arrays of shape (B, n), broadcast against each other."""
-    start = np.atleast_2d(as_positions("q_start", q_start, n_joints=n_joints))
-    goal = np.atleast_2d(as_positions("q_goal", q_goal, n_joints=n_joints))
+def _pair(
+    q_start: ArrayLike, q_goal: ArrayLike, n_joints: int, names: tuple[str, str] = ("q_start", "q_goal")
+) -> tuple[FloatArray, FloatArray]:
+    """Start and goal as arrays of shape (B, n), broadcast against each other; errors use ``names``."""
+    start = np.atleast_2d(as_positions(names[0], q_start, n_joints=n_joints))
+    goal = np.atleast_2d(as_positions(names[1], q_goal, n_joints=n_joints))
     try:
         start, goal = np.broadcast_arrays(start, goal)
     except ValueError as error:
         raise ValueError(
-            f"q_start and q_goal must have matching batch sizes, got {start.shape}, {goal.shape}"
+            f"{names[0]} and {names[1]} must have matching batch sizes, got {start.shape}, {goal.shape}"
         ) from error
     return np.array(start), np.array(goal)
 
@@ -396,20 +435,25 @@ def for_arm(arm: Any, start: ArrayLike, goal: ArrayLike) -> FloatArray:
 
     A two-joint arm with ``shoulder_joints == (0,)`` and ``elbow_joint == 1`` (a two-link ``PlanarArm``) uses
     :func:`planar`; an arm with three ``shoulder_joints``, an ``elbow_joint`` and ``joint_frames`` uses
-    :func:`spatial`; any other arm raises ``ValueError``.
+    :func:`spatial`. Errors name the arguments ``arm``, ``start`` and ``goal``: ``TypeError`` for an ``arm``
+    without ``n_joints``, ``ValueError`` for any other arm than these two kinds and for bad postures.
     """
-    shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ())
+    has_attributes("arm", arm, ("n_joints",), "an Arm")
+    n_joints = count("arm.n_joints", arm.n_joints, minimum=1)
+    try:
+        shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ())
+    except TypeError as error:
+        raise TypeError(f"arm.shoulder_joints must be a sequence of joint indices, got {error}") from None
     elbow = getattr(arm, "elbow_joint", None)
-    n_joints = getattr(arm, "n_joints", None)
-    if n_joints == 2 and shoulder == (0,) and elbow == 1:
-        return np.atleast_2d(planar(start, goal))
-    if len(shoulder) == 3 and elbow is not None:
-        return np.atleast_2d(spatial(arm, start, goal))
-    raise ValueError(
-        "sigma='auto' supports two-link planar arms (shoulder_joints == (0,), elbow_joint == 1) and arms with "
-        f"3 shoulder joints and an elbow (HumanArm, UrdfArm); got {type(arm).__name__} with "
-        f"n_joints={n_joints}, shoulder_joints={shoulder or None}, elbow_joint={elbow}. Pass sigma explicitly."
-    )
+    is_planar = n_joints == 2 and shoulder == (0,) and elbow == 1
+    if not is_planar and (len(shoulder) != 3 or elbow is None):
+        raise ValueError(
+            "arm must be a two-link planar arm (shoulder_joints == (0,), elbow_joint == 1) or an arm with 3 "
+            f"shoulder joints and an elbow (HumanArm, UrdfArm) for sigma='auto'; got {type(arm).__name__} with "
+            f"n_joints={n_joints}, shoulder_joints={shoulder or None}, elbow_joint={elbow}. Pass sigma explicitly."
+        )
+    start_b, goal_b = _pair(start, goal, n_joints, ("start", "goal"))
+    return planar(start_b, goal_b) if is_planar else spatial(arm, start_b, goal_b)
 
 
 def _spatial_joints(arm: Any) -> tuple[tuple[int, ...], int, int]:

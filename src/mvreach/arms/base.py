@@ -7,7 +7,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_float_array
+from mvreach._checks import FloatArray, as_float_array, has_attributes
 
 
 @runtime_checkable
@@ -48,13 +48,37 @@ class Arm(Protocol):
 
 
 def check_joint_positions(arm: Arm, name: str, q: ArrayLike) -> FloatArray:
-    """``q`` as a finite float array whose last axis has ``arm.n_joints`` entries."""
+    """``q`` as a finite float array whose last axis has ``arm.n_joints`` entries.
+
+    ``TypeError`` naming ``arm`` if it has no ``n_joints`` or ``limits`` (it is no :class:`Arm`).
+    """
+    has_attributes("arm", arm, ("n_joints", "limits"), "an Arm")
     array = as_float_array(name, q)
     if array.ndim == 0 or array.shape[-1] != arm.n_joints:
         raise ValueError(
             f"{name} must have shape (..., {arm.n_joints}) for this {arm.n_joints}-joint arm, got shape {array.shape}"
         )
     return array
+
+
+def check_joint_limits(limits: ArrayLike, n_joints: int) -> FloatArray:
+    """Joint limits [rad] of shape (n, 2), rows (lower, upper) with lower < upper; ``-inf``/``inf`` for none.
+
+    Refuses NaN, non-numbers (``TypeError``), other shapes and rows with lower >= upper (``ValueError``), each
+    naming ``limits``. Returns a copy, so the arm does not share the caller's array.
+    """
+    array = as_float_array("limits", limits, allow_inf=True)
+    if array.shape != (n_joints, 2):
+        raise ValueError(
+            f"limits must have shape ({n_joints}, 2) [rad], one (lower, upper) row per joint, got shape {array.shape}"
+        )
+    crossed = array[:, 0] >= array[:, 1]
+    if crossed.any():
+        joint = int(np.argmax(crossed))
+        raise ValueError(
+            f"limits must have lower < upper in every row [rad], got limits[{joint}] = {array[joint].tolist()}"
+        )
+    return np.array(array)
 
 
 def check_within_limits(arm: Arm, name: str, q: FloatArray, tolerance: float = 1e-9) -> None:

@@ -63,7 +63,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, choice, positive_scalar
-from mvreach.arms.base import check_joint_positions
+from mvreach.arms.base import check_joint_limits, check_joint_positions
 
 #: Segment-length ratios of body height (Winter 2009, fig. 4.1): upper arm, forearm, hand (to fingertip).
 WINTER_LENGTH_RATIOS: tuple[float, float, float] = (0.186, 0.146, 0.108)
@@ -160,9 +160,7 @@ class HumanArm:
         if self.limits is None:
             limits = np.radians(np.array(HUMAN_LIMITS_DEG))
         else:
-            limits = np.array(self.limits, dtype=float)
-            if limits.shape != (7, 2) or np.any(np.isnan(limits)) or np.any(limits[:, 0] >= limits[:, 1]):
-                raise ValueError(f"limits must have shape (7, 2) [rad] with lower < upper, got {limits}")
+            limits = check_joint_limits(self.limits, 7)
         upper_arm, forearm, hand = lengths
         axes = _AXES_RIGHT if side == "right" else -_AXES_RIGHT @ _MIRROR  # mirrored axial vectors
         elbow, wrist = upper_arm * _Y, (upper_arm + forearm) * _Y

@@ -10,7 +10,6 @@ them (:func:`require_within_limits`) and *reports* overshoot along the path; it 
 
 from __future__ import annotations
 
-import numbers
 from dataclasses import dataclass
 from typing import Any
 
@@ -18,17 +17,22 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
-from mvreach._checks import FloatArray, as_float_array, as_vector, positive_scalar
+from mvreach._checks import FloatArray, as_float_array, as_vector, count, has_attributes, positive_scalar
 from mvreach.arms.base import Arm, check_joint_positions, check_within_limits
+
+#: What limit_violations and solve_ik use of an arm (beyond them, solve_ik with an orientation needs a pose).
+_REPORT_ATTRIBUTES = ("n_joints", "limits", "joint_names")
+_IK_ATTRIBUTES = (*_REPORT_ATTRIBUTES, "hand_dim", "fk", "jacobian")
 
 
 def require_within_limits(arm: Arm, name: str, q: ArrayLike, tolerance: float = 1e-9) -> FloatArray:
     """``q`` (..., n) as a float array, or ``ValueError`` naming ``name`` if it breaks the joint limits.
 
-    Use it on the start and goal postures of a motion.
+    Use it on the start and goal postures of a motion. ``tolerance`` [rad, or m for prismatic joints] >= 0:
+    distances outside the limits up to it are accepted.
     """
     array = check_joint_positions(arm, name, q)
-    check_within_limits(arm, name, array, tolerance)
+    check_within_limits(arm, name, array, positive_scalar("tolerance", tolerance, allow_zero=True))
     return array
 
 
@@ -80,6 +84,7 @@ def limit_violations(arm: Arm, q_path: ArrayLike, tolerance: float = 0.0) -> Lim
     LimitViolations
         Per-joint overshoot below and above the limits and the first sample outside.
     """
+    has_attributes("arm", arm, _REPORT_ATTRIBUTES, "an Arm")
     q = check_joint_positions(arm, "q_path", q_path)
     if q.ndim not in (2, 3) or q.shape[-2] == 0:
         raise ValueError(f"q_path must have shape (N, n) or (B, N, n) with N >= 1, got shape {q.shape}")
@@ -94,14 +99,6 @@ def limit_violations(arm: Arm, q_path: ArrayLike, tolerance: float = 0.0) -> Lim
     hit: NDArray[np.bool_] = np.any(outside.reshape(-1, arm.n_joints), axis=0)
     names = tuple(name for i, name in enumerate(arm.joint_names) if hit[i])
     return LimitViolations(names, below, above, first)
-
-
-def _count(name: str, value: object, minimum: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
-    if int(value) < minimum:
-        raise ValueError(f"{name} must be >= {minimum}, got {value}")
-    return int(value)
 
 
 def _rotation_matrix(value: ArrayLike) -> FloatArray:
@@ -241,6 +238,7 @@ def solve_ik(
         If no start reaches the target within the tolerances and the joint limits (beyond reach, or only
         reachable outside the limits); the message names the target and the residual distance.
     """
+    has_attributes("arm", arm, _IK_ATTRIBUTES, "an Arm")
     q0 = check_joint_positions(arm, "q_start", q_start)
     if q0.ndim != 1:
         raise ValueError(f"q_start must be one posture of shape ({arm.n_joints},), got shape {q0.shape}")
@@ -258,8 +256,8 @@ def solve_ik(
         positive_scalar("orientation_tolerance", orientation_tolerance),
     )
     goal = _Goal(arm, target, orientation, positive_scalar("orientation_weight", orientation_weight))
-    max_iterations = _count("max_iterations", max_iterations, 1)
-    restarts = _count("restarts", restarts, 0)
+    max_iterations = count("max_iterations", max_iterations, minimum=1)
+    restarts = count("restarts", restarts, minimum=0)
     limits = np.asarray(arm.limits, dtype=float)
     q0 = np.clip(q0, limits[:, 0], limits[:, 1])
     distance = float(np.linalg.norm(target))

@@ -8,7 +8,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_vector
-from mvreach.arms.base import check_joint_positions
+from mvreach.arms.base import check_joint_limits, check_joint_positions
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,9 +45,7 @@ class PlanarArm:
         if self.limits is None:
             limits = np.tile([-np.inf, np.inf], (n, 1))
         else:
-            limits = np.asarray(self.limits, dtype=float)
-            if limits.shape != (n, 2) or np.any(np.isnan(limits)) or np.any(limits[:, 0] >= limits[:, 1]):
-                raise ValueError(f"limits must have shape ({n}, 2) with lower < upper, got {limits}")
+            limits = check_joint_limits(self.limits, n)
         object.__setattr__(self, "lengths", lengths)
         object.__setattr__(self, "limits", limits)
         object.__setattr__(self, "n_joints", n)

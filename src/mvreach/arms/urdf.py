@@ -31,7 +31,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_vector
+from mvreach._checks import FloatArray, as_vector, positive_limits
 from mvreach.arms.base import check_joint_positions
 
 _ONE_DOF_JOINTS = {f"JointModel{kind}" for kind in ("RX", "RY", "RZ", "RevoluteUnaligned")} | {
@@ -429,13 +429,10 @@ class UrdfArm:
         elbow = None if self.elbow_joint is None else self._joint_index("elbow_joint", self.elbow_joint)
         if len(set(shoulder) | {elbow} - {None}) != len(shoulder) + (elbow is not None):
             raise ValueError(f"shoulder_joints {shoulder} and elbow_joint {elbow} must be distinct joints")
-        for name in ("max_acceleration", "max_jerk"):
+        for name in ("max_acceleration", "max_jerk"):  # no unit in the messages: rad or m (prismatic joints)
             value = getattr(self, name)
             if value is not None:
-                limit = np.broadcast_to(np.asarray(value, dtype=float), (self.n_joints,)).copy()
-                if np.any(~(limit > 0.0)):
-                    raise ValueError(f"{name} must be > 0 for every joint (inf for none), got {limit}")
-                object.__setattr__(self, name, limit)
+                object.__setattr__(self, name, positive_limits(name, value, self.n_joints))
         object.__setattr__(self, "shoulder_joints", shoulder)
         object.__setattr__(self, "elbow_joint", elbow)
 
