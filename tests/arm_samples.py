@@ -24,3 +24,13 @@ def random_postures(arm: Arm, count: int, seed: int | np.random.Generator) -> np
     limits = np.where(np.isfinite(arm.limits), arm.limits, np.sign(arm.limits) * np.pi)
     rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     return rng.uniform(limits[:, 0], limits[:, 1], size=(count, arm.n_joints))
+
+
+#: A two-link planar arm as a URDF string (0.3 m links about z, limits +-3 rad), tip frame "hand".
+PLANAR_URDF = """<robot name="planar"><link name="base"/><link name="l1"/><link name="l2"/><link name="hand"/>
+<joint name="shoulder" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="elbow" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/>
+<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="fixed" type="fixed"><parent link="l2"/><child link="hand"/><origin xyz="0.3 0 0"/></joint>
+</robot>"""

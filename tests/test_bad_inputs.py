@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from arm_samples import PLANAR_URDF
 from conftest import budget
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -245,14 +246,6 @@ def invalid_values(arg: Arg) -> list[tuple[str, Any]]:
 
 
 # ---- shared valid objects (built once, on first use) --------------------------------------------------------
-
-PLANAR_URDF = """<robot name="planar"><link name="base"/><link name="l1"/><link name="l2"/><link name="hand"/>
-<joint name="shoulder" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
-<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-<joint name="elbow" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/>
-<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-<joint name="fixed" type="fixed"><parent link="l2"/><child link="hand"/><origin xyz="0.3 0 0"/></joint>
-</robot>"""
 
 
 @cache

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from arm_samples import all_arms, random_postures
+from arm_samples import PLANAR_URDF, all_arms, random_postures
 from scipy.spatial.transform import Rotation
 
 from mvreach.arms.base import Arm
@@ -84,15 +84,6 @@ def test_target_only_reachable_outside_the_limits_is_refused() -> None:
         solve_ik(arm, [-0.5, 0.0], [0.1, 0.1])
     unlimited = PlanarArm([0.3, 0.3])
     assert np.linalg.norm(unlimited.fk(solve_ik(unlimited, [-0.5, 0.0], [0.1, 0.1])) - [-0.5, 0]) <= TOLERANCE
-
-
-PLANAR_URDF = """<robot name="planar"><link name="base"/><link name="l1"/><link name="l2"/><link name="hand"/>
-<joint name="shoulder" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
-<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-<joint name="elbow" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/>
-<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
-<joint name="fixed" type="fixed"><parent link="l2"/><child link="hand"/><origin xyz="0.3 0 0"/></joint>
-</robot>"""
 
 
 def test_unreachable_orientation_is_refused() -> None:
