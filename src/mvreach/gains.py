@@ -256,7 +256,6 @@ def solve_gains(
     if lagged and (vbar != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
-    check_p0(_dimensionless_weights(s, d, lagged)[0], s, d)
     curves = _banked_curves(s, d, lags)
     if n_intervals is None:
         if curves is not None:  # the banked curves were integrated with the accurate step
@@ -297,7 +296,8 @@ def _banked_curves(
     s: FloatArray, d: FloatArray, lags: FloatArray
 ) -> tuple[FloatArray, np.ndarray, np.ndarray, FloatArray] | None:
     """(bank array, offsets, rows, steps) of every joint's universal curve (:mod:`mvreach.universal`), or None
-    where a curve cannot be banked. Remembered per parameter set, so a control loop that replans with the same
+    where a curve cannot be banked; ValueError for weights beyond :func:`mvreach.profile.check_p0`.
+    Remembered per parameter set, so a control loop that replans with the same
     sigma, weights and lag looks nothing up twice."""
     key = s.tobytes() + d.tobytes() + lags.tobytes()
     found = _RECENT_CURVES.get(key)
@@ -306,6 +306,7 @@ def _banked_curves(
     if found is not None and found[0] is bank.bank:
         return found
     p0, c0 = _dimensionless_weights(s, d, lagged)
+    check_p0(p0, s, d)  # here, not per call: remembered parameter sets were checked when first seen
     generation = bank.generation
     entries = [bank.entry(*key) for key in zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True)]
     table = bank.bank

@@ -344,13 +344,13 @@ def sample_motion(
     q, qd, qdd, qddd = outputs
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
-    check_p0(p0, sigma, weights)
-    substeps = substeps_per_sample(sigma, p0, rate, lag)
-    tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
         key = b"".join(v.tobytes() for v in (sigma, p0, c0, lag)) + struct.pack("3d", duration, settle, rate)
         profiles = _RECENT_PROFILES.get(key)
         if profiles is None:
+            check_p0(p0, sigma, weights)
+            substeps = substeps_per_sample(sigma, p0, rate, lag)
+            tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
             units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
             parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times)
             _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
@@ -359,6 +359,9 @@ def sample_motion(
             profiles = _RECENT_PROFILES[key] = (units, kappas)
         _write_motion(profiles[0], profiles[1], 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
     else:
+        check_p0(p0, sigma, weights)
+        substeps = substeps_per_sample(sigma, p0, rate, lag)
+        tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
         args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
                 np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
                 settle, land,
