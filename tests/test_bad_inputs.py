@@ -998,7 +998,7 @@ LIMIT_ELEMENTS = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.in
 
 
 @pytest.mark.fuzz
-@settings(max_examples=budget(200, 10000))
+@settings(max_examples=budget(500, 10000))
 @given(st.lists(st.lists(LIMIT_ELEMENTS, min_size=2, max_size=2), min_size=2, max_size=2))
 def test_planar_arm_takes_exactly_the_real_limits_with_lower_below_upper(rows: list[list[Any]]) -> None:
     numbers = all(not isinstance(x, bool) for row in rows for x in row)
@@ -1144,7 +1144,7 @@ def _numeric(element: Any) -> bool:
 
 
 @pytest.mark.fuzz
-@settings(max_examples=budget(300, 20000))
+@settings(max_examples=budget(500, 20000))
 @given(st.recursive(ELEMENTS, lambda inner: st.lists(inner, max_size=4), max_leaves=12))
 def test_as_float_array_converts_exactly_the_real_finite_rectangular_inputs(value: Any) -> None:
     valid = _rectangular(value) and all(_numeric(x) for x in _flat(value))

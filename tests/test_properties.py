@@ -136,7 +136,7 @@ def test_the_profile_is_universal_in_time_over_sigma(problem, c):
 
 
 @pytest.mark.fuzz
-@settings(max_examples=budget(ci=100, full=1000))
+@settings(max_examples=budget(ci=500, full=5000))
 @given(st.lists(problems(), min_size=2, max_size=4))
 def test_a_batch_is_its_motions_one_by_one(problems_list):
     """Motions with the same duration, settle, rate and joint count batch into one call, entry by entry equal

@@ -475,7 +475,7 @@ def reference_limits(chain: dict, free: list[int], slope: np.ndarray, intercept:
 
 
 @pytest.mark.fuzz
-@settings(max_examples=budget(ci=100, full=2000))
+@settings(max_examples=budget(ci=500, full=5000))
 @given(chains())
 def test_random_chains_match_an_independent_computation(chain: dict) -> None:
     free, slope, intercept = reference_affine(chain)
@@ -550,7 +550,7 @@ def mutated_urdfs(draw: st.DrawFn) -> tuple[bytes | str, str]:
 
 
 @pytest.mark.fuzz
-@settings(max_examples=budget(ci=100, full=2000))
+@settings(max_examples=budget(ci=500, full=5000))
 @given(mutated_urdfs())
 def test_mutated_urdfs_load_or_fail_clearly(case: tuple[bytes | str, str]) -> None:
     data, tip = case
