@@ -13,11 +13,50 @@ from mvreach._checks import choice
 from mvreach.rollout import Motion
 
 FORMATS = ("json", "csv", "npz", "trajectory")
+#: The format of each file extension (lower case) that names one; "trajectory" files are .json.
+SUFFIX_FORMATS = {".json": "json", ".csv": "csv", ".npz": "npz"}
+#: The arrays of a motion that are written, in the order they are checked.
+_ARRAYS = ("t", "q", "qd", "qdd", "qddd", "hand", "aim", "sigma", "lag")
 
 
 def joint_names_of(motion: Motion) -> tuple[str, ...]:
     """The motion's joint names, or ``joint1..jointn`` when it has none."""
     return motion.joint_names or tuple(f"joint{i + 1}" for i in range(motion.n_joints))
+
+
+def format_for(path: str | Path, fmt: str | None = None) -> str:
+    """The format to write ``path`` in: ``fmt`` if given (one of :data:`FORMATS`), else from its extension
+    (:data:`SUFFIX_FORMATS`, any case); ``ValueError`` naming both when neither says."""
+    if fmt is not None:
+        return choice("fmt", fmt, FORMATS)
+    suffix = Path(path).suffix.lower()
+    if suffix not in SUFFIX_FORMATS:
+        raise ValueError(
+            f"fmt: cannot tell the format of {str(path)!r} from its extension {suffix or '(none)'}: name the file "
+            f"{', '.join(SUFFIX_FORMATS)} or give the format, one of {', '.join(map(repr, FORMATS))}"
+        )
+    return SUFFIX_FORMATS[suffix]
+
+
+def non_finite(motion: Motion) -> str | None:
+    """Where the motion first holds NaN or inf, e.g. ``"qd[12, 1] = nan (t = 0.012 s)"``, or None if it is finite."""
+    for name in _ARRAYS:
+        values = getattr(motion, name)
+        if values is None:
+            continue
+        bad = ~np.isfinite(np.asarray(values))
+        if bad.any():
+            index = tuple(int(i) for i in np.argwhere(bad)[0])
+            where = f" (t = {motion.t[index[-2]]:g} s)" if name not in ("aim", "sigma", "lag", "t") else ""
+            return f"{name}[{', '.join(map(str, index))}] = {np.asarray(values)[index]}{where}"
+    return None
+
+
+def check_finite(motion: Motion) -> None:
+    """``ValueError`` if any array of ``motion`` holds NaN or inf (:func:`non_finite` says where)."""
+    problem = non_finite(motion)
+    if problem is not None:
+        raise ValueError(f"motion is not finite, {problem}: refusing to write NaN/inf")
 
 
 def _single(motion: Motion) -> None:
@@ -72,23 +111,28 @@ def csv_header(motion: Motion) -> list[str]:
 
 def write_motion(motion: Motion, path: str | Path, fmt: str | None = None) -> Path:
     """Write ``motion`` to ``path`` as JSON, CSV, NPZ or ``"trajectory"`` (a ROS JointTrajectory-shaped
-    JSON, :func:`to_joint_trajectory`); ``fmt`` defaults to the file extension.
+    JSON, :func:`to_joint_trajectory`); ``fmt`` defaults to the file extension (:func:`format_for`).
+
+    The file written is ``path`` itself in every format (no extension is added, also not for NPZ). A motion
+    holding NaN or inf raises ``ValueError`` (:func:`check_finite`) and nothing is written.
 
     Returns the path written.
     """
     target = Path(path)
-    fmt = choice("fmt", fmt if fmt is not None else target.suffix.lstrip(".").lower(), FORMATS)
+    fmt = format_for(target, fmt)
+    check_finite(motion)
     if fmt == "npz":
         arrays = {"t": motion.t, "q": motion.q, "qd": motion.qd, "qdd": motion.qdd, "qddd": motion.qddd}
         arrays.update(aim=motion.aim, sigma=motion.sigma, lag=motion.lag)
         if motion.hand is not None:
             arrays["hand"] = motion.hand
         arrays["joint_names"] = np.array(joint_names_of(motion))
-        np.savez(target, **arrays)  # type: ignore[arg-type]
+        with target.open("wb") as handle:  # a file object: numpy appends no ".npz" to the name
+            np.savez(handle, **arrays)  # type: ignore[arg-type]
     elif fmt == "json":
-        target.write_text(json.dumps(to_dict(motion)))
+        target.write_text(json.dumps(to_dict(motion), allow_nan=False))
     elif fmt == "trajectory":
-        target.write_text(json.dumps(to_joint_trajectory(motion)))
+        target.write_text(json.dumps(to_joint_trajectory(motion), allow_nan=False))
     else:
         _single(motion)
         with target.open("w", newline="") as handle:

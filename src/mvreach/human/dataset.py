@@ -259,8 +259,43 @@ class Participant:
     info: dict[str, str] = field(default_factory=dict, repr=False)
 
 
-def read_participants(path: str | Path) -> dict[str, Participant]:
-    """Read participants.csv -> ``{id: Participant}``; lengths are converted from mm to m."""
+def _participant(path: Path, line: int, pid: str, row: dict[str, str | None], fields: dict[str, str]) -> Participant:
+    """One participants.csv row as a Participant; ValueError naming the file, line and column if malformed."""
+    values = {}
+    for column in PARTICIPANT_COLUMNS[1:]:
+        cell = (row[fields[column]] or "").strip()
+        try:
+            values[column] = float(cell)
+        except ValueError:
+            raise ValueError(f"{path}: line {line} ({pid}), column {column}: {cell!r} is not a number") from None
+        if not np.isfinite(values[column]) or values[column] <= 0.0:
+            raise ValueError(f"{path}: line {line} ({pid}), column {column} must be > 0, got {cell}")
+    info = {
+        key.strip(): (value or "").strip()
+        for key, value in row.items()
+        if key and key.strip() not in PARTICIPANT_COLUMNS
+    }
+    return Participant(
+        pid,
+        values["Height"],
+        {"L": values["LUA"] * 1e-3, "R": values["RUA"] * 1e-3},
+        {"L": values["LLA"] * 1e-3, "R": values["RLA"] * 1e-3},
+        info,
+    )
+
+
+def read_participants(path: str | Path, skipped: dict[str, str] | None = None) -> dict[str, Participant]:
+    """Read participants.csv -> ``{id: Participant}``; lengths are converted from mm to m.
+
+    Parameters
+    ----------
+    path : path
+        The participants.csv file (columns :data:`PARTICIPANT_COLUMNS`; rows without an id are ignored).
+    skipped : dict, optional
+        Without it, a malformed row (a length that is not a number > 0) raises ``ValueError`` naming the file,
+        line and column. With a dict, such rows are left out instead and their messages stored in it as
+        ``{participant id: message}``; ``ValueError`` only if no row is usable (or a needed column is missing).
+    """
     path = Path(path)
     reader = csv.DictReader(io.StringIO(_read_text(path)))
     fields = {(name or "").strip(): name for name in (reader.fieldnames or [])}
@@ -272,29 +307,15 @@ def read_participants(path: str | Path) -> dict[str, Participant]:
         pid = (row[fields["Participant"]] or "").strip()
         if not pid:
             continue
-        values = {}
-        for column in PARTICIPANT_COLUMNS[1:]:
-            cell = (row[fields[column]] or "").strip()
-            try:
-                values[column] = float(cell)
-            except ValueError:
-                raise ValueError(f"{path}: line {line} ({pid}), column {column}: {cell!r} is not a number") from None
-            if not np.isfinite(values[column]) or values[column] <= 0.0:
-                raise ValueError(f"{path}: line {line} ({pid}), column {column} must be > 0, got {cell}")
-        info = {
-            key.strip(): (value or "").strip()
-            for key, value in row.items()
-            if key and key.strip() not in PARTICIPANT_COLUMNS
-        }
-        people[pid] = Participant(
-            pid,
-            values["Height"],
-            {"L": values["LUA"] * 1e-3, "R": values["RUA"] * 1e-3},
-            {"L": values["LLA"] * 1e-3, "R": values["RLA"] * 1e-3},
-            info,
-        )
+        try:
+            people[pid] = _participant(path, line, pid, row, fields)
+        except ValueError as error:
+            if skipped is None:
+                raise
+            skipped[pid] = str(error)
     if not people:
-        raise ValueError(f"{path}: no participant rows")
+        reasons = f": {'; '.join(list((skipped or {}).values())[:3])}" if skipped else ""
+        raise ValueError(f"{path}: no usable participant rows{reasons}")
     return people
 
 
@@ -485,19 +506,31 @@ class Dataset:
     participants: dict[str, Participant]
     trials: tuple[TrialId, ...]
     notes: tuple[str, ...]
+    #: Participants whose participants.csv row was malformed and skipped: ``{id: message with file and line}``.
+    skipped_participants: dict[str, str] = field(default_factory=dict)
 
     def load(self, trial: TrialId | str) -> Trial:
-        """Load one trial (:func:`load_trial`)."""
-        return load_trial(self.root, trial, self.participants)
+        """Load one trial (:func:`load_trial`); ValueError for a participant whose row was skipped."""
+        trial_id = parse_trial_name(trial) if isinstance(trial, str) else trial
+        reason = self.skipped_participants.get(trial_id.participant)
+        if reason is not None and trial_id.participant not in self.participants:
+            raise ValueError(f"participant {trial_id.participant!r} has no usable row ({reason})")
+        return load_trial(self.root, trial_id, self.participants)
 
 
 def open_dataset(root: str | Path) -> Dataset:
-    """Read participants.csv and discover the trials of a ue-adl-layout folder (nothing is loaded yet)."""
+    """Read participants.csv and discover the trials of a ue-adl-layout folder (nothing is loaded yet).
+
+    A malformed participant row is skipped, not fatal: its message (file, line, column) opens
+    :attr:`Dataset.notes` and loading that participant's trials raises ``ValueError`` repeating it.
+    """
     root = Path(root)
     if not root.is_dir():
         raise FileNotFoundError(f"{root}: dataset folder not found")
-    participants = read_participants(root / "participants.csv")
+    skipped: dict[str, str] = {}
+    participants = read_participants(root / "participants.csv", skipped=skipped)
     trials, notes = discover_trials(root)
     if not trials:
         raise ValueError(f"{root}: no trials found (need matching raw/<name>.csv[.xz] and angles/<name>angles.csv)")
-    return Dataset(root, participants, tuple(trials), tuple(notes))
+    rows = [f"{message}; participant row skipped" for message in skipped.values()]
+    return Dataset(root, participants, tuple(trials), (*rows, *notes), skipped)
