@@ -99,3 +99,38 @@ def test_solve_gains_refuses_stiff_weights_and_oversized_grids_before_allocating
         mr.solve_gains([0.8e-5], 0.8, [1.0])
     coarse = mr.solve_gains([0.8e-5], 0.8, [1.0], n_intervals=1000)  # asked for explicitly: allowed
     assert coarse.t.shape == (1001,)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        (dict(start=[0, -0.2052], goal=[0.6232, -0.01634], duration=0.8, lag=1e308, rate=174.9), "lag"),
+        (dict(start=[-0.5177, -0.2575], goal=[-0.05665, -0.08069], duration=1.08, sigma=1e-9, lag=0.05515), "lag"),
+        (dict(start=[0.5897], goal=[-1e308], duration=0.87), "start and goal are too large"),
+        (dict(start=[1e308, 1], goal=[0.4, 1.0], duration=0.8), "start and goal are too large"),
+        (dict(start=[0.25, -0.04], goal=[0.5, -0.85], duration=0.8, rate=5e-324), "rate"),
+        (dict(start=[0.25, -0.04], goal=[0.5, -0.85], duration=0.8, rate=1e-6), "rate = 1e-06 Hz is too low"),
+        (dict(start=[-0.98], goal=[-0.74], duration=None, settle=0.42, max_velocity=5e-324, rate=168), "limits"),
+        (dict(start=[-0.98], goal=[-0.74], duration=None, max_velocity=1e-9), "beyond the 1e\\+06 s searched"),
+    ],
+)
+def test_library_reproducers_of_the_cli_fuzz_are_clear_errors(kwargs, message):
+    """Each returned NaN or inf silently, hung (max_velocity 5e-324) or ran out of memory before."""
+    with pytest.raises(ValueError, match=message):
+        mr.reach(**kwargs)
+
+
+@pytest.mark.parametrize(("lag_ratio", "sigma"), [(100.0, 0.01), (10.0, 0.01)])
+def test_lag_law_breakdown_is_refused_not_returned_as_nan(lag_ratio, sigma):
+    """With lag >> sigma over long horizons the normalised lag Riccati states leave the positive definite
+    cone (rounding, amplified) and blow up; reach, solve_gains and the controller gave NaN."""
+    lag = lag_ratio * sigma
+    pattern = r"lose positive definiteness .* at t = [\d.e+-]+ s"
+    with pytest.raises(ValueError, match=pattern):
+        mr.reach([0.0], [1.0], 1.0, sigma=sigma, lag=lag)
+    with pytest.raises(ValueError, match=pattern):
+        mr.solve_gains([sigma], 1.0, [1.0], lag=lag)
+    with pytest.raises(ValueError, match=pattern):
+        mr.ReachController([0.0], [1.0], 1.0, sigma=sigma, lag=lag)
+    shorter = mr.reach([0.0], [1.0], 0.2, sigma=sigma, lag=lag)  # within the horizon the states hold
+    assert np.isfinite(shorter.qddd).all()

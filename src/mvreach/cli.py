@@ -664,7 +664,8 @@ def fit_preset(
         if not name.strip() or not value.strip():
             raise click.BadParameter(f"expected NAME=VALUE, e.g. lag=0, got {item!r}", param_hint="--fix")
         if name.strip() not in BOUNDS:
-            raise click.BadParameter(f"unknown parameter {name.strip()!r}, known: {', '.join(BOUNDS)}", param_hint="--fix")
+            known = ", ".join(BOUNDS)
+            raise click.BadParameter(f"unknown parameter {name.strip()!r}, known: {known}", param_hint="--fix")
         held[name.strip()] = _one_number(value, "--fix")
     check_output_file(out_path, "--out")
     dataset = open_dataset(data_dir)

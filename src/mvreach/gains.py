@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, positive_per_joint, positive_scalar
 from mvreach.gain_tables import fill_lagged, fill_paper
-from mvreach.profile import LAG_STATES, check_p0, lag_tau_step, tau_step
+from mvreach.profile import LAG_STATES, check_p0, lag_breakdown_message, lag_tau_step, tau_step
 from mvreach.universal import LAGGED, PAPER, integrate_curves
 from mvreach.weights import check_lag, check_lag_ratio, check_weights
 
@@ -277,7 +277,15 @@ def solve_gains(
     t[-1] = t_f
     if curves is None:  # not bankable (extreme weights or lags): integrate the same curves on this grid
         p0, c0 = _dimensionless_weights(s, d, lagged)
-        curves = integrate_curves(lagged, p0, c0, lags / s, (t_f / intervals) / s, intervals + 1)
+        curves, breakdowns = integrate_curves(lagged, p0, c0, lags / s, (t_f / intervals) / s, intervals + 1)
+    elif lagged:
+        p0, c0 = _dimensionless_weights(s, d, lagged)
+        keys = zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True)
+        breakdowns = np.array([LAGGED.breakdown(*key) for key in keys])
+    if lagged and (t_f / s >= breakdowns * (1.0 - 1e-12)).any():
+        j = int(np.argmax(t_f / s - breakdowns))
+        broken_at = t_f / float(s[j]) - float(breakdowns[j])
+        raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
     return _banked_gains(t, s, d, qbar, vbar, lags, curves)
 
 

@@ -100,9 +100,10 @@ def duration_lower_bound(amplitude: FloatArray, limits: RateLimits, settle: floa
     time ``t_f + settle + settle_per_second t_f`` can respect the limits: A / v_max, 2 sqrt(A / a_max) and
     (32 A / j_max)^(1/3) bound the whole time (bang-bang velocity, acceleration and jerk)."""
     velocity, acceleration, jerk = limits.values
-    bounds = np.concatenate(
-        [amplitude / velocity, 2.0 * np.sqrt(amplitude / acceleration), np.cbrt(32.0 * amplitude / jerk)]
-    )
+    with np.errstate(over="ignore", divide="ignore"):  # limits as small as 5e-324 give inf: refused by reach
+        bounds = np.concatenate(
+            [amplitude / velocity, 2.0 * np.sqrt(amplitude / acceleration), np.cbrt(32.0 * amplitude / jerk)]
+        )
     total = float(np.max(bounds, initial=0.0))
     return max((total - settle) / (1.0 + settle_per_second), 0.01 * total, 1e-3)
 

@@ -200,6 +200,36 @@ def _lag_rhs(y, inv_lag, out):  # pragma: no cover - numba
     out[5] = g
 
 
+#: Status of a lag-law integration whose normalised Riccati states lost positive definiteness (see
+#: :func:`lag_breaks_down`).
+BROKE_DOWN = 2
+
+
+@nb.njit(cache=True, inline="always")
+def lag_breaks_down(y):  # pragma: no cover - numba
+    """True when the normalised lag states (Q11, ..., log P33) are no longer finite with Q11, Q22 > 0.
+
+    The exact P is positive definite, but the normalised system is unstable to rounding when lag >> sigma
+    over long horizons (lag / sigma of 5 and more beyond tau of about 10-250): the computed Q leaves the
+    positive definite cone and then blows up within a few units of tau. Callers refuse such motions."""
+    for c in range(y.shape[0]):
+        if not math.isfinite(y[c]):
+            return True
+    return y[0] <= 0.0 or y[3] <= 0.0
+
+
+def lag_breakdown_message(sigma: float, lag: float, duration: float, tau: float | None = None) -> str:
+    """The ValueError text for a lag motion longer than its Riccati states hold (:func:`lag_breaks_down`);
+    ``tau`` is the dimensionless time t / sigma where they break, when known."""
+    where = "before t = 0" if tau is None else f"at t = {tau * sigma:.3g} s"
+    return (
+        f"lag = {lag:g} s is long against sigma = {sigma:g} (lag / sigma = {lag / sigma:g}) for duration = "
+        f"{duration:g} s: the lag law's normalised Riccati states lose positive definiteness (a numerical "
+        f"instability) {where}, so its gains are not reliable there; use a shorter duration, a larger sigma "
+        "or a shorter lag"
+    )
+
+
 @nb.njit(cache=True, inline="always")
 def lag_terminal(p0, c0, inv_lag, y):  # pragma: no cover - numba
     """The normalised states (Q, log P33) at t_f (eq. L11) into ``y`` (6,)."""
@@ -214,7 +244,8 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
     """Integrate the normalised lag Riccati system backward over ascending nodes ``node_t`` [s].
 
     ``s`` is sigma, ``p0 = s^2 a / b``, ``c0 = c / (a s^4) >= 0`` and ``inv_lag = s / lag``; ``buf`` (N, 6)
-    receives (Q11, Q12, Q13, Q22, Q23, log P33) at every node, from P(t_f) of eq. L11 (see above).
+    receives (Q11, Q12, Q13, Q22, Q23, log P33) at every node, from P(t_f) of eq. L11 (see above). Returns
+    the largest node index where the states broke down (:func:`lag_breaks_down`), or -1.
     """
     n_nodes = node_t.shape[0]
     y = np.empty(LAG_STATES)
@@ -226,6 +257,7 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
     lag_terminal(p0, c0, inv_lag, y)
     for c in range(LAG_STATES):
         buf[n_nodes - 1, c] = y[c]
+    broken = -1
     for i in range(n_nodes - 2, -1, -1):
         h = (node_t[i + 1] - node_t[i]) / s
         _lag_rhs(y, inv_lag, k1)
@@ -241,6 +273,9 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # pragma: no cover - numba
         for c in range(LAG_STATES):
             y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
             buf[i, c] = y[c]
+        if broken < 0 and lag_breaks_down(y):
+            broken = i
+    return broken
 
 
 @nb.njit(cache=True, inline="always")
@@ -254,10 +289,13 @@ def unit_motion_lag(node_t, s, p0, c0, inv_lag, state, buf, profile, outputs, fi
     at rest with zero acceleration at t = 0), on the nodes as :func:`unit_motions` takes them.
 
     Writes position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] at node ``outputs[o]`` into
-    ``profile[0:4, first + o]``; ``buf`` is (len(node_t), 6) scratch for :func:`lag_riccati`.
+    ``profile[0:4, first + o]``; ``buf`` is (len(node_t), 6) scratch for :func:`lag_riccati`. Where the
+    Riccati states break down (:func:`lag_breaks_down`) the profile is NaN.
     """
     n_nodes = node_t.shape[0]
-    lag_riccati(node_t, s, p0, c0, inv_lag, buf)
+    if lag_riccati(node_t, s, p0, c0, inv_lag, buf) >= 0:
+        profile[:, first:] = np.nan  # refused by the caller (trajectory._finish)
+        return
     relax = 1.0 + inv_lag
     e, v, acc = state[0], state[1], state[2]  # dimensionless: e, de/dT, d2e/dT2 with T = t / s
     out = 0

@@ -55,6 +55,8 @@ __all__ = [
     "substeps_per_sample",
 ]
 
+#: Longest movement time [s] the search for the shortest duration within limits considers.
+MAX_SEARCHED_DURATION = 1e6
 #: Variance scale factor used when none is given [dimensionless, acts like a time constant in s].
 DEFAULT_SIGMA = 0.2
 #: Settling time [s] after t_f used when none is given (the paper's 0.3 s, section 4.1).
@@ -193,6 +195,8 @@ def reach(
     sigma = DEFAULT_SIGMA if sigma is None else sigma
     t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
     rate_hz = positive_scalar("rate", rate)
+    if not math.isfinite(1.0 / rate_hz):
+        raise ValueError(f"rate must be a rate whose sample period 1 / rate is finite, got {rate_hz:g} Hz")
     aim_mode = choice("aim", aim, ("goal", "paper"))
     out_type = {"float64": np.float64, "float32": np.float32}[choice("dtype", dtype, ("float64", "float32"))]
     names = (tuple(getattr(arm, "joint_names", ())) or None) if arm is not None else None
@@ -251,6 +255,12 @@ def _plan_within_limits(
     def search() -> float:
         fixed_settle = settle if settle_per_second is None else 0.0
         lower = duration_lower_bound(amplitude, limits, fixed_settle, settle_per_second or 0.0)
+        if not lower <= MAX_SEARCHED_DURATION:  # also inf, from limits as small as 5e-324
+            raise ValueError(
+                f"the limits need a movement time of at least {lower:.4g} s (amplitude / max_velocity, "
+                "2 sqrt(amplitude / max_acceleration), (32 amplitude / max_jerk)^(1/3)), beyond the "
+                f"{MAX_SEARCHED_DURATION:g} s searched: raise the limits or give a duration"
+            )
         upper = MAX_DURATION_OVER_SIGMA * float(sigma.max())
         found = shortest_duration(excess, lower, max(upper, 2.0 * lower))
         if found is None:

@@ -20,7 +20,7 @@ import numpy as np
 import scipy.linalg
 
 from mvreach._checks import FloatArray
-from mvreach.profile import LAG_STATES, lag_tau_step, tau_step
+from mvreach.profile import LAG_STATES, lag_breakdown_message, lag_tau_step, tau_step
 from mvreach.universal import steady_point
 
 #: Joints with t_f / sigma above this look for a steady-state tail; shorter motions are integrated whole.
@@ -72,6 +72,8 @@ def steady_tails(
         y = np.empty(LAG_STATES if lagged else 2)
         limit = int(min(MAX_STEPS, math.ceil(steps_needed[b, j])))
         tau_s = steady_point(lagged, float(p0[b, j]), float(c0[b, j]), inv_lag, h, limit, y)
+        if tau_s < -1.0:  # the lag states broke down at -1 - tau_s, before t = 0 (limit <= span / h)
+            raise ValueError(lag_breakdown_message(s, float(lag[b, j]), duration, span[b, j] + 1.0 + tau_s))
         if tau_s < 0.0 or tau_s + 1.0 >= span[b, j]:
             if steps_needed[b, j] > MAX_STEPS:
                 raise ValueError(_too_stiff(b, j, s, float(lag[b, j]), float(p0[b, j]), steps_needed[b, j]))

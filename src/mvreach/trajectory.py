@@ -15,7 +15,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.profile import LAG_STATES, check_p0, unit_motion_lag, unit_motions
+from mvreach.profile import LAG_STATES, check_p0, lag_breakdown_message, unit_motion_lag, unit_motions
 from mvreach.settle import settle_order, settle_sample, settle_travel
 from mvreach.steady import MAX_STEPS, integration_steps, steady_tails
 from mvreach.threads import share_out
@@ -249,21 +249,25 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
 @nb.njit(cache=True)
 def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, residual):  # pragma: no cover - numba
     """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
-    which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit."""
+    which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit.
+    Returns False when a value overflowed (inf or NaN)."""
     n_joints = start.shape[1]
     amplitude, offset = np.empty(n_joints), np.empty(n_joints)
     for j in range(n_joints):
         amplitude[j], offset[j] = _aim(kappa[j], start[b, j], goal[b, j], land)
         residual[b, j] = kappa[j]
         aim[b, j] = goal[b, j] - offset[j] * amplitude[j]
+    check = 0.0  # stays 0 unless a value is inf or NaN (0 x inf is NaN)
     for k in range(units.shape[2]):  # rows of the time-major outputs are contiguous
         for j in range(n_joints):
             q[b, k, j] = goal[b, j] + amplitude[j] * (units[j, 0, k] - offset[j])
             qd[b, k, j] = amplitude[j] * units[j, 1, k]
             qdd[b, k, j] = amplitude[j] * units[j, 2, k]
             qddd[b, k, j] = amplitude[j] * units[j, 3, k]
+            check += 0.0 * (q[b, k, j] + qd[b, k, j] + qdd[b, k, j] + qddd[b, k, j])
     for j in range(n_joints):  # e(0) = 1 exactly: the start as given, not within rounding of it
         q[b, 0, j] = start[b, j]
+    return check == 0.0
 
 
 #: Unit profiles of recent single motions, keyed by every parameter but start and goal (see sample_motion).
@@ -297,6 +301,7 @@ def _reach_kernel(
     qddd,
     aim,
     residual,
+    finite,
 ):  # noqa: E501  # pragma: no cover
     """Batch entries first ... last - 1, without the GIL (threads of :func:`mvreach.threads.share_out` share a
     batch)."""
@@ -304,14 +309,27 @@ def _reach_kernel(
     for b in range(first, last):
         _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, t_out, dt, t_f,
                        settle, units, kappa)  # fmt: skip
-        _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, residual)
+        finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, residual)
 
 
-def substeps_per_sample(sigma: FloatArray, p0: FloatArray, rate: float, lag: FloatArray | None = None) -> np.ndarray:
+def substeps_per_sample(
+    sigma: FloatArray, p0: FloatArray, rate: float, lag: FloatArray | None = None, tails: np.ndarray | None = None
+) -> np.ndarray:
     """Runge-Kutta steps per sample interval so that every step is accurate
-    (:func:`mvreach.steady.integration_steps`); at most :data:`mvreach.steady.MAX_STEPS`."""
+    (:func:`mvreach.steady.integration_steps`). Joints with a steady-state tail (``tails >= 0``) choose their
+    steps after the switch themselves (1 here); a sample interval that would need more than
+    :data:`mvreach.steady.MAX_STEPS` steps is a ValueError naming ``rate``."""
     step = integration_steps(sigma, p0, np.zeros_like(sigma) if lag is None else lag)
-    return np.clip(np.ceil((1.0 / rate) / (sigma * step) - 1e-9), 1, MAX_STEPS).astype(np.int64)
+    substeps = np.ceil((1.0 / rate) / (sigma * step) - 1e-9)
+    if tails is not None:
+        substeps = np.where(tails >= 0, 1.0, substeps)
+    if not substeps.max() <= MAX_STEPS:
+        raise ValueError(
+            f"rate = {rate:g} Hz is too low for sigma = {sigma.min():g}: one sample interval would need "
+            f"{substeps.max():.3g} Runge-Kutta steps (more than {MAX_STEPS:,}); sample faster and keep every "
+            "k-th sample"
+        )
+    return np.maximum(substeps, 1.0).astype(np.int64)
 
 
 def sample_motion(
@@ -344,30 +362,33 @@ def sample_motion(
     q, qd, qdd, qddd = outputs
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
+    finite = np.empty(batch, dtype=np.bool_)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
         key = b"".join(v.tobytes() for v in (sigma, p0, c0, lag)) + struct.pack("3d", duration, settle, rate)
         profiles = _RECENT_PROFILES.get(key)
         if profiles is None:
             check_p0(p0, sigma, weights)
-            substeps = substeps_per_sample(sigma, p0, rate, lag)
             tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
+            substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
             units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
             parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times)
             _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
             if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
                 _RECENT_PROFILES.clear()
             profiles = _RECENT_PROFILES[key] = (units, kappas)
-        _write_motion(profiles[0], profiles[1], 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
+        finite[0] = _write_motion(profiles[0], profiles[1], 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
     else:
         check_p0(p0, sigma, weights)
-        substeps = substeps_per_sample(sigma, p0, rate, lag)
         tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
+        substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
         args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
                 np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
                 settle, land,
-                q, qd, qdd, qddd, qbar, kappa)  # fmt: skip
+                q, qd, qdd, qddd, qbar, kappa, finite)  # fmt: skip
         share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
-    return _finish(start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa)
+    return _finish(
+        start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa, finite
+    )
 
 
 def _finish(
@@ -384,13 +405,24 @@ def _finish(
     outputs: list[FloatArray],
     qbar: FloatArray,
     kappa: FloatArray,
+    finite: np.ndarray,
 ) -> Motion:
     """The Motion, after the check that landing is possible."""
+    if not np.isfinite(kappa).all():  # the lag states broke down (profile.lag_breaks_down)
+        b, j = (int(i[0]) for i in np.nonzero(~np.isfinite(kappa)))
+        raise ValueError(lag_breakdown_message(float(sigma[b, j]), float(lag[b, j]), duration))
     if land and (1.0 - kappa < _MIN_TRAVEL_FRACTION).any():
         raise ValueError(
             f"duration = {duration:g} s is too short for sigma = {sigma.min():g}: the law would move the arm less "
             f"than {_MIN_TRAVEL_FRACTION:g} of the way, so it cannot land at the goal; use a longer duration, "
             "a larger settle or aim='paper'"
+        )
+    if not finite.all():
+        b = int(np.argmin(finite))
+        raise ValueError(
+            f"start and goal are too large for sigma = {sigma[b].min():g}: the motion's velocities, accelerations "
+            f"and jerks (the amplitude |start - goal| = {np.abs(start[b] - goal[b]).max():g} times about "
+            "1 / sigma^3) overflow float64; use smaller positions or a larger sigma"
         )
     q, qd, qdd, qddd = outputs
     return Motion(t_out, q, qd, qdd, qddd, qbar, sigma, duration, settle, lag, weights, None, joint_names)

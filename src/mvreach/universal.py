@@ -25,7 +25,16 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.profile import LAG_STATES, _lag_rhs, _riccati_step, lag_tau_step, lag_terminal, tau_step
+from mvreach.profile import (
+    BROKE_DOWN,
+    LAG_STATES,
+    _lag_rhs,
+    _riccati_step,
+    lag_breaks_down,
+    lag_tau_step,
+    lag_terminal,
+    tau_step,
+)
 
 #: Columns of the paper's bank.
 PAPER_STATES = 8
@@ -35,6 +44,8 @@ MAX_ROWS = 400_000
 MAX_BANK_FLOATS = 32_000_000
 #: Relative change per unit tau below which a curve counts as steady.
 _STEADY = 1e-13
+#: Statuses of an integrated curve (BROKE_DOWN: see :func:`mvreach.profile.lag_breaks_down`).
+NOT_STEADY, STEADY = 0, 1
 
 
 @nb.njit(cache=True, inline="always")
@@ -108,7 +119,8 @@ def _earliest_steady(lag_law, p0, inv_lag):  # pragma: no cover - numba
 
 @nb.njit(cache=True)
 def _integrate(lag_law, p0, c0, inv_lag, h, out):  # pragma: no cover - numba
-    """Fill ``out`` (rows, k) from tau = 0 with step h until steady or full; returns (rows filled, steady)."""
+    """Fill ``out`` (rows, k) from tau = 0 with step h until steady, full or broken down (lag law,
+    :func:`mvreach.profile.lag_breaks_down`); returns (rows filled, status)."""
     k = out.shape[1]
     y = np.zeros(k)
     k1, k2, k3, k4, tmp = np.empty(k), np.empty(k), np.empty(k), np.empty(k), np.empty(k)
@@ -117,17 +129,20 @@ def _integrate(lag_law, p0, c0, inv_lag, h, out):  # pragma: no cover - numba
     earliest = _earliest_steady(lag_law, p0, inv_lag)
     for i in range(1, out.shape[0]):
         change = _rk4_step(lag_law, inv_lag, y, (i - 1) * h, h, k1, k2, k3, k4, tmp)
+        if lag_law and lag_breaks_down(y):
+            return i, BROKE_DOWN
         out[i] = y
         if change < _STEADY and i > 10 and i * h > earliest:
-            return i + 1, True
-    return out.shape[0], False
+            return i + 1, STEADY
+    return out.shape[0], NOT_STEADY
 
 
 @nb.njit(cache=True)
 def steady_point(lag_law, p0, c0, inv_lag, h, max_steps, y):  # pragma: no cover - numba
     """Integrate the states the motion needs (R, Pn of the paper's law; Q and log P33 of the lag law) from
     tau = 0 with step h, keeping nothing, until they are steady as the bank decides it; they go to ``y``
-    (2 or 6,). Returns the tau of the steady point, or -1.0 if it takes more than ``max_steps`` steps."""
+    (2 or 6,). Returns the tau of the steady point, -1.0 if it takes more than ``max_steps`` steps, or
+    -1 - tau where the lag states break down (:func:`mvreach.profile.lag_breaks_down`) at tau."""
     earliest = _earliest_steady(lag_law, p0, inv_lag)
     if not lag_law:
         r, p = 0.0, p0
@@ -143,6 +158,8 @@ def steady_point(lag_law, p0, c0, inv_lag, h, max_steps, y):  # pragma: no cover
     _terminal(True, p0, c0, inv_lag, y)
     for i in range(1, max_steps + 1):
         change = _rk4_step(True, inv_lag, y, (i - 1) * h, h, k1, k2, k3, k4, tmp)
+        if lag_breaks_down(y):
+            return -i * h - 1.0
         if change < _STEADY and i > 10 and i * h > earliest:
             return i * h
     return -1.0
@@ -205,13 +222,15 @@ class ProfileBank:
         self.columns = LAG_STATES if lag_law else PAPER_STATES
         self.bank = np.zeros((1, self.columns))
         self._entries: dict[tuple[float, ...], tuple[int, int, float] | None] = {}
+        self._breakdowns: dict[tuple[float, ...], float] = {}
         self._lock = threading.Lock()
         #: Counts the times the bank was emptied: offsets taken before a change of generation are stale.
         self.generation = 0
 
     def entry(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> tuple[int, int, float] | None:
         """(offset, rows, step) of the curve for P0 (and C0, lag / s), integrating it first if needed; None if
-        it would not fit in :data:`MAX_ROWS` rows."""
+        it would not fit in :data:`MAX_ROWS` rows. A lag curve that breaks down is banked up to its last
+        valid row; :meth:`breakdown` says where."""
         key = (p0, c0, lag_ratio)
         if key in self._entries:
             return self._entries[key]
@@ -221,20 +240,26 @@ class ProfileBank:
             step = float(lag_tau_step(p0, lag_ratio) if self.lag_law else tau_step(p0))
             rows = 4096
             while True:
-                block, used, steady = _header_and_curve(self.lag_law, p0, c0, lag_ratio, step, rows)
-                if steady or rows >= MAX_ROWS:
+                block, used, status = _header_and_curve(self.lag_law, p0, c0, lag_ratio, step, rows)
+                if status != NOT_STEADY or rows >= MAX_ROWS:
                     break
                 rows = min(4 * rows, MAX_ROWS)
-            if not steady:
+            if status == NOT_STEADY:
                 self._entries[key] = None
                 return None
             if self.bank.size + block.size > MAX_BANK_FLOATS:
-                self.bank, self._entries = np.zeros((1, self.columns)), {}
+                self.bank, self._entries, self._breakdowns = np.zeros((1, self.columns)), {}, {}
                 self.generation += 1
             offset = self.bank.shape[0] + 1
             self.bank = np.concatenate([self.bank, block])
+            if status == BROKE_DOWN:
+                self._breakdowns[key] = used * step
             self._entries[key] = (offset, used, step)
             return self._entries[key]
+
+    def breakdown(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> float:
+        """The tau at which a banked lag curve breaks down (:func:`mvreach.profile.lag_breaks_down`), or inf."""
+        return self._breakdowns.get((p0, c0, lag_ratio), math.inf)
 
 
 PAPER = ProfileBank(lag_law=False)
@@ -243,29 +268,32 @@ LAGGED = ProfileBank(lag_law=True)
 
 def _header_and_curve(
     lag_law: bool, p0: float, c0: float, lag_ratio: float, step: float, rows: int
-) -> tuple[FloatArray, int, bool]:
-    """One curve behind its header row (``s / lag`` first, see :class:`ProfileBank`): (block, rows, steady)."""
+) -> tuple[FloatArray, int, int]:
+    """One curve behind its header row (``s / lag`` first, see :class:`ProfileBank`): (block, rows, status)."""
     columns = LAG_STATES if lag_law else PAPER_STATES
     block = np.zeros((rows + 1, columns))
     inv_lag = 1.0 / lag_ratio if lag_law else 0.0
     block[0, 0] = inv_lag
-    used, steady = _integrate(lag_law, p0, c0, inv_lag, step, block[1:])
-    return block[: used + 1], used, steady
+    used, status = _integrate(lag_law, p0, c0, inv_lag, step, block[1:])
+    return block[: used + 1], used, status
 
 
 def integrate_curves(
     lag_law: bool, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, steps: FloatArray, rows: int
-) -> tuple[FloatArray, np.ndarray, np.ndarray, FloatArray]:
+) -> tuple[tuple[FloatArray, np.ndarray, np.ndarray, FloatArray], FloatArray]:
     """Curves of several joints integrated with the given tau steps (n,) over ``rows`` rows (or until steady),
-    laid out like a bank but not kept: (array, offsets, rows, steps), as :func:`mvreach.gains` samples them.
-    For curves too long to bank, integrated on the time grid of the gains instead."""
+    laid out like a bank but not kept: ((array, offsets, rows, steps), breakdown tau (n,), inf where none),
+    as :func:`mvreach.gains` samples them. For curves too long to bank, integrated on the time grid of the
+    gains instead."""
     blocks = [np.zeros((1, LAG_STATES if lag_law else PAPER_STATES))]
-    offsets, used_rows = [], []
+    offsets, used_rows, breakdowns = [], [], []
     for j in range(p0.shape[0]):
-        block, used, _ = _header_and_curve(
+        block, used, status = _header_and_curve(
             lag_law, float(p0[j]), float(c0[j]), float(lag_ratio[j]), float(steps[j]), rows
         )
         offsets.append(sum(b.shape[0] for b in blocks) + 1)
         used_rows.append(used)
+        breakdowns.append(used * float(steps[j]) if status == BROKE_DOWN else math.inf)
         blocks.append(block)
-    return np.concatenate(blocks), np.array(offsets), np.array(used_rows), np.asarray(steps, dtype=float)
+    curves = (np.concatenate(blocks), np.array(offsets), np.array(used_rows), np.asarray(steps, dtype=float))
+    return curves, np.array(breakdowns)

@@ -95,13 +95,23 @@ def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatA
 #: lag / sigma) makes it needlessly slow, and it is within about 1e-4 of the amplitude of the paper's law
 #: (first-order convergence, docs/lag_law.md section 6): use lag = 0 there.
 MIN_LAG_RATIO = 1e-3
+#: Largest accepted lag / sigma.
+MAX_LAG_RATIO = 1e4
 
 
 def check_lag_ratio(lag: FloatArray, sigma: FloatArray) -> None:
-    """ValueError naming ``lag`` where ``0 < lag < MIN_LAG_RATIO * sigma`` (arrays of one shape)."""
+    """ValueError naming ``lag`` where ``0 < lag < MIN_LAG_RATIO * sigma`` or ``lag > MAX_LAG_RATIO * sigma``
+    (arrays of one shape)."""
     positive = lag > 0.0
     if not positive.any():
         return
+    long = positive & ~(lag <= MAX_LAG_RATIO * sigma)
+    if long.any():
+        raise ValueError(
+            f"lag must be at most {MAX_LAG_RATIO:g} x sigma, got lag {lag[long].max():g} s for sigma "
+            f"{sigma[long][np.argmax(lag[long])]:g}: beyond it the lag law's Riccati states are not reliable "
+            "(see README, Failure modes) and the joint barely moves before t_f"
+        )
     short = positive & (lag < MIN_LAG_RATIO * sigma)
     if short.any():
         raise ValueError(
