@@ -270,8 +270,9 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim, res
     return check == 0.0
 
 
-#: Unit profiles of recent single motions, keyed by every parameter but start and goal (see sample_motion).
-_RECENT_PROFILES: dict[bytes, tuple[FloatArray, FloatArray]] = {}
+#: Unit profiles, residuals and sample times of recent single motions, keyed by every parameter but start and
+#: goal (see sample_motion).
+_RECENT_PROFILES: dict[bytes, tuple[FloatArray, FloatArray, FloatArray]] = {}
 #: Profiles kept at most (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB).
 _MAX_RECENT_PROFILES = 64
 
@@ -332,6 +333,20 @@ def substeps_per_sample(
     return np.maximum(substeps, 1.0).astype(np.int64)
 
 
+def _prepare(
+    start: FloatArray, duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(P0, C0, sample times) of a batch, after the checks of :func:`check_p0` and :func:`check_output_size`."""
+    n_joints = start.shape[1]
+    p0 = sigma**2 * weights[:, :n_joints] / weights[:, n_joints : 2 * n_joints]
+    c0 = p0 * 0.0
+    if weights.shape[1] == 3 * n_joints:
+        c0 = weights[:, 2 * n_joints :] / (weights[:, :n_joints] * sigma**4)
+    check_p0(p0, sigma, weights)
+    check_output_size(duration + settle, rate, start.shape[0], n_joints)
+    return p0, c0, sample_times(duration, settle, rate)
+
+
 def sample_motion(
     start: FloatArray,
     goal: FloatArray,
@@ -351,23 +366,14 @@ def sample_motion(
     :data:`_MIN_TRAVEL_FRACTION` of the way (too short a duration for its sigma).
     """
     batch, n_joints = start.shape
-    p0 = sigma**2 * weights[:, :n_joints] / weights[:, n_joints : 2 * n_joints]
-    c0 = p0 * 0.0
-    if weights.shape[1] == 3 * n_joints:
-        c0 = weights[:, 2 * n_joints :] / (weights[:, :n_joints] * sigma**4)
-    check_output_size(duration + settle, rate, batch, n_joints, np.dtype(dtype).itemsize)
-    t_out = sample_times(duration, settle, rate)
-    shape = (batch, t_out.shape[0], n_joints)
-    outputs: list[FloatArray] = [np.empty(shape, dtype=dtype) for _ in range(4)]  # computed in float64 anyway
-    q, qd, qdd, qddd = outputs
     qbar = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
     finite = np.empty(batch, dtype=np.bool_)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
-        key = b"".join(v.tobytes() for v in (sigma, p0, c0, lag)) + struct.pack("3d", duration, settle, rate)
+        key = b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
         profiles = _RECENT_PROFILES.get(key)
         if profiles is None:
-            check_p0(p0, sigma, weights)
+            p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
             tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
             substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
             units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
@@ -375,16 +381,20 @@ def sample_motion(
             _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
             if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
                 _RECENT_PROFILES.clear()
-            profiles = _RECENT_PROFILES[key] = (units, kappas)
-        finite[0] = _write_motion(profiles[0], profiles[1], 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
+            profiles = _RECENT_PROFILES[key] = (units, kappas, t_out)
+        units, kappas, t_out = profiles
+        outputs: list[FloatArray] = [np.empty((1, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
+        q, qd, qdd, qddd = outputs
+        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
     else:
-        check_p0(p0, sigma, weights)
+        p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
         tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
         substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
+        # computed in float64 anyway, stored in dtype
+        outputs = [np.empty((batch, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
                 np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
-                settle, land,
-                q, qd, qdd, qddd, qbar, kappa, finite)  # fmt: skip
+                settle, land, *outputs, qbar, kappa, finite)  # fmt: skip
         share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
     return _finish(
         start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa, finite
@@ -408,7 +418,7 @@ def _finish(
     finite: np.ndarray,
 ) -> Motion:
     """The Motion, after the check that landing is possible."""
-    if not np.isfinite(kappa).all():  # the lag states broke down (profile.lag_breaks_down)
+    if not math.isfinite(float(kappa.sum())):  # the lag states broke down (profile.lag_breaks_down)
         b, j = (int(i[0]) for i in np.nonzero(~np.isfinite(kappa)))
         raise ValueError(lag_breakdown_message(float(sigma[b, j]), float(lag[b, j]), duration))
     if land and (1.0 - kappa < _MIN_TRAVEL_FRACTION).any():
