@@ -744,10 +744,6 @@ _EXPORT = "export.py: TypeError naming motion unless it is a Motion; path throug
 #: (function, argument) -> (the change it needs, in a file the author of this test does not own; the cases it
 #: fails, None for every case but the accepted values).
 KNOWN_GAPS: dict[tuple[str, str], tuple[str, tuple[str, ...] | None]] = {
-    ("simulate", "n_samples"): (_NOISE, _COUNT_GAPS),
-    ("simulate", "seed"): (_NOISE, _COUNT_GAPS),
-    ("simulate", "save_every"): (_NOISE, _COUNT_GAPS),
-    ("simulate", "progress"): ("noise.py: progress = mvreach._checks.flag('progress', progress)", None),
     ("export.to_dict", "motion"): (_EXPORT, None),
     ("export.to_joint_trajectory", "motion"): (_EXPORT, None),
     ("export.write_motion", "motion"): (_EXPORT, None),

@@ -321,6 +321,10 @@ def _banked_curves(
     if None in entries or bank.generation != generation:
         return None  # not bankable, or the bank was emptied meanwhile (memory cap): integrate directly
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
+    # entries of older bank arrays are stale (the bank grows by concatenation): drop them, or each would
+    # keep its own copy of the bank alive
+    for stale in [k for k, value in _RECENT_CURVES.items() if value[0] is not table]:
+        del _RECENT_CURVES[stale]
     if len(_RECENT_CURVES) > 256:
         _RECENT_CURVES.clear()
     _RECENT_CURVES[key] = (table, offsets, rows, steps)

@@ -40,8 +40,8 @@ from mvreach.profile import (
 PAPER_STATES = 8
 #: Largest number of rows one curve may take; beyond it the caller integrates directly.
 MAX_ROWS = 400_000
-#: The banks are emptied when they would hold more than this many floats (about 256 MB).
-MAX_BANK_FLOATS = 32_000_000
+#: The banks are emptied when they would hold more than this many floats (64 MB).
+MAX_BANK_FLOATS = 8_000_000
 #: Relative change per unit tau below which a curve counts as steady.
 _STEADY = 1e-13
 #: Statuses of an integrated curve (BROKE_DOWN: see :func:`mvreach.profile.lag_breaks_down`).
@@ -220,7 +220,8 @@ class ProfileBank:
     def __init__(self, lag_law: bool) -> None:
         self.lag_law = lag_law
         self.columns = LAG_STATES if lag_law else PAPER_STATES
-        self.bank = np.zeros((1, self.columns))
+        self.bank = np.zeros((4096, self.columns))  # grows by doubling; rows up to self._used are filled
+        self._used = 1  # row 0 stays zero
         self._entries: dict[tuple[float, ...], tuple[int, int, float] | None] = {}
         self._breakdowns: dict[tuple[float, ...], float] = {}
         self._lock = threading.Lock()
@@ -247,11 +248,19 @@ class ProfileBank:
             if status == NOT_STEADY:
                 self._entries[key] = None
                 return None
-            if self.bank.size + block.size > MAX_BANK_FLOATS:
-                self.bank, self._entries, self._breakdowns = np.zeros((1, self.columns)), {}, {}
+            needed = self._used + block.shape[0]
+            if needed * self.columns > MAX_BANK_FLOATS:  # full: start afresh (offsets taken before are stale)
+                self.bank, self._used, self._entries, self._breakdowns = np.zeros_like(self.bank), 1, {}, {}
                 self.generation += 1
-            offset = self.bank.shape[0] + 1
-            self.bank = np.concatenate([self.bank, block])
+                needed = 1 + block.shape[0]
+            if needed > self.bank.shape[0]:  # amortised growth; filled rows never change, so offsets stay valid
+                rows = max(needed, min(2 * self.bank.shape[0], MAX_BANK_FLOATS // self.columns))
+                grown = np.zeros((rows, self.columns))
+                grown[: self._used] = self.bank[: self._used]
+                self.bank = grown
+            offset = self._used + 1
+            self.bank[self._used : needed] = block
+            self._used = needed
             if status == BROKE_DOWN:
                 self._breakdowns[key] = used * step
             self._entries[key] = (offset, used, step)
