@@ -737,18 +737,9 @@ FUNCTIONS: dict[str, Entry] = {
     ),
 }
 
-_COUNT_GAPS = ("timedelta64", "accept-0d-int-array")
-_NOISE = "noise.py: take n_samples, seed and save_every through mvreach._checks.count"
-_EXPORT = "export.py: TypeError naming motion unless it is a Motion; path through mvreach._checks.file_path"
-
-#: (function, argument) -> (the change it needs, in a file the author of this test does not own; the cases it
-#: fails, None for every case but the accepted values).
-KNOWN_GAPS: dict[tuple[str, str], tuple[str, tuple[str, ...] | None]] = {
-    ("export.to_dict", "motion"): (_EXPORT, None),
-    ("export.to_joint_trajectory", "motion"): (_EXPORT, None),
-    ("export.write_motion", "motion"): (_EXPORT, None),
-    ("export.write_motion", "path"): (_EXPORT, None),
-}
+#: (function, argument) -> (the change it still needs; the cases it fails, None for every case but the accepted
+#: values). Empty: every public function checks every argument.
+KNOWN_GAPS: dict[tuple[str, str], tuple[str, tuple[str, ...] | None]] = {}
 
 
 def _gap_reason(function: str, argument: str, case: str) -> str | None:

@@ -245,7 +245,7 @@ def test_long_commands_check_output_paths_first(tmp_path, monkeypatch):
         result = run(args)
         assert result.exit_code == 2, (args, result.output)
         assert "does not exist" in result.output or "is a file" in result.output or "expected one" in result.output \
-            or "unknown 'unknown'" in result.output, result.output  # fmt: skip
+            or "unknown parameter 'unknown'" in result.output, result.output  # fmt: skip
 
 
 # ---------------------------------------------------------------- validate-human: a bad participant row

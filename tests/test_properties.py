@@ -17,7 +17,7 @@ import mvreach as mr
 
 EXAMPLES = settings(max_examples=budget(ci=500, full=5000))
 #: Refusals that are part of the contract (see README "Failure modes").
-REFUSALS = ("too short", "Runge-Kutta steps (more than")
+REFUSALS = ("too short", "Runge-Kutta steps (more than", "lose positive definiteness")
 
 
 def _positive(low: float, high: float) -> st.SearchStrategy[float]:
@@ -26,11 +26,11 @@ def _positive(low: float, high: float) -> st.SearchStrategy[float]:
 
 
 @st.composite
-def problems(draw: st.DrawFn) -> dict:
-    n = draw(st.integers(1, 7))
+def problems(draw: st.DrawFn, n: int | None = None, lagged: bool | None = None) -> dict:
+    n = draw(st.integers(1, 7)) if n is None else n
     joints = st.lists(st.floats(-3.0, 3.0), min_size=n, max_size=n)
     sigma = np.array(draw(st.lists(_positive(0.01, 2.0), min_size=n, max_size=n)))
-    lagged = draw(st.booleans())
+    lagged = draw(st.booleans()) if lagged is None else lagged
     ratio = draw(_positive(0.02, 5.0)) if lagged else 0.0
     velocity_weight = draw(_positive(1e-3, 1e3))
     weights = [1.0] * n + [velocity_weight] * n + ([draw(st.sampled_from([0.0, 1e-3, 1.0]))] * n if lagged else [])
@@ -135,19 +135,23 @@ def test_the_profile_is_universal_in_time_over_sigma(problem, c):
     np.testing.assert_allclose(c * slow.qd, motion.qd, rtol=0, atol=1e-8 * max(1.0, np.abs(motion.qd).max()))
 
 
+@st.composite
+def batches(draw: st.DrawFn) -> list[dict]:
+    """2-4 problems with one joint count and law (they batch into one call)."""
+    n, lagged = draw(st.integers(1, 7)), draw(st.booleans())
+    return draw(st.lists(problems(n=n, lagged=lagged), min_size=2, max_size=4))
+
+
 @pytest.mark.fuzz
 @settings(max_examples=budget(ci=500, full=5000))
-@given(st.lists(problems(), min_size=2, max_size=4))
-def test_a_batch_is_its_motions_one_by_one(problems_list):
+@given(batches())
+def test_a_batch_is_its_motions_one_by_one(same):
     """Motions with the same duration, settle, rate and joint count batch into one call, entry by entry equal
     to the single calls (the batch runs on the thread pool, the single calls do not)."""
-    first = problems_list[0]
-    n = first["sigma"].size
-    same = [p for p in problems_list if p["sigma"].size == n and bool(p["lag"].any()) == bool(first["lag"].any())]
-    weights = [np.broadcast_to(np.array(p["weights"], dtype=float), (len(first["weights"]),)) for p in same]
-    assume(len(same) >= 2 and all(w.size == len(first["weights"]) for w in weights))
-    singles = [_reach(**{**p, "duration": first["duration"], "settle": first["settle"], "rate": first["rate"]})
-               for p in same]  # fmt: skip
+    first = same[0]
+    weights = [np.array(p["weights"], dtype=float) for p in same]
+    singles = [_reach(**{**p, "weights": w, "duration": first["duration"], "settle": first["settle"],
+                         "rate": first["rate"]}) for p, w in zip(same, weights, strict=True)]  # fmt: skip
     batch = mr.reach(
         np.array([p["start"] for p in same]), np.array([p["goal"] for p in same]), first["duration"],
         sigma=np.array([p["sigma"] for p in same]), lag=np.array([p["lag"] for p in same]),

@@ -33,7 +33,9 @@ def test_controller_step_equals_the_checked_call_over_a_pushed_run(lag):
         if k == 400:
             qd = qd + 0.3
         u = fast.step(t, q, qd, qdd if lag else None, out)
-        np.testing.assert_allclose(u, checked(t, q, qd, qdd if lag else None), rtol=1e-12, atol=1e-12)
+        # after t_f the two entry points re-plan the settling with differently ordered arithmetic, whose
+        # rounding the re-planning gains (up to 12 / R^2) amplify to about 1e-11
+        np.testing.assert_allclose(u, checked(t, q, qd, qdd if lag else None), rtol=1e-10, atol=1e-10)
         if lag:
             q, qd, qdd = q + qd * dt, qd + qdd * dt, qdd + (u - qdd) * dt / lag
         else:

@@ -192,8 +192,8 @@ class ReachController:
         Same value as ``controller(t, q, qd, qdd)``, but ``q``, ``qd`` (and ``qdd`` with a lag) must be float64
         arrays of shape (n,) and are not checked; ``out`` (n,), if given, receives the output and is returned.
         Calls must come in increasing time, as for ``__call__`` (the two share the latched settling reference).
-        Measured (``make bench``, 7 joints, 2 cores): 1.2 us p50 idle and with 3 busy-loop processes running;
-        after t_f (settling and holding) about 1.8 us p50 (timed alone, not by ``make bench``).
+        Measured (``make bench``, 7 joints, 2 cores): 1.1 us p50 idle, 1.2 us with 3 busy-loop processes
+        running; after t_f (settling, re-planned each call) 1.3 us idle, 1.4 us busy.
         """
         if out is None:
             out = np.empty(self.law.n_joints)

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from mvreach._checks import choice
+from mvreach._checks import choice, file_path
 from mvreach.rollout import Motion
 
 FORMATS = ("json", "csv", "npz", "trajectory")
@@ -59,7 +59,15 @@ def check_finite(motion: Motion) -> None:
         raise ValueError(f"motion is not finite, {problem}: refusing to write NaN/inf")
 
 
+def _motion(motion: object) -> Motion:
+    """``motion`` itself if it is a :class:`Motion`, else a TypeError naming it."""
+    if not isinstance(motion, Motion):
+        raise TypeError(f"motion must be a mvreach.Motion (as reach() returns), got {type(motion).__name__}")
+    return motion
+
+
 def _single(motion: Motion) -> None:
+    _motion(motion)
     if motion.is_batch:
         raise ValueError("motion must be a single motion (N, n) for this format; export batches as NPZ")
 
@@ -118,9 +126,9 @@ def write_motion(motion: Motion, path: str | Path, fmt: str | None = None) -> Pa
 
     Returns the path written.
     """
-    target = Path(path)
+    target = file_path("path", path)
     fmt = format_for(target, fmt)
-    check_finite(motion)
+    check_finite(_motion(motion))
     if fmt == "npz":
         arrays = {"t": motion.t, "q": motion.q, "qd": motion.qd, "qdd": motion.qdd, "qddd": motion.qddd}
         arrays.update(aim=motion.aim, sigma=motion.sigma, lag=motion.lag)

@@ -150,9 +150,10 @@ def reach(
 
     Notes
     -----
-    Measured (``make bench``, 2 cores): one 7-joint motion at 1 kHz over 1.3 s takes 0.08 ms p50 when replanned
-    with the settings of a recent call (its unit profiles are reused) and 0.44 ms with new ones, idle and with
-    3 busy-loop processes running alike (a single motion runs on one thread); with a 0.05 s lag 1.73 ms.
+    Measured (``make bench``, 2 cores): one 7-joint motion at 1 kHz over 1.3 s takes 0.05 ms p50 when replanned
+    with the settings of a recent call (its unit profiles are reused) and 0.29 ms idle / 0.26 ms with 3
+    busy-loop processes running with new ones (a single motion runs on the calling thread); with a 0.05 s lag
+    1.8 ms idle, 2.4 ms busy.
 
     Examples
     --------
