@@ -83,8 +83,8 @@ def _rk4_step(lag_law, inv_lag, y, tau, h, k1, k2, k3, k4, tmp):  # pragma: no c
             weight, previous, dest = 0.5, k2, k3
         else:
             weight, previous, dest = 1.0, k3, k4
-        for c in range(k):
-            tmp[c] = y[c] + weight * h * previous[c]
+        for c in range(k):  # stage 0 reads y alone (k1 is not yet written: 0 x garbage may be NaN)
+            tmp[c] = y[c] if stage == 0 else y[c] + weight * h * previous[c]
         if lag_law:
             _lag_rhs(tmp, inv_lag, dest)
         else:
