@@ -134,3 +134,13 @@ def test_lag_law_breakdown_is_refused_not_returned_as_nan(lag_ratio, sigma):
         mr.ReachController([0.0], [1.0], 1.0, sigma=sigma, lag=lag)
     shorter = mr.reach([0.0], [1.0], 0.2, sigma=sigma, lag=lag)  # within the horizon the states hold
     assert np.isfinite(shorter.qddd).all()
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.3])
+def test_a_sub_picosecond_tail_after_the_last_sample_is_sampled_right(lag):
+    """t_f one rounding step past a sample time: the tail segment has no node, so two outputs share the last
+    node; the second was left unwritten (garbage residual, a motion 5x off). Found by make fuzz."""
+    weights = [1.0, 1.0] + ([0.0] if lag else [])
+    nudged = mr.reach([0.0], [1.0], np.exp(1e-12), sigma=1.0, weights=weights, settle=0.0, rate=20.0, lag=lag)
+    exact = mr.reach([0.0], [1.0], 1.0, sigma=1.0, weights=weights, settle=0.0, rate=20.0, lag=lag)
+    np.testing.assert_allclose(nudged.q[:-1], exact.q[:-1], rtol=0, atol=1e-9)

@@ -131,7 +131,7 @@ def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 
             p_buf[i, jj] = p
     out = 0
     for i in range(n_nodes):
-        if out < outputs.shape[0] and outputs[out] == i:
+        while out < outputs.shape[0] and outputs[out] == i:  # several outputs may share a node
             for jj in range(k):
                 j, r0, w = joints[jj], r_buf[i, jj], inv_s[jj]
                 edd = -0.5 * r0 * e[jj] - ed[jj]
@@ -303,7 +303,7 @@ def unit_motion_lag(node_t, s, p0, c0, inv_lag, state, buf, profile, outputs, fi
     _lag_rhs(buf[0], inv_lag, slope_0)
     for i in range(n_nodes):
         q13_0, q23_0 = buf[i, 2], buf[i, 4]
-        if out < outputs.shape[0] and outputs[out] == i:
+        while out < outputs.shape[0] and outputs[out] == i:  # several outputs may share a node
             profile[0, first + out] = e
             profile[1, first + out] = v / s
             profile[2, first + out] = acc / (s * s)
