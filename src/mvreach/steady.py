@@ -57,7 +57,8 @@ def steady_tails(
     Raises
     ------
     ValueError
-        When a joint would need more than :data:`MAX_STEPS` Runge-Kutta steps.
+        When a joint would need more than :data:`MAX_STEPS` Runge-Kutta steps, or its lag states break down
+        before t = 0 (:func:`mvreach.profile.lag_breaks_down`).
     """
     step = integration_steps(sigma, p0, lag)
     span = duration / sigma
