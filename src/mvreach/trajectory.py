@@ -196,12 +196,12 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
     has_tail = t_f - last_on_grid * dt > 1e-12 * max(1.0, t_f)
     n_move = last_on_grid + 1 + (1 if has_tail else 0)
     move = np.empty((n_joints, 4, n_move))
-    state = np.zeros((n_joints, 3))
+    state = np.zeros((n_joints, 3))  # (e, de/dT, d2e/dT2) where each joint's integration starts
+    state[:, 0] = 1.0  # at rest at t = 0; joints with a tail start from their switch state instead
     done = np.zeros(n_joints, dtype=np.bool_)
     for j in range(n_joints):
         if done[j]:
             continue
-        state[j, 0] = 1.0
         t_start, first, h_max = 0.0, 0, dt / substeps[j]
         if tails[j] >= 0:
             times = tail_times[tails[j]]
@@ -220,7 +220,6 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
             if jj == j or not done[jj] and same:
                 group[k] = jj
                 done[jj] = True
-                state[jj, 0] = 1.0 if jj != j else state[j, 0]
                 k += 1
         scratch = np.empty((2, node_t.shape[0], k))
         unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, first)
