@@ -100,3 +100,34 @@ def test_peak_fraction_counts_from_the_first_sample_and_takes_the_first_maximum(
     assert metrics.peak_fraction(times, np.array([0.0, 1.0, 3.0, 3.0]), 4.0) == 0.25
     assert metrics.peak_time_ratio(times, [0.0, 3.0, 1.0, 3.0]) == 0.25
     assert metrics.peak_time_ratio(times, [0.0, 1.0, 2.0, 3.0], duration=1.0) == 2.0
+
+
+def test_batch_path_metrics_equal_the_single_path_measures() -> None:
+    """The vectorized pass against the scalar functions, path by path (curved, S-shaped, planar and spatial)."""
+    t = np.linspace(0.0, 1.2, 121)
+    s = np.clip(t / 1.0, 0.0, 1.0)
+    bell = 10 * s**3 - 15 * s**4 + 6 * s**5
+    paths = []
+    for bend, dims in ((0.0, 3), (0.05, 3), (-0.1, 3), (0.2, 3)):
+        path = np.zeros((t.size, dims))
+        path[:, 0] = 0.3 * bell
+        path[:, 1] = bend * np.sin(np.pi * bell) + 0.02 * np.sin(2 * np.pi * bell)
+        path[:, 2] = 0.1 * bell**2
+        paths.append(path)
+    batch = metrics.batch_path_metrics(t, np.stack(paths), duration=1.0)
+    for i, path in enumerate(paths):
+        speed = metrics.speed(t, path)
+        expected = {
+            "path_area": metrics.path_area(path),
+            "max_deviation_ratio": metrics.max_deviation_ratio(path),
+            "peak_time_ratio": metrics.peak_time_ratio(t, speed, 1.0),
+            "peak_to_mean_speed": metrics.peak_to_mean_speed(t, speed),
+        }
+        for name, value in expected.items():
+            assert batch[name][i] == pytest.approx(value, rel=1e-12, abs=1e-15), name
+    planar = metrics.batch_path_metrics(t, np.stack(paths)[:, :, :2])
+    assert planar["path_area"][2] == pytest.approx(metrics.path_area(paths[2][:, :2]), rel=1e-12)
+    with pytest.raises(ValueError, match=r"paths must have shape \(B, N, 2\)"):
+        metrics.batch_path_metrics(t, paths[0])
+    with pytest.raises(ValueError, match="path 1"):
+        metrics.batch_path_metrics(t, np.stack([paths[0], np.zeros_like(paths[0])]))

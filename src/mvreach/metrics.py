@@ -21,17 +21,31 @@ def _check_path(path: ArrayLike, name: str = "path") -> FloatArray:
     return array
 
 
-def _chord_frame(path: FloatArray) -> tuple[FloatArray, FloatArray, float]:
-    """Projection along the start-goal chord and perpendicular distance from it, per sample."""
-    chord = path[-1] - path[0]
-    length = float(np.linalg.norm(chord))
-    if length == 0.0:
-        raise ValueError("path starts and ends at the same point: the chord has zero length")
-    direction = chord / length
-    relative = path - path[0]
-    along = relative @ direction
-    perpendicular = np.linalg.norm(relative - np.outer(along, direction), axis=1)
+def _check_paths(paths: ArrayLike) -> FloatArray:
+    array = as_float_array("paths", paths)
+    if array.ndim != 3 or array.shape[2] not in (2, 3) or array.shape[1] < 2:
+        raise ValueError(f"paths must have shape (B, N, 2) or (B, N, 3) with N >= 2, got shape {array.shape}")
+    return array
+
+
+def _chord_frame(path: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Projection along the start-goal chord and perpendicular distance from it, per sample, of paths (..., N, d);
+    with the chord lengths (...)."""
+    chord = path[..., -1, :] - path[..., 0, :]
+    length = np.linalg.norm(chord, axis=-1)
+    if np.any(length == 0.0):
+        where = "" if length.ndim == 0 else f" (path {int(np.argmin(length))})"
+        raise ValueError(f"path starts and ends at the same point{where}: the chord has zero length")
+    direction = chord / length[..., None]
+    relative = path - path[..., :1, :]
+    along = np.einsum("...nd,...d->...n", relative, direction)
+    perpendicular = np.linalg.norm(relative - along[..., None] * direction[..., None, :], axis=-1)
     return along, perpendicular, length
+
+
+def _area(along: FloatArray, distance: FloatArray) -> FloatArray:
+    """Trapezoid sum of ``|d| |dp|`` along the last axis (see :func:`path_area`)."""
+    return np.asarray(np.sum(0.5 * (distance[..., 1:] + distance[..., :-1]) * np.abs(np.diff(along, axis=-1)), axis=-1))
 
 
 def path_area(path: ArrayLike) -> float:
@@ -43,7 +57,7 @@ def path_area(path: ArrayLike) -> float:
     slightly overestimates; the error vanishes with the sampling step.
     """
     along, distance, _ = _chord_frame(_check_path(path))
-    return float(np.sum(0.5 * (distance[1:] + distance[:-1]) * np.abs(np.diff(along))))
+    return float(_area(along, distance))
 
 
 def max_deviation_ratio(path: ArrayLike) -> float:
@@ -57,18 +71,18 @@ def point_speed(points: FloatArray, spacing: float | FloatArray) -> FloatArray:
 
     Parameters
     ----------
-    points : ndarray, shape (N, d)
-        Positions (any unit), N >= 2, time along the first axis; not checked.
+    points : ndarray, shape (..., N, d)
+        Positions (any unit), N >= 2, time along the second last axis; not checked.
     spacing : float or ndarray, shape (N,)
         The sampling step [s] (uniform samples), or the sample times [s], strictly increasing.
 
     Returns
     -------
-    ndarray, shape (N,)
+    ndarray, shape (..., N)
         Speed [unit/s]: second-order central differences inside, first-order one-sided ones at the two ends
         (:func:`numpy.gradient`), so a path that moves uniformly gives its exact speed everywhere.
     """
-    return np.asarray(np.linalg.norm(np.gradient(points, spacing, axis=0), axis=1))
+    return np.asarray(np.linalg.norm(np.gradient(points, spacing, axis=-2), axis=-1))
 
 
 def speed(t: ArrayLike, path: ArrayLike) -> FloatArray:
@@ -84,7 +98,20 @@ def speed(t: ArrayLike, path: ArrayLike) -> FloatArray:
 def peak_fraction(times: FloatArray, profile: FloatArray, span: float) -> float:
     """Time of the largest sample of ``profile`` (N,) at ``times`` (N,) [s], from the first sample, divided by
     ``span`` [s] > 0: the one implementation of the peak time in mvreach (unchecked; the first maximum wins)."""
-    return float((times[int(np.argmax(profile))] - times[0]) / span)
+    return float(_peak_fractions(times, profile, span))
+
+
+def _peak_fractions(times: FloatArray, profiles: FloatArray, span: float) -> FloatArray:
+    """:func:`peak_fraction` of profiles (..., N) at common ``times`` (N,)."""
+    return np.asarray((times[np.argmax(profiles, axis=-1)] - times[0]) / span)
+
+
+def _peak_to_mean(times: FloatArray, profiles: FloatArray) -> FloatArray:
+    """:func:`peak_to_mean_speed` of profiles (..., N) at common ``times`` (N,), unchecked."""
+    mean = np.trapezoid(profiles, times, axis=-1) / (times[-1] - times[0])
+    if np.any(mean <= 0.0):
+        raise ValueError("speed_profile is zero everywhere: the motion does not move")
+    return np.asarray(profiles.max(axis=-1) / mean)
 
 
 def peak_time_ratio(t: ArrayLike, speed_profile: ArrayLike, duration: float | None = None) -> float:
@@ -106,10 +133,7 @@ def peak_to_mean_speed(t: ArrayLike, speed_profile: ArrayLike) -> float:
     """
     times = increasing_times("t", t)
     values = as_vector("speed_profile", speed_profile, size=times.shape[0])
-    mean = np.trapezoid(values, times) / (times[-1] - times[0])
-    if mean <= 0.0:
-        raise ValueError("speed_profile is zero everywhere: the motion does not move")
-    return float(values.max() / mean)
+    return float(_peak_to_mean(times, values))
 
 
 def integrated_squared_jerk(t: ArrayLike, path: ArrayLike) -> float:
@@ -157,13 +181,45 @@ def path_metrics(t: ArrayLike, path: ArrayLike, duration: float | None = None) -
     ``duration`` is the denominator of the peak-time ratio (the movement time t_f for mvreach motions);
     peak/mean speed is taken over the whole span of ``t``.
     """
-    profile = speed(t, path)
-    return PathMetrics(
-        path_area=path_area(path),
-        max_deviation_ratio=max_deviation_ratio(path),
-        peak_time_ratio=peak_time_ratio(t, profile, duration),
-        peak_to_mean_speed=peak_to_mean_speed(t, profile),
-    )
+    times = increasing_times("t", t)
+    points = _check_path(path)
+    if points.shape[0] != times.shape[0]:
+        raise ValueError(f"t and path must have the same length, got {times.shape[0]} and {points.shape[0]}")
+    values = batch_path_metrics(times, points[None], duration)
+    return PathMetrics(**{name: float(value[0]) for name, value in values.items()})
+
+
+def batch_path_metrics(t: ArrayLike, paths: ArrayLike, duration: float | None = None) -> dict[str, FloatArray]:
+    """The measures of :class:`PathMetrics` for B hand paths sampled at common times, in one vectorized pass.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Strictly increasing sample times [s], N >= 2.
+    paths : array_like, shape (B, N, d)
+        Hand paths [m], d = 2 or 3.
+    duration : float, optional
+        Denominator [s] of the peak-time ratio (default: the span of ``t``).
+
+    Returns
+    -------
+    dict of str to ndarray, shape (B,)
+        ``path_area`` [m^2], ``max_deviation_ratio``, ``peak_time_ratio`` and ``peak_to_mean_speed``, equal to
+        :func:`path_metrics` path by path.
+    """
+    times = increasing_times("t", t)
+    points = _check_paths(paths)
+    if points.shape[1] != times.shape[0]:
+        raise ValueError(f"t and paths must have the same samples, got {times.shape[0]} and {points.shape[1]}")
+    span = float(times[-1] - times[0]) if duration is None else positive_scalar("duration", duration)
+    along, distance, length = _chord_frame(points)
+    profiles = point_speed(points, times)
+    return {
+        "path_area": _area(along, distance),
+        "max_deviation_ratio": distance.max(axis=-1) / length,
+        "peak_time_ratio": _peak_fractions(times, profiles, span),
+        "peak_to_mean_speed": _peak_to_mean(times, profiles),
+    }
 
 
 #: Smallest spread of the indices of difficulty, relative to their size, that fitts_fit fits a line through:

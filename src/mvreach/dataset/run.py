@@ -54,6 +54,23 @@ def _dashboard(client: Any) -> str | None:
         return None
 
 
+_MAIN_GUARD = (
+    "the local Dask cluster starts its workers as new Python processes, which re-run the main script: call "
+    'mvreach.dataset.generate under `if __name__ == "__main__":` in a script (or use the mvreach dataset command)'
+)
+
+
+def _local_cluster(distributed: Any, workers: int) -> Any:
+    """A ``LocalCluster`` of ``workers`` processes of one thread each; a clear error for a script without the
+    ``__main__`` guard (its worker processes would re-run it)."""
+    try:
+        return distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
+        )
+    except RuntimeError as error:
+        raise RuntimeError(f"{error}: {_MAIN_GUARD}") from error
+
+
 def generate(
     spec: DatasetSpec | str | Path,
     out: str | Path,
@@ -76,6 +93,9 @@ def generate(
         Worker processes of the local cluster (>= 1); default one per core. Ignored with ``scheduler``.
     progress : bool
         Show a tqdm bar over shards (on standard error) and print the dashboard address.
+
+    The local cluster starts its workers as new processes, which import the caller's main module: in a
+    script, call this under ``if __name__ == "__main__":`` (a clear ``RuntimeError`` says so otherwise).
 
     Returns
     -------
@@ -101,13 +121,7 @@ def generate(
     distributed = require("distributed", "dataset", "mvreach datasets")
     cluster = None
     if scheduler is None:
-        cluster = distributed.LocalCluster(
-            n_workers=workers or os.cpu_count() or 1,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=40,
-        )
+        cluster = _local_cluster(distributed, workers or os.cpu_count() or 1)
         client = distributed.Client(cluster)
     else:
         client = distributed.Client(scheduler)

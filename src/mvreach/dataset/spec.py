@@ -20,13 +20,18 @@ A spec (``mvreach dataset --template`` prints one)::
     high = [...]
 
     [motion]
-    duration = 1.0        # t_f [s]; or durations = [0.8, 1.0, 1.2] drawn uniformly per motion
+    duration = 1.0        # t_f [s]; or durations = [0.8, 1.0, 1.2] (one drawn per motion), or
+                          # durations = {low = 0.6, high = 1.4} (uniform [s]; step = 0.01 draws on a grid,
+                          # and motions of one duration are planned as one batch: much faster)
     sigma = "auto"        # a number, a list (n,), {low = .., high = ..} (uniform per joint), or "auto"
     preset = "human"      # optional, instead of sigma (its sigma, weights, lag and settle)
     rate = 100.0          # [Hz]
     settle = 0.3          # optional [s]
     lag = 0.0             # optional [s]
     weights = [...]       # optional diag(D) (2n,)
+
+    [noise]               # optional: Monte Carlo sample paths of the noisy law (eq. 39) per motion
+    samples = 20          # over [0, t_f] at the sample period: columns noise_t, noise_q, noise_hand
 
 Every check raises ``ValueError`` (``TypeError`` for a wrong type) whose message starts with the field's
 dotted name, e.g. ``motion.sigma``.
@@ -45,7 +50,7 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 
-__all__ = ["TEMPLATE", "DatasetSpec", "SpecError", "build_arm", "load_spec", "parse_spec"]
+__all__ = ["TEMPLATE", "DatasetSpec", "Durations", "SpecError", "build_arm", "load_spec", "parse_spec"]
 
 ARM_NAMES = ("human", "planar", "panda", "ur5", "human_urdf")
 FORMATS = ("parquet",)
@@ -73,14 +78,47 @@ low = [-0.8, -0.5, -0.3, 0.5, -0.5, -0.4, -0.2]
 high = [0.0, 0.5, 0.3, 1.5, 0.5, 0.4, 0.1]
 
 [motion]
-duration = 1.0   # t_f [s]; or durations = [0.8, 1.0, 1.2]
+duration = 1.0   # t_f [s]; or durations = [0.8, 1.0, 1.2], or {low = 0.6, high = 1.4, step = 0.01}
 sigma = "auto"   # a number, a list, {low = 0.5, high = 2.0}, or "auto"; or preset = "human" instead
 rate = 100.0     # [Hz]
+
+# [noise]        # Monte Carlo sample paths of the noisy law per motion, over [0, t_f]
+# samples = 20
 """
 
 
 class SpecError(ValueError):
     """A spec field is wrong; the message starts with the field's dotted name."""
+
+
+@dataclass(frozen=True)
+class Durations:
+    """The distribution of the movement time t_f [s] of a spec.
+
+    Attributes
+    ----------
+    values : tuple of float
+        Durations drawn with equal probability, or () for a range.
+    low, high : float
+        The range [s] of a uniform distribution (``values`` empty).
+    step : float or None
+        Grid step [s] of the range: ``low + step k`` for k = 0 ... floor((high - low) / step), drawn with equal
+        probability; None for the continuous uniform distribution.
+    """
+
+    values: tuple[float, ...] = ()
+    low: float = 0.0
+    high: float = 0.0
+    step: float | None = None
+
+    def draw(self, rng: np.random.Generator, size: int) -> FloatArray:
+        """``size`` durations [s] drawn from ``rng``."""
+        if self.values:
+            return np.asarray(self.values)[rng.integers(len(self.values), size=size)]
+        if self.step is None:
+            return rng.uniform(self.low, self.high, size=size)
+        steps = int(np.floor((self.high - self.low) / self.step + 1e-9))
+        return np.asarray(self.low + self.step * rng.integers(steps + 1, size=size), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -101,8 +139,8 @@ class DatasetSpec:
         Goal joint box [rad], or None with a hand box.
     hand_low, hand_high : ndarray, shape (d,) or None
         Goal hand box [m], or None with a joint box.
-    durations : tuple of float
-        Movement times t_f [s], drawn uniformly per motion.
+    durations : Durations
+        The distribution of the movement time t_f [s].
     sigma : float, ndarray (n,), "auto", tuple (low (n,), high (n,)), or None
         Sigma or its distribution; None with a preset.
     preset : str or None
@@ -115,6 +153,8 @@ class DatasetSpec:
         ``diag(D)``; None for the default.
     format : str
         Output format (``"parquet"``).
+    noise_samples : int
+        Monte Carlo sample paths per motion (0: none).
     source : dict
         The spec as parsed from TOML (written into the manifest).
     """
@@ -129,7 +169,7 @@ class DatasetSpec:
     goal_high: FloatArray | None
     hand_low: FloatArray | None
     hand_high: FloatArray | None
-    durations: tuple[float, ...]
+    durations: Durations
     sigma: float | FloatArray | str | tuple[FloatArray, FloatArray] | None
     preset: str | None
     rate: float
@@ -137,6 +177,7 @@ class DatasetSpec:
     lag: float | None
     weights: FloatArray | None
     format: str
+    noise_samples: int
     source: Mapping[str, Any] = dataclasses.field(repr=False)
 
     @property
@@ -164,8 +205,10 @@ def _table(data: Mapping[str, Any], field: str, required: bool = True) -> Mappin
     return value
 
 
-def _int(data: Mapping[str, Any], field: str, minimum: int, default: int | None = None) -> int:
-    value = data.get(field, default)
+def _int(data: Mapping[str, Any], key: str, minimum: int, default: int | None = None, field: str = "") -> int:
+    """``data[key]``, an integer >= ``minimum``; errors name ``field`` (default: ``key``)."""
+    field = field or key
+    value = data.get(key, default)
     if value is None:
         raise _fail(field, "missing")
     if isinstance(value, bool) or not isinstance(value, int):
@@ -289,6 +332,37 @@ def _scalar(value: Mapping[str, Any], size: int) -> tuple[FloatArray, FloatArray
     return np.full(size, low), np.full(size, high)
 
 
+def _durations(motion: Mapping[str, Any]) -> Durations:
+    """The ``motion.duration`` / ``motion.durations`` field as a :class:`Durations`."""
+    raw = motion.get("durations")
+    if raw is None:
+        return Durations(values=(_positive(motion.get("duration", 1.0), "motion.duration"),))
+    if isinstance(raw, list) and raw:
+        return Durations(values=tuple(_positive(value, "motion.durations") for value in raw))
+    if not isinstance(raw, Mapping):
+        raise _fail("motion.durations", f"must be a non-empty list of durations [s] or {{low, high}}, got {raw!r}")
+    unknown = set(raw) - {"low", "high", "step"}
+    if unknown:
+        raise _fail(f"motion.durations.{sorted(unknown)[0]}", "unknown field: accepted low, high, step")
+    for key in ("low", "high"):
+        if key not in raw:
+            raise _fail(f"motion.durations.{key}", "missing")
+    low, high = _positive(raw["low"], "motion.durations.low"), _positive(raw["high"], "motion.durations.high")
+    if low > high:
+        raise _fail("motion.durations.low", f"must be <= motion.durations.high, got {low} > {high}")
+    step = None if "step" not in raw else _positive(raw["step"], "motion.durations.step")
+    return Durations(low=low, high=high, step=step)
+
+
+def _noise(data: Mapping[str, Any]) -> int:
+    """The ``[noise]`` table's sample count (0 without the table)."""
+    noise = _table(data, "noise", required=False)
+    unknown = set(noise) - {"samples"}
+    if unknown:
+        raise _fail(f"noise.{sorted(unknown)[0]}", "unknown field: accepted samples")
+    return _int(noise, "samples", 1, field="noise.samples") if noise else 0
+
+
 def _probe_hand_targets(arm: Any, spec: DatasetSpec) -> None:
     """Solve a few hand targets of the spec by IK; ``SpecError`` naming ``goal.hand_low`` if one fails."""
     from mvreach.dataset.shards import draw_hand_goal
@@ -315,7 +389,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         Naming the field: unknown arm, sigma <= 0, a box outside the joint limits, unreachable hand targets,
         shard size 0, ...
     """
-    known = {"seed", "count", "shard_size", "format", "arm", "start", "goal", "motion"}
+    known = {"seed", "count", "shard_size", "format", "arm", "start", "goal", "motion", "noise"}
     for key in data:
         if key not in known:
             raise _fail(str(key), f"unknown field: accepted {', '.join(sorted(known))}")
@@ -343,13 +417,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
     motion = _table(data, "motion")
     if "duration" in motion and "durations" in motion:
         raise _fail("motion.duration", "give duration or durations, not both")
-    if "durations" in motion:
-        raw = motion["durations"]
-        if not isinstance(raw, list) or not raw:
-            raise _fail("motion.durations", f"must be a non-empty list of durations [s], got {raw!r}")
-        durations = tuple(_positive(value, "motion.durations") for value in raw)
-    else:
-        durations = (_positive(motion.get("duration", 1.0), "motion.duration"),)
+    durations = _durations(motion)
     preset = motion.get("preset")
     if preset is not None and not isinstance(preset, str):
         raise _fail("motion.preset", f"must be a name or a path, got {preset!r}")
@@ -391,6 +459,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         lag=lag,
         weights=weights,
         format=str(fmt),
+        noise_samples=_noise(data),
         source=dict(data),
     )
     if check_ik and hand_low is not None:
