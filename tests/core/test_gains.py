@@ -416,3 +416,22 @@ def test_a_bank_emptied_by_its_memory_cap_still_gives_the_right_gains(monkeypatc
         patch.setattr(mvreach.core.gains, "_banked_curves", lambda *args: None)
         direct = mr.solve_gains(sigma, 0.8, [0.5, 1.0, -0.2])
     np.testing.assert_allclose(gains.feedback, direct.feedback, rtol=1e-9, atol=0)
+
+
+def test_gains_do_not_depend_on_what_the_bank_held_before(monkeypatch):
+    """When the bank is emptied half-way through a parameter set (memory cap), the set is banked again in the
+    fresh bank: the gains are bit-identical to those of a fresh process, whatever was solved before (what makes
+    dataset shards byte-identical whatever ran before them on a worker)."""
+    bank = mvreach.core.universal.ProfileBank(lag_law=False)
+    monkeypatch.setattr(mvreach.core.universal, "PAPER", bank)
+    monkeypatch.setattr(mvreach.core.gains, "PAPER", bank)
+    monkeypatch.setattr(mvreach.core.gains, "_RECENT_CURVES", {})
+    first, second = np.array([0.2, 0.3, 0.25]), np.array([0.21, 0.31, 0.26])
+    fresh = mr.solve_gains(first, 0.8, [0.5, 1.0, -0.2])
+    # room for one parameter set and a half: the second set empties the bank while it is being banked
+    monkeypatch.setattr(mvreach.core.universal, "MAX_BANK_FLOATS", int(1.5 * bank._used * bank.columns))
+    mvreach.core.gains._RECENT_CURVES.clear()
+    mr.solve_gains(second, 0.8, [0.5, 1.0, -0.2])
+    assert bank.generation >= 1
+    again = mr.solve_gains(first, 0.8, [0.5, 1.0, -0.2])
+    np.testing.assert_array_equal(again.feedback, fresh.feedback)

@@ -2,14 +2,22 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
 import mvreach as mr
 import mvreach.dataset as ds
-from mvreach.dataset.shards import shard_table
+from mvreach.dataset.parquet import arrow_table
+from mvreach.dataset.shards import shard_arrays
 
 from .conftest import small_spec
+
+
+def shard_table(spec: ds.DatasetSpec, k: int) -> Any:
+    """Shard ``k`` as the Arrow table of its Parquet file."""
+    return arrow_table(shard_arrays(spec, k))
 
 
 def duration_spec(durations: object, count: int = 400) -> ds.DatasetSpec:

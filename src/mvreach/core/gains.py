@@ -318,11 +318,20 @@ def _banked_curves(
         return found
     p0, c0 = _dimensionless_weights(s, d, lagged)
     check_p0(p0, s, d)  # here, not per call: remembered parameter sets were checked when first seen
-    generation = bank.generation
-    entries = [bank.entry(*key) for key in zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True)]
-    table = bank.bank
-    if None in entries or bank.generation != generation:
-        return None  # not bankable, or the bank was emptied meanwhile (memory cap): integrate directly
+    keys = list(zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True))
+    # the bank is emptied when full (memory cap), which makes offsets taken before stale: then every curve of
+    # this parameter set is banked again in the fresh bank, so the gains never depend on what was banked before
+    # (a dataset's shards are byte-identical whatever ran before them in the process)
+    for _ in range(2):
+        generation = bank.generation
+        entries = [bank.entry(*key) for key in keys]
+        table = bank.bank
+        if None in entries:
+            return None  # not bankable: integrate directly
+        if bank.generation == generation:
+            break
+    else:
+        return None  # emptied twice meanwhile (other threads): integrate directly
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
     # entries of older bank arrays are stale (the bank grows by concatenation): drop them, or each would
     # keep its own copy of the bank alive

@@ -1,12 +1,15 @@
 """Natural-motion datasets at scale on Dask (the ``dataset`` extra: dask[distributed], pyarrow, tqdm).
 
 A TOML spec (:mod:`~mvreach.dataset.spec`) describes the arm and the distributions of starts, goals,
-durations and sigma; :func:`generate` writes Parquet shards (:mod:`~mvreach.dataset.shards`), one row per
-motion, and a manifest with a sha256 per shard (:mod:`~mvreach.dataset.manifest`); :func:`open` reads them
-back as one pandas DataFrame (or ``pandas.read_parquet(out / "shards")``).
+durations and sigma, and optionally Monte Carlo noise samples per motion; :func:`generate` writes shards
+(:mod:`~mvreach.dataset.shards`) and a manifest with a sha256 per shard (:mod:`~mvreach.dataset.manifest`).
+:func:`open` reads a Parquet dataset back as one pandas DataFrame (or ``pandas.read_parquet(out / "shards")``),
+:func:`open_arrays` either format as dense (motion, time, joint) arrays.
 
-Parquet rather than Zarr: one row per motion keeps parameters, metrics and trajectories of different lengths
-(durations differ) together in one file per shard, readable by pandas, pyarrow, polars and DuckDB.
+Parquet is the default (:mod:`~mvreach.dataset.parquet`): one row per motion keeps parameters, metrics and
+trajectories of different lengths (durations differ) together, readable by pandas, pyarrow, polars and DuckDB.
+Zarr (``format = "zarr"``, :mod:`~mvreach.dataset.zarr_store`) stores dense arrays padded with NaN, for tensor
+loaders.
 
 Examples
 --------
@@ -17,19 +20,21 @@ Examples
 
 from __future__ import annotations
 
-from mvreach.dataset.read import open, verify
+from mvreach.dataset.read import open, open_arrays, verify
 from mvreach.dataset.run import GenerateResult, check_out, generate
-from mvreach.dataset.spec import TEMPLATE, DatasetSpec, SpecError, load_spec, parse_spec
+from mvreach.dataset.spec import TEMPLATE, DatasetSpec, Durations, SpecError, load_spec, parse_spec
 
 __all__ = [
     "TEMPLATE",
     "check_out",
     "DatasetSpec",
+    "Durations",
     "GenerateResult",
     "SpecError",
     "generate",
     "load_spec",
     "open",
+    "open_arrays",
     "parse_spec",
     "verify",
 ]

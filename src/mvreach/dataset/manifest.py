@@ -56,7 +56,7 @@ def pending_shards(out: Path, spec: DatasetSpec, checksums: dict[str, str]) -> l
     """Shards to (re)generate: missing from the manifest, missing on disk, or whose sha256 differs."""
     pending = []
     for k in range(spec.n_shards):
-        name = shard_name(k)
+        name = shard_name(k, spec.format)
         path = out / "shards" / name
         if name not in checksums or not path.is_file() or sha256(path) != checksums[name]:
             pending.append(k)

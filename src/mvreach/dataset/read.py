@@ -1,10 +1,13 @@
-"""Read a dataset back: :func:`open` returns one pandas DataFrame, one row per motion.
+"""Read a dataset back: :func:`open` as one pandas DataFrame (Parquet), :func:`open_arrays` as dense arrays.
 
-The same in one line, without mvreach::
+The same without mvreach, in one line::
 
-    import pandas; frame = pandas.read_parquet(out / "shards")
+    import pandas; frame = pandas.read_parquet(out / "shards")          # Parquet: one row per motion
 
-(list columns arrive as arrays of arrays: ``numpy.stack(frame.q[i])`` is motion i's (N, n) joint path [rad]).
+(list columns arrive as arrays of arrays: ``numpy.stack(frame.q[i])`` is motion i's (N, n) joint path [rad]),
+or for a Zarr dataset, one shard::
+
+    import zarr; shard = zarr.open_group(zarr.storage.ZipStore(out / "shards/shard-00000.zarr.zip", mode="r"))
 """
 
 from __future__ import annotations
@@ -14,19 +17,40 @@ import json
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from mvreach._extras import require
 from mvreach.dataset.manifest import MANIFEST
+from mvreach.dataset.shards import SUFFIXES, shard_name
 
-__all__ = ["open", "verify"]
+__all__ = ["open", "open_arrays", "verify"]
+
+
+def _manifest(out: str | Path) -> dict[str, Any]:
+    path = Path(out) / MANIFEST
+    if not path.is_file():
+        raise FileNotFoundError(f"out: {str(out)!r} holds no dataset (no {MANIFEST})")
+    with builtins.open(path) as file:
+        manifest: dict[str, Any] = json.load(file)
+    return manifest
+
+
+def _format(manifest: dict[str, Any]) -> str:
+    return str(manifest["spec"].get("format", "parquet"))
+
+
+def _shard_paths(out: str | Path, fmt: str) -> list[Path]:
+    return sorted((Path(out) / "shards").glob(f"shard-*{SUFFIXES[fmt]}"))
 
 
 def open(out: str | Path) -> Any:  # noqa: A001 - mr.dataset.open is the name the issue asks for
-    """The dataset in ``out`` as a ``pandas.DataFrame`` sorted by ``motion``, read with pyarrow.
+    """The Parquet dataset in ``out`` as a ``pandas.DataFrame`` sorted by ``motion``, read with pyarrow.
 
     Parameters
     ----------
     out : str or Path
-        A dataset folder written by :func:`mvreach.dataset.generate`.
+        A dataset folder written by :func:`mvreach.dataset.generate` with ``format = "parquet"`` (for Zarr, use
+        :func:`open_arrays`).
 
     Returns
     -------
@@ -34,33 +58,135 @@ def open(out: str | Path) -> Any:  # noqa: A001 - mr.dataset.open is the name th
         One row per motion: parameters, metrics and trajectory list columns (see :mod:`mvreach.dataset.shards`).
     """
     pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
-    folder = Path(out) / "shards"
-    if not folder.is_dir():
-        raise FileNotFoundError(f"out: {str(out)!r} holds no dataset (no shards folder)")
-    table = pq.read_table(sorted(str(path) for path in folder.glob("shard-*.parquet")))
+    fmt = _format(_manifest(out))
+    if fmt != "parquet":
+        raise ValueError(f"out: {str(out)!r} is a {fmt} dataset: read it with mvreach.dataset.open_arrays")
+    table = pq.read_table([str(path) for path in _shard_paths(out, fmt)])
     return table.to_pandas().sort_values("motion", ignore_index=True)
+
+
+def _zarr_shard(path: Path) -> dict[str, np.ndarray]:
+    zarr = require("zarr", "dataset", "Zarr dataset shards")
+    store = zarr.storage.ZipStore(path, mode="r")
+    try:
+        group = zarr.open_group(store, mode="r")
+        return {name: array[...] for name, array in group.arrays()}
+    finally:
+        store.close()
+
+
+def _split(offsets: Any, values: np.ndarray) -> list[np.ndarray]:
+    bounds = np.asarray(offsets)
+    return [values[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
+def _flat(column: Any) -> tuple[Any, np.ndarray]:
+    """Offsets and values (S,) or (S, width) of a ``list<double>`` / ``list<fixed_size_list<width>>`` column."""
+    values = column.flatten()
+    if hasattr(values.type, "list_size"):
+        return column.offsets, np.asarray(values.flatten()).reshape(len(values), values.type.list_size)
+    return column.offsets, np.asarray(values)
+
+
+def _parquet_shard(path: Path) -> dict[str, np.ndarray]:
+    """A Parquet shard as the dense arrays of :func:`mvreach.dataset.zarr_store.dense_arrays`."""
+    from mvreach.dataset.shards import NOISE, TRAJECTORIES, ShardArrays
+    from mvreach.dataset.zarr_store import dense_arrays
+
+    pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
+    table = pq.read_table(path)
+    columns: dict[str, np.ndarray] = {}
+    trajectories: dict[str, np.ndarray] = {}
+    noise: dict[str, list[np.ndarray]] = {}
+    offsets = np.asarray(table.column("t").combine_chunks().offsets)
+    for name in table.column_names:
+        column = table.column(name).combine_chunks()
+        if name in TRAJECTORIES:
+            trajectories[name] = _flat(column)[1]
+        elif name == NOISE[0]:
+            noise[name] = _split(*_flat(column))
+        elif name in NOISE:  # list<list<fixed_size_list<width>>>: motions of K paths of M_i samples
+            inner, values = _flat(column.flatten())
+            paths = _split(inner, values)
+            noise[name] = [np.stack(paths[a:b]) for a, b in zip(column.offsets[:-1], column.offsets[1:], strict=True)]
+        elif hasattr(column.type, "list_size"):
+            columns[name] = np.asarray(column.flatten()).reshape(len(column), column.type.list_size)
+        else:
+            columns[name] = np.asarray(column)
+    return dense_arrays(ShardArrays(columns, offsets, trajectories, noise or None))
+
+
+def open_arrays(out: str | Path) -> dict[str, np.ndarray]:
+    """The dataset in ``out`` (Parquet or Zarr) as dense arrays, motions in order.
+
+    Returns
+    -------
+    dict of str to ndarray
+        Per-motion values (motion,) or (motion, joint); per-sample ones (motion, time, width) and ``t``
+        (motion, time), padded with NaN after each motion's ``length`` samples; with noise samples
+        ``noise_q`` (motion, sample, time, joint), ``noise_hand``, ``noise_t`` and ``noise_length``
+        (:mod:`mvreach.dataset.zarr_store`).
+    """
+    fmt = _format(_manifest(out))
+    read = _zarr_shard if fmt == "zarr" else _parquet_shard
+    shards = [read(path) for path in _shard_paths(out, fmt)]
+    if not shards:
+        raise FileNotFoundError(f"out: {str(out)!r} holds no shards")
+    merged = {}
+    for name in shards[0]:
+        parts = [shard[name] for shard in shards]
+        if parts[0].ndim >= 2 and name not in ("start", "goal", "target", "sigma"):
+            axis = 2 if name in ("noise_q", "noise_hand") else 1  # the time axis
+            longest = max(part.shape[axis] for part in parts)
+            parts = [_pad_axis(part, axis, longest) for part in parts]
+        merged[name] = np.concatenate(parts)
+    order = np.argsort(merged["motion"], kind="stable")
+    return {name: values[order] for name, values in merged.items()}
+
+
+def _pad_axis(array: np.ndarray, axis: int, length: int) -> np.ndarray:
+    """``array`` padded with NaN along ``axis`` to ``length``."""
+    if array.shape[axis] == length:
+        return array
+    widths = [(0, 0)] * array.ndim
+    widths[axis] = (0, length - array.shape[axis])
+    return np.pad(array, widths, constant_values=np.nan)
 
 
 def verify(out: str | Path) -> list[str]:
     """Problems of a dataset folder: shards missing, corrupt or unlisted, motions lost or duplicated ([] if none)."""
     from mvreach.dataset.manifest import sha256
 
-    pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
+    manifest = _manifest(out)
+    fmt = _format(manifest)
     folder = Path(out)
-    with builtins.open(folder / MANIFEST) as file:
-        manifest = json.load(file)
     problems = []
-    names = {f"shard-{k:05d}.parquet" for k in range(manifest["n_shards"])}
+    names = {shard_name(k, fmt) for k in range(manifest["n_shards"])}
     if set(manifest["shards"]) != names:
         problems.append(f"manifest lists {len(manifest['shards'])} of {len(names)} shards")
-    on_disk = {path.name for path in (folder / "shards").glob("shard-*.parquet")}
+    on_disk = {path.name for path in _shard_paths(out, fmt)}
     if on_disk != names:
         problems.append(f"shards on disk differ from the expected ones: {sorted(on_disk ^ names)}")
     motions: list[int] = []
     for name in sorted(names & on_disk):
-        if manifest["shards"].get(name) != sha256(folder / "shards" / name):
+        path = folder / "shards" / name
+        if manifest["shards"].get(name) != sha256(path):
             problems.append(f"{name}: sha256 differs from the manifest")
-        motions.extend(pq.read_table(folder / "shards" / name, columns=["motion"]).column("motion").to_pylist())
+            continue  # corrupt: its motions count as lost, and it may not even be readable
+        motions.extend(_motions(path, fmt))
     if sorted(motions) != list(range(manifest["count"])):
         problems.append(f"motions lost or duplicated: {len(motions)} rows, {len(set(motions))} distinct")
     return problems
+
+
+def _motions(path: Path, fmt: str) -> list[int]:
+    """The global motion indices stored in one shard."""
+    if fmt == "zarr":
+        zarr = require("zarr", "dataset", "Zarr dataset shards")
+        store = zarr.storage.ZipStore(path, mode="r")
+        try:
+            return [int(m) for m in zarr.open_group(store, mode="r")["motion"][...]]
+        finally:
+            store.close()
+    pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
+    return [int(m) for m in pq.read_table(path, columns=["motion"]).column("motion").to_pylist()]

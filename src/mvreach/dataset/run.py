@@ -114,7 +114,7 @@ def generate(
     pending = pending_shards(path, spec, checksums)
     skipped = tuple(k for k in range(spec.n_shards) if k not in set(pending))
     for k in pending:
-        checksums.pop(shard_name(k), None)
+        checksums.pop(shard_name(k, spec.format), None)
     if not pending:
         write_manifest(path, spec, checksums, complete=True)
         return GenerateResult(path, (), skipped)
@@ -140,7 +140,7 @@ def generate(
         try:
             for future in distributed.as_completed(futures):
                 k, digest = future.result()
-                checksums[shard_name(k)] = digest
+                checksums[shard_name(k, spec.format)] = digest
                 write_manifest(path, spec, checksums, complete=len(checksums) == spec.n_shards)
                 if bar is not None:
                     bar.update(1)

@@ -5,7 +5,7 @@ A spec (``mvreach dataset --template`` prints one)::
     seed = 0              # the seed every shard's own seed is spawned from
     count = 1000          # motions in the dataset
     shard_size = 250      # motions per shard (the last one may be smaller)
-    format = "parquet"
+    format = "parquet"    # or "zarr": dense (motion, time, joint) arrays (mvreach.dataset.zarr_store)
 
     [arm]
     name = "human"        # "human", "planar" (with lengths = [...] [m]), "panda", "ur5", "human_urdf", or
@@ -53,7 +53,7 @@ from mvreach._checks import FloatArray
 __all__ = ["TEMPLATE", "DatasetSpec", "Durations", "SpecError", "build_arm", "load_spec", "parse_spec"]
 
 ARM_NAMES = ("human", "planar", "panda", "ur5", "human_urdf")
-FORMATS = ("parquet",)
+FORMATS = ("parquet", "zarr")
 #: Hand targets tried by inverse kinematics when the spec is loaded (refused up front if any fails).
 IK_PROBES = 8
 #: Draws of a new hand target before a motion is refused at generation.
@@ -64,7 +64,7 @@ TEMPLATE = """\
 seed = 0
 count = 1000
 shard_size = 250
-format = "parquet"
+format = "parquet"  # or "zarr" (dense arrays per shard)
 
 [arm]
 name = "human"
@@ -152,7 +152,7 @@ class DatasetSpec:
     weights : ndarray, shape (2n,) or None
         ``diag(D)``; None for the default.
     format : str
-        Output format (``"parquet"``).
+        Output format, ``"parquet"`` (one row per motion) or ``"zarr"`` (dense arrays).
     noise_samples : int
         Monte Carlo sample paths per motion (0: none).
     source : dict
@@ -365,7 +365,7 @@ def _noise(data: Mapping[str, Any]) -> int:
 
 def _probe_hand_targets(arm: Any, spec: DatasetSpec) -> None:
     """Solve a few hand targets of the spec by IK; ``SpecError`` naming ``goal.hand_low`` if one fails."""
-    from mvreach.dataset.shards import draw_hand_goal
+    from mvreach.dataset.draws import draw_hand_goal
 
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(1)[0].generate_state(4))
     for _ in range(IK_PROBES):

@@ -1,0 +1,60 @@
+"""The random parameters of a shard's motions, drawn from the shard's own seed.
+
+Shard k draws from ``np.random.SeedSequence(spec.seed).spawn(spec.n_shards)[k]`` only, so what it holds depends
+on the spec alone, not on the workers nor on the order shards finish in.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from mvreach._checks import FloatArray
+from mvreach.dataset.spec import IK_DRAWS, DatasetSpec, SpecError
+
+__all__ = ["draw_hand_goal", "draw_parameters"]
+
+
+def draw_hand_goal(
+    arm: Any, spec: DatasetSpec, start: FloatArray, rng: np.random.Generator, draws: int = IK_DRAWS
+) -> FloatArray:
+    """Goal posture [rad] for a hand target [m] drawn from the spec's hand box, by IK from ``start``.
+
+    Up to ``draws`` targets are drawn; ``SpecError`` naming ``goal.hand_low`` / ``goal.hand_high`` if none is
+    reachable within the joint limits.
+    """
+    from mvreach.arms.ik import solve_ik
+
+    assert spec.hand_low is not None and spec.hand_high is not None
+    target = spec.hand_low
+    for _ in range(draws):
+        target = rng.uniform(spec.hand_low, spec.hand_high)
+        try:
+            return solve_ik(arm, target, start, restarts=3)
+        except ValueError:
+            continue
+    raise SpecError(
+        f"goal.hand_low / goal.hand_high: hand target {np.round(target, 4).tolist()} m is unreachable by the arm "
+        "within its joint limits; shrink the hand box to the workspace"
+    )
+
+
+def draw_parameters(spec: DatasetSpec, arm: Any, k: int) -> dict[str, Any]:
+    """Start, goal, duration and sigma of every motion of shard ``k``, from the shard's own seed, plus the
+    generator (its later draws are the shard's noise)."""
+    rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(spec.n_shards)[k])
+    size = spec.shard_count(k)
+    n = int(arm.n_joints)
+    start = rng.uniform(spec.start_low, spec.start_high, size=(size, n))
+    if spec.goal_low is not None and spec.goal_high is not None:
+        goal = rng.uniform(spec.goal_low, spec.goal_high, size=(size, n))
+    else:
+        goal = np.stack([draw_hand_goal(arm, spec, start[i], rng) for i in range(size)])
+    duration = spec.durations.draw(rng, size)
+    sigma: Any = spec.sigma
+    if isinstance(spec.sigma, tuple):
+        sigma = rng.uniform(spec.sigma[0], spec.sigma[1], size=(size, n))
+    elif isinstance(spec.sigma, np.ndarray | float):
+        sigma = np.broadcast_to(spec.sigma, (size, n)).copy()
+    return {"start": start, "goal": goal, "duration": duration, "sigma": sigma, "rng": rng}
