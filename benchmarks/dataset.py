@@ -35,7 +35,7 @@ def spec_data(count: int, shard_size: int) -> dict[str, object]:
 
 def batch_rate(spec: ds.DatasetSpec) -> float:
     """Motions/s of the batch API on the dataset's own starts and goals (one chunk per shard)."""
-    from mvreach.dataset.shards import draw_parameters
+    from mvreach.dataset.draws import draw_parameters
 
     arm = mr.load_arm("human")
     chunks = [draw_parameters(spec, arm, k) for k in range(spec.n_shards)]

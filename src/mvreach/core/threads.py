@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import os
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -22,6 +23,7 @@ _CHUNKS_PER_THREAD = 4
 
 _pool: ThreadPoolExecutor | None = None
 _pool_lock = threading.Lock()
+_calling_thread_only = threading.local()
 
 
 def _forget_pool() -> None:
@@ -41,15 +43,31 @@ def _thread_pool() -> ThreadPoolExecutor:
         return _pool
 
 
+@contextmanager
+def serial() -> Iterator[None]:
+    """Within this block, :func:`share_out` runs all work on the calling thread (this thread only).
+
+    For callers that parallelize themselves, one task per core: a Dask worker thread
+    (:mod:`mvreach.dataset`), whose sibling tasks would otherwise share the cores with mvreach's pool.
+    """
+    previous = getattr(_calling_thread_only, "active", False)
+    _calling_thread_only.active = True
+    try:
+        yield
+    finally:
+        _calling_thread_only.active = previous
+
+
 def share_out(kernel: Callable[..., None], n_items: int, parallel: bool, *args: object) -> None:
     """Run ``kernel(first, last, *args)`` over the items ``0 ... n_items - 1``.
 
-    With ``parallel`` False, or one thread, or one item, the calling thread runs ``kernel(0, n_items, *args)``;
+    With ``parallel`` False, or one thread, or one item, or inside :func:`serial`, the calling thread runs
+    ``kernel(0, n_items, *args)``;
     otherwise contiguous chunks run on the pool and this returns when all are done (re-raising the first
     error). The kernel must release the GIL and write only to the items of its range.
     """
     threads = min(THREADS, n_items)
-    if not parallel or threads <= 1:
+    if not parallel or threads <= 1 or getattr(_calling_thread_only, "active", False):
         kernel(0, n_items, *args)
         return
     bounds = np.linspace(0, n_items, _CHUNKS_PER_THREAD * threads + 1).astype(np.int64)

@@ -184,10 +184,16 @@ def write_atomic(write: Callable[[Path], None], path: Path) -> None:
 
 
 def generate_shard(spec: DatasetSpec, k: int, folder: str) -> tuple[int, str]:
-    """Generate shard ``k`` into ``folder`` (the ``shards`` folder) and return ``(k, sha256)`` of its file."""
+    """Generate shard ``k`` into ``folder`` (the ``shards`` folder) and return ``(k, sha256)`` of its file.
+
+    The shard is computed on the calling thread only (:func:`mvreach.core.threads.serial`): Dask runs one such
+    task per worker thread, one per core, and mvreach's own thread pool would share those cores.
+    """
+    from mvreach.core.threads import serial
     from mvreach.dataset.manifest import sha256
 
-    arrays = shard_arrays(spec, k)
+    with serial():
+        arrays = shard_arrays(spec, k)
     path = Path(folder) / shard_name(k, spec.format)
     if spec.format == "zarr":
         from mvreach.dataset.zarr_store import write_zarr

@@ -1,0 +1,68 @@
+"""share_out: chunks on the pool, or everything on the calling thread (serial(), one item, parallel False)."""
+
+from __future__ import annotations
+
+import threading
+
+import pytest
+
+from mvreach.core import threads
+
+
+def recording_kernel() -> tuple[list[tuple[int, int, str]], object]:
+    calls: list[tuple[int, int, str]] = []
+    lock = threading.Lock()
+
+    def kernel(first: int, last: int) -> None:
+        with lock:
+            calls.append((first, last, threading.current_thread().name))
+
+    return calls, kernel
+
+
+@pytest.fixture
+def two_threads(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(threads, "THREADS", 2)
+    monkeypatch.setattr(threads, "_pool", None)
+
+
+@pytest.mark.usefixtures("two_threads")
+def test_parallel_work_is_chunked_over_the_pool() -> None:
+    calls, kernel = recording_kernel()
+    threads.share_out(kernel, 100, True)
+    assert sorted((a, b) for a, b, _ in calls)[0][0] == 0 and sum(b - a for a, b, _ in calls) == 100
+    assert len(calls) == 2 * threads._CHUNKS_PER_THREAD
+    assert all(name.startswith("mvreach") for _, _, name in calls)
+
+
+@pytest.mark.usefixtures("two_threads")
+def test_serial_keeps_all_work_on_the_calling_thread_and_nests() -> None:
+    calls, kernel = recording_kernel()
+    with threads.serial():
+        with threads.serial():
+            threads.share_out(kernel, 100, True)
+        threads.share_out(kernel, 100, True)  # still inside the outer block
+    assert calls == [(0, 100, threading.current_thread().name)] * 2
+    calls.clear()
+    threads.share_out(kernel, 100, True)  # the block is over: the pool again
+    assert len(calls) == 2 * threads._CHUNKS_PER_THREAD
+
+
+@pytest.mark.usefixtures("two_threads")
+def test_serial_is_per_thread() -> None:
+    """A thread inside serial() does not make another thread's work serial."""
+    calls, kernel = recording_kernel()
+    inside, done = threading.Event(), threading.Event()
+
+    def hold() -> None:
+        with threads.serial():
+            inside.set()
+            done.wait(10)
+
+    holder = threading.Thread(target=hold)
+    holder.start()
+    inside.wait(10)
+    threads.share_out(kernel, 100, True)
+    done.set()
+    holder.join()
+    assert len(calls) == 2 * threads._CHUNKS_PER_THREAD
