@@ -88,3 +88,14 @@ def test_open_refuses_a_zarr_dataset_and_names_open_arrays(both: dict[str, Path]
 def test_an_unknown_format_names_the_field() -> None:
     with pytest.raises(ds.SpecError, match="^format: must be one of parquet, zarr"):
         ds.parse_spec(small_spec(format="hdf5"))
+
+
+def test_a_rerun_removes_temporary_files_left_by_a_killed_worker(both: dict[str, Path], tmp_path: Path) -> None:
+    import shutil
+
+    out = tmp_path / "copy"
+    shutil.copytree(both["parquet"], out)
+    stale = out / "shards" / ".shard-00001.parquet.12345.tmp"
+    stale.write_bytes(b"half a shard")
+    assert ds.generate(spec_of("parquet"), out, progress=False).generated == ()  # complete: no cluster needed
+    assert not stale.exists() and ds.verify(out) == []

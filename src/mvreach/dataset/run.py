@@ -102,7 +102,8 @@ def generate(
     GenerateResult
         Shards generated and skipped. Shards whose file matches the manifest's sha256 are skipped; missing or
         corrupt ones are regenerated. The manifest is rewritten after every shard, so a killed run loses at
-        most the shards in flight.
+        most the shards in flight; their half-written temporary files are removed by the next run (one run at a
+        time per folder).
     """
     if not isinstance(spec, DatasetSpec):
         spec = load_spec(spec)
@@ -111,6 +112,8 @@ def generate(
         raise SpecError(f"workers: must be an integer >= 1, got {workers!r}")
     checksums = load_manifest(path, spec)
     (path / "shards").mkdir(parents=True, exist_ok=True)
+    for stale in (path / "shards").glob(".shard-*.tmp"):  # half-written by a killed run or worker
+        stale.unlink(missing_ok=True)
     pending = pending_shards(path, spec, checksums)
     skipped = tuple(k for k in range(spec.n_shards) if k not in set(pending))
     for k in pending:
