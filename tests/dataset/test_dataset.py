@@ -1,14 +1,10 @@
-"""mvreach.dataset: determinism across workers, resumability, a killed worker, a killed run, bad specs."""
+"""mvreach.dataset: a complete dataset, determinism across workers, resumability, bad specs and the CLI.
+
+The fault tests (a killed worker, a killed run) are in test_cluster.py.
+"""
 
 from __future__ import annotations
 
-import os
-import signal
-import subprocess
-import sys
-import textwrap
-import threading
-import time
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -20,11 +16,7 @@ from click.testing import CliRunner
 import mvreach.dataset as ds
 from mvreach.cli import main
 
-from .conftest import small_spec
-
-
-def shard_bytes(out: Path) -> dict[str, bytes]:
-    return {path.name: path.read_bytes() for path in sorted((out / "shards").glob("shard-*.parquet"))}
+from .conftest import HAND_HIGH, HAND_LOW, shard_bytes, small_spec
 
 
 @pytest.fixture(scope="module")
@@ -67,77 +59,35 @@ def test_rerun_regenerates_missing_and_corrupt_shards(cluster: Any, reference: P
     assert ds.generate(spec, out, progress=False).generated == ()  # complete: no cluster is even started
 
 
-def test_killed_worker_loses_no_shard(cluster: Any, reference: Path, tmp_path: Path) -> None:
-    import distributed
-
-    out = tmp_path / "data"
-    spec = ds.parse_spec(small_spec())
-    errors: list[BaseException] = []
-
-    def run() -> None:
-        try:
-            ds.generate(spec, out, scheduler=cluster.scheduler_address, progress=False)
-        except BaseException as error:  # noqa: BLE001 - reported by the assertion below
-            errors.append(error)
-
-    thread = threading.Thread(target=run)
-    thread.start()
-    with distributed.Client(cluster.scheduler_address) as client:
-        deadline = time.monotonic() + 30
-        while not (out / "manifest.json").is_file() and time.monotonic() < deadline:
-            time.sleep(0.02)
-        processing = client.processing()
-        victims = [address for address, keys in processing.items() if keys] or list(processing)
-        pid = client.run(os.getpid, workers=victims[:1])[victims[0]]
-        os.kill(pid, signal.SIGKILL)  # a worker process we started (the cluster fixture's)
-        thread.join(timeout=60)
-        client.wait_for_workers(2, timeout=30)  # the nanny restarts it for the next tests
-    assert not thread.is_alive() and errors == []
-    assert ds.verify(out) == []
-    assert shard_bytes(out) == shard_bytes(reference)
-
-
-def test_killed_run_resumes_to_identical_dataset(cluster: Any, reference: Path, tmp_path: Path) -> None:
-    out = tmp_path / "data"
-    spec_file = tmp_path / "spec.toml"
-    spec_file.write_text(toml_text(small_spec()))
-    code = textwrap.dedent(f"""
-        import mvreach.dataset as ds
-        ds.generate({str(spec_file)!r}, {str(out)!r}, scheduler={cluster.scheduler_address!r}, progress=False)
-    """)
-    process = subprocess.Popen([sys.executable, "-c", code])
-    deadline = time.monotonic() + 30
-    while len(list((out / "shards").glob("shard-*.parquet"))) < 2 and time.monotonic() < deadline:
-        time.sleep(0.01)
-    process.kill()
-    process.wait()
-    ds.generate(spec_file, out, scheduler=cluster.scheduler_address, progress=False)
-    assert ds.verify(out) == []
-    assert shard_bytes(out) == shard_bytes(reference)
-
-
-def toml_text(data: dict[str, Any]) -> str:
-    """A minimal TOML writer for the spec's tables (numbers, strings, lists)."""
-
-    def value(item: Any) -> str:
-        return repr(item) if not isinstance(item, str) else f'"{item}"'
-
-    lines = [f"{key} = {value(item)}" for key, item in data.items() if not isinstance(item, dict)]
-    for key, table in data.items():
-        if isinstance(table, dict):
-            lines.append(f"[{key}]")
-            lines.extend(f"{name} = {value(item)}" for name, item in table.items())
-    return "\n".join(lines) + "\n"
-
-
-def test_hand_goals_by_inverse_kinematics(tmp_path: Path) -> None:
+def test_hand_goals_by_inverse_kinematics() -> None:
     data = small_spec(count=4, shard_size=4)
-    data["goal"] = {"hand_low": [0.0, -0.45, -0.25], "hand_high": [0.1, -0.35, -0.15]}
+    data["goal"] = {"hand_low": HAND_LOW, "hand_high": HAND_HIGH}
     spec = ds.parse_spec(data)
-    from mvreach.dataset.shards import shard_table
+    from mvreach.dataset.shards import shard_arrays
 
-    table = shard_table(spec, 0)
-    assert table.num_rows == 4
+    arrays = shard_arrays(spec, 0)
+    assert arrays.columns["goal"].shape == (4, 7)
+
+
+def test_shard_write_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A shard write that dies half-way leaves the shard already there untouched, and no temporary file."""
+    import mvreach.dataset.parquet as parquet
+    from mvreach.dataset.shards import generate_shard, shard_name
+
+    spec = ds.parse_spec(small_spec(count=4, shard_size=2))
+    path = tmp_path / shard_name(0)
+    generate_shard(spec, 0, str(tmp_path))
+    before = path.read_bytes()
+
+    def crash(arrays: Any, where: Path) -> None:
+        Path(where).write_bytes(before[: len(before) // 2])
+        raise OSError("disk full")
+
+    monkeypatch.setattr(parquet, "write_parquet", crash)
+    with pytest.raises(OSError, match="disk full"):
+        generate_shard(spec, 0, str(tmp_path))
+    assert path.read_bytes() == before
+    assert [file.name for file in tmp_path.iterdir()] == [path.name]
 
 
 @pytest.mark.parametrize(

@@ -16,7 +16,7 @@ from mvreach._version import __version__
 from mvreach.dataset.shards import shard_name
 from mvreach.dataset.spec import DatasetSpec
 
-__all__ = ["MANIFEST", "load_manifest", "pending_shards", "sha256", "write_manifest"]
+__all__ = ["MANIFEST", "load_manifest", "pending_shards", "run_id", "sha256", "write_manifest"]
 
 MANIFEST = "manifest.json"
 
@@ -32,6 +32,13 @@ def sha256(path: Path) -> str:
 
 def _spec_json(spec: DatasetSpec) -> Any:
     return json.loads(json.dumps(dict(spec.source), default=str))
+
+
+def run_id(spec: DatasetSpec, out: Path) -> str:
+    """A short digest of the spec and the output folder: the shards' Dask task keys carry it, so two datasets
+    generated at once on one scheduler never share a task (same spec, other folder included)."""
+    text = json.dumps({"spec": _spec_json(spec), "out": str(out)}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def load_manifest(out: Path, spec: DatasetSpec) -> dict[str, str]:

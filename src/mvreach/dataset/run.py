@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from mvreach._extras import require
-from mvreach.dataset.manifest import load_manifest, pending_shards, write_manifest
+from mvreach.dataset.manifest import MANIFEST, load_manifest, pending_shards, run_id, write_manifest
 from mvreach.dataset.shards import generate_shard, shard_name
 from mvreach.dataset.spec import DatasetSpec, SpecError, load_spec
 
@@ -112,7 +112,8 @@ def generate(
         raise SpecError(f"workers: must be an integer >= 1, got {workers!r}")
     checksums = load_manifest(path, spec)
     (path / "shards").mkdir(parents=True, exist_ok=True)
-    for stale in (path / "shards").glob(".shard-*.tmp"):  # half-written by a killed run or worker
+    # half-written by a killed run or worker
+    for stale in [*(path / "shards").glob(".shard-*.tmp"), *path.glob(f".{MANIFEST}.*.tmp")]:
         stale.unlink(missing_ok=True)
     pending = pending_shards(path, spec, checksums)
     skipped = tuple(k for k in range(spec.n_shards) if k not in set(pending))
@@ -132,8 +133,9 @@ def generate(
         if progress and (link := _dashboard(client)) is not None:
             print(f"dask dashboard: {link}", file=sys.stderr)
         folder = str(path / "shards")
+        identity = run_id(spec, path)
         futures = [
-            client.submit(generate_shard, spec, k, folder, key=f"mvreach-shard-{spec.seed}-{k}", pure=False)
+            client.submit(generate_shard, spec, k, folder, key=f"mvreach-shard-{identity}-{k}", pure=False)
             for k in pending
         ]
         bar = None
