@@ -5,6 +5,7 @@ The fault tests (a killed worker, a killed run) are in test_cluster.py.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -129,3 +130,19 @@ def test_cli_template_and_errors(tmp_path: Path) -> None:
     spec_file.write_text(template.output)
     missing = runner.invoke(main, ["dataset", str(spec_file), "--out", str(tmp_path / "no" / "data")])
     assert missing.exit_code == 1 and "--out" in missing.output
+
+
+def test_local_cluster_workers_get_the_malloc_settings() -> None:
+    """The local cluster's worker processes start with WORKER_MALLOC_ENV (Dask's own trim threshold makes
+    every temporary array of a batch a fresh mapping: 35 % slower, mvreach.dataset.run)."""
+    import distributed
+
+    from mvreach.dataset.run import WORKER_MALLOC_ENV, _local_cluster
+
+    cluster = _local_cluster(distributed, 1)
+    try:
+        with distributed.Client(cluster) as client:
+            seen = client.run(lambda: {name: os.environ.get(name) for name in WORKER_MALLOC_ENV})
+    finally:
+        cluster.close()
+    assert list(seen.values()) == [{name: str(value) for name, value in WORKER_MALLOC_ENV.items()}]
