@@ -5,7 +5,6 @@ The fault tests (a killed worker, a killed run) are in test_cluster.py.
 
 from __future__ import annotations
 
-import os
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -132,17 +131,16 @@ def test_cli_template_and_errors(tmp_path: Path) -> None:
     assert missing.exit_code == 1 and "--out" in missing.output
 
 
-def test_local_cluster_workers_get_the_malloc_settings() -> None:
-    """The local cluster's worker processes start with WORKER_MALLOC_ENV (Dask's own trim threshold makes
-    every temporary array of a batch a fresh mapping: 35 % slower, mvreach.dataset.run)."""
-    import distributed
+def test_shard_generation_tunes_the_heap_once(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """generate_shard sets glibc's heap thresholds (Dask's trim threshold makes every temporary array of a batch a
+    fresh mapping: a third slower, mvreach.dataset.shards.HEAP_SETTINGS), through mallopt, which succeeds here."""
+    import sys
 
-    from mvreach.dataset.run import WORKER_MALLOC_ENV, _local_cluster
+    import mvreach.dataset.shards as shards
 
-    cluster = _local_cluster(distributed, 1)
-    try:
-        with distributed.Client(cluster) as client:
-            seen = client.run(lambda: {name: os.environ.get(name) for name in WORKER_MALLOC_ENV})
-    finally:
-        cluster.close()
-    assert list(seen.values()) == [{name: str(value) for name, value in WORKER_MALLOC_ENV.items()}]
+    calls: list[int] = []
+    real = shards.tune_heap
+    monkeypatch.setattr(shards, "tune_heap", lambda: calls.append(1) or real())
+    shards.generate_shard(ds.parse_spec(small_spec(count=2, shard_size=1)), 0, str(tmp_path))
+    assert calls == [1]
+    assert real() is (sys.platform == "linux")  # glibc here: both mallopt calls returned 1

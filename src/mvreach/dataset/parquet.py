@@ -19,11 +19,11 @@ from mvreach.dataset.shards import NOISE, ShardArrays
 
 __all__ = ["PARQUET_OPTIONS", "arrow_table", "write_parquet"]
 
-#: Parquet encoding of the shards: byte-stream-split floats under zstd level 1 (measured on 2,000 motions of the
-#: human arm, 53.9 MB raw: 42.6 MB in 0.18 s, against 49.3 MB in 0.26 s for plain zstd and 0.16 s uncompressed).
+#: Parquet encoding of the shards: byte-stream-split floats under LZ4, statistics for the per-motion columns only
+#: (measured on 2,000 motions of the human arm, 54.6 MB uncompressed: 43.7 MB in 0.11-0.19 s, against 42.6 MB in
+#: 0.23-0.37 s for zstd level 1 with statistics, and 0.08-0.12 s uncompressed).
 PARQUET_OPTIONS: dict[str, Any] = {
-    "compression": "zstd",
-    "compression_level": 1,
+    "compression": "lz4",
     "use_byte_stream_split": True,
     "use_dictionary": False,
 }
@@ -66,4 +66,5 @@ def arrow_table(arrays: ShardArrays) -> Any:
 def write_parquet(arrays: ShardArrays, path: Path) -> None:
     """Write the shard to ``path`` as Parquet (:data:`PARQUET_OPTIONS`)."""
     pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
-    pq.write_table(arrow_table(arrays), path, **PARQUET_OPTIONS)
+    per_motion = [name for name, values in arrays.columns.items() if values.ndim == 1]
+    pq.write_table(arrow_table(arrays), path, write_statistics=per_motion, **PARQUET_OPTIONS)

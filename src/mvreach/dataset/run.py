@@ -13,7 +13,7 @@ from mvreach.dataset.manifest import MANIFEST, load_manifest, pending_shards, ru
 from mvreach.dataset.shards import generate_shard, shard_name
 from mvreach.dataset.spec import DatasetSpec, SpecError, load_spec
 
-__all__ = ["WORKER_MALLOC_ENV", "GenerateResult", "check_out", "generate"]
+__all__ = ["GenerateResult", "check_out", "generate"]
 
 
 @dataclass(frozen=True)
@@ -54,13 +54,6 @@ def _dashboard(client: Any) -> str | None:
         return None
 
 
-#: glibc malloc settings of the local cluster's worker processes. Dask's nannies set MALLOC_TRIM_THRESHOLD_ =
-#: 65536, which also fixes glibc's mmap threshold at 128 KiB: every temporary array of a batch is then mapped and
-#: faulted in afresh, and a worker plans 35 % fewer motions per second than the batch API (measured: 756 against
-#: 1,168 motions/s, one thread, 2,000 HumanArm motions at 100 Hz). Heap allocations up to 32 MiB and a trim
-#: threshold of 256 MiB give 1,243. For workers started by hand, set the same variables before ``dask worker``.
-WORKER_MALLOC_ENV = {"MALLOC_MMAP_THRESHOLD_": 32 * 2**20, "MALLOC_TRIM_THRESHOLD_": 256 * 2**20}
-
 _MAIN_GUARD = (
     "the local Dask cluster starts its workers as new Python processes, which re-run the main script: call "
     'mvreach.dataset.generate under `if __name__ == "__main__":` in a script (or use the mvreach dataset command)'
@@ -70,13 +63,10 @@ _MAIN_GUARD = (
 def _local_cluster(distributed: Any, workers: int) -> Any:
     """A ``LocalCluster`` of ``workers`` processes of one thread each; a clear error for a script without the
     ``__main__`` guard (its worker processes would re-run it)."""
-    dask = require("dask", "dataset", "mvreach datasets")
-    environ = {f"distributed.nanny.pre-spawn-environ.{name}": value for name, value in WORKER_MALLOC_ENV.items()}
     try:
-        with dask.config.set(environ):  # read by each nanny when it is made, and kept for its restarts
-            return distributed.LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
-            )
+        return distributed.LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
+        )
     except RuntimeError as error:
         raise RuntimeError(f"{error}: {_MAIN_GUARD}") from error
 

@@ -15,6 +15,8 @@ What a shard holds, per motion: ``motion`` (global index), ``shard``, ``duration
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import os
 import warnings
 from collections.abc import Callable
@@ -28,7 +30,17 @@ from mvreach._checks import FloatArray
 from mvreach.dataset.draws import draw_parameters
 from mvreach.dataset.spec import DatasetSpec, build_arm
 
-__all__ = ["METRICS", "TRAJECTORIES", "ShardArrays", "generate_shard", "shard_arrays", "shard_name", "write_atomic"]
+__all__ = [
+    "HEAP_SETTINGS",
+    "METRICS",
+    "TRAJECTORIES",
+    "ShardArrays",
+    "generate_shard",
+    "shard_arrays",
+    "shard_name",
+    "tune_heap",
+    "write_atomic",
+]
 
 METRICS = ("path_area", "max_deviation_ratio", "peak_time_ratio", "peak_to_mean_speed")
 #: Per-sample columns, in order.
@@ -183,15 +195,36 @@ def write_atomic(write: Callable[[Path], None], path: Path) -> None:
             tmp.unlink()
 
 
+#: glibc heap settings of a process that generates shards: allocations up to 32 MiB from the heap, trimmed past
+#: 256 MiB. Dask's nannies start workers with MALLOC_TRIM_THRESHOLD_ = 65536, which also fixes the mmap threshold
+#: at 128 KiB: every temporary array of a batch is then mapped and faulted in afresh, and a worker planned 35 %
+#: fewer motions per second (756 against 1,168 per second, one thread, 2,000 HumanArm motions at 100 Hz; 1,156
+#: with these settings).
+HEAP_SETTINGS = {"M_MMAP_THRESHOLD": (-3, 32 * 2**20), "M_TRIM_THRESHOLD": (-1, 256 * 2**20)}
+
+
+@functools.cache
+def tune_heap() -> bool:
+    """Apply :data:`HEAP_SETTINGS` to this process through glibc's ``mallopt`` (once); False where there is no
+    glibc (macOS, musl): nothing is changed there."""
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+    except OSError:
+        return False
+    return all(libc.mallopt(option, value) == 1 for option, value in HEAP_SETTINGS.values())
+
+
 def generate_shard(spec: DatasetSpec, k: int, folder: str) -> tuple[int, str]:
     """Generate shard ``k`` into ``folder`` (the ``shards`` folder) and return ``(k, sha256)`` of its file.
 
     The shard is computed on the calling thread only (:func:`mvreach.core.threads.serial`): Dask runs one such
-    task per worker thread, one per core, and mvreach's own thread pool would share those cores.
+    task per worker thread, one per core, and mvreach's own thread pool would share those cores. The first call
+    in a process tunes its heap (:func:`tune_heap`).
     """
     from mvreach.core.threads import serial
     from mvreach.dataset.manifest import sha256
 
+    tune_heap()
     with serial():
         arrays = shard_arrays(spec, k)
     path = Path(folder) / shard_name(k, spec.format)
