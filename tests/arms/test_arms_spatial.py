@@ -192,6 +192,15 @@ def test_human_joint_axes_and_segment_points() -> None:
     np.testing.assert_allclose(axes[:, 0], np.tile([0.0, 0.0, 1.0], (20, 1)), atol=1e-15)  # q1 about vertical
 
 
+@pytest.mark.parametrize("side", ["right", "left"])
+def test_compiled_hand_points_equal_the_vectorized_chain(side: str) -> None:
+    """fk (compiled, posture by posture) against the translation of fk_pose (numpy, all postures at once)."""
+    arm = HumanArm(0.29, 0.27, 0.18, side=side)
+    q = random_postures(arm, 2_000, seed=11)
+    np.testing.assert_allclose(arm.fk(q), arm.fk_pose(q)[:, :3, 3], rtol=0, atol=2e-15)
+    assert arm.fk(np.zeros((0, 7))).shape == (0, 3)
+
+
 def test_human_batches_equal_single_postures() -> None:
     arm = HumanArm()
     q = random_postures(arm, 6, seed=6).reshape(2, 3, 7)
