@@ -3,8 +3,9 @@
 100,000 motions of the 7-DOF human arm, 1 s at 100 Hz, sigma "auto", in shards of 2,000 (the template spec).
 The batch API reference plans the same motions (hand paths included) with ``mr.reach`` in chunks of 2,000 in
 one process, without metrics or Parquet: once with mvreach's thread pool (one thread per core, the default)
-and once with one thread (``MVREACH_NUM_THREADS=1``, in a subprocess), the fair reference for one worker
-process per core. The dataset runs start their local cluster inside the timing.
+and once with one thread (``MVREACH_NUM_THREADS=1``, in a subprocess, with the heap settings a worker gives
+itself, :func:`mvreach.dataset.shards.tune_heap`), the fair reference for one worker process per core. The
+dataset runs start their local cluster inside the timing.
 
 Run: ``.venv/bin/python benchmarks/dataset.py [--count N] [--shard-size N]``.
 """
@@ -64,6 +65,9 @@ def main() -> None:
     args = parser.parse_args()
     spec = ds.parse_spec(spec_data(args.count, args.shard_size))
     if args.batch_only:
+        from mvreach.dataset.shards import tune_heap
+
+        tune_heap()  # the heap settings of a worker: the comparison measures the pipeline, not malloc
         print(batch_rate(spec))
         return
     pool = batch_rate(spec)
@@ -74,7 +78,7 @@ def main() -> None:
     )
     print(f"{'run':<44} {'motions/s':>10} {'per worker / batch API':>24} {'per worker / 1-thread batch':>28}")
     print(f"{'batch API, 1 process (thread pool)':<44} {pool:>10,.0f}")
-    print(f"{'batch API, 1 process, 1 thread':<44} {single:>10,.0f}")
+    print(f"{'batch API, 1 process, 1 thread, worker heap':<44} {single:>10,.0f}")
     for workers in (1, 2):
         folder = Path(tempfile.mkdtemp()) / "data"
         begin = time.perf_counter()

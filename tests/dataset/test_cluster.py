@@ -209,3 +209,26 @@ def test_two_datasets_at_once_on_one_scheduler_share_no_task(cluster: Cluster, t
 
 def shard_files(out: Path) -> dict[str, bytes]:
     return {path.name: path.read_bytes() for path in sorted((out / "shards").iterdir())}
+
+
+def test_cli_on_a_running_scheduler_and_on_the_default_local_cluster(cluster: Cluster, tmp_path: Path) -> None:
+    """mvreach dataset SPEC --out DIR --scheduler ADDRESS writes the dataset; without --scheduler it runs
+    its own LocalCluster, shows a progress bar over shards and the dashboard address, and gives the same bytes."""
+    from click.testing import CliRunner
+
+    from mvreach.cli import main
+
+    spec_file = tmp_path / "spec.toml"
+    spec_file.write_text(toml_text(small_spec()))
+    runner = CliRunner()
+    remote = runner.invoke(
+        main, ["dataset", str(spec_file), "--out", str(tmp_path / "remote"), "--scheduler", cluster.scheduler_address,
+               "--no-progress"],
+    )  # fmt: skip
+    assert remote.exit_code == 0, remote.output
+    assert "8 shard(s) generated, 0 kept (240 motions)" in remote.stdout
+    local = runner.invoke(main, ["dataset", str(spec_file), "--out", str(tmp_path / "local"), "--workers", "2"])
+    assert local.exit_code == 0, local.output
+    assert "dask dashboard: http://" in local.stderr and "8/8" in local.stderr and "shard" in local.stderr
+    assert shard_bytes(tmp_path / "remote") == shard_bytes(tmp_path / "local")
+    assert ds.verify(tmp_path / "local") == []

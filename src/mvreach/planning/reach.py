@@ -303,8 +303,8 @@ def _hand_path(arm: object, q: FloatArray) -> FloatArray:
     return hand.reshape(*q.shape[:-1], *first.shape[1:])
 
 
-#: Postures per forward-kinematics call of :func:`_hand_path` (measured on HumanArm, 262,000 postures: 0.62 s in
-#: blocks of 4,096, 0.92 s in one call).
+#: Postures per forward-kinematics call of :func:`_hand_path`: the temporaries of a vectorized fk stay small
+#: (measured with HumanArm's vectorized chain, 262,000 postures: 0.62 s in blocks of 4,096, 0.92 s in one call).
 _FK_BLOCK = 4096
 
 
