@@ -24,7 +24,7 @@ def test_readme_python_example_runs():
     blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
     assert blocks, "README has no python example"
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), {})
+        exec(compile(block, "README.md", "exec"), {"__name__": "__main__"})  # as a script run on its own
 
 
 def run_example(name: str, out: Path, monkeypatch, capsys) -> str:
