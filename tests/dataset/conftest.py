@@ -53,7 +53,7 @@ def slow_spec() -> dict[str, Any]:
 
 def shard_bytes(out: Path) -> dict[str, bytes]:
     """``{file name: bytes}`` of the shards in ``out/shards``."""
-    return {path.name: path.read_bytes() for path in sorted((out / "shards").glob("shard-*.parquet"))}
+    return {path.name: path.read_bytes() for path in sorted((out / "shards").glob("shard-*"))}
 
 
 def toml_text(data: dict[str, Any]) -> str:

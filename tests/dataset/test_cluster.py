@@ -203,12 +203,8 @@ def test_two_datasets_at_once_on_one_scheduler_share_no_task(cluster: Cluster, t
     assert errors == []
     for _, out in jobs:
         assert ds.verify(out) == []
-    assert shard_files(tmp_path / "a1") == shard_files(tmp_path / "a2") != shard_files(tmp_path / "b1")
+    assert shard_bytes(tmp_path / "a1") == shard_bytes(tmp_path / "a2") != shard_bytes(tmp_path / "b1")
     assert run_id(ds.parse_spec(specs["a"]), tmp_path / "a1") != run_id(ds.parse_spec(specs["a"]), tmp_path / "a2")
-
-
-def shard_files(out: Path) -> dict[str, bytes]:
-    return {path.name: path.read_bytes() for path in sorted((out / "shards").iterdir())}
 
 
 def test_cli_on_a_running_scheduler_and_on_the_default_local_cluster(cluster: Cluster, tmp_path: Path) -> None:

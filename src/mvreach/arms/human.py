@@ -217,8 +217,8 @@ class HumanArm:
     def fk(self, q: ArrayLike) -> FloatArray:
         """Hand point (fingertip) position relative to the shoulder, shape ``(..., 3)`` [m].
 
-        The product of exponentials of :meth:`fk_pose`, compiled, posture by posture (about 0.3 us a posture
-        instead of 2.4 us vectorized); the same numbers as :meth:`fk_pose` to rounding.
+        The product of exponentials of :meth:`fk_pose`, compiled, posture by posture (about 0.4 us a posture
+        instead of 2.4-3.5 us vectorized); the same numbers as :meth:`fk_pose` to rounding.
 
         Parameters
         ----------

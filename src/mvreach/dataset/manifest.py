@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 from typing import Any
 
 from mvreach._version import __version__
-from mvreach.dataset.shards import shard_name
+from mvreach.dataset.shards import shard_name, write_atomic
 from mvreach.dataset.spec import DatasetSpec
 
 __all__ = ["MANIFEST", "load_manifest", "pending_shards", "run_id", "sha256", "write_manifest"]
@@ -71,7 +70,7 @@ def pending_shards(out: Path, spec: DatasetSpec, checksums: dict[str, str]) -> l
 
 
 def write_manifest(out: Path, spec: DatasetSpec, checksums: dict[str, str], complete: bool) -> None:
-    """Write the manifest atomically (temporary file, then ``os.replace``)."""
+    """Write the manifest atomically (:func:`mvreach.dataset.shards.write_atomic`)."""
     manifest = {
         "mvreach_version": __version__,
         "spec": _spec_json(spec),
@@ -81,6 +80,5 @@ def write_manifest(out: Path, spec: DatasetSpec, checksums: dict[str, str], comp
         "complete": complete,
         "shards": {name: checksums[name] for name in sorted(checksums)},
     }
-    tmp = out / f".{MANIFEST}.{os.getpid()}.tmp"
-    tmp.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, out / MANIFEST)
+    text = json.dumps(manifest, indent=2, sort_keys=True) + "\n"
+    write_atomic(lambda tmp: tmp.write_text(text), out / MANIFEST)

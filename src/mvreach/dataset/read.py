@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import builtins
 import json
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -65,14 +67,20 @@ def open(out: str | Path) -> Any:  # noqa: A001 - mr.dataset.open is the name th
     return table.to_pandas().sort_values("motion", ignore_index=True)
 
 
-def _zarr_shard(path: Path) -> dict[str, np.ndarray]:
+@contextmanager
+def _zarr_group(path: Path) -> Iterator[Any]:
+    """The Zarr group of a zipped shard, open for reading."""
     zarr = require("zarr", "dataset", "Zarr dataset shards")
     store = zarr.storage.ZipStore(path, mode="r")
     try:
-        group = zarr.open_group(store, mode="r")
-        return {name: array[...] for name, array in group.arrays()}
+        yield zarr.open_group(store, mode="r")
     finally:
         store.close()
+
+
+def _zarr_shard(path: Path) -> dict[str, np.ndarray]:
+    with _zarr_group(path) as group:
+        return {name: array[...] for name, array in group.arrays()}
 
 
 def _split(offsets: Any, values: np.ndarray) -> list[np.ndarray]:
@@ -127,6 +135,8 @@ def open_arrays(out: str | Path) -> dict[str, np.ndarray]:
         ``noise_q`` (motion, sample, time, joint), ``noise_hand``, ``noise_t`` and ``noise_length``
         (:mod:`mvreach.dataset.zarr_store`).
     """
+    from mvreach.dataset.zarr_store import dimensions
+
     fmt = _format(_manifest(out))
     read = _zarr_shard if fmt == "zarr" else _parquet_shard
     shards = [read(path) for path in _shard_paths(out, fmt)]
@@ -135,10 +145,10 @@ def open_arrays(out: str | Path) -> dict[str, np.ndarray]:
     merged = {}
     for name in shards[0]:
         parts = [shard[name] for shard in shards]
-        if parts[0].ndim >= 2 and name not in ("start", "goal", "target", "sigma"):
-            axis = 2 if name in ("noise_q", "noise_hand") else 1  # the time axis
-            longest = max(part.shape[axis] for part in parts)
-            parts = [_pad_axis(part, axis, longest) for part in parts]
+        for axis, dimension in enumerate(dimensions(name, parts[0])):
+            if dimension.startswith("time"):  # shards pad to their own longest motion: pad to the longest of all
+                longest = max(part.shape[axis] for part in parts)
+                parts = [_pad_axis(part, axis, longest) for part in parts]
         merged[name] = np.concatenate(parts)
     order = np.argsort(merged["motion"], kind="stable")
     return {name: values[order] for name, values in merged.items()}
@@ -182,11 +192,7 @@ def verify(out: str | Path) -> list[str]:
 def _motions(path: Path, fmt: str) -> list[int]:
     """The global motion indices stored in one shard."""
     if fmt == "zarr":
-        zarr = require("zarr", "dataset", "Zarr dataset shards")
-        store = zarr.storage.ZipStore(path, mode="r")
-        try:
-            return [int(m) for m in zarr.open_group(store, mode="r")["motion"][...]]
-        finally:
-            store.close()
+        with _zarr_group(path) as group:
+            return [int(m) for m in group["motion"][...]]
     pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
     return [int(m) for m in pq.read_table(path, columns=["motion"]).column("motion").to_pylist()]

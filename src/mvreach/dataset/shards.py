@@ -184,7 +184,7 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     return ShardArrays(columns, offsets, trajectories, noise)
 
 
-def write_atomic(write: Callable[[Path], None], path: Path) -> None:
+def write_atomic(write: Callable[[Path], object], path: Path) -> None:
     """Call ``write(tmp)`` for a temporary file beside ``path``, then rename it to ``path`` (``os.replace``)."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:

@@ -24,7 +24,7 @@ import numpy as np
 from mvreach._extras import require
 from mvreach.dataset.shards import NOISE, ShardArrays
 
-__all__ = ["MOTIONS_PER_CHUNK", "dense_arrays", "pad", "write_zarr"]
+__all__ = ["MOTIONS_PER_CHUNK", "dense_arrays", "dimensions", "pad", "write_zarr"]
 
 #: Motions per Zarr chunk (a chunk holds all samples of its motions).
 MOTIONS_PER_CHUNK = 256
@@ -70,7 +70,8 @@ _DIMENSIONS = {
 }
 
 
-def _dimensions(name: str, array: np.ndarray) -> tuple[str, ...]:
+def dimensions(name: str, array: np.ndarray) -> tuple[str, ...]:
+    """Dimension names of the dense array ``name`` of :func:`dense_arrays` (the time axes start with "time")."""
     if name in _DIMENSIONS:
         return _DIMENSIONS[name]
     return ("motion", "time", "joint")[: array.ndim] if array.ndim == 3 else ("motion", "joint")[: array.ndim]
@@ -84,7 +85,7 @@ def write_zarr(arrays: ShardArrays, path: Path) -> None:
         for name, values in dense_arrays(arrays).items():
             chunks = (min(MOTIONS_PER_CHUNK, values.shape[0]), *values.shape[1:])
             group.create_array(
-                name, data=values, chunks=chunks, dimension_names=_dimensions(name, values), fill_value=_fill(values)
+                name, data=values, chunks=chunks, dimension_names=dimensions(name, values), fill_value=_fill(values)
             )
         _zip_folder(Path(folder), path)
 
