@@ -187,20 +187,17 @@ def test_two_datasets_at_once_on_one_scheduler_share_no_task(cluster: Cluster, t
     specs = {"a": small_spec(count=60, shard_size=15), "b": small_spec(count=60, shard_size=15)}
     specs["b"]["motion"]["rate"] = 40.0
     jobs = [("a", tmp_path / "a1"), ("a", tmp_path / "a2"), ("b", tmp_path / "b1")]
-    errors: list[BaseException] = []
-
-    def run(name: str, out: Path) -> None:
-        try:
-            ds.generate(ds.parse_spec(specs[name]), out, scheduler=cluster.scheduler_address, progress=False)
-        except BaseException as error:  # noqa: BLE001 - reported by the assertion below
-            errors.append(error)
-
-    workers = [threading.Thread(target=run, args=job) for job in jobs]
-    for worker in workers:
-        worker.start()
-    for worker in workers:
-        worker.join(timeout=120)
-    assert errors == []
+    # one client process per dataset, as two users of one cluster would run them
+    processes = []
+    for name, out in jobs:
+        spec_file = tmp_path / f"{out.name}.toml"
+        spec_file.write_text(toml_text(specs[name]))
+        code = (
+            "import mvreach.dataset as ds; "
+            f"ds.generate({str(spec_file)!r}, {str(out)!r}, scheduler={cluster.scheduler_address!r}, progress=False)"
+        )
+        processes.append(subprocess.Popen([sys.executable, "-c", code]))
+    assert [process.wait(timeout=180) for process in processes] == [0, 0, 0]
     for _, out in jobs:
         assert ds.verify(out) == []
     assert shard_bytes(tmp_path / "a1") == shard_bytes(tmp_path / "a2") != shard_bytes(tmp_path / "b1")
