@@ -6,6 +6,7 @@ The fault tests (a killed worker, a killed run) are in test_cluster.py.
 from __future__ import annotations
 
 import tomllib
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -67,6 +68,30 @@ def test_hand_goals_by_inverse_kinematics() -> None:
 
     arrays = shard_arrays(spec, 0)
     assert arrays.columns["goal"].shape == (4, 7)
+
+
+@pytest.mark.parametrize("durations", [[1.0], [0.8, 1.0]], ids=["one duration (views)", "two (copies)"])
+def test_shard_samples_are_the_batch_motions(durations: list[float]) -> None:
+    """The stored samples, motion after motion, are those of ``mr.reach`` on the shard's drawn parameters."""
+    import mvreach as mr
+    from mvreach.dataset.draws import draw_parameters
+    from mvreach.dataset.shards import TRAJECTORIES, shard_arrays
+    from mvreach.dataset.spec import build_arm
+
+    data = small_spec(count=12, shard_size=6)
+    data["motion"]["durations"] = durations
+    spec = ds.parse_spec(data)
+    arrays = shard_arrays(spec, 1)
+    arm = build_arm(spec.arm)
+    drawn = draw_parameters(spec, arm, 1)
+    for i in range(6):
+        with warnings.catch_warnings():  # sigma-table ranges, as the dataset silences them
+            warnings.simplefilter("ignore")
+            alone = mr.reach(drawn["start"][i], drawn["goal"][i], float(drawn["duration"][i]), sigma="auto", arm=arm,
+                             rate=50.0)  # fmt: skip
+        rows = slice(arrays.offsets[i], arrays.offsets[i + 1])
+        for name in TRAJECTORIES:
+            np.testing.assert_allclose(arrays.trajectories[name][rows], getattr(alone, name), atol=1e-12, err_msg=name)
 
 
 def test_shard_write_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -144,3 +169,22 @@ def test_shard_generation_tunes_the_heap_once(tmp_path: Path, monkeypatch: pytes
     shards.generate_shard(ds.parse_spec(small_spec(count=2, shard_size=1)), 0, str(tmp_path))
     assert calls == [1]
     assert real() is (sys.platform == "linux")  # glibc here: both mallopt calls returned 1
+
+
+def test_local_cluster_workers_run_without_the_profiler() -> None:
+    """The embedded cluster's workers get WORKER_CONFIG on top of the whole Dask configuration, not instead of it."""
+    import dask
+    import distributed
+
+    from mvreach.dataset.run import _local_cluster
+
+    def settings(dask_worker: Any) -> tuple[bool, bool, Any]:
+        return (
+            "profile" in dask_worker.periodic_callbacks,
+            dask.config.get("distributed.worker.profile.enabled"),
+            dask.config.get("distributed.comm.timeouts.connect"),
+        )
+
+    with _local_cluster(distributed, 1) as cluster, distributed.Client(cluster) as client:
+        (found,) = client.run(settings).values()
+    assert found == (False, False, dask.config.get("distributed.comm.timeouts.connect"))

@@ -50,7 +50,7 @@ def test_each_motion_has_its_own_duration_and_lands_at_its_goal() -> None:
     frame = shard_table(spec, 0).to_pandas()
     assert frame.duration.nunique() == 12
     for row in frame.itertuples():
-        t, q, qd = np.asarray(row.t), np.stack(row.q), np.stack(row.qd)
+        t, q, qd = np.asarray(row.t), row.q.reshape(-1, 7), row.qd.reshape(-1, 7)  # flat list columns
         assert t[-1] == pytest.approx(row.duration + row.settle, abs=1e-12)
         assert t.shape[0] == q.shape[0] == qd.shape[0]
         np.testing.assert_allclose(q[-1], row.goal, atol=1e-9)
@@ -90,11 +90,11 @@ def test_noise_samples_match_the_exact_endpoint_moments() -> None:
     spec = ds.parse_spec(small_spec(count=2, shard_size=2, noise={"samples": samples}))
     table = shard_table(spec, 0)
     frame = table.to_pandas()
-    assert table.column("noise_q").type.value_type.value_type.list_size == 7
+    assert table.schema.field("noise_q").metadata == {b"sample_width": b"7"}
     for row in frame.itertuples():
         t = np.asarray(row.noise_t)
-        paths = np.array([np.stack(path) for path in row.noise_q])
-        hands = np.array([np.stack(path) for path in row.noise_hand])
+        paths = np.array([path.reshape(-1, 7) for path in row.noise_q])  # K flat paths
+        hands = np.array([path.reshape(-1, 3) for path in row.noise_hand])
         assert paths.shape == (samples, t.size, 7) and hands.shape == (samples, t.size, 3)
         assert t[-1] == pytest.approx(row.duration, abs=1e-12)
         # the stored times are the motion's own samples over [0, t_f] (50 Hz), and every path starts at rest there

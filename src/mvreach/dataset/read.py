@@ -4,8 +4,8 @@ The same without mvreach, in one line::
 
     import pandas; frame = pandas.read_parquet(out / "shards")          # Parquet: one row per motion
 
-(list columns arrive as arrays of arrays: ``numpy.stack(frame.q[i])`` is motion i's (N, n) joint path [rad]),
-or for a Zarr dataset, one shard::
+(a per-sample column holds each motion's samples flat, row after row: ``frame.q[i].reshape(-1, n)`` is motion
+i's (N, n) joint path [rad], :mod:`mvreach.dataset.parquet`), or for a Zarr dataset, one shard::
 
     import zarr; shard = zarr.open_group(zarr.storage.ZipStore(out / "shards/shard-00000.zarr.zip", mode="r"))
 """
@@ -57,14 +57,23 @@ def open(out: str | Path) -> Any:  # noqa: A001 - mr.dataset.open is the name th
     Returns
     -------
     pandas.DataFrame
-        One row per motion: parameters, metrics and trajectory list columns (see :mod:`mvreach.dataset.shards`).
+        One row per motion: parameters, metrics and trajectories (see :mod:`mvreach.dataset.shards`): ``t`` (N,),
+        ``q`` (N, n) and the other per-sample columns as arrays (N, width) per row; with noise, ``noise_q`` and
+        ``noise_hand`` as (K, M, width).
     """
     pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
     fmt = _format(_manifest(out))
     if fmt != "parquet":
         raise ValueError(f"out: {str(out)!r} is a {fmt} dataset: read it with mvreach.dataset.open_arrays")
     table = pq.read_table([str(path) for path in _shard_paths(out, fmt)])
-    return table.to_pandas().sort_values("motion", ignore_index=True)
+    frame = table.to_pandas().sort_values("motion", ignore_index=True)
+    for name in table.column_names:
+        width = _sample_width(table, name)
+        if width > 1 and name.startswith("noise_"):  # K flat paths: (K, M_i, width)
+            frame[name] = [np.stack(list(paths)).reshape(len(paths), -1, width) for paths in frame[name]]
+        elif width > 1:
+            frame[name] = [samples.reshape(-1, width) for samples in frame[name]]
+    return frame
 
 
 @contextmanager
@@ -88,12 +97,17 @@ def _split(offsets: Any, values: np.ndarray) -> list[np.ndarray]:
     return [values[a:b] for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
 
 
-def _flat(column: Any) -> tuple[Any, np.ndarray]:
-    """Offsets and values (S,) or (S, width) of a ``list<double>`` / ``list<fixed_size_list<width>>`` column."""
-    values = column.flatten()
-    if hasattr(values.type, "list_size"):
-        return column.offsets, np.asarray(values.flatten()).reshape(len(values), values.type.list_size)
-    return column.offsets, np.asarray(values)
+def _sample_width(table: Any, name: str) -> int:
+    """Values per sample of a per-sample column (its ``sample_width`` field metadata)."""
+    from mvreach.dataset.parquet import SAMPLE_WIDTH
+
+    return int((table.schema.field(name).metadata or {}).get(SAMPLE_WIDTH, b"1"))
+
+
+def _samples(column: Any, width: int) -> tuple[np.ndarray, np.ndarray]:
+    """Sample offsets (rows + 1,) and samples (S, width) of a flat ``list<double>`` column."""
+    values = np.asarray(column.flatten())
+    return np.asarray(column.offsets) // width, values.reshape(-1, width) if width > 1 else values
 
 
 def _parquet_shard(path: Path) -> dict[str, np.ndarray]:
@@ -110,12 +124,12 @@ def _parquet_shard(path: Path) -> dict[str, np.ndarray]:
     for name in table.column_names:
         column = table.column(name).combine_chunks()
         if name in TRAJECTORIES:
-            trajectories[name] = _flat(column)[1]
+            trajectories[name] = _samples(column, _sample_width(table, name))[1]
         elif name == NOISE[0]:
-            noise[name] = _split(*_flat(column))
-        elif name in NOISE:  # list<list<fixed_size_list<width>>>: motions of K paths of M_i samples
-            inner, values = _flat(column.flatten())
-            paths = _split(inner, values)
+            noise[name] = _split(*_samples(column, 1))
+        elif name in NOISE:  # list<list<double>>: motions of K flat paths
+            width = _sample_width(table, name)
+            paths = _split(*_samples(column.flatten(), width))
             noise[name] = [np.stack(paths[a:b]) for a, b in zip(column.offsets[:-1], column.offsets[1:], strict=True)]
         elif hasattr(column.type, "list_size"):
             columns[name] = np.asarray(column.flatten()).reshape(len(column), column.type.list_size)

@@ -60,12 +60,26 @@ _MAIN_GUARD = (
 )
 
 
+#: Dask settings of the local cluster's workers: no statistical profiler (it samples the running task's stack
+#: every 10 ms, which cost a worker about 5 % of its motions per second, and a shard task has one stack).
+WORKER_CONFIG = {"distributed": {"worker": {"profile": {"enabled": False}}}}
+
+
 def _local_cluster(distributed: Any, workers: int) -> Any:
-    """A ``LocalCluster`` of ``workers`` processes of one thread each; a clear error for a script without the
-    ``__main__`` guard (its worker processes would re-run it)."""
+    """A ``LocalCluster`` of ``workers`` processes of one thread each (:data:`WORKER_CONFIG`); a clear error for a
+    script without the ``__main__`` guard (its worker processes would re-run it)."""
+    import dask
+
+    # a nanny replaces its workers' configuration by this one, top-level key by key: so the whole of it
+    config = dask.config.merge(dask.config.config, WORKER_CONFIG)
     try:
         return distributed.LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=40
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=40,
+            config=config,
         )
     except RuntimeError as error:
         raise RuntimeError(f"{error}: {_MAIN_GUARD}") from error

@@ -22,7 +22,7 @@ import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -41,6 +41,8 @@ __all__ = [
     "tune_heap",
     "write_atomic",
 ]
+
+Written = TypeVar("Written")
 
 METRICS = ("path_area", "max_deviation_ratio", "peak_time_ratio", "peak_to_mean_speed")
 #: Per-sample columns, in order.
@@ -134,6 +136,28 @@ def _plan(spec: DatasetSpec, arm: Any, drawn: dict[str, Any]) -> list[tuple[np.n
     return planned
 
 
+def _samples(planned: list[tuple[np.ndarray, Any]], offsets: np.ndarray) -> dict[str, FloatArray]:
+    """The :data:`TRAJECTORIES` of all motions, one after the other in motion order (``offsets``, (B + 1,)): views
+    of the batch's own arrays when every motion has the same duration, copies otherwise."""
+    if len(planned) == 1:  # one batch, rows 0..B-1: (B, N, w) read as (B N, w)
+        motion = planned[0][1]
+        samples = {name: getattr(motion, name) for name in TRAJECTORIES[1:]}
+        return {
+            "t": np.tile(motion.t, motion.q.shape[0]),
+            **{name: values.reshape(-1, values.shape[-1]) for name, values in samples.items()},
+        }
+    first = planned[0][1]
+    trajectories = {"t": np.empty(int(offsets[-1]))}
+    for name in TRAJECTORIES[1:]:
+        trajectories[name] = np.empty((int(offsets[-1]), getattr(first, name).shape[-1]))
+    for rows, motion in planned:
+        where = offsets[rows][:, None] + np.arange(motion.t.shape[0])  # (G, N) rows of the flat samples
+        trajectories["t"][where] = motion.t
+        for name in TRAJECTORIES[1:]:
+            trajectories[name][where] = getattr(motion, name)
+    return trajectories
+
+
 def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     """Generate shard ``k``: plan its motions (a batch per duration, :func:`mvreach.reach`), measure them in one
     vectorized pass (:func:`mvreach.metrics.batch_path_metrics`) and, with ``[noise]``, sample their noisy law.
@@ -151,9 +175,7 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     for rows, motion in planned:
         lengths[rows] = motion.t.shape[0]
     offsets = np.concatenate([[0], np.cumsum(lengths)])
-    n, d = int(arm.n_joints), int(arm.hand_dim)
-    widths = {"t": (), "q": (n,), "qd": (n,), "qdd": (n,), "hand": (d,)}
-    trajectories = {name: np.empty((int(offsets[-1]), *widths[name])) for name in TRAJECTORIES}
+    n = int(arm.n_joints)
     first = k * spec.shard_size
     columns: dict[str, np.ndarray] = {
         "motion": np.arange(first, first + size, dtype=np.int64),
@@ -166,14 +188,11 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     }
     for rows, motion in planned:
         assert motion.hand is not None
-        where = offsets[rows][:, None] + np.arange(motion.t.shape[0])  # (G, N) rows of the flat samples
-        trajectories["t"][where] = motion.t
-        for name in ("q", "qd", "qdd", "hand"):
-            trajectories[name][where] = getattr(motion, name)
         columns["target"][rows], columns["sigma"][rows] = motion.target, motion.sigma
         columns["duration"][rows], columns["settle"][rows] = motion.duration, motion.settle
         for name, values in batch_path_metrics(motion.t, motion.hand, motion.duration).items():
             columns[name][rows] = values
+    trajectories = _samples(planned, offsets)
     noise = None
     if spec.noise_samples:  # after every motion is planned: the noise draws follow the parameter draws
         noise = {name: [np.empty(0)] * size for name in NOISE}
@@ -184,12 +203,14 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     return ShardArrays(columns, offsets, trajectories, noise)
 
 
-def write_atomic(write: Callable[[Path], object], path: Path) -> None:
-    """Call ``write(tmp)`` for a temporary file beside ``path``, then rename it to ``path`` (``os.replace``)."""
+def write_atomic(write: Callable[[Path], Written], path: Path) -> Written:
+    """Call ``write(tmp)`` for a temporary file beside ``path``, rename it to ``path`` (``os.replace``) and return
+    what ``write`` returned."""
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        write(tmp)
+        written = write(tmp)
         os.replace(tmp, path)
+        return written
     finally:
         if tmp.exists():
             tmp.unlink()
@@ -232,8 +253,7 @@ def generate_shard(spec: DatasetSpec, k: int, folder: str) -> tuple[int, str]:
         from mvreach.dataset.zarr_store import write_zarr
 
         write_atomic(lambda tmp: write_zarr(arrays, tmp), path)
-    else:
-        from mvreach.dataset.parquet import write_parquet
+        return k, sha256(path)
+    from mvreach.dataset.parquet import write_parquet
 
-        write_atomic(lambda tmp: write_parquet(arrays, tmp), path)
-    return k, sha256(path)
+    return k, write_atomic(lambda tmp: write_parquet(arrays, tmp), path)
