@@ -1,13 +1,23 @@
 """Dataset throughput: motions/s of ``mvreach.dataset.generate`` with 1 and 2 workers against the batch API.
 
-100,000 motions of the 7-DOF human arm, 1 s at 100 Hz, sigma "auto", in shards of 2,000 (the template spec).
-The batch API reference plans the same motions (hand paths included) with ``mr.reach`` in chunks of 2,000 in
-one process, without metrics or Parquet: once with mvreach's thread pool (one thread per core, the default)
-and once with one thread (``MVREACH_NUM_THREADS=1``, in a subprocess, with the heap settings a worker gives
-itself, :func:`mvreach.dataset.shards.tune_heap`), the fair reference for one worker process per core. The
-dataset runs start their local cluster inside the timing.
+100,000 motions of the 7-DOF human arm, 1 s at 100 Hz, sigma "auto", in shards of 2,000 (the template spec),
+samples stored in float32 (the default; ``--dtype float64`` for the planner's precision, the batch API then
+returns float64 too).
+The batch API references plan the same motions (hand paths included) with ``mr.reach`` in chunks of 2,000,
+each in a fresh process (as a worker is), without metrics or files:
 
-Run: ``.venv/bin/python benchmarks/dataset.py [--count N] [--shard-size N]``.
+- ``batch API, 1 thread``: one process whose thread pool has one thread (``MVREACH_NUM_THREADS=1``), with the
+  heap settings a worker gives itself (:func:`mvreach.dataset.shards.tune_heap`): the reference for one worker
+  process per core;
+- ``batch API, thread pool``: one process with mvreach's default pool (one thread per core);
+- ``2 x batch API, 1 thread``: two such one-thread processes at once, each planning half the motions: what two
+  processes get from this machine's two cores and shared memory, the ceiling of two workers.
+
+The dataset runs start their local cluster inside the timing and write Parquet to a temporary folder. This
+machine's speed drifts over minutes, so the runs are interleaved in rounds and every ratio is taken within a
+round; the table gives the medians over rounds.
+
+Run: ``.venv/bin/python benchmarks/dataset.py [--count N] [--shard-size N] [--rounds R] [--dtype float64]``.
 """
 
 from __future__ import annotations
@@ -15,6 +25,7 @@ from __future__ import annotations
 import argparse
 import os
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -27,67 +38,113 @@ import mvreach as mr
 import mvreach.dataset as ds
 
 
-def spec_data(count: int, shard_size: int) -> dict[str, object]:
-    """The template spec with ``count`` motions, 1 s at 100 Hz."""
+def spec_data(args: argparse.Namespace) -> dict[str, object]:
+    """The template spec with ``args.count`` motions in shards of ``args.shard_size``, samples in ``args.dtype``."""
     data = tomllib.loads(ds.TEMPLATE)
-    data.update(count=count, shard_size=shard_size)
+    data.update(count=args.count, shard_size=args.shard_size, dtype=args.dtype)
     return data
 
 
-def batch_rate(spec: ds.DatasetSpec) -> float:
-    """Motions/s of the batch API on the dataset's own starts and goals (one chunk per shard)."""
+def batch_rate(spec: ds.DatasetSpec, shards: range) -> float:
+    """Motions/s of the batch API on the dataset's own starts and goals of ``shards`` (one chunk per shard)."""
     from mvreach.dataset.draws import draw_parameters
 
     arm = mr.load_arm("human")
-    chunks = [draw_parameters(spec, arm, k) for k in range(spec.n_shards)]
+    chunks = [draw_parameters(spec, arm, k) for k in shards]
     begin = time.perf_counter()
     for drawn in chunks:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            mr.reach(drawn["start"], drawn["goal"], 1.0, sigma="auto", arm=arm, rate=100.0)
-    return spec.count / (time.perf_counter() - begin)
+            mr.reach(drawn["start"], drawn["goal"], 1.0, sigma="auto", arm=arm, rate=100.0, dtype=spec.dtype)
+    return sum(len(drawn["start"]) for drawn in chunks) / (time.perf_counter() - begin)
 
 
-def one_thread_batch_rate(count: int, shard_size: int) -> float:
-    """:func:`batch_rate` in a subprocess whose thread pool has one thread."""
-    env = dict(os.environ, MVREACH_NUM_THREADS="1")
-    command = [sys.executable, __file__, "--count", str(count), "--shard-size", str(shard_size), "--batch-only"]
-    output = subprocess.run(command, env=env, check=True, capture_output=True, text=True).stdout
-    return float(output.split()[-1])
+def batch_processes(args: argparse.Namespace, threads: int | None, processes: int = 1) -> float:
+    """Total motions/s of ``processes`` batch processes at once, each planning its share of the shards."""
+    env = dict(os.environ)
+    if threads is not None:
+        env["MVREACH_NUM_THREADS"] = str(threads)
+    shards = -(-args.count // args.shard_size)
+    command = [sys.executable, __file__, "--count", str(args.count), "--shard-size", str(args.shard_size), "--dtype",
+               args.dtype]  # fmt: skip
+    running = [
+        subprocess.Popen([*command, "--batch-part", f"{part}/{processes}"], env=env, stdout=subprocess.PIPE, text=True)
+        for part in range(processes)
+    ]
+    rates = []
+    for process in running:
+        output, _ = process.communicate()
+        if process.returncode != 0:
+            raise RuntimeError(f"batch process failed ({process.returncode})")
+        rates.append(float(output.split()[-1]))
+    assert shards >= processes
+    return sum(rates)
 
 
-def main() -> None:
-    """Print motions/s of the batch API (pool and one thread) and of the dataset with 1 and 2 workers."""
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--count", type=int, default=100_000)
-    parser.add_argument("--shard-size", type=int, default=2_000)
-    parser.add_argument("--batch-only", action="store_true", help=argparse.SUPPRESS)
-    args = parser.parse_args()
-    spec = ds.parse_spec(spec_data(args.count, args.shard_size))
-    if args.batch_only:
-        from mvreach.dataset.shards import tune_heap
-
-        tune_heap()  # the heap settings of a worker: the comparison measures the pipeline, not malloc
-        print(batch_rate(spec))
-        return
-    pool = batch_rate(spec)
-    single = one_thread_batch_rate(args.count, args.shard_size)
-    print(
-        f"{spec.count:,} motions (7-DOF human arm, 1 s at 100 Hz, shards of {spec.shard_size:,}), "
-        f"{os.cpu_count()} cores"
-    )
-    print(f"{'run':<44} {'motions/s':>10} {'per worker / batch API':>24} {'per worker / 1-thread batch':>28}")
-    print(f"{'batch API, 1 process (thread pool)':<44} {pool:>10,.0f}")
-    print(f"{'batch API, 1 process, 1 thread, worker heap':<44} {single:>10,.0f}")
-    for workers in (1, 2):
-        folder = Path(tempfile.mkdtemp()) / "data"
+def dataset_rate(spec: ds.DatasetSpec, workers: int) -> tuple[float, float]:
+    """Motions/s of ``generate`` on a local cluster of ``workers`` (its start-up included) and the MB written."""
+    folder = Path(tempfile.mkdtemp()) / "data"
+    try:
         begin = time.perf_counter()
         ds.generate(spec, folder, workers=workers, progress=False)
         rate = spec.count / (time.perf_counter() - begin)
         size = sum(path.stat().st_size for path in (folder / "shards").iterdir()) / 1e6
-        label = f"dataset, {workers} worker(s) ({size:,.0f} MB Parquet)"
-        print(f"{label:<44} {rate:>10,.0f} {rate / workers / pool:>24.0%} {rate / workers / single:>28.0%}")
+    finally:
         shutil.rmtree(folder.parent)
+    return rate, size
+
+
+def main() -> None:
+    """Print the motions/s of the batch API references and of the dataset with 1 and 2 workers."""
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--count", type=int, default=100_000)
+    parser.add_argument("--shard-size", type=int, default=2_000)
+    parser.add_argument("--rounds", type=int, default=3)
+    parser.add_argument("--dtype", default="float32", choices=["float32", "float64"], help="of the stored samples")
+    parser.add_argument("--batch-part", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    spec = ds.parse_spec(spec_data(args))
+    if args.batch_part:
+        from mvreach.dataset.shards import tune_heap
+
+        tune_heap()  # the heap settings of a worker: the comparison measures the pipeline, not malloc
+        part, parts = (int(x) for x in args.batch_part.split("/"))
+        print(batch_rate(spec, range(part, spec.n_shards, parts)))
+        return
+    runs: dict[str, list[float]] = {}
+    sizes = []
+    for round_ in range(args.rounds):
+        measured = {
+            "batch API, 1 thread": batch_processes(args, threads=1),
+            "dataset, 1 worker": dataset_rate(spec, 1)[0],
+            "batch API, thread pool": batch_processes(args, threads=None),
+            "2 x batch API, 1 thread": batch_processes(args, threads=1, processes=2),
+        }
+        measured["dataset, 2 workers"], size = dataset_rate(spec, 2)
+        sizes.append(size)
+        for name, rate in measured.items():
+            runs.setdefault(name, []).append(rate)
+        print(f"round {round_ + 1}: " + ", ".join(f"{name} {rate:,.0f}" for name, rate in measured.items()), flush=True)
+    one, pool, two = (runs[name] for name in ("batch API, 1 thread", "batch API, thread pool", "2 x batch API, 1 thread"))
+    ratios = {
+        "dataset, 1 worker": {"1t": [d / b for d, b in zip(runs["dataset, 1 worker"], one, strict=True)]},
+        "dataset, 2 workers": {
+            "1t": [d / 2 / b for d, b in zip(runs["dataset, 2 workers"], one, strict=True)],
+            "2x1t": [d / b for d, b in zip(runs["dataset, 2 workers"], two, strict=True)],
+            "pool": [d / b for d, b in zip(runs["dataset, 2 workers"], pool, strict=True)],
+        },
+    }
+    print()
+    print(
+        f"{spec.count:,} motions (7-DOF human arm, 1 s at 100 Hz, shards of {spec.shard_size:,}, {spec.dtype}, "
+        f"{statistics.median(sizes):,.0f} MB of Parquet), {os.cpu_count()} cores, median of {args.rounds} rounds"
+    )
+    header = ["run", "motions/s", "per worker / 1-thread batch", "/ 2 x 1-thread batch", "/ thread-pool batch"]
+    print(f"{header[0]:<26} {header[1]:>10} {header[2]:>28} {header[3]:>21} {header[4]:>20}")
+    for name, rates in runs.items():
+        cells = ratios.get(name, {})
+        shown = [f"{statistics.median(cells[key]):.0%}" if key in cells else "" for key in ("1t", "2x1t", "pool")]
+        print(f"{name:<26} {statistics.median(rates):>10,.0f} {shown[0]:>28} {shown[1]:>21} {shown[2]:>20}")
 
 
 if __name__ == "__main__":

@@ -72,13 +72,14 @@ def test_hand_goals_by_inverse_kinematics() -> None:
 
 @pytest.mark.parametrize("durations", [[1.0], [0.8, 1.0]], ids=["one duration (views)", "two (copies)"])
 def test_shard_samples_are_the_batch_motions(durations: list[float]) -> None:
-    """The stored samples, motion after motion, are those of ``mr.reach`` on the shard's drawn parameters."""
+    """The stored samples (float64), motion after motion, are those of ``mr.reach`` on the shard's drawn
+    parameters (batch and single planning agree to 1e-12)."""
     import mvreach as mr
     from mvreach.dataset.draws import draw_parameters
     from mvreach.dataset.shards import TRAJECTORIES, shard_arrays
     from mvreach.dataset.spec import build_arm
 
-    data = small_spec(count=12, shard_size=6)
+    data = small_spec(count=12, shard_size=6, dtype="float64")
     data["motion"]["durations"] = durations
     spec = ds.parse_spec(data)
     arrays = shard_arrays(spec, 1)
@@ -91,7 +92,35 @@ def test_shard_samples_are_the_batch_motions(durations: list[float]) -> None:
                              rate=50.0)  # fmt: skip
         rows = slice(arrays.offsets[i], arrays.offsets[i + 1])
         for name in TRAJECTORIES:
+            assert arrays.trajectories[name].dtype == np.float64
             np.testing.assert_allclose(arrays.trajectories[name][rows], getattr(alone, name), atol=1e-12, err_msg=name)
+
+
+@pytest.mark.parametrize("durations", [[1.0], [0.8, 1.0]], ids=["one duration (views)", "two (copies)"])
+def test_float32_samples_are_the_float64_ones_rounded(durations: list[float]) -> None:
+    """dtype = "float32" (the default) stores the float64 samples rounded (t, q, qd, qdd exactly so); the hand is
+    the arm's of the rounded posture: |dq| <= 2^-24 pi = 1.9e-7 rad per joint, through 7 joints and at most
+    0.7 m of lever, so within 1e-6 m of the float64 hand. Per-motion values stay float64: the parameters equal,
+    the metrics those of that hand path (a 1e-6 m change of a path ~0.3 m long, whose area is ~1e-3 m^2 and whose
+    speeds are ~1 m/s, changes them by less than 1e-4 relative)."""
+    from mvreach.dataset.shards import METRICS, TRAJECTORIES, shard_arrays
+
+    shards = {}
+    for dtype in ("float32", "float64"):
+        data = small_spec(count=12, shard_size=6, dtype=dtype)
+        data["motion"]["durations"] = durations
+        shards[dtype] = shard_arrays(ds.parse_spec(data), 1)
+    single, double = shards["float32"], shards["float64"]
+    for name in TRAJECTORIES[:-1]:
+        assert single.trajectories[name].dtype == np.float32
+        np.testing.assert_array_equal(single.trajectories[name], double.trajectories[name].astype(np.float32))
+    assert single.trajectories["hand"].dtype == np.float32
+    np.testing.assert_allclose(single.trajectories["hand"], double.trajectories["hand"], rtol=0, atol=1e-6)
+    for name, values in double.columns.items():
+        if name in METRICS:
+            np.testing.assert_allclose(single.columns[name], values, rtol=1e-4, err_msg=name)
+        else:
+            np.testing.assert_array_equal(single.columns[name], values, err_msg=name)
 
 
 def test_shard_write_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -128,6 +157,7 @@ def test_shard_write_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
         (lambda d: d.update(count=0), "count"),
         (lambda d: d["motion"].update(durations=[1.0, 0.0]), "motion.durations"),
         (lambda d: d.update(colour="red"), "colour"),
+        (lambda d: d.update(dtype="float16"), "dtype"),
     ],
 )
 def test_bad_spec_names_the_field(change: Any, field: str) -> None:

@@ -87,7 +87,7 @@ def test_bad_noise_tables_name_the_field(noise: dict[str, object], field: str) -
 def test_noise_samples_match_the_exact_endpoint_moments() -> None:
     """The Monte Carlo paths of each motion against :func:`mvreach.endpoint_moments` of its law."""
     samples = 400
-    spec = ds.parse_spec(small_spec(count=2, shard_size=2, noise={"samples": samples}))
+    spec = ds.parse_spec(small_spec(count=2, shard_size=2, noise={"samples": samples}, dtype="float64"))
     table = shard_table(spec, 0)
     frame = table.to_pandas()
     assert table.schema.field("noise_q").metadata == {b"sample_width": b"7"}

@@ -9,7 +9,7 @@ place: a reader never sees half a shard. The arrays of a shard (:class:`ShardArr
 What a shard holds, per motion: ``motion`` (global index), ``shard``, ``duration`` [s], ``settle`` [s];
 ``start``, ``goal``, ``target`` [rad] and ``sigma`` (n each); the metrics of
 :func:`mvreach.metrics.batch_path_metrics` of the hand path; the samples ``t`` [s], ``q`` [rad], ``qd`` [rad/s],
-``qdd`` [rad/s^2] (N x n) and ``hand`` [m] (N x d); with ``[noise]``, ``noise_t`` [s] (M), ``noise_q`` [rad]
+``qdd`` [rad/s^2] (N x n) and ``hand`` [m] (N x d), in the spec's ``dtype``; with ``[noise]``, ``noise_t`` [s] (M), ``noise_q`` [rad]
 (K x M x n) and ``noise_hand`` [m] (K x M x d): K Monte Carlo paths of the noisy law over [0, t_f].
 """
 
@@ -107,9 +107,9 @@ def _noise_paths(
             save_every=1,
             lag=motion.lag[j],
         )
-        times.append(ensemble.t)
-        joints.append(ensemble.q)
-        hands.append(np.asarray(arm.fk(ensemble.q)))
+        times.append(ensemble.t.astype(spec.dtype))
+        joints.append(ensemble.q.astype(spec.dtype))
+        hands.append(np.asarray(arm.fk(ensemble.q), dtype=spec.dtype))
     return times, joints, hands
 
 
@@ -121,7 +121,7 @@ def _plan(spec: DatasetSpec, arm: Any, drawn: dict[str, Any]) -> list[tuple[np.n
     planned = []
     for index, duration in enumerate(groups):
         rows = np.flatnonzero(group_of == index)
-        options: dict[str, Any] = {"arm": arm, "rate": spec.rate}
+        options: dict[str, Any] = {"arm": arm, "rate": spec.rate, "dtype": spec.dtype}
         if spec.preset is not None:
             options["preset"] = spec.preset
         sigma = drawn["sigma"]
@@ -136,20 +136,21 @@ def _plan(spec: DatasetSpec, arm: Any, drawn: dict[str, Any]) -> list[tuple[np.n
     return planned
 
 
-def _samples(planned: list[tuple[np.ndarray, Any]], offsets: np.ndarray) -> dict[str, FloatArray]:
-    """The :data:`TRAJECTORIES` of all motions, one after the other in motion order (``offsets``, (B + 1,)): views
-    of the batch's own arrays when every motion has the same duration, copies otherwise."""
+def _samples(planned: list[tuple[np.ndarray, Any]], offsets: np.ndarray, dtype: str) -> dict[str, FloatArray]:
+    """The :data:`TRAJECTORIES` of all motions in ``dtype``, one after the other in motion order (``offsets``,
+    (B + 1,)): views of the batch's own arrays where every motion has the same duration and dtype, copies
+    otherwise."""
     if len(planned) == 1:  # one batch, rows 0..B-1: (B, N, w) read as (B N, w)
         motion = planned[0][1]
         samples = {name: getattr(motion, name) for name in TRAJECTORIES[1:]}
         return {
-            "t": np.tile(motion.t, motion.q.shape[0]),
-            **{name: values.reshape(-1, values.shape[-1]) for name, values in samples.items()},
+            "t": np.tile(motion.t.astype(dtype), motion.q.shape[0]),
+            **{name: values.reshape(-1, values.shape[-1]).astype(dtype, copy=False) for name, values in samples.items()},
         }
     first = planned[0][1]
-    trajectories = {"t": np.empty(int(offsets[-1]))}
+    trajectories = {"t": np.empty(int(offsets[-1]), dtype=dtype)}
     for name in TRAJECTORIES[1:]:
-        trajectories[name] = np.empty((int(offsets[-1]), getattr(first, name).shape[-1]))
+        trajectories[name] = np.empty((int(offsets[-1]), getattr(first, name).shape[-1]), dtype=dtype)
     for rows, motion in planned:
         where = offsets[rows][:, None] + np.arange(motion.t.shape[0])  # (G, N) rows of the flat samples
         trajectories["t"][where] = motion.t
@@ -192,7 +193,7 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
         columns["duration"][rows], columns["settle"][rows] = motion.duration, motion.settle
         for name, values in batch_path_metrics(motion.t, motion.hand, motion.duration).items():
             columns[name][rows] = values
-    trajectories = _samples(planned, offsets)
+    trajectories = _samples(planned, offsets, spec.dtype)
     noise = None
     if spec.noise_samples:  # after every motion is planned: the noise draws follow the parameter draws
         noise = {name: [np.empty(0)] * size for name in NOISE}

@@ -6,6 +6,7 @@ A spec (``mvreach dataset --template`` prints one)::
     count = 1000          # motions in the dataset
     shard_size = 250      # motions per shard (the last one may be smaller)
     format = "parquet"    # or "zarr": dense (motion, time, joint) arrays (mvreach.dataset.zarr_store)
+    dtype = "float32"     # of the stored samples (t, q, qd, qdd, hand, noise paths), or "float64"
 
     [arm]
     name = "human"        # "human", "planar" (with lengths = [...] [m]), "panda", "ur5", "human_urdf", or
@@ -54,6 +55,9 @@ __all__ = ["TEMPLATE", "DatasetSpec", "Durations", "SpecError", "build_arm", "lo
 
 ARM_NAMES = ("human", "planar", "panda", "ur5", "human_urdf")
 FORMATS = ("parquet", "zarr")
+#: Precisions of the stored samples: float32 (the default, what training code reads; half the bytes) or
+#: float64 (the planner's own). Per-motion values (parameters, metrics) are float64 either way.
+DTYPES = ("float32", "float64")
 #: Hand targets tried by inverse kinematics when the spec is loaded (refused up front if any fails).
 IK_PROBES = 8
 #: Draws of a new hand target before a motion is refused at generation.
@@ -65,6 +69,7 @@ seed = 0
 count = 1000
 shard_size = 250
 format = "parquet"  # or "zarr" (dense arrays per shard)
+dtype = "float32"   # of the stored samples; "float64" for the planner's full precision
 
 [arm]
 name = "human"
@@ -153,6 +158,8 @@ class DatasetSpec:
         ``diag(D)``; None for the default.
     format : str
         Output format, ``"parquet"`` (one row per motion) or ``"zarr"`` (dense arrays).
+    dtype : str
+        Precision of the stored samples, ``"float32"`` (default) or ``"float64"`` (:data:`DTYPES`).
     noise_samples : int
         Monte Carlo sample paths per motion (0: none).
     source : dict
@@ -177,6 +184,7 @@ class DatasetSpec:
     lag: float | None
     weights: FloatArray | None
     format: str
+    dtype: str
     noise_samples: int
     source: Mapping[str, Any] = dataclasses.field(repr=False)
 
@@ -389,7 +397,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         Naming the field: unknown arm, sigma <= 0, a box outside the joint limits, unreachable hand targets,
         shard size 0, ...
     """
-    known = {"seed", "count", "shard_size", "format", "arm", "start", "goal", "motion", "noise"}
+    known = {"seed", "count", "shard_size", "format", "dtype", "arm", "start", "goal", "motion", "noise"}
     for key in data:
         if key not in known:
             raise _fail(str(key), f"unknown field: accepted {', '.join(sorted(known))}")
@@ -399,6 +407,9 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
     fmt = data.get("format", "parquet")
     if fmt not in FORMATS:
         raise _fail("format", f"must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    dtype = data.get("dtype", "float32")
+    if dtype not in DTYPES:
+        raise _fail("dtype", f"must be one of {', '.join(DTYPES)}, got {dtype!r}")
     arm_table = _table(data, "arm")
     arm = build_arm(arm_table)
     n = int(arm.n_joints)
@@ -459,6 +470,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         lag=lag,
         weights=weights,
         format=str(fmt),
+        dtype=str(dtype),
         noise_samples=_noise(data),
         source=dict(data),
     )

@@ -33,7 +33,7 @@ _ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 
 def pad(rows: list[np.ndarray], length: int) -> np.ndarray:
     """Arrays (M_i, ...) stacked into (len(rows), length, ...), NaN after each row's own M_i samples."""
-    out = np.full((len(rows), length, *rows[0].shape[1:]), np.nan)
+    out = np.full((len(rows), length, *rows[0].shape[1:]), np.nan, dtype=rows[0].dtype)
     for i, row in enumerate(rows):
         out[i, : row.shape[0]] = row
     return out
