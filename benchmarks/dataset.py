@@ -125,7 +125,8 @@ def main() -> None:
         for name, rate in measured.items():
             runs.setdefault(name, []).append(rate)
         print(f"round {round_ + 1}: " + ", ".join(f"{name} {rate:,.0f}" for name, rate in measured.items()), flush=True)
-    one, pool, two = (runs[name] for name in ("batch API, 1 thread", "batch API, thread pool", "2 x batch API, 1 thread"))
+    references = ("batch API, 1 thread", "batch API, thread pool", "2 x batch API, 1 thread")
+    one, pool, two = (runs[name] for name in references)
     ratios = {
         "dataset, 1 worker": {"1t": [d / b for d, b in zip(runs["dataset, 1 worker"], one, strict=True)]},
         "dataset, 2 workers": {

@@ -5,15 +5,16 @@ per motion, readable by pandas, pyarrow, polars and DuckDB: ``pandas.read_parque
 columns are those of :class:`mvreach.dataset.shards.ShardArrays`:
 
 - numbers, and ``fixed_size_list<double, n>`` for per-joint values (``start``, ``goal``, ``target``, ``sigma``);
-- ``list<double>`` for a per-sample quantity: motion i's N_i samples of width w, row after row (C order), so
-  ``frame.q[i].reshape(-1, n)`` is its (N_i, n) joint path. The width is the field's ``sample_width``
-  metadata (1 for ``t``); :func:`mvreach.dataset.open` returns the (N_i, w) arrays;
-- with noise, ``list<list<double>>`` for ``noise_q`` and ``noise_hand``: K sample paths per motion, each flat.
+- ``list<float>`` (``list<double>`` with ``dtype = "float64"``) for a per-sample quantity: motion i's N_i
+  samples of width w, row after row (C order), so ``frame.q[i].reshape(-1, n)`` is its (N_i, n) joint path.
+  The width is the field's ``sample_width`` metadata (1 for ``t``); :func:`mvreach.dataset.open` returns the
+  (N_i, w) arrays;
+- with noise, ``list<list<float>>`` for ``noise_q`` and ``noise_hand``: K sample paths per motion, each flat.
 
 Why flat lists and no compression: the trajectories are 99 % of a shard. Parquet writes a nested
 ``list<fixed_size_list<double, n>>`` column 1.3 times slower than the flat one, and LZ4 (with byte-stream
 split) saves only 18 % of the bytes of these floats for 1.8 times the encoding time (2,000 motions of the human
-arm, 53 MB: 48 ms flat and uncompressed, 85 ms with LZ4, 110 ms nested with LZ4).
+arm in float64, 53 MB: 48 ms flat and uncompressed, 85 ms with LZ4, 110 ms nested with LZ4).
 """
 
 from __future__ import annotations

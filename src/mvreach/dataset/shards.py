@@ -9,8 +9,9 @@ place: a reader never sees half a shard. The arrays of a shard (:class:`ShardArr
 What a shard holds, per motion: ``motion`` (global index), ``shard``, ``duration`` [s], ``settle`` [s];
 ``start``, ``goal``, ``target`` [rad] and ``sigma`` (n each); the metrics of
 :func:`mvreach.metrics.batch_path_metrics` of the hand path; the samples ``t`` [s], ``q`` [rad], ``qd`` [rad/s],
-``qdd`` [rad/s^2] (N x n) and ``hand`` [m] (N x d), in the spec's ``dtype``; with ``[noise]``, ``noise_t`` [s] (M), ``noise_q`` [rad]
-(K x M x n) and ``noise_hand`` [m] (K x M x d): K Monte Carlo paths of the noisy law over [0, t_f].
+``qdd`` [rad/s^2] (N x n) and ``hand`` [m] (N x d); with ``[noise]``, ``noise_t`` [s] (M), ``noise_q`` [rad]
+(K x M x n) and ``noise_hand`` [m] (K x M x d): K Monte Carlo paths of the noisy law over [0, t_f]. The samples
+are in the spec's ``dtype``, the per-motion values in float64.
 """
 
 from __future__ import annotations
@@ -142,10 +143,10 @@ def _samples(planned: list[tuple[np.ndarray, Any]], offsets: np.ndarray, dtype: 
     otherwise."""
     if len(planned) == 1:  # one batch, rows 0..B-1: (B, N, w) read as (B N, w)
         motion = planned[0][1]
-        samples = {name: getattr(motion, name) for name in TRAJECTORIES[1:]}
+        flat = {name: getattr(motion, name).reshape(-1, getattr(motion, name).shape[-1]) for name in TRAJECTORIES[1:]}
         return {
             "t": np.tile(motion.t.astype(dtype), motion.q.shape[0]),
-            **{name: values.reshape(-1, values.shape[-1]).astype(dtype, copy=False) for name, values in samples.items()},
+            **{name: values.astype(dtype, copy=False) for name, values in flat.items()},
         }
     first = planned[0][1]
     trajectories = {"t": np.empty(int(offsets[-1]), dtype=dtype)}
