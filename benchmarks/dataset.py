@@ -81,6 +81,39 @@ def batch_processes(args: argparse.Namespace, threads: int | None, processes: in
     return sum(rates)
 
 
+def shard_stages(spec: ds.DatasetSpec, shards: int = 6) -> dict[str, float]:
+    """Median seconds per shard, in this process on one thread, of the stages of a shard: its motions planned by
+    the batch API alone, the whole of its arrays (planning, metrics, assembly) and its Parquet file (encoding,
+    hashing, writing). The first shard warms up and is not counted."""
+    from mvreach.core.threads import serial
+    from mvreach.dataset.draws import draw_parameters
+    from mvreach.dataset.parquet import write_parquet
+    from mvreach.dataset.shards import shard_arrays, tune_heap
+
+    tune_heap()
+    arm = mr.load_arm("human")
+    times: dict[str, list[float]] = {"batch API": [], "shard arrays": [], "Parquet file": []}
+    folder = Path(tempfile.mkdtemp())
+    with serial(), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for k in range(min(shards + 1, spec.n_shards)):
+            drawn = draw_parameters(spec, arm, k)
+            begin = time.perf_counter()
+            mr.reach(drawn["start"], drawn["goal"], 1.0, sigma="auto", arm=arm, rate=100.0, dtype=spec.dtype)
+            planned = time.perf_counter()
+            arrays = shard_arrays(spec, k)
+            assembled = time.perf_counter()
+            write_parquet(arrays, folder / f"{k}.parquet")
+            written = time.perf_counter()
+            if k:
+                for name, seconds in zip(
+                    times, (planned - begin, assembled - planned, written - assembled), strict=True
+                ):
+                    times[name].append(seconds)
+    shutil.rmtree(folder)
+    return {name: statistics.median(values) for name, values in times.items()} | {"measured": len(times["batch API"])}
+
+
 def dataset_rate(spec: ds.DatasetSpec, workers: int) -> tuple[float, float]:
     """Motions/s of ``generate`` on a local cluster of ``workers`` (its start-up included) and the MB written."""
     folder = Path(tempfile.mkdtemp()) / "data"
@@ -146,6 +179,19 @@ def main() -> None:
         cells = ratios.get(name, {})
         shown = [f"{statistics.median(cells[key]):.0%}" if key in cells else "" for key in ("1t", "2x1t", "pool")]
         print(f"{name:<26} {statistics.median(rates):>10,.0f} {shown[0]:>28} {shown[1]:>21} {shown[2]:>20}")
+    stages = shard_stages(spec)
+    plan, arrays, parquet = (stages[name] for name in ("batch API", "shard arrays", "Parquet file"))
+    measured = f"median of {stages['measured']:.0f}"
+    print(f"\none shard of {spec.shard_size:,} motions, in this process on one thread ({measured}):")
+    print(f"  planned by the batch API     {plan * 1e3:7.0f} ms")
+    print(f"  its arrays (+ metrics)       {arrays * 1e3:7.0f} ms  (+{arrays / plan - 1:.0%})")
+    print(f"  its Parquet file (+ sha256)  {parquet * 1e3:7.0f} ms  (+{parquet / plan:.0%})")
+    whole = spec.count / statistics.median(runs["dataset, 1 worker"])
+    per_shard = (arrays + parquet) * spec.n_shards
+    print(
+        f"  1-worker run: {whole:.1f} s, of which {per_shard:.1f} s these stages and {whole - per_shard:.1f} s the "
+        "rest (cluster start and close, the worker's imports and warm-up, Dask)"
+    )
 
 
 if __name__ == "__main__":
