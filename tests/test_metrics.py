@@ -131,3 +131,41 @@ def test_batch_path_metrics_equal_the_single_path_measures() -> None:
         metrics.batch_path_metrics(t, paths[0])
     with pytest.raises(ValueError, match="path 1"):
         metrics.batch_path_metrics(t, np.stack([paths[0], np.zeros_like(paths[0])]))
+
+
+@pytest.mark.parametrize(
+    "shape", [(2, 3), (131, 3), (5, 131, 2), (3, 4, 50, 1)], ids=["N=2", "one path", "batch", "two batch axes"]
+)
+@pytest.mark.parametrize("grid", ["step", "uniform times", "uneven times"])
+def test_point_speed_is_numpy_gradient_exactly(shape: tuple[int, ...], grid: str) -> None:
+    """The compiled pass uses numpy.gradient's formulas in its order of operations: the same numbers, bit for bit,
+    on a scalar step, on uniform sample times (numpy's own uniformity test) and on uneven ones."""
+    rng = np.random.default_rng(3)
+    points = rng.standard_normal(shape)
+    n = shape[-2]
+    spacing = {"step": 0.01, "uniform times": np.arange(n) * 0.25, "uneven times": np.cumsum(rng.uniform(0.5, 1.5, n))}
+    reference = np.linalg.norm(np.gradient(points, spacing[grid], axis=-2), axis=-1)
+    np.testing.assert_array_equal(metrics.point_speed(points, spacing[grid]), reference)
+
+
+def test_point_speed_needs_two_samples() -> None:
+    with pytest.raises(ValueError, match=r"N >= 2"):
+        metrics.point_speed(np.zeros((1, 3)), 0.01)
+
+
+def test_chord_frame_is_the_projection_on_the_chord() -> None:
+    """Against the same frame computed with numpy: projection and distance agree to rounding (1e-15 m on unit
+    paths), and along**2 + distance**2 is the squared distance from the start (Pythagoras)."""
+    rng = np.random.default_rng(4)
+    paths = rng.standard_normal((7, 131, 3))
+    along, distance, length = metrics._chord_frame(paths)
+    chord = paths[:, -1] - paths[:, 0]
+    direction = chord / np.linalg.norm(chord, axis=-1)[:, None]
+    relative = paths - paths[:, :1]
+    expected = np.einsum("bnd,bd->bn", relative, direction)
+    np.testing.assert_allclose(along, expected, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(along**2 + distance**2, np.sum(relative**2, axis=-1), rtol=0, atol=1e-13)
+    np.testing.assert_allclose(length, np.linalg.norm(chord, axis=-1), rtol=0, atol=0)
+    single = metrics._chord_frame(paths[2])
+    for got, batch in zip(single, (along[2], distance[2], length[2]), strict=True):
+        np.testing.assert_array_equal(got, batch)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -36,11 +37,31 @@ def _chord_frame(path: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
     if np.any(length == 0.0):
         where = "" if length.ndim == 0 else f" (path {int(np.argmin(length))})"
         raise ValueError(f"path starts and ends at the same point{where}: the chord has zero length")
-    direction = chord / length[..., None]
-    relative = path - path[..., :1, :]
-    along = np.einsum("...nd,...d->...n", relative, direction)
-    perpendicular = np.linalg.norm(relative - along[..., None] * direction[..., None, :], axis=-1)
-    return along, perpendicular, length
+    flat = np.ascontiguousarray(path, dtype=np.float64).reshape(-1, *path.shape[-2:])
+    along, perpendicular = np.empty(flat.shape[:2]), np.empty(flat.shape[:2])
+    _chord_kernel(flat, np.reshape(length, -1), along, perpendicular)
+    return along.reshape(path.shape[:-1]), perpendicular.reshape(path.shape[:-1]), length
+
+
+@nb.njit(cache=True, nogil=True)
+def _chord_kernel(paths, lengths, along, perpendicular):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Per path m and sample i: the projection ``along[m, i]`` of ``paths[m, i] - paths[m, 0]`` on the unit chord
+    (``lengths[m]`` > 0 its length) and its distance ``perpendicular[m, i]`` from it, in one pass."""
+    n_paths, n_samples, width = paths.shape
+    direction = np.empty(width)
+    for m in range(n_paths):
+        for k in range(width):
+            direction[k] = (paths[m, n_samples - 1, k] - paths[m, 0, k]) / lengths[m]
+        for i in range(n_samples):
+            projection = 0.0
+            for k in range(width):
+                projection += (paths[m, i, k] - paths[m, 0, k]) * direction[k]
+            squared = 0.0
+            for k in range(width):
+                off = (paths[m, i, k] - paths[m, 0, k]) - projection * direction[k]
+                squared += off * off
+            along[m, i] = projection
+            perpendicular[m, i] = np.sqrt(squared)
 
 
 def _area(along: FloatArray, distance: FloatArray) -> FloatArray:
@@ -79,10 +100,51 @@ def point_speed(points: FloatArray, spacing: float | FloatArray) -> FloatArray:
     Returns
     -------
     ndarray, shape (..., N)
-        Speed [unit/s]: second-order central differences inside, first-order one-sided ones at the two ends
-        (:func:`numpy.gradient`), so a path that moves uniformly gives its exact speed everywhere.
+        Speed [unit/s], float64: second-order central differences inside, first-order one-sided ones at the
+        two ends, the formulas and the order of operations of :func:`numpy.gradient` (so the same numbers), in
+        one compiled pass that builds no velocity array. A path that moves uniformly gives its exact speed
+        everywhere.
     """
-    return np.asarray(np.linalg.norm(np.gradient(points, spacing, axis=-2), axis=-1))
+    array = np.asarray(points, dtype=np.float64)
+    if array.ndim < 2 or array.shape[-2] < 2:
+        raise ValueError(f"points must have shape (..., N, d) with N >= 2, got shape {array.shape}")
+    n_samples, width = array.shape[-2:]
+    if np.ndim(spacing) == 0:
+        steps, uniform = np.full(n_samples - 1, float(spacing)), True  # type: ignore[arg-type]
+    else:
+        steps = np.diff(np.asarray(spacing, dtype=np.float64))
+        uniform = bool(np.all(steps == steps[0]))  # numpy.gradient's own test for a uniform grid
+    flat = np.ascontiguousarray(array).reshape(-1, n_samples, width)
+    out = np.empty(flat.shape[:2])
+    _speed_kernel(flat, steps, uniform, out)
+    return out.reshape(array.shape[:-1])
+
+
+@nb.njit(cache=True, nogil=True)
+def _speed_kernel(points, steps, uniform, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """``out[m, i]`` = norm over the last axis of numpy.gradient(points[m], axis=0) at sample i (edge_order 1;
+    ``steps`` (N - 1,) the time steps, ``uniform`` when they are all equal)."""
+    n_paths, n_samples, width = points.shape
+    last = n_samples - 1
+    for m in range(n_paths):
+        for i in range(n_samples):
+            total = 0.0
+            if 0 < i < last and not uniform:
+                dx1, dx2 = steps[i - 1], steps[i]
+                a = -dx2 / (dx1 * (dx1 + dx2))
+                b = (dx2 - dx1) / (dx1 * dx2)
+                c = dx1 / (dx2 * (dx1 + dx2))
+            for k in range(width):
+                if i == 0:
+                    v = (points[m, 1, k] - points[m, 0, k]) / steps[0]
+                elif i == last:
+                    v = (points[m, last, k] - points[m, last - 1, k]) / steps[last - 1]
+                elif uniform:
+                    v = (points[m, i + 1, k] - points[m, i - 1, k]) / (2.0 * steps[0])
+                else:
+                    v = a * points[m, i - 1, k] + b * points[m, i, k] + c * points[m, i + 1, k]
+                total += v * v
+            out[m, i] = np.sqrt(total)
 
 
 def speed(t: ArrayLike, path: ArrayLike) -> FloatArray:
