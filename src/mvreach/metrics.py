@@ -110,7 +110,7 @@ def point_speed(points: FloatArray, spacing: float | FloatArray) -> FloatArray:
         raise ValueError(f"points must have shape (..., N, d) with N >= 2, got shape {array.shape}")
     n_samples, width = array.shape[-2:]
     if np.ndim(spacing) == 0:
-        steps, uniform = np.full(n_samples - 1, float(spacing)), True  # type: ignore[arg-type]
+        steps, uniform = np.full(n_samples - 1, float(spacing)), True
     else:
         steps = np.diff(np.asarray(spacing, dtype=np.float64))
         uniform = bool(np.all(steps == steps[0]))  # numpy.gradient's own test for a uniform grid
