@@ -45,6 +45,11 @@ def spec_data(args: argparse.Namespace) -> dict[str, object]:
     return data
 
 
+def plan_chunk(spec: ds.DatasetSpec, arm: object, drawn: dict[str, object]) -> object:
+    """The batch API on one shard's drawn starts and goals, as the template spec plans them (1 s, 100 Hz)."""
+    return mr.reach(drawn["start"], drawn["goal"], 1.0, sigma="auto", arm=arm, rate=100.0, dtype=spec.dtype)
+
+
 def batch_rate(spec: ds.DatasetSpec, shards: range) -> float:
     """Motions/s of the batch API on the dataset's own starts and goals of ``shards`` (one chunk per shard)."""
     from mvreach.dataset.draws import draw_parameters
@@ -55,7 +60,7 @@ def batch_rate(spec: ds.DatasetSpec, shards: range) -> float:
     for drawn in chunks:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            mr.reach(drawn["start"], drawn["goal"], 1.0, sigma="auto", arm=arm, rate=100.0, dtype=spec.dtype)
+            plan_chunk(spec, arm, drawn)
     return sum(len(drawn["start"]) for drawn in chunks) / (time.perf_counter() - begin)
 
 
@@ -64,7 +69,8 @@ def batch_processes(args: argparse.Namespace, threads: int | None, processes: in
     env = dict(os.environ)
     if threads is not None:
         env["MVREACH_NUM_THREADS"] = str(threads)
-    shards = -(-args.count // args.shard_size)
+    if -(-args.count // args.shard_size) < processes:
+        raise ValueError(f"--count: {processes} batch processes need at least {processes} shards")
     command = [sys.executable, __file__, "--count", str(args.count), "--shard-size", str(args.shard_size), "--dtype",
                args.dtype]  # fmt: skip
     running = [
@@ -77,7 +83,6 @@ def batch_processes(args: argparse.Namespace, threads: int | None, processes: in
         if process.returncode != 0:
             raise RuntimeError(f"batch process failed ({process.returncode})")
         rates.append(float(output.split()[-1]))
-    assert shards >= processes
     return sum(rates)
 
 
@@ -99,7 +104,7 @@ def shard_stages(spec: ds.DatasetSpec, shards: int = 6) -> dict[str, float]:
         for k in range(min(shards + 1, spec.n_shards)):
             drawn = draw_parameters(spec, arm, k)
             begin = time.perf_counter()
-            mr.reach(drawn["start"], drawn["goal"], 1.0, sigma="auto", arm=arm, rate=100.0, dtype=spec.dtype)
+            plan_chunk(spec, arm, drawn)
             planned = time.perf_counter()
             arrays = shard_arrays(spec, k)
             assembled = time.perf_counter()

@@ -72,10 +72,9 @@ def arrow_table(arrays: ShardArrays) -> Any:
     if arrays.noise is not None:
         times = arrays.noise[NOISE[0]]
         data[NOISE[0]] = _listed(np.cumsum([0] + [t.shape[0] for t in times]), pa.array(np.concatenate(times)), pa)
-        widths[NOISE[0]] = 1
         for name in NOISE[1:]:
             data[name] = _noise_column(arrays.noise[name], pa)
-            widths[name] = int(arrays.noise[name][0].shape[2])
+        widths.update({name: widths[name.removeprefix("noise_")] for name in NOISE})  # noise_q is a q, and so on
     fields = [
         pa.field(name, column.type, metadata={SAMPLE_WIDTH: str(widths[name])} if name in widths else None)
         for name, column in data.items()

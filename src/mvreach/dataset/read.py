@@ -23,6 +23,7 @@ import numpy as np
 
 from mvreach._extras import require
 from mvreach.dataset.manifest import MANIFEST
+from mvreach.dataset.parquet import SAMPLE_WIDTH
 from mvreach.dataset.shards import SUFFIXES, shard_name
 
 __all__ = ["open", "open_arrays", "verify"]
@@ -99,12 +100,10 @@ def _split(offsets: Any, values: np.ndarray) -> list[np.ndarray]:
 
 def _sample_width(table: Any, name: str) -> int:
     """Values per sample of a per-sample column (its ``sample_width`` field metadata)."""
-    from mvreach.dataset.parquet import SAMPLE_WIDTH
-
     return int((table.schema.field(name).metadata or {}).get(SAMPLE_WIDTH, b"1"))
 
 
-def _samples(column: Any, width: int) -> tuple[np.ndarray, np.ndarray]:
+def _sample_rows(column: Any, width: int) -> tuple[np.ndarray, np.ndarray]:
     """Sample offsets (rows + 1,) and samples (S, width) of a flat ``list<double>`` column."""
     values = np.asarray(column.flatten())
     return np.asarray(column.offsets) // width, values.reshape(-1, width) if width > 1 else values
@@ -124,12 +123,12 @@ def _parquet_shard(path: Path) -> dict[str, np.ndarray]:
     for name in table.column_names:
         column = table.column(name).combine_chunks()
         if name in TRAJECTORIES:
-            trajectories[name] = _samples(column, _sample_width(table, name))[1]
+            trajectories[name] = _sample_rows(column, _sample_width(table, name))[1]
         elif name == NOISE[0]:
-            noise[name] = _split(*_samples(column, 1))
+            noise[name] = _split(*_sample_rows(column, 1))
         elif name in NOISE:  # list<list<double>>: motions of K flat paths
             width = _sample_width(table, name)
-            paths = _split(*_samples(column.flatten(), width))
+            paths = _split(*_sample_rows(column.flatten(), width))
             noise[name] = [np.stack(paths[a:b]) for a, b in zip(column.offsets[:-1], column.offsets[1:], strict=True)]
         elif hasattr(column.type, "list_size"):
             columns[name] = np.asarray(column.flatten()).reshape(len(column), column.type.list_size)

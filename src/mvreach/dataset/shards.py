@@ -143,10 +143,10 @@ def _samples(planned: list[tuple[np.ndarray, Any]], offsets: np.ndarray, dtype: 
     otherwise."""
     if len(planned) == 1:  # one batch, rows 0..B-1: (B, N, w) read as (B N, w)
         motion = planned[0][1]
-        flat = {name: getattr(motion, name).reshape(-1, getattr(motion, name).shape[-1]) for name in TRAJECTORIES[1:]}
+        batch = {name: getattr(motion, name) for name in TRAJECTORIES[1:]}
         return {
             "t": np.tile(motion.t.astype(dtype), motion.q.shape[0]),
-            **{name: values.astype(dtype, copy=False) for name, values in flat.items()},
+            **{name: values.reshape(-1, values.shape[-1]).astype(dtype, copy=False) for name, values in batch.items()},
         }
     first = planned[0][1]
     trajectories = {"t": np.empty(int(offsets[-1]), dtype=dtype)}
