@@ -6,8 +6,10 @@ returns float64 too).
 The batch API references plan the same motions (hand paths included) with ``mr.reach`` in chunks of 2,000,
 each in a fresh process (as a worker is), without metrics or files:
 
-- ``batch API, 1 thread``: one process whose thread pool has one thread (``MVREACH_NUM_THREADS=1``), with the
-  heap settings a worker gives itself (:func:`mvreach.dataset.shards.tune_heap`): the reference for one worker
+- ``batch API, 1 thread``: one process whose thread pool has one thread (``MVREACH_NUM_THREADS=1``), in the
+  environment a Dask nanny gives its workers (``distributed.nanny.pre-spawn-environ``: one OpenBLAS, OpenMP and
+  MKL thread, whose busy-waiting OpenBLAS threads would otherwise spend a second core's time) and with the heap
+  settings a worker gives itself (:func:`mvreach.dataset.shards.tune_heap`): the reference for one worker
   process per core;
 - ``batch API, thread pool``: one process with mvreach's default pool (one thread per core);
 - ``2 x batch API, 1 thread``: two such one-thread processes at once, each planning half the motions: what two
@@ -68,6 +70,10 @@ def batch_processes(args: argparse.Namespace, threads: int | None, processes: in
     """Total motions/s of ``processes`` batch processes at once, each planning its share of the shards."""
     env = dict(os.environ)
     if threads is not None:
+        import dask.config
+        import distributed  # noqa: F401 - its configuration defaults
+
+        env.update({name: str(value) for name, value in dask.config.get("distributed.nanny.pre-spawn-environ").items()})
         env["MVREACH_NUM_THREADS"] = str(threads)
     if -(-args.count // args.shard_size) < processes:
         raise ValueError(f"--count: {processes} batch processes need at least {processes} shards")

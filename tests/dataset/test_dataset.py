@@ -201,20 +201,45 @@ def test_shard_generation_tunes_the_heap_once(tmp_path: Path, monkeypatch: pytes
     assert real() is (sys.platform == "linux")  # glibc here: both mallopt calls returned 1
 
 
-def test_local_cluster_workers_run_without_the_profiler() -> None:
-    """The embedded cluster's workers get WORKER_CONFIG on top of the whole Dask configuration, not instead of it."""
+def test_local_cluster_runs_with_its_settings() -> None:
+    """The embedded cluster's scheduler, nannies and workers run with CLUSTER_CONFIG on top of the whole Dask
+    configuration, not instead of it; a worker a nanny restarts gets it too; the caller's configuration is left
+    as it was."""
     import dask
     import distributed
 
-    from mvreach.dataset.run import _local_cluster
+    from mvreach.dataset.run import CLUSTER_CONFIG, _local_cluster
 
-    def settings(dask_worker: Any) -> tuple[bool, bool, Any]:
+    def milliseconds(setting: str) -> float:
+        return 1000.0 * float(dask.utils.parse_timedelta(CLUSTER_CONFIG[setting]))
+
+    def worker_settings(dask_worker: Any) -> tuple[bool, float, float, Any]:
         return (
             "profile" in dask_worker.periodic_callbacks,
-            dask.config.get("distributed.worker.profile.enabled"),
+            dask_worker.periodic_callbacks["tick"].callback_time,
+            dask_worker.periodic_callbacks["memory_monitor"].callback_time,
             dask.config.get("distributed.comm.timeouts.connect"),
         )
 
+    def scheduler_settings(dask_scheduler: Any) -> tuple[float, float, float]:
+        callbacks = dask_scheduler.periodic_callbacks
+        return callbacks["tick"].callback_time, callbacks["monitor"].callback_time, callbacks["stealing"].callback_time
+
+    before = dask.config.merge(dask.config.config)
+    tick = milliseconds("distributed.admin.tick.interval")
+    memory = milliseconds("distributed.worker.memory.monitor-interval")
+    expected = (False, tick, memory, dask.config.get("distributed.comm.timeouts.connect"))
     with _local_cluster(distributed, 1) as cluster, distributed.Client(cluster) as client:
-        (found,) = client.run(settings).values()
-    assert found == (False, False, dask.config.get("distributed.comm.timeouts.connect"))
+        assert dask.config.get("distributed") == before["distributed"]
+        (found,) = client.run(worker_settings).values()
+        assert found == expected
+        assert client.run_on_scheduler(scheduler_settings) == (
+            tick,
+            milliseconds("distributed.admin.system-monitor.interval"),
+            milliseconds("distributed.scheduler.work-stealing-interval"),
+        )
+        (nanny,) = cluster.workers.values()
+        assert nanny.periodic_callbacks["tick"].callback_time == tick
+        client.restart_workers(list(client.scheduler_info()["workers"]))
+        (found,) = client.run(worker_settings).values()
+        assert found == expected

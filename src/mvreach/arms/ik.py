@@ -15,7 +15,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, has_attributes, positive_scalar
 from mvreach.arms.base import Arm, check_joint_positions, check_within_limits
@@ -124,6 +123,8 @@ class _Goal:
         if self.orientation is None:
             error = self.position - self.arm.fk(q)
             return error, float(np.linalg.norm(error)), 0.0
+        from scipy.spatial.transform import Rotation  # on first use: scipy.spatial takes 0.15-0.45 s to import
+
         pose = self.arm.fk_pose(q)
         position_error = self.position - pose[:3, 3]
         angle_error = Rotation.from_matrix(self.orientation @ pose[:3, :3].T).as_rotvec()

@@ -37,16 +37,24 @@ PARQUET_OPTIONS: dict[str, Any] = {"compression": "none", "use_dictionary": Fals
 SAMPLE_WIDTH = b"sample_width"
 
 
+def _numbers(values: np.ndarray, pa: Any) -> Any:
+    """A numpy array of numbers as a flat Arrow array over the same memory (C order). Built from its buffer:
+    ``pyarrow.array`` would first import pandas to look for a pandas object, 0.35 s at a worker's first shard."""
+    flat = np.ascontiguousarray(values).reshape(-1)
+    if flat.dtype.kind not in "iuf":  # Arrow packs booleans in bits, and other kinds are not numbers
+        raise TypeError(f"a shard column holds numbers, got dtype {flat.dtype}")
+    return pa.Array.from_buffers(pa.from_numpy_dtype(flat.dtype), flat.size, [None, pa.py_buffer(flat)])
+
+
 def _values(array: np.ndarray, pa: Any) -> Any:
     """A numpy array (rows,) as an Arrow array, (rows, width) as ``fixed_size_list<width>``."""
-    flat = np.ascontiguousarray(array)
-    if flat.ndim == 1:
-        return pa.array(flat)
-    return pa.FixedSizeListArray.from_arrays(pa.array(flat.reshape(-1)), flat.shape[-1])
+    if array.ndim == 1:
+        return _numbers(array, pa)
+    return pa.FixedSizeListArray.from_arrays(_numbers(array, pa), array.shape[-1])
 
 
 def _listed(offsets: np.ndarray, values: Any, pa: Any) -> Any:
-    return pa.ListArray.from_arrays(pa.array(np.asarray(offsets, dtype=np.int32), type=pa.int32()), values)
+    return pa.ListArray.from_arrays(_numbers(np.asarray(offsets, dtype=np.int32), pa), values)
 
 
 def _width(values: np.ndarray) -> int:
@@ -58,7 +66,7 @@ def _noise_column(paths: list[np.ndarray], pa: Any) -> Any:
     per_path = np.cumsum([0] + [motion[0].size for motion in paths for _ in range(motion.shape[0])])
     per_motion = np.cumsum([0] + [motion.shape[0] for motion in paths])
     flat = np.concatenate([motion.reshape(-1) for motion in paths])
-    return _listed(per_motion, _listed(per_path, pa.array(flat), pa), pa)
+    return _listed(per_motion, _listed(per_path, _numbers(flat, pa), pa), pa)
 
 
 def arrow_table(arrays: ShardArrays) -> Any:
@@ -68,10 +76,10 @@ def arrow_table(arrays: ShardArrays) -> Any:
     widths = {}
     for name, values in arrays.trajectories.items():
         widths[name] = _width(values)
-        data[name] = _listed(arrays.offsets * widths[name], pa.array(values.reshape(-1)), pa)
+        data[name] = _listed(arrays.offsets * widths[name], _numbers(values, pa), pa)
     if arrays.noise is not None:
         times = arrays.noise[NOISE[0]]
-        data[NOISE[0]] = _listed(np.cumsum([0] + [t.shape[0] for t in times]), pa.array(np.concatenate(times)), pa)
+        data[NOISE[0]] = _listed(np.cumsum([0] + [t.shape[0] for t in times]), _numbers(np.concatenate(times), pa), pa)
         for name in NOISE[1:]:
             data[name] = _noise_column(arrays.noise[name], pa)
         widths.update({name: widths[name.removeprefix("noise_")] for name in NOISE})  # noise_q is a q, and so on

@@ -60,29 +60,40 @@ _MAIN_GUARD = (
 )
 
 
-#: Dask settings of the local cluster's workers: no statistical profiler (it samples the running task's stack
-#: every 10 ms, which cost a worker about 5 % of its motions per second, and a shard task has one stack).
-WORKER_CONFIG = {"distributed": {"worker": {"profile": {"enabled": False}}}}
+#: Dask settings of the local cluster (its scheduler, nannies and workers). Its work is a few long tasks, so it
+#: needs neither fine-grained monitoring nor a statistical profiler (that samples the running task's stack every
+#: 10 ms: about 5 % of a worker's motions per second). The event-loop tick (20 ms by default), the system and
+#: memory monitors and work stealing wake the servers of an idle 2-worker cluster often enough to take 13 % of
+#: a core between them; with these intervals, 2 %. A blocked event loop is still reported, after the same
+#: ``distributed.admin.tick.limit``.
+CLUSTER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.scheduler.work-stealing-interval": "1s",
+}
 
 
 def _local_cluster(distributed: Any, workers: int) -> Any:
-    """A ``LocalCluster`` of ``workers`` processes of one thread each (:data:`WORKER_CONFIG`); a clear error for a
-    script without the ``__main__`` guard (its worker processes would re-run it)."""
+    """A ``LocalCluster`` of ``workers`` processes of one thread each, with :data:`CLUSTER_CONFIG`; a clear error
+    for a script without the ``__main__`` guard (its worker processes would re-run it)."""
     import dask
 
-    # a nanny replaces its workers' configuration by this one, top-level key by key: so the whole of it
-    config = dask.config.merge(dask.config.config, WORKER_CONFIG)
-    try:
-        return distributed.LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=40,
-            config=config,
-        )
-    except RuntimeError as error:
-        raise RuntimeError(f"{error}: {_MAIN_GUARD}") from error
+    # the scheduler and the nannies read their settings when they start; a nanny replaces its workers'
+    # configuration by its ``config``, top-level key by key: so a copy of the whole of it
+    with dask.config.set(CLUSTER_CONFIG):
+        try:
+            return distributed.LocalCluster(
+                n_workers=workers,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=":0",
+                silence_logs=40,
+                config=dask.config.merge(dask.config.config),
+            )
+        except RuntimeError as error:
+            raise RuntimeError(f"{error}: {_MAIN_GUARD}") from error
 
 
 def generate(
