@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -99,3 +101,33 @@ def test_a_rerun_removes_temporary_files_left_by_a_killed_worker(both: dict[str,
     stale.write_bytes(b"half a shard")
     assert ds.generate(spec_of("parquet"), out, progress=False).generated == ()  # complete: no cluster needed
     assert not stale.exists() and ds.verify(out) == []
+
+
+@pytest.mark.parametrize("dtype", ["int32", "int64", "float32", "float64"])
+def test_arrow_arrays_hold_the_numpy_numbers(dtype: str) -> None:
+    """Shard columns are Arrow arrays built on the numpy buffers: the same numbers, in C order, of the same type,
+    from a non-contiguous array too; anything but numbers is refused."""
+    import pyarrow as pa
+
+    from mvreach.dataset.parquet import _numbers
+
+    values = (np.arange(24).reshape(4, 6) * 1.5 - 7).astype(dtype)[:, ::2]  # (4, 3), not contiguous
+    array = _numbers(values, pa)
+    assert array.type == pa.from_numpy_dtype(np.dtype(dtype)) and array.null_count == 0
+    np.testing.assert_array_equal(array.to_numpy(), values.reshape(-1))
+    with pytest.raises(TypeError, match="holds numbers, got dtype bool"):
+        _numbers(np.array([True, False]), pa)
+
+
+def test_writing_a_shard_imports_no_pandas(tmp_path: Path) -> None:
+    """A worker writes Parquet without pandas (pyarrow.array would import it: 0.35 s at a worker's first shard)."""
+    script = (
+        "import sys\n"
+        "import mvreach.dataset as ds\n"
+        "from mvreach.dataset.shards import generate_shard\n"
+        f"generate_shard(ds.parse_spec({small_spec(count=4, shard_size=2)!r}), 0, {str(tmp_path)!r})\n"
+        "print(sorted(name for name in sys.modules if name.split('.')[0] == 'pandas'))\n"
+    )
+    found = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert found.stdout.strip() == "[]"
+    assert len(list(tmp_path.glob("shard-00000.parquet"))) == 1
