@@ -4,7 +4,9 @@
 samples stored in float32 (the default; ``--dtype float64`` for the planner's precision, the batch API then
 returns float64 too).
 The batch API references plan the same motions (hand paths included) with ``mr.reach`` in chunks of 2,000,
-each in a fresh process (as a worker is), without metrics or files:
+each in a fresh process (as a worker is), without metrics or files. A reference's processes import mvreach and
+draw their motions first, then start planning together; its rate is all the motions over the time from that
+start to the last process's end:
 
 - ``batch API, 1 thread``: one process whose thread pool has one thread (``MVREACH_NUM_THREADS=1``), in the
   environment a Dask nanny gives its workers (``distributed.nanny.pre-spawn-environ``: one OpenBLAS, OpenMP and
@@ -15,8 +17,10 @@ each in a fresh process (as a worker is), without metrics or files:
 - ``2 x batch API, 1 thread``: two such one-thread processes at once, each planning half the motions: what two
   processes get from this machine's two cores and shared memory, the ceiling of two workers.
 
-The dataset runs start their local cluster inside the timing and write Parquet to a temporary folder. This
-machine's speed drifts over minutes, so the runs are interleaved in rounds and every ratio is taken within a
+The references time the planning only. The dataset runs time the whole of ``generate``: the local cluster's
+start and close, the workers' imports and warm-up, the metrics and the Parquet files (in a temporary folder).
+
+This machine's speed drifts over minutes, so the runs are interleaved in rounds and every ratio is taken within a
 round; the table gives the medians over rounds.
 
 Run: ``.venv/bin/python benchmarks/dataset.py [--count N] [--shard-size N] [--rounds R] [--dtype float64]``.
@@ -52,22 +56,27 @@ def plan_chunk(spec: ds.DatasetSpec, arm: object, drawn: dict[str, object]) -> o
     return mr.reach(drawn["start"], drawn["goal"], 1.0, sigma="auto", arm=arm, rate=100.0, dtype=spec.dtype)
 
 
-def batch_rate(spec: ds.DatasetSpec, shards: range) -> float:
-    """Motions/s of the batch API on the dataset's own starts and goals of ``shards`` (one chunk per shard)."""
+def batch_run(spec: ds.DatasetSpec, shards: range) -> float:
+    """Plan the dataset's own starts and goals of ``shards`` with the batch API (one chunk per shard) once the
+    parent says go (a line on standard input, after this process said ready), and return the wall-clock time
+    [s since the epoch] it finished."""
     from mvreach.dataset.draws import draw_parameters
 
     arm = mr.load_arm("human")
     chunks = [draw_parameters(spec, arm, k) for k in shards]
-    begin = time.perf_counter()
+    print("ready", flush=True)
+    sys.stdin.readline()
     for drawn in chunks:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             plan_chunk(spec, arm, drawn)
-    return sum(len(drawn["start"]) for drawn in chunks) / (time.perf_counter() - begin)
+    return time.time()
 
 
 def batch_processes(args: argparse.Namespace, threads: int | None, processes: int = 1) -> float:
-    """Total motions/s of ``processes`` batch processes at once, each planning its share of the shards."""
+    """Motions/s of ``processes`` batch processes at once, each planning its share of the shards: all the motions
+    over the wall-clock time from a common start (once every process has imported and drawn its motions) to the
+    last one's end."""
     env = dict(os.environ)
     if threads is not None:
         import dask.config
@@ -80,16 +89,29 @@ def batch_processes(args: argparse.Namespace, threads: int | None, processes: in
     command = [sys.executable, __file__, "--count", str(args.count), "--shard-size", str(args.shard_size), "--dtype",
                args.dtype]  # fmt: skip
     running = [
-        subprocess.Popen([*command, "--batch-part", f"{part}/{processes}"], env=env, stdout=subprocess.PIPE, text=True)
+        subprocess.Popen(
+            [*command, "--batch-part", f"{part}/{processes}"],
+            env=env,
+            stdin=subprocess.PIPE,
+            stdout=subprocess.PIPE,
+            text=True,
+        )
         for part in range(processes)
     ]
-    rates = []
+    for process in running:
+        assert process.stdout is not None and process.stdout.readline().strip() == "ready"
+    start = time.time()
+    for process in running:
+        assert process.stdin is not None
+        process.stdin.write("go\n")
+        process.stdin.flush()
+    ends = []
     for process in running:
         output, _ = process.communicate()
         if process.returncode != 0:
             raise RuntimeError(f"batch process failed ({process.returncode})")
-        rates.append(float(output.split()[-1]))
-    return sum(rates)
+        ends.append(float(output.split()[-1]))
+    return args.count / (max(ends) - start)
 
 
 def shard_stages(spec: ds.DatasetSpec, shards: int = 6) -> dict[str, float]:
@@ -153,7 +175,7 @@ def main() -> None:
 
         tune_heap()  # the heap settings of a worker: the comparison measures the pipeline, not malloc
         part, parts = (int(x) for x in args.batch_part.split("/"))
-        print(batch_rate(spec, range(part, spec.n_shards, parts)))
+        print(batch_run(spec, range(part, spec.n_shards, parts)))
         return
     runs: dict[str, list[float]] = {}
     sizes = []

@@ -5,12 +5,16 @@ The fault tests (a killed worker, a killed run) are in test_cluster.py.
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import tomllib
 import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import psutil
 import pytest
 from click.testing import CliRunner
 
@@ -203,22 +207,23 @@ def test_shard_generation_tunes_the_heap_once(tmp_path: Path, monkeypatch: pytes
 
 def test_local_cluster_runs_with_its_settings() -> None:
     """The embedded cluster's scheduler, nannies and workers run with CLUSTER_CONFIG on top of the whole Dask
-    configuration, not instead of it; a worker a nanny restarts gets it too; the caller's configuration is left
-    as it was."""
+    configuration, not instead of it, and its workers with SkipFinalization; a worker a nanny restarts gets
+    both too; the caller's configuration is left as it was."""
     import dask
     import distributed
 
-    from mvreach.dataset.run import CLUSTER_CONFIG, _local_cluster
+    from mvreach.dataset.local_cluster import CLUSTER_CONFIG, SkipFinalization, local_client
 
     def milliseconds(setting: str) -> float:
         return 1000.0 * float(dask.utils.parse_timedelta(CLUSTER_CONFIG[setting]))
 
-    def worker_settings(dask_worker: Any) -> tuple[bool, float, float, Any]:
+    def worker_settings(dask_worker: Any) -> tuple[bool, float, float, Any, bool]:
         return (
             "profile" in dask_worker.periodic_callbacks,
             dask_worker.periodic_callbacks["tick"].callback_time,
             dask_worker.periodic_callbacks["memory_monitor"].callback_time,
             dask.config.get("distributed.comm.timeouts.connect"),
+            isinstance(dask_worker.plugins.get(SkipFinalization.name), SkipFinalization),
         )
 
     def scheduler_settings(dask_scheduler: Any) -> tuple[float, float, float]:
@@ -228,8 +233,8 @@ def test_local_cluster_runs_with_its_settings() -> None:
     before = dask.config.merge(dask.config.config)
     tick = milliseconds("distributed.admin.tick.interval")
     memory = milliseconds("distributed.worker.memory.monitor-interval")
-    expected = (False, tick, memory, dask.config.get("distributed.comm.timeouts.connect"))
-    with _local_cluster(distributed, 1) as cluster, distributed.Client(cluster) as client:
+    expected = (False, tick, memory, dask.config.get("distributed.comm.timeouts.connect"), True)
+    with local_client(1) as client:
         assert dask.config.get("distributed") == before["distributed"]
         (found,) = client.run(worker_settings).values()
         assert found == expected
@@ -238,8 +243,48 @@ def test_local_cluster_runs_with_its_settings() -> None:
             milliseconds("distributed.admin.system-monitor.interval"),
             milliseconds("distributed.scheduler.work-stealing-interval"),
         )
-        (nanny,) = cluster.workers.values()
-        assert nanny.periodic_callbacks["tick"].callback_time == tick
+        (nanny,) = client.cluster.workers.values()
+        assert isinstance(nanny, distributed.Nanny) and nanny.periodic_callbacks["tick"].callback_time == tick
         client.restart_workers(list(client.scheduler_info()["workers"]))
         (found,) = client.run(worker_settings).values()
         assert found == expected
+
+
+_MARKER = """
+import sys, types
+class Marker:
+    def __del__(self, path={path!r}, open=open):
+        open(path, "w").write("finalized")
+module = types.ModuleType("mvreach_test_marker")
+module.marker = Marker()
+sys.modules[module.__name__] = module
+"""
+
+
+@pytest.mark.parametrize("skip", [False, True])
+def test_a_process_can_end_without_finalizing(skip: bool, tmp_path: Path) -> None:
+    """end_without_finalizing ends the process with status 0, its output flushed, before module teardown (which
+    would call the planted object's __del__; the case without it shows that it does)."""
+    marker = tmp_path / "finalized"
+    script = _MARKER.format(path=str(marker)) + "print('done', end='')\n"
+    if skip:
+        script += "import atexit\nfrom mvreach.dataset.local_cluster import end_without_finalizing\n"
+        script += "atexit.register(end_without_finalizing)\n"
+    ended = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert (ended.returncode, ended.stdout, marker.exists()) == (0, "done", not skip)
+
+
+def test_local_cluster_workers_end_without_finalizing(tmp_path: Path) -> None:
+    """A local cluster's worker process ends without module teardown once the cluster is closed."""
+    from mvreach.dataset.local_cluster import local_client
+
+    marker = tmp_path / "finalized"
+
+    def plant(source: str) -> None:
+        exec(source, {})  # noqa: S102 - the test's own marker module
+
+    with local_client(1) as client:
+        client.run(plant, _MARKER.format(path=str(marker)))
+        (pid,) = client.run(os.getpid).values()
+    assert not marker.exists()
+    assert not psutil.pid_exists(pid) or psutil.Process(pid).status() == psutil.STATUS_ZOMBIE

@@ -54,48 +54,6 @@ def _dashboard(client: Any) -> str | None:
         return None
 
 
-_MAIN_GUARD = (
-    "the local Dask cluster starts its workers as new Python processes, which re-run the main script: call "
-    'mvreach.dataset.generate under `if __name__ == "__main__":` in a script (or use the mvreach dataset command)'
-)
-
-
-#: Dask settings of the local cluster (its scheduler, nannies and workers). Its work is a few long tasks, so it
-#: needs neither fine-grained monitoring nor a statistical profiler (that samples the running task's stack every
-#: 10 ms: about 5 % of a worker's motions per second). The event-loop tick (20 ms by default), the system and
-#: memory monitors and work stealing wake the servers of an idle 2-worker cluster often enough to take 13 % of
-#: a core between them; with these intervals, 2 %. A blocked event loop is still reported, after the same
-#: ``distributed.admin.tick.limit``.
-CLUSTER_CONFIG = {
-    "distributed.worker.profile.enabled": False,
-    "distributed.admin.tick.interval": "1s",
-    "distributed.admin.system-monitor.interval": "2s",
-    "distributed.worker.memory.monitor-interval": "1s",
-    "distributed.scheduler.work-stealing-interval": "1s",
-}
-
-
-def _local_cluster(distributed: Any, workers: int) -> Any:
-    """A ``LocalCluster`` of ``workers`` processes of one thread each, with :data:`CLUSTER_CONFIG`; a clear error
-    for a script without the ``__main__`` guard (its worker processes would re-run it)."""
-    import dask
-
-    # the scheduler and the nannies read their settings when they start; a nanny replaces its workers'
-    # configuration by its ``config``, top-level key by key: so a copy of the whole of it
-    with dask.config.set(CLUSTER_CONFIG):
-        try:
-            return distributed.LocalCluster(
-                n_workers=workers,
-                threads_per_worker=1,
-                processes=True,
-                dashboard_address=":0",
-                silence_logs=40,
-                config=dask.config.merge(dask.config.config),
-            )
-        except RuntimeError as error:
-            raise RuntimeError(f"{error}: {_MAIN_GUARD}") from error
-
-
 def generate(
     spec: DatasetSpec | str | Path,
     out: str | Path,
@@ -113,7 +71,7 @@ def generate(
         Dataset folder; created if missing, but its parent must exist.
     scheduler : str, optional
         Address of a running Dask scheduler (``tcp://host:8786``). Default: a ``LocalCluster`` with ``workers``
-        worker processes of one thread each, closed at the end.
+        worker processes of one thread each, closed at the end (:func:`mvreach.dataset.local_cluster.local_client`).
     workers : int, optional
         Worker processes of the local cluster (>= 1); default one per core. Ignored with ``scheduler``.
     progress : bool
@@ -148,13 +106,13 @@ def generate(
         write_manifest(path, spec, checksums, complete=True)
         return GenerateResult(path, (), skipped)
     distributed = require("distributed", "dataset", "mvreach datasets")
-    cluster = None
     if scheduler is None:
-        cluster = _local_cluster(distributed, workers or os.cpu_count() or 1)
-        client = distributed.Client(cluster)
+        from mvreach.dataset.local_cluster import local_client
+
+        connection = local_client(workers or os.cpu_count() or 1)
     else:
-        client = distributed.Client(scheduler)
-    try:
+        connection = distributed.Client(scheduler)
+    with connection as client:
         if progress and (link := _dashboard(client)) is not None:
             print(f"dask dashboard: {link}", file=sys.stderr)
         folder = str(path / "shards")
@@ -177,8 +135,4 @@ def generate(
         finally:
             if bar is not None:
                 bar.close()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
     return GenerateResult(path, tuple(pending), skipped)
