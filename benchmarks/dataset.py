@@ -19,6 +19,9 @@ start to the last process's end:
 
 The references time the planning only. The dataset runs time the whole of ``generate``: the local cluster's
 start and close, the workers' imports and warm-up, the metrics and the Parquet files (in a temporary folder).
+The rate after start-up counts the dataset's shard files after the first one over the time from the first file
+to the last (their modification times): what larger datasets tend to. Against it the references still include
+their warm-up (numba's compiled code loaded in the first chunk), about 1 % of their time for 100,000 motions.
 
 This machine's speed drifts over minutes, so the runs are interleaved in rounds and every ratio is taken within a
 round; the table gives the medians over rounds.
@@ -147,17 +150,22 @@ def shard_stages(spec: ds.DatasetSpec, shards: int = 6) -> dict[str, float]:
     return {name: statistics.median(values) for name, values in times.items()} | {"measured": len(times["batch API"])}
 
 
-def dataset_rate(spec: ds.DatasetSpec, workers: int) -> tuple[float, float]:
-    """Motions/s of ``generate`` on a local cluster of ``workers`` (its start-up included) and the MB written."""
+def dataset_rate(spec: ds.DatasetSpec, workers: int) -> tuple[float, float, float]:
+    """Motions/s of ``generate`` on a local cluster of ``workers`` (its start and close included), the motions/s
+    after start-up (the shards written after the first one over the time from the first file to the last, by
+    their modification times) and the MB written."""
     folder = Path(tempfile.mkdtemp()) / "data"
     try:
         begin = time.perf_counter()
         ds.generate(spec, folder, workers=workers, progress=False)
         rate = spec.count / (time.perf_counter() - begin)
-        size = sum(path.stat().st_size for path in (folder / "shards").iterdir()) / 1e6
+        files = [path.stat() for path in (folder / "shards").iterdir()]
+        written = sorted(stat.st_mtime for stat in files)
+        steady = (len(written) - 1) * spec.shard_size / (written[-1] - written[0])
+        size = sum(stat.st_size for stat in files) / 1e6
     finally:
         shutil.rmtree(folder.parent)
-    return rate, size
+    return rate, steady, size
 
 
 def main() -> None:
@@ -179,15 +187,18 @@ def main() -> None:
         return
     runs: dict[str, list[float]] = {}
     sizes = []
+    steady: dict[str, list[float]] = {}  # after start-up, over the reference of the same round
     for round_ in range(args.rounds):
         measured = {
             "batch API, 1 thread": batch_processes(args, threads=1),
-            "dataset, 1 worker": dataset_rate(spec, 1)[0],
+            "dataset, 1 worker": (one_worker := dataset_rate(spec, 1))[0],
             "batch API, thread pool": batch_processes(args, threads=None),
             "2 x batch API, 1 thread": batch_processes(args, threads=1, processes=2),
         }
-        measured["dataset, 2 workers"], size = dataset_rate(spec, 2)
+        measured["dataset, 2 workers"], two_steady, size = dataset_rate(spec, 2)
         sizes.append(size)
+        steady.setdefault("1 worker", []).append(one_worker[1] / measured["batch API, 1 thread"])
+        steady.setdefault("2 workers", []).append(two_steady / measured["2 x batch API, 1 thread"])
         for name, rate in measured.items():
             runs.setdefault(name, []).append(rate)
         print(f"round {round_ + 1}: " + ", ".join(f"{name} {rate:,.0f}" for name, rate in measured.items()), flush=True)
@@ -212,6 +223,16 @@ def main() -> None:
         cells = ratios.get(name, {})
         shown = [f"{statistics.median(cells[key]):.0%}" if key in cells else "" for key in ("1t", "2x1t", "pool")]
         print(f"{name:<26} {statistics.median(rates):>10,.0f} {shown[0]:>28} {shown[1]:>21} {shown[2]:>20}")
+    print("per round, dataset / reference: " + "; ".join(
+        f"{name} {', '.join(f'{value:.0%}' for value in values)}"
+        for name, values in (("1 worker / 1-thread batch", ratios["dataset, 1 worker"]["1t"]),
+                             ("2 workers / 2 x 1-thread batch", ratios["dataset, 2 workers"]["2x1t"]))
+    ))  # fmt: skip
+    print(
+        "after start-up (the shard files after the first one, over the time from the first to the last): "
+        f"1 worker {statistics.median(steady['1 worker']):.0%} of the 1-thread batch, 2 workers "
+        f"{statistics.median(steady['2 workers']):.0%} of 2 x 1-thread batch"
+    )
     stages = shard_stages(spec)
     plan, arrays, parquet = (stages[name] for name in ("batch API", "shard arrays", "Parquet file"))
     measured = f"median of {stages['measured']:.0f}"
