@@ -9,7 +9,7 @@ from scipy.spatial.transform import Rotation
 
 from mvreach.arms.base import Arm
 from mvreach.arms.human import HumanArm
-from mvreach.arms.ik import LimitViolations, limit_violations, require_within_limits, solve_ik
+from mvreach.arms.ik import LimitViolations, leaves_limits, limit_violations, require_within_limits, solve_ik
 from mvreach.arms.planar import PlanarArm
 from mvreach.arms.urdf import UrdfArm
 
@@ -141,6 +141,32 @@ def test_limit_violations_of_one_path() -> None:
     assert tolerant.joint_names == ("joint1",)
     np.testing.assert_array_equal(tolerant.first_sample, [5, -1, -1])
     np.testing.assert_allclose(tolerant.above, [0.2, 0.0, 0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("tolerance", [0.0, 1e-9, 0.15])
+@pytest.mark.parametrize("dtype", [np.float64, np.float32])
+def test_leaves_limits_is_the_any_of_limit_violations(tolerance: float, dtype: type) -> None:
+    """The one-pass check agrees with the full report exactly, also for samples one ulp either side of a limit
+    plus or minus the tolerance, NaN samples and an unlimited joint."""
+    arm = PlanarArm([0.3, 0.3, 0.2], limits=[[-1.0, 1.0], [0.0, 2.0], [-np.inf, np.inf]])
+    lower, upper = arm.limits[:2, 0], arm.limits[:2, 1]
+    edges = np.concatenate([lower - tolerance, upper + tolerance])
+    close = np.concatenate([edges, np.nextafter(edges, np.inf), np.nextafter(edges, -np.inf), [np.nan, 0.5]])
+    rng = np.random.default_rng(7)
+    outcomes = set()
+    for _ in range(400):
+        paths = rng.uniform(-0.9, 0.9, (3, 6, 3)) + [0.0, 1.0, 0.0]
+        picks = rng.random(paths.shape) < 0.1
+        paths[picks] = rng.choice(close, picks.sum())
+        paths[..., 2] = rng.choice([-1e9, 0.0, 1e9, np.nan], paths.shape[:2])
+        paths = paths.astype(dtype)
+        expected = limit_violations(arm, np.nan_to_num(paths, nan=0.5), tolerance).any
+        assert leaves_limits(arm, np.where(np.isnan(paths), 0.5, paths), tolerance) is expected
+        assert leaves_limits(arm, paths, tolerance) is expected  # NaN counts nowhere
+        one_path = limit_violations(arm, np.nan_to_num(paths[0], nan=0.5), tolerance).any
+        assert leaves_limits(arm, paths[0], tolerance) is one_path
+        outcomes.add(expected)
+    assert outcomes == {False, True}
 
 
 def test_limit_violations_of_a_batch() -> None:

@@ -347,8 +347,10 @@ def _check_arm_postures(arm: Any, start: FloatArray, goal: FloatArray) -> None:
 
 
 def _warn_limit_violations(arm: Any, q: FloatArray) -> None:
-    from mvreach.arms.ik import limit_violations
+    from mvreach.arms.ik import leaves_limits, limit_violations
 
+    if not leaves_limits(arm, q, tolerance=1e-9):  # the usual case, in one pass: no report to build
+        return
     report = limit_violations(arm, q, tolerance=1e-9)
     if report.any:
         worst = np.max(report.overshoot.reshape(-1, q.shape[-1]), axis=0)
