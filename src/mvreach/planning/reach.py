@@ -349,18 +349,18 @@ def _check_arm_postures(arm: Any, start: FloatArray, goal: FloatArray) -> None:
 def _warn_limit_violations(arm: Any, q: FloatArray) -> None:
     from mvreach.arms.ik import leaves_limits, limit_violations
 
-    if not leaves_limits(arm, q, tolerance=1e-9):  # the usual case, in one pass: no report to build
+    tolerance = 1e-9  # [rad]: rounding, not a violation
+    if not leaves_limits(arm, q, tolerance):  # the usual case, in one pass: no report to build
         return
-    report = limit_violations(arm, q, tolerance=1e-9)
-    if report.any:
-        worst = np.max(report.overshoot.reshape(-1, q.shape[-1]), axis=0)
-        details = ", ".join(f"{name} by {worst[arm.joint_names.index(name)]:.3g} rad" for name in report.joint_names)
-        warnings.warn(
-            f"the motion leaves the joint limits on the way: {details}. The law knows no limits; the motion is "
-            "returned as planned (try a longer duration, other sigma or an intermediate goal)",
-            JointLimitWarning,
-            stacklevel=3,
-        )
+    report = limit_violations(arm, q, tolerance)  # some joint leaves (leaves_limits is report.any, exactly)
+    worst = np.max(report.overshoot.reshape(-1, q.shape[-1]), axis=0)
+    details = ", ".join(f"{name} by {worst[arm.joint_names.index(name)]:.3g} rad" for name in report.joint_names)
+    warnings.warn(
+        f"the motion leaves the joint limits on the way: {details}. The law knows no limits; the motion is "
+        "returned as planned (try a longer duration, other sigma or an intermediate goal)",
+        JointLimitWarning,
+        stacklevel=3,
+    )
 
 
 def _auto_sigma(sigma: str, arm: object | None, start: FloatArray, goal: FloatArray) -> FloatArray:
