@@ -16,9 +16,11 @@ from __future__ import annotations
 import csv
 import io
 import json
+import os
+import stat
 from fractions import Fraction
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -293,6 +295,37 @@ def _trajectory_options(fmt: str, effort: Any, stamp: Any, frame_id: Any) -> Non
         raise ValueError(f"{names}: only the formats {formats} write a header and torques, not {fmt!r}")
 
 
+def _is_regular(handle: IO[bytes]) -> bool:
+    """True if ``handle`` is open on a regular file, whose positions :mod:`zipfile` may seek back to."""
+    return stat.S_ISREG(os.fstat(handle.fileno()).st_mode)
+
+
+class _ForwardOnly(io.RawIOBase):
+    """A file that can only be written forwards: :mod:`zipfile` then streams each member with a data descriptor
+    and never seeks or asks the position (``tell`` and ``seek`` raise :class:`io.UnsupportedOperation`).
+
+    A character device such as ``/dev/null`` claims to seek but always reports position 0, and a zip archive
+    written to it the usual way computes a negative central-directory size (``struct.error``); a FIFO or pipe
+    cannot seek at all.
+    """
+
+    def __init__(self, handle: IO[bytes]) -> None:
+        super().__init__()
+        self._handle = handle
+
+    def writable(self) -> bool:
+        """True."""
+        return True
+
+    def write(self, data: Any) -> int:
+        """Write ``data`` (bytes-like) to the underlying file; return the number of bytes written."""
+        return self._handle.write(data)
+
+    def flush(self) -> None:
+        """Flush the underlying file."""
+        self._handle.flush()
+
+
 def write_motion(
     motion: Motion,
     path: str | Path,
@@ -331,7 +364,7 @@ def write_motion(
             arrays["hand"] = motion.hand
         arrays["joint_names"] = np.array(joint_names_of(motion))
         with target.open("wb") as handle:  # a file object: numpy appends no ".npz" to the name
-            np.savez(handle, **arrays)  # type: ignore[arg-type]
+            np.savez(handle if _is_regular(handle) else _ForwardOnly(handle), **arrays)  # type: ignore[arg-type]
     else:
         text = motion_text(motion, fmt, effort=effort, stamp=stamp, frame_id=frame_id)
         with target.open("w", newline="") as handle:

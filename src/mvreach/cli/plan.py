@@ -11,7 +11,7 @@ from typing import Any
 import click
 import numpy as np
 
-from mvreach.cli.errors import library_errors
+from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import (
     FiniteFloat,
     bounded,
@@ -199,7 +199,10 @@ def plan_command(
     if output is None:
         click.echo(motion_text(motion, fmt), nl=fmt != "csv")
     else:
-        written = write_motion(motion, output, fmt)
+        try:
+            written = write_motion(motion, output, fmt)
+        except OSError as error:  # e.g. /dev/full, a full disk: name the option, not only the errno
+            raise CommandError(f"--output {output}: cannot write {fmt}: {error.strerror or error}") from error
         click.echo(f"wrote {written} ({fmt}, {motion.t.shape[0]} samples, {motion.n_joints} joints)", err=True)
     if plot is not None:
         figure = plot_motion(motion, title=f"mvreach plan: {motion.duration:g} s + {motion.settle:g} s settling")
