@@ -2,8 +2,8 @@
 
 :class:`Browser` starts Chromium headless with the network disabled (no background networking, and every
 request that is not ``file:``, ``data:`` or ``blob:`` is failed by the protocol's request interception and
-recorded in :attr:`Browser.blocked`), opens one page, evaluates JavaScript, sends mouse events and takes
-screenshots. WebGL runs on SwiftShader (software), as on machines without a GPU.
+recorded in :attr:`Browser.blocked`), opens one page, evaluates and polls JavaScript (:meth:`Browser.wait_for`),
+sends mouse events and takes screenshots. WebGL runs on SwiftShader (software), as on machines without a GPU.
 """
 
 from __future__ import annotations
@@ -29,6 +29,9 @@ FLAGS = (
     "--disable-default-apps", "--disable-extensions", "--mute-audio", "--remote-debugging-port=0",
     "--remote-allow-origins=*",
 )  # fmt: skip
+#: Deadline [s] for the browser to start, answer one DevTools command, or make a polled condition hold:
+#: generous, for a 2-core machine busy with other work (software WebGL then draws about one frame a second).
+DEADLINE = 300.0
 
 
 def chromium_path() -> str | None:
@@ -50,11 +53,11 @@ class Browser:
             [executable, *FLAGS, f"--user-data-dir={self.profile}", f"--window-size={width},{height}", "about:blank"],
             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
         )  # fmt: skip
-        address = self._devtools_address(time.monotonic() + 30.0)
+        address = self._devtools_address(time.monotonic() + DEADLINE)
         port = re.search(r":(\d+)/", address).group(1)  # type: ignore[union-attr]
         pages = self._json(f"http://127.0.0.1:{port}/json/list")
         page = next(entry for entry in pages if entry["type"] == "page")
-        self.socket = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=30, suppress_origin=True)
+        self.socket = websocket.create_connection(page["webSocketDebuggerUrl"], timeout=DEADLINE, suppress_origin=True)
         self._ids = itertools.count(1)
         self.blocked: list[str] = []
         self.requested: list[str] = []
@@ -77,7 +80,7 @@ class Browser:
     def _json(url: str) -> Any:
         import urllib.request
 
-        with urllib.request.urlopen(url, timeout=10) as response:  # the browser's own endpoint on 127.0.0.1
+        with urllib.request.urlopen(url, timeout=DEADLINE) as response:  # the browser's own endpoint on 127.0.0.1
             return json.loads(response.read())
 
     def _handle(self, message: dict[str, Any]) -> None:
@@ -108,13 +111,6 @@ class Browser:
                 return message.get("result", {})
             self._handle(message)
 
-    def pump(self, seconds: float) -> None:
-        """Handle events for ``seconds`` (the page keeps rendering meanwhile)."""
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            self.call("Runtime.evaluate", expression="1")
-            time.sleep(0.05)
-
     def open(self, path: Path) -> None:
         self.call("Page.navigate", url=path.resolve().as_uri())
 
@@ -123,15 +119,19 @@ class Browser:
         result = self.call("Runtime.evaluate", expression=expression, returnByValue=True, awaitPromise=True)
         return result.get("result", {}).get("value")
 
-    def wait_for(self, expression: str, timeout: float = 30.0) -> Any:
-        """Poll a JavaScript expression until it is truthy; its value."""
+    def wait_for(self, expression: str, timeout: float = DEADLINE, report: str = "null") -> Any:
+        """Poll a JavaScript expression until it is truthy; its value.
+
+        ``timeout`` [s] is a deadline, not a wait: the poll returns as soon as the expression holds. On
+        timeout the error shows the last value of the JavaScript expression ``report``.
+        """
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             value = self.evaluate(expression)
             if value:
                 return value
             time.sleep(0.1)
-        raise TimeoutError(f"timed out waiting for {expression}")
+        raise TimeoutError(f"{expression} did not hold within {timeout:.0f} s; {report} = {self.evaluate(report)}")
 
     def click(self, x: float, y: float) -> None:
         """A left click at page coordinates (x, y) [CSS px]."""

@@ -3,7 +3,9 @@
 Needs Debian's ``chromium`` (installed by the project's test set-up) and websocket-client; skipped without
 them. The page is opened from a file; request interception fails every request that is not file:, data: or
 blob: (none may be made). The slider is moved with real mouse clicks on viser's playback bar (which pauses
-playback at the time clicked).
+playback at the time clicked). Nothing waits a fixed time: the page reports how far it has drawn on
+``window.mvreachView`` (mvreach.viewer.render_signal), and each screenshot waits, with a generous deadline, for
+the scene to be drawn and at rest after the click.
 """
 
 from __future__ import annotations
@@ -38,6 +40,22 @@ MIN_ARM_SHARE = 0.007
 #: 0.25 % with the arms' meshes hidden: the cursor, labels and trails).
 MIN_CHANGED_SHARE = 0.015
 SLIDER = "document.querySelector('.mantine-Slider-root')"
+#: Frames the renderer draws at rest (no scene message pending, the same draw calls) before a screenshot.
+STEADY_FRAMES = 8
+SIGNAL = "window.mvreachView"
+
+
+def _frames(browser: Browser) -> int:
+    """Frames the page's renderer has drawn so far."""
+    return int(browser.evaluate(f"{SIGNAL} ? {SIGNAL}.frames : 0"))
+
+
+def _wait_until_drawn_at_rest(browser: Browser, after: int) -> None:
+    """Wait until the scene changed after renderer frame ``after`` and then stayed at rest for STEADY_FRAMES."""
+    browser.wait_for(
+        f"(s => s !== undefined && s.steadySince > {after} && s.frames - s.steadySince >= {STEADY_FRAMES})({SIGNAL})",
+        report=f"JSON.stringify({SIGNAL})",
+    )
 
 
 def _scene(image: np.ndarray, canvas: list[float]) -> np.ndarray:
@@ -50,8 +68,9 @@ def _click_slider(browser: Browser, fraction: float) -> float:
     left, top, width, height = browser.evaluate(
         f"(() => {{const r = {SLIDER}.getBoundingClientRect(); return [r.left, r.top, r.width, r.height];}})()"
     )
+    before = _frames(browser)
     browser.click(left + fraction * width, top + height / 2.0)
-    browser.pump(3.0)  # nodes fade in after the player's scene reset
+    _wait_until_drawn_at_rest(browser, before)
     return float(browser.evaluate("document.querySelector('.mantine-NumberInput-input').value"))
 
 
@@ -67,7 +86,7 @@ def test_exported_panda_is_drawn_offline_and_the_slider_moves_it(tmp_path):
             "(() => {const r = document.querySelector('canvas').getBoundingClientRect();"
             " return [r.left, r.top, r.width, r.height];})()"
         )
-        browser.pump(2.0)
+        browser.wait_for(f"{SIGNAL} !== undefined && {SIGNAL}.frames >= {STEADY_FRAMES}")  # the player has drawn
         early = _click_slider(browser, 0.02)
         before = _scene(browser.screenshot(shots / "viewer_early.png"), canvas)
         late = _click_slider(browser, 0.6)

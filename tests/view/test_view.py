@@ -112,6 +112,7 @@ def test_html_is_one_file_that_names_no_network_address(tmp_path):
     path = view([motion, minimum_jerk_joint(PANDA_START, PANDA_GOAL, motion.t)], arm, html=tmp_path / "p.html")
     text = path.read_text()
     assert "__VISER_EMBED_DATA__" in text
+    assert "window.mvreachView = state" in text  # the rendered-state signal, inline (test_browser.py polls it)
     addresses = set(re.findall(r"(?:https?:)?//[a-z0-9.-]+\.[a-z]{2,}[^\s\"')]*", text))
     assert {address for address in addresses if "w3.org" not in address} == set()  # only XML namespaces
 

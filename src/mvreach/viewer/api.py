@@ -12,6 +12,7 @@ from typing import Any
 
 from mvreach._extras import require
 from mvreach.viewer.parts import arm_parts
+from mvreach.viewer.render_signal import add_render_signal
 from mvreach.viewer.scene import Stage, build_stage
 from mvreach.viewer.tracks import frame_times, make_tracks
 
@@ -120,7 +121,8 @@ def write_html(viser: Any, parts: Any, tracks: Any, times: Any, path: Path, hold
     """Record the scene frame by frame (one frame per entry of ``times``) and write it as one HTML file.
 
     A viser server is needed to build the scene: it listens on an ephemeral port of 127.0.0.1 while the
-    scene is recorded and is stopped before returning.
+    scene is recorded and is stopped before returning. The page reports how far it has drawn on
+    ``window.mvreachView`` (:mod:`mvreach.viewer.render_signal`).
     """
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints its address and "Server stopped"
         server = viser.ViserServer(host=LOCAL_HOST, port=0, verbose=False)
@@ -131,7 +133,7 @@ def write_html(viser: Any, parts: Any, tracks: Any, times: Any, path: Path, hold
                 serializer.insert_sleep(float(times[k] - times[k - 1]))
                 stage.show(k, grow_trail=True)
             serializer.insert_sleep(max(float(hold), 1e-3))
-            text = serializer.as_html()
+            text = add_render_signal(serializer.as_html())
         finally:
             server.stop()
     path.write_text(text, encoding="utf-8")
