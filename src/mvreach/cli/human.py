@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from mvreach.cli.errors import library_errors
+from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import check_output_file, check_output_folder, one_number
 
 
@@ -117,7 +117,7 @@ def fit_preset_command(
     from tqdm import tqdm
 
     from mvreach.human.dataset import open_dataset
-    from mvreach.human.fit import BOUNDS, DEFAULT_EVALUATIONS
+    from mvreach.human.fit import BOUNDS, DEFAULT_EVALUATIONS, NoRunnablePreset, fixed_parameters
     from mvreach.human.fit import fit_preset as run_fit
 
     held: dict[str, float] = {}
@@ -129,6 +129,11 @@ def fit_preset_command(
             known = ", ".join(BOUNDS)
             raise click.BadParameter(f"unknown parameter {name.strip()!r}, known: {known}", param_hint="--fix")
         held[name.strip()] = one_number(value, "--fix")
+    try:  # the preset's rules, before any work
+        fixed_parameters(held)
+    except (ValueError, TypeError) as error:
+        given = " ".join(fixed)
+        raise click.BadParameter(f"{given}: {str(error).removeprefix('fixed: ')}", param_hint="--fix") from None
     check_output_file(out_path, "--out")
     dataset = open_dataset(data_dir)
     available = sorted({trial.participant for trial in dataset.trials})
@@ -152,7 +157,11 @@ def fit_preset_command(
     command += f" --participants {','.join(chosen)}" if participants is not None else ""
     command += f" --evaluations {evaluations}" if evaluations is not None else ""
     command += "".join(f" --fix {item}" for item in fixed)
-    result = run_fit(trials, evaluations or DEFAULT_EVALUATIONS, fixed=held, progress=not quiet, command=command)
+    try:
+        result = run_fit(trials, evaluations or DEFAULT_EVALUATIONS, fixed=held, progress=not quiet, command=command)
+    except NoRunnablePreset as error:  # its own words: reach's advice may name options this command lacks
+        given = " ".join(f"--fix {item}" for item in fixed)
+        raise CommandError(f"{given}{': ' if given else ''}{error.explanation()}; {out_path} was not written") from None
     preset = result.preset
     if skipped:
         preset = replace(preset, provenance={**preset.provenance, "skipped": skipped})

@@ -46,6 +46,7 @@ import numpy as np
 from mvreach._checks import FloatArray, count
 from mvreach._provenance import utc_now
 from mvreach.arms.human import HumanArm
+from mvreach.core.motion import Motion
 from mvreach.human.baselines import minimum_jerk_joint
 from mvreach.human.dataset import RECORDED_LIMITS, Trial
 from mvreach.human.measures import GRID_SIZE, peak_time, refined_peak_time, resample, rigid_transform
@@ -75,6 +76,8 @@ DEFAULT_EVALUATIONS = 500
 DEFAULT_SCREEN = 32
 #: Measures charged to a trial whose motion cannot be computed (joint RMSE deg, R^2, peak error, hand mm).
 _FAILED = (90.0, -1.0, 1.0, 500.0)
+#: What :func:`mvreach.reach` raises for settings it cannot run (a preset evaluation then fails its trials).
+_REFUSALS = (ValueError, FloatingPointError, ZeroDivisionError)
 #: Smallest error statistics a ratio is taken against (joint deg, 1 - R^2, peak error, hand mm): a perfect
 #: baseline (synthetic data) would otherwise divide by zero.
 _FLOORS = np.array([0.01, 1e-4, 0.005, 0.1])
@@ -193,26 +196,46 @@ def preset_motions(preset: Preset, targets: Sequence[TrialTarget]) -> dict[int, 
     column = np.empty(7, dtype=np.int64)
     for g, joints in enumerate(groups.values()):
         column[list(joints)] = g
-    sigma = np.array([getattr(preset, f"{name}_sigma") for name in groups])
     by_length: dict[tuple[int, float], list[int]] = {}
     for k, target in enumerate(targets):
         by_length.setdefault((target.trial.q.shape[0], target.trial.rate), []).append(k)
     motions: dict[int, tuple[FloatArray, FloatArray]] = {}
     for (_, rate), members in by_length.items():
-        total = targets[members[0]].trial.recorded_time
-        duration = (1.0 - preset.settle_fraction) * total
-        arguments: dict[str, Any] = {"sigma": sigma, "weights": preset.weights(len(groups)), "lag": preset.lag}
         try:
-            unit = reach(
-                np.ones(len(groups)), np.zeros(len(groups)), duration, settle=total - duration, rate=rate, **arguments
-            )
-        except (ValueError, FloatingPointError, ZeroDivisionError):
+            unit = unit_motion(preset, targets[members[0]].trial.recorded_time, rate)
+        except _REFUSALS:
             continue
         shape = unit.q[:, column]  # (N, 7): 1 at the start, 0 at the goal
         for k in members:
             q = targets[k].trial.q
             motions[k] = (unit.t, q[-1] + (q[0] - q[-1]) * shape)
     return motions
+
+
+def unit_motion(preset: Preset, total: float, rate: float) -> Motion:
+    """The motion (N, G) of one unit-amplitude joint (1 -> 0) per sigma group of ``preset`` (G = 3, in the order
+    of :attr:`Preset.group_sigma`) with its weights, lag and settling share, over a recorded time ``total`` [s]
+    sampled at ``rate`` [Hz] (:func:`preset_motions`); raises what :func:`mvreach.reach` raises for them."""
+    sigma = np.array(list(preset.group_sigma.values()))
+    duration = (1.0 - preset.settle_fraction) * total
+    groups = sigma.shape[0]
+    return reach(
+        np.ones(groups), np.zeros(groups), duration, settle=total - duration, rate=rate, sigma=sigma,
+        weights=preset.weights(groups), lag=preset.lag,
+    )  # fmt: skip
+
+
+def refusal(preset: Preset, targets: Sequence[TrialTarget]) -> str:
+    """Why :func:`measure_preset` fails ``preset`` on the first of ``targets``: what :func:`mvreach.reach` says
+    (its rule and the accepted range), or that the measures are not finite."""
+    trial = targets[0].trial
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            unit_motion(preset, trial.recorded_time, trial.rate)
+    except _REFUSALS as error:
+        return f"mvreach.reach refuses it on trial {targets[0].name}: {error}"
+    return f"its measures on trial {targets[0].name} are not finite"
 
 
 def measure_preset(preset: Preset, targets: Sequence[TrialTarget]) -> tuple[FloatArray, np.ndarray]:
@@ -347,6 +370,53 @@ def _to_scalar(name: str, value: float) -> float:
     return math.log(value / (1.0 - value)) if name == "settle_fraction" else math.log(value)
 
 
+def fixed_parameters(fixed: Mapping[str, float] | None, start: Preset = DEFAULT_START) -> dict[str, float]:
+    """The parameters a fit holds (:func:`fit_preset`'s ``fixed``), checked before any work with the rules of
+    :class:`~mvreach.planning.preset.Preset` (each field's range, finite weights) on ``start`` with them.
+
+    ``lag`` 0 also holds ``acceleration_factor`` at 1 (no acceleration weights without a lag) unless given.
+    Raises ``ValueError`` (``TypeError`` for a non-number) starting ``fixed:``, naming the parameter, the value
+    and the accepted range. Rules of :func:`mvreach.reach` that depend on the other parameters (a lag against
+    sigma, a duration long enough to land) are met or not during the fit: one whose evaluations all fail
+    raises :class:`NoRunnablePreset`.
+    """
+    held = dict(fixed or {})
+    unknown = sorted(set(held) - set(BOUNDS))
+    if unknown:
+        raise ValueError(f"fixed: unknown parameter {unknown[0]!r} (known: {', '.join(BOUNDS)})")
+    if held.get("lag", None) == 0.0:
+        held.setdefault("acceleration_factor", 1.0)  # no acceleration weights without a lag
+    try:
+        replace(start, **held, provenance={})
+    except (ValueError, TypeError) as error:
+        raise type(error)(f"fixed: {error}") from None
+    return held
+
+
+class NoRunnablePreset(ValueError):
+    """A fit none of whose presets runs on any trial: :func:`mvreach.reach` refuses them all (or their measures
+    are not finite), so nothing can be fitted.
+
+    Attributes: ``fixed`` (the held parameters as given), ``reason`` (:func:`refusal` at the last preset
+    tried), ``evaluations`` (tried) and ``n_trials``.
+    """
+
+    def __init__(self, fixed: Mapping[str, float], reason: str, evaluations: int, n_trials: int) -> None:
+        self.fixed, self.reason, self.evaluations, self.n_trials = dict(fixed), reason, evaluations, n_trials
+        super().__init__(f"{'fixed' if self.fixed else 'trials'}: {self.explanation()}")
+
+    def explanation(self) -> str:
+        """The message without the argument it names: what was held, tried and refused, and the search ranges."""
+        held = f" with {', '.join(f'{name} {value!r}' for name, value in self.fixed.items())}" if self.fixed else ""
+        ranges = "; ".join(f"{name} in [{BOUNDS[name][0]:g}, {BOUNDS[name][1]:g}]" for name in self.fixed)
+        zero_lag = " (and lag 0 may be held)" if "lag" in self.fixed else ""
+        searched = f". The fit searches {ranges}{zero_lag}" if ranges else ""
+        return (
+            f"no preset{held} runs on any of the {self.n_trials} trials in {self.evaluations} evaluations; "
+            f"{self.reason}; nothing was fitted{searched}"
+        )
+
+
 def fit_preset(
     trials: Sequence[Trial] | Sequence[TrialTarget],
     max_evaluations: int = DEFAULT_EVALUATIONS,
@@ -383,6 +453,12 @@ def fit_preset(
     Returns
     -------
     FitResult
+
+    Raises
+    ------
+    ValueError
+        Bad ``fixed`` values (:func:`fixed_parameters`), before any work; :class:`NoRunnablePreset` if no
+        preset runs on any trial at the start and the screen (before the local search), or at the end.
     """
     from tqdm import tqdm
 
@@ -393,22 +469,18 @@ def fit_preset(
     screen = min(count("screen", screen), max_evaluations // 2)
     if len(trials) == 0:
         raise ValueError("trials must hold at least one trial")
+    held = fixed_parameters(fixed, start)
     targets = [t if isinstance(t, TrialTarget) else prepare_target(t) for t in trials]
-    held = dict(fixed or {})
-    unknown = sorted(set(held) - set(BOUNDS))
-    if unknown:
-        raise ValueError(f"fixed: unknown parameter {unknown[0]!r} (known: {', '.join(BOUNDS)})")
-    if held.get("lag", None) == 0.0:
-        held.setdefault("acceleration_factor", 1.0)  # no acceleration weights without a lag
     base = replace(start, **held, provenance={})
     names = [name for name in BOUNDS if name not in held]
     reference = np.array([target.reference for target in targets])
     bar = tqdm(total=max_evaluations, desc="fit-preset", unit="eval", disable=not progress, leave=False)
-    best: dict[str, Any] = {"value": math.inf, "vector": None, "count": 0}
+    best: dict[str, Any] = {"value": math.inf, "vector": None, "count": 0, "ran": False}
     history: list[float] = []
 
     def score(vector: FloatArray) -> float:
         values, failed = measure_preset(_to_preset(vector, names, base), targets)
+        best["ran"] = best["ran"] or not failed.all()
         value = objective.terms(values, failed, reference)["value"]
         best["count"] += 1
         if value < best["value"]:
@@ -424,6 +496,9 @@ def fit_preset(
 
         for point in _screen_points(names, screen) if screen else []:
             score(point)
+        if not best["ran"]:  # not one trial ran at the start or the screen: say why before searching on
+            bar.close()
+            raise NoRunnablePreset(dict(fixed or {}), refusal(base, targets), best["count"], len(targets))
         for share, scale in ((0.7, 0.4), (1.0, 0.15)):  # a wide simplex, then a restart from the best point
             remaining = int(round(share * max_evaluations)) - best["count"]
             if remaining < len(names) + 2:
@@ -435,6 +510,8 @@ def fit_preset(
     bar.close()
     fitted = _to_preset(best["vector"], names, base)
     values, failed = measure_preset(fitted, targets)
+    if failed.all():
+        raise NoRunnablePreset(dict(fixed or {}), refusal(fitted, targets), best["count"], len(targets))
     terms = objective.terms(values, failed, reference)
     provenance = {
         "participants": sorted({target.participant for target in targets}),

@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import MIN_SETTLE_RATIO, FloatArray, count, file_path, real_scalar
+from mvreach.core.weights import check_weights
 
 #: Joint groups that share a sigma, in order.
 GROUPS: tuple[str, ...] = ("shoulder", "elbow", "distal")
@@ -118,6 +119,14 @@ class Preset:
                 f"abrupt to compute: see mvreach._checks.MIN_SETTLE_RATIO), got {fraction!r}"
             )
         object.__setattr__(self, "settle_fraction", fraction)
+        if self.lag > 0.0:  # the acceleration weights must pass the rule reach applies to every weight
+            try:
+                check_weights(self.weights(1), 1, lag=np.array([self.lag]))
+            except ValueError as error:
+                raise ValueError(
+                    "acceleration_factor x velocity_weight x lag^2 (the acceleration weights of D) must be finite, got "
+                    f"{self.acceleration_factor!r} x {self.velocity_weight!r} x {self.lag!r}^2 ({error})"
+                ) from None
         if not isinstance(self.provenance, Mapping):
             raise TypeError(f"provenance must be a dict, got {type(self.provenance).__name__}")
         object.__setattr__(self, "provenance", dict(self.provenance))
@@ -190,7 +199,7 @@ class Preset:
         n_joints = count("n_joints", n_joints, minimum=1)
         parts = [np.ones(n_joints), np.full(n_joints, self.velocity_weight)]
         if self.lag > 0.0:
-            parts.append(np.full(n_joints, self.acceleration_factor * self.velocity_weight * self.lag**2))
+            parts.append(np.full(n_joints, self.acceleration_factor * self.velocity_weight * self.lag * self.lag))
         return np.concatenate(parts)
 
     def reach_arguments(
