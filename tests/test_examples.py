@@ -1,4 +1,5 @@
-"""The README's Python examples and every script in examples/ run as documented and print what they claim.
+"""The Python examples of the README and the docs pages, and every script in examples/, run as documented (without
+warnings) and print what they claim.
 
 Each script asserts its own claims (a failed ``assert`` fails the test); the test also reads the printed
 numbers back and checks them, so a script that printed something else than it checked would fail too.
@@ -6,9 +7,11 @@ numbers back and checks them, so a script that printed something else than it ch
 
 from __future__ import annotations
 
+import contextlib
 import re
 import runpy
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -19,12 +22,61 @@ EXAMPLES = ROOT / "examples"
 NUMBER = r"[-+]?\d+(?:\.\d*)?(?:e[-+]?\d+)?"
 
 
+def python_blocks(page: Path) -> list[str]:
+    return re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.S)
+
+
+@contextlib.contextmanager
+def warnings_are_errors():
+    """An example that warns is a bad example: any warning but a third-party deprecation fails the test."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.filterwarnings("default", category=DeprecationWarning)
+        warnings.filterwarnings("default", category=PendingDeprecationWarning)
+        yield
+
+
 def test_readme_python_example_runs():
-    text = (ROOT / "README.md").read_text()
-    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    blocks = python_blocks(ROOT / "README.md")
     assert blocks, "README has no python example"
     for block in blocks:
-        exec(compile(block, "README.md", "exec"), {"__name__": "__main__"})  # as a script run on its own
+        with warnings_are_errors():
+            exec(compile(block, "README.md", "exec"), {"__name__": "__main__"})  # as a script run on its own
+
+
+# The Python blocks of each docs page, run in order in one namespace (a page builds on its earlier blocks), with
+# the modules its examples need; blocks that read what a shell command on the page wrote are not run.
+DOC_PAGES = {
+    "getting_started.md": [],
+    "users/robotics.md": ["pinocchio", "example_robot_data"],
+    "users/research.md": [],
+    "users/datasets.md": ["dask.distributed", "pyarrow", "pandas"],
+}
+NOT_RUN = {
+    ("users/datasets.md", 'frame = mr.dataset.open("motions")'): "reads the dataset `mvreach dataset` wrote above",
+}
+
+
+@pytest.mark.parametrize("name", sorted(DOC_PAGES))
+def test_docs_python_examples_run_without_warnings(name, tmp_path, monkeypatch):
+    for module in DOC_PAGES[name]:
+        pytest.importorskip(module)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    blocks = python_blocks(ROOT / "docs" / name)
+    assert blocks, f"docs/{name} has no python example"
+    namespace = {"__name__": "__main__"}
+    for block in blocks:
+        if any(page == name and line in block for page, line in NOT_RUN):
+            continue
+        with warnings_are_errors():
+            exec(compile(block, f"docs/{name}", "exec"), namespace)
+
+
+def test_every_not_run_block_is_still_there():
+    for page, line in NOT_RUN:
+        blocks = python_blocks(ROOT / "docs" / page)
+        assert any(line in block for block in blocks), f"NOT_RUN: {line!r} is no longer in docs/{page}"
 
 
 def run_example(name: str, out: Path, monkeypatch, capsys) -> str:
