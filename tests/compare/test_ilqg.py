@@ -163,17 +163,20 @@ def test_noise_raises_endpoint_variance() -> None:
 
 
 def test_runtime_per_reach_is_reported(capsys: pytest.CaptureFixture[str]) -> None:
+    """The bound is on this process's CPU time, which other work on a busy machine does not stretch (the wall
+    time, printed, does stretch)."""
     model = IlqgModel()
-    times = []
+    times, cpu_times = [], []
     for movement in MOVEMENTS[:3]:
         for _ in range(3):
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), time.process_time()
             model.plan(movement)
             times.append(time.perf_counter() - start)
+            cpu_times.append(time.process_time() - cpu_start)
     median = float(np.median(times))
     with capsys.disabled():
         print(f"\niLQG runtime per reach (median of {len(times)}): {1e3 * median:.1f} ms")
-    assert median < 5.0
+    assert float(np.median(cpu_times)) < 5.0
 
 
 def test_rejects_non_two_link_arm() -> None:

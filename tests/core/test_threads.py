@@ -8,6 +8,9 @@ import pytest
 
 from mvreach.core import threads
 
+#: Deadline [s] for a thread to start: generous, for a busy machine (the poll returns as soon as it has).
+DEADLINE = 300.0
+
 
 def recording_kernel() -> tuple[list[tuple[int, int, str]], object]:
     calls: list[tuple[int, int, str]] = []
@@ -50,19 +53,24 @@ def test_serial_keeps_all_work_on_the_calling_thread_and_nests() -> None:
 
 @pytest.mark.usefixtures("two_threads")
 def test_serial_is_per_thread() -> None:
-    """A thread inside serial() does not make another thread's work serial."""
+    """A thread inside serial() does not make another thread's work serial.
+
+    The holder stays inside serial() until the work is done, however long that takes (no timed waits, which a
+    busy machine could outlast and so let the test pass without a thread inside serial())."""
     calls, kernel = recording_kernel()
     inside, done = threading.Event(), threading.Event()
 
     def hold() -> None:
         with threads.serial():
             inside.set()
-            done.wait(10)
+            done.wait()
 
     holder = threading.Thread(target=hold)
     holder.start()
-    inside.wait(10)
-    threads.share_out(kernel, 100, True)
-    done.set()
-    holder.join()
+    try:
+        assert inside.wait(DEADLINE), f"the holder thread did not enter serial() within {DEADLINE:.0f} s"
+        threads.share_out(kernel, 100, True)
+    finally:
+        done.set()
+        holder.join()
     assert len(calls) == 2 * threads._CHUNKS_PER_THREAD

@@ -169,14 +169,20 @@ def test_substeps_are_the_fine_run_stored_at_the_requested_rate():
 # --- simulate(): input checks and bounded time and memory -----------------------------------------------------------
 
 
-def test_extreme_horizon_is_refused_at_once():
+def test_extreme_horizon_is_refused_at_once(monkeypatch):
     """t_f / sigma = 1e5 needs 4e6 stable Euler-Maruyama steps: a clear error, before the gains are solved.
-    Old behaviour: 1000 unstable steps, NaN returned."""
-    started = time.perf_counter()
+    Old behaviour: 1000 unstable steps, NaN returned. Timed in this process's CPU time, which other work on the
+    machine does not stretch."""
+
+    def solve_gains(*args, **kwargs):
+        raise AssertionError("simulate solved the gains before refusing the horizon")
+
+    monkeypatch.setattr(noise_module, "solve_gains", solve_gains)
+    started = time.process_time()
     with pytest.raises(ValueError, match=r"MAX_STEPS.*dt = 0\.001 s.*sigma = \[1\.e-05\]") as caught:
         mr.simulate([0.0], [1.0], 1.0, 1e-5, n_samples=10, seed=0)
     assert "endpoint_moments" in str(caught.value)
-    assert time.perf_counter() - started < 5.0  # milliseconds; generous for a loaded machine
+    assert time.process_time() - started < 5.0  # milliseconds of CPU; generous
 
 
 def test_tiny_output_step_is_refused():

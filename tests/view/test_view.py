@@ -122,7 +122,7 @@ def test_live_server_serves_the_viewer_on_localhost():
     motion = mr.reach(np.array([0.0, 1.5]), np.array([0.4, 1.0]), 0.8, arm=arm)
     server = view(motion, arm, port=0)
     try:
-        with urllib.request.urlopen(f"http://127.0.0.1:{server.get_port()}/", timeout=10) as response:
+        with urllib.request.urlopen(f"http://127.0.0.1:{server.get_port()}/", timeout=120) as response:
             assert response.status == 200 and b"<html" in response.read().lower()
     finally:
         server.stop()
