@@ -20,12 +20,25 @@ report: $(BIN)/.installed
 
 # Debian's chromium, for the viewer's browser test (tests/view/test_browser.py: headless, network disabled);
 # installed once, through apt, when the machine lets us (root or passwordless sudo); else that test skips.
+# `make test SKIP_CHROMIUM=1` installs nothing, and the browser test skips (it reads SKIP_CHROMIUM as well).
+SKIP_CHROMIUM ?=
+export SKIP_CHROMIUM
+CHROMIUM_NOTE = make test: installing Debian's chromium with apt-get, for the viewer's browser test \
+(skip it with: make test SKIP_CHROMIUM=1)
+ifeq ($(filter-out 0,$(SKIP_CHROMIUM)),)
 $(VENV)/.chromium: | $(BIN)/.installed
 	@command -v chromium >/dev/null || { \
-		if [ "$$(id -u)" = 0 ]; then apt-get update -qq && apt-get install -y -qq --no-install-recommends chromium; \
-		elif sudo -n true 2>/dev/null; then sudo apt-get update -qq && sudo apt-get install -y -qq --no-install-recommends chromium; \
+		if [ "$$(id -u)" = 0 ]; then echo "$(CHROMIUM_NOTE)"; \
+			apt-get update -qq && apt-get install -y -qq --no-install-recommends chromium; \
+		elif sudo -n true 2>/dev/null; then echo "$(CHROMIUM_NOTE)"; \
+			sudo apt-get update -qq && sudo apt-get install -y -qq --no-install-recommends chromium; \
 		else echo "chromium not installed (needs root): the viewer's browser test will be skipped"; fi; }
 	touch $@
+else
+.PHONY: $(VENV)/.chromium
+$(VENV)/.chromium:
+	@echo "SKIP_CHROMIUM=$(SKIP_CHROMIUM): chromium is not installed by make; the viewer's browser test is skipped"
+endif
 
 test: $(BIN)/.installed $(VENV)/.chromium
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q

@@ -1,11 +1,12 @@
 """The exported HTML in headless Chromium with the network disabled: the arm is drawn, the slider moves it.
 
 Needs Debian's ``chromium`` (installed by the project's test set-up) and websocket-client; skipped without
-them. The page is opened from a file; request interception fails every request that is not file:, data: or
-blob: (none may be made). The slider is moved with real mouse clicks on viser's playback bar (which pauses
-playback at the time clicked). Nothing waits a fixed time: the page reports how far it has drawn on
-``window.mvreachView`` (mvreach.viewer.render_signal), and each screenshot waits, with a generous deadline, for
-the scene to be drawn and at rest after the click.
+them, and with ``SKIP_CHROMIUM=1`` in the environment (``make test SKIP_CHROMIUM=1``). The page is opened from
+a file; request interception fails every request that is not file:, data: or blob: (none may be made). The
+slider is moved with real mouse clicks on viser's playback bar (which pauses playback at the time clicked).
+Nothing waits a fixed time: the page reports how far it has drawn on ``window.mvreachView``
+(mvreach.viewer.render_signal), and each screenshot waits, with a generous deadline, for the scene to be drawn
+and at rest after the click.
 """
 
 from __future__ import annotations
@@ -27,7 +28,12 @@ from mvreach.arms import load_arm  # noqa: E402
 from mvreach.human.baselines import minimum_jerk_joint  # noqa: E402
 from mvreach.viewer import view  # noqa: E402
 
-pytestmark = pytest.mark.skipif(chromium_path() is None, reason="needs Debian's chromium (apt-get install chromium)")
+#: ``make test SKIP_CHROMIUM=1`` (the Makefile exports it) installs no chromium and skips this test.
+SKIP_CHROMIUM = os.environ.get("SKIP_CHROMIUM", "") not in ("", "0")
+pytestmark = [
+    pytest.mark.skipif(SKIP_CHROMIUM, reason="SKIP_CHROMIUM is set (make test SKIP_CHROMIUM=1): browser test skipped"),
+    pytest.mark.skipif(chromium_path() is None, reason="needs Debian's chromium (apt-get install chromium)"),
+]
 
 START = np.array([0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8])
 GOAL = np.array([0.6, 0.2, 0.0, -1.2, 0.0, 1.8, 0.8])
