@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from mvreach.core.settle import minimum_jerk, minimum_jerk_kernel, settle_order, settle_state, settle_travel
+from mvreach.core.settle import (
+    minimum_jerk,
+    minimum_jerk_kernel,
+    settle_order,
+    settle_peaks,
+    settle_state,
+    settle_travel,
+)
 
 
 @pytest.mark.parametrize("v0,a0", [(1.0, -2.0), (0.5, 3.0), (1.0, -30.0), (0.0, 1.0), (-0.7, 4.0)])
@@ -61,3 +68,33 @@ def test_minimum_jerk_is_the_rest_to_rest_quintic():
     for point in (0.0, 0.3, 0.5, 0.91, 1.0):
         assert minimum_jerk(point) == pytest.approx(tuple(v[0] for v in minimum_jerk(np.array([point]))), abs=0)
         assert minimum_jerk_kernel(point) == minimum_jerk(point)
+
+
+def test_settle_peaks_are_the_largest_values_of_the_documented_blend():
+    """settle_peaks against the blend qd = (v0 (1 + c x) + a0 T x)(1 - x)^c (module docstring) on 20,001 points,
+    its acceleration and jerk by central differences of that velocity (step 1e-4): equal to the sampled peaks up
+    to the grid's miss of a smooth peak and the differences' error, both below 1e-6 c^2 relative (seeded random
+    states, hard braking with large c included)."""
+    rng = np.random.default_rng(23)
+    x = np.linspace(0.0, 1.0, 20_001)
+    for _ in range(40):
+        v0 = float(rng.choice([0.0, 1.0, -1.0])) * rng.uniform(0.1, 2.0)
+        a0 = rng.normal() * float(rng.choice([0.1, 1.0, 10.0, 100.0]))
+        settle = rng.uniform(0.01, 1.0)
+        c = 2.0 if v0 == 0.0 else max(2.0, 1.0 - a0 * settle / v0)
+
+        def velocity(y, v0=v0, a0=a0, settle=settle, c=c):
+            return (v0 * (1.0 + c * y) + a0 * settle * y) * np.clip(1.0 - y, 0.0, None) ** c
+
+        h = 1e-4  # before x = 0 the formula continues smoothly (the blend's own one-sided values at t_f)
+        y = x[x <= 1.0 - h]
+        acceleration = (velocity(y + h) - velocity(y - h)) / (2.0 * h * settle)
+        jerk = (velocity(y + h) - 2.0 * velocity(y) + velocity(y - h)) / (h * h * settle**2)
+        # at x = 1: at rest, no acceleration, jerk (v0 + S x)'' (1 - x)^c = 2 (v0 + S) / T^2 for c = 2, else 0
+        jerk_end = 2.0 * (3.0 * v0 + a0 * settle) / settle**2 if c == 2.0 else 0.0
+        peaks = settle_peaks(v0, a0, settle)
+        sampled = np.array(
+            [np.abs(velocity(x)).max(), np.abs(acceleration).max(), max(np.abs(jerk).max(), abs(jerk_end))]
+        )
+        assert np.all(peaks >= sampled * (1.0 - 1e-6 * c * c))
+        assert np.all(peaks <= sampled * (1.0 + 1e-6 * c * c))

@@ -8,6 +8,7 @@ raises ValueError naming the joint, the limit, the value reached and the shortes
 
 from __future__ import annotations
 
+import math
 import re
 
 import numpy as np
@@ -16,7 +17,7 @@ from hypothesis import HealthCheck, Phase, assume, given, settings
 from hypothesis import strategies as st
 
 import mvreach as mr
-from mvreach.planning.limits import RELATIVE_TOLERANCE, check_rate_limits, peak_rates
+from mvreach.planning.limits import KINDS, RELATIVE_TOLERANCE, check_rate_limits, peak_rates
 
 N = 7
 
@@ -181,3 +182,45 @@ def test_random_urdf_arms_limits_default_to_the_urdf_and_hold(seed):
         mr.reach(
             start, goal, 0.99 * motion.duration, sigma=0.2, lag=lag, arm=arm, settle=0.375 * 0.99 * motion.duration
         )
+
+
+def _fine_peaks(motion, start, goal, **settings):
+    """Reference peaks (3, n) of the continuous motion: the same motion (its t_f and settling time, no limits)
+    sampled at 200 kHz or more, on a grid through t_f. Its samples are the motion's exact values (checked against
+    a tight solve_ivp of the closed loop in test_reach.py); between them it misses a peak by at most about
+    (h / sigma)^2 / 8 < 1e-7, so it can only under-state one."""
+    rate = math.ceil(2e5 * motion.duration) / motion.duration
+    fine = mr.reach(start, goal, motion.duration, settle=motion.settle, rate=rate, **settings)
+    return peak_rates(fine.qd, fine.qdd, fine.qddd)
+
+
+#: Limits hold in continuous time to this relative excess: the check grid's parabolic refinement is third order
+#: in its spacing (under 1e-9 against a 200 kHz reference on random problems), the integration accurate to 1e-9.
+CONTINUOUS_TOLERANCE = 1e-6
+
+#: Issue 23, fuzzing finding 1: duration=None met the limits at its few samples only (true peak in brackets).
+BETWEEN_SAMPLES = {
+    "acceleration, 10 Hz (1.99x)": (
+        [0.0], [0.7668], {"sigma": 1.491}, 10.0, {"max_acceleration": 144.2}, "acceleration",
+    ),
+    "velocity, 2 samples at rest (1.6x)": ([0.0098], [0.0], {}, 100.0, {"max_velocity": 1.0}, "velocity"),
+    "jerk step at t_f, 1.4e-8 s after a 200 Hz sample (1.012x)": (
+        [0.0], [1.2647], {"sigma": 0.7878, "lag": 0.185}, 200.0, {"max_jerk": 466.86}, "jerk",
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", list(BETWEEN_SAMPLES))
+def test_limits_hold_between_the_samples_at_any_rate(name):
+    start, goal, settings, rate, limit, kind = BETWEEN_SAMPLES[name]
+    motion = mr.reach(start, goal, None, rate=rate, **settings, **limit)
+    value = next(iter(limit.values()))
+    peak = _fine_peaks(motion, start, goal, **settings)[KINDS.index(kind), 0]
+    assert peak <= value * (1.0 + CONTINUOUS_TOLERANCE)
+    assert peak >= value * (1.0 - 1e-3)  # and still the shortest: the limit is reached
+    # independent of the output rate: the same motion at 1 kHz and 10 kHz
+    for other in (1000.0, 1e4):
+        assert mr.reach(start, goal, None, rate=other, **settings, **limit).duration == pytest.approx(motion.duration)
+    # a given duration that breaks the limit between samples only is refused
+    with pytest.raises(ValueError, match=f"above its {kind} limit"):
+        mr.reach(start, goal, 0.999 * motion.duration, settle=motion.settle, rate=rate, **settings, **limit)

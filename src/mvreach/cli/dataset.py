@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 
 from mvreach.cli.errors import CommandError, library_errors
+from mvreach.cli.preflight import Need, check_extras
 
 __all__ = ["dataset_command"]
 
@@ -55,9 +56,11 @@ def dataset_command(
         raise click.UsageError("give SPEC (or --template for an example)")
     if out is None:
         raise click.UsageError("give --out DIR")
+    check_extras(Need("dataset", "mvreach dataset"))
     try:
         dataset.check_out(out)
         checked = dataset.load_spec(spec)
+        check_extras(Need("dataset", 'format = "zarr"', ("zarr",)) if checked.format == "zarr" else None)
         result = dataset.generate(checked, out, scheduler=scheduler, workers=workers, progress=progress)
     except dataset.SpecError as error:
         field, _, rest = str(error).partition(": ")

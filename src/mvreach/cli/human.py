@@ -8,6 +8,7 @@ import click
 
 from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import check_output_file, check_output_folder, one_number
+from mvreach.cli.preflight import Need, check_extras, optional_extra, ue_adl_need
 
 
 @click.command("validate-human")
@@ -59,6 +60,8 @@ def validate_human_command(
     minimum-jerk baselines, mvreach_human (the preset), mvreach_human_cv (the preset fitted on other
     participants) and mvreach_calibrated.
     """
+    check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
+    figures = not no_figures and optional_extra(Need("plot", "the PNG figures"))
     import json
 
     from mvreach.human.results import DEFAULT_PRESET_FOLDS
@@ -74,7 +77,7 @@ def validate_human_command(
         progress=not quiet,
         sigma=sigma_value,
         calibrated=not no_calibrate,
-        figures=not no_figures,
+        figures=figures,
         limit=limit,
         preset=None if preset.strip().lower() == "none" else preset,
         preset_folds=DEFAULT_PRESET_FOLDS if preset_folds is None else preset_folds,
@@ -112,6 +115,7 @@ def fit_preset_command(
     jerk on the same trials (mvreach.human.fit). The file records its provenance (participants, this command,
     package version, objective, date). Use it with `mvreach validate-human DIR --preset FILE`.
     """
+    check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
     from dataclasses import replace
 
     from tqdm import tqdm

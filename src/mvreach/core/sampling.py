@@ -270,14 +270,28 @@ def _prepare(
     start: FloatArray, duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(P0, C0, sample times) of a batch, after the checks of :func:`check_p0` and :func:`check_output_size`."""
-    n_joints = start.shape[1]
+    p0, c0 = dimensionless_weights(sigma, weights)
+    check_p0(p0, sigma, weights)
+    check_output_size(duration + settle, rate, start.shape[0], start.shape[1])
+    return p0, c0, sample_times(duration, settle, rate)
+
+
+def dimensionless_weights(sigma: FloatArray, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """(P0, C0) = (sigma^2 a / b, c / (a sigma^4)), (B, n), from sigma (B, n) and ``diag(D)`` (B, 2n | 3n); C0 is
+    0 without acceleration weights."""
+    n_joints = sigma.shape[1]
     p0 = sigma**2 * weights[:, :n_joints] / weights[:, n_joints : 2 * n_joints]
     c0 = p0 * 0.0
     if weights.shape[1] == 3 * n_joints:
         c0 = weights[:, 2 * n_joints :] / (weights[:, :n_joints] * sigma**4)
-    check_p0(p0, sigma, weights)
-    check_output_size(duration + settle, rate, start.shape[0], n_joints)
-    return p0, c0, sample_times(duration, settle, rate)
+    return p0, c0
+
+
+def accurate_step(sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> FloatArray:
+    """The accurate Runge-Kutta step [s] of every joint, (B, n): sigma times its dimensionless step
+    (:func:`mvreach.core.steady.integration_steps`), a time below which the motion has no detail."""
+    step: FloatArray = sigma * integration_steps(sigma, dimensionless_weights(sigma, weights)[0], lag)
+    return step
 
 
 def sample_motion(

@@ -105,6 +105,60 @@ def settle_jerk(v0: float, a0: float, settle: float, order: float, x: float) -> 
     return settle_sample(v0, a0, settle, order, x)[3]
 
 
+@nb.njit(cache=True)
+def _settle_peaks(velocity, acceleration, settle, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Kernel of :func:`settle_peaks` for flat (K,) arrays, into ``out`` (3, K)."""
+    for i in range(velocity.shape[0]):
+        v0, a0 = velocity[i], acceleration[i]
+        c = settle_order(v0, a0, settle)
+        alpha = a0 * settle
+        beta = (1.0 + c) * (c * v0 + alpha)  # (1 + c) x the slope of settle_sample
+        gamma = (c - 1.0) * alpha + beta
+        # the ends, then the zeros of dv/dx, da/dx and dj/dx: (1 - x)^(c - k) times a linear factor each
+        candidates = np.array([0.0, 1.0, 0.0, 0.0, 0.0])
+        count = 2
+        if beta != 0.0:
+            candidates[2] = alpha / beta
+            candidates[3] = gamma / (beta * c)
+            candidates[4] = ((c - 2.0) * gamma + beta * c) / (beta * c * (c - 1.0))
+            count = 5
+        out[0, i] = out[1, i] = out[2, i] = 0.0
+        for k in range(count):
+            x = candidates[k]
+            if not 0.0 <= x <= 1.0:
+                continue
+            _, v, a, j = settle_sample(v0, a0, settle, c, x)
+            out[0, i] = max(out[0, i], abs(v))
+            out[1, i] = max(out[1, i], abs(a))
+            out[2, i] = max(out[2, i], abs(j))
+    return out
+
+
+def settle_peaks(velocity: ArrayLike, acceleration: ArrayLike, settle: float) -> FloatArray:
+    """Largest |velocity|, |acceleration| and |jerk| over the whole settling phase (x in [0, 1]), exactly.
+
+    The blend's velocity is ``(v0 + S x) (1 - x)^c`` (:func:`settle_sample`), so its velocity, acceleration and
+    jerk each have one stationary point in (0, 1) at most, where a linear factor vanishes; the peaks are the
+    largest of the values there and at both ends. At x = 0 the jerk is the settling phase's own (it steps at t_f).
+
+    Parameters
+    ----------
+    velocity, acceleration : array_like, shape (...)
+        State v0 [rad/s], a0 [rad/s^2] at t_f, broadcast together.
+    settle : float
+        Settling time T_s [s] > 0.
+
+    Returns
+    -------
+    ndarray, shape (3, ...)
+        Peak |velocity| [rad/s], |acceleration| [rad/s^2] and |jerk| [rad/s^3] of each blend.
+    """
+    v0, a0 = np.broadcast_arrays(np.asarray(velocity, dtype=float), np.asarray(acceleration, dtype=float))
+    out = np.empty((3, v0.size))
+    _settle_peaks(np.ascontiguousarray(v0).ravel(), np.ascontiguousarray(a0).ravel(), float(settle), out)
+    return out.reshape(3, *v0.shape)
+
+
 @nb.njit(cache=True, inline="always")
 def settle_travel(v0: float, a0: float, settle: float, order: float) -> float:
     """Distance [rad] the joint travels during a settling phase of ``settle`` T_s [s]; 0 if T_s = 0."""

@@ -7,23 +7,32 @@ search of :func:`shortest_duration` therefore does not assume monotonicity: it w
 durations from a kinematic lower bound (5 % steps), refines the first feasible step on a 0.5 % grid, and
 bisects the last 0.5 % step down to a relative width of 1e-7. It returns the shortest feasible duration up to
 windows of feasibility narrower than the grid steps.
+
+Peaks are those of the continuous motion (:func:`continuous_peaks`), not of its samples: a motion at 10 Hz
+reached 1.99 times its acceleration limit between three samples, and the jerk steps at t_f, between two samples
+(issue 23). So the shortest duration does not depend on the output rate.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, positive_limits
+from mvreach.core.motion import Motion
+from mvreach.core.rollout import Rollout
+from mvreach.core.sampling import accurate_step
+from mvreach.core.settle import settle_peaks
 
 #: Names of the three limits, in the order of :attr:`RateLimits.values`.
 KINDS: tuple[str, ...] = ("velocity", "acceleration", "jerk")
 UNITS: dict[str, str] = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
-#: A limit counts as respected up to this relative excess (rounding of the sampled peaks).
+#: A limit counts as respected up to this relative excess (rounding of the peaks).
 RELATIVE_TOLERANCE = 1e-9
 #: Grid steps of the duration search (ratios) and the final bisection width (relative).
 _COARSE_STEP, _FINE_STEP, _BISECTION_WIDTH = 1.05, 1.005, 1e-7
@@ -85,6 +94,90 @@ def peak_rates(qd: FloatArray, qdd: FloatArray, qddd: FloatArray) -> FloatArray:
     """Largest |qd|, |qdd|, |qddd| of every joint over all samples (and the batch), shape (3, n)."""
     n = qd.shape[-1]
     return np.stack([np.abs(x.reshape(-1, n)).max(axis=0) for x in (qd, qdd, qddd)])
+
+
+def continuous_peaks(problem: Rollout, motion: Motion) -> FloatArray:
+    """Largest |qd|, |qdd|, |qddd| of every joint over the whole continuous ``motion`` (and the batch), (3, n).
+
+    Not only at its samples, whatever the rate. The movement phase [0, t_f] is read on an even grid through
+    t_f at most :data:`CHECK_SPACING` accurate Runge-Kutta steps apart (25 samples per sigma for the paper's
+    default weights) with at least :data:`_MIN_CHECK_INTERVALS` intervals: the motion's own samples when they
+    are such a grid (t_f a sample time), else the motion sampled again on one; each peak between two
+    grid samples is refined by the parabola through three (:func:`_refined_peaks`). The settling phase's peaks
+    are exact (:func:`mvreach.core.settle.settle_peaks`, from the state at t_f), the jerk's step at t_f included.
+    ``motion`` is ``problem.sample(motion.duration, motion.settle)``, (B, N, n).
+    """
+    t_f, settle = motion.duration, motion.settle
+    spacing = CHECK_SPACING * float(accurate_step(problem.sigma, problem.weights, problem.lag).min())
+    intervals = max(_MIN_CHECK_INTERVALS, math.ceil(t_f * problem.rate - 1e-9))
+    intervals = max(intervals, min(math.ceil(t_f / spacing - 1e-9), _MAX_CHECK_INTERVALS))
+    peaks = [peak_rates(motion.qd, motion.qdd, motion.qddd)]
+    at_t_f = round(t_f * problem.rate)
+    if (
+        at_t_f >= intervals
+        and abs(motion.t[min(at_t_f, motion.t.shape[0] - 1)] - t_f) <= 1e-12 * max(1.0, t_f)
+        and (at_t_f < motion.t.shape[0] - 1 or settle == 0.0)
+    ):  # t_f is one of the motion's own samples, and they are fine enough
+        own = slice(0, at_t_f + 1)
+        peaks.append(_phase_peaks(motion.qd[:, own], motion.qdd[:, own], motion.qddd[:, own], settle))
+        return np.asarray(np.max(peaks, axis=0), dtype=np.float64)
+    rows = max(1, _CHECK_VALUES // ((intervals + 1) * motion.n_joints))
+    for first in range(0, problem.start.shape[0], rows):
+        part = slice(first, first + rows)
+        # aimed at the goal itself (amplitude start - goal) at any t_f; rescaled to the motion's amplitude
+        check = replace(
+            problem, start=problem.start[part], goal=problem.goal[part], sigma=problem.sigma[part],
+            lag=problem.lag[part], weights=problem.weights[part], rate=intervals / t_f, land=False,
+            dtype=np.float64,
+        ).sample(t_f, 0.0)  # fmt: skip
+        reached = problem.start[part] - problem.goal[part]
+        aimed = problem.start[part] - motion.target[part]
+        scale = np.divide(aimed, reached, out=np.zeros_like(aimed), where=reached != 0.0)[:, None, :]
+        peaks.append(_phase_peaks(check.qd * scale, check.qdd * scale, check.qddd * scale, settle))
+    return np.asarray(np.max(peaks, axis=0), dtype=np.float64)
+
+
+def _phase_peaks(qd: FloatArray, qdd: FloatArray, qddd: FloatArray, settle: float) -> FloatArray:
+    """Peaks (3, n) of the movement phase sampled on an even grid through t_f (B, M, n each, the last sample at
+    t_f), refined between samples, and of the settling phase of ``settle`` [s] that follows it."""
+    peaks: FloatArray = np.stack([_refined_peaks(x) for x in (qd, qdd, qddd)]).max(axis=1)
+    if settle > 0.0:
+        peaks = np.maximum(peaks, settle_peaks(qd[:, -1], qdd[:, -1], settle).max(axis=1))
+    return peaks
+
+
+#: Spacing of the check grid of :func:`continuous_peaks`, in accurate Runge-Kutta steps
+#: (:func:`mvreach.core.sampling.accurate_step`).
+CHECK_SPACING = 4.0
+#: Fewest check-grid intervals over [0, t_f] (a t_f much shorter than sigma is still sampled finely).
+_MIN_CHECK_INTERVALS = 64
+#: Most check-grid intervals over [0, t_f] (more only at a finer rate of the motion itself): reached beyond
+#: t_f / sigma of about 10,000 with the default weights, where the motion is a steady exponential long before t_f.
+_MAX_CHECK_INTERVALS = 2**18
+#: Values per array of one check batch (the batch is checked in parts of at most this size: 16 MB each).
+_CHECK_VALUES = 2**21
+
+
+@nb.njit(cache=True)
+def _refined_peaks(values):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Largest |value| (B, n) of samples (B, M, n) on an even grid and of the parabolas through each three
+    neighbours whose top lies between the outer two (the peak between two samples, to third order in the
+    spacing)."""
+    batch, count, n = values.shape
+    out = np.zeros((batch, n))
+    for b in range(batch):
+        for j in range(n):
+            peak = 0.0
+            for k in range(count):
+                peak = max(peak, abs(float(values[b, k, j])))
+            for k in range(1, count - 1):  # in float64 for float32 samples too
+                left, middle = abs(float(values[b, k - 1, j])), abs(float(values[b, k, j]))
+                right = abs(float(values[b, k + 1, j]))
+                curvature, slope = 2.0 * middle - left - right, right - left
+                if curvature > 0.0 and abs(slope) <= 2.0 * curvature:
+                    peak = max(peak, middle + slope * slope / (8.0 * curvature))
+            out[b, j] = peak
+    return out
 
 
 def worst_excess(peaks: FloatArray, limits: RateLimits) -> tuple[float, int, int]:

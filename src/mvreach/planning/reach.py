@@ -40,9 +40,9 @@ from mvreach.planning.limits import (
     RELATIVE_TOLERANCE,
     RateLimits,
     check_rate_limits,
+    continuous_peaks,
     describe_break,
     duration_lower_bound,
-    peak_rates,
     shortest_duration,
     worst_excess,
 )
@@ -123,10 +123,11 @@ def reach(
         the lag and the settling time ``duration * f / (1 - f)`` for its settling share f. Arguments given
         explicitly (``sigma``, ``weights``, ``lag``, ``settle``) override the preset's.
     max_velocity, max_acceleration, max_jerk : float or array_like, shape (n,), optional
-        Limits [rad/s, rad/s^2, rad/s^3] > 0 (``inf`` for none) on every sample of the motion, settling phase
-        included. With ``arm``, a limit not given defaults to the arm's own (``arm.max_velocity`` etc., e.g.
-        the URDF's ``<limit velocity=...>``). A ``duration`` whose motion breaks a limit raises ``ValueError``
-        naming the joint, the limit, the value reached and the shortest duration that respects them all.
+        Limits [rad/s, rad/s^2, rad/s^3] > 0 (``inf`` for none) on the continuous motion, between its samples
+        and in the settling phase too, whatever the rate (:func:`mvreach.planning.limits.continuous_peaks`).
+        With ``arm``, a limit not given defaults to the arm's own (``arm.max_velocity`` etc., e.g. the URDF's
+        ``<limit velocity=...>``). A ``duration`` whose motion breaks a limit raises ``ValueError`` naming the
+        joint, the limit, the value reached and the shortest duration that respects them all.
         ``max_jerk`` needs ``lag > 0``: the paper's law steps its acceleration at t = 0. With
         ``duration=None`` and no ``settle`` given, the settling time keeps the paper's proportion 0.3 / 0.8 of t_f.
     dtype : {"float64", "float32"}
@@ -195,7 +196,10 @@ def reach(
         batch_motion = plan(t_f)
     else:
         amplitude = np.abs(problem.goal - problem.start).max(axis=0)
-        batch_motion = _plan_within_limits(plan, t_s, settle_per_second, t_f, limits, amplitude, problem.sigma, names)
+        planner = (plan, lambda motion: continuous_peaks(problem, motion))
+        batch_motion = _plan_within_limits(
+            planner, t_s, settle_per_second, t_f, limits, amplitude, problem.sigma, names
+        )
     if arm is not None:
         batch_motion = replace(batch_motion, hand=_hand_path(arm, batch_motion.q))
         _warn_limit_violations(arm, batch_motion.q)
@@ -203,7 +207,7 @@ def reach(
 
 
 def _plan_within_limits(
-    plan: Callable[[float], Motion],
+    planner: tuple[Callable[[float], Motion], Callable[[Motion], FloatArray]],
     settle: float,
     settle_per_second: float | None,
     duration: float | None,
@@ -213,14 +217,17 @@ def _plan_within_limits(
     joint_names: tuple[str, ...] | None,
 ) -> Motion:
     """The motion planned at ``duration``, checked against ``limits``; with ``duration`` None, at the
-    shortest duration that respects them (:func:`mvreach.planning.limits.shortest_duration`)."""
+    shortest duration that respects them (:func:`mvreach.planning.limits.shortest_duration`). ``planner`` is
+    (plan: movement time -> Motion, peaks: Motion -> its continuous peaks (3, n),
+    :func:`mvreach.planning.limits.continuous_peaks`): limits hold between the samples too."""
+    plan, peaks_of = planner
 
     def excess(movement_time: float) -> float:
         try:
             motion = plan(movement_time)
         except ValueError:  # too short to land
             return np.inf
-        return worst_excess(peak_rates(motion.qd, motion.qdd, motion.qddd), limits)[0]
+        return worst_excess(peaks_of(motion), limits)[0]
 
     def search() -> float:
         fixed_settle = settle if settle_per_second is None else 0.0
@@ -234,8 +241,7 @@ def _plan_within_limits(
         upper = MAX_DURATION_OVER_SIGMA * float(sigma.max())
         found = shortest_duration(excess, lower, max(upper, 2.0 * lower))
         if found is None:
-            at_upper = plan(max(upper, 2.0 * lower))
-            peaks = peak_rates(at_upper.qd, at_upper.qdd, at_upper.qddd)
+            peaks = peaks_of(plan(max(upper, 2.0 * lower)))
             raise ValueError(
                 f"no duration up to {max(upper, 2.0 * lower):.4g} s keeps every joint within its limits with these "
                 f"sigma, weights and lag: there {describe_break(peaks, limits, joint_names)}. The law's own time "
@@ -246,7 +252,7 @@ def _plan_within_limits(
     if duration is None:
         return plan(search())
     motion = plan(duration)
-    peaks = peak_rates(motion.qd, motion.qdd, motion.qddd)
+    peaks = peaks_of(motion)
     if worst_excess(peaks, limits)[0] > 1.0 + RELATIVE_TOLERANCE:
         raise ValueError(
             f"duration = {duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; the shortest "
