@@ -224,3 +224,26 @@ def test_limits_hold_between_the_samples_at_any_rate(name):
     # a given duration that breaks the limit between samples only is refused
     with pytest.raises(ValueError, match=f"above its {kind} limit"):
         mr.reach(start, goal, 0.999 * motion.duration, settle=motion.settle, rate=rate, **settings, **limit)
+
+
+#: Issue 23, fuzzing finding 2: with settle=0 the search started at the rest-to-rest bound 2 sqrt(A / a_max),
+#: which a motion that ends moving can beat: it returned 2.000 s at 0.71x the limit, while 1.6 s peaks at 0.96x.
+WITHOUT_SETTLING = {
+    "acceleration, the issue's case": ({"sigma": 1.0}, {"max_acceleration": 1.0}, "acceleration"),
+    "velocity": ({"sigma": 0.3}, {"max_velocity": 0.8}, "velocity"),
+    "jerk, with a lag": ({"sigma": 0.5, "lag": 0.1}, {"max_jerk": 20.0}, "jerk"),
+}
+
+
+@pytest.mark.parametrize("name", list(WITHOUT_SETTLING))
+def test_without_settling_the_duration_is_the_shortest(name):
+    """The returned duration keeps the limit (continuous peaks); 0.1 % shorter breaks it."""
+    settings, limit, kind = WITHOUT_SETTLING[name]
+    value, row = next(iter(limit.values())), KINDS.index(kind)
+    motion = mr.reach([0.0], [1.0], None, settle=0.0, **settings, **limit)
+    assert motion.settle == 0.0 and motion.t[-1] == motion.duration
+    assert _fine_peaks(motion, [0.0], [1.0], **settings)[row, 0] <= value * (1.0 + CONTINUOUS_TOLERANCE)
+    shorter = mr.reach([0.0], [1.0], 0.999 * motion.duration, settle=0.0, **settings)
+    assert _fine_peaks(shorter, [0.0], [1.0], **settings)[row, 0] > value
+    if name.startswith("acceleration"):
+        assert motion.duration < 1.6

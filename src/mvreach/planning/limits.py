@@ -189,13 +189,23 @@ def worst_excess(peaks: FloatArray, limits: RateLimits) -> tuple[float, int, int
 
 
 def duration_lower_bound(amplitude: FloatArray, limits: RateLimits, settle: float, settle_per_second: float) -> float:
-    """A movement time t_f [s] below which no rest-to-rest motion of the amplitudes (n,) [rad] over the whole
-    time ``t_f + settle + settle_per_second t_f`` can respect the limits: A / v_max, 2 sqrt(A / a_max) and
-    (32 A / j_max)^(1/3) bound the whole time (bang-bang velocity, acceleration and jerk)."""
+    """A movement time t_f [s] below which no motion of the amplitudes (n,) [rad] over the whole time
+    ``t_f + settle + settle_per_second t_f`` can respect the limits.
+
+    With a settling phase the motion is rest to rest: A / v_max, 2 sqrt(A / a_max) and (32 A / j_max)^(1/3)
+    bound the whole time (bang-bang velocity, acceleration and jerk). Without one (both 0) it starts at rest
+    (with zero acceleration where a jerk limit needs a lag) and ends at t_f still moving: A / v_max,
+    sqrt(2 A / a_max) and (6 A / j_max)^(1/3) (full acceleration, or full jerk, all the way)."""
     velocity, acceleration, jerk = limits.values
+    free_end = settle == 0.0 and settle_per_second == 0.0
+    acceleration_factor, jerk_factor = (2.0, 6.0) if free_end else (4.0, 32.0)
     with np.errstate(over="ignore", divide="ignore"):  # limits as small as 5e-324 give inf: refused by reach
         bounds = np.concatenate(
-            [amplitude / velocity, 2.0 * np.sqrt(amplitude / acceleration), np.cbrt(32.0 * amplitude / jerk)]
+            [
+                amplitude / velocity,
+                np.sqrt(acceleration_factor * amplitude / acceleration),
+                np.cbrt(jerk_factor * amplitude / jerk),
+            ]
         )
     total = float(np.max(bounds, initial=0.0))
     return max((total - settle) / (1.0 + settle_per_second), 0.01 * total, 1e-3)
