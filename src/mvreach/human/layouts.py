@@ -35,7 +35,7 @@ import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -191,6 +191,21 @@ def _cell_text(value: object) -> str:
     return "" if value is None else str(value)
 
 
+def _sheet_cells(path: Path, sheet: Any) -> list[list[str]]:
+    """The cells of a read-only openpyxl worksheet as text, rows first. Its XML is parsed only here, so a
+    malformed sheet, or one whose DTD declares entities that Python's XML parser refuses to expand, raises
+    ``ValueError`` naming the file and the sheet (not the parser's ``ParseError``, a ``SyntaxError``)."""
+    from xml.etree.ElementTree import ParseError
+
+    try:
+        return [[_cell_text(value) for value in row] for row in sheet.iter_rows(values_only=True)]
+    except ParseError as error:
+        raise ValueError(
+            f"{path}: sheet {sheet.title!r} cannot be read: its XML is malformed or uses a DTD / entities, which "
+            f"a workbook saved by Excel or LibreOffice does not ({error}); save it again from a spreadsheet program"
+        ) from None
+
+
 def read_participants_xlsx(path: str | Path, skipped: dict[str, str] | None = None) -> dict[str, Participant]:
     """Read the published participants sheet ADLinfo.xlsx -> ``{id: Participant}`` (needs openpyxl).
 
@@ -215,7 +230,7 @@ def read_participants_xlsx(path: str | Path, skipped: dict[str, str] | None = No
         raise ValueError(f"{path}: cannot be read as an Excel workbook ({type(error).__name__}: {error})") from error
     try:
         for sheet in book.worksheets:
-            table = [[_cell_text(value) for value in row] for row in sheet.iter_rows(values_only=True)]
+            table = _sheet_cells(path, sheet)
             top = next((k for k, row in enumerate(table[:10]) if "Participant" in [c.strip() for c in row]), None)
             if top is None:
                 continue
