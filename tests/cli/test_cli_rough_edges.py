@@ -129,7 +129,7 @@ def test_a_missing_extra_is_one_error_line_before_planning(tmp_path, monkeypatch
     result = run([*PLANAR, "-o", str(tmp_path / "m.csv"), "--plot", str(tmp_path / "m.png")])
     assert result.exit_code == 1
     assert result.stderr.strip().splitlines() == [
-        "error: plotting needs matplotlib, which is not installed: pip install 'mvreach[plot]'"
+        "error: --plot needs matplotlib, which is not installed: pip install 'mvreach[plot]'"
     ]
     assert not list(tmp_path.iterdir())
 

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from mvreach._checks import choice
+from mvreach._extras import MissingExtraError, missing_message, missing_module, require
 from mvreach.arms.human import HumanArm
 from mvreach.arms.urdf import UrdfArm
 
@@ -32,8 +33,11 @@ def robot_data_path(subpath: str) -> Path:
 
     Raises
     ------
+    MissingExtraError
+        If the file is not found and the ``example-robot-data`` package is not installed (``pip install
+        'mvreach[robots]'``).
     FileNotFoundError
-        If the package (``pip install 'mvreach[robots]'``) or the file is missing.
+        If the package is installed but holds no such file.
     """
     roots = []
     try:
@@ -49,10 +53,21 @@ def robot_data_path(subpath: str) -> Path:
         candidate = root / subpath
         if candidate.is_file():
             return candidate.resolve()
+    if missing_module(["example_robot_data"]) is not None:
+        purpose = f"the robot model {subpath!r}"
+        raise MissingExtraError(missing_message(purpose, "example_robot_data", "robots"), name="example_robot_data")
     raise FileNotFoundError(
         f"example-robot-data model {subpath!r} not found: the robot models are an optional extra, "
         "pip install 'mvreach[robots]'"
     )
+
+
+def _robot_arm(name: str, subpath: str, **options: Any) -> UrdfArm:
+    """The :class:`UrdfArm` of the example-robot-data model ``subpath``; ``MissingExtraError`` naming the
+    ``robots`` extra (which installs both the models and Pinocchio) if either is missing."""
+    path = robot_data_path(subpath)
+    require("pinocchio", "robots", f"the {name} arm")
+    return UrdfArm(path, **options)
 
 
 def load_panda(tip: str = "panda_hand_tcp") -> UrdfArm:
@@ -66,9 +81,7 @@ def load_panda(tip: str = "panda_hand_tcp") -> UrdfArm:
     tip : str
         Hand frame; default the tool centre point between the fingers.
     """
-    return UrdfArm(
-        robot_data_path("panda_description/urdf/panda.urdf"), tip=tip, shoulder_joints=(0, 1, 2), elbow_joint=3
-    )
+    return _robot_arm("Panda", "panda_description/urdf/panda.urdf", tip=tip, shoulder_joints=(0, 1, 2), elbow_joint=3)
 
 
 def load_ur5(tip: str = "tool0") -> UrdfArm:
@@ -76,7 +89,7 @@ def load_ur5(tip: str = "tool0") -> UrdfArm:
 
     It has two shoulder joints, so it declares no ``shoulder_joints`` for the 7-DOF sigma mapping.
     """
-    return UrdfArm(robot_data_path("ur_description/urdf/ur5_robot.urdf"), tip=tip)
+    return _robot_arm("UR5", "ur_description/urdf/ur5_robot.urdf", tip=tip)
 
 
 def load_human_right_arm(tip_offset: tuple[float, float, float] = HUMAN_URDF_FINGERTIP) -> UrdfArm:
@@ -92,11 +105,12 @@ def load_human_right_arm(tip_offset: tuple[float, float, float] = HUMAN_URDF_FIN
     tip_offset : tuple of 3 float
         Hand point in the ``right_hand`` frame [m]; default the fingertip, :data:`HUMAN_URDF_FINGERTIP`.
     """
-    return UrdfArm(
-        robot_data_path("human_description/robots/human.urdf"),
+    return _robot_arm(
+        "human_urdf",
+        "human_description/robots/human.urdf",
         tip="right_hand",
         base="right_clavicle",
-        tip_offset=tip_offset,  # type: ignore[arg-type]
+        tip_offset=tip_offset,
         shoulder_joints=(0, 1, 2),
         elbow_joint=3,
     )
@@ -107,6 +121,12 @@ def load_arm(name: str, **options: Any) -> HumanArm | UrdfArm:
 
     Keyword ``options`` go to :class:`HumanArm` or to the loader (:func:`load_panda`, :func:`load_ur5`,
     :func:`load_human_right_arm`).
+
+    Raises
+    ------
+    MissingExtraError
+        For ``"panda"``, ``"ur5"`` and ``"human_urdf"`` without the ``robots`` extra (its robot models or
+        Pinocchio missing): ``pip install 'mvreach[robots]'``.
     """
     name = choice("name", name, ARM_NAMES)
     if name == "human":

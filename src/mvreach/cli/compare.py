@@ -8,6 +8,7 @@ import click
 
 from mvreach.cli.errors import library_errors
 from mvreach.cli.options import check_output_folder
+from mvreach.cli.preflight import RUCKIG, Need, check_extras, optional_extra, ue_adl_need
 
 
 @click.command("compare")
@@ -35,8 +36,11 @@ def compare_command(out: Path, repeats: int, ue_adl: Path | None, quiet: bool) -
     Todorov & Li's eight centre-out reaches and the paper's planar layout; straightness, peak time, peak / mean
     speed, squared jerk, endpoint error and variance, runtime; the table names the measures where mvreach loses.
     """
+    check_extras(ue_adl_need(ue_adl))  # before the imports
+    figures = optional_extra(Need("plot", "the PNG figures"))
+    optional_extra(RUCKIG)
     from mvreach.compare.run import run_comparison
 
     check_output_folder(out, "--out")
-    result = run_comparison(out, repeats=repeats, progress=not quiet, ue_adl=ue_adl)
+    result = run_comparison(out, repeats=repeats, progress=not quiet, figures=figures, ue_adl=ue_adl)
     click.echo(f"wrote {', '.join(str(path) for path in result.files)}", err=True)

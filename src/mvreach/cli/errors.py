@@ -23,7 +23,7 @@ from typing import IO, Any
 
 import click
 
-from mvreach._extras import MissingExtraError
+from mvreach._extras import MissingExtraError, extra_for
 
 #: The option of each library parameter name, for every command (``arm`` is whichever option chose the arm).
 OPTION_NAMES: dict[str, str] = {
@@ -190,7 +190,12 @@ def library_errors(command: str | None = None) -> Callable[[Callable[..., Any]],
                 except ImportError as error:  # MissingExtraError (mvreach._extras or human.layouts) and kin
                     message = str(error) or type(error).__name__
                     if not isinstance(error, MissingExtraError) and "pip install" not in message:
-                        message += " (an optional dependency is missing: pip install 'mvreach[all]' installs all)"
+                        extra = extra_for(error.name)
+                        message += (
+                            f" (an optional dependency is missing: pip install 'mvreach[{extra}]')"
+                            if extra is not None
+                            else " (an optional dependency is missing: pip install 'mvreach[all]' installs all)"
+                        )
                     raise CommandError(message) from error
                 except (ValueError, TypeError) as error:
                     raise CommandError(option_message(str(error) or type(error).__name__, options)) from error

@@ -21,6 +21,7 @@ from mvreach.cli.options import (
     scalar_or_array,
     supports_auto_sigma,
 )
+from mvreach.cli.preflight import Need, arm_need, check_extras
 
 #: Samples per planned motion, ``(duration + settle) * rate + 1``, that ``mvreach plan`` accepts: 1000 s at
 #: 1 kHz; measured for 7 joints written as JSON: 3.0 GB peak memory, 66 s, a 336 MB file. More is refused
@@ -171,7 +172,6 @@ def plan_command(
     """
     from mvreach.export import format_for, motion_text, write_motion
 
-    arm = build_arm(lengths, arm_name, urdf, tip)
     if (goal is None) == (goal_hand is None):
         raise click.UsageError("give exactly one of --goal (joint angles) or --goal-hand (a hand position)")
     if output is None and fmt not in (None, *STDOUT_FORMATS):
@@ -183,12 +183,18 @@ def plan_command(
         fmt = (fmt or "json") if output is None else format_for(output, fmt)
     except ValueError as error:
         raise click.BadParameter(str(error).removeprefix("fmt: "), param_hint="--output / --format") from None
+    check_extras(
+        arm_need(arm_name, urdf),
+        Need("ros", "--format rosbag2") if fmt == "rosbag2" else None,
+        Need("plot", "--plot") if plot is not None else None,
+    )
+    arm = build_arm(lengths, arm_name, urdf, tip)
     if fmt == "rosbag2":
         check_new_bag(output)
     check_output_file(output, "--output")
     check_output_file(plot, "--plot")
     if plot is not None:
-        from mvreach.plotting.motion import plot_motion  # a missing 'plot' extra is named before any planning
+        from mvreach.plotting.motion import plot_motion
     options = {
         "--start": start, "--goal": goal, "--goal-hand": goal_hand, "--duration": duration, "--sigma": sigma,
         "--weights": weights, "--settle": settle, "--lag": lag, "--preset": preset, "--max-velocity": max_velocity,
@@ -211,14 +217,11 @@ def plan_command(
 
 
 def check_new_bag(path: Path | None) -> None:
-    """Refuse, before planning, a rosbag2 output that exists already, and name the ``ros`` extra if missing."""
-    from mvreach._extras import require
-
+    """Refuse, before planning, a rosbag2 output that exists already (the ``ros`` extra is checked before)."""
     if path is not None and (path.exists() or path.is_symlink()):
         raise click.BadParameter(
             f"{path} exists already; a rosbag2 bag is a new folder: remove it or name another", param_hint="--output"
         )
-    require("rosbags", "ros", "--format rosbag2")
 
 
 def plan_motion(options: dict[str, Any], arm: Any) -> Any:

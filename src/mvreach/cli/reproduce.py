@@ -8,6 +8,7 @@ import click
 
 from mvreach.cli.errors import library_errors
 from mvreach.cli.options import check_output_folder
+from mvreach.cli.preflight import RUCKIG, Need, check_extras, optional_extra
 from mvreach.cli.sigma_table import REFIT_SECONDS
 
 
@@ -33,6 +34,8 @@ def reproduce_command(out: Path, refit: bool, quiet: bool) -> None:
     Gain profiles (Fig. 1), the sigma table (Fig. 3), planar reaches (Figs. 6-8), Fitts' law (Figs. 9, 14b)
     and 7-DOF reaches (Figs. 12, 14a), each claim of the paper next to the number measured here.
     """
+    check_extras(Need("plot", "mvreach reproduce (the report's figures)"))  # before the imports
+    optional_extra(RUCKIG)
     from mvreach.experiments.reproduce import reproduce as run
 
     check_output_folder(out, "--out")

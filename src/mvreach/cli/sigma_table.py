@@ -8,6 +8,7 @@ import click
 
 from mvreach.cli.errors import library_errors
 from mvreach.cli.options import check_output_file
+from mvreach.cli.preflight import Need, check_extras
 
 #: Wall time [s] of one refit of the table: the median of three runs of ``time mvreach sigma-table -o t.json
 #: --quiet`` on the 2-core development machine (14.6, 21.9 and 30.7 s wall with other jobs running, 20 s of CPU
@@ -38,6 +39,7 @@ def sigma_table_command(output: Path, plot: Path | None, quiet: bool) -> None:
     t_f = 0.8 s, sigma in (0, 0.5], minimizing J = w1 J_traj + w2 J_vel. See mvreach.sigma.fit for the
     choices the paper leaves open. Takes about {seconds} s (measured on 2 cores).
     """
+    check_extras(Need("plot", "--plot") if plot is not None else None)  # before the imports
     from mvreach.sigma.fit import regenerate_table
 
     check_output_file(output, "--output")

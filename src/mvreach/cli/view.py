@@ -14,6 +14,7 @@ import click
 from mvreach.cli.errors import library_errors
 from mvreach.cli.options import build_arm, check_output_file
 from mvreach.cli.plan import check_motion, plan_command, plan_motion
+from mvreach.cli.preflight import Need, arm_need, check_extras
 
 #: The options of ``mvreach plan`` that ``mvreach view`` does not take (it writes no motion file).
 _NOT_SHARED = ("output", "fmt", "plot")
@@ -78,15 +79,13 @@ def view_command(
 
     if (html is None) == (not serve):
         raise click.UsageError("give one of --html FILE (write a file) or --serve (a live viewer)")
+    check_extras(Need("view", "mvreach view"), arm_need(arm_name, urdf))  # named before any planning
     arm = build_arm(lengths, arm_name, urdf, tip)
     if arm is None:
         raise click.UsageError("the viewer needs an arm: --arm NAME, --lengths L1,L2,... or --urdf FILE --tip FRAME")
     if (motion_options["goal"] is None) == (motion_options["goal_hand"] is None):
         raise click.UsageError("give exactly one of --goal (joint angles) or --goal-hand (a hand position)")
     check_output_file(html, "--html")
-    from mvreach._extras import require
-
-    require("viser", "view", "mvreach view")  # a missing extra is named before any planning
     options = {flag: motion_options[name] for flag, name in _MOTION_FLAGS.items()}
     motion = plan_motion(options, arm)
     check_motion(motion, options, arm)
