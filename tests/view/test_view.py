@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import types
 import urllib.request
 
 import numpy as np
@@ -104,6 +105,48 @@ def test_bad_motions_are_refused_naming_the_motion():
         make_tracks({"x": object()}, arm, parts)
     with pytest.raises(ValueError, match="fps must be"):
         view(motion, arm, html="out.html", fps=0.0)
+
+
+def _samples(t, q):
+    """A duck-typed motion: sample times t (N,) [s] and joint angles q (N, n) [rad]."""
+    return types.SimpleNamespace(t=t, q=q)
+
+
+PLANAR = PlanarArm([0.3, 0.3])
+PLANAR_MOTION = mr.reach(np.array([0.0, 1.5]), np.array([0.4, 1.0]), 0.8, arm=PLANAR)
+
+
+@pytest.mark.parametrize(
+    ("motions", "arm", "options", "error", "message"),
+    [
+        ({}, PLANAR, {}, ValueError, r"motions must hold at least one motion \(a Motion.*; got an empty mapping"),
+        ([], PLANAR, {}, ValueError, r"motions must hold at least one motion \(a Motion.*; got an empty list"),
+        ("mvreach", PLANAR, {}, TypeError, r"motions must be a Motion or anything with t and q.*got a string"),
+        (_samples(np.zeros(0), np.zeros((0, 2))), PLANAR, {}, ValueError, r"motion 'mvreach': t must not be empty"),
+        (_samples([0.0], [[0.0, 1.5]]), PLANAR, {}, ValueError, r"'mvreach': t must hold at least 2 sample times"),
+        (_samples([0.0, 0.1], "ab"), PLANAR, {}, TypeError, r"motion 'mvreach': q must be an array of numbers"),
+        (_samples([0.0, 1e300], [[0, 1.5], [0.1, 1.4]]), PLANAR, {}, ValueError, r"lasts 1e\+300 s.*MAX_FRAMES"),
+        (_samples([0.0, 1e-300], [[0, 1.5], [0.1, 1.4]]), PLANAR, {}, ValueError, r"the hand speed overflows"),
+        (PLANAR_MOTION, None, {}, TypeError, r"arm must be an Arm .*got None without n_joints, fk"),
+        (PLANAR_MOTION, "panda", {}, TypeError, r"arm must be an Arm .*got a string 'panda'"),
+        (PLANAR_MOTION, PLANAR, {"labels": "mine"}, TypeError, r"labels must be a sequence of str.*got str 'mine'"),
+        (PLANAR_MOTION, PLANAR, {"labels": 5}, TypeError, r"labels must be a sequence of str.*got int 5"),
+        (PLANAR_MOTION, PLANAR, {"fps": True}, TypeError, r"fps must be a real number, got a bool"),
+        (PLANAR_MOTION, PLANAR, {"fps": "30"}, TypeError, r"fps must be a real number, got a string '30'"),
+        (PLANAR_MOTION, PLANAR, {"hold": float("nan")}, ValueError, r"hold must be finite, got nan"),
+    ],
+)
+def test_empty_and_odd_inputs_are_refused_naming_the_argument(tmp_path, motions, arm, options, error, message):
+    """Fuzz finding 18: ``view({}, arm, html=...)`` said "max() arg is an empty sequence"."""
+    with pytest.raises(error, match=message):
+        view(motions, arm, html=tmp_path / "view.html", **options)
+    assert not (tmp_path / "view.html").exists()
+
+
+def test_a_folder_as_html_is_refused_before_the_work(tmp_path, monkeypatch):
+    monkeypatch.setattr("mvreach.viewer.api.make_tracks", lambda *args: pytest.fail("view started the work"))
+    with pytest.raises(ValueError, match=r"html must name a file to write, got the folder .*view\.html"):
+        view(PLANAR_MOTION, PLANAR, html=tmp_path)
 
 
 def test_html_is_one_file_that_names_no_network_address(tmp_path):

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import contextlib
 import io
-import math
 import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from mvreach._checks import file_path, has_attributes, real_scalar
 from mvreach._extras import require
 from mvreach.viewer.parts import arm_parts
 from mvreach.viewer.render_signal import add_render_signal
@@ -24,19 +24,22 @@ def _viser() -> Any:
     return require("viser", "view", "the 3-D viewer (mvreach.viewer)")
 
 
-def _check_options(fps: float, hold: float, html: object) -> Path | None:
-    if not (isinstance(fps, int | float) and math.isfinite(fps) and 1.0 <= fps <= 240.0):
+def _check_options(arm: object, fps: object, hold: object, html: object) -> tuple[float, float, Path | None]:
+    """The checked ``fps`` [1/s], ``hold`` [s] and HTML path (None for the live server); raise naming the option."""
+    has_attributes("arm", arm, ("n_joints", "fk"), "an Arm (PlanarArm, HumanArm, UrdfArm, mvreach.arms.load_arm(...))")
+    rate, seconds = real_scalar("fps", fps), real_scalar("hold", hold)  # TypeError for bools, strings, ...
+    if not 1.0 <= rate <= 240.0:
         raise ValueError(f"fps must be a number of frames per second in [1, 240], got {fps!r}")
-    if not (isinstance(hold, int | float) and math.isfinite(hold) and 0.0 <= hold <= 60.0):
+    if not 0.0 <= seconds <= 60.0:
         raise ValueError(f"hold must be a time [s] in [0, 60], got {hold!r}")
     if html is None:
-        return None
-    if not isinstance(html, str | os.PathLike):
-        raise TypeError(f"html must be a file path, got {type(html).__name__}")
-    path = Path(html)
+        return rate, seconds, None
+    path = file_path("html", html)
+    if path.is_dir():
+        raise ValueError(f"html must name a file to write, got the folder {path} (e.g. {path / 'view.html'})")
     if not path.parent.is_dir():
         raise ValueError(f"html: cannot write {path}: folder {path.parent} does not exist")
-    return path
+    return rate, seconds, path
 
 
 def view(
@@ -91,20 +94,21 @@ def view(
     mvreach.MissingExtraError
         If viser is not installed (``pip install 'mvreach[view]'``).
     ValueError, TypeError
-        For motions that do not fit the arm (see :func:`mvreach.viewer.tracks.make_tracks`) or bad options.
+        For no motions, motions that do not fit the arm (see :func:`mvreach.viewer.tracks.make_tracks`), more
+        than :data:`~mvreach.viewer.tracks.MAX_FRAMES` frames, an ``arm`` that is not an arm, or bad options.
     """
-    path = _check_options(fps, hold, html)
+    fps, hold, path = _check_options(arm, fps, hold, html)
     viser = _viser()
     parts = arm_parts(arm, detail)
     tracks = make_tracks(motions, arm, parts, labels)
-    times = frame_times(tracks, float(fps))
+    times = frame_times(tracks, fps)
     if path is not None:
         return write_html(viser, parts, tracks, times, path, hold)
     server = viser.ViserServer(host=host, port=port, verbose=False)
     stage = build_stage(server, parts, tracks, times)
     from mvreach.viewer.live import add_controls
 
-    add_controls(stage, float(fps))
+    add_controls(stage, fps)
     print(f"mvreach view: serving on http://{host}:{server.get_port()} (Ctrl-C stops it)", flush=True)
     if not block:
         return server
