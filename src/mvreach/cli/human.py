@@ -62,8 +62,7 @@ def validate_human_command(
     """
     check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
     figures = not no_figures and optional_extra(Need("plot", "the PNG figures"))
-    import json
-
+    from mvreach.human.report import summary_table
     from mvreach.human.results import DEFAULT_PRESET_FOLDS
     from mvreach.human.validate import run_validation
 
@@ -83,7 +82,7 @@ def validate_human_command(
         preset_folds=DEFAULT_PRESET_FOLDS if preset_folds is None else preset_folds,
         fit_evaluations=fit_evaluations,
     )
-    click.echo(json.dumps(summary["aggregate"], indent=1))
+    click.echo(summary_table(summary), nl=False)
     if summary["skipped"]:
         click.echo(f"skipped {len(summary['skipped'])} (see summary.json), first: {summary['skipped'][0]}", err=True)
     click.echo(f"wrote {out_dir / 'summary.json'} and {out_dir / 'report.md'}", err=True)

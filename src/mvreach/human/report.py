@@ -194,3 +194,31 @@ def format_report(summary: dict[str, Any]) -> str:
     if summary["skipped"]:
         lines += ["", "## Skipped", ""] + [f"- {note}" for note in summary["skipped"]]
     return "\n".join(lines) + "\n"
+
+
+def summary_table(summary: dict[str, Any], measures: Sequence[str] = HEADLINE_MEASURES) -> str:
+    """A short plain-text table of a :func:`~mvreach.human.validate.run_validation` summary: one row per model,
+    one column per measure (each against the recorded humans), the medians of ``summary["aggregate"]``.
+
+    Parameters
+    ----------
+    summary : dict
+        The summary (as written to summary.json).
+    measures : sequence of str
+        The measures, as named in summary.json; default :data:`~mvreach.human.results.HEADLINE_MEASURES`.
+
+    Returns
+    -------
+    str
+        A title line and the aligned table, each line ending in a newline.
+    """
+    agg = summary["aggregate"]
+    rows = [["model", *measures]]
+    rows += [[model, *(_number(agg[model][m]) if m in agg.get(model, {}) else "-" for m in measures)]
+             for model in summary["models"]]  # fmt: skip
+    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
+    lines = [f"medians over {summary['n_trials']} trials (all measures: summary.json, report.md):"]
+    for row in rows:
+        cells = [row[0].ljust(widths[0]), *(cell.rjust(width) for cell, width in zip(row[1:], widths[1:], strict=True))]
+        lines.append("  ".join(cells).rstrip())
+    return "\n".join(lines) + "\n"
