@@ -37,6 +37,7 @@ __all__ = [
     "TRAJECTORIES",
     "ShardArrays",
     "generate_shard",
+    "plan_motions",
     "shard_arrays",
     "shard_name",
     "tune_heap",
@@ -114,7 +115,7 @@ def _noise_paths(
     return times, joints, hands
 
 
-def _plan(spec: DatasetSpec, arm: Any, drawn: dict[str, Any]) -> list[tuple[np.ndarray, Any]]:
+def plan_motions(spec: DatasetSpec, arm: Any, drawn: dict[str, Any]) -> list[tuple[np.ndarray, Any]]:
     """(rows, batch Motion) per distinct duration: motions of one duration are planned as one batch."""
     from mvreach.planning.reach import reach
 
@@ -172,7 +173,7 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     arm = build_arm(spec.arm)
     drawn = draw_parameters(spec, arm, k)
     size = spec.shard_count(k)
-    planned = _plan(spec, arm, drawn)
+    planned = plan_motions(spec, arm, drawn)
     lengths = np.empty(size, dtype=np.int64)
     for rows, motion in planned:
         lengths[rows] = motion.t.shape[0]

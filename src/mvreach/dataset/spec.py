@@ -41,6 +41,8 @@ dotted name, e.g. ``motion.sigma``.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -51,7 +53,19 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 
-__all__ = ["TEMPLATE", "DatasetSpec", "Durations", "SpecError", "build_arm", "load_spec", "parse_spec"]
+__all__ = [
+    "MAX_DURATION_STEPS",
+    "MAX_SHARDS",
+    "TEMPLATE",
+    "DatasetSpec",
+    "Durations",
+    "SpecError",
+    "build_arm",
+    "file_digest",
+    "load_spec",
+    "parse_spec",
+    "preset_digest",
+]
 
 ARM_NAMES = ("human", "planar", "panda", "ur5", "human_urdf")
 FORMATS = ("parquet", "zarr")
@@ -62,6 +76,12 @@ DTYPES = ("float32", "float64")
 IK_PROBES = 8
 #: Draws of a new hand target before a motion is refused at generation.
 IK_DRAWS = 20
+#: Most shards a dataset may have: the five digits of the shard file names (``shard-00000`` ... ``shard-99999``).
+#: The shards' names, seeds and checksums are listed up front, so a bound keeps that listing small.
+MAX_SHARDS = 100_000
+#: Most grid points of a duration range with a ``step`` (motions of one duration are planned as one batch, so
+#: a finer grid only makes every motion a batch of its own).
+MAX_DURATION_STEPS = 1_000_000
 
 TEMPLATE = """\
 # mvreach dataset spec: mvreach dataset SPEC --out DIR
@@ -164,6 +184,10 @@ class DatasetSpec:
         Monte Carlo sample paths per motion (0: none).
     source : dict
         The spec as parsed from TOML (written into the manifest).
+    inputs : dict of str to str
+        sha256 of the content of the files the spec names, by field: ``arm.urdf`` (the file's bytes) and
+        ``motion.preset`` (the preset's fitted values, :func:`preset_digest`). The manifest keeps them, and a
+        rerun refuses to add shards to a dataset whose inputs have changed since.
     """
 
     seed: int
@@ -187,6 +211,7 @@ class DatasetSpec:
     dtype: str
     noise_samples: int
     source: Mapping[str, Any] = dataclasses.field(repr=False)
+    inputs: Mapping[str, str] = dataclasses.field(default_factory=dict, repr=False)
 
     @property
     def n_shards(self) -> int:
@@ -359,6 +384,12 @@ def _durations(motion: Mapping[str, Any]) -> Durations:
     if low > high:
         raise _fail("motion.durations.low", f"must be <= motion.durations.high, got {low} > {high}")
     step = None if "step" not in raw else _positive(raw["step"], "motion.durations.step")
+    if step is not None and (high - low) / step > MAX_DURATION_STEPS:
+        raise _fail(
+            "motion.durations.step",
+            f"{step!r} s makes {(high - low) / step:.3g} grid steps from {low:g} to {high:g} s, more than "
+            f"{MAX_DURATION_STEPS:,}: give a larger step, or no step for the continuous range",
+        )
     return Durations(low=low, high=high, step=step)
 
 
@@ -381,7 +412,23 @@ def _probe_hand_targets(arm: Any, spec: DatasetSpec) -> None:
         draw_hand_goal(arm, spec, start, rng, draws=1)
 
 
-def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
+def file_digest(path: Path) -> str:
+    """Hex sha256 of a file's bytes."""
+    digest = hashlib.sha256()
+    with path.open("rb") as file:
+        for block in iter(lambda: file.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def preset_digest(preset: Any) -> str:
+    """Hex sha256 of a preset's fitted values (its provenance left out): the same for the same values, whether
+    shipped or read from a file."""
+    values = {item.name: getattr(preset, item.name) for item in dataclasses.fields(preset) if item.name != "provenance"}
+    return hashlib.sha256(json.dumps(values, sort_keys=True, default=str).encode()).hexdigest()
+
+
+def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bool = True) -> DatasetSpec:
     """Check a spec parsed from TOML and return it as a :class:`DatasetSpec`.
 
     Parameters
@@ -390,12 +437,17 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         The parsed TOML document.
     check_ik : bool
         Solve a few hand targets up front (a hand-box goal only).
+    check_motions : bool
+        Bound a shard's memory and plan probe motions at the spec's extremes up front
+        (:func:`mvreach.dataset.probe.check_motion_rules`): a value :func:`mvreach.reach` refuses is refused
+        here, naming the spec field, not in every worker.
 
     Raises
     ------
     SpecError
         Naming the field: unknown arm, sigma <= 0, a box outside the joint limits, unreachable hand targets,
-        shard size 0, ...
+        shard size 0, more than :data:`MAX_SHARDS` shards, a shard too large for memory, a lag, settling time,
+        rate or duration that reach refuses, ...
     """
     known = {"seed", "count", "shard_size", "format", "dtype", "arm", "start", "goal", "motion", "noise"}
     for key in data:
@@ -404,6 +456,12 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
     seed = _int(data, "seed", 0, default=0)
     count = _int(data, "count", 1)
     shard_size = _int(data, "shard_size", 1)
+    if -(-count // shard_size) > MAX_SHARDS:
+        raise _fail(
+            "count",
+            f"{count:,} motions in shards of {shard_size:,} make {-(-count // shard_size):,} shards, more than "
+            f"{MAX_SHARDS:,}: raise shard_size to at least {-(-count // MAX_SHARDS):,} or lower count",
+        )
     fmt = data.get("format", "parquet")
     if fmt not in FORMATS:
         raise _fail("format", f"must be one of {', '.join(FORMATS)}, got {fmt!r}")
@@ -412,6 +470,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         raise _fail("dtype", f"must be one of {', '.join(DTYPES)}, got {dtype!r}")
     arm_table = _table(data, "arm")
     arm = build_arm(arm_table)
+    inputs = {} if "urdf" not in arm_table else {"arm.urdf": file_digest(Path(str(arm_table["urdf"])))}
     n = int(arm.n_joints)
     start = _table(data, "start")
     start_low, start_high = _box(start, "start", ("low", "high"), n)
@@ -439,7 +498,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         from mvreach.planning.preset import load_preset
 
         try:
-            load_preset(preset)
+            inputs["motion.preset"] = preset_digest(load_preset(preset))
         except (ValueError, TypeError, OSError) as error:
             raise _fail("motion.preset", str(error)) from None
     rate = _positive(motion.get("rate", 100.0), "motion.rate")
@@ -473,13 +532,18 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True) -> DatasetSpec:
         dtype=str(dtype),
         noise_samples=_noise(data),
         source=dict(data),
+        inputs=inputs,
     )
     if check_ik and hand_low is not None:
         _probe_hand_targets(arm, spec)
+    if check_motions:
+        from mvreach.dataset.probe import check_motion_rules
+
+        check_motion_rules(spec, arm)
     return spec
 
 
-def load_spec(path: str | Path, check_ik: bool = True) -> DatasetSpec:
+def load_spec(path: str | Path, check_ik: bool = True, check_motions: bool = True) -> DatasetSpec:
     """Read and check a TOML spec file (:func:`parse_spec`); ``SpecError`` naming ``spec`` if unreadable."""
     path = Path(path)
     try:
@@ -489,4 +553,4 @@ def load_spec(path: str | Path, check_ik: bool = True) -> DatasetSpec:
         raise SpecError(f"spec: cannot read {str(path)!r}: {error.strerror}") from None
     except tomllib.TOMLDecodeError as error:
         raise SpecError(f"spec: {str(path)!r} is not valid TOML: {error}") from None
-    return parse_spec(data, check_ik=check_ik)
+    return parse_spec(data, check_ik=check_ik, check_motions=check_motions)

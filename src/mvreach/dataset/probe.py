@@ -1,0 +1,137 @@
+"""Checks of a spec's motions before any work starts: a shard's memory, and probe motions at the spec's extremes.
+
+:func:`mvreach.reach` checks its arguments in several places (the settings of the law, the settling time
+against the duration, landing against sigma), so the spec is not checked again by hand here: a few probe
+motions are planned, in the calling process, exactly as a shard plans its motions
+(:func:`mvreach.dataset.shards.plan_motions`), at the shortest and the longest duration and the smallest and
+the largest sigma of the spec. A value reach refuses (a lag or settling time too short, a rate too low or too
+high for sigma, zero weights, a duration too short to land, ...) is refused there, as a :class:`SpecError`
+naming the spec field, instead of once per shard inside the workers.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from typing import Any
+
+import numpy as np
+
+from mvreach.dataset.spec import DatasetSpec, SpecError
+
+__all__ = ["MAX_SHARD_BYTES", "check_motion_rules", "check_shard_memory", "motion_bytes"]
+
+#: Most memory [bytes] a shard may be estimated to need in its worker (:func:`motion_bytes` per motion).
+MAX_SHARD_BYTES = 2 * 2**30
+#: Bytes of memory per value of a sample while a shard is generated: float64 computation, then the stored copy.
+#: Measured peaks (tracemalloc, HumanArm, 250 motions at 1 kHz): 7.1 bytes per value in float32, 13.8 in
+#: float64; 16 bounds both.
+BYTES_PER_VALUE = 16
+#: The reach() keyword (first word of its messages) -> the spec field it comes from, in [motion].
+_FIELDS = {"lag": "lag", "settle": "settle", "rate": "rate", "weights": "weights", "sigma": "sigma",
+           "duration": "duration"}  # fmt: skip
+
+
+def _longest(spec: DatasetSpec) -> float:
+    durations = spec.durations
+    return max(durations.values) if durations.values else durations.high
+
+
+def _shortest(spec: DatasetSpec) -> float:
+    durations = spec.durations
+    return min(durations.values) if durations.values else durations.low
+
+
+def _settle(spec: DatasetSpec, n_joints: int, duration: float) -> float:
+    """The settling time [s] of a motion of ``duration`` (the spec's, the preset's or reach's default)."""
+    if spec.settle is not None:
+        return spec.settle
+    if spec.preset is not None:
+        from mvreach.planning.preset import load_preset
+
+        return float(load_preset(spec.preset).reach_arguments(n_joints, duration)["settle"])
+    from mvreach.core.rollout import DEFAULT_SETTLE
+
+    return DEFAULT_SETTLE
+
+
+def motion_bytes(spec: DatasetSpec, n_joints: int, hand_dim: int) -> float:
+    """Estimated memory [bytes] one motion of the longest duration takes while its shard is generated.
+
+    Its ``(t_f + T_s) rate + 2`` samples of t, q, qd, qdd, qddd (n each) and the hand (d), and with ``[noise]``
+    K sample paths of ``t_f rate + 2`` samples of the joints and the hand, at :data:`BYTES_PER_VALUE` each.
+    """
+    longest = _longest(spec)
+    samples = math.floor((longest + _settle(spec, n_joints, longest)) * spec.rate) + 2
+    paths = spec.noise_samples * (math.floor(longest * spec.rate) + 2) * (n_joints + hand_dim)
+    return float(BYTES_PER_VALUE) * (samples * (4 * n_joints + hand_dim + 1) + paths)
+
+
+def check_shard_memory(spec: DatasetSpec, n_joints: int, hand_dim: int) -> None:
+    """``SpecError`` naming ``shard_size`` (or ``motion.rate`` if one motion is too large) when a shard is
+    estimated (:func:`motion_bytes`) to need more than :data:`MAX_SHARD_BYTES` of memory."""
+    per_motion = motion_bytes(spec, n_joints, hand_dim)
+    size = min(spec.shard_size, spec.count)
+    if size * per_motion <= MAX_SHARD_BYTES:
+        return
+    bound = f"the {MAX_SHARD_BYTES / 2**30:g} GiB bound per worker"
+    if per_motion > MAX_SHARD_BYTES:
+        raise SpecError(
+            f"motion.rate: one motion of up to {_longest(spec):g} s (and its settling phase) at {spec.rate:g} Hz "
+            f"needs about {per_motion / 2**30:.3g} GiB of memory, above {bound}: lower motion.rate or the durations"
+            + (" or noise.samples" if spec.noise_samples else "")
+        )
+    raise SpecError(
+        f"shard_size: a shard of {size:,} motions needs about {size * per_motion / 2**30:.3g} GiB of memory "
+        f"({per_motion / 2**20:.3g} MiB per motion of up to {_longest(spec):g} s at {spec.rate:g} Hz), above "
+        f"{bound}: give shard_size <= {int(MAX_SHARD_BYTES // per_motion):,}, or lower motion.rate"
+    )
+
+
+def _probe_parameters(spec: DatasetSpec) -> dict[str, Any]:
+    """Probe motions (the ``drawn`` parameters of :func:`mvreach.dataset.shards.plan_motions`): each extreme
+    duration with the smallest and the largest sigma, between opposite corners of the start and goal boxes."""
+    durations = sorted({_shortest(spec), _longest(spec)})
+    low_goal = spec.goal_low if spec.goal_low is not None else spec.start_low
+    high_goal = spec.goal_high if spec.goal_high is not None else spec.start_high
+    start = np.array([spec.start_low, spec.start_high] * len(durations))
+    goal = np.array([high_goal, low_goal] * len(durations))
+    sigma: Any = spec.sigma
+    if isinstance(spec.sigma, tuple):
+        sigma = np.array([spec.sigma[0], spec.sigma[1]] * len(durations))
+    elif isinstance(spec.sigma, np.ndarray | float):
+        sigma = np.broadcast_to(spec.sigma, start.shape).copy()
+    return {"start": start, "goal": goal, "duration": np.repeat(durations, 2), "sigma": sigma}
+
+
+def _spec_message(spec: DatasetSpec, message: str) -> str:
+    """A reach() message in the spec's words: the field it comes from first (the one the message opens with, or
+    else the first it names, that the spec sets), keyword forms as TOML values."""
+    motion = spec.source.get("motion", {})
+    opening = re.match(r"[a-z_]+", message)
+    named = [opening.group(0)] if opening else []
+    named += [key for key in _FIELDS if re.search(rf"\b{key}\b", message)]
+    keys = ["durations" if key == "duration" and "durations" in motion else key for key in named if key in _FIELDS]
+    given = [key for key in keys if key in motion]
+    if given:
+        field = f"motion.{given[0]}"
+    elif spec.preset is not None and keys and keys[0] in ("lag", "settle", "weights", "sigma"):
+        field = "motion.preset"
+    else:
+        field = "motion"
+    text = re.sub(r"\b(lag|settle)=(\d)", r"motion.\1 = \2", message)
+    text = re.sub(r", ([^,;]+) or aim='paper'", r" or \1", text).replace(" or aim='paper'", "")
+    return f"{field}: {text} (planning a probe motion at the spec's extreme durations and sigmas)"
+
+
+def check_motion_rules(spec: DatasetSpec, arm: Any) -> None:
+    """Refuse, before any work, a spec whose shards would be too large (:func:`check_shard_memory`) or whose
+    motions :func:`mvreach.reach` would refuse: probe motions at the spec's extremes (:func:`_probe_parameters`)
+    are planned as a shard plans its motions; ``SpecError`` naming the spec field otherwise."""
+    from mvreach.dataset.shards import plan_motions
+
+    check_shard_memory(spec, int(arm.n_joints), int(arm.hand_dim))
+    try:
+        plan_motions(spec, arm, _probe_parameters(spec))
+    except (ValueError, TypeError) as error:
+        raise SpecError(_spec_message(spec, str(error))) from None
