@@ -61,6 +61,7 @@ from mvreach.human.onset import (
 
 __all__ = [
     "ANGLE_COLUMNS",
+    "MAX_RECORDED_ANGLE_DEG",
     "PARTICIPANT_COLUMNS",
     "RECORDED_LIMITS",
     "AngleData",
@@ -96,8 +97,19 @@ ANGLE_COLUMNS: tuple[str, ...] = (
     "wrist flexion-extension",
     "wrist radial-ulnar deviation",
 )
-#: Joint limits [rad] of the arms built for recorded trials (see :meth:`Trial.arm`).
-RECORDED_LIMITS: tuple[tuple[float, float], ...] = ((-np.pi, np.pi),) * 7
+#: Largest magnitude [deg] of a recorded angle (scapula and arm columns) that the loader accepts; a file with a
+#: larger one is refused (:func:`read_angles`). Evidence: no joint of the human arm turns more than 180 deg from
+#: its neutral posture (the largest normative ranges, shoulder flexion and abduction, are 0-180 deg; elbow
+#: flexion 0-150, forearm pronation / supination 0-80 each, wrist 0-80), the authors' angles are rotations
+#: relative to a near-neutral static pose, and a Cardan decomposition gives angles in (-180, 180]; the 160
+#: trials of the development set stay within 89.2 deg (elbow flexion). Beyond it a value is a corrupt cell
+#: (a 1e308 deg angle made compare's human peak / mean speed 16.7 instead of 2.35), not a posture.
+MAX_RECORDED_ANGLE_DEG = 180.0
+#: Joint limits [rad] of the arms built for recorded trials (see :meth:`Trial.arm`): +-MAX_RECORDED_ANGLE_DEG,
+#: so that every accepted posture lies within them.
+RECORDED_LIMITS: tuple[tuple[float, float], ...] = (
+    (-np.radians(MAX_RECORDED_ANGLE_DEG), np.radians(MAX_RECORDED_ANGLE_DEG)),
+) * 7
 _UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}
 
 
@@ -239,7 +251,8 @@ def _normalise(name: str) -> str:
 
 
 def read_angles(path: str | Path) -> AngleData:
-    """Read an angle file: a header with :data:`ANGLE_COLUMNS`, then at least 3 rows of numbers [deg].
+    """Read an angle file: a header with :data:`ANGLE_COLUMNS`, then at least 3 rows of numbers [deg], every
+    angle within +-:data:`MAX_RECORDED_ANGLE_DEG` (``ValueError`` naming the file, line and column otherwise).
 
     Some files of the published repository's history have no header: a first line of
     ``len(ANGLE_COLUMNS)`` numbers is read as data in the order of :data:`ANGLE_COLUMNS`.
@@ -263,7 +276,22 @@ def read_angles(path: str | Path) -> AngleData:
         raise ValueError(f"{path}: needs at least 3 rows of angles, got {data.shape[0]}")
     order = [header.index(_normalise(column)) for column in ANGLE_COLUMNS]
     data = data[:, order]
+    _check_angle_range(path, data, order, [k for k, line in enumerate(lines[first:], start=first + 1) if line.strip()])
     return AngleData(data[:, 0], data[:, 1:4], data[:, 4:])
+
+
+def _check_angle_range(path: Path, data: FloatArray, order: list[int], line_numbers: list[int]) -> None:
+    """ValueError naming the file, line and column of the first angle (columns 1.. of ``data``, in
+    :data:`ANGLE_COLUMNS` order; ``order`` maps them to the file's columns) beyond :data:`MAX_RECORDED_ANGLE_DEG`."""
+    beyond = np.abs(data[:, 1:]) > MAX_RECORDED_ANGLE_DEG
+    if not beyond.any():
+        return
+    row, column = (int(k) for k in np.argwhere(beyond)[0])
+    raise ValueError(
+        f"{path}: line {line_numbers[row]}, column {order[column + 1] + 1} ({ANGLE_COLUMNS[column + 1]}): "
+        f"{data[row, column + 1]:g} deg is not a human joint angle; accepted |angle| <= {MAX_RECORDED_ANGLE_DEG:g} "
+        "deg (no arm joint turns further from its neutral posture)"
+    )
 
 
 def _is_number(cell: str) -> bool:
