@@ -72,3 +72,9 @@ clean:
 .PHONY: docs
 docs: $(BIN)/.installed
 	MPLBACKEND=Agg $(BIN)/sphinx-build -W --keep-going -b html docs docs/_build/html
+
+# The timings and sizes README.md and docs/ quote: measured (several minutes; the commands run, the benchmarks with
+# busy loops) into docs/measured.json, then rendered into the pages' generated regions (tests/test_docs.py checks them).
+.PHONY: measured
+measured: $(BIN)/.installed
+	MPLBACKEND=Agg $(BIN)/python benchmarks/measure_docs.py --data "$(UE_DATA)"
