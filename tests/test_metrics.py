@@ -169,3 +169,19 @@ def test_chord_frame_is_the_projection_on_the_chord() -> None:
     single = metrics._chord_frame(paths[2])
     for got, batch in zip(single, (along[2], distance[2], length[2]), strict=True):
         np.testing.assert_array_equal(got, batch)
+
+
+@pytest.mark.parametrize("settle", [0.0, 0.3])
+@pytest.mark.parametrize("past", [3e-12, 1e-10, 7e-10])
+def test_integrated_squared_jerk_of_a_motion_ending_just_past_a_sample(settle, past):
+    """Issue 23, fuzzing finding 3: a duration just past a grid time left a last sample interval of ``past`` s, and
+    the measure of the hand path went from about 10 to 1e9-1e11. The reference is the same reach ending on the
+    grid (t_f = 0.8 s): the motions differ by ``past`` in time, so the measures agree to far better than 1e-6."""
+    import mvreach as mr
+
+    arm = mr.PlanarArm([0.35, 0.35])
+    on_grid = mr.reach([0.3, 1.2], [0.9, 0.6], 0.8, sigma=0.2, settle=settle, arm=arm, rate=500.0)
+    past_grid = mr.reach([0.3, 1.2], [0.9, 0.6], 0.8 + past, sigma=0.2, settle=settle, arm=arm, rate=500.0)
+    expected = metrics.integrated_squared_jerk(on_grid.t, on_grid.hand)
+    assert 1.0 < expected < 1e3
+    assert metrics.integrated_squared_jerk(past_grid.t, past_grid.hand) == pytest.approx(expected, rel=1e-6)

@@ -77,6 +77,30 @@ def test_time_from_start_is_the_nearest_nanosecond_at_every_rate(rate):
     assert all(0 <= nanosec < 10**9 for _, nanosec in parts)
 
 
+@pytest.mark.parametrize("settle", [0.0, 0.3])
+@pytest.mark.parametrize("past", [3e-12, 1e-10, 7e-10, 1e-9])
+def test_time_from_start_increases_strictly_when_the_end_is_just_past_a_sample(tmp_path, settle, past):
+    """Issue 23, fuzzing finding 3: a duration just past a 1 kHz grid time gave two points whose time_from_start
+    were the same nanosecond (the last interval was ``past`` s), which ROS controllers reject. The JSON export and
+    the rosbag2 bag (when rosbags is installed) now hold strictly increasing times, the last one the end."""
+    duration = 0.8 + past
+    motion = mr.reach([0.0, 0.5], [1.0, 0.0], duration, sigma=0.2, settle=settle)
+    points = json.loads(motion_text(motion, "trajectory"))["points"]
+    stamps = [p["time_from_start"]["sec"] * 10**9 + p["time_from_start"]["nanosec"] for p in points]
+    assert all(later - earlier >= 500_000 for earlier, later in zip(stamps, stamps[1:], strict=False))
+    sec, nanosec = exact_parts(duration + settle)
+    assert stamps[-1] == sec * 10**9 + nanosec
+    assert points[-1]["positions"] == pytest.approx([1.0, 0.0], abs=1e-9)
+    try:
+        import rosbags  # noqa: F401
+    except ImportError:
+        return
+    bag = write_motion(motion, tmp_path / "reach", "rosbag2")
+    ((_, message),) = read_bag(bag)[1]
+    bag_stamps = [p.time_from_start.sec * 10**9 + p.time_from_start.nanosec for p in message.points]
+    assert bag_stamps == stamps
+
+
 def test_time_from_start_carries_into_seconds_and_decides_near_ties_exactly():
     edges = [0.0, 0.9999999999, 0.99999999995, 1 - 2**-53, 1.9999999996, 999.9999999996, 0.5e-9, 1.5e-9, 2.5e-9,
              0.9999999995, 1e-10, 2.0**31 - 1e-6]  # fmt: skip

@@ -69,3 +69,32 @@ def test_plot_draws_planar_and_spatial_paths() -> None:
     np.testing.assert_allclose(figure.axes[0].lines[0].get_data_3d()[2], spatial.hand[:, 2])
     joints_only = plan(100.0).plot()
     assert len(joints_only.axes) == 1 and len(joints_only.axes[0].lines) == 2 + 1  # two joints and the t_f line
+
+
+#: Issue 23, fuzzing finding 3: durations whose end lies just past a 1 kHz grid time left a last sample interval
+#: of 1e-12 to 1e-9 s.
+JUST_PAST_A_SAMPLE = [0.8 + 3e-12, 0.8 + 1e-10, 0.8 + 7e-10, 0.8 + 2e-7]
+
+
+@pytest.mark.parametrize("settle", [0.0, 0.3])
+@pytest.mark.parametrize("duration", JUST_PAST_A_SAMPLE)
+def test_the_last_sample_interval_is_at_least_half_a_period_and_at_stays_accurate(duration, settle) -> None:
+    """The grid rule: k / 1000 up to the end, the last interval 0.5 to 1.5 ms, the end (at rest at the goal with a
+    settling phase) the last sample. Motion.at inside that interval against the same motion at 7,919 Hz (a rate
+    whose grid stays far from the end): within 1e-6 rad/s^2 while still moving (settle=0), where a 3e-12 s
+    interval was off by 1.8e7."""
+    motion = mr.reach(START, GOAL, duration, sigma=0.2, settle=settle, lag=0.05)
+    intervals = np.diff(motion.t)
+    assert motion.t[-1] == duration + settle and intervals.min() >= 0.5e-3 * (1.0 - 1e-9)
+    assert intervals[-1] <= 1.5e-3 * (1.0 + 1e-9)
+    np.testing.assert_allclose(motion.t[:-1], np.arange(motion.t.shape[0] - 1) / 1000.0, rtol=0.0, atol=1e-15)
+    np.testing.assert_allclose(motion.q[-1], GOAL, rtol=0.0, atol=1e-9)
+    if settle > 0.0:
+        assert not motion.qd[-1].any() and not motion.qdd[-1].any()
+    reference = mr.reach(START, GOAL, duration, sigma=0.2, settle=settle, lag=0.05, rate=7919.0)
+    inside = motion.t[-2] + np.linspace(0.0, 1.0, 11) * intervals[-1]
+    state, expected = motion.at(inside), reference.at(inside)
+    np.testing.assert_allclose(state.q, expected.q, rtol=0.0, atol=1e-10)
+    np.testing.assert_allclose(state.qd, expected.qd, rtol=0.0, atol=1e-8)
+    # the settling phase's end is not polynomial ((1 - x)^c, Motion.at): measured 1.3e-5 there, 3e-7 while moving
+    np.testing.assert_allclose(state.qdd, expected.qdd, rtol=0.0, atol=1e-4 if settle else 1e-6)

@@ -102,7 +102,7 @@ def test_reach_matches_the_closed_loop_reference(name):
     1e-6 rad / sigma and 1e-6 rad / sigma^2 (the law's time scale is sigma)."""
     sigma, duration, rate, weights, settle = REACH_CASES[name]
     motion = mr.reach(START, GOAL, duration, sigma=sigma, weights=weights, settle=settle, rate=rate)
-    n_samples = max(1, int(np.ceil((duration + settle) * rate - 1e-9))) + 1
+    n_samples = max(1, int(np.ceil((duration + settle) * rate - 0.5))) + 1  # the last interval >= half a period
     assert motion.t.shape == (n_samples,)
     assert motion.q.shape == motion.qd.shape == motion.qdd.shape == (n_samples, 2)
     np.testing.assert_allclose(motion.t[:-1], np.arange(n_samples - 1) / rate, rtol=0, atol=1e-12)

@@ -25,12 +25,23 @@ _MIN_TRAVEL_FRACTION = 1e-6
 
 
 def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
-    """Times ``k / rate`` before ``duration + settle`` followed by that end time itself, shape (N,)."""
+    """Times ``k / rate`` up to ``duration + settle`` followed by that end time itself, shape (N,).
+
+    The last interval is between :data:`MIN_LAST_INTERVAL` and 1 + :data:`MIN_LAST_INTERVAL` sample periods: a
+    grid time closer to the end than that is left out (merged into the last interval), so that the end, at rest
+    at the goal, stays the last sample. A last interval of 1e-12 s (``duration + settle`` just past a grid time)
+    made interpolation, finite differences and nanosecond time stamps meaningless (issue 23). An end within 1.5
+    sample periods gives the two samples 0 and the end.
+    """
     end = duration + settle
-    count = max(1, math.ceil(end * rate - 1e-9))
+    count = max(1, math.ceil(end * rate - MIN_LAST_INTERVAL))
     times = np.arange(count + 1, dtype=np.float64) / rate
     times[-1] = end
     return times
+
+
+#: Shortest last sample interval of :func:`sample_times`, in sample periods 1 / rate.
+MIN_LAST_INTERVAL = 0.5
 
 
 #: Largest output one call may allocate [bytes]: q, qd, qdd and qddd together.
