@@ -43,4 +43,6 @@ def compare_command(out: Path, repeats: int, ue_adl: Path | None, quiet: bool) -
 
     check_output_folder(out, "--out")
     result = run_comparison(out, repeats=repeats, progress=not quiet, figures=figures, ue_adl=ue_adl)
+    for set_name, notes in result.skipped.items():  # the rule of validate-human: mvreach.human.usable
+        click.echo(f"skipped {len(notes)} {set_name} trial(s), not usable (see compare.md): {notes[0]}", err=True)
     click.echo(f"wrote {', '.join(str(path) for path in result.files)}", err=True)

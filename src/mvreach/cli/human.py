@@ -122,6 +122,7 @@ def fit_preset_command(
     from mvreach.human.dataset import open_dataset
     from mvreach.human.fit import BOUNDS, DEFAULT_EVALUATIONS, NoRunnablePreset, fixed_parameters
     from mvreach.human.fit import fit_preset as run_fit
+    from mvreach.human.usable import load_usable
 
     held: dict[str, float] = {}
     for item in fixed:
@@ -153,7 +154,7 @@ def fit_preset_command(
     trials, skipped = [], []
     for trial_id in tqdm([t for t in dataset.trials if t.participant in chosen], desc="load", disable=quiet):
         try:
-            trials.append(dataset.load(trial_id))
+            trials.append(load_usable(dataset, trial_id))  # the rule of validate-human and compare
         except (ValueError, FileNotFoundError) as error:
             skipped.append(f"{trial_id.name}: {error}")
     command = f"mvreach fit-preset {data_dir} --out {out_path}"
@@ -175,3 +176,5 @@ def fit_preset_command(
         f"{result.evaluations} evaluations, {result.runtime_s:.0f} s ({len(trials)} trials)",
         err=True,
     )
+    if skipped:
+        click.echo(f"skipped {len(skipped)} trial(s), not usable (see the preset's provenance): {skipped[0]}", err=True)

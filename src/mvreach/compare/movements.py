@@ -19,6 +19,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +28,17 @@ from mvreach.arms import PlanarArm
 from mvreach.compare.base import Movement
 from mvreach.experiments import layout
 
-__all__ = ["CENTRE", "CENTRE_OUT_DURATION", "RADIUS", "centre_out", "movement_sets", "paper_planar", "ue_adl"]
+__all__ = [
+    "CENTRE",
+    "CENTRE_OUT_DURATION",
+    "RADIUS",
+    "RecordedSet",
+    "centre_out",
+    "load_ue_adl",
+    "movement_sets",
+    "paper_planar",
+    "ue_adl",
+]
 
 #: Centre of the centre-out reaches [m], hand position from the shoulder.
 CENTRE = (0.0, 0.45)
@@ -81,29 +92,44 @@ def paper_planar() -> tuple[Movement, ...]:
     return tuple(movements)
 
 
+@dataclass(frozen=True)
+class RecordedSet:
+    """The movements of the recorded trials (:func:`load_ue_adl`) and ``skipped``, ``"<trial>: <reason>"`` for
+    each trial of the repetition that is not usable (:mod:`mvreach.human.usable`)."""
+
+    movements: tuple[Movement, ...]
+    skipped: tuple[str, ...] = ()
+
+
 def ue_adl(root: str | Path, repetition: int = 1) -> tuple[Movement, ...]:
     """The UE-ADL trials of repetition ``repetition`` in the folder ``root`` (either layout), with their recording.
 
-    Trials that cannot be loaded are left out (the dataset's own notes say why).
+    Only usable trials (:mod:`mvreach.human.usable`, the rule of ``validate-human``) are kept;
+    :func:`load_ue_adl` also says which were left out and why.
     """
+    return load_ue_adl(root, repetition).movements
+
+
+def load_ue_adl(root: str | Path, repetition: int = 1) -> RecordedSet:
+    """:func:`ue_adl` with the trials left out; ``ValueError`` naming ``root`` if none of the repetition is usable."""
     from mvreach.compare.base import Trajectory
     from mvreach.human.dataset import open_dataset
+    from mvreach.human.usable import load_usable_trials
 
     dataset = open_dataset(root)
+    chosen = [trial_id for trial_id in dataset.trials if trial_id.repetition == repetition]
+    trials, skipped = load_usable_trials(dataset, chosen)
+    if not trials:
+        shown = f" (first: {skipped[0]})" if skipped else ""
+        raise ValueError(f"{root}: none of its {len(chosen)} trials of repetition {repetition} is usable{shown}")
     movements = []
-    for trial_id in dataset.trials:
-        if trial_id.repetition != repetition:
-            continue
-        try:
-            trial = dataset.load(trial_id)
-        except (ValueError, FileNotFoundError):
-            continue
+    for trial in trials:
         arm = trial.arm()
         q = np.asarray(trial.q, dtype=float)
         t = np.arange(q.shape[0]) / trial.rate
         recording = Trajectory(t, q, np.asarray(arm.fk(q)), None)
-        movements.append(Movement(trial_id.name, arm, q[0].copy(), q[-1].copy(), trial.recorded_time, recording))
-    return tuple(movements)
+        movements.append(Movement(trial.id.name, arm, q[0].copy(), q[-1].copy(), trial.recorded_time, recording))
+    return RecordedSet(tuple(movements), tuple(skipped))
 
 
 def movement_sets(ue_adl_root: str | Path | None = None) -> dict[str, tuple[Movement, ...]]:

@@ -3,15 +3,17 @@
 :func:`run_comparison` plans each :class:`~mvreach.compare.base.Movement` of each set with each
 :class:`~mvreach.compare.base.Model` ``repeats`` times in the same process, keeps the first trajectory, takes
 the median wall time of the repeats as the runtime and measures the trajectory
-(:func:`mvreach.compare.measures.measure_trajectory`). A model that cannot plan a movement (``ValueError`` or
-``TypeError``, e.g. a preset the arm does not support) gets a row with its error and no measures.
+(:func:`mvreach.compare.measures.measure_trajectory`). A model that cannot plan or measure a movement
+(``ValueError`` or ``TypeError``, e.g. a preset the arm does not support) gets a row with its error and no
+measures. The ``ue_adl`` set holds the usable recorded trials only (:mod:`mvreach.human.usable`, the rule of
+``validate-human``); the others are listed under ``skipped``.
 
 Output in ``out``:
 
 * ``compare.json``: ``{"measures": {name: {"unit", "target"}}, "sets": {set: [movement, ...]}, "models": [...],
   "rows": [{"set", "movement", "model", "measures": {name: value or null}, "error": str or null}, ...],
   "medians": {set: {model: {measure: value or null}}}, "losses": {set: [{"measure", "best_model", "best",
-  "best_mvreach_model", "best_mvreach"}, ...]}}``;
+  "best_mvreach_model", "best_mvreach"}, ...]}, "skipped": {set: ["<trial>: <reason>", ...]}}``;
 * ``compare.md``: per set a table of the median of each measure per model, a column ``not best on`` naming, for
   each model, the measures on which another model is better, and a line ``mvreach loses on: ...`` naming the
   measures on which no mvreach model is the best (or closest to the reference) and which model is;
@@ -30,7 +32,7 @@ import json
 import math
 import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -111,6 +113,8 @@ class ComparisonResult:
         The files written.
     trajectories : dict
         ``{set: {model: [Trajectory or None per movement]}}``.
+    skipped : dict
+        ``{set: ("<trial>: <reason>", ...)}``: recorded trials left out as not usable (the ``ue_adl`` set).
     """
 
     rows: tuple[Row, ...]
@@ -118,6 +122,7 @@ class ComparisonResult:
     losses: dict[str, tuple[Loss, ...]]
     files: tuple[Path, ...]
     trajectories: dict[str, dict[str, list[Trajectory | None]]]
+    skipped: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 def _plan_timed(model: Model, movement: Movement, repeats: int) -> tuple[Trajectory, float]:
@@ -225,9 +230,13 @@ def _grouped(messages: Sequence[str]) -> list[tuple[str, list[str]]]:
 
 
 def write_markdown(
-    path: Path, table: Mapping[str, Mapping[str, Mapping[str, float | None]]], errors: Mapping[str, list[str]]
+    path: Path,
+    table: Mapping[str, Mapping[str, Mapping[str, float | None]]],
+    errors: Mapping[str, list[str]],
+    skipped: Mapping[str, Sequence[str]] | None = None,
 ) -> Path:
-    """Write ``compare.md``: per set the medians table, the ``not best on`` column and the ``mvreach loses on`` line."""
+    """Write ``compare.md``: per set the medians table, the ``not best on`` column and the ``mvreach loses on`` line,
+    then the models' failures and the recorded trials left out (``skipped``, ``{set: ["<trial>: <reason>"]}``)."""
     lines = ["# Model comparison", ""]
     lines.append(
         "Median over the movements of each set. Better is lower, except peak time / T (closer to 0.5) and "
@@ -257,6 +266,10 @@ def write_markdown(
         for message, movements in _grouped(errors.get(set_name, [])):
             lines.append(f"- not planned: {message}" if len(movements) == 1 else
                          f"- not planned on {len(movements)} movements ({movements[0]}, ...): {message}")  # fmt: skip
+        left_out = (skipped or {}).get(set_name, ())
+        if left_out:
+            lines.append(f"- {len(left_out)} recorded trial(s) left out as not usable:")
+            lines += [f"  - {note}" for note in left_out]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
 
@@ -296,11 +309,17 @@ def run_comparison(
     from tqdm import tqdm
 
     from mvreach.compare.baselines import RecordedHumanModel, default_models
-    from mvreach.compare.movements import movement_sets
+    from mvreach.compare.movements import load_ue_adl, movement_sets
 
     n_repeats = count("repeats", repeats, minimum=1)
     chosen_models = tuple(default_models()) if models is None else tuple(models)
-    chosen_sets = movement_sets(ue_adl) if sets is None else dict(sets)
+    chosen_sets = movement_sets() if sets is None else dict(sets)
+    skipped: dict[str, tuple[str, ...]] = {}
+    if sets is None and ue_adl is not None:
+        recorded = load_ue_adl(ue_adl)  # usable trials only, the rule of validate-human (mvreach.human.usable)
+        chosen_sets["ue_adl"] = recorded.movements
+        if recorded.skipped:
+            skipped["ue_adl"] = recorded.skipped
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     rows: list[Row] = []
@@ -320,21 +339,21 @@ def run_comparison(
                         continue
                     try:
                         trajectory, runtime = _plan_timed(model, movement, n_repeats)
-                    except (ValueError, TypeError) as error:
+                        values: dict[str, float | None] = dict(measure_trajectory(movement, trajectory))
+                    except (ValueError, TypeError) as error:  # one movement's failure never ends the run
                         message = f"{model.name} on {movement.name}: {type(error).__name__}: {error}"
                         errors.setdefault(set_name, []).append(message)
                         rows.append(Row(set_name, movement.name, model.name, {m.name: None for m in MEASURES}, message))
                         kept.append(None)
                     else:
-                        values: dict[str, float | None] = dict(measure_trajectory(movement, trajectory))
                         values["runtime"] = runtime
                         rows.append(Row(set_name, movement.name, model.name, values))
                         kept.append(trajectory)
                     bar.update()
     table = medians(rows)
     found = {set_name: losses(per_model) for set_name, per_model in table.items()}
-    files = [_write_json(folder / "compare.json", rows, table, found, chosen_sets, chosen_models)]
-    files.append(write_markdown(folder / "compare.md", table, errors))
+    files = [_write_json(folder / "compare.json", rows, table, found, chosen_sets, chosen_models, skipped)]
+    files.append(write_markdown(folder / "compare.md", table, errors, skipped))
     if figures:
         from mvreach.plotting.compare import plot_comparison
 
@@ -346,7 +365,7 @@ def run_comparison(
 
             plt.close(figure)
             files.append(path)
-    return ComparisonResult(tuple(rows), table, found, tuple(files), trajectories)
+    return ComparisonResult(tuple(rows), table, found, tuple(files), trajectories, skipped)
 
 
 def _write_json(
@@ -356,6 +375,7 @@ def _write_json(
     found: Mapping[str, tuple[Loss, ...]],
     sets: Mapping[str, Sequence[Movement]],
     models: Sequence[Model],
+    skipped: Mapping[str, Sequence[str]],
 ) -> Path:
     data = {
         "measures": {m.name: {"unit": m.unit, "target": m.target} for m in MEASURES},
@@ -373,6 +393,7 @@ def _write_json(
         ],
         "medians": table,
         "losses": {name: [vars(loss) for loss in items] for name, items in found.items()},
+        "skipped": {name: list(notes) for name, notes in skipped.items()},
     }
     path.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
     return path

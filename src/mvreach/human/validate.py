@@ -56,6 +56,7 @@ from mvreach.human.results import (
     closest_models,
     json_safe,
 )
+from mvreach.human.usable import load_usable
 from mvreach.planning.preset import Preset, load_preset
 
 __all__ = ["participant_folds", "run_validation"]
@@ -226,7 +227,7 @@ def run_validation(
     skipped = list(dataset.notes)
     for trial_id in tqdm(names, desc="validate-human", unit="trial", disable=not progress):
         try:
-            trial = dataset.load(trial_id)
+            trial = load_usable(dataset, trial_id)  # the rule compare --ue-adl and fit-preset apply too
             result, curve = compare_trial(trial, laws)
         except (ValueError, FileNotFoundError, np.linalg.LinAlgError) as error:
             skipped.append(f"{trial_id.name}: {error}")
