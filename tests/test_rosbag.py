@@ -243,3 +243,20 @@ def test_missing_rosbags_is_one_line_naming_the_extra(tmp_path, monkeypatch):
     assert result.exit_code != 0 and "Traceback" not in result.output
     assert "pip install 'mvreach[ros]'" in result.output and len(result.output.strip().splitlines()) == 1
     assert not list(tmp_path.iterdir())
+
+
+def test_exports_refuse_samples_within_one_nanosecond(tmp_path):
+    """A Motion whose samples round to the same nanosecond (a rate above 1e9 Hz, or a hand-made t) is refused by
+    both exports, naming the two times, instead of a trajectory that ROS controllers reject."""
+    motion = mr.reach([0.0, 0.5], [1.0, 0.0], 0.8, sigma=0.2, settle=0.0, rate=100.0)
+    times = motion.t.copy()
+    times[-2] = times[-1] - 3e-12
+    squeezed = dataclasses.replace(motion, t=times)
+    with pytest.raises(
+        ValueError, match=r"motion.t has samples at 0.799999999997 s and 0.8 s, which round to the same"
+    ):
+        to_joint_trajectory(squeezed)
+    pytest.importorskip("rosbags")
+    with pytest.raises(ValueError, match="which round to the same time_from_start in nanoseconds"):
+        write_motion(squeezed, tmp_path / "reach", "rosbag2")
+    assert not (tmp_path / "reach").exists()

@@ -161,6 +161,24 @@ def sec_nanosec(times: Any) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64
     return sec, (nanosec - carry * NANOSECONDS).astype(np.int64).reshape(t.shape)
 
 
+def times_from_start(motion: Motion) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """``time_from_start`` (sec, nanosec) of every sample of ``motion`` (:func:`sec_nanosec`), strictly increasing.
+
+    ROS controllers reject a trajectory whose points do not advance in time, so two samples within the same
+    nanosecond (a rate above 1e9 Hz, or a hand-made ``Motion.t``) raise ``ValueError`` naming them.
+    """
+    secs, nanosecs = sec_nanosec(motion.t)
+    steps = np.diff(secs * NANOSECONDS + nanosecs)
+    if steps.size and not np.all(steps > 0):
+        k = int(np.argmin(steps > 0))
+        raise ValueError(
+            f"motion.t has samples at {float(motion.t[k])!r} s and {float(motion.t[k + 1])!r} s, which round to "
+            f"{'the same' if steps[k] == 0 else 'a decreasing'} time_from_start in nanoseconds; ROS controllers "
+            "reject such a trajectory: sample at a rate of at most 1e9 Hz"
+        )
+    return secs, nanosecs
+
+
 def header_of(stamp: float = 0.0, frame_id: str = "") -> dict[str, Any]:
     """A ``std_msgs/msg/Header`` dict: ``{"stamp": {"sec", "nanosec"}, "frame_id"}``.
 
@@ -214,13 +232,13 @@ def to_joint_trajectory(
     dict
         ``header`` {``stamp`` {``sec``, ``nanosec``}, ``frame_id``}, ``joint_names`` and ``points``: one per
         sample with ``positions`` [rad], ``velocities`` [rad/s], ``accelerations`` [rad/s^2], ``effort``
-        [N m] and ``time_from_start`` {``sec``, ``nanosec``} (:func:`sec_nanosec`). Lists of floats, no
-        negative zeros.
+        [N m] and ``time_from_start`` {``sec``, ``nanosec``} (:func:`times_from_start`: strictly increasing).
+        Lists of floats, no negative zeros.
     """
     _single(motion)
     torques = effort_of(motion, effort)
     header = header_of(stamp, frame_id)
-    secs, nanosecs = sec_nanosec(motion.t)
+    secs, nanosecs = times_from_start(motion)
     columns = [plain_zeros(values).tolist() for values in (motion.q, motion.qd, motion.qdd)]
     efforts = plain_zeros(torques).tolist() if torques is not None else [[] for _ in range(motion.t.shape[0])]
     points = [

@@ -37,7 +37,7 @@ from mvreach.export import (
     header_of,
     joint_names_of,
     plain_zeros,
-    sec_nanosec,
+    times_from_start,
 )
 
 __all__ = ["MESSAGE_TYPE", "STORAGE", "TOPIC", "VERSION", "joint_trajectory_message", "write_rosbag"]
@@ -87,7 +87,7 @@ def joint_trajectory_message(
     rosbags message
         ``header``, ``joint_names`` and one point per sample, with the float64 arrays of the motion
         (``positions`` = q [rad], ``velocities`` = qd [rad/s], ``accelerations`` = qdd [rad/s^2], negative
-        zeros made 0.0) and ``time_from_start`` from :func:`mvreach.export.sec_nanosec`.
+        zeros made 0.0) and ``time_from_start`` from :func:`mvreach.export.times_from_start` (strictly increasing).
     """
     _single(motion)
     check_finite(motion)
@@ -98,7 +98,7 @@ def joint_trajectory_message(
     point_type = types["trajectory_msgs/msg/JointTrajectoryPoint"]
     q, qd, qdd = (plain_zeros(values) for values in (motion.q, motion.qd, motion.qdd))
     tau = plain_zeros(torques) if torques is not None else np.zeros((motion.t.shape[0], 0))
-    secs, nanosecs = sec_nanosec(motion.t)
+    secs, nanosecs = times_from_start(motion)
     points = [
         point_type(
             positions=q[k], velocities=qd[k], accelerations=qdd[k], effort=tau[k],
