@@ -19,14 +19,25 @@ import numpy as np
 
 from mvreach.dataset.spec import DatasetSpec, SpecError
 
-__all__ = ["MAX_SHARD_BYTES", "check_motion_rules", "check_shard_memory", "motion_bytes"]
+__all__ = [
+    "BYTES_PER_VALUE",
+    "MAX_SHARD_BYTES",
+    "NOISE_BYTES_PER_VALUE",
+    "check_motion_rules",
+    "check_shard_memory",
+    "motion_bytes",
+]
 
 #: Most memory [bytes] a shard may be estimated to need in its worker (:func:`motion_bytes` per motion).
 MAX_SHARD_BYTES = 2 * 2**30
 #: Bytes of memory per value of a sample while a shard is generated: float64 computation, then the stored copy.
-#: Measured peaks (tracemalloc, HumanArm, 250 motions at 1 kHz): 7.1 bytes per value in float32, 13.8 in
-#: float64; 16 bounds both.
+#: Measured peaks (tracemalloc, HumanArm, 250 motions at 100 Hz and 1 kHz): 7.4 bytes per value in float32,
+#: 13.3 in float64; 16 bounds both.
 BYTES_PER_VALUE = 16
+#: The same per value of a Monte Carlo sample path (joints and hand): the paths of one motion are simulated in
+#: float64 and their hand computed by forward kinematics in one call, then kept in the stored dtype. Measured
+#: (warm, HumanArm, K = 20 or 100 paths, 100 or 400 Hz): 44 to 71 bytes per value.
+NOISE_BYTES_PER_VALUE = 80
 #: The reach() keyword (first word of its messages) -> the spec field it comes from, in [motion].
 _FIELDS = {"lag": "lag", "settle": "settle", "rate": "rate", "weights": "weights", "sigma": "sigma",
            "duration": "duration"}  # fmt: skip
@@ -58,13 +69,14 @@ def _settle(spec: DatasetSpec, n_joints: int, duration: float) -> float:
 def motion_bytes(spec: DatasetSpec, n_joints: int, hand_dim: int) -> float:
     """Estimated memory [bytes] one motion of the longest duration takes while its shard is generated.
 
-    Its ``(t_f + T_s) rate + 2`` samples of t, q, qd, qdd, qddd (n each) and the hand (d), and with ``[noise]``
-    K sample paths of ``t_f rate + 2`` samples of the joints and the hand, at :data:`BYTES_PER_VALUE` each.
+    Its ``(t_f + T_s) rate + 2`` samples of t, q, qd, qdd, qddd (n each) and the hand (d) at
+    :data:`BYTES_PER_VALUE` each, and with ``[noise]`` K sample paths of ``t_f rate + 2`` samples of the joints
+    and the hand at :data:`NOISE_BYTES_PER_VALUE`.
     """
     longest = _longest(spec)
     samples = math.floor((longest + _settle(spec, n_joints, longest)) * spec.rate) + 2
     paths = spec.noise_samples * (math.floor(longest * spec.rate) + 2) * (n_joints + hand_dim)
-    return float(BYTES_PER_VALUE) * (samples * (4 * n_joints + hand_dim + 1) + paths)
+    return float(BYTES_PER_VALUE * samples * (4 * n_joints + hand_dim + 1) + NOISE_BYTES_PER_VALUE * paths)
 
 
 def check_shard_memory(spec: DatasetSpec, n_joints: int, hand_dim: int) -> None:
