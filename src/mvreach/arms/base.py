@@ -89,8 +89,9 @@ def check_within_limits(arm: Arm, name: str, q: FloatArray, tolerance: float = 1
     if np.any(below | above):
         joint = int(np.argwhere(np.any((below | above).reshape(-1, arm.n_joints), axis=0))[0, 0])
         values = q.reshape(-1, arm.n_joints)[:, joint]
+        low, high = f"{values.min():.4g}", f"{values.max():.4g}"
+        got = f"{low} rad" if low == high else f"values from {low} to {high} rad"
         raise ValueError(
             f"{name} breaks the limits of joint {arm.joint_names[joint]!r}: accepted "
-            f"[{lower[joint]:.4g}, {upper[joint]:.4g}] rad, got values from {values.min():.4g} "
-            f"to {values.max():.4g} rad"
+            f"[{lower[joint]:.4g}, {upper[joint]:.4g}] rad, got {got}"
         )

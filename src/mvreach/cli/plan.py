@@ -164,8 +164,9 @@ def plan_command(
     Examples:
       mvreach plan --start 0,1.5 --goal 0.4,1.0 --duration 0.8 --lengths 0.35,0.35 -o m.csv --plot m.png
       mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal-hand 0.5,0.2,0.4 --duration 1 -o m.json
-      mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal 0.3,0,0,-1.5,0,1.8,0.8 --lag 0.05 \
-          --max-acceleration 10 --max-jerk 200 -o fastest.csv      (the shortest duration within the limits)
+      mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal 0.3,0,0,-1.5,0,1.8,0.8 --lag 0.05 \\
+          --max-acceleration 10 --max-jerk 200 -o fastest.csv
+          (the shortest duration within the limits)
       mvreach plan --arm human --start 0,-1,0,1.5,0,0,0 --goal 0.3,0,0,0.5,0,0,0 --duration 0.8 --preset human
       mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal-hand 0.5,0.2,0.4 --format rosbag2 -o reach_bag
           (then: ros2 bag play reach_bag)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 import os
-import warnings
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
@@ -26,6 +25,7 @@ from mvreach._checks import (
     has_attributes,
     positive_scalar,
 )
+from mvreach._warn import warn
 from mvreach.core.motion import Motion
 from mvreach.core.rollout import (
     DEFAULT_RATE,
@@ -281,13 +281,24 @@ def _preset_arguments(
         raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
     shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ()) or None
     elbow = getattr(arm, "elbow_joint", None) if shoulder else None
-    fitted = preset.reach_arguments(n_joints, 1.0, shoulder_joints=shoulder, elbow_joint=elbow)
-    lag = fitted["lag"] if lag is None else lag
+    if sigma is None:  # the preset's sigma per group (shoulder, elbow, distal): the arm must say which joint is which
+        try:
+            sigma = preset.sigma(n_joints, shoulder, elbow)
+        except ValueError as error:
+            if shoulder is not None:
+                raise
+            what = f"{type(arm).__name__} with {n_joints} joints" if arm is not None else f"{n_joints} joints"
+            raise ValueError(
+                f"preset: its sigma is per joint group (shoulder, elbow, distal), and which joint is which is not "
+                f"known for {what} (HumanArm, the Panda and human_urdf arms declare it; 7 joints without an arm "
+                "are taken as HumanArm's); pass sigma (one number or one per joint), which overrides the preset's"
+            ) from error
+    lag = preset.lag if lag is None else lag
     if weights is None:
-        weights = fitted["weights"]
+        weights = preset.weights(n_joints)
         if not np.any(np.asarray(lag) > 0.0):  # a lag of 0 given over a lagged preset: no acceleration weights
             weights = weights[: 2 * n_joints]
-    return fitted["sigma"] if sigma is None else sigma, weights, lag, fitted["settle"]
+    return sigma, weights, lag, preset.settle_fraction / (1.0 - preset.settle_fraction)
 
 
 def _hand_path(arm: object, q: FloatArray) -> FloatArray:
@@ -361,11 +372,10 @@ def _warn_limit_violations(arm: Any, q: FloatArray) -> None:
     report = limit_violations(arm, q, tolerance)  # some joint leaves (leaves_limits is report.any, exactly)
     worst = np.max(report.overshoot.reshape(-1, q.shape[-1]), axis=0)
     details = ", ".join(f"{name} by {worst[arm.joint_names.index(name)]:.3g} rad" for name in report.joint_names)
-    warnings.warn(
+    warn(
         f"the motion leaves the joint limits on the way: {details}. The law knows no limits; the motion is "
         "returned as planned (try a longer duration, other sigma or an intermediate goal)",
         JointLimitWarning,
-        stacklevel=3,
     )
 
 

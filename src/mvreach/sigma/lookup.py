@@ -34,7 +34,6 @@ elbow or wrist motion) there is no axis and every joint gets sigma_e, which the 
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -42,6 +41,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, choice, count, has_attributes
+from mvreach._warn import warn
 from mvreach.sigma.table import SigmaTable, active_table
 
 #: Amplitudes sqrt(dq1^2 + dq2^2) [rad] inside which the 0.5 rad table is used without a warning.
@@ -119,7 +119,7 @@ def _planar_lookup(table: SigmaTable, q2: FloatArray, delta: FloatArray, mode: s
     if problems and mode == "raise":
         raise ValueError("sigma table out of range: " + "; ".join(problems))
     if problems and mode == "warn":
-        warnings.warn("sigma table: " + "; ".join(problems), SigmaRangeWarning, stacklevel=3)
+        warn("sigma table: " + "; ".join(problems), SigmaRangeWarning)
     row, row_weight = _bracket(table.q2_start, np.clip(q2, low, high))
     heading = np.mod(np.arctan2(delta[:, 1], delta[:, 0]), 2.0 * np.pi)
     sigma = np.column_stack([_heading_lookup(table, joint, row, row_weight, heading) for joint in (0, 1)])

@@ -20,7 +20,6 @@ The joints are ideal motors (torques are not clipped); torques above a URDF's ``
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -28,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import FloatArray, choice, has_attributes, positive_scalar
+from mvreach._warn import warn
 from mvreach.sim.model import SimModel, build_model, mujoco
 from mvreach.sim.push import Push, check_push
 
@@ -188,11 +188,7 @@ def track(
     np.maximum(peak, np.abs(torque[-1]), out=peak)
     for name, need, limit in zip(model.joint_names, peak, model.effort_limit, strict=True):
         if need > limit:
-            warnings.warn(
-                f"joint {name!r} needs {need:.4g} N m, above its effort limit of {limit:g} N m",
-                EffortLimitWarning,
-                stacklevel=2,
-            )
+            warn(f"joint {name!r} needs {need:.4g} N m, above its effort limit of {limit:g} N m", EffortLimitWarning)
     error = q_out - motion.q
     return TrackResult(
         t=times.copy(),

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import os
 import sys
-import warnings
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 from typing import Any
@@ -27,6 +26,7 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach._extras import require
+from mvreach._warn import warn
 from mvreach.viewer.parts import ArmParts, Part
 
 #: Display up direction and camera of URDF robots whose Pinocchio model name starts with a key (default: z
@@ -165,9 +165,7 @@ def urdf_parts(arm: Any, detail: str = "visual") -> ArmParts | None:
     if not parts:
         return None
     if missing:
-        warnings.warn(
-            f"the viewer found no readable mesh for links {missing} of the URDF; they are not drawn", stacklevel=3
-        )
+        warn(f"the viewer found no readable mesh for links {missing} of the URDF; they are not drawn")
     tip = int(model.getFrameId("mvreach_tip"))
     data = model.createData()
 
