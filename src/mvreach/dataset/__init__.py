@@ -4,7 +4,8 @@ A TOML spec (:mod:`~mvreach.dataset.spec`) describes the arm and the distributio
 durations and sigma, and optionally Monte Carlo noise samples per motion; :func:`generate` writes shards
 (:mod:`~mvreach.dataset.shards`) and a manifest with a sha256 per shard (:mod:`~mvreach.dataset.manifest`).
 :func:`open` reads a Parquet dataset back as one pandas DataFrame (or ``pandas.read_parquet(out / "shards")``),
-:func:`open_arrays` either format as dense (motion, time, joint) arrays.
+:func:`open_arrays` either format as dense (motion, time, joint) arrays: both read only the shards the manifest
+lists, check each one's sha256, and refuse an incomplete dataset unless ``allow_incomplete=True``.
 
 Parquet is the default (:mod:`~mvreach.dataset.parquet`): one row per motion keeps parameters, metrics and
 trajectories of different lengths (durations differ) together, readable by pandas, pyarrow, polars and DuckDB.
@@ -20,6 +21,7 @@ Examples
 
 from __future__ import annotations
 
+from mvreach.dataset.manifest import ManifestError
 from mvreach.dataset.read import open, open_arrays, verify
 from mvreach.dataset.run import GenerateResult, check_out, generate
 from mvreach.dataset.spec import TEMPLATE, DatasetSpec, Durations, SpecError, load_spec, parse_spec
@@ -30,6 +32,7 @@ __all__ = [
     "DatasetSpec",
     "Durations",
     "GenerateResult",
+    "ManifestError",
     "SpecError",
     "generate",
     "load_spec",

@@ -12,8 +12,7 @@ i's (N, n) joint path [rad], :mod:`mvreach.dataset.parquet`), or for a Zarr data
 
 from __future__ import annotations
 
-import builtins
-import json
+import hashlib
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -22,38 +21,66 @@ from typing import Any
 import numpy as np
 
 from mvreach._extras import require
-from mvreach.dataset.manifest import MANIFEST
+from mvreach.dataset.manifest import MANIFEST, Manifest, read_manifest
 from mvreach.dataset.parquet import SAMPLE_WIDTH
-from mvreach.dataset.shards import SUFFIXES, shard_name
 
 __all__ = ["open", "open_arrays", "verify"]
 
 
-def _manifest(out: str | Path) -> dict[str, Any]:
-    path = Path(out) / MANIFEST
-    if not path.is_file():
+def _manifest(out: str | Path) -> Manifest:
+    """The checked manifest of ``out`` (:func:`mvreach.dataset.manifest.read_manifest`)."""
+    manifest = read_manifest(out)
+    if manifest is None:
         raise FileNotFoundError(f"out: {str(out)!r} holds no dataset (no {MANIFEST})")
-    with builtins.open(path) as file:
-        manifest: dict[str, Any] = json.load(file)
     return manifest
 
 
-def _format(manifest: dict[str, Any]) -> str:
-    return str(manifest["spec"].get("format", "parquet"))
+def _checked_bytes(path: Path, digest: str) -> bytes:
+    """The bytes of a shard file, once their sha256 is the manifest's ``digest``; ``ValueError`` otherwise."""
+    data = path.read_bytes()
+    if hashlib.sha256(data).hexdigest() != digest:
+        raise ValueError(
+            f"{path}: the shard's sha256 differs from the manifest's: the file changed after it was written (a "
+            "damaged disk or copy, an edit); rerun the generation into the same folder to regenerate it"
+        )
+    return data
 
 
-def _shard_paths(out: str | Path, fmt: str) -> list[Path]:
-    return sorted((Path(out) / "shards").glob(f"shard-*{SUFFIXES[fmt]}"))
+def _shards(out: str | Path, manifest: Manifest, allow_incomplete: bool) -> list[Path]:
+    """The paths of the shards the manifest lists, in shard order; ``ValueError`` if some are missing (not
+    written yet, or deleted) unless ``allow_incomplete``."""
+    folder = Path(out) / "shards"
+    present = [folder / name for name in manifest.names() if name in manifest.shards and (folder / name).is_file()]
+    if len(present) < manifest.n_shards and not allow_incomplete:
+        listed = len(manifest.shards)
+        lost = f"; {listed - len(present)} listed shard file(s) are gone" if len(present) < listed else ""
+        raise ValueError(
+            f"out: {str(out)!r} holds an incomplete dataset: {len(present)} of its {manifest.n_shards} shards "
+            f"({manifest.count:,} motions in all){lost}. Complete it by running the generation again into the same "
+            "folder (mvreach dataset SPEC --out DIR), or pass allow_incomplete=True to read the shards there"
+        )
+    return present
 
 
-def open(out: str | Path) -> Any:  # noqa: A001 - mr.dataset.open is the name the issue asks for
+def open(out: str | Path, allow_incomplete: bool = False) -> Any:  # noqa: A001 - mr.dataset.open is the name the issue asks for
     """The Parquet dataset in ``out`` as a ``pandas.DataFrame`` sorted by ``motion``, read with pyarrow.
+
+    Only the shards the manifest lists are read, each checked against its sha256 as it is read.
 
     Parameters
     ----------
     out : str or Path
         A dataset folder written by :func:`mvreach.dataset.generate` with ``format = "parquet"`` (for Zarr, use
         :func:`open_arrays`).
+    allow_incomplete : bool
+        Read the shards there of a dataset whose generation has not finished (killed, or still running), instead
+        of the default ``ValueError`` that says how many shards are missing.
+
+    Raises
+    ------
+    ValueError
+        An incomplete dataset (without ``allow_incomplete``), a shard whose sha256 differs from the manifest's,
+        a malformed manifest (:class:`mvreach.dataset.manifest.ManifestError`, naming the file and the key).
 
     Returns
     -------
@@ -62,11 +89,14 @@ def open(out: str | Path) -> Any:  # noqa: A001 - mr.dataset.open is the name th
         ``q`` (N, n) and the other per-sample columns as arrays (N, width) per row; with noise, ``noise_q`` and
         ``noise_hand`` as (K, M, width).
     """
-    pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
-    fmt = _format(_manifest(out))
-    if fmt != "parquet":
-        raise ValueError(f"out: {str(out)!r} is a {fmt} dataset: read it with mvreach.dataset.open_arrays")
-    table = pq.read_table([str(path) for path in _shard_paths(out, fmt)])
+    pa = require("pyarrow", "dataset", "mvreach datasets")
+    manifest = _manifest(out)
+    if manifest.format != "parquet":
+        raise ValueError(f"out: {str(out)!r} is a {manifest.format} dataset: read it with mvreach.dataset.open_arrays")
+    tables = [_parquet_table(path, manifest) for path in _shards(out, manifest, allow_incomplete)]
+    if not tables:
+        raise FileNotFoundError(f"out: {str(out)!r} holds no shards yet")
+    table = pa.concat_tables(tables)
     frame = table.to_pandas().sort_values("motion", ignore_index=True)
     for name in table.column_names:
         width = _sample_width(table, name)
@@ -88,9 +118,18 @@ def _zarr_group(path: Path) -> Iterator[Any]:
         store.close()
 
 
-def _zarr_shard(path: Path) -> dict[str, np.ndarray]:
+def _zarr_shard(path: Path, manifest: Manifest) -> dict[str, np.ndarray]:
+    """A Zarr shard's arrays, its sha256 checked first."""
+    _checked_bytes(path, manifest.shards[path.name])  # then read again, from the page cache: Zarr reads a path
     with _zarr_group(path) as group:
         return {name: array[...] for name, array in group.arrays()}
+
+
+def _parquet_table(path: Path, manifest: Manifest) -> Any:
+    """A Parquet shard's table, read from its bytes once their sha256 is checked."""
+    pa = require("pyarrow", "dataset", "mvreach datasets")
+    pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
+    return pq.read_table(pa.BufferReader(_checked_bytes(path, manifest.shards[path.name])))
 
 
 def _split(offsets: Any, values: np.ndarray) -> list[np.ndarray]:
@@ -109,13 +148,12 @@ def _sample_rows(column: Any, width: int) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(column.offsets) // width, values.reshape(-1, width) if width > 1 else values
 
 
-def _parquet_shard(path: Path) -> dict[str, np.ndarray]:
+def _parquet_shard(path: Path, manifest: Manifest) -> dict[str, np.ndarray]:
     """A Parquet shard as the dense arrays of :func:`mvreach.dataset.zarr_store.dense_arrays`."""
     from mvreach.dataset.shards import NOISE, TRAJECTORIES, ShardArrays
     from mvreach.dataset.zarr_store import dense_arrays
 
-    pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
-    table = pq.read_table(path)
+    table = _parquet_table(path, manifest)
     columns: dict[str, np.ndarray] = {}
     trajectories: dict[str, np.ndarray] = {}
     noise: dict[str, list[np.ndarray]] = {}
@@ -137,8 +175,11 @@ def _parquet_shard(path: Path) -> dict[str, np.ndarray]:
     return dense_arrays(ShardArrays(columns, offsets, trajectories, noise or None))
 
 
-def open_arrays(out: str | Path) -> dict[str, np.ndarray]:
+def open_arrays(out: str | Path, allow_incomplete: bool = False) -> dict[str, np.ndarray]:
     """The dataset in ``out`` (Parquet or Zarr) as dense arrays, motions in order.
+
+    Only the shards the manifest lists are read, each checked against its sha256; ``allow_incomplete`` and the
+    errors as for :func:`open`.
 
     Returns
     -------
@@ -150,11 +191,11 @@ def open_arrays(out: str | Path) -> dict[str, np.ndarray]:
     """
     from mvreach.dataset.zarr_store import dimensions
 
-    fmt = _format(_manifest(out))
-    read = _zarr_shard if fmt == "zarr" else _parquet_shard
-    shards = [read(path) for path in _shard_paths(out, fmt)]
+    manifest = _manifest(out)
+    read = _zarr_shard if manifest.format == "zarr" else _parquet_shard
+    shards = [read(path, manifest) for path in _shards(out, manifest, allow_incomplete)]
     if not shards:
-        raise FileNotFoundError(f"out: {str(out)!r} holds no shards")
+        raise FileNotFoundError(f"out: {str(out)!r} holds no shards yet")
     merged = {}
     for name in shards[0]:
         parts = [shard[name] for shard in shards]
@@ -177,35 +218,41 @@ def _pad_axis(array: np.ndarray, axis: int, length: int) -> np.ndarray:
 
 
 def verify(out: str | Path) -> list[str]:
-    """Problems of a dataset folder: shards missing, corrupt or unlisted, motions lost or duplicated ([] if none)."""
-    from mvreach.dataset.manifest import sha256
+    """Problems of a dataset folder ([] if none): shards missing, corrupt or unlisted, a shard whose motions are
+    not its own (motions lost or duplicated). ``ManifestError`` naming the file and the key for a malformed
+    manifest, ``FileNotFoundError`` without one."""
+    from mvreach.dataset.manifest import sha256, shard_files
 
     manifest = _manifest(out)
-    fmt = _format(manifest)
     folder = Path(out)
     problems = []
-    names = {shard_name(k, fmt) for k in range(manifest["n_shards"])}
-    if set(manifest["shards"]) != names:
-        problems.append(f"manifest lists {len(manifest['shards'])} of {len(names)} shards")
-    on_disk = {path.name for path in _shard_paths(out, fmt)}
-    if on_disk != names:
-        problems.append(f"shards on disk differ from the expected ones: {sorted(on_disk ^ names)}")
-    motions: list[int] = []
-    for name in sorted(names & on_disk):
+    names = manifest.names()
+    if len(manifest.shards) != len(names):
+        problems.append(f"manifest lists {len(manifest.shards)} of {len(names)} shards")
+    on_disk = set(shard_files(folder))
+    expected = set(names)
+    if on_disk != expected:
+        odd = sorted(on_disk ^ expected)
+        problems.append(f"shards on disk differ from the expected ones: {odd[:10]}{' ...' if len(odd) > 10 else ''}")
+    for k, name in enumerate(names):
         path = folder / "shards" / name
-        if manifest["shards"].get(name) != sha256(path):
+        if name not in on_disk or name not in manifest.shards:
+            continue
+        if manifest.shards[name] != sha256(path):
             problems.append(f"{name}: sha256 differs from the manifest")
             continue  # corrupt: its motions count as lost, and it may not even be readable
-        motions.extend(_motions(path, fmt))
-    if sorted(motions) != list(range(manifest["count"])):
-        problems.append(f"motions lost or duplicated: {len(motions)} rows, {len(set(motions))} distinct")
+        motions = _motions(path, manifest.format)
+        first = k * manifest.shard_size
+        size = min(manifest.shard_size, manifest.count - first)
+        if motions.shape != (size,) or not np.array_equal(motions, np.arange(first, first + size)):
+            problems.append(f"{name}: holds {motions.size} motions, not motions {first} to {first + size - 1}")
     return problems
 
 
-def _motions(path: Path, fmt: str) -> list[int]:
-    """The global motion indices stored in one shard."""
+def _motions(path: Path, fmt: str) -> np.ndarray:
+    """The global motion indices stored in one shard, (motions,)."""
     if fmt == "zarr":
         with _zarr_group(path) as group:
-            return [int(m) for m in group["motion"][...]]
+            return np.asarray(group["motion"][...], dtype=np.int64)
     pq = require("pyarrow.parquet", "dataset", "mvreach datasets")
-    return [int(m) for m in pq.read_table(path, columns=["motion"]).column("motion").to_pylist()]
+    return np.asarray(pq.read_table(path, columns=["motion"]).column("motion"), dtype=np.int64)

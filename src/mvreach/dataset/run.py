@@ -10,10 +10,11 @@ from typing import Any
 
 from mvreach._extras import require
 from mvreach.dataset.manifest import MANIFEST, load_manifest, pending_shards, run_id, write_manifest
+from mvreach.dataset.scheduler import CONNECT_TIMEOUT, connect_scheduler
 from mvreach.dataset.shards import generate_shard, shard_name
 from mvreach.dataset.spec import DatasetSpec, SpecError, load_spec
 
-__all__ = ["GenerateResult", "check_out", "generate"]
+__all__ = ["GenerateResult", "available_cores", "check_out", "generate", "local_workers"]
 
 
 @dataclass(frozen=True)
@@ -28,11 +29,15 @@ class GenerateResult:
         Shards written by this run.
     skipped : tuple of int
         Shards kept because their sha256 matched the manifest.
+    workers : int or None
+        Worker processes of the local cluster (:func:`local_workers`); None with a scheduler, or with nothing
+        to generate.
     """
 
     out: Path
     generated: tuple[int, ...]
     skipped: tuple[int, ...]
+    workers: int | None = None
 
 
 def check_out(out: str | Path) -> Path:
@@ -43,6 +48,23 @@ def check_out(out: str | Path) -> Path:
     if path.exists() and not path.is_dir():
         raise SpecError(f"out: {str(path)!r} exists and is not a folder")
     return path
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the system tells it, else the CPU count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+def local_workers(requested: int | None, pending: int) -> int:
+    """Worker processes of the local cluster for ``pending`` shards: ``requested`` (default: one per core),
+    at most one per pending shard and one per core. A worker runs one shard at a time on one thread, and each
+    takes about 140 MB before its first shard (12 workers for 4 shards took 1.67 GB): more of them than
+    shards or cores only costs memory."""
+    cores = available_cores()
+    return max(1, min(requested or cores, pending, cores))
 
 
 def _dashboard(client: Any) -> str | None:
@@ -60,6 +82,8 @@ def generate(
     scheduler: str | None = None,
     workers: int | None = None,
     progress: bool = True,
+    security: Any = None,
+    timeout: float = CONNECT_TIMEOUT,
 ) -> GenerateResult:
     """Generate (or complete) the dataset of ``spec`` in ``out``: ``out/shards/*.parquet`` and ``out/manifest.json``.
 
@@ -70,12 +94,22 @@ def generate(
     out : str or Path
         Dataset folder; created if missing, but its parent must exist.
     scheduler : str, optional
-        Address of a running Dask scheduler (``tcp://host:8786``). Default: a ``LocalCluster`` with ``workers``
-        worker processes of one thread each, closed at the end (:func:`mvreach.dataset.local_cluster.local_client`).
+        Address of a running Dask scheduler (``tcp://host:8786``, ``tls://host:8786``). Default: a
+        ``LocalCluster`` with ``workers`` worker processes of one thread each, closed at the end
+        (:func:`mvreach.dataset.local_cluster.local_client`). A scheduler can run any code in this process
+        (Dask's protocol unpickles its messages): give only one you run or trust
+        (:mod:`mvreach.dataset.scheduler`).
     workers : int, optional
-        Worker processes of the local cluster (>= 1); default one per core. Ignored with ``scheduler``.
+        Worker processes of the local cluster (>= 1); default one per core; at most one per core and one per
+        shard to generate (:func:`local_workers`). Ignored with ``scheduler``.
     progress : bool
         Show a tqdm bar over shards (on standard error) and print the dashboard address.
+    security : distributed.Security, optional
+        TLS settings for ``scheduler``; default ``distributed.Security()``, which reads the
+        ``distributed.comm.tls`` settings of the Dask configuration.
+    timeout : float
+        Seconds [> 0] to connect to ``scheduler`` and hear it answer as a Dask scheduler; ``ConnectionError``
+        naming the address after it.
 
     The local cluster starts its workers as new processes, which import the caller's main module: in a
     script, call this under ``if __name__ == "__main__":`` (a clear ``RuntimeError`` says so otherwise).
@@ -93,6 +127,8 @@ def generate(
     path = check_out(out)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise SpecError(f"workers: must be an integer >= 1, got {workers!r}")
+    if isinstance(timeout, bool) or not isinstance(timeout, int | float) or not 0 < timeout < float("inf"):
+        raise SpecError(f"timeout: must be a number of seconds > 0, got {timeout!r}")
     checksums = load_manifest(path, spec)
     (path / "shards").mkdir(parents=True, exist_ok=True)
     # half-written by a killed run or worker
@@ -106,13 +142,17 @@ def generate(
         write_manifest(path, spec, checksums, complete=True)
         return GenerateResult(path, (), skipped)
     distributed = require("distributed", "dataset", "mvreach datasets")
+    used_workers = None
     if scheduler is None:
         from mvreach.dataset.local_cluster import local_client
 
-        connection = local_client(workers or os.cpu_count() or 1)
+        used_workers = local_workers(workers, len(pending))
+        connection = local_client(used_workers)
     else:
-        connection = distributed.Client(scheduler)
+        connection = connect_scheduler(scheduler, security, float(timeout))
     with connection as client:
+        # the spec on record before any shard can land: a killed run leaves no shard its manifest does not explain
+        write_manifest(path, spec, checksums, complete=False)
         if progress and (link := _dashboard(client)) is not None:
             print(f"dask dashboard: {link}", file=sys.stderr)
         folder = str(path / "shards")
@@ -135,4 +175,4 @@ def generate(
         finally:
             if bar is not None:
                 bar.close()
-    return GenerateResult(path, tuple(pending), skipped)
+    return GenerateResult(path, tuple(pending), skipped, used_workers)
