@@ -454,3 +454,69 @@ def test_verify_of_a_huge_count_reports_instead_of_running_out_of_memory(tmp_pat
         f"{shard_name(1)}: holds 2 motions, not motions {5 * 10**11} to {10**12 - 1}",
     ]
     assert np.all(ds.open(out).motion == [0, 1, 2, 3])  # the rows are what they are; verify says they are wrong
+
+
+def test_a_tls_scheduler_is_reached_with_its_certificates_only(tmp_path: Path) -> None:
+    """A ``dask scheduler`` on tls://127.0.0.1 that requires client certificates (one self-signed certificate is
+    the CA, the scheduler's and the client's): the client with its Security connects and sees the scheduler;
+    without it, a ConnectionError names the address."""
+    import subprocess
+
+    import distributed
+
+    from mvreach.dataset.scheduler import connect_scheduler
+
+    from .conftest import _dask, _scheduler_address, _start, _stop
+
+    cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
+    subprocess.run(
+        ["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", str(key), "-out", str(cert), "-days",
+         "1", "-subj", "/CN=127.0.0.1", "-addext", "subjectAltName=IP:127.0.0.1"],
+        check=True, capture_output=True, timeout=120,
+    )  # fmt: skip
+    files = ["--tls-ca-file", str(cert), "--tls-cert", str(cert), "--tls-key", str(key)]
+    scheduler = _start(
+        [*_dask("scheduler"), "--protocol", "tls", "--host", "127.0.0.1", "--port", "0", "--no-dashboard",
+         "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(tmp_path / "scheduler.json"), *files],
+        tmp_path / "scheduler.log",
+    )  # fmt: skip
+    try:
+        address = _scheduler_address(tmp_path / "scheduler.json", scheduler, timeout=120)
+        assert address.startswith("tls://127.0.0.1:")
+        security = distributed.Security(
+            tls_ca_file=str(cert), tls_client_cert=str(cert), tls_client_key=str(key), require_encryption=True
+        )
+        with connect_scheduler(address, security, timeout=60) as client:
+            assert client.scheduler_info()["address"] == address
+        with pytest.raises(ConnectionError, match=rf"^scheduler: .*{address}"):
+            connect_scheduler(address, timeout=10)
+    finally:
+        _stop([scheduler])
+
+
+def test_a_run_records_its_spec_before_any_shard(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A run killed before its first shard is recorded still leaves a manifest of its spec, so shards its
+    workers write afterwards are accounted for (and the next run of another spec is refused)."""
+    import contextlib
+
+    import mvreach.dataset.local_cluster as local_cluster
+
+    class Killed(BaseException):
+        pass
+
+    class Client:
+        def scheduler_info(self) -> dict[str, Any]:
+            return {}
+
+        def submit(self, *args: Any, **kwargs: Any) -> Any:
+            raise Killed
+
+    monkeypatch.setattr(local_cluster, "local_client", lambda workers: contextlib.nullcontext(Client()))
+    out = tmp_path / "data"
+    spec = ds.parse_spec(tiny())
+    with pytest.raises(Killed):
+        ds.generate(spec, out, progress=False)
+    manifest = manifest_of(out)
+    assert (manifest["complete"], manifest["shards"], manifest["count"]) == (False, {}, 4)
+    assert ds.verify(out) == ["manifest lists 0 of 2 shards", f"shards on disk differ from the expected ones: "
+                              f"{[shard_name(0), shard_name(1)]}"]  # fmt: skip
