@@ -827,7 +827,9 @@ def test_tiny_settle_is_refused_naming_the_floor(settle: float) -> None:
 def test_settle_at_the_floor_ends_at_rest_after_t_f() -> None:
     duration = 0.5
     motion = mr.reach([0.0, 1.0], [0.5, 1.5], duration, sigma=0.25, settle=MIN_SETTLE_RATIO * duration)
-    assert motion.t[-1] > duration and motion.t[-2] == duration  # the settling phase is a real interval
+    # the settling phase is a real interval; t_f, 5e-7 s before the end, is no sample of its own (the last interval
+    # is at least half a period, core/sampling.MIN_LAST_INTERVAL)
+    assert motion.t[-1] > duration >= motion.t[-2]
     assert np.abs(motion.q[-1] - [0.5, 1.5]).max() < 1e-12
     assert np.abs(motion.qd[-1]).max() < 1e-9 * np.abs(motion.qd[-2]).max()
     assert np.isfinite(motion.qddd).all()
