@@ -78,8 +78,10 @@ def dataset_command(
     """Generate the dataset described by the TOML file SPEC into --out DIR (resumable: rerun to complete it).
 
     Shard k is drawn from its own seed, so the shards are byte-identical whatever the workers. A rerun keeps
-    shards whose sha256 matches the manifest and regenerates the others. Read it back with
-    `mvreach.dataset.open(DIR)` or `pandas.read_parquet(DIR / "shards")`.
+    shards whose sha256 matches the manifest and regenerates the others; it refuses a folder holding shards of
+    another spec, of another mvreach version, of a changed URDF or preset file, or shards no manifest accounts
+    for. Every motion rule of the spec is checked before any work. Read it back with `mvreach.dataset.open(DIR)`
+    (the shards the manifest lists, each checked against its sha256).
     """
     from mvreach import dataset
 

@@ -211,7 +211,8 @@ def load_manifest(out: Path, spec: DatasetSpec) -> dict[str, str]:
         if files:
             raise SpecError(
                 f"out: {str(out)!r} holds {len(files)} shard file(s) ({_listing(files)}) but no {MANIFEST} that "
-                f"accounts for them (deleted, or never written): new shards would mix with them; {_WAY_OUT}"
+                f"accounts for them (deleted, or never written): new shards would mix with them; choose another output "
+                "folder, or delete its shards/ to start afresh"
             )
         return {}
     if manifest.spec != _spec_json(spec):

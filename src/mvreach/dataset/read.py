@@ -1,6 +1,7 @@
 """Read a dataset back: :func:`open` as one pandas DataFrame (Parquet), :func:`open_arrays` as dense arrays.
 
-The same without mvreach, in one line::
+The same without mvreach, in one line (without the checks of :func:`open`: every shard file there, listed or
+not, complete or not, none checked against its sha256)::
 
     import pandas; frame = pandas.read_parquet(out / "shards")          # Parquet: one row per motion
 
