@@ -93,6 +93,29 @@ def test_a_command_can_name_a_parameter_differently():
     assert all(option.startswith("--") for option in OPTION_NAMES.values())
 
 
+def test_a_message_never_names_an_option_the_command_lacks():
+    """A library message is rewritten with the options of the command that runs, and only those (issue 23,
+    finding 16: compare, which has --out, said "--output starts and ends at the same point")."""
+    import click
+
+    from mvreach.cli.errors import library_errors
+
+    @click.command()
+    @click.option("--out")
+    @click.option("--arm")
+    @library_errors("no-such-command")
+    def command(out: str | None, arm: str | None) -> None:
+        raise ValueError("path starts and ends at the same point; arm= has no hand; sigma must be > 0")
+
+    result = CliRunner().invoke(command, [])
+    assert result.exit_code == 1
+    assert (
+        result.output.strip() == "error: path starts and ends at the same point; --arm has no hand; sigma must be > 0"
+    )
+    # the plan command has them all
+    assert option_message("path starts; arm= has no hand") == "--output starts; --arm/--lengths/--urdf has no hand"
+
+
 # ---------------------------------------------------------------- warnings and missing extras: one line
 def test_a_real_sigma_range_warning_is_one_line_without_a_source_line():
     result = run(["plan", "--lengths", "0.35,0.35", "--start", "0,0.2", "--goal", "0.3,0.3", "--rate", "50"])

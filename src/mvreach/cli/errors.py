@@ -17,7 +17,7 @@ import os
 import re
 import sys
 import warnings
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Collection, Iterator, Mapping
 from contextlib import contextmanager
 from typing import IO, Any
 
@@ -62,7 +62,9 @@ _NOT_A_PARAMETER = ("table",)
 _IDENTIFIER = r"[A-Za-z_][A-Za-z0-9_]*"
 
 
-def option_message(message: str, options: Mapping[str, str] | None = None) -> str:
+def option_message(
+    message: str, options: Mapping[str, str] | None = None, available: Collection[str] | None = None
+) -> str:
     """``message`` with the library's parameter names replaced by the options of :data:`OPTION_NAMES`.
 
     Rewritten are: a parameter name that opens the message (``"weights must ..."``, ``"fmt: ..."``, also
@@ -76,6 +78,9 @@ def option_message(message: str, options: Mapping[str, str] | None = None) -> st
         A library error message.
     options : mapping of str to str, optional
         Parameter name -> option, overriding :data:`OPTION_NAMES` (a command's own names).
+    available : collection of str, optional
+        The options the command has (``"--out"``, ...): a name whose option is not among them stays as it is,
+        so that a message never names an option the command lacks. None: every option of the table.
 
     Returns
     -------
@@ -90,8 +95,18 @@ def option_message(message: str, options: Mapping[str, str] | None = None) -> st
     '--format: cannot tell the format'
     >>> option_message("sigma table: 1 start outside")
     'sigma table: 1 start outside'
+    >>> option_message("path starts and ends at the same point", available=["--out", "--arm"])
+    'path starts and ends at the same point'
+    >>> option_message("arm= has no hand", available=["--arm", "--urdf"])
+    '--arm/--urdf has no hand'
     """
     table = {**OPTION_NAMES, **(options or {})}
+    if available is not None:
+        present = set(available)
+        table = {
+            name: "/".join(part for part in option.split("/") if part in present) for name, option in table.items()
+        }
+        table = {name: option for name, option in table.items() if option}
 
     def keyword(match: re.Match[str]) -> str:
         name, value = match.group("name"), match.group("value")
@@ -164,6 +179,14 @@ def one_line_warnings() -> Iterator[None]:
         yield
 
 
+def _command_options() -> set[str] | None:
+    """The option strings of the click command being run (``{"--out", "-o", ...}``), None outside click."""
+    context = click.get_current_context(silent=True)
+    if context is None:
+        return None
+    return {option for parameter in context.command.params for option in parameter.opts}
+
+
 def library_errors(command: str | None = None) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
     """Decorate a command so that its exceptions end it with one line and its warnings are one line each.
 
@@ -198,7 +221,8 @@ def library_errors(command: str | None = None) -> Callable[[Callable[..., Any]],
                         )
                     raise CommandError(message) from error
                 except (ValueError, TypeError) as error:
-                    raise CommandError(option_message(str(error) or type(error).__name__, options)) from error
+                    message = option_message(str(error) or type(error).__name__, options, _command_options())
+                    raise CommandError(message) from error
                 except OSError as error:
                     raise CommandError(str(error) or type(error).__name__) from error
                 except Exception as error:
