@@ -27,7 +27,7 @@ import mvreach.cli.plan
 import mvreach.sigma.fit
 from mvreach.cli import main
 from mvreach.cli.errors import OPTION_NAMES, option_message
-from mvreach.cli.sigma_table import REFIT_SECONDS
+from mvreach.cli.sigma_table import REFIT_TIME
 from mvreach.export import to_dict
 
 PLANAR = ["plan", "--start", "0,1.5", "--goal", "0.4,1.0", "--lengths", "0.35,0.35", "--rate", "50"]
@@ -245,11 +245,14 @@ def test_trajectory_without_output_goes_to_standard_output():
 
 
 # ---------------------------------------------------------------- help texts
-def test_every_help_text_gives_the_one_measured_refit_time():
-    helps = {command: run([command, "--help"]).output for command in ("sigma-table", "reproduce", "plan")}
-    times = {command: re.findall(r"about (\d+) s\b", " ".join(text.split())) for command, text in helps.items()}
-    assert times == {"sigma-table": [str(REFIT_SECONDS)], "reproduce": [str(REFIT_SECONDS)], "plan": []}
-    assert not any(re.search(r"minute|15-30", text) for text in helps.values())
+def test_help_texts_give_the_refit_time_in_words_not_a_number_that_drifts():
+    commands = ("sigma-table", "reproduce", "plan", "fit-preset", "validate-human", "compare", "dataset", "view")
+    helps = {command: " ".join(run([command, "--help"]).output.split()) for command in commands}
+    assert {command for command, text in helps.items() if REFIT_TIME in text} == {"sigma-table", "reproduce"}
+    typed = {
+        command: re.findall(r"\babout \d+(?:\.\d+)? ?(?:s|ms|min)\b|minute", text) for command, text in helps.items()
+    }
+    assert not any(typed.values()), typed
 
 
 def test_sigma_defaults_to_auto_where_the_arm_has_it():

@@ -95,7 +95,7 @@ def validate_human_command(
 @click.option("--participants", default=None,
               help="Comma-separated participant ids to fit on, e.g. 'ADL001,ADL002' [default: all].")  # fmt: skip
 @click.option("--evaluations", type=click.IntRange(min=20), default=None,
-              help="Objective evaluations of the search [default: 500, about a minute on 160 trials].")  # fmt: skip
+              help="Objective evaluations of the search [default: 500; the time grows in proportion].")  # fmt: skip
 @click.option("--fix", "fixed", multiple=True, metavar="NAME=VALUE",
               help="Hold a parameter at a value, e.g. --fix lag=0 (repeatable).")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")

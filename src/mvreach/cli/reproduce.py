@@ -9,7 +9,7 @@ import click
 from mvreach.cli.errors import library_errors
 from mvreach.cli.options import check_output_folder
 from mvreach.cli.preflight import RUCKIG, Need, check_extras, optional_extra
-from mvreach.cli.sigma_table import REFIT_SECONDS
+from mvreach.cli.sigma_table import REFIT_TIME
 
 
 @click.command("reproduce")
@@ -23,8 +23,7 @@ from mvreach.cli.sigma_table import REFIT_SECONDS
 @click.option(
     "--refit",
     is_flag=True,
-    help=f"Refit the sigma table first (about {REFIT_SECONDS} s, into OUT/sigma_table.json) instead of using the "
-    "shipped one.",
+    help=f"Refit the sigma table first (into OUT/sigma_table.json; {REFIT_TIME}) instead of using the shipped one.",
 )
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @library_errors("reproduce")

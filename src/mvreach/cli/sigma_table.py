@@ -10,10 +10,9 @@ from mvreach.cli.errors import library_errors
 from mvreach.cli.options import check_output_file
 from mvreach.cli.preflight import Need, check_extras
 
-#: Wall time [s] of one refit of the table: the median of three runs of ``time mvreach sigma-table -o t.json
-#: --quiet`` on the 2-core development machine (14.6, 21.9 and 30.7 s wall with other jobs running, 20 s of CPU
-#: each); every help text that gives the refit time uses this number.
-REFIT_SECONDS = 22
+#: How long a refit takes, in the help texts: in words, since a number would drift (the measured time is in
+#: docs/measured.json, written by ``make measured``, and shown in docs/getting_started.md).
+REFIT_TIME = "the slowest of the paper's experiments: a search over a lattice of sigmas for every cell of the table"
 #: Where ``mvreach sigma-table`` writes without ``-o``: this name in the current folder (never the package).
 DEFAULT_OUTPUT = Path("sigma_table.json")
 
@@ -37,7 +36,7 @@ def sigma_table_command(output: Path, plot: Path | None, quiet: bool) -> None:
 
     Two-link arm, L1 = L2 = 0.35 m, q2(0) from 0.6 to 2.6 rad, goals every 5 degrees on a 0.5 rad circle,
     t_f = 0.8 s, sigma in (0, 0.5], minimizing J = w1 J_traj + w2 J_vel. See mvreach.sigma.fit for the
-    choices the paper leaves open. Takes about {seconds} s (measured on 2 cores).
+    choices the paper leaves open. It is {refit_time}.
     """
     check_extras(Need("plot", "--plot") if plot is not None else None)  # before the imports
     from mvreach.sigma.fit import regenerate_table
@@ -53,4 +52,4 @@ def sigma_table_command(output: Path, plot: Path | None, quiet: bool) -> None:
         click.echo(f"wrote {plot}", err=True)
 
 
-sigma_table_command.help = (sigma_table_command.help or "").replace("{seconds}", str(REFIT_SECONDS))
+sigma_table_command.help = (sigma_table_command.help or "").replace("{refit_time}", REFIT_TIME)

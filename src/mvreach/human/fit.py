@@ -28,7 +28,7 @@ and a deterministic Sobol screen of :data:`DEFAULT_SCREEN` points over the bound
 basins) are evaluated, then Nelder-Mead (adaptive simplex) runs from the best point, and restarts once from its
 result with a smaller simplex. Deterministic. An evaluation needs one :func:`mvreach.reach` of three
 unit-amplitude joints per distinct trial length (:func:`preset_motions`) plus array arithmetic on
-precomputed human curves (:class:`TrialTarget`): about 0.15 s for 160 trials, 500 evaluations in about a minute.
+precomputed human curves (:class:`TrialTarget`), so the fit's time is proportional to the evaluations.
 """
 
 from __future__ import annotations
