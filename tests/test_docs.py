@@ -51,6 +51,7 @@ ALLOWED: dict[tuple[str, str], str] = {
     ("docs/robustness.md", "16 bytes"): "the scratch memory of one Runge-Kutta step: the code's data layout",
     ("docs/robustness.md", "8 GiB"): "the refusal threshold mvreach.core.sampling.MAX_OUTPUT_BYTES",
     ("docs/users/datasets.md", "8 GiB"): "the refusal threshold mvreach.core.sampling.MAX_OUTPUT_BYTES",
+    ("docs/users/datasets.md", "2 GiB"): "the refusal threshold mvreach.dataset.probe.MAX_SHARD_BYTES",
     ("docs/robustness.md", "1e6 s"): "the longest movement time the limit search accepts (a refusal threshold)",
     ("docs/users/robotics.md", "10 N for 50 ms"): "the push of mr.sim.push_demo: a force and its duration",
     ("docs/users/research.md", "40 ms"): "the torque filter of the Li-Todorov arm model: a model parameter",
