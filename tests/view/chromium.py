@@ -30,8 +30,10 @@ FLAGS = (
     "--remote-allow-origins=*",
 )  # fmt: skip
 #: Deadline [s] for the browser to start, answer one DevTools command, or make a polled condition hold:
-#: generous, for a 2-core machine busy with other work (software WebGL then draws about one frame a second).
-DEADLINE = 300.0
+#: generous, for a 2-core machine busy with other work. Software WebGL then draws a frame every 1-2 s; at load
+#: 5 (two busy loops beside other tests) the slowest wait of test_browser.py, the scene redrawn after the first
+#: click, took 65 s, and the whole test up to 385 s at load 8.
+DEADLINE = 900.0
 
 
 def chromium_path() -> str | None:
