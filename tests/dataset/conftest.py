@@ -172,7 +172,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
             logs / "scheduler.log",
         )
         processes.append(scheduler)
-        address = _scheduler_address(scheduler_file, scheduler, timeout=60)
+        address = _scheduler_address(scheduler_file, scheduler, timeout=300)
         for index in range(WORKERS):
             worker_args = [
                 *_dask("worker"),
@@ -193,8 +193,8 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
             ]
             processes.append(_start(worker_args, logs / f"worker-{index}.log"))
         try:
-            with distributed.Client(address, timeout=60) as client:
-                client.wait_for_workers(WORKERS, timeout=60)
+            with distributed.Client(address, timeout=300) as client:
+                client.wait_for_workers(WORKERS, timeout=300)
         except Exception as error:
             raise RuntimeError(f"the dask cluster did not start: {error}\n{_log_tail(logs)}") from error
         yield Cluster(address, scheduler, tuple(processes[1:]), logs)

@@ -1,7 +1,8 @@
 """mvreach.dataset on a scheduler and workers that are separate processes: a killed worker, a killed run.
 
 Both fault tests use :func:`slow_spec` (4 shards of ~0.7 s each), so that a shard is caught while a worker
-computes it and a run is killed with some shards written and some not.
+computes it and a run is killed with some shards written and some not. Their deadlines are for a loaded 2-core
+machine (a deadline only bounds how long a failure takes to show, so it is generous).
 """
 
 from __future__ import annotations
@@ -109,21 +110,21 @@ def test_killed_worker_loses_no_shard(cluster: Cluster, slow_reference: Path, tm
                         return address, pid, shards[0]
                 return None
 
-            address, pid, key = wait_for(in_flight, 20, "a worker executing a shard")
+            address, pid, key = wait_for(in_flight, 120, "a worker executing a shard")
             name = shard_name(int(key.removeprefix(prefix)))
             assert name not in on_disk(out) and name not in listed(out)
             os.kill(pid, signal.SIGKILL)  # the worker process (a child of a nanny the cluster fixture started)
             killed = address
-            wait_for(lambda: is_dead(pid), 10, f"worker {pid} to die")
+            wait_for(lambda: is_dead(pid), 120, f"worker {pid} to die")
             assert name not in on_disk(out)  # it died before writing the shard: the shard was in flight
-            thread.join(timeout=60)
+            thread.join(timeout=600)
             assert not thread.is_alive() and errors == []
         finally:
-            thread.join(timeout=60)
+            thread.join(timeout=600)
             # the nanny restarts the worker process at a new address: 2 workers again for the next tests
             wait_for(
                 lambda: len(workers := client.scheduler_info()["workers"]) == WORKERS and killed not in workers,
-                30,
+                300,
                 "the nanny to restart the killed worker",
                 interval=0.1,
             )
@@ -197,7 +198,7 @@ def test_two_datasets_at_once_on_one_scheduler_share_no_task(cluster: Cluster, t
             f"ds.generate({str(spec_file)!r}, {str(out)!r}, scheduler={cluster.scheduler_address!r}, progress=False)"
         )
         processes.append(subprocess.Popen([sys.executable, "-c", code]))
-    assert [process.wait(timeout=180) for process in processes] == [0, 0, 0]
+    assert [process.wait(timeout=900) for process in processes] == [0, 0, 0]
     for _, out in jobs:
         assert ds.verify(out) == []
     assert shard_bytes(tmp_path / "a1") == shard_bytes(tmp_path / "a2") != shard_bytes(tmp_path / "b1")
