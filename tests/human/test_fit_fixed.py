@@ -71,9 +71,7 @@ def test_fixed_parameters_is_checked_before_the_trials_are_prepared() -> None:
     assert fit.fixed_parameters({"lag": 0.0}) == {"lag": 0.0, "acceleration_factor": 1.0}
 
 
-def test_a_fit_whose_evaluations_all_fail_exits_non_zero_and_writes_nothing(
-    small_folder: Path, tmp_path: Path
-) -> None:
+def test_a_fit_whose_evaluations_all_fail_exits_non_zero_and_writes_nothing(small_folder: Path, tmp_path: Path) -> None:
     out = tmp_path / "p.json"
     args = ["fit-preset", str(small_folder), "--out", str(out), "--evaluations", "24", "--quiet"]
     result = CliRunner().invoke(main, [*args, "--fix", "velocity_weight=1e300"])
