@@ -842,6 +842,14 @@ def test_preset_settle_fraction_has_the_same_floor() -> None:
     assert Preset(0.1, 0.2, 0.3, velocity_weight=0.05, settle_fraction=0.0).settle_fraction == 0.0
 
 
+def test_times_that_do_not_increase_name_their_context_once() -> None:
+    from mvreach._checks import increasing_times
+
+    with pytest.raises(ValueError) as refused:
+        increasing_times("motion 'mvreach': t", [0.0, 0.0, 1.0])
+    assert str(refused.value) == "motion 'mvreach': t must be strictly increasing, got t[1] = 0 after t[0] = 0"
+
+
 @pytest.mark.parametrize(
     "t", [[0.0, 0.5, 0.25], [0.0, 0.5, 0.5], [1.0, 0.5, 0.0], [0.0, 0.0, 1.0]], ids=["back", "dup", "rev", "dup0"]
 )

@@ -176,9 +176,10 @@ def increasing_times(name: str, value: ArrayLike, min_length: int = 2) -> FloatA
     steps = np.diff(times)
     if (steps <= 0.0).any():
         k = int(np.argmax(steps <= 0.0))
+        short = name.rsplit(" ", 1)[-1]  # "motion 'a': t" -> "t": the context is said once
         raise ValueError(
-            f"{name} must be strictly increasing, got {name}[{k + 1}] = {times[k + 1]:g} after "
-            f"{name}[{k}] = {times[k]:g}"
+            f"{name} must be strictly increasing, got {short}[{k + 1}] = {times[k + 1]:g} after "
+            f"{short}[{k}] = {times[k]:g}"
         )
     return times
 
