@@ -339,7 +339,8 @@ def test_a_shard_too_large_for_memory_is_refused_saying_how_to_fix_it(changes: d
 )
 def test_the_memory_estimate_bounds_a_measured_shard(changes: dict[str, Any]) -> None:
     """The estimate of :func:`mvreach.dataset.probe.motion_bytes` is above the peak traced while a shard is made
-    (numpy's allocations), and within a factor 4 of it (so the bound is not far too strict)."""
+    as a worker makes it (numpy's allocations, on the calling thread only), and within a factor 4 of it (so the
+    bound is not far too strict)."""
     from mvreach.dataset.probe import motion_bytes
 
     spec = ds.parse_spec(small_spec(count=40, shard_size=40, **changes))
@@ -351,12 +352,16 @@ def test_the_memory_estimate_bounds_a_measured_shard(changes: dict[str, Any]) ->
 def _traced_peak(spec: ds.DatasetSpec) -> int:
     import tracemalloc
 
+    from mvreach.core.threads import serial
     from mvreach.dataset.shards import shard_arrays
 
     shard_arrays(spec, 0)  # imports and caches first
     tracemalloc.start()
     try:
-        shard_arrays(spec, 0)
+        # as generate_shard runs it: with mvreach's thread pool the peak depends on how the threads' temporaries
+        # overlap (1.18-1.66 MB in five runs of the float64 case), on the calling thread alone it is repeatable
+        with serial():
+            shard_arrays(spec, 0)
         return tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
