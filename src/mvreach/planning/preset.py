@@ -216,13 +216,17 @@ class Preset:
         whole recorded-like span. ``shoulder_joints`` / ``elbow_joint``: see :meth:`groups`.
         """
         t_f = _number("duration", duration, 0.0)
-        fraction = self.settle_fraction
         return {
             "sigma": self.sigma(n_joints, shoulder_joints, elbow_joint),
             "weights": self.weights(n_joints),
             "lag": self.lag,
-            "settle": t_f * fraction / (1.0 - fraction),
+            "settle": t_f * self.settle_per_second,
         }
+
+    @property
+    def settle_per_second(self) -> float:
+        """Settling time per second of movement time, f / (1 - f) (f = :attr:`settle_fraction`)."""
+        return self.settle_fraction / (1.0 - self.settle_fraction)
 
     def reach_kwargs(self, arm: Any, total_time: float) -> dict[str, Any]:
         """Keyword arguments of :func:`mvreach.reach` spanning a total time T = ``total_time`` [s] (e.g. a trial's

@@ -298,7 +298,7 @@ def _preset_arguments(
         weights = preset.weights(n_joints)
         if not np.any(np.asarray(lag) > 0.0):  # a lag of 0 given over a lagged preset: no acceleration weights
             weights = weights[: 2 * n_joints]
-    return sigma, weights, lag, preset.settle_fraction / (1.0 - preset.settle_fraction)
+    return sigma, weights, lag, preset.settle_per_second
 
 
 def _hand_path(arm: object, q: FloatArray) -> FloatArray:
