@@ -222,3 +222,15 @@ def test_an_unforeseen_missing_module_names_its_smallest_extra():
     assert importing("pinocchio").endswith("pip install 'mvreach[urdf]')")  # not robots, which adds the models
     assert importing("zarr").endswith("pip install 'mvreach[dataset]')")
     assert importing("somewhere_else").endswith("pip install 'mvreach[all]' installs all)")
+
+
+def test_the_extras_table_of_the_checks_is_pyproject_s() -> None:
+    """mvreach._extras.EXTRA_MODULES names every extra of pyproject.toml that adds modules (not the bundles
+    ``all``, the tools ``docs`` / ``dev``), and no other: the preflight checks cannot drift from the package."""
+    import tomllib
+
+    from mvreach._extras import EXTRA_MODULES
+
+    root = Path(__file__).resolve().parents[2]
+    extras = tomllib.loads((root / "pyproject.toml").read_text())["project"]["optional-dependencies"]
+    assert set(EXTRA_MODULES) == set(extras) - {"all", "docs", "dev"}
