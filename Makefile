@@ -47,6 +47,7 @@ lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks examples
 	$(BIN)/ruff format --check src tests benchmarks examples
 	$(BIN)/mypy src
+	$(BIN)/lint-imports  # the layer contracts of pyproject.toml [tool.importlinter]
 
 fuzz: $(BIN)/.installed
 	MPLBACKEND=Agg MVREACH_FUZZ=1 $(BIN)/python -m pytest -q -m fuzz
