@@ -10,8 +10,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 from references.human import DATA, joint_minimum_jerk, make_dataset, synthetic_trial
+from scipy import special
 
 from mvreach.cli import main
+from mvreach.human import fit
 from mvreach.human.compare import compare_trial
 from mvreach.human.dataset import open_dataset
 from mvreach.human.fit import (
@@ -130,10 +132,43 @@ def test_fixed_parameters_are_held() -> None:
     assert result.preset.provenance["fixed"]["lag"] == 0.0
 
 
-def test_fitted_values_stay_within_bounds() -> None:
-    result = fit_preset([recorded_like_trial(PRESET)], max_evaluations=30, screen=10)
-    for name, (low, high) in BOUNDS.items():
-        assert low <= getattr(result.preset, name) <= high
+def _search_coordinate(name: str, value: float) -> float:
+    """The search coordinate of a parameter value, written independently of the fit: logit of the settling
+    share, log of every other parameter (scipy's ``logit``, numpy's ``log``)."""
+    return float(special.logit(value) if name == "settle_fraction" else np.log(value))
+
+
+@pytest.mark.parametrize("name", list(BOUNDS))
+def test_search_coordinates_map_onto_the_bounds(name: str) -> None:
+    """The fit's parameter map (``_to_preset``) against the independent one: inside the bounds it is the inverse
+    of log / logit (and ``_to_vector`` its inverse), beyond them the value is the bound itself, and the
+    parameters not searched keep the base preset's values."""
+    low, high = BOUNDS[name]
+    inside = np.linspace(low, high, 7)[1:-1] if name == "settle_fraction" else np.geomspace(low, high, 7)[1:-1]
+    for value in inside:
+        x = _search_coordinate(name, value)
+        preset = fit._to_preset(np.array([x]), [name], DEFAULT_START)
+        assert getattr(preset, name) == pytest.approx(value, rel=1e-12)
+        assert fit._to_vector(preset, [name])[0] == pytest.approx(x, rel=1e-12, abs=1e-12)
+        for other in BOUNDS:
+            if other != name:
+                assert getattr(preset, other) == getattr(DEFAULT_START, other)
+    below = fit._to_preset(np.array([_search_coordinate(name, 0.5 * low)]), [name], DEFAULT_START)
+    above_value = 0.5 * (1.0 + high) if name == "settle_fraction" else 2.0 * high
+    above = fit._to_preset(np.array([_search_coordinate(name, above_value)]), [name], DEFAULT_START)
+    assert getattr(below, name) == low and getattr(above, name) == high
+
+
+def test_screen_spans_the_bounds() -> None:
+    """The Sobol screen's points lie within the bounds in search coordinates and reach both halves of each."""
+    names = list(BOUNDS)
+    points = fit._screen_points(names, 32)
+    low = np.array([_search_coordinate(name, BOUNDS[name][0]) for name in names])
+    high = np.array([_search_coordinate(name, BOUNDS[name][1]) for name in names])
+    assert points.shape == (32, len(names))
+    assert np.all(points >= low) and np.all(points <= high)
+    middle = 0.5 * (low + high)
+    assert np.all((points < middle).any(axis=0)) and np.all((points > middle).any(axis=0))
 
 
 @pytest.mark.parametrize(
