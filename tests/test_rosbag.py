@@ -260,3 +260,30 @@ def test_exports_refuse_samples_within_one_nanosecond(tmp_path):
     with pytest.raises(ValueError, match="which round to the same time_from_start in nanoseconds"):
         write_motion(squeezed, tmp_path / "reach", "rosbag2")
     assert not (tmp_path / "reach").exists()
+
+
+#: The public names of mvreach/export.py before it became a package (issue 24): each stays, in __all__.
+EXPORT_NAMES = (
+    "FORMATS", "HAND_COLUMNS", "NANOSECONDS", "SUFFIX_FORMATS", "TEXT_FORMATS", "TRAJECTORY_FORMATS",
+    "check_finite", "csv_header", "effort_of", "format_for", "header_of", "joint_names_of", "motion_text",
+    "non_finite", "plain_zeros", "sec_nanosec", "times_from_start", "to_csv", "to_dict", "to_joint_trajectory",
+    "write_motion",
+)  # fmt: skip
+
+
+def test_export_lists_its_public_names_in_all():
+    """``from mvreach.export import *`` gives the public names of the old module, nothing else (no submodule)."""
+    namespace: dict[str, Any] = {}
+    exec("from mvreach.export import *", namespace)
+    assert sorted(set(namespace) - {"__builtins__"}) == sorted(EXPORT_NAMES)
+
+
+def test_the_documented_rosbag_path_is_the_export_packages_module():
+    """``mvreach.rosbag`` (the documented path) re-exports the code of ``mvreach.export.rosbag``, which
+    :func:`mvreach.export.write_motion` calls."""
+    import mvreach.export.rosbag
+    import mvreach.rosbag
+
+    for name in mvreach.rosbag.__all__:
+        assert getattr(mvreach.rosbag, name) is getattr(mvreach.export.rosbag, name)
+    assert mvreach.rosbag.__all__ == mvreach.export.rosbag.__all__
