@@ -1,50 +1,15 @@
-"""What every arm offers: the protocol that reach(), the sigma mapping and the metrics rely on."""
+"""The checks every arm applies to its inputs; :class:`Arm` (the contract) lives in :mod:`mvreach.arms.protocols`
+and is re-exported here, its import path of old."""
 
 from __future__ import annotations
-
-from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, has_attributes
+from mvreach.arms.protocols import Arm
 
-
-@runtime_checkable
-class Arm(Protocol):
-    """A serial arm with a hand point.
-
-    Attributes
-    ----------
-    n_joints : int
-        Number of actuated joints n.
-    joint_names : tuple of str
-        One name per joint, in the order of ``q``.
-    limits : ndarray, shape (n, 2)
-        Lower and upper joint limits [rad]; ``-inf``/``inf`` where a joint has none.
-    hand_dim : int
-        2 for planar arms (hand in the plane), 3 for spatial arms.
-    """
-
-    @property
-    def n_joints(self) -> int: ...
-
-    @property
-    def joint_names(self) -> tuple[str, ...]: ...
-
-    @property
-    def limits(self) -> FloatArray: ...
-
-    @property
-    def hand_dim(self) -> int: ...
-
-    def fk(self, q: ArrayLike) -> FloatArray:
-        """Hand position, shape ``(..., hand_dim)`` [m], for joint positions ``q`` of shape ``(..., n)``."""
-        ...
-
-    def jacobian(self, q: ArrayLike) -> FloatArray:
-        """Position Jacobian of the hand, shape ``(..., hand_dim, n)`` [m/rad]."""
-        ...
+__all__ = ["Arm", "check_joint_limits", "check_joint_positions", "check_within_limits"]
 
 
 def check_joint_positions(arm: Arm, name: str, q: ArrayLike) -> FloatArray:

@@ -11,18 +11,18 @@ them (:func:`require_within_limits`) and *reports* overshoot along the path; it 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, has_attributes, positive_scalar
-from mvreach.arms.base import Arm, check_joint_positions, check_within_limits
+from mvreach.arms.base import check_joint_positions, check_within_limits
+from mvreach.arms.protocols import ARM_MEMBERS, Arm, BoundedReachArm, PosedArm
 
-#: What limit_violations and solve_ik use of an arm (beyond them, solve_ik with an orientation needs a pose).
+#: What limit_violations uses of an arm; solve_ik uses all of :class:`Arm` (and, with an orientation, a
+#: :class:`PosedArm`).
 _REPORT_ATTRIBUTES = ("n_joints", "limits", "joint_names")
-_IK_ATTRIBUTES = (*_REPORT_ATTRIBUTES, "hand_dim", "fk", "jacobian")
 
 
 def require_within_limits(arm: Arm, name: str, q: ArrayLike, tolerance: float = 1e-9) -> FloatArray:
@@ -151,28 +151,29 @@ def _rotation_matrix(value: ArrayLike) -> FloatArray:
 class _Goal:
     """Target of the least-squares problem and how to evaluate an arm against it."""
 
-    arm: Any
+    arm: Arm
+    posed: PosedArm | None  # the arm, when an orientation is asked for
     position: FloatArray
     orientation: FloatArray | None
     weight: float  # [m/rad]: scales orientation errors against position errors
 
     def residual(self, q: FloatArray) -> tuple[FloatArray, float, float]:
         """Stacked error [position; weight * rotation vector], position error [m], angle error [rad]."""
-        if self.orientation is None:
+        if self.posed is None or self.orientation is None:
             error = self.position - self.arm.fk(q)
             return error, float(np.linalg.norm(error)), 0.0
         from scipy.spatial.transform import Rotation  # on first use: scipy.spatial takes 0.15-0.45 s to import
 
-        pose = self.arm.fk_pose(q)
+        pose = self.posed.fk_pose(q)
         position_error = self.position - pose[:3, 3]
         angle_error = Rotation.from_matrix(self.orientation @ pose[:3, :3].T).as_rotvec()
         error = np.concatenate([position_error, self.weight * angle_error])
         return error, float(np.linalg.norm(position_error)), float(np.linalg.norm(angle_error))
 
     def jacobian(self, q: FloatArray) -> FloatArray:
-        if self.orientation is None:
+        if self.posed is None:
             return np.asarray(self.arm.jacobian(q))
-        jacobian = np.array(self.arm.pose_jacobian(q))
+        jacobian = np.array(self.posed.pose_jacobian(q))
         jacobian[3:] *= self.weight
         return jacobian
 
@@ -245,8 +246,8 @@ def solve_ik(
     Parameters
     ----------
     arm : Arm
-        Any arm; with ``target_orientation`` it must also provide ``fk_pose`` and ``pose_jacobian``
-        (:class:`~mvreach.arms.human.HumanArm`, :class:`~mvreach.arms.urdf.UrdfArm`).
+        Any arm; with ``target_orientation`` also a :class:`~mvreach.arms.protocols.PosedArm` (``fk_pose`` and
+        ``pose_jacobian``: :class:`~mvreach.arms.human.HumanArm`, :class:`~mvreach.arms.urdf.UrdfArm`).
     target_position : array_like, shape (hand_dim,)
         Hand position [m], in the arm's base frame.
     q_start : array_like, shape (n,)
@@ -277,30 +278,30 @@ def solve_ik(
         If no start reaches the target within the tolerances and the joint limits (beyond reach, or only
         reachable outside the limits); the message names the target and the residual distance.
     """
-    has_attributes("arm", arm, _IK_ATTRIBUTES, "an Arm")
+    has_attributes("arm", arm, ARM_MEMBERS, "an Arm")
     q0 = check_joint_positions(arm, "q_start", q_start)
     if q0.ndim != 1:
         raise ValueError(f"q_start must be one posture of shape ({arm.n_joints},), got shape {q0.shape}")
     check_within_limits(arm, "q_start", q0)
     target = as_vector("target_position", target_position, arm.hand_dim)
-    orientation = None
+    orientation, posed = None, None
     if target_orientation is not None:
-        if not (hasattr(arm, "fk_pose") and hasattr(arm, "pose_jacobian")):
+        if not isinstance(arm, PosedArm):
             raise TypeError(
                 f"target_orientation needs an arm with fk_pose and pose_jacobian; {type(arm).__name__} has no pose"
             )
-        orientation = _rotation_matrix(target_orientation)
+        orientation, posed = _rotation_matrix(target_orientation), arm
     tolerances = (
         positive_scalar("tolerance", tolerance),
         positive_scalar("orientation_tolerance", orientation_tolerance),
     )
-    goal = _Goal(arm, target, orientation, positive_scalar("orientation_weight", orientation_weight))
+    goal = _Goal(arm, posed, target, orientation, positive_scalar("orientation_weight", orientation_weight))
     max_iterations = count("max_iterations", max_iterations, minimum=1)
     restarts = count("restarts", restarts, minimum=0)
     limits = np.asarray(arm.limits, dtype=float)
     q0 = np.clip(q0, limits[:, 0], limits[:, 1])
     distance = float(np.linalg.norm(target))
-    reach = getattr(arm, "reach", None)
+    reach = arm.reach if isinstance(arm, BoundedReachArm) else None
     if reach is not None and distance > reach + tolerances[0]:
         raise ValueError(
             f"target_position {target} is beyond the reach of this arm: it is {distance:.4g} m "

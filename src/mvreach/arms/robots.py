@@ -14,13 +14,12 @@ from typing import Any
 from mvreach._checks import choice
 from mvreach._extras import MissingExtraError, missing_message, missing_module, require
 from mvreach.arms.human import HumanArm
+from mvreach.arms.names import ARM_NAMES
 from mvreach.arms.urdf import UrdfArm
 
 #: Hand point of the example-robot-data human's right hand, in its ``right_hand`` frame [m]: the fingertip,
 #: where its hand mesh ends (mesh y extent -27.49 units x scale 0.0061).
 HUMAN_URDF_FINGERTIP = (0.0, -0.168, 0.0)
-
-ARM_NAMES = ("human", "panda", "ur5", "human_urdf")
 
 
 def robot_data_path(subpath: str) -> Path:
@@ -117,7 +116,8 @@ def load_human_right_arm(tip_offset: tuple[float, float, float] = HUMAN_URDF_FIN
 
 
 def load_arm(name: str, **options: Any) -> HumanArm | UrdfArm:
-    """An arm by name: ``"human"`` (:class:`HumanArm`), ``"panda"``, ``"ur5"`` or ``"human_urdf"``.
+    """An arm by name: ``"human"`` (:class:`HumanArm`), ``"panda"``, ``"ur5"`` or ``"human_urdf"``
+    (:data:`~mvreach.arms.names.ARM_NAMES`).
 
     Keyword ``options`` go to :class:`HumanArm` or to the loader (:func:`load_panda`, :func:`load_ur5`,
     :func:`load_human_right_arm`).

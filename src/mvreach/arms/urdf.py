@@ -16,282 +16,33 @@ the joint and the field.
 
 from __future__ import annotations
 
-import math
 import os
-import tempfile
 import threading
-import xml.etree.ElementTree as ElementTree
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_vector, count, positive_limits
-from mvreach._extras import require
 from mvreach.arms.base import check_joint_positions
+from mvreach.arms.urdf_chain import (
+    ONE_DOF_JOINTS,
+    build_model,
+    chain_joints,
+    couple_mimics,
+    frame_id,
+    mimic_followers,
+    pinocchio_module,
+)
+from mvreach.arms.urdf_checks import check_joints, read_urdf
 
-_PINOCCHIO: list[Any] = []  # the pinocchio module, imported on first use (an optional extra)
+__all__ = ["UrdfArm"]
 
+#: The pinocchio module on first use, under its name of old (:mod:`mvreach.viewer.urdf_meshes` imports it from here).
+_pinocchio = pinocchio_module
 
-def _pinocchio() -> Any:
-    """The pinocchio module, imported on first use: ``pip install 'mvreach[urdf]'`` when it is missing."""
-    if not _PINOCCHIO:
-        _PINOCCHIO.append(require("pinocchio", "urdf", "UrdfArm (URDF kinematics)"))
-    return _PINOCCHIO[0]
-
-
-_ONE_DOF_JOINTS = {f"JointModel{kind}" for kind in ("RX", "RY", "RZ", "RevoluteUnaligned")} | {
-    f"JointModel{kind}" for kind in ("PX", "PY", "PZ", "PrismaticUnaligned")
-}
 _TIP_FRAME = "mvreach_tip"
-_JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed", "floating", "planar")
-_AXIS_JOINTS = ("revolute", "continuous", "prismatic", "planar")  # their <axis> must not be the zero vector
-_MIMIC_JOINTS = ("revolute", "continuous", "prismatic")  # joints with one coordinate to follow
-#: The numeric attributes of a <joint>'s elements and how many numbers each holds.
-_NUMBERS = {
-    "origin": {"xyz": 3, "rpy": 3},
-    "axis": {"xyz": 3},
-    "limit": {"lower": 1, "upper": 1, "effort": 1, "velocity": 1},
-    "mimic": {"multiplier": 1, "offset": 1},
-    "dynamics": {"damping": 1, "friction": 1},
-    "safety_controller": {"soft_lower_limit": 1, "soft_upper_limit": 1, "k_position": 1, "k_velocity": 1},
-    "calibration": {"rising": 1, "falling": 1},
-}
-#: _captured_stderr swaps the process-wide file descriptor 2: one model is built at a time.
-_BUILD_LOCK = threading.Lock()
-
-
-@dataclass(frozen=True)
-class _Mimic:
-    """``<mimic joint=primary multiplier=... offset=...>``: this joint's q = multiplier * q_primary + offset."""
-
-    primary: str
-    multiplier: float
-    offset: float
-
-
-@contextmanager
-def _captured_stderr() -> Iterator[list[str]]:
-    """Collect what C++ code (urdfdom) prints on file descriptor 2, to quote it in our own error."""
-    lines: list[str] = []
-    with tempfile.TemporaryFile(mode="w+b") as sink:
-        saved = os.dup(2)
-        os.dup2(sink.fileno(), 2)
-        try:
-            yield lines
-        finally:
-            os.dup2(saved, 2)
-            os.close(saved)
-            sink.seek(0)
-            text = sink.read().decode(errors="replace")
-            for line in text.splitlines():
-                if line.strip().startswith("Error:"):
-                    lines.append(line.strip().removeprefix("Error:").strip())
-
-
-def _read_urdf(urdf: object) -> tuple[str, ElementTree.Element, str]:
-    """The URDF text, its parsed root element and a short description of where it came from."""
-    raw: bytes | None = None
-    if isinstance(urdf, bytes):
-        raw, origin = urdf, "XML bytes"
-    elif isinstance(urdf, str) and urdf.lstrip("\ufeff \t\r\n").startswith("<"):
-        text, origin = urdf.lstrip("\ufeff"), "XML string"
-    elif isinstance(urdf, str | os.PathLike):
-        path = Path(urdf)
-        if not path.is_file():
-            raise ValueError(f"urdf must be a URDF file path or an XML string; no file at {str(path)!r}")
-        origin = f"file {str(path)!r}"
-        try:
-            raw = path.read_bytes()
-        except OSError as error:
-            raise ValueError(f"urdf ({origin}) cannot be read: {error.strerror or error}") from None
-    else:
-        raise TypeError(f"urdf must be a file path or a URDF XML string, got {type(urdf).__name__}")
-    if raw is not None:
-        try:
-            text = raw.decode("utf-8-sig")
-        except UnicodeDecodeError as error:
-            raise ValueError(
-                f"urdf ({origin}) is not valid UTF-8 XML: byte 0x{raw[error.start]:02x} at offset {error.start} "
-                "is not UTF-8 (save the file as UTF-8)"
-            ) from None
-    try:
-        root = ElementTree.fromstring(text)
-    except ElementTree.ParseError as error:
-        raise ValueError(f"urdf is not well-formed XML ({origin}): {error}") from None
-    if root.tag != "robot":
-        raise ValueError(f"urdf must have a <robot> root element ({origin}), got <{root.tag}>")
-    return text, root, origin
-
-
-def _numbers(element: ElementTree.Element, attribute: str, count: int, where: str) -> tuple[float, ...] | None:
-    """The ``count`` finite numbers of ``element``'s ``attribute``; None if it is absent."""
-    value = element.get(attribute)
-    if value is None:
-        return None
-    try:
-        numbers = tuple(float(part) for part in value.split())
-    except ValueError:
-        numbers = ()
-    if len(numbers) != count or not all(math.isfinite(number) for number in numbers):
-        what = "a finite number" if count == 1 else f"{count} finite numbers"
-        raise ValueError(f"{where}: <{element.tag} {attribute}> must be {what}, got {value!r}")
-    return numbers
-
-
-def _check_joints(root: ElementTree.Element, origin: str) -> dict[str, _Mimic]:
-    """Check every ``<joint>`` of the URDF (before urdfdom and Pinocchio, whose errors name neither the file nor
-    the field); return the mimic joints by name."""
-    types: dict[str, str] = {}
-    mimics: dict[str, _Mimic] = {}
-    for number, element in enumerate(root.findall("joint"), start=1):
-        name, kind = element.get("name"), element.get("type")
-        if not name:
-            raise ValueError(f"urdf ({origin}): <joint> number {number} has no name attribute")
-        where = f"urdf ({origin}), joint {name!r}"
-        if kind not in _JOINT_TYPES:
-            raise ValueError(f"{where}: type must be one of {', '.join(_JOINT_TYPES)}, got {kind!r}")
-        values = {
-            (tag, attribute): _numbers(child, attribute, count, where)
-            for tag, attributes in _NUMBERS.items()
-            for child in element.findall(tag)
-            for attribute, count in attributes.items()
-        }
-        axis = values.get(("axis", "xyz"))
-        if kind in _AXIS_JOINTS and axis is not None and not any(axis):
-            raise ValueError(f"{where}: <axis xyz> is the zero vector; a {kind} joint needs a non-zero axis")
-        (lower,), (upper,) = values.get(("limit", "lower")) or (0.0,), values.get(("limit", "upper")) or (0.0,)
-        if kind in ("revolute", "prismatic") and lower > upper:
-            raise ValueError(
-                f"{where}: <limit lower> = {lower:g} is greater than <limit upper> = {upper:g}; lower must be <= upper"
-            )
-        (velocity,) = values.get(("limit", "velocity")) or (0.0,)
-        if velocity < 0.0:
-            raise ValueError(f"{where}: <limit velocity> must be >= 0 (0 for no limit), got {velocity:g}")
-        mimic = element.find("mimic")
-        if mimic is not None:
-            (multiplier,), (offset,) = (
-                values.get(("mimic", "multiplier")) or (1.0,),
-                values.get(("mimic", "offset")) or (0.0,),
-            )
-            mimics[name] = _Mimic(mimic.get("joint", ""), multiplier, offset)
-        types[name] = kind
-    for name, follower in mimics.items():
-        kind = types.get(follower.primary)
-        if follower.primary == name or kind not in _MIMIC_JOINTS:
-            found = "itself" if follower.primary == name else f"a {kind} joint" if kind else "no joint of the URDF"
-            raise ValueError(
-                f"urdf ({origin}), joint {name!r}: <mimic joint> must name another joint of type "
-                f"{', '.join(_MIMIC_JOINTS)}; {follower.primary!r} is {found}"
-            )
-    return mimics
-
-
-def _build_model(text: str, origin: str) -> Any:
-    with _BUILD_LOCK, _captured_stderr() as messages:
-        try:
-            pin = _pinocchio()
-            model = pin.buildModelFromXML(text)
-        except (ValueError, RuntimeError) as error:
-            model, failure = None, str(error)
-    if model is None:
-        detail = "; ".join(messages) or failure
-        raise ValueError(f"urdf is not a valid URDF model ({origin}): {detail}")
-    return model
-
-
-def _frame_id(model: Any, name: object, argument: str, origin: str) -> int:
-    if not isinstance(name, str):
-        raise TypeError(f"{argument} must be a frame name (str), got {type(name).__name__}")
-    if not model.existFrame(name):
-        pin = _pinocchio()
-        links = [frame.name for frame in model.frames if frame.type == pin.FrameType.BODY]
-        raise ValueError(f"{argument} {name!r} is not a frame of this URDF ({origin}); its links are {links}")
-    return int(model.getFrameId(name))
-
-
-def _chain_joints(model: Any, tip_joint: int, base_joint: int, tip: str, base: str, origin: str) -> list[int]:
-    """Joint ids from just below ``base_joint`` down to ``tip_joint``, root first."""
-    chain = []
-    joint = tip_joint
-    while joint != base_joint:
-        if joint == 0:
-            raise ValueError(f"base {base!r} is not on the path from the root of the URDF to tip {tip!r} ({origin})")
-        chain.append(joint)
-        joint = int(model.parents[joint])
-    if model.njoints == 1:
-        raise ValueError(f"urdf ({origin}) has no movable joint (revolute or prismatic): there is nothing to move")
-    if not chain:
-        raise ValueError(f"there is no joint between base {base!r} and tip {tip!r} ({origin})")
-    return chain[::-1]
-
-
-def _followers(
-    model: Any, chain: list[int], mimics: dict[str, _Mimic], origin: str
-) -> dict[int, tuple[int, float, float]]:
-    """The chain's mimic joints: joint id -> (id of the joint it follows in the end, multiplier, offset).
-
-    A mimic of a mimic composes: q = m1 (m2 q_primary + o2) + o1.
-    """
-    followers = {}
-    for joint in chain:
-        name = primary = model.names[joint]
-        multiplier, offset, seen = 1.0, 0.0, [name]
-        while primary in mimics:
-            mimic = mimics[primary]
-            multiplier, offset = multiplier * mimic.multiplier, multiplier * mimic.offset + offset
-            primary = mimic.primary
-            if primary in seen:
-                raise ValueError(f"urdf ({origin}): the mimic joints {' -> '.join([*seen, primary])} form a cycle")
-            seen.append(primary)
-        if primary != name:
-            followers[joint] = (int(model.getJointId(primary)), multiplier, offset)
-    return followers
-
-
-def _couple(
-    model: Any,
-    kept: dict[int, int],
-    joint_ids: list[int],
-    followers: dict[int, tuple[int, float, float]],
-    limits: FloatArray,
-    speed: FloatArray,
-    origin: str,
-) -> tuple[tuple[FloatArray, FloatArray], FloatArray, FloatArray]:
-    """The map ``q_model = A q + b`` from the arm's joints to the reduced model's (mimic joints included),
-    and the arm's position limits (n, 2) and speed limits (n,), narrowed to keep the mimic joints within theirs.
-
-    ``kept`` maps full-model joint ids to reduced ones; ``followers`` is keyed by full-model ids.
-    """
-    full_id = {reduced: full for full, reduced in kept.items()}
-    index = {joint: k for k, joint in enumerate(joint_ids)}  # reduced joint id -> entry of q
-    rows = [int(model.joints[j].idx_q) for j in joint_ids]
-    matrix, shift = np.zeros((model.nq, len(joint_ids))), np.zeros(model.nq)
-    own, own_speed = limits[rows].copy(), speed[rows].copy()
-    for joint in range(1, model.njoints):
-        row = int(model.joints[joint].idx_q)
-        if joint in index:
-            matrix[row, index[joint]] = 1.0
-            continue
-        primary, multiplier, offset = followers[full_id[joint]]
-        k = index[kept[primary]]
-        matrix[row, k], shift[row] = multiplier, offset
-        if multiplier != 0.0:
-            bounds = np.sort((limits[row] - offset) / multiplier)
-            own[k] = max(own[k, 0], bounds[0]), min(own[k, 1], bounds[1])
-            own_speed[k] = min(own_speed[k], speed[row] / abs(multiplier))
-            if own[k, 0] > own[k, 1]:
-                name, primary_name = model.names[joint], model.names[joint_ids[k]]
-                raise ValueError(
-                    f"urdf ({origin}), joint {name!r}: it mimics {primary_name!r} (q[{name!r}] = {multiplier:g} "
-                    f"q[{primary_name!r}] + {offset:g}), but no position of {primary_name!r} within its limits keeps "
-                    f"{name!r} within its own limits [{limits[row, 0]:g}, {limits[row, 1]:g}]"
-                )
-    return (matrix, shift), own, own_speed
 
 
 @dataclass(frozen=True, eq=False)
@@ -372,26 +123,26 @@ class UrdfArm:
     _coupling: tuple[FloatArray, FloatArray] | None = field(init=False, repr=False)  # q_model = A q + b
 
     def __post_init__(self) -> None:
-        text, root, origin = _read_urdf(self.urdf)
-        mimics = _check_joints(root, origin)
-        full = _build_model(text, origin)
-        tip_id = _frame_id(full, self.tip, "tip", origin)
+        text, root, origin = read_urdf(self.urdf)
+        mimics = check_joints(root, origin)
+        full = build_model(text, origin)
+        tip_id = frame_id(full, self.tip, "tip", origin)
         base = self.base if self.base is not None else "the root link"
-        base_id = _frame_id(full, self.base, "base", origin) if self.base is not None else 0
-        chain = _chain_joints(
+        base_id = frame_id(full, self.base, "base", origin) if self.base is not None else 0
+        chain = chain_joints(
             full, full.frames[tip_id].parentJoint, full.frames[base_id].parentJoint, self.tip, base, origin
         )
         for joint in chain:
             kind = full.joints[joint].shortname()
-            if kind not in _ONE_DOF_JOINTS:
+            if kind not in ONE_DOF_JOINTS:
                 raise ValueError(
                     f"joint {full.names[joint]!r} on the chain from {base!r} to {self.tip!r} is a {kind} ({origin}); "
                     "only 1-DOF revolute and prismatic joints are supported (continuous joints: give them "
                     "limits and type revolute)"
                 )
-        pin = _pinocchio()
+        pin = pinocchio_module()
         reference = pin.neutral(full)  # off-chain joints cannot move the tip: any reference will do
-        followers = _followers(full, chain, mimics, origin)
+        followers = mimic_followers(full, chain, mimics, origin)
         # a chain joint that follows a locked joint (at 0, its neutral position) is locked at its offset
         stuck = {joint for joint, (primary, _, _) in followers.items() if primary not in chain}
         for joint in stuck:
@@ -420,7 +171,7 @@ class UrdfArm:
         joint_ids = [j for full_id, j in kept.items() if full_id not in followers]
         coupling = None
         if len(joint_ids) < model.nq:
-            coupling, limits, speed = _couple(model, kept, joint_ids, followers, limits, speed, origin)
+            coupling, limits, speed = couple_mimics(model, kept, joint_ids, followers, limits, speed, origin)
         values: dict[str, Any] = {
             "max_velocity": speed,
             "tip_offset": offset,
@@ -487,14 +238,14 @@ class UrdfArm:
         return out.reshape(*q.shape[:-1], *shape)
 
     def _position(self, data: Any, posture: FloatArray) -> FloatArray:
-        pin = _pinocchio()
+        pin = pinocchio_module()
         pin.forwardKinematics(self.model, data, posture)
         world = pin.updateFramePlacement(self.model, data, self._tip_id).translation
         position: FloatArray = self._base_rotation.T @ (world - self._base_position)
         return position
 
     def _pose(self, data: Any, posture: FloatArray) -> FloatArray:
-        pin = _pinocchio()
+        pin = pinocchio_module()
         pin.forwardKinematics(self.model, data, posture)
         world = pin.updateFramePlacement(self.model, data, self._tip_id)
         pose = np.eye(4)
@@ -504,7 +255,7 @@ class UrdfArm:
 
     def _world_jacobian(self, data: Any, posture: FloatArray) -> FloatArray:
         """Linear and angular Jacobian (6, n) of the hand, in world axes."""
-        pin = _pinocchio()
+        pin = pinocchio_module()
         jacobian: FloatArray = pin.computeFrameJacobian(
             self.model, data, posture, self._tip_id, pin.LOCAL_WORLD_ALIGNED
         )
@@ -522,7 +273,7 @@ class UrdfArm:
         return np.concatenate([self._base_rotation.T @ jacobian[:3], self._base_rotation.T @ jacobian[3:]])
 
     def _frames(self, data: Any, posture: FloatArray) -> FloatArray:
-        pin = _pinocchio()
+        pin = pinocchio_module()
         jacobians = pin.computeJointJacobians(self.model, data, posture)  # world frame, one column each
         columns = (jacobians[:, None] if jacobians.ndim == 1 else jacobians)[:, self._columns]
         origins = np.array([data.oMi[j].translation for j in self._joint_ids])
