@@ -217,15 +217,15 @@ def test_plan_checks_output_paths_before_planning(tmp_path, no_planning, bad):
 def test_long_commands_check_output_paths_first(tmp_path, monkeypatch):
     """sigma-table, fit-preset, validate-human and reproduce refuse bad outputs before their long work."""
     import mvreach.experiments.reproduce
+    import mvreach.experiments.sigma_table_fit
     import mvreach.human.fit
     import mvreach.human.validate
-    import mvreach.sigma.fit
 
     def fail(*args, **kwargs):
         raise AssertionError("the long work started")
 
     for module, name in [
-        (mvreach.sigma.fit, "regenerate_table"),
+        (mvreach.experiments.sigma_table_fit, "regenerate_table"),
         (mvreach.human.fit, "fit_preset"),
         (mvreach.human.validate, "run_validation"),
         (mvreach.experiments.reproduce, "reproduce"),

@@ -24,7 +24,7 @@ from click.testing import CliRunner
 
 import mvreach as mr
 import mvreach.cli.plan
-import mvreach.sigma.fit
+import mvreach.experiments.sigma_table_fit
 from mvreach.cli import main
 from mvreach.cli.errors import OPTION_NAMES, option_message
 from mvreach.cli.sigma_table import REFIT_TIME
@@ -165,7 +165,7 @@ def test_sigma_table_without_output_writes_into_the_current_folder(tmp_path, mon
         written.append(path)
         Path(path).write_text("{}")  # type: ignore[arg-type]
 
-    monkeypatch.setattr(mvreach.sigma.fit, "regenerate_table", fake_regenerate)
+    monkeypatch.setattr(mvreach.experiments.sigma_table_fit, "regenerate_table", fake_regenerate)
     monkeypatch.chdir(tmp_path)
     result = run(["sigma-table", "--quiet"])
     assert result.exit_code == 0, result.output
@@ -193,7 +193,7 @@ def test_nothing_is_written_into_the_package(tmp_path, monkeypatch, args):
     def fail(*args, **kwargs):
         raise AssertionError("the work started: the path inside the package was not refused")
 
-    for module, name in [(mvreach.sigma.fit, "regenerate_table"), (mvreach.human.fit, "fit_preset"),
+    for module, name in [(mvreach.experiments.sigma_table_fit, "regenerate_table"), (mvreach.human.fit, "fit_preset"),
                          (mvreach.human.validate, "run_validation"), (mvreach.experiments.reproduce, "reproduce"),
                          (mvreach.planning.reach, "reach")]:  # fmt: skip
         monkeypatch.setattr(module, name, fail)  # so that a broken refusal writes nothing either

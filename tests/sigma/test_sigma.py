@@ -12,8 +12,8 @@ from scipy.spatial.transform import Rotation
 import mvreach as mr
 from mvreach import metrics
 from mvreach import sigma as sg
+from mvreach.experiments import sigma_table_fit as sigma_fit
 from mvreach.sigma import SigmaRangeWarning
-from mvreach.sigma import fit as sigma_fit
 
 TABLE = sg.shipped_table()
 ARM2 = mr.PlanarArm([0.35, 0.35])

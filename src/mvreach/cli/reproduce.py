@@ -40,7 +40,7 @@ def reproduce_command(out: Path, refit: bool, quiet: bool) -> None:
     check_output_folder(out, "--out")
     if refit:
         from mvreach import sigma
-        from mvreach.sigma.fit import regenerate_table
+        from mvreach.experiments.sigma_table_fit import regenerate_table
 
         out.mkdir(parents=True, exist_ok=True)
         regenerate_table(out / "sigma_table.json", progress=not quiet)

@@ -9,6 +9,8 @@ import click
 from mvreach.cli.errors import library_errors
 from mvreach.cli.options import check_output_file
 from mvreach.cli.preflight import Need, check_extras
+from mvreach.experiments import sigma_table_fit
+from mvreach.plotting.sigma import plot_sigma_table
 
 #: How long a refit takes, in the help texts: in words, since a number would drift (the measured time is in
 #: docs/measured.json, written by ``make measured``, and shown in docs/getting_started.md).
@@ -35,19 +37,15 @@ def sigma_table_command(output: Path, plot: Path | None, quiet: bool) -> None:
     """Refit the variance-scale-factor table of the paper's Fig. 3 (section 2.4) into a JSON file.
 
     Two-link arm, L1 = L2 = 0.35 m, q2(0) from 0.6 to 2.6 rad, goals every 5 degrees on a 0.5 rad circle,
-    t_f = 0.8 s, sigma in (0, 0.5], minimizing J = w1 J_traj + w2 J_vel. See mvreach.sigma.fit for the
+    t_f = 0.8 s, sigma in (0, 0.5], minimizing J = w1 J_traj + w2 J_vel. See mvreach.experiments.sigma_table_fit for the
     choices the paper leaves open. It is {refit_time}.
     """
-    check_extras(Need("plot", "--plot") if plot is not None else None)  # before the imports
-    from mvreach.sigma.fit import regenerate_table
-
+    check_extras(Need("plot", "--plot") if plot is not None else None)  # before the work
     check_output_file(output, "--output")
     check_output_file(plot, "--plot")
-    table = regenerate_table(output, progress=not quiet)
+    table = sigma_table_fit.regenerate_table(output, progress=not quiet)
     click.echo(f"wrote {output}", err=True)
     if plot is not None:
-        from mvreach.plotting.sigma import plot_sigma_table
-
         plot_sigma_table(table).savefig(plot, dpi=110, format="png")
         click.echo(f"wrote {plot}", err=True)
 

@@ -1,9 +1,10 @@
 """Sigma selection in one place: variance scale factors from the start and goal postures.
 
 - :mod:`mvreach.sigma.table`: the table of the planar two-link arm (Fig. 3), the shipped copy, the table in use;
-- :mod:`mvreach.sigma.lookup`: :func:`planar`, :func:`spatial` (the 7-DOF mapping) and :func:`for_arm`, which
-  ``reach(sigma="auto")`` calls;
-- :mod:`mvreach.sigma.fit`: the fit that regenerates the table (``mvreach sigma-table``).
+- :mod:`mvreach.sigma.lookup`: :func:`planar`, :func:`spatial` (the 7-DOF mapping), :func:`for_arm`, which
+  ``reach(sigma="auto")`` calls, and :func:`auto_sigma_mapping`, the one check of which arms can use it;
+- the fit that regenerates the table (``mvreach sigma-table``) runs ``reach``, so it sits above the library:
+  :mod:`mvreach.experiments.sigma_table_fit`.
 """
 
 from mvreach.sigma.lookup import (
@@ -11,6 +12,7 @@ from mvreach.sigma.lookup import (
     STATIC_TOLERANCE,
     ShoulderElbowMotion,
     SigmaRangeWarning,
+    auto_sigma_mapping,
     for_arm,
     planar,
     shoulder_elbow_motion,
@@ -26,6 +28,7 @@ __all__ = [
     "SigmaRangeWarning",
     "SigmaTable",
     "active_table",
+    "auto_sigma_mapping",
     "for_arm",
     "planar",
     "shipped_table",

@@ -1,9 +1,9 @@
 """Variance scale factors from the start and goal postures: the paper's table (Fig. 3) and 7-DOF mapping.
 
 Planar two-link arms (section 2.4). The shipped table (``mvreach/data/sigma_table.json``, made by
-:func:`mvreach.sigma.fit.regenerate_table`, whose docstring documents the fit) holds sigma_1 (shoulder) and
-sigma_2 (elbow) for q2(0) = 0.6, 0.7, ..., 2.6 rad and headings theta = atan2(dq2, dq1) = 0, 5, ..., 355 deg
-of a 0.5 rad move. :func:`planar` looks a motion up by these rules:
+:func:`mvreach.experiments.sigma_table_fit.regenerate_table`, whose module docstring documents the fit) holds
+sigma_1 (shoulder) and sigma_2 (elbow) for q2(0) = 0.6, 0.7, ..., 2.6 rad and headings
+theta = atan2(dq2, dq1) = 0, 5, ..., 355 deg of a 0.5 rad move. :func:`planar` looks a motion up by these rules:
 
 * Invariances of the planar arm: only q2(0) and the displacement matter (rotation in q1); q2 is wrapped to
   (-pi, pi]; the arm at (-q1, -q2) is the mirror image of the arm at (q1, q2), so q2(0) < 0 is looked up at
@@ -35,14 +35,18 @@ elbow or wrist motion) there is no axis and every joint gets sigma_e, which the 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, choice, count, has_attributes
 from mvreach._warn import warn
+from mvreach.arms.protocols import AnatomicalArm, JointFramedArm, anatomical_layout
 from mvreach.sigma.table import SigmaTable, active_table
+
+if TYPE_CHECKING:
+    from mvreach.arms.protocols import SpatialLayoutArm
 
 #: Amplitudes sqrt(dq1^2 + dq2^2) [rad] inside which the 0.5 rad table is used without a warning.
 AMPLITUDE_RANGE: tuple[float, float] = (0.25, 1.0)
@@ -199,7 +203,7 @@ class ShoulderElbowMotion:
 
 
 def shoulder_elbow_motion(
-    arm: Any,
+    arm: SpatialLayoutArm,
     q_start: ArrayLike,
     q_goal: ArrayLike,
     rotation: str = "link",
@@ -210,10 +214,11 @@ def shoulder_elbow_motion(
 
     Parameters
     ----------
-    arm : object
-        Has ``n_joints``, ``shoulder_joints`` (3 joint indices), ``elbow_joint`` and ``joint_frames(q)`` ->
-        ``(origins, axes)``, each of shape ``(..., n, 3)``: a point on each joint axis [m] and the unit axis,
-        in world coordinates.
+    arm : SpatialLayoutArm
+        Has ``n_joints``, ``shoulder_joints`` (3 joint indices), ``elbow_joint``
+        (:class:`~mvreach.arms.protocols.AnatomicalArm`) and ``joint_frames(q)`` -> ``(origins, axes)``, each
+        of shape ``(..., n, 3)``: a point on each joint axis [m] and the unit axis, in world coordinates
+        (:class:`~mvreach.arms.protocols.JointFramedArm`).
     q_start, q_goal : array_like, shape (n,) or (B, n)
         Start and goal joint positions [rad].
     rotation : {"link", "direction"}
@@ -266,7 +271,7 @@ def shoulder_elbow_motion(
 
 
 def spatial(
-    arm: Any,
+    arm: SpatialLayoutArm,
     q_start: ArrayLike,
     q_goal: ArrayLike,
     rotation: str = "link",
@@ -286,41 +291,68 @@ def spatial(
     return result.sigma if np.ndim(q_start) == 2 or np.ndim(q_goal) == 2 else result.sigma[0]
 
 
-def for_arm(arm: Any, start: ArrayLike, goal: ArrayLike) -> FloatArray:
+def auto_sigma_mapping(arm: object) -> str | None:
+    """The mapping ``sigma="auto"`` uses for ``arm``: ``"planar"``, ``"spatial"``, or None if it has none.
+
+    The one check of whether an arm can use ``sigma="auto"`` (:func:`for_arm`, ``mvreach plan``'s default
+    sigma). From the arm's :class:`~mvreach.arms.protocols.AnatomicalArm` layout:
+
+    - ``"planar"``, the table of Fig. 3 (:func:`planar`): two joints, ``shoulder_joints == (0,)`` and
+      ``elbow_joint == 1`` (a two-link :class:`~mvreach.arms.planar.PlanarArm`);
+    - ``"spatial"``, the 7-DOF mapping (:func:`spatial`): three shoulder joints, an elbow and
+      ``joint_frames`` (:class:`~mvreach.arms.protocols.JointFramedArm`): :class:`~mvreach.arms.human.HumanArm`,
+      the Panda and human_urdf arms;
+    - None for ``None`` and every other arm (pass sigma explicitly).
+
+    Raises
+    ------
+    TypeError
+        If ``arm.shoulder_joints`` is no sequence, naming it.
+    """
+    if not isinstance(arm, AnatomicalArm):
+        return None
+    shoulder, elbow = anatomical_layout(arm)
+    if arm.n_joints == 2 and shoulder == (0,) and elbow == 1:
+        return "planar"
+    if len(shoulder) == 3 and elbow is not None and isinstance(arm, JointFramedArm):
+        return "spatial"
+    return None
+
+
+def for_arm(arm: AnatomicalArm, start: ArrayLike, goal: ArrayLike) -> FloatArray:
     """``sigma="auto"`` of :func:`mvreach.reach`: sigma of shape (B, n) for start, goal of shape (n,) or (B, n).
 
-    A two-joint arm with ``shoulder_joints == (0,)`` and ``elbow_joint == 1`` (a two-link ``PlanarArm``) uses
-    :func:`planar`; an arm with three ``shoulder_joints``, an ``elbow_joint`` and ``joint_frames`` uses
-    :func:`spatial`. Errors name the arguments ``arm``, ``start`` and ``goal``: ``TypeError`` for an ``arm``
-    without ``n_joints``, ``ValueError`` for any other arm than these two kinds and for bad postures.
+    The arm's mapping is :func:`auto_sigma_mapping`'s: :func:`planar` for a two-link planar arm, :func:`spatial`
+    for an arm with three shoulder joints, an elbow and joint frames. Errors name the arguments ``arm``,
+    ``start`` and ``goal``: ``TypeError`` for an ``arm`` without ``n_joints``, ``ValueError`` for any other arm
+    than these two kinds and for bad postures.
     """
     has_attributes("arm", arm, ("n_joints",), "an Arm")
     n_joints = count("arm.n_joints", arm.n_joints, minimum=1)
-    try:
-        shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ())
-    except TypeError as error:
-        raise TypeError(f"arm.shoulder_joints must be a sequence of joint indices, got {error}") from None
-    elbow = getattr(arm, "elbow_joint", None)
-    is_planar = n_joints == 2 and shoulder == (0,) and elbow == 1
-    if not is_planar and (len(shoulder) != 3 or elbow is None):
+    mapping = auto_sigma_mapping(arm)
+    if mapping is None:
+        shoulder, elbow = anatomical_layout(arm)
         raise ValueError(
             "arm must be a two-link planar arm (shoulder_joints == (0,), elbow_joint == 1) or an arm with 3 "
-            f"shoulder joints and an elbow (HumanArm, UrdfArm) for sigma='auto'; got {type(arm).__name__} with "
-            f"n_joints={n_joints}, shoulder_joints={shoulder or None}, elbow_joint={elbow}. Pass sigma explicitly."
+            "shoulder joints, an elbow and joint_frames (HumanArm, UrdfArm) for sigma='auto'; got "
+            f"{type(arm).__name__} with n_joints={n_joints}, shoulder_joints={shoulder or None}, "
+            f"elbow_joint={elbow}. Pass sigma explicitly."
         )
     start_b, goal_b = _pair(start, goal, n_joints, ("start", "goal"))
-    return planar(start_b, goal_b) if is_planar else spatial(arm, start_b, goal_b)
+    if mapping == "planar":
+        return planar(start_b, goal_b)
+    return spatial(arm, start_b, goal_b)  # type: ignore[arg-type]  # auto_sigma_mapping checked joint_frames
 
 
-def _spatial_joints(arm: Any) -> tuple[tuple[int, ...], int, int]:
-    shoulder = tuple(int(j) for j in getattr(arm, "shoulder_joints", ()) or ())
-    elbow = getattr(arm, "elbow_joint", None)
-    n_joints = getattr(arm, "n_joints", None)
-    if len(shoulder) != 3 or elbow is None or not isinstance(n_joints, int) or not hasattr(arm, "joint_frames"):
+def _spatial_joints(arm: SpatialLayoutArm) -> tuple[tuple[int, ...], int, int]:
+    shoulder, elbow = anatomical_layout(arm)
+    n_joints = arm.n_joints if isinstance(arm, AnatomicalArm) else None
+    if len(shoulder) != 3 or elbow is None or not isinstance(n_joints, int) or not isinstance(arm, JointFramedArm):
         raise TypeError(
             "arm must have shoulder_joints (3 joint indices), elbow_joint, n_joints and joint_frames(q); "
             f"got {type(arm).__name__}"
         )
+    shoulder = tuple(int(j) for j in shoulder)
     joints = (*shoulder, int(elbow))
     if len(set(joints)) != 4 or min(joints) < 0 or max(joints) >= n_joints:
         raise ValueError(
@@ -329,7 +361,7 @@ def _spatial_joints(arm: Any) -> tuple[tuple[int, ...], int, int]:
     return shoulder, int(elbow), n_joints
 
 
-def _frames(arm: Any, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+def _frames(arm: SpatialLayoutArm, q: FloatArray) -> tuple[FloatArray, FloatArray]:
     origins, axes = (np.asarray(a, dtype=float) for a in arm.joint_frames(q))
     expected = (*q.shape, 3)
     if origins.shape != expected or axes.shape != expected:

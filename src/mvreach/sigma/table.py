@@ -1,6 +1,6 @@
 """The variance-scale-factor table of the planar two-link arm (Fig. 3): its data type, the shipped copy and the
 table in use. The lookup rules are in :mod:`mvreach.sigma.lookup`, the fit that makes the table in
-:mod:`mvreach.sigma.fit`.
+:mod:`mvreach.experiments.sigma_table_fit` (above the library: it runs reach).
 """
 
 from __future__ import annotations
@@ -42,7 +42,8 @@ class SigmaTable:
     peak_time : ndarray, shape (R, H)
         Time of peak hand speed t_peak [s] of the fitted motion.
     metadata : dict
-        The fit's settings (:class:`mvreach.sigma.fit.FitSettings`): link lengths, duration, weights, ...
+        The fit's settings (:class:`mvreach.experiments.sigma_table_fit.FitSettings`): link lengths, duration,
+        weights, ...
     """
 
     q2_start: FloatArray

@@ -46,15 +46,16 @@ from typing import Any
 import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike
+from tqdm import tqdm
 
 from mvreach._checks import FloatArray
 from mvreach.core.rollout import DEFAULT_RATE, DEFAULT_SETTLE
 from mvreach.core.threads import share_out
 from mvreach.planning.reach import reach
-from mvreach.sigma import SigmaTable
+from mvreach.sigma.table import TABLE_FILE, SigmaTable
 
 #: Package data path of the shipped table (written by :func:`regenerate_table`).
-SHIPPED_TABLE_PATH = Path(__file__).parent.parent / "data" / "sigma_table.json"
+SHIPPED_TABLE_PATH = Path(__file__).parent.parent / "data" / TABLE_FILE
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,7 @@ class FitSettings:
         data["link_lengths"] = list(self.link_lengths)
         data["refine_steps"] = list(self.refine_steps)
         data["objective"] = "w1 * path_area + w2 * (t_peak - duration / 2)^2, whole motion incl. settling"
-        data["made_by"] = "mvreach.sigma.fit.regenerate_table"
+        data["made_by"] = "mvreach.experiments.sigma_table_fit.regenerate_table"
         return data
 
 
@@ -337,8 +338,6 @@ def fit_table(
     sigma1, sigma2, area, t_peak = (np.empty(shape) for _ in range(4))
     iterator: Any = row_index
     if progress:
-        from tqdm import tqdm
-
         iterator = tqdm(row_index, desc="sigma table", unit="row")
     for i, row in enumerate(iterator):
         q2_start = np.full(len(col_index), q2_all[row])
