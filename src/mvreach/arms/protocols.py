@@ -8,7 +8,7 @@ position Jacobian. Beyond it, code asks an arm for a *capability* only where it 
   (``goal_orientation`` of :func:`mvreach.reach`);
 - :class:`RateLimitedArm` (``max_velocity``, ``max_acceleration``, ``max_jerk``): the limits reach keeps by
   default;
-- :class:`AnatomicalArm` (``shoulder_joints``, ``elbow_joint``): ``preset="human"`` (sigma per joint group) and
+- :class:`AnatomicalArm` (``n_joints``, ``shoulder_joints``, ``elbow_joint``): ``preset="human"`` (sigma per joint group) and
   ``sigma="auto"`` (:func:`mvreach.sigma.auto_sigma_mapping`);
 - :class:`JointFramedArm` (``joint_frames``): ``sigma="auto"`` on a spatial arm (the 7-DOF mapping), the
   viewer's capsules;
@@ -121,11 +121,16 @@ class AnatomicalArm(Protocol):
 
     Attributes
     ----------
+    n_joints : int
+        Number of joints n, which the indices below point into.
     shoulder_joints : tuple of int
         Indices into ``q`` of the shoulder joints, proximal first; ``()`` for none declared.
     elbow_joint : int or None
         Index into ``q`` of the elbow joint; None for none declared.
     """
+
+    @property
+    def n_joints(self) -> int: ...
 
     @property
     def shoulder_joints(self) -> tuple[int, ...]: ...
@@ -159,11 +164,8 @@ class BoundedReachArm(Protocol):
 
 
 class SpatialLayoutArm(AnatomicalArm, JointFramedArm, Protocol):
-    """What the 7-DOF sigma mapping (:func:`mvreach.sigma.spatial`) reads: the joint count, the anatomical
-    layout (three shoulder joints and an elbow) and the joint frames."""
-
-    @property
-    def n_joints(self) -> int: ...
+    """What the 7-DOF sigma mapping (:func:`mvreach.sigma.spatial`) reads: the anatomical layout (three
+    shoulder joints and an elbow) and the joint frames."""
 
 
 def anatomical_layout(arm: object) -> tuple[tuple[int, ...], int | None]:
