@@ -10,6 +10,11 @@ from typing import Any
 import click
 import numpy as np
 
+from mvreach.arms.factory import ArmFieldError
+from mvreach.arms.factory import build_arm as make_arm
+from mvreach.arms.names import PLANAR_ARM_NAME
+from mvreach.arms.protocols import Arm
+
 
 def parse_numbers(text: str | None, name: str, allow_inf: bool = False) -> Any:
     """Comma- or space-separated finite numbers, e.g. ``"0, 1.5"`` (``inf`` too with ``allow_inf``).
@@ -123,38 +128,24 @@ def check_outside_package(path: Path, option: str) -> None:
         )
 
 
-def build_arm(lengths: str | None, arm_name: str | None, urdf: Path | None, tip: str | None) -> Any:
-    """The arm chosen by ``--lengths``, ``--arm`` or ``--urdf``/``--tip`` (at most one), or None."""
+def build_arm(lengths: str | None, arm_name: str | None, urdf: Path | None, tip: str | None) -> Arm | None:
+    """The arm chosen by ``--lengths``, ``--arm`` or ``--urdf``/``--tip`` (at most one), or None.
+
+    Built by the one arm factory, :func:`mvreach.arms.factory.build_arm`; what it refuses is raised as the arm
+    raised it (``ValueError``, ``TypeError``, a missing extra).
+    """
     chosen = [flag for flag, value in (("--lengths", lengths), ("--arm", arm_name), ("--urdf", urdf)) if value]
     if len(chosen) > 1:
         raise click.UsageError(f"choose one arm, got {' and '.join(chosen)}")
     if tip is not None and urdf is None:
         raise click.UsageError("--tip needs --urdf")
+    if urdf is not None and tip is None:
+        raise click.UsageError("--urdf needs --tip FRAME, the frame of the hand point")
+    if lengths is None and arm_name is None and urdf is None:
+        return None
     if lengths is not None:
-        from mvreach.arms import PlanarArm
-
-        return PlanarArm(parse_numbers(lengths, "--lengths"))
-    if arm_name is not None:
-        from mvreach.arms import load_arm
-
-        return load_arm(arm_name)
-    if urdf is not None:
-        if tip is None:
-            raise click.UsageError("--urdf needs --tip FRAME, the frame of the hand point")
-        from mvreach.arms import UrdfArm
-
-        return UrdfArm(urdf, tip=tip)
-    return None
-
-
-def supports_auto_sigma(arm: Any) -> bool:
-    """True if ``sigma="auto"`` can choose sigma for ``arm``: a two-link planar arm (the table of Fig. 3) or an
-    arm with three shoulder joints, an elbow and joint frames (the 7-DOF mapping): HumanArm, Panda, the human
-    model's URDF arm."""
-    if arm is None:
-        return False
-    shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ())
-    elbow = getattr(arm, "elbow_joint", None)
-    if getattr(arm, "n_joints", None) == 2 and shoulder == (0,) and elbow == 1:
-        return True
-    return len(shoulder) == 3 and elbow is not None and hasattr(arm, "joint_frames")
+        arm_name = PLANAR_ARM_NAME
+    try:
+        return make_arm(arm_name, lengths=parse_numbers(lengths, "--lengths"), urdf=urdf, tip=tip)
+    except ArmFieldError as failure:
+        raise failure.error from None

@@ -11,6 +11,7 @@ from typing import Any
 import click
 import numpy as np
 
+from mvreach.arms.names import ARM_NAMES
 from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import (
     FiniteFloat,
@@ -19,9 +20,9 @@ from mvreach.cli.options import (
     check_output_file,
     parse_numbers,
     scalar_or_array,
-    supports_auto_sigma,
 )
 from mvreach.cli.preflight import Need, arm_need, check_extras
+from mvreach.sigma.lookup import auto_sigma_mapping
 
 #: Samples per planned motion, ``(duration + settle) * rate + 1``, that ``mvreach plan`` accepts: 1000 s at
 #: 1 kHz; measured for 7 joints written as JSON: 3.0 GB peak memory, 66 s, a 336 MB file. More is refused
@@ -69,7 +70,7 @@ STDOUT_FORMATS = ("json", "trajectory", "csv")
 @click.option(
     "--arm",
     "arm_name",
-    type=click.Choice(["human", "panda", "ur5", "human_urdf"]),
+    type=click.Choice(ARM_NAMES),
     default=None,
     help="A ready-made arm: the 7-DOF HumanArm, Franka Panda, UR5 or the human model's right arm (URDF).",
 )
@@ -234,7 +235,7 @@ def plan_motion(options: dict[str, Any], arm: Any) -> Any:
     goal = bounded(parse_numbers(options["--goal"], "--goal"), "--goal", MAX_ANGLE, "rad")
     goal_hand = bounded(parse_numbers(options["--goal-hand"], "--goal-hand"), "--goal-hand", MAX_HAND, "m")
     sigma = options["--sigma"]
-    if sigma is None and options["--preset"] is None and supports_auto_sigma(arm):
+    if sigma is None and options["--preset"] is None and auto_sigma_mapping(arm) is not None:
         sigma = "auto"  # the default where the arm has it; a preset brings its own sigma
     sigma_value = "auto" if sigma is not None and sigma.strip() == "auto" else parse_numbers(sigma, "--sigma")
     limits = {

@@ -15,11 +15,12 @@ from pathlib import Path
 import click
 
 from mvreach._extras import EXTRA_MODULES, MissingExtraError, missing_message, missing_module
+from mvreach.arms.names import ROBOT_ARM_NAMES
 
 __all__ = ["ROBOT_ARMS", "RUCKIG", "Need", "arm_need", "check_extras", "optional_extra", "ue_adl_need"]
 
 #: ``--arm`` names whose models come from example-robot-data (the ``robots`` extra); ``human`` is built in.
-ROBOT_ARMS = ("panda", "ur5", "human_urdf")
+ROBOT_ARMS = ROBOT_ARM_NAMES
 
 
 @dataclass(frozen=True)
