@@ -51,7 +51,7 @@ def _rosbags(purpose: str = "--format rosbag2") -> Any:
 def _typestore() -> Any:
     """rosbags' message types of ROS 2 Humble (``JointTrajectory`` is the same message in Jazzy, same hash)."""
     _rosbags()
-    from rosbags.typesys import Stores, get_typestore
+    from rosbags.typesys import Stores, get_typestore  # optional: the ros extra
 
     return get_typestore(Stores.ROS2_HUMBLE)
 
@@ -139,7 +139,7 @@ def write_rosbag(
     if not isinstance(topic, str) or not topic.startswith("/") or len(topic) < 2:
         raise ValueError(f"topic must be an absolute ROS topic name such as {TOPIC!r}, got {topic!r}")
     _rosbags()
-    from rosbags.rosbag2 import StoragePlugin, Writer
+    from rosbags.rosbag2 import StoragePlugin, Writer  # optional: the ros extra
 
     typestore = _typestore()
     message = joint_trajectory_message(motion, effort, stamp=stamp, frame_id=frame_id, typestore=typestore)

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import has_attributes
+from mvreach.planning.controller import ReachController
 from mvreach.sim.model import SimModel, build_model
 from mvreach.sim.push import Push
 from mvreach.sim.track import DEFAULT_TIMESTEP, TrackResult, track
@@ -53,8 +54,6 @@ class PushResult:
 
 def controller_for(motion: Any) -> Any:
     """A :class:`~mvreach.ReachController` that runs ``motion``'s plan (same sigma, D, settling time)."""
-    from mvreach.planning.controller import ReachController
-
     if np.any(np.asarray(motion.lag) > 0.0):
         raise ValueError("push_demo runs motions without a lag (lag=0): the lagged controller needs the lag's state")
     return ReachController(

@@ -5,10 +5,11 @@
 side by side on copies of one arm, each with a hand trail, a label with its hand speed, and one curve in a
 hand-speed plot over time; viser's player (HTML) or the panel (live) has play / pause and a time slider.
 
-Modules: :mod:`~mvreach.viewer.parts` (what is drawn), :mod:`~mvreach.viewer.urdf_meshes` (URDF meshes),
-:mod:`~mvreach.viewer.capsules` (capsules from kinematics), :mod:`~mvreach.viewer.tracks` (motions as shown),
-:mod:`~mvreach.viewer.scene` (the scene), :mod:`~mvreach.viewer.live` (live controls),
-:mod:`~mvreach.viewer.api` (:func:`view`). viser is an optional extra: ``pip install 'mvreach[view]'``.
+Modules: :mod:`~mvreach.viewer.part_types` (what is drawn), :mod:`~mvreach.viewer.parts` (which parts),
+:mod:`~mvreach.viewer.urdf_meshes` (URDF meshes), :mod:`~mvreach.viewer.capsules` (capsules from kinematics),
+:mod:`~mvreach.viewer.tracks` (motions as shown), :mod:`~mvreach.viewer.scene` (the scene),
+:mod:`~mvreach.viewer.live` (live controls), :mod:`~mvreach.viewer.api` (:func:`view`). viser is an optional
+extra: ``pip install 'mvreach[view]'``.
 """
 
 from __future__ import annotations

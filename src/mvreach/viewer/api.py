@@ -11,6 +11,7 @@ from typing import Any
 
 from mvreach._checks import file_path, has_attributes, real_scalar
 from mvreach._extras import require
+from mvreach.viewer.live import add_controls
 from mvreach.viewer.parts import arm_parts
 from mvreach.viewer.render_signal import add_render_signal
 from mvreach.viewer.scene import Stage, build_stage
@@ -106,8 +107,6 @@ def view(
         return write_html(viser, parts, tracks, times, path, hold)
     server = viser.ViserServer(host=host, port=port, verbose=False)
     stage = build_stage(server, parts, tracks, times)
-    from mvreach.viewer.live import add_controls
-
     add_controls(stage, fps)
     print(f"mvreach view: serving on http://{host}:{server.get_port()} (Ctrl-C stops it)", flush=True)
     if not block:

@@ -17,7 +17,9 @@ from collections.abc import Callable
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.viewer.parts import ArmParts, Part
+from mvreach.arms.human import HumanArm
+from mvreach.arms.planar import PlanarArm
+from mvreach.viewer.part_types import ArmParts, Part
 
 #: Rings per hemisphere and points per ring of a capsule mesh.
 _RINGS, _SEGMENTS = 6, 20
@@ -72,8 +74,6 @@ def segment_poses(start: FloatArray, end: FloatArray) -> FloatArray:
 
 def _chain_points(arm: object) -> tuple[Callable[[FloatArray], FloatArray], tuple[str, ...], str, FloatArray]:
     """``points(q) -> (N, K, 3)`` along the arm, the K - 1 segment names, the up direction and the camera."""
-    from mvreach.arms import HumanArm, PlanarArm
-
     if isinstance(arm, HumanArm):
         return arm.segment_points, ("upper_arm", "forearm", "hand"), "+z", np.array([0.55, 1.0, 0.45])
     if isinstance(arm, PlanarArm):

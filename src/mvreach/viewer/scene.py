@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.viewer.parts import ArmParts, up_vector
+from mvreach.viewer.part_types import ArmParts, up_vector
 from mvreach.viewer.tracks import Track
 
 #: Grid plane of each up axis (viser's grid planes are named by the two axes they span).
@@ -91,7 +91,7 @@ class Stage:
 
 def build_stage(server: Any, parts: ArmParts, tracks: Sequence[Track], times: FloatArray) -> Stage:
     """Add the scene of ``tracks`` drawn with ``parts`` to ``server`` (a viser.ViserServer), at frame 0."""
-    from viser import transforms
+    from viser import transforms  # optional: the view extra
 
     scene = server.scene
     up = up_vector(parts.up)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from mvreach._checks import FloatArray, as_float_array, increasing_times
-from mvreach.viewer.parts import ArmParts
+from mvreach.viewer.part_types import ArmParts
 
 #: Colours (RGB, 0-255) of the motions, in order: blue, orange, green, red, purple, brown.
 COLOURS = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75))

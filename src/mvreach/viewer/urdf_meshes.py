@@ -27,7 +27,8 @@ import numpy as np
 from mvreach._checks import FloatArray
 from mvreach._extras import require
 from mvreach._warn import warn
-from mvreach.viewer.parts import ArmParts, Part
+from mvreach.arms.urdf_chain import pinocchio_module
+from mvreach.viewer.part_types import ArmParts, Part
 
 #: Display up direction and camera of URDF robots whose Pinocchio model name starts with a key (default: z
 #: up, ROS REP 103). The example-robot-data human (``human_36dof_ISB_model``) stands along +y and faces +x.
@@ -143,9 +144,7 @@ def model_configuration(arm: Any, q: FloatArray) -> FloatArray:
 def urdf_parts(arm: Any, detail: str = "visual") -> ArmParts | None:
     """The meshed parts of a :class:`~mvreach.arms.UrdfArm`, posed in the URDF's world frame, or None if no
     link has a mesh that can be read (see the module docstring)."""
-    from mvreach.arms.urdf import _pinocchio
-
-    pin = _pinocchio()
+    pin = pinocchio_module()
     text, urdf_path = _urdf_source(arm)
     roots = package_roots(urdf_path)
     model = arm.model
