@@ -14,21 +14,28 @@ in :data:`KNOWN_GAPS` with the change it needs (strict: once fixed, the marker m
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import math
 import re
+import threading
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from decimal import Decimal
 from fractions import Fraction
 from functools import cache
+from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from references.arms import PLANAR_URDF
+from references.arms import PLANAR_URDF, random_postures
 from references.fuzz import budget
+from scipy.integrate import solve_ivp
+from scipy.spatial.transform import Rotation
 
 import mvreach as mr
 from mvreach import export, metrics
@@ -787,22 +794,497 @@ def test_the_table_generates_enough_cases() -> None:
     assert len(CASES) > 1000, len(CASES)
 
 
+# ---- independent references of the valid calls ----------------------------------------------------------------
+
+
+def _two_link_hand(lengths: Any, q: Any) -> np.ndarray:
+    """Hand of a two-link planar arm, the textbook closed form (eqs. 31-32): l1 (cos q1, sin q1) + l2 (cos(q1 +
+    q2), sin(q1 + q2))."""
+    (l1, l2), q = lengths, np.asarray(q, dtype=float)
+    q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
+    return np.stack([l1 * np.cos(q1) + l2 * np.cos(q12), l1 * np.sin(q1) + l2 * np.sin(q12)], axis=-1)
+
+
+def _rotation(axis: str, angle: float) -> np.ndarray:
+    return np.asarray(Rotation.from_euler(axis, angle).as_matrix())
+
+
+def _human_pose(arm: mr.HumanArm, q: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Hand rotation and position of the right HumanArm from its module docstring's conventions, with rotation
+    matrices (no product of exponentials): shoulder Rz Rx Ry, elbow and forearm Rx Ry, wrist Rz Rx, segments
+    along +y."""
+    q = np.asarray(q, dtype=float)
+    shoulder = _rotation("z", q[0]) @ _rotation("x", q[1]) @ _rotation("y", q[2])
+    elbow = _rotation("x", q[3]) @ _rotation("y", q[4])
+    wrist = _rotation("z", q[5]) @ _rotation("x", q[6])
+    y = np.array([0.0, 1.0, 0.0])
+    hand = shoulder @ (arm.upper_arm * y + elbow @ (arm.forearm * y + wrist @ (arm.hand_length * y)))
+    return shoulder @ elbow @ wrist, hand
+
+
+def _central_differences(function: Callable[[np.ndarray], np.ndarray], q: Any, step: float = 1e-6) -> np.ndarray:
+    """d function / d q, (m, n), by central differences (truncation ~ step^2, rounding ~ 1e-16 / step)."""
+    q = np.asarray(q, dtype=float)
+    columns = [(function(q + step * e) - function(q - step * e)) / (2.0 * step) for e in np.eye(q.size)]
+    return np.stack(columns, axis=-1)
+
+
+def _paper_plan(start: Any, goal: Any, lag: float = 0.0) -> mr.Motion:
+    """The law aimed at the goal itself, no settling, sampled at 1 kHz: a motion of the same law as
+    ``FeedbackLaw(solve_gains(0.25, 0.5, goal))`` (the compiled rollout, not the law's __call__)."""
+    return mr.reach(start, goal, 0.5, sigma=0.25, settle=0.0, rate=1000.0, aim="paper", lag=lag)
+
+
+def _closed_loop(law: mr.FeedbackLaw, start: Any, times: np.ndarray) -> np.ndarray:
+    """q at ``times`` of the closed loop qdd = law(t, q, qd) from rest at ``start``, by a tight solve_ivp."""
+    n = len(start)
+    solution = solve_ivp(
+        lambda t, y: np.concatenate([y[n:], law(min(t, 0.5), y[:n], y[n:])]),
+        (0.0, float(times[-1])),
+        np.concatenate([start, np.zeros(n)]),
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-12,
+        t_eval=times,
+    )
+    return np.asarray(solution.y[:n].T)
+
+
+def _law_call(call: Callable[..., np.ndarray], u: np.ndarray, kw: dict[str, Any], plan: mr.Motion) -> None:
+    """u = call(t, q, qd[, qdd]) is affine in the state and, on ``plan``, the plan's own command (qdd, plus
+    lag * qddd with a lag): the two determine u at any state."""
+    i = int(np.argmin(np.abs(plan.t - kw["t"])))
+    assert abs(plan.t[i] - kw["t"]) < 1e-12, "the plan has a sample at t"
+    on_plan = [plan.q[i], plan.qd[i]] + ([plan.qdd[i]] if "qdd" in kw else [])
+    expected_on_plan = plan.qdd[i] + plan.lag * plan.qddd[i]
+    np.testing.assert_allclose(call(plan.t[i], *on_plan), expected_on_plan, rtol=1e-6, atol=1e-6)
+    given = [np.asarray(kw[key], dtype=float) for key in ("q", "qd", "qdd") if key in kw]
+    middle = [(x + y) / 2.0 for x, y in zip(given, on_plan, strict=True)]
+    affine = 2.0 * call(kw["t"], *middle) - call(kw["t"], *on_plan)
+    np.testing.assert_allclose(u, affine, rtol=1e-9, atol=1e-9)
+
+
+def _starts_and_lands(m: mr.Motion, kw: dict[str, Any]) -> None:
+    """The method's boundary conditions: the motion starts at rest at ``start`` and lands at rest at ``goal``."""
+    assert m.t[0] == 0.0
+    np.testing.assert_array_equal(m.q[0], kw["start"])
+    np.testing.assert_array_equal(m.qd[0], 0.0)
+    np.testing.assert_allclose(m.q[-1], kw["goal"], atol=1e-9)
+    np.testing.assert_allclose(m.qd[-1], 0.0, atol=1e-9)
+
+
+def _reach(m: mr.Motion, kw: dict[str, Any]) -> None:
+    _starts_and_lands(m, kw)
+    assert m.t[-1] == pytest.approx(kw["duration"] + kw["settle"], abs=1e-12)
+    assert np.diff(m.t).max() <= 1.0 / kw["rate"] + 1e-12
+
+
+def _reach_arm(m: mr.Motion, kw: dict[str, Any]) -> None:
+    _starts_and_lands(m, kw)
+    np.testing.assert_array_equal(m.sigma, sigma_tables.planar(kw["start"], kw["goal"]))  # sigma="auto"
+    np.testing.assert_allclose(m.hand, _two_link_hand([0.35, 0.35], m.q), atol=1e-12)
+
+
+def _reach_goal_hand(m: mr.Motion, kw: dict[str, Any]) -> None:
+    np.testing.assert_array_equal(m.q[0], kw["start"])
+    np.testing.assert_allclose(_two_link_hand([0.35, 0.35], m.q[-1]), kw["goal_hand"], atol=1e-6)
+
+
+def _gains(g: mr.Gains, kw: dict[str, Any]) -> None:
+    np.testing.assert_allclose(g.t, np.linspace(0.0, kw["duration"], kw["n_intervals"] + 1), atol=1e-15)
+    assert g.k.shape == (kw["n_intervals"] + 1, 2, 5) and g.k0.shape == g.t.shape
+    times = np.linspace(0.0, 0.45, 10)  # the law's closed loop is the paper-aimed rollout of the same input
+    plan = mr.reach([0.0, 1.0], kw["goal"], 0.5, sigma=kw["sigma"], weights=kw["weights"], settle=0.0, aim="paper")
+    np.testing.assert_allclose(_closed_loop(mr.FeedbackLaw(g), [0.0, 1.0], times), plan.at(times).q, atol=1e-9)
+
+
+def _feedback_law(made: mr.FeedbackLaw, kw: dict[str, Any]) -> None:
+    """Its closed loop, integrated by solve_ivp, is the compiled rollout of the same input (tolerance: both
+    integrations are ~1e-11 accurate; the rollout samples exactly, no interpolation)."""
+    plan = _paper_plan([0.0, 1.0], [0.5, 1.5])
+    rows = np.flatnonzero(plan.t <= 0.45)[::50]
+    np.testing.assert_allclose(_closed_loop(made, [0.0, 1.0], plan.t[rows]), plan.q[rows], atol=1e-9)
+
+
+def _feedback_gains(gains: np.ndarray, kw: dict[str, Any]) -> None:
+    """feedback(t) holds -du/dq and -du/dqd of the law's __call__ (exact: the law is affine in the state)."""
+    t = np.atleast_1d(np.asarray(kw["t"], dtype=float))
+    assert gains.shape == (t.size, 2, 3)
+    for k, time in enumerate(t):
+        base = law()(time, [0.0, 1.0], [0.0, 0.0])
+        for joint in range(2):
+            step = np.eye(2)[joint]
+            np.testing.assert_allclose(
+                law()(time, [0.0, 1.0] + step, [0.0, 0.0]) - base, -gains[k, :, 0] * step, atol=1e-9
+            )
+            np.testing.assert_allclose(law()(time, [0.0, 1.0], step) - base, -gains[k, :, 1] * step, atol=1e-9)
+
+
+def _position_gain(gain: np.ndarray, kw: dict[str, Any]) -> None:
+    np.testing.assert_array_equal(gain, law().feedback(kw["t"])[..., 0])
+
+
+def _controller(controller: mr.ReachController, kw: dict[str, Any]) -> None:
+    plan = mr.reach(**kw)
+    t = plan.t[plan.t <= kw["duration"]][::50]
+    state = plan.at(t)
+    for k, time in enumerate(t):  # on its own plan, the controller commands the plan's acceleration
+        np.testing.assert_allclose(controller(time, state.q[k], state.qd[k]), state.qdd[k], rtol=1e-6, atol=1e-6)
+
+
+def _moments_start(moments: Any, kw: dict[str, Any]) -> None:
+    np.testing.assert_allclose(moments.mean[0], [*kw["start"], 0.0], atol=1e-15)
+    np.testing.assert_allclose(moments.cov[0], 0.0, atol=1e-15)
+    plan = mr.reach(
+        kw["start"], kw["goal"], kw["duration"], sigma=kw["sigma"], weights=kw["weights"], settle=0.0, aim="paper"
+    )
+    state = plan.at(kw["times"])  # the mean of the linear SDE is the noise-free motion
+    np.testing.assert_allclose(moments.mean, np.concatenate([state.q, state.qd], axis=-1), atol=1e-6)
+    mean, cov = mr.endpoint_moments(kw["start"], kw["goal"], kw["duration"], sigma=kw["sigma"], weights=kw["weights"])
+    np.testing.assert_allclose(moments.mean[-1], mean, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(moments.cov[-1], cov, rtol=1e-6, atol=1e-12)
+
+
+def _endpoint(result: tuple[np.ndarray, np.ndarray], kw: dict[str, Any]) -> None:
+    mean, cov = result
+    plan = mr.reach(
+        kw["start"], kw["goal"], kw["duration"], sigma=kw["sigma"], weights=kw["weights"], settle=0.0, aim="paper"
+    )
+    np.testing.assert_allclose(mean, [plan.q[-1, 0], plan.qd[-1, 0]], atol=1e-6)
+    np.testing.assert_allclose(cov, cov.T, atol=0.0)
+    assert np.linalg.eigvalsh(cov).min() > 0.0
+
+
+def _ensemble(ensemble: Any, kw: dict[str, Any]) -> None:
+    assert ensemble.q.shape == (kw["n_samples"], ensemble.t.size, 2) and ensemble.t[0] == 0.0
+    assert ensemble.t[-1] == pytest.approx(kw["duration"])
+    np.testing.assert_allclose(np.diff(ensemble.t), kw["dt"] * kw["save_every"], atol=1e-12)
+    np.testing.assert_array_equal(ensemble.q[:, 0], np.broadcast_to(kw["start"], (kw["n_samples"], 2)))
+    np.testing.assert_array_equal(ensemble.qd[:, 0], 0.0)
+
+
+def _panda(arm: Any, kw: dict[str, Any]) -> None:
+    """Franka's published kinematics (DH: d1 0.333, d3 0.316, d5 0.384, a7 0.088, flange 0.107, hand TCP 0.1034 m):
+    at q = 0 the tool centre point is at (0.088, 0, 0.333 + 0.316 + 0.384 - 0.107 - 0.1034) m."""
+    assert arm.n_joints == 7
+    np.testing.assert_allclose(arm.fk(np.zeros(7)), [0.088, 0.0, 0.8226], atol=1e-4)
+
+
+def _human_right_arm(arm: Any, kw: dict[str, Any]) -> None:
+    """The hand point is the tip frame's origin moved by tip_offset in that frame: fk = p + R offset."""
+    bare = load_human_right_arm(tip_offset=(0.0, 0.0, 0.0))
+    for q in random_postures(arm, 3, seed=1):
+        pose = bare.fk_pose(q)
+        np.testing.assert_allclose(arm.fk(q), pose[:3, 3] + pose[:3, :3] @ kw["tip_offset"], atol=1e-12)
+
+
+def _ik(q: np.ndarray, kw: dict[str, Any]) -> None:
+    np.testing.assert_allclose(_two_link_hand([0.35, 0.35], q), kw["target_position"], atol=kw["tolerance"])
+    x, y = kw["target_position"]  # the law of cosines fixes the elbow angle up to its sign
+    assert abs(q[1]) == pytest.approx(np.arccos((x * x + y * y - 2 * 0.35**2) / (2 * 0.35**2)), abs=1e-5)
+
+
+def _ik_orientation(q: np.ndarray, kw: dict[str, Any]) -> None:
+    rotation, hand = _human_pose(human_arm(), q)
+    np.testing.assert_allclose(hand, kw["target_position"], atol=1e-6)
+    angle = Rotation.from_matrix(rotation @ np.asarray(kw["target_orientation"]).T).magnitude()
+    assert angle <= 1e-6 * (1 + 1e-9)  # solve_ik's orientation_tolerance
+
+
+def _spatial_sigma(result: np.ndarray, kw: dict[str, Any]) -> None:
+    """The 7-DOF mapping recomputed from the module docstring with rotation matrices of the shoulder."""
+    start, goal = np.asarray(kw["q_start"]), np.asarray(kw["q_goal"])
+
+    def shoulder(q: np.ndarray) -> np.ndarray:
+        return _rotation("z", q[0]) @ _rotation("x", q[1]) @ _rotation("y", q[2])
+
+    rotvec = Rotation.from_matrix(shoulder(goal) @ shoulder(start).T).as_rotvec()
+    alpha = float(np.linalg.norm(rotvec))
+    omega = rotvec / alpha
+    elbow_axis = shoulder(start) @ [1.0, 0.0, 0.0]
+    q_s = alpha if omega @ elbow_axis >= 0.0 else -alpha
+    sigma_s, sigma_e = sigma_tables.planar([0.0, start[3]], [q_s, goal[3]], out_of_range="ignore")
+    axes = [np.array([0.0, 0.0, 1.0]), _rotation("z", start[0]) @ [1.0, 0.0, 0.0]]
+    axes.append(_rotation("z", start[0]) @ _rotation("x", start[1]) @ [0.0, 1.0, 0.0])
+    expected = np.full(7, sigma_e)
+    expected[int(np.argmax(np.abs(np.array(axes) @ omega)))] = sigma_s
+    np.testing.assert_allclose(result, expected, rtol=1e-12)
+
+
+def _planar_sigma(result: np.ndarray, kw: dict[str, Any]) -> None:
+    """q2(0) = 1.5 rad is row 9 of the table, the heading atan2(-0.25, 0.25) = 315 deg its column 63."""
+    table = sigma_tables.active_table()
+    assert table.q2_start[9] == pytest.approx(1.5) and np.degrees(table.heading[63]) == pytest.approx(315.0)
+    np.testing.assert_allclose(result, [table.sigma1[9, 63], table.sigma2[9, 63]], rtol=1e-12)
+
+
+def _saved_preset(path: Any, kw: dict[str, Any]) -> None:
+    assert Path(path).read_text() == PRESET.to_json()
+    assert mr.load_preset(str(path)) == PRESET
+
+
+def _shipped_preset(preset: Preset, kw: dict[str, Any]) -> None:
+    text = resources.files("mvreach").joinpath("data", "preset_human.json").read_text()
+    assert preset == preset_from_dict(json.loads(text))
+
+
+def _preset_weights(n: int) -> np.ndarray:
+    """diag(D) of PRESET by its docstring: 1, velocity_weight, acceleration_factor * velocity_weight * lag^2."""
+    return np.repeat([1.0, 0.05, 2.0 * 0.05 * 0.04**2], n)
+
+
+def _preset_arguments(sigma: list[float], n: int) -> Callable[[Any, dict[str, Any]], None]:
+    def check(arguments: dict[str, Any], kw: dict[str, Any]) -> None:
+        np.testing.assert_array_equal(arguments["sigma"], sigma)
+        np.testing.assert_allclose(arguments["weights"], _preset_weights(n), rtol=1e-15)
+        assert arguments["lag"] == 0.04
+        assert arguments["settle"] == pytest.approx(kw["duration"] * 0.25 / 0.75, rel=1e-15)
+
+    return check
+
+
+HUMAN_SIGMA = [0.1, 0.1, 0.1, 0.2, 0.3, 0.3, 0.3]  # PRESET's groups on HumanArm's joints (shoulder 0-2, elbow 3)
+
+
+def _check(condition: Callable[[Any, dict[str, Any]], bool]) -> Callable[[Any, dict[str, Any]], None]:
+    def check(result: Any, kw: dict[str, Any]) -> None:
+        assert condition(result, kw), f"reference does not hold for {result!r}"
+
+    return check
+
+
+def _close(expected: Callable[[dict[str, Any]], Any], atol: float = 1e-12) -> Callable[[Any, dict[str, Any]], None]:
+    return lambda result, kw: np.testing.assert_allclose(result, expected(kw), atol=atol)
+
+
+def _path_metrics(result: Any, kw: dict[str, Any]) -> None:
+    speed = metrics.speed(kw["t"], kw["path"])
+    assert result.path_area == metrics.path_area(kw["path"]) == pytest.approx(0.125)
+    assert result.max_deviation_ratio == metrics.max_deviation_ratio(kw["path"]) == pytest.approx(0.25)
+    assert result.peak_time_ratio == metrics.peak_time_ratio(kw["t"], speed, kw["duration"])
+    assert result.peak_to_mean_speed == metrics.peak_to_mean_speed(kw["t"], speed)
+
+
+def _motion_dict(d: dict[str, Any], kw: dict[str, Any]) -> None:
+    m = kw["motion"]
+    assert d["duration"] == m.duration and d["settle"] == m.settle
+    for key in ("t", "q", "qd", "qdd"):
+        np.testing.assert_array_equal(d[key], getattr(m, key))
+
+
+def _joint_trajectory(d: dict[str, Any], kw: dict[str, Any]) -> None:
+    m = kw["motion"]
+    assert len(d["points"]) == m.t.size
+    for k, point in enumerate(d["points"]):
+        np.testing.assert_array_equal(point["positions"], m.q[k])
+        np.testing.assert_array_equal(point["velocities"], m.qd[k])
+        stamp = point["time_from_start"]
+        assert stamp["sec"] + 1e-9 * stamp["nanosec"] == pytest.approx(m.t[k], abs=1e-9)
+
+
+def _written_motion(path: Any, kw: dict[str, Any]) -> None:
+    assert json.loads(Path(path).read_text()) == export.to_dict(kw["motion"])
+
+
+def _urdf_arm(arm: mr.UrdfArm, kw: dict[str, Any]) -> None:
+    """PLANAR_URDF: two 0.3 m links about z, limits +-3 rad, speed limits 1 rad/s; the hand point offset by
+    tip_offset (along z, the joints' axis)."""
+    q = np.array([0.25, 1.0])
+    np.testing.assert_allclose(arm.fk(q), [*_two_link_hand([0.3, 0.3], q), kw["tip_offset"][2]], atol=1e-12)
+    np.testing.assert_array_equal(arm.limits, [[-3.0, 3.0], [-3.0, 3.0]])
+    np.testing.assert_array_equal(arm.max_velocity, [1.0, 1.0])
+    np.testing.assert_array_equal(arm.max_acceleration, [10.0, 10.0])
+    np.testing.assert_array_equal(arm.max_jerk, kw["max_jerk"])
+
+
+def _human_built(arm: mr.HumanArm, kw: dict[str, Any]) -> None:
+    length = kw["upper_arm"] + kw["forearm"] + kw["hand_length"]
+    assert arm.reach == pytest.approx(length)
+    np.testing.assert_allclose(arm.fk(np.zeros(7)), [0.0, length, 0.0], atol=1e-15)  # straight ahead, +y
+    np.testing.assert_array_equal(arm.limits, kw["limits"])
+    for q in random_postures(arm, 3, seed=2):
+        np.testing.assert_allclose(arm.fk(q), _human_pose(arm, q)[1], atol=1e-12)
+
+
+def _left_arm(arm: mr.HumanArm, kw: dict[str, Any]) -> None:
+    """Winter's ratios of the height, and the left arm is the right one mirrored in x = 0 (module docstring)."""
+    np.testing.assert_allclose([arm.upper_arm, arm.forearm, arm.hand_length], np.array([0.186, 0.146, 0.108]) * 1.75)
+    right = mr.HumanArm.from_height(1.75)
+    for q in random_postures(arm, 3, seed=3):
+        np.testing.assert_allclose(arm.fk(q), np.diag([-1.0, 1.0, 1.0]) @ right.fk(q), atol=1e-12)
+
+
+def _human_fk_pose(pose: np.ndarray, kw: dict[str, Any]) -> None:
+    rotation, hand = _human_pose(human_arm(), kw["q"])
+    np.testing.assert_allclose(pose[:3, :3], rotation, atol=1e-12)
+    np.testing.assert_allclose(pose[:3, 3], hand, atol=1e-12)
+    np.testing.assert_array_equal(pose[3], [0.0, 0.0, 0.0, 1.0])
+
+
+def _no_violations(report: Any, kw: dict[str, Any]) -> None:
+    assert report.joint_names == () and not report.any  # the planar arm has no limits
+    np.testing.assert_array_equal(report.below, 0.0)
+    np.testing.assert_array_equal(report.above, 0.0)
+    np.testing.assert_array_equal(report.first_sample, [-1, -1])
+
+
+def _table_in_use(result: Any, kw: dict[str, Any]) -> None:
+    shipped = sigma_tables.shipped_table()
+    np.testing.assert_array_equal(sigma_tables.active_table().sigma1, shipped.sigma1)
+    np.testing.assert_array_equal(sigma_tables.active_table().sigma2, shipped.sigma2)
+
+
+#: function -> check of its valid call's result against an independent reference: (result, kwargs) -> None.
+REFERENCES: dict[str, Callable[[Any, dict[str, Any]], None]] = {
+    "reach": _reach,
+    "reach[lag]": _starts_and_lands,
+    "reach[arm]": _reach_arm,
+    "reach[goal_hand]": _reach_goal_hand,
+    "solve_gains": _gains,
+    "FeedbackLaw": _feedback_law,
+    "FeedbackLaw.__call__": lambda u, kw: _law_call(law(), u, kw, _paper_plan([0.0, 1.0], [0.5, 1.5])),
+    "FeedbackLaw.__call__[lag]": lambda u, kw: _law_call(lag_law(), u, kw, _paper_plan([0.0, 1.0], [0.5, 1.5], 0.05)),
+    "FeedbackLaw.feedback": _feedback_gains,
+    "FeedbackLaw.position_gain": _position_gain,
+    "ReachController": _controller,
+    "ReachController.__call__": lambda u, kw: _law_call(
+        controller(), u, kw, mr.reach([0.0, 1.0], [0.5, 1.5], 0.5, sigma=0.25)
+    ),
+    "simulate": _ensemble,
+    "state_moments": _moments_start,
+    "endpoint_moments": _endpoint,
+    "default_weights": _close(lambda kw: [1.0, 1.0, 0.1, 0.1], atol=0.0),
+    "metrics.path_area": _close(lambda kw: 0.5 * 1.0 * 0.25),  # a triangle: base 1, height 0.25
+    "metrics.max_deviation_ratio": _close(lambda kw: 0.25 / 1.0),  # deviation 0.25, chord 1
+    "metrics.speed": _close(lambda kw: np.linalg.norm(np.gradient(np.asarray(PATH3), T3, axis=0), axis=1)),
+    "metrics.peak_time_ratio": _close(lambda kw: 0.5 / 1.0),
+    "metrics.peak_to_mean_speed": _close(lambda kw: 1.0 / 0.5),  # the mean of the triangle profile is 0.5
+    "metrics.path_metrics": _path_metrics,
+    "metrics.fitts_fit": _check(
+        lambda fit, kw: (
+            np.allclose([fit.slope, fit.intercept, fit.r_squared], [0.125, 0.25, 1.0], atol=1e-12)
+            and np.allclose(fit.index_of_difficulty, [2.0, 3.0, 4.0], atol=1e-12)
+        )  # log2(2 A / W), 0.5 + 0.125 s/bit
+    ),
+    "PlanarArm": _check(
+        lambda arm, kw: (
+            np.allclose(arm.fk([0.25, 1.0]), _two_link_hand(kw["lengths"], [0.25, 1.0]), atol=1e-15)
+            and np.array_equal(arm.limits, kw["limits"])
+        )
+    ),
+    "PlanarArm.fk": _close(lambda kw: _two_link_hand([0.35, 0.35], kw["q"])),
+    "PlanarArm.jacobian": _close(
+        lambda kw: _central_differences(lambda q: _two_link_hand([0.35, 0.35], q), kw["q"]), 1e-8
+    ),
+    "HumanArm": _human_built,
+    "HumanArm.from_height": _left_arm,
+    "HumanArm.fk": _close(lambda kw: _human_pose(human_arm(), kw["q"])[1]),
+    "HumanArm.fk_pose": _human_fk_pose,
+    "HumanArm.jacobian": _close(
+        lambda kw: _central_differences(lambda q: _human_pose(human_arm(), q)[1], kw["q"]), 1e-8
+    ),
+    "UrdfArm": _urdf_arm,
+    "UrdfArm.fk": _close(lambda kw: [*_two_link_hand([0.3, 0.3], kw["q"]), 0.0]),
+    "load_arm": _check(lambda arm, kw: np.allclose(arm.fk(np.zeros(7)), [0.0, 0.44 * 1.75, 0.0])),  # Winter's ratios
+    "arms.load_panda": _panda,
+    "arms.load_human_right_arm": _human_right_arm,
+    "limit_violations": _no_violations,
+    "require_within_limits": _close(lambda kw: kw["q"], atol=0.0),
+    "solve_ik": _ik,
+    "solve_ik[orientation]": _ik_orientation,
+    "load_preset": _shipped_preset,
+    "Preset": _check(lambda p, kw: all(getattr(p, key) == value for key, value in kw.items() if key != "provenance")),
+    "Preset.reach_arguments": _preset_arguments(HUMAN_SIGMA, 7),
+    "Preset.reach_arguments[groups]": _preset_arguments([0.1, 0.1, 0.2, 0.3], 4),
+    "Preset.weights": _close(lambda kw: _preset_weights(7), atol=1e-18),
+    "Preset.reach_kwargs": _check(
+        lambda a, kw: a["duration"] == 0.75 and a["settle"] == 0.25 and np.array_equal(a["sigma"], HUMAN_SIGMA)
+    ),
+    "preset_from_dict": _check(lambda p, kw: p == PRESET),
+    "Preset.save": _saved_preset,
+    "sigma.use_table": _table_in_use,
+    "sigma.planar": _planar_sigma,
+    "sigma.spatial": _spatial_sigma,
+    "sigma.for_arm": _check(lambda s, kw: np.array_equal(s, [sigma_tables.planar(kw["start"], kw["goal"])])),
+    "export.to_dict": _motion_dict,
+    "export.to_joint_trajectory": _joint_trajectory,
+    "export.write_motion": _written_motion,
+}
+
+
 @pytest.mark.parametrize("function", list(FUNCTIONS))
-def test_valid_call_runs(function: str, workdir: Any) -> None:
-    """The base call of every row is valid: each case fails only because of the argument it changes."""
+def test_valid_call_matches_its_reference(function: str, workdir: Any) -> None:
+    """The base call of every row is valid (each case fails only because of the argument it changes) and gives
+    what an independent reference says: a closed form, another route to the same number, or a property of the
+    method (see :data:`REFERENCES`). A row without a reference fails."""
     entry = FUNCTIONS[function]
-    entry.call(**_good_kwargs(entry, workdir))
+    kwargs = _good_kwargs(entry, workdir)
+    result = entry.call(**kwargs)
+    assert function in REFERENCES, f"{function}: no reference for its valid call in REFERENCES"
+    REFERENCES[function](result, kwargs)
+
+
+def test_every_reference_has_its_row() -> None:
+    assert set(REFERENCES) == set(FUNCTIONS)
+
+
+def _canonical(value: Any) -> Any:
+    """The plain form of an accepted value: a Python number or str for a numpy scalar, a 0-d array or a
+    Fraction, an ndarray for a list. The function must treat the accepted value exactly as this form."""
+    if isinstance(value, Fraction):
+        return float(value)
+    if isinstance(value, np.generic | np.ndarray) and np.ndim(value) == 0:
+        return value.item()
+    if isinstance(value, list):
+        return np.array(value, dtype=float)
+    raise AssertionError(f"no canonical form for {value!r}")
+
+
+def _same(a: Any, b: Any, where: str = "result") -> None:
+    """``a`` and ``b`` hold the same values, exactly: arrays (values and dtype), numbers, strings, containers,
+    dataclasses (the fields in their repr) and other objects (their attributes, methods left out)."""
+    assert type(a) is type(b), f"{where}: {type(a).__name__} != {type(b).__name__}"
+    if dataclasses.is_dataclass(a):
+        for item in dataclasses.fields(a):
+            if item.repr:
+                _same(getattr(a, item.name), getattr(b, item.name), f"{where}.{item.name}")
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype, f"{where}: dtype {a.dtype} != {b.dtype}"
+        np.testing.assert_array_equal(a, b, err_msg=where)
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), f"{where}: keys {sorted(a)} != {sorted(b)}"
+        for key in a:
+            _same(a[key], b[key], f"{where}[{key!r}]")
+    elif isinstance(a, list | tuple):
+        assert len(a) == len(b), f"{where}: length {len(a)} != {len(b)}"
+        for k, (x, y) in enumerate(zip(a, b, strict=True)):
+            _same(x, y, f"{where}[{k}]")
+    elif isinstance(a, float | np.floating):
+        assert a == b or (math.isnan(a) and math.isnan(b)), f"{where}: {a!r} != {b!r}"
+    elif a is None or isinstance(a, int | str | bool | np.generic | Path):
+        assert a == b, f"{where}: {a!r} != {b!r}"
+    else:
+        attributes = {key: value for key, value in vars(a).items() if not callable(value)}
+        other = {key: value for key, value in vars(b).items() if not callable(value)}
+        assert attributes.keys() == other.keys(), f"{where}: attributes differ"
+        for key in attributes:
+            if not isinstance(attributes[key], threading.local):
+                _same(attributes[key], other[key], f"{where}.{key}")
 
 
 @pytest.mark.filterwarnings("ignore::mvreach.sigma.SigmaRangeWarning")
 @pytest.mark.parametrize(("function", "argument", "case", "value"), CASES)
 def test_bad_input(function: str, argument: str, case: str, value: Any, workdir: Any) -> None:
+    """Each invalid value is refused naming its argument; each accepted form ("accept-" cases: numpy scalars,
+    0-d arrays, a Fraction, a list) gives exactly what its plain form gives."""
     entry = FUNCTIONS[function]
     arg = entry.args[argument]
     kwargs = _good_kwargs(entry, workdir)
     kwargs[argument] = _resolve(value, workdir)
     if case.startswith("accept-"):
-        entry.call(**kwargs)
+        accepted = entry.call(**kwargs)
+        kwargs[argument] = _canonical(value)
+        _same(accepted, entry.call(**kwargs))
         return
     with pytest.raises((ValueError, TypeError)) as caught:
         entry.call(**kwargs)

@@ -159,7 +159,7 @@ class HumanArm:
 
     def __post_init__(self) -> None:
         lengths = [positive_scalar(name, getattr(self, name)) for name in ("upper_arm", "forearm", "hand_length")]
-        side = choice("side", self.side, ("right", "left"))
+        side = str(choice("side", self.side, ("right", "left")))  # a numpy str becomes a str
         if self.limits is None:
             limits = np.radians(np.array(HUMAN_LIMITS_DEG))
         else:
