@@ -432,3 +432,49 @@ def test_use_table_switches_the_default_and_restores_it(tmp_path):
     with pytest.raises(ValueError, match="sigma1"):
         sg.SigmaTable(TABLE.q2_start, TABLE.heading, -TABLE.sigma1, TABLE.sigma2, TABLE.path_area, TABLE.peak_time)
     assert not TABLE.sigma1.flags.writeable
+
+
+class _NoFrames:
+    """Declares three shoulder joints and an elbow, but gives no joint frames."""
+
+    n_joints = 7
+    shoulder_joints = (0, 1, 2)
+    elbow_joint = 3
+
+
+AUTO_SIGMA_ARMS = {
+    "planar-2": (lambda: mr.PlanarArm([0.3, 0.3]), "planar"),
+    "planar-3": (lambda: mr.PlanarArm([0.3, 0.3, 0.2]), None),
+    "human": (lambda: mr.HumanArm(), "spatial"),
+    "seven-dof-test-arm": (lambda: ARM7, "spatial"),
+    "panda": (lambda: mr.load_arm("panda"), "spatial"),
+    "ur5": (lambda: mr.load_arm("ur5"), None),
+    "human_urdf": (lambda: mr.load_arm("human_urdf"), "spatial"),
+    "no-frames": (_NoFrames, None),
+    "no-layout": (lambda: mr.UrdfArm(mr.load_arm("panda").urdf, tip="panda_hand_tcp"), None),
+}
+
+
+@pytest.mark.parametrize("kind", list(AUTO_SIGMA_ARMS))
+def test_auto_sigma_mapping_is_the_one_check_for_arm_follows(kind: str) -> None:
+    """auto_sigma_mapping says which arms sigma='auto' serves; for_arm uses that mapping and refuses the others,
+    so the command line's default (auto where auto_sigma_mapping says so) never meets a refusal."""
+    make, expected = AUTO_SIGMA_ARMS[kind]
+    arm = make()
+    assert sg.auto_sigma_mapping(arm) == expected
+    start = np.zeros(arm.n_joints) + 0.5
+    goal = start + 0.25
+    if expected is None:
+        with pytest.raises(ValueError, match=r"^arm must be a two-link planar arm"):
+            sg.for_arm(arm, start, goal)
+        return
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SigmaRangeWarning)
+        sigma = sg.for_arm(arm, start, goal)
+        reference = sg.planar(start, goal) if expected == "planar" else sg.spatial(arm, start, goal)
+    np.testing.assert_array_equal(sigma, np.atleast_2d(reference))
+
+
+def test_auto_sigma_mapping_of_no_arm_is_none() -> None:
+    assert sg.auto_sigma_mapping(None) is None
+    assert sg.auto_sigma_mapping(object()) is None
