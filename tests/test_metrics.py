@@ -158,7 +158,7 @@ def test_chord_frame_is_the_projection_on_the_chord() -> None:
     paths), and along**2 + distance**2 is the squared distance from the start (Pythagoras)."""
     rng = np.random.default_rng(4)
     paths = rng.standard_normal((7, 131, 3))
-    along, distance, length = metrics._chord_frame(paths)
+    along, distance, length = metrics.paths._chord_frame(paths)
     chord = paths[:, -1] - paths[:, 0]
     direction = chord / np.linalg.norm(chord, axis=-1)[:, None]
     relative = paths - paths[:, :1]
@@ -166,7 +166,7 @@ def test_chord_frame_is_the_projection_on_the_chord() -> None:
     np.testing.assert_allclose(along, expected, rtol=0, atol=1e-14)
     np.testing.assert_allclose(along**2 + distance**2, np.sum(relative**2, axis=-1), rtol=0, atol=1e-13)
     np.testing.assert_allclose(length, np.linalg.norm(chord, axis=-1), rtol=0, atol=0)
-    single = metrics._chord_frame(paths[2])
+    single = metrics.paths._chord_frame(paths[2])
     for got, batch in zip(single, (along[2], distance[2], length[2]), strict=True):
         np.testing.assert_array_equal(got, batch)
 

@@ -11,11 +11,12 @@ from click.testing import CliRunner
 
 from mvreach import metrics
 from mvreach.arms import PlanarArm
-from mvreach.compare.base import Movement, Trajectory
-from mvreach.compare.baselines import MinimumJerkJointModel, MvreachModel, RuckigModel
-from mvreach.compare.measures import MEASURES, measure_trajectory
-from mvreach.compare.movements import RADIUS, centre_out, paper_planar
-from mvreach.compare.run import losses, run_comparison
+from mvreach.evaluation.model_comparison import losses, run_comparison
+from mvreach.evaluation.movement import Movement, Trajectory
+from mvreach.evaluation.movement_sets import RADIUS, centre_out, paper_planar
+from mvreach.evaluation.mvreach_models import MvreachModel
+from mvreach.evaluation.reference_models import MinimumJerkJointModel, RuckigModel
+from mvreach.evaluation.scoring import MEASURES, measure_trajectory
 
 
 def _small_set() -> dict[str, tuple[Movement, ...]]:
@@ -50,7 +51,7 @@ def test_measures_agree_with_metrics_on_minimum_jerk() -> None:
     values = measure_trajectory(movement, trajectory)
     profile = metrics.speed(trajectory.t, trajectory.hand)
     assert values["straightness"] == metrics.max_deviation_ratio(trajectory.hand)
-    assert values["peak_time_ratio"] == metrics.peak_time_ratio(trajectory.t, profile, movement.duration)
+    assert values["peak_time_ratio"] == metrics.peak_time_ratio(trajectory.t, profile, movement.total_time)
     assert values["peak_to_mean_speed"] == metrics.peak_to_mean_speed(trajectory.t, profile)
     assert values["squared_jerk"] == metrics.integrated_squared_jerk(trajectory.t, trajectory.hand)
     assert values["endpoint_error"] == pytest.approx(0.0, abs=1e-12)
@@ -96,7 +97,7 @@ class _Wobbly:
 
     def plan(self, movement: Movement) -> Trajectory:
         base = MinimumJerkJointModel().plan(movement)
-        tau = base.t / movement.duration
+        tau = base.t / movement.total_time
         hand = base.hand.copy()
         hand[:, 1] += self.bump * np.sin(np.pi * np.clip(tau, 0.0, 1.0))
         return Trajectory(base.t, base.q, hand, None)
@@ -130,7 +131,7 @@ def test_ruckig_time_optimal_equals_duration() -> None:
     model = RuckigModel()
     velocity, acceleration, jerk = model.limits(movement)
     optimum = model._solve(ruckig, movement, velocity, acceleration, jerk, None)
-    assert optimum.duration == pytest.approx(movement.duration, rel=1e-9)
+    assert optimum.duration == pytest.approx(movement.total_time, rel=1e-9)
     trajectory = model.plan(movement)
     assert np.all(np.abs(np.gradient(trajectory.q, trajectory.t, axis=0)) <= velocity * (1 + 1e-2))
 

@@ -9,9 +9,11 @@ import numpy as np
 import pytest
 from references.human import DATA, Q_END, Q_START, make_dataset
 
-from mvreach.compare.baselines import MinimumJerkJointModel, MvreachModel, RecordedHumanModel
-from mvreach.compare.movements import ue_adl
-from mvreach.compare.run import HUMAN_ROW, _grouped, judged_measures, losses, run_comparison
+from mvreach.evaluation.comparison_report import _grouped
+from mvreach.evaluation.model_comparison import HUMAN_ROW, judged_measures, losses, run_comparison
+from mvreach.evaluation.movement_sets import ue_adl
+from mvreach.evaluation.mvreach_models import MvreachModel
+from mvreach.evaluation.reference_models import MinimumJerkJointModel, RecordedHumanModel
 
 
 def test_with_humans_the_shape_measures_are_judged_by_closeness_to_them() -> None:
@@ -46,8 +48,10 @@ def test_a_recorded_folder_gives_movements_with_their_recording(tmp_path: Path) 
         assert recording is not None and recording.q.shape[1] == 7
         np.testing.assert_array_equal(movement.start, recording.q[0])
         np.testing.assert_array_equal(movement.goal, recording.q[-1])
-        np.testing.assert_allclose(recording.hand, movement.arm.fk(recording.q))
-        assert movement.duration == pytest.approx(recording.t[-1])
+        row = RecordedHumanModel().plan(movement)  # the human_recorded row: FK of the recorded angles
+        np.testing.assert_allclose(row.hand, movement.arm.fk(recording.q))
+        assert recording.hand is not None and recording.hand.shape == (recording.q.shape[0], 3)  # the marker path
+        assert movement.total_time == pytest.approx(recording.t[-1])
     np.testing.assert_allclose(movements[0].start, Q_START, atol=0.05)
     np.testing.assert_allclose(movements[0].goal, Q_END, atol=0.05)
     models = (RecordedHumanModel(), MvreachModel("mvreach_paper", sigma=0.2), MinimumJerkJointModel())

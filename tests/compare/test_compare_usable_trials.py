@@ -13,14 +13,15 @@ import pytest
 from click.testing import CliRunner
 from references.human import Q_END, Q_START, RATE, make_dataset, write_angles
 
-import mvreach.compare.baselines as baselines
+import mvreach.evaluation.model_comparison as model_comparison
 from mvreach.arms.human import HumanArm
 from mvreach.cli import main
-from mvreach.compare.baselines import MinimumJerkJointModel, MvreachModel, RecordedHumanModel
-from mvreach.compare.movements import ue_adl
-from mvreach.human.baselines import minimum_jerk_joint
+from mvreach.evaluation.movement_sets import ue_adl
+from mvreach.evaluation.mvreach_models import MvreachModel
+from mvreach.evaluation.reference_models import MinimumJerkJointModel, RecordedHumanModel
+from mvreach.evaluation.validation import run_validation
+from mvreach.human.minimum_jerk import minimum_jerk_joint
 from mvreach.human.onset import tangential_speed
-from mvreach.human.validate import run_validation
 
 PEOPLE = {"SUB01": (1.7, 320.0, 250.0), "SUB02": (1.6, 290.0, 240.0)}
 STILL = "SUB02FR1"
@@ -43,7 +44,7 @@ def compare_options() -> set[str]:
 
 def test_compare_and_validate_human_leave_out_the_same_trial_for_the_same_reason(folder: Path, tmp_path: Path) -> None:
     assert [m.name for m in ue_adl(folder)] == ["SUB01FR1"]
-    from mvreach.compare.movements import load_ue_adl
+    from mvreach.evaluation.movement_sets import load_ue_adl
 
     recorded = load_ue_adl(folder)
     assert [m.name for m in recorded.movements] == ["SUB01FR1"]
@@ -59,7 +60,7 @@ def test_compare_cli_finishes_and_says_how_many_were_skipped(
     folder: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     light = (RecordedHumanModel(), MvreachModel("mvreach_paper", sigma=0.2), MinimumJerkJointModel())
-    monkeypatch.setattr(baselines, "default_models", lambda: light)  # the run, not iLQG's cost, is under test
+    monkeypatch.setattr(model_comparison, "default_models", lambda: light)  # the run, not iLQG's cost, is under test
     out = tmp_path / "out"
     result = CliRunner().invoke(main, ["compare", "--ue-adl", str(folder), "--out", str(out), "--repeats", "1",
                                        "--quiet"])  # fmt: skip
@@ -73,8 +74,8 @@ def test_compare_cli_finishes_and_says_how_many_were_skipped(
 
 
 def test_a_movement_that_cannot_be_measured_is_a_row_with_its_error_not_the_end_of_the_run(tmp_path: Path) -> None:
-    from mvreach.compare.base import Movement
-    from mvreach.compare.run import run_comparison
+    from mvreach.evaluation.model_comparison import run_comparison
+    from mvreach.evaluation.movement import Movement
 
     arm = HumanArm(0.3, 0.25, 0.18)
     still = Movement("still", arm, Q_START.copy(), Q_START.copy(), 0.8)  # no chord: straightness is undefined

@@ -7,10 +7,10 @@ import pytest
 
 from mvreach import metrics
 from mvreach.arms import PlanarArm
-from mvreach.compare.base import Model, Movement
-from mvreach.compare.harris_wolpert import HarrisWolpertModel, minimum_variance_reach
-from mvreach.compare.movements import centre_out
-from mvreach.compare.two_link import LI_TODOROV, TwoLinkArm
+from mvreach.evaluation.harris_wolpert import HarrisWolpertModel, minimum_variance_reach
+from mvreach.evaluation.movement import Model, Movement
+from mvreach.evaluation.movement_sets import centre_out
+from mvreach.evaluation.two_link import LI_TODOROV, TwoLinkArm
 
 SAMPLES = 2000  # Monte Carlo reaches: the standard error of the variance is ~sqrt(2 / SAMPLES) = 3 % of it
 
@@ -33,7 +33,7 @@ def test_linearised_endpoint_variance_matches_monte_carlo(index: int) -> None:
     # the 3 % sampling error
     plant = TwoLinkArm(noise=0.02)
     movement = centre_out()[index]
-    reach = minimum_variance_reach(plant, movement.start, movement.goal, movement.duration)
+    reach = minimum_variance_reach(plant, movement.start, movement.goal, movement.total_time)
     dt = float(reach.t[1] - reach.t[0])
     finals = _monte_carlo_hand(plant, reach.x[0], reach.u, dt, seed=1400 + index)
     squared = np.sum((finals - finals.mean(axis=0)) ** 2, axis=1)
@@ -58,7 +58,7 @@ def test_speed_profile_is_bell_shaped_and_paths_straight() -> None:
         profile = metrics.speed(trajectory.t, trajectory.hand)
         rises = np.diff(profile) > 0.0
         peaks = int(np.sum(rises[:-1] & ~rises[1:]))
-        ratio = metrics.peak_time_ratio(trajectory.t, profile, movement.duration)
+        ratio = metrics.peak_time_ratio(trajectory.t, profile, movement.total_time)
         print(
             f"{movement.name}: peak time / T {ratio:.3f}, peak / mean"
             f" {metrics.peak_to_mean_speed(trajectory.t, profile):.3f},"
@@ -71,19 +71,19 @@ def test_speed_profile_is_bell_shaped_and_paths_straight() -> None:
 
 def test_mean_reaches_the_target_at_rest() -> None:
     for movement in centre_out()[::2]:
-        reach = minimum_variance_reach(LI_TODOROV, movement.start, movement.goal, movement.duration)
+        reach = minimum_variance_reach(LI_TODOROV, movement.start, movement.goal, movement.total_time)
         hand_error = float(np.linalg.norm(reach.hand[-1] - movement.arm.fk(movement.goal)))
         print(f"{movement.name}: hand error {hand_error:.1e} m, state error {reach.endpoint_error:.1e}")
         assert hand_error < 1e-9
         assert np.all(np.abs(reach.x[-1, 2:]) < 1e-9)  # velocity and torque
-        assert reach.t[-1] == pytest.approx(movement.duration, rel=1e-12)
+        assert reach.t[-1] == pytest.approx(movement.total_time, rel=1e-12)
 
 
 def test_plan_does_not_depend_on_the_noise_scale() -> None:
     # the cost is c^2 times a quadratic form with c-free weights: same commands, variance ~ c^2
     movement = centre_out()[1]
-    small = minimum_variance_reach(TwoLinkArm(noise=0.05), movement.start, movement.goal, movement.duration)
-    large = minimum_variance_reach(TwoLinkArm(noise=0.2), movement.start, movement.goal, movement.duration)
+    small = minimum_variance_reach(TwoLinkArm(noise=0.05), movement.start, movement.goal, movement.total_time)
+    large = minimum_variance_reach(TwoLinkArm(noise=0.2), movement.start, movement.goal, movement.total_time)
     np.testing.assert_allclose(small.u, large.u, rtol=1e-9, atol=1e-12)
     assert large.endpoint_variance == pytest.approx(16.0 * small.endpoint_variance, rel=1e-9)
     assert large.post_variance == pytest.approx(16.0 * small.post_variance, rel=1e-9)
@@ -91,10 +91,10 @@ def test_plan_does_not_depend_on_the_noise_scale() -> None:
 
 def test_commands_are_optimal_for_the_frozen_linearisation() -> None:
     # any change of the commands that keeps the linearised endpoint fixed (null space of C) raises the variance
-    from mvreach.compare.harris_wolpert import _weights_and_constraint
+    from mvreach.evaluation.harris_wolpert import _weights_and_constraint
 
     movement = centre_out()[2]
-    reach = minimum_variance_reach(LI_TODOROV, movement.start, movement.goal, movement.duration)
+    reach = minimum_variance_reach(LI_TODOROV, movement.start, movement.goal, movement.total_time)
     dt = float(reach.t[1] - reach.t[0])
     post_steps = round(0.5 * reach.u.shape[0])
     weights, constraint = _weights_and_constraint(LI_TODOROV, reach.x, reach.u, dt, post_steps)
@@ -133,11 +133,11 @@ def test_other_lengths_and_bad_inputs() -> None:
 def test_minimised_cost_equals_the_forward_covariance_over_the_post_period() -> None:
     # the backward weights w (the optimiser's cost) against the forward recursion of state_covariances, run on
     # the trajectory continued at rest with zero command over the post-movement period
-    from mvreach.compare.harris_wolpert import hand_covariances, state_covariances
+    from mvreach.evaluation.harris_wolpert import hand_covariances, state_covariances
 
     plant = LI_TODOROV
     movement = centre_out()[5]
-    reach = minimum_variance_reach(plant, movement.start, movement.goal, movement.duration)
+    reach = minimum_variance_reach(plant, movement.start, movement.goal, movement.total_time)
     steps = reach.u.shape[0]
     post_steps = round(0.5 * steps)
     dt = float(reach.t[1] - reach.t[0])

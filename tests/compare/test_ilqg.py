@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from mvreach import metrics
-from mvreach.compare.base import Model, Movement
-from mvreach.compare.ilqg import IlqgModel, cost, cost_gradient, expected_cost, solve_ilqg
-from mvreach.compare.two_link import LI_TODOROV
+from mvreach.evaluation.ilqg import IlqgModel, cost, cost_gradient, expected_cost, solve_ilqg
+from mvreach.evaluation.movement import Model, Movement
+from mvreach.evaluation.two_link import LI_TODOROV
 
 RNG_SEED = 20050608
 START = np.array([np.pi / 4, np.pi / 2])  # Li & Todorov's initial posture (shoulder 45 deg, elbow 90 deg)

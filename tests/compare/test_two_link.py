@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from mvreach.compare.two_link import LI_TODOROV, TwoLinkArm
+from mvreach.evaluation.two_link import LI_TODOROV, TwoLinkArm
 
 RNG_SEED = 20050608
 

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from references.human import DATA, make_dataset
 
-from mvreach.compare.movements import ue_adl
-from mvreach.human.dataset import ANGLE_COLUMNS, RECORDED_LIMITS, open_dataset, read_angles
+from mvreach.evaluation.movement_sets import ue_adl
+from mvreach.human.recordings import ANGLE_COLUMNS, RECORDED_LIMITS, open_dataset, read_angles
 
 PEOPLE = {"SUB01": (1.7, 320.0, 250.0), "SUB02": (1.6, 290.0, 240.0)}
 NAMES = ["SUB01FR1", "SUB01AL1", "SUB02FR1"]
@@ -80,4 +80,4 @@ def test_the_bound_refuses_no_angle_of_the_development_set() -> None:
     files = sorted((DATA / "angles").glob("*angles.csv"))
     assert len(files) == 160
     largest = max(float(np.abs(np.hstack([(a := read_angles(f)).scapula, a.arm])).max()) for f in files)
-    assert 80.0 < largest < 90.0  # 89.2 deg (an elbow flexion): the evidence quoted in mvreach.human.dataset
+    assert 80.0 < largest < 90.0  # 89.2 deg (an elbow flexion): the evidence quoted in mvreach.human.recordings

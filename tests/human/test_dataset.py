@@ -9,7 +9,8 @@ import pytest
 from references.human import CLUSTER, DATA, Q_END, Q_START, RATE, make_dataset, write_vicon
 
 from mvreach.arms.human import WINTER_LENGTH_RATIOS
-from mvreach.human.dataset import (
+from mvreach.human.onset import align, detect_movement, fill_gaps, lowpass, tangential_speed
+from mvreach.human.recordings import (
     ANGLE_COLUMNS,
     discover_trials,
     load_trial,
@@ -19,7 +20,6 @@ from mvreach.human.dataset import (
     read_markers,
     read_participants,
 )
-from mvreach.human.onset import align, detect_movement, fill_gaps, lowpass, tangential_speed
 
 
 # ---------------------------------------------------------------- onset detection and signal conditioning
@@ -86,7 +86,7 @@ def test_synthetic_trial_round_trip(tmp_path: Path) -> None:
     dataset = open_dataset(root)
     assert [t.name for t in dataset.trials] == ["SUB01FR1"] and dataset.notes == ()
     trial = dataset.load("SUB01FR1")
-    assert trial.lag == 40 and trial.alignment > 0.999
+    assert trial.lag_rows == 40 and trial.alignment > 0.999
     assert trial.recorded_time == pytest.approx(0.9) and trial.q.shape == (91, 7)
     assert np.allclose(trial.q[[0, -1]], [Q_START, Q_END], atol=1e-9)
     assert (trial.upper_arm, trial.forearm) == (pytest.approx(0.32), pytest.approx(0.25))
@@ -273,4 +273,4 @@ def test_real_dataset_loads_and_aligns() -> None:
         assert 0.3 < trial.recorded_time < 3.0 and 0.1 < trial.hand_length < 0.25
         assert trial.hand_length_source == "static" and trial.filled_samples == 0
         # the angle window and the onset detected on the raw fingertip agree to a fraction of the movement
-        assert abs(trial.lag - trial.window.onset) < 0.3 * trial.q.shape[0]
+        assert abs(trial.lag_rows - trial.window.onset) < 0.3 * trial.q.shape[0]

@@ -13,9 +13,9 @@ from references.human import DATA, joint_minimum_jerk, make_dataset, synthetic_t
 from scipy import special
 
 from mvreach.cli import main
+from mvreach.evaluation.mvreach_models import PresetLaw, preset_motion
+from mvreach.evaluation.trial_measures import compare_trial
 from mvreach.human import fit
-from mvreach.human.compare import compare_trial
-from mvreach.human.dataset import open_dataset
 from mvreach.human.fit import (
     BOUNDS,
     DEFAULT_START,
@@ -27,7 +27,7 @@ from mvreach.human.fit import (
     prepare_target,
     trimmed_mean,
 )
-from mvreach.human.models import PresetLaw, preset_motion
+from mvreach.human.recordings import open_dataset
 from mvreach.planning.preset import Preset, load_preset
 
 PRESET = Preset(0.15, 0.25, 0.35, velocity_weight=0.1, lag=0.05, settle_fraction=0.2)

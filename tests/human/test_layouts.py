@@ -18,13 +18,13 @@ from references.human import DATA
 
 from mvreach._extras import MissingExtraError
 from mvreach.arms.human import WINTER_LENGTH_RATIOS
-from mvreach.human.dataset import ANGLE_COLUMNS, open_dataset, read_angles
 from mvreach.human.layouts import (
     detect_layout,
     parse_trial_name,
     read_participants,
     read_participants_xlsx,
 )
+from mvreach.human.recordings import ANGLE_COLUMNS, open_dataset, read_angles
 
 needs_data = pytest.mark.skipif(not DATA.is_dir(), reason="ue-adl dataset not present")
 HEADER = ["Participant", "Age", "Height ", "LUA", "LLA", "RUA", "RLA", "Notes"]
@@ -122,7 +122,7 @@ def test_published_clone_gives_the_same_trials_as_the_compressed_copy(published:
     for trial_id in compressed.trials[::3]:
         a, b = compressed.load(trial_id), clone.load(trial_id)
         assert np.array_equal(a.q, b.q) and np.array_equal(a.hand, b.hand)
-        assert (a.lag, a.alignment, a.window, a.rate) == (b.lag, b.alignment, b.window, b.rate)
+        assert (a.lag_rows, a.alignment, a.window, a.rate) == (b.lag_rows, b.alignment, b.window, b.rate)
         assert (a.upper_arm, a.forearm, a.hand_length) == (b.upper_arm, b.forearm, b.hand_length)
         assert a.hand_length_source == b.hand_length_source == "static"
 
@@ -148,7 +148,7 @@ def test_spellings_from_the_repository_history(tmp_path: Path) -> None:
         files = dataset.layout.files(parse_trial_name(name))
         assert files.raw.name == f"ADL003_{name[6:]}.csv" and files.angles.parent == angles
         a, b = reference.load(name), dataset.load(name)
-        assert np.array_equal(a.q, b.q) and np.array_equal(a.hand, b.hand) and a.lag == b.lag
+        assert np.array_equal(a.q, b.q) and np.array_equal(a.hand, b.hand) and a.lag_rows == b.lag_rows
 
 
 def test_headerless_angle_file_reads_like_one_with_a_header(tmp_path: Path) -> None:

@@ -13,12 +13,12 @@ from references.human import ARM, DATA, Q_END, Q_START, RATE, joint_minimum_jerk
 
 import mvreach
 from mvreach.cli import main
-from mvreach.human.baselines import minimum_jerk_fraction, minimum_jerk_hand
-from mvreach.human.compare import compare_trial
-from mvreach.human.measures import path_rmse, peak_time, r_squared, resample, rigid_transform, rmse
-from mvreach.human.models import LawSettings
-from mvreach.human.results import CALIBRATED, HUMAN, HUMAN_CV, MODELS
-from mvreach.human.validate import participant_folds, run_validation
+from mvreach.evaluation.mvreach_models import LawSettings
+from mvreach.evaluation.trial_measures import compare_trial
+from mvreach.evaluation.validation import participant_folds, run_validation
+from mvreach.evaluation.validation_summary import CALIBRATED, HUMAN, HUMAN_CV, MODELS
+from mvreach.human.minimum_jerk import minimum_jerk_fraction, minimum_jerk_hand
+from mvreach.metrics.agreement import path_rmse, peak_time, r_squared, resample, rigid_transform, rmse
 from mvreach.planning.preset import Preset
 
 NUMERIC = {"mvreach": LawSettings(sigma=0.2), "mvreach_paper": LawSettings(sigma=0.2, aim="paper")}

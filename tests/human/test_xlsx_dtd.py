@@ -10,8 +10,8 @@ import pytest
 from click.testing import CliRunner
 
 from mvreach.cli import main
-from mvreach.human.dataset import open_dataset
 from mvreach.human.layouts import read_participants_xlsx
+from mvreach.human.recordings import open_dataset
 
 HEADER = ["Participant", "Age", "Height ", "LUA", "LLA", "RUA", "RLA", "Notes"]
 SHEET = "xl/worksheets/sheet1.xml"

@@ -62,9 +62,9 @@ def validate_human_command(
     """
     check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
     figures = not no_figures and optional_extra(Need("plot", "the PNG figures"))
-    from mvreach.human.report import summary_table
-    from mvreach.human.results import DEFAULT_PRESET_FOLDS
-    from mvreach.human.validate import run_validation
+    from mvreach.evaluation.validation import run_validation
+    from mvreach.evaluation.validation_report import summary_table
+    from mvreach.evaluation.validation_summary import DEFAULT_PRESET_FOLDS
 
     if preset_folds == 1:
         raise click.BadParameter("use 0 (no cross-validation) or at least 2 folds", param_hint="--preset-folds")
@@ -119,9 +119,9 @@ def fit_preset_command(
 
     from tqdm import tqdm
 
-    from mvreach.human.dataset import open_dataset
     from mvreach.human.fit import BOUNDS, DEFAULT_EVALUATIONS, NoRunnablePreset, fixed_parameters
     from mvreach.human.fit import fit_preset as run_fit
+    from mvreach.human.recordings import open_recordings
     from mvreach.human.usable import load_usable
 
     held: dict[str, float] = {}
@@ -139,8 +139,8 @@ def fit_preset_command(
         given = " ".join(fixed)
         raise click.BadParameter(f"{given}: {str(error).removeprefix('fixed: ')}", param_hint="--fix") from None
     check_output_file(out_path, "--out")
-    dataset = open_dataset(data_dir)
-    available = sorted({trial.participant for trial in dataset.trials})
+    recordings = open_recordings(data_dir)
+    available = sorted({trial.participant for trial in recordings.trials})
     chosen = available
     if participants is not None:
         chosen = sorted({part.strip() for part in participants.split(",") if part.strip()})
@@ -152,9 +152,9 @@ def fit_preset_command(
                 param_hint="--participants",
             )
     trials, skipped = [], []
-    for trial_id in tqdm([t for t in dataset.trials if t.participant in chosen], desc="load", disable=quiet):
+    for trial_id in tqdm([t for t in recordings.trials if t.participant in chosen], desc="load", disable=quiet):
         try:
-            trials.append(load_usable(dataset, trial_id))  # the rule of validate-human and compare
+            trials.append(load_usable(recordings, trial_id))  # the rule of validate-human and compare
         except (ValueError, FileNotFoundError) as error:
             skipped.append(f"{trial_id.name}: {error}")
     command = f"mvreach fit-preset {data_dir} --out {out_path}"

@@ -1,36 +1,17 @@
-"""Model comparison: mvreach beside minimum jerk, Ruckig, iLQG and Harris-Wolpert on the same movements.
+"""The older path of the model comparison, now in :mod:`mvreach.evaluation` (``mvreach compare --out DIR``).
 
-``mr.compare`` is this package; :func:`run_comparison` (``mr.compare.run_comparison(out)``, CLI
-``mvreach compare --out DIR``) writes ``compare.json``, ``compare.md`` and the figures. Modules:
-:mod:`~mvreach.compare.base` (the interface: :class:`Movement`, :class:`Trajectory`, :class:`Model`),
-:mod:`~mvreach.compare.movements` (the sets), :mod:`~mvreach.compare.measures`,
-:mod:`~mvreach.compare.baselines` (the adapters) and :mod:`~mvreach.compare.run`.
+``mr.compare`` keeps its names: :func:`run_comparison` (writes ``compare.json``, ``compare.md`` and the figures),
+:class:`Movement`, :class:`Trajectory`, :class:`Model`, :func:`default_models`, :func:`movement_sets` and
+:class:`ComparisonResult`, each re-exported from :mod:`mvreach.evaluation`; so do its modules' old paths
+(``mvreach.compare.base``, ``.baselines``, ``.movements``, ``.measures``, ``.run``, ``.two_link``, ``.ilqg``,
+``.harris_wolpert``).
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-from mvreach.compare.base import Model, Movement, Trajectory
-
-if TYPE_CHECKING:
-    from mvreach.compare.baselines import default_models
-    from mvreach.compare.movements import movement_sets
-    from mvreach.compare.run import ComparisonResult, run_comparison
+from mvreach.evaluation.model_comparison import ComparisonResult, run_comparison
+from mvreach.evaluation.model_set import default_models
+from mvreach.evaluation.movement import Model, Movement, Trajectory
+from mvreach.evaluation.movement_sets import movement_sets
 
 __all__ = ["ComparisonResult", "Model", "Movement", "Trajectory", "default_models", "movement_sets", "run_comparison"]
-
-_LAZY = {
-    "ComparisonResult": "mvreach.compare.run",
-    "run_comparison": "mvreach.compare.run",
-    "default_models": "mvreach.compare.baselines",
-    "movement_sets": "mvreach.compare.movements",
-}
-
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'mvreach.compare' has no attribute {name!r}")

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from mvreach.core.motion import Motion
 from mvreach.core.rollout import DEFAULT_RATE, DEFAULT_SIGMA
-from mvreach.experiments.layout import DURATION, MOVEMENTS, SETTLE, TARGETS, movement_postures, planar_arm
+from mvreach.evaluation.paper_layout import DURATION, MOVEMENTS, SETTLE, TARGETS, movement_postures, planar_arm
 from mvreach.metrics import PathMetrics, path_metrics
 from mvreach.planning.reach import reach
 

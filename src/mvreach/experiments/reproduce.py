@@ -13,8 +13,14 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+import mvreach.evaluation.paper_layout as layout
+import mvreach.sigma as sigma
 from mvreach._provenance import markdown_text, provenance
-from mvreach.experiments import fitts, gain_profiles, layout, planar_reaches, spatial_reaches
+from mvreach.arms.human import HumanArm
+from mvreach.core.gains import solve_gains
+from mvreach.evaluation.model_comparison import run_comparison
+from mvreach.experiments import fitts, gain_profiles, planar_reaches, spatial_reaches
+from mvreach.sigma import SigmaRangeWarning
 
 #: Acceptance thresholds the report checks its numbers against.
 STRAIGHTNESS_LIMIT = 0.03
@@ -32,7 +38,7 @@ class Report:
 
     def figure(self, fig: Any, name: str, caption: str) -> None:
         fig.savefig(self.out / name, dpi=110)
-        import matplotlib.pyplot as plt
+        import matplotlib.pyplot as plt  # optional: the plot extra
 
         plt.close(fig)
         self.sections.append(f"![{caption}]({name})\n\n*{caption}*\n")
@@ -63,8 +69,7 @@ def _gains_section(report: Report) -> None:
 
 
 def _sigma_section(report: Report) -> None:
-    from mvreach import sigma
-    from mvreach.plotting import sigma as sigma_plots
+    from mvreach.plotting import sigma as sigma_plots  # optional: the plot extra (matplotlib)
 
     table = sigma.shipped_table()
     report.figure(
@@ -133,8 +138,6 @@ def _planar_section(report: Report) -> list[planar_reaches.PlanarReach]:
 
 
 def _gains_t3_t1_section(report: Report) -> None:
-    from mvreach.core.gains import solve_gains
-
     record = planar_reaches.planar_reach("T3", "T1", "auto")
     profile = gain_profiles.two_link_profile(solve_gains(record.motion.sigma, layout.DURATION, record.motion.target))
     names = [f"k{i}" for i in range(1, 11)]
@@ -146,9 +149,6 @@ def _gains_t3_t1_section(report: Report) -> None:
 
 
 def _fitts_section(report: Report, spatial: list[spatial_reaches.SpatialMotion]) -> None:
-    from mvreach import sigma
-    from mvreach.arms.human import HumanArm
-
     arm = layout.planar_arm()
     q_start, q_goal = layout.movement_postures(arm, "T3", "T1")
     planar_sigma = sigma.planar(q_start, q_goal)
@@ -222,8 +222,6 @@ def _spatial_section(report: Report, motions: list[spatial_reaches.SpatialMotion
 
 def _compare_section(report: Report) -> None:
     """The centre-out table of :func:`mvreach.compare.run_comparison` (one repeat; ``compare/`` holds it all)."""
-    from mvreach.compare.run import run_comparison
-
     result = run_comparison(report.out / "compare", repeats=1, progress=False)
     text = (report.out / "compare" / "compare.md").read_text(encoding="utf-8")
     centre_out = text.split("## centre_out", 1)[1].split("\n## ", 1)[0].strip()
@@ -236,7 +234,7 @@ def _compare_section(report: Report) -> None:
 
 
 def _plots() -> Any:
-    from mvreach.plotting import experiments as plots
+    from mvreach.plotting import experiments as plots  # optional: the plot extra (matplotlib)
 
     return plots
 
@@ -250,7 +248,7 @@ def _made_by(report: Report) -> str:
 
 def reproduce(out: str | Path, progress: bool = True) -> dict[str, Any]:
     """Run every experiment, write ``out/report.md``, the figures and ``out/metrics.json``; return the metrics."""
-    import matplotlib
+    import matplotlib  # optional: the plot extra
 
     matplotlib.use("Agg")
     directory = Path(out)
@@ -272,8 +270,6 @@ def reproduce(out: str | Path, progress: bool = True) -> dict[str, Any]:
         ("Fitts' law (Figs. 9, 14b)", lambda: _fitts_section(report, spatial)),
         ("mvreach beside other models", lambda: _compare_section(report)),
     ]
-    from mvreach.sigma import SigmaRangeWarning
-
     notes: list[str] = []
     for label, step in tqdm(steps, desc="reproduce", disable=not progress):
         report.text(f"## {label}")

@@ -1,15 +1,15 @@
 """Fit a :class:`~mvreach.planning.preset.Preset` to recorded reaches: all four comparison measures at once.
 
-Measures (the definitions of :mod:`mvreach.human.compare`, computed here without its per-trial overhead and
+Measures (the definitions of :mod:`mvreach.evaluation.trial_measures`, computed here without its per-trial overhead and
 checked equal to them in the tests): joint RMSE [deg], R^2 of the peak-normalised hand speed, peak-time error
 ``|model - human|`` (fraction of T) and hand path RMSE [mm] against the recorded fingertip after the
 per-trial rigid registration of FK(recorded angles). Fitting joint angles alone is what cost the
-grid-calibrated model its speed profile (:mod:`mvreach.human.calibration`), so the objective weighs all four.
+grid-calibrated model its speed profile (:mod:`mvreach.evaluation.calibration`), so the objective weighs all four.
 
 Objective (:class:`Objective`; smaller is better), relative to minimum jerk in joint space on the same training
-trials (:func:`~mvreach.human.baselines.minimum_jerk_joint`, computed on those trials, never a stored number).
+trials (:func:`~mvreach.human.minimum_jerk.minimum_jerk_joint`, computed on those trials, never a stored number).
 Per measure the error is the value itself, except ``1 - R^2`` for the speed profile; the peak-time error uses
-the peak refined between grid samples (:func:`~mvreach.human.measures.refined_peak_time`), which changes
+the peak refined between grid samples (:func:`~mvreach.metrics.agreement.refined_peak_time`), which changes
 continuously with the parameters (the reported one moves in steps of 1/100 of T). With ``S`` the mean of the
 central 40 % of the trials (30 % trimmed at each end: close to the median that validation reports, but
 continuous in the parameters) and ``M`` the median, the ratios ``r_m = S(model_m) / S(minjerk_m)`` and::
@@ -33,29 +33,57 @@ precomputed human curves (:class:`TrialTarget`), so the fit's time is proportion
 
 from __future__ import annotations
 
-import functools
 import math
 import time
-import warnings
 from collections.abc import Mapping, Sequence
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
+from scipy.optimize import minimize
+from scipy.stats import qmc
+from tqdm import tqdm
 
 from mvreach._checks import FloatArray, count
 from mvreach._provenance import utc_now
-from mvreach.arms.human import HumanArm
-from mvreach.core.motion import Motion
-from mvreach.human.baselines import minimum_jerk_joint
-from mvreach.human.dataset import RECORDED_LIMITS, Trial
-from mvreach.human.measures import GRID_SIZE, peak_time, refined_peak_time, resample, rigid_transform
-from mvreach.metrics import point_speed
+from mvreach._version import __version__
+from mvreach.human.fit_measures import (
+    TrialTarget,
+    measure_motion,
+    measure_preset,
+    prepare_target,
+    preset_motions,
+    refusal,
+    unit_motion,
+)
+from mvreach.human.recordings import Trial
+from mvreach.metrics.registry import FITTED_MEASURES
 from mvreach.planning.preset import Preset
-from mvreach.planning.reach import reach
+
+__all__ = [
+    "BOUNDS",
+    "DEFAULT_EVALUATIONS",
+    "DEFAULT_SCREEN",
+    "DEFAULT_START",
+    "MEASURES",
+    "FitResult",
+    "NoRunnablePreset",
+    "Objective",
+    "TrialTarget",
+    "fit_preset",
+    "fixed_parameters",
+    "measure_motion",
+    "measure_preset",
+    "medians",
+    "prepare_target",
+    "preset_motions",
+    "refusal",
+    "trimmed_mean",
+    "unit_motion",
+]
 
 #: The four fitted measures (summary.json names).
-MEASURES: tuple[str, ...] = ("joint_rmse_deg", "speed_r2", "peak_time_error", "hand_path_rmse_mm")
+MEASURES: tuple[str, ...] = FITTED_MEASURES
 #: Fitted parameters in the order of the search vector, with their bounds. The lower bound of the lag and
 #: the upper bounds of sigma keep every evaluation cheap: a lag much shorter than sigma makes the lagged law
 #: stiff (a 5 ms lag with sigma 3 costs 40 times a 60 ms lag with sigma 0.2 per reach).
@@ -74,192 +102,9 @@ DEFAULT_START = Preset(0.2, 0.3, 0.4, velocity_weight=0.05, acceleration_factor=
 DEFAULT_EVALUATIONS = 500
 #: Sobol points screened before the local search.
 DEFAULT_SCREEN = 32
-#: Measures charged to a trial whose motion cannot be computed (joint RMSE deg, R^2, peak error, hand mm).
-_FAILED = (90.0, -1.0, 1.0, 500.0)
-#: What :func:`mvreach.reach` raises for settings it cannot run (a preset evaluation then fails its trials).
-_REFUSALS = (ValueError, FloatingPointError, ZeroDivisionError)
 #: Smallest error statistics a ratio is taken against (joint deg, 1 - R^2, peak error, hand mm): a perfect
 #: baseline (synthetic data) would otherwise divide by zero.
 _FLOORS = np.array([0.01, 1e-4, 0.005, 0.1])
-
-
-@dataclass(frozen=True)
-class TrialTarget:
-    """One trial prepared for fast evaluation: what the measures compare with, on normalised time.
-
-    Attributes: ``name``, ``participant``; the trial itself (``trial``, for :func:`preset_motion`); its arm;
-    ``index`` / ``weight`` (M,) linear interpolation from the N samples onto the M-point grid; the human
-    ``q`` (M, 7) [rad], ``hand`` (M, 3) [m], peak-normalised ``speed`` (M,), ``peak`` and ``refined_peak``
-    (fractions of T); the registration ``rotation`` (3, 3) and ``translation`` (3,) of FK paths into the
-    recording; ``reference`` (5,), the measures of minimum jerk in joint space (:func:`measure_motion`).
-    """
-
-    name: str
-    participant: str
-    trial: Trial
-    arm: HumanArm
-    index: np.ndarray
-    weight: FloatArray
-    q: FloatArray
-    hand: FloatArray
-    speed: FloatArray
-    peak: float
-    refined_peak: float
-    rotation: FloatArray
-    translation: FloatArray
-    reference: FloatArray = field(default_factory=lambda: np.zeros(5))
-
-
-def _on_grid(target: TrialTarget, values: FloatArray) -> FloatArray:
-    """Samples (N, ...) at the trial's times -> (M, ...) on the normalised grid."""
-    w = target.weight.reshape((-1,) + (1,) * (values.ndim - 1))
-    on_grid: FloatArray = values[target.index] * (1.0 - w) + values[target.index + 1] * w
-    return on_grid
-
-
-@functools.lru_cache(maxsize=256)
-def _arm(upper_arm: float, forearm: float, hand_length: float, side: str) -> HumanArm:
-    """The recording arm (:meth:`Trial.arm`), one instance per size, so that FK can batch its trials."""
-    limits = np.asarray(RECORDED_LIMITS, dtype=float)
-    return HumanArm(upper_arm, forearm, hand_length, side="right" if side == "R" else "left", limits=limits)
-
-
-def prepare_target(trial: Trial) -> TrialTarget:
-    """Precompute the human curves, the rigid registration and the minimum-jerk reference of a trial."""
-    from mvreach import metrics as path_measures
-
-    t = trial.t
-    arm = _arm(trial.upper_arm, trial.forearm, trial.hand_length, trial.id.side)
-    position = np.linspace(0.0, 1.0, GRID_SIZE) * (t.shape[0] - 1)
-    index = np.minimum(np.floor(position).astype(np.int64), t.shape[0] - 2)
-    recorded_fk = resample(t, arm.fk(trial.q))
-    hand = resample(t, trial.hand)
-    rotation, translation = rigid_transform(recorded_fk, hand)
-    speed = resample(t, path_measures.speed(t, trial.hand))
-    target = TrialTarget(
-        trial.id.name,
-        trial.id.participant,
-        trial,
-        arm,
-        index,
-        position - index,
-        resample(t, trial.q),
-        hand,
-        speed / speed.max(),
-        peak_time(speed),
-        refined_peak_time(speed),
-        rotation,
-        translation,
-    )
-    baseline = minimum_jerk_joint(trial.q[0], trial.q[-1], t).q
-    return replace(target, reference=measure_motion(target, t, baseline))
-
-
-def measure_motion(target: TrialTarget, t: FloatArray, q: FloatArray, tip: FloatArray | None = None) -> FloatArray:
-    """Measures (5,) of a motion q (N, 7) [rad] at times t (N,) against the trial (see the module docstring).
-
-    Order: joint RMSE [deg], speed R^2, peak-time error, hand path RMSE [mm], refined peak-time error.
-    ``tip`` (N, 3) [m] is FK(q) on the trial's arm if already computed.
-    """
-    tip = np.asarray(target.arm.fk(q)) if tip is None else tip
-    speed = point_speed(tip, t)
-    if t.shape[0] == target.trial.q.shape[0]:  # sampled like the recording: precomputed interpolation
-        grid_q, grid_tip, grid_speed = _on_grid(target, q), _on_grid(target, tip), _on_grid(target, speed)
-    else:
-        grid_q, grid_tip, grid_speed = resample(t, q), resample(t, tip), resample(t, speed)
-    hand = grid_tip @ target.rotation.T + target.translation
-    profile = grid_speed / grid_speed.max()
-    residual = float(np.sum((target.speed - profile) ** 2))
-    total = float(np.sum((target.speed - target.speed.mean()) ** 2))
-    return np.array(
-        [
-            math.degrees(math.sqrt(float(np.mean((grid_q - target.q) ** 2)))),
-            1.0 - residual / total,
-            abs(peak_time(grid_speed) - target.peak),
-            1e3 * math.sqrt(float(np.mean(np.sum((hand - target.hand) ** 2, axis=1)))),
-            abs(refined_peak_time(grid_speed) - target.refined_peak),
-        ]
-    )
-
-
-def preset_motions(preset: Preset, targets: Sequence[TrialTarget]) -> dict[int, tuple[FloatArray, FloatArray]]:
-    """Times (N,) and joint angles (N, 7) of ``preset`` on each trial that it can run, keyed by position.
-
-    The same motions as :func:`~mvreach.human.models.preset_motion` trial by trial, computed with far fewer
-    reaches: the noise-free motion of a joint is linear in its amplitude (:mod:`mvreach.planning.reach`), ``q_j(t) =
-    goal_j + (start_j - goal_j) u_g(t)``, where the unit motion ``u_g`` depends only on the joint's group g (its
-    sigma and weights), the lag, the movement and settling times and the rate. So one :func:`mvreach.reach` of
-    one unit-amplitude joint per group serves every trial of the same length and rate. Trials it cannot run are
-    left out.
-    """
-    groups = preset.groups(7)
-    column = np.empty(7, dtype=np.int64)
-    for g, joints in enumerate(groups.values()):
-        column[list(joints)] = g
-    by_length: dict[tuple[int, float], list[int]] = {}
-    for k, target in enumerate(targets):
-        by_length.setdefault((target.trial.q.shape[0], target.trial.rate), []).append(k)
-    motions: dict[int, tuple[FloatArray, FloatArray]] = {}
-    for (_, rate), members in by_length.items():
-        try:
-            unit = unit_motion(preset, targets[members[0]].trial.recorded_time, rate)
-        except _REFUSALS:
-            continue
-        shape = unit.q[:, column]  # (N, 7): 1 at the start, 0 at the goal
-        for k in members:
-            q = targets[k].trial.q
-            motions[k] = (unit.t, q[-1] + (q[0] - q[-1]) * shape)
-    return motions
-
-
-def unit_motion(preset: Preset, total: float, rate: float) -> Motion:
-    """The motion (N, G) of one unit-amplitude joint (1 -> 0) per sigma group of ``preset`` (G = 3, in the order
-    of :attr:`Preset.group_sigma`) with its weights, lag and settling share, over a recorded time ``total`` [s]
-    sampled at ``rate`` [Hz] (:func:`preset_motions`); raises what :func:`mvreach.reach` raises for them."""
-    sigma = np.array(list(preset.group_sigma.values()))
-    duration = (1.0 - preset.settle_fraction) * total
-    groups = sigma.shape[0]
-    return reach(
-        np.ones(groups), np.zeros(groups), duration, settle=total - duration, rate=rate, sigma=sigma,
-        weights=preset.weights(groups), lag=preset.lag,
-    )  # fmt: skip
-
-
-def refusal(preset: Preset, targets: Sequence[TrialTarget]) -> str:
-    """Why :func:`measure_preset` fails ``preset`` on the first of ``targets``: what :func:`mvreach.reach` says
-    (its rule and the accepted range), or that the measures are not finite."""
-    trial = targets[0].trial
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            unit_motion(preset, trial.recorded_time, trial.rate)
-    except _REFUSALS as error:
-        return f"mvreach.reach refuses it on trial {targets[0].name}: {error}"
-    return f"its measures on trial {targets[0].name} are not finite"
-
-
-def measure_preset(preset: Preset, targets: Sequence[TrialTarget]) -> tuple[FloatArray, np.ndarray]:
-    """Measures (K, 5) of ``preset`` on K trials (:func:`measure_motion`) and which trials failed (K,) bool.
-
-    A trial fails when :func:`mvreach.reach` refuses the settings (e.g. too short to land) or its measures are
-    not finite; it is charged the poor values of ``_FAILED``. FK runs once per arm on all its trials' motions.
-    """
-    values = np.array([(*_FAILED, _FAILED[2])] * len(targets))
-    failed = np.ones(len(targets), dtype=bool)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        motions = preset_motions(preset, targets)
-        by_arm: dict[int, list[int]] = {}
-        for k in motions:
-            by_arm.setdefault(id(targets[k].arm), []).append(k)
-        for members in by_arm.values():
-            tips = np.asarray(targets[members[0]].arm.fk(np.concatenate([motions[k][1] for k in members])))
-            ends = np.cumsum([motions[k][1].shape[0] for k in members])[:-1]
-            for k, tip in zip(members, np.split(tips, ends), strict=True):
-                measured = measure_motion(targets[k], *motions[k], tip=tip)
-                if np.all(np.isfinite(measured)):
-                    values[k], failed[k] = measured, False
-    return values, failed
 
 
 def trimmed_mean(values: FloatArray, share: float = 0.1) -> FloatArray:
@@ -358,8 +203,6 @@ class FitResult:
 def _screen_points(names: Sequence[str], count: int) -> FloatArray:
     """``count`` scrambled Sobol points (seed 0: deterministic) spread over the bounds of ``names`` (search
     coordinates, shape (count, len(names)))."""
-    from scipy.stats import qmc
-
     low = np.array([_to_scalar(name, BOUNDS[name][0]) for name in names])
     high = np.array([_to_scalar(name, BOUNDS[name][1]) for name in names])
     unit = qmc.Sobol(len(names), scramble=True, seed=0).random_base2(max(0, math.ceil(math.log2(count))))[:count]
@@ -460,10 +303,6 @@ def fit_preset(
         Bad ``fixed`` values (:func:`fixed_parameters`), before any work; :class:`NoRunnablePreset` if no
         preset runs on any trial at the start and the screen (before the local search), or at the end.
     """
-    from tqdm import tqdm
-
-    from mvreach import __version__
-
     started = time.perf_counter()
     max_evaluations = count("max_evaluations", max_evaluations, minimum=20)
     screen = min(count("screen", screen), max_evaluations // 2)
@@ -492,8 +331,6 @@ def fit_preset(
 
     start_value = score(_to_vector(base, names))
     if names:
-        from scipy.optimize import minimize
-
         for point in _screen_points(names, screen) if screen else []:
             score(point)
         if not best["ran"]:  # not one trial ran at the start or the screen: say why before searching on

@@ -36,6 +36,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
+from xml.etree.ElementTree import ParseError
 
 import numpy as np
 
@@ -195,8 +196,6 @@ def _sheet_cells(path: Path, sheet: Any) -> list[list[str]]:
     """The cells of a read-only openpyxl worksheet as text, rows first. Its XML is parsed only here, so a
     malformed sheet, or one whose DTD declares entities that Python's XML parser refuses to expand, raises
     ``ValueError`` naming the file and the sheet (not the parser's ``ParseError``, a ``SyntaxError``)."""
-    from xml.etree.ElementTree import ParseError
-
     try:
         return [[_cell_text(value) for value in row] for row in sheet.iter_rows(values_only=True)]
     except ParseError as error:

@@ -1,83 +1,19 @@
-"""The results of the human validation: model names, medians per model, and who is closest to the humans.
+"""The older path of :mod:`mvreach.evaluation.validation_summary` (the validation moved to :mod:`mvreach.evaluation`).
 
-:mod:`mvreach.human.validate` fills a summary with these; :mod:`mvreach.human.report` writes it as Markdown and
-:mod:`mvreach.plotting.human` draws it.
+Its names are looked up there on first use, so that :mod:`mvreach.human` (UE-ADL recordings, onset detection
+and the preset fit) imports nothing of the evaluation, which is built on it.
 """
 
 from __future__ import annotations
 
+import importlib
 from typing import Any
 
-import numpy as np
-
-from mvreach.human.compare import TrialResult
-from mvreach.human.measures import ERROR_METRICS
-
-MODELS: tuple[str, ...] = ("mvreach", "mvreach_paper", "minimum_jerk_joint", "minimum_jerk_hand")
-CALIBRATED = "mvreach_calibrated"
-#: The shipped (or given) preset applied untouched, and the same fitted per participant fold.
-HUMAN = "mvreach_human"
-HUMAN_CV = "mvreach_human_cv"
-#: Participant folds of the preset cross-validation (``mvreach_human_cv``).
-DEFAULT_PRESET_FOLDS = 4
+_MOVED_TO = "mvreach.evaluation.validation_summary"
 
 
-def aggregate(results: list[TrialResult], models: tuple[str, ...]) -> dict[str, dict[str, float]]:
-    """Median of every metric per model over ``results`` (trials lacking a model are left out)."""
-    summary: dict[str, dict[str, float]] = {}
-    for model in models:
-        rows = [r.models[model] for r in results if model in r.models]
-        if rows:
-            summary[model] = {key: float(np.nanmedian([row[key] for row in rows])) for key in rows[0]}
-    return summary
-
-
-def closest_models(summary: dict[str, dict[str, float]], human: dict[str, float]) -> dict[str, str]:
-    """Per metric, the model whose median is closest to the humans (see :data:`ERROR_METRICS`)."""
-    choice: dict[str, str] = {}
-    for metric in next(iter(summary.values())):
-        medians = {model: values[metric] for model, values in summary.items()}
-        if metric in ERROR_METRICS:
-            distance = medians
-        elif metric == "speed_r2":
-            distance = {m: -v for m, v in medians.items()}
-        elif metric in human:
-            distance = {m: abs(v - human[metric]) for m, v in medians.items()}
-        else:
-            continue
-        best = min(distance.values())
-        choice[metric] = " = ".join(m for m, d in distance.items() if d <= best + 1e-9 * max(1.0, abs(best)))
-    return choice
-
-
-def json_safe(value: Any) -> Any:
-    """``value`` with every non-finite float (NaN, inf) replaced by None, inside dicts, lists and tuples."""
-    if isinstance(value, dict):
-        return {k: json_safe(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [json_safe(v) for v in value]
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
-
-
-#: The four measures of the preset's acceptance test against ``minimum_jerk_joint`` (``speed_r2``: higher).
-HEADLINE_MEASURES: tuple[str, ...] = ("joint_rmse_deg", "speed_r2", "peak_time_error", "hand_path_rmse_mm")
-
-
-def beats_minimum_jerk(summary: dict[str, dict[str, float]]) -> dict[str, dict[str, bool]]:
-    """Per model, whether its median beats ``minimum_jerk_joint`` on each of :data:`HEADLINE_MEASURES` (and
-    ``"all"`` of them): lower errors, higher ``speed_r2``."""
-    reference = summary.get("minimum_jerk_joint")
-    if reference is None:
-        return {}
-    out: dict[str, dict[str, bool]] = {}
-    for model, values in summary.items():
-        if model == "minimum_jerk_joint":
-            continue
-        flags = {
-            m: bool(values[m] > reference[m]) if m == "speed_r2" else bool(values[m] < reference[m])
-            for m in HEADLINE_MEASURES
-        }
-        out[model] = {**flags, "all": all(flags.values())}
-    return out
+def __getattr__(name: str) -> Any:
+    try:
+        return getattr(importlib.import_module(_MOVED_TO), name)
+    except AttributeError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r} (see {_MOVED_TO})") from None

@@ -1,8 +1,8 @@
 """Which recorded trials can be compared with models: the one rule of ``validate-human``, ``compare --ue-adl``
 and ``fit-preset``.
 
-A trial is usable if it loads (:meth:`mvreach.human.dataset.Dataset.load`: its files exist and are well formed,
-its angles within :data:`~mvreach.human.dataset.MAX_RECORDED_ANGLE_DEG`) and it is a reach: the hand ends at
+A trial is usable if it loads (:meth:`mvreach.human.recordings.Recordings.load`: its files exist and are well formed,
+its angles within :data:`~mvreach.human.recordings.MAX_RECORDED_ANGLE_DEG`) and it is a reach: the hand ends at
 least :data:`MIN_REACH_DISTANCE` from where it started, both in the recording (the fingertip marker) and by the
 forward kinematics of the first and last recorded postures on the trial's arm, which are the start and the goal
 of every model. A trial whose posture never changes gives the models nothing to plan, and the path measures,
@@ -15,7 +15,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from mvreach.human.dataset import Dataset, Trial, TrialId
+from mvreach.human.recordings import Recordings, Trial, TrialId
 
 __all__ = ["MIN_REACH_DISTANCE", "check_reach", "load_usable", "load_usable_trials"]
 
@@ -40,20 +40,20 @@ def check_reach(trial: Trial) -> None:
         )
 
 
-def load_usable(dataset: Dataset, trial: TrialId | str) -> Trial:
-    """Load ``trial`` of ``dataset`` (:meth:`~mvreach.human.dataset.Dataset.load`) and check that it is a reach
+def load_usable(recordings: Recordings, trial: TrialId | str) -> Trial:
+    """Load ``trial`` of ``recordings`` (:meth:`~mvreach.human.recordings.Recordings.load`) and check that it is a reach
     (:func:`check_reach`); ``ValueError`` / ``FileNotFoundError`` say why it is not usable."""
-    loaded = dataset.load(trial)
+    loaded = recordings.load(trial)
     check_reach(loaded)
     return loaded
 
 
-def load_usable_trials(dataset: Dataset, trials: Iterable[TrialId]) -> tuple[list[Trial], list[str]]:
+def load_usable_trials(recordings: Recordings, trials: Iterable[TrialId]) -> tuple[list[Trial], list[str]]:
     """The usable ones of ``trials`` (:func:`load_usable`), in order, and ``"<name>: <reason>"`` for each left out."""
     usable, skipped = [], []
     for trial_id in trials:
         try:
-            usable.append(load_usable(dataset, trial_id))
+            usable.append(load_usable(recordings, trial_id))
         except (ValueError, FileNotFoundError) as error:
             skipped.append(f"{trial_id.name}: {error}")
     return usable, skipped

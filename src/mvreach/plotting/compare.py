@@ -12,7 +12,7 @@ from mvreach.metrics import speed
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from mvreach.compare.base import Movement, Trajectory
+    from mvreach.evaluation.movement import Movement, Trajectory
 
 
 def plot_comparison(
@@ -49,7 +49,7 @@ def plot_comparison(
                 continue
             hand = trajectory.hand
             path_axis.plot(hand[:, 0], hand[:, 1], color=colour, linewidth=1.0)
-            speed_axis.plot(trajectory.t / movement.duration, speed(trajectory.t, hand), color=colour, linewidth=1.0)
+            speed_axis.plot(trajectory.t / movement.total_time, speed(trajectory.t, hand), color=colour, linewidth=1.0)
         path_axis.set_title(name, fontsize=8)
         path_axis.set_aspect("equal", adjustable="datalim")
         path_axis.tick_params(labelsize=6)

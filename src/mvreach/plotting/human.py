@@ -1,5 +1,5 @@
-"""Figures of the human validation (:mod:`mvreach.human.validate`): per-trial overlays and per-metric
-distributions. The written report is :mod:`mvreach.human.report`."""
+"""Figures of the human validation (:mod:`mvreach.evaluation.validation`): per-trial overlays and per-metric
+distributions. The written report is :mod:`mvreach.evaluation.validation_report`."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from mvreach.human.compare import TrialCurves, TrialResult
+    from mvreach.evaluation.trial_measures import TrialCurves, TrialResult
 
 _STYLE = {
     "human": dict(color="black", lw=2.2, label="human"),
@@ -73,7 +73,7 @@ def plot_trial_overlay(
     Parameters
     ----------
     curves : TrialCurves
-        Curves on normalised time from :func:`mvreach.human.compare.compare_trial`.
+        Curves on normalised time from :func:`mvreach.evaluation.trial_measures.compare_trial`.
     result : TrialResult
         Its metrics (the joint RMSE of each model goes into the legend).
     path : path, optional

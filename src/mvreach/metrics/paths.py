@@ -1,4 +1,4 @@
-"""Measures of how human-like a motion is: path straightness, speed profile shape and Fitts' law.
+"""Measures of one hand path: straightness, speed profile shape, jerk, and Fitts' law over many motions.
 
 All path measures take the hand path as an array of shape (N, d), d = 2 or 3, sampled densely enough that
 straight segments between samples are a good approximation (1 kHz sampling is far more than enough).
