@@ -148,8 +148,8 @@ def _rotation_matrix(value: ArrayLike) -> FloatArray:
 
 
 @dataclass(frozen=True)
-class _Goal:
-    """Target of the least-squares problem and how to evaluate an arm against it."""
+class _HandFit:
+    """The least-squares problem of :func:`solve_ik`: the hand pose to reach and how far an arm's hand is from it."""
 
     arm: Arm
     posed: PosedArm | None  # the arm, when an orientation is asked for
@@ -187,17 +187,17 @@ def _damped_step(jacobian: FloatArray, error: FloatArray, damping: float, free: 
 
 
 def _descend(
-    goal: _Goal, q: FloatArray, limits: FloatArray, tolerances: tuple[float, float], max_iterations: int
+    fit: _HandFit, q: FloatArray, limits: FloatArray, tolerances: tuple[float, float], max_iterations: int
 ) -> tuple[FloatArray, float, float]:
     """Levenberg-Marquardt from ``q`` with steps projected onto the joint limits."""
     lower, upper = limits[:, 0], limits[:, 1]
-    error, position_error, angle_error = goal.residual(q)
+    error, position_error, angle_error = fit.residual(q)
     cost = float(error @ error)
     damping = 1e-2
     for _ in range(max_iterations):
         if position_error <= tolerances[0] and angle_error <= tolerances[1]:
             break
-        jacobian = goal.jacobian(q)
+        jacobian = fit.jacobian(q)
         free = np.ones(q.shape[0], dtype=bool)
         for _ in range(q.shape[0]):  # active set: drop joints pressed against a limit
             step = _damped_step(jacobian, error, damping, free)
@@ -206,7 +206,7 @@ def _descend(
                 break
             free &= ~pressing
         trial = np.clip(q + step, lower, upper)
-        trial_error, trial_position, trial_angle = goal.residual(trial)
+        trial_error, trial_position, trial_angle = fit.residual(trial)
         trial_cost = float(trial_error @ trial_error)
         if trial_cost < cost:
             stalled = cost - trial_cost <= 1e-14 * cost and damping < 1e-6
@@ -275,15 +275,15 @@ def solve_ik(
     Raises
     ------
     ValueError
-        If no start reaches the target within the tolerances and the joint limits (beyond reach, or only
-        reachable outside the limits); the message names the target and the residual distance.
+        If no start reaches ``target_position`` within the tolerances and the joint limits (beyond reach, or
+        only reachable outside the limits); the message names it and the residual distance.
     """
     has_attributes("arm", arm, ARM_MEMBERS, "an Arm")
     q0 = check_joint_positions(arm, "q_start", q_start)
     if q0.ndim != 1:
         raise ValueError(f"q_start must be one posture of shape ({arm.n_joints},), got shape {q0.shape}")
     check_within_limits(arm, "q_start", q0)
-    target = as_vector("target_position", target_position, arm.hand_dim)
+    goal_hand = as_vector("target_position", target_position, arm.hand_dim)
     orientation, posed = None, None
     if target_orientation is not None:
         if not isinstance(arm, PosedArm):
@@ -295,16 +295,16 @@ def solve_ik(
         positive_scalar("tolerance", tolerance),
         positive_scalar("orientation_tolerance", orientation_tolerance),
     )
-    goal = _Goal(arm, posed, target, orientation, positive_scalar("orientation_weight", orientation_weight))
+    fit = _HandFit(arm, posed, goal_hand, orientation, positive_scalar("orientation_weight", orientation_weight))
     max_iterations = count("max_iterations", max_iterations, minimum=1)
     restarts = count("restarts", restarts, minimum=0)
     limits = np.asarray(arm.limits, dtype=float)
     q0 = np.clip(q0, limits[:, 0], limits[:, 1])
-    distance = float(np.linalg.norm(target))
+    distance = float(np.linalg.norm(goal_hand))
     reach = arm.reach if isinstance(arm, BoundedReachArm) else None
     if reach is not None and distance > reach + tolerances[0]:
         raise ValueError(
-            f"target_position {target} is beyond the reach of this arm: it is {distance:.4g} m "
+            f"target_position {goal_hand} is beyond the reach of this arm: it is {distance:.4g} m "
             f"from the base, the straight arm reaches {reach:.4g} m (residual distance "
             f"{distance - reach:.3g} m)"
         )
@@ -314,13 +314,13 @@ def solve_ik(
     best = (np.inf, np.inf)
     for attempt in range(restarts + 1):
         start = q0 if attempt == 0 else random.uniform(sample_low, sample_high)
-        q, position_error, angle_error = _descend(goal, start, limits, tolerances, max_iterations)
+        q, position_error, angle_error = _descend(fit, start, limits, tolerances, max_iterations)
         if position_error <= tolerances[0] and angle_error <= tolerances[1]:
             return q
         if (position_error, angle_error) < best:
             best = (position_error, angle_error)
     message = (
-        f"target_position {target} is not reachable by this {type(arm).__name__} within its joint "
+        f"target_position {goal_hand} is not reachable by this {type(arm).__name__} within its joint "
         f"limits: the closest hand position found is {best[0]:.3g} m away (residual distance; "
         f"tolerance {tolerances[0]:g} m) after {restarts + 1} starts"
     )
