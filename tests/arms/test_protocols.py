@@ -24,6 +24,7 @@ from mvreach.arms import (
     PosedArm,
     RateLimitedArm,
     UrdfArm,
+    UrdfModelArm,
     anatomical_layout,
     build_arm,
     load_arm,
@@ -31,15 +32,15 @@ from mvreach.arms import (
 from mvreach.arms.names import BUILDABLE_ARM_NAMES, PLANAR_ARM_NAME, ROBOT_ARM_NAMES
 from mvreach.arms.protocols import ARM_MEMBERS
 
-CAPABILITIES = (PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm, BoundedReachArm)
+CAPABILITIES = (PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm, BoundedReachArm, UrdfModelArm)
 #: What each shipped arm offers (the table of mvreach.arms.protocols' docstring).
 OFFERS = {
     "planar": {AnatomicalArm},
     "human": {PosedArm, AnatomicalArm, JointFramedArm, BoundedReachArm},
     "human_left": {PosedArm, AnatomicalArm, JointFramedArm, BoundedReachArm},
-    "panda": {PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm},
-    "ur5": {PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm},
-    "human_urdf": {PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm},
+    "panda": {PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm, UrdfModelArm},
+    "ur5": {PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm, UrdfModelArm},
+    "human_urdf": {PosedArm, RateLimitedArm, AnatomicalArm, JointFramedArm, UrdfModelArm},
 }
 
 

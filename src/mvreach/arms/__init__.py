@@ -31,6 +31,7 @@ _EXPORTS = {
     "RateLimitedArm": "mvreach.arms.protocols",
     "SpatialLayoutArm": "mvreach.arms.protocols",
     "UrdfArm": "mvreach.arms.urdf",
+    "UrdfModelArm": "mvreach.arms.protocols",
     "anatomical_layout": "mvreach.arms.protocols",
     "build_arm": "mvreach.arms.factory",
     "limit_violations": "mvreach.arms.ik",
@@ -56,6 +57,7 @@ __all__ = [
     "RateLimitedArm",
     "SpatialLayoutArm",
     "UrdfArm",
+    "UrdfModelArm",
     "anatomical_layout",
     "build_arm",
     "limit_violations",
@@ -96,6 +98,7 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs
         PosedArm,
         RateLimitedArm,
         SpatialLayoutArm,
+        UrdfModelArm,
         anatomical_layout,
     )
     from mvreach.arms.robots import load_arm, load_human_right_arm, load_panda, load_ur5

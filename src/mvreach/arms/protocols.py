@@ -8,23 +8,25 @@ position Jacobian. Beyond it, code asks an arm for a *capability* only where it 
   (``goal_orientation`` of :func:`mvreach.reach`);
 - :class:`RateLimitedArm` (``max_velocity``, ``max_acceleration``, ``max_jerk``): the limits reach keeps by
   default;
-- :class:`AnatomicalArm` (``n_joints``, ``shoulder_joints``, ``elbow_joint``): ``preset="human"`` (sigma per joint group) and
-  ``sigma="auto"`` (:func:`mvreach.sigma.auto_sigma_mapping`);
+- :class:`AnatomicalArm` (``n_joints``, ``shoulder_joints``, ``elbow_joint``): ``preset="human"`` (sigma per
+  joint group) and ``sigma="auto"`` (:func:`mvreach.sigma.auto_sigma_mapping`);
 - :class:`JointFramedArm` (``joint_frames``): ``sigma="auto"`` on a spatial arm (the 7-DOF mapping), the
   viewer's capsules;
-- :class:`BoundedReachArm` (``reach``): the early "beyond reach" refusal of :func:`~mvreach.arms.ik.solve_ik`.
+- :class:`BoundedReachArm` (``reach``): the early "beyond reach" refusal of :func:`~mvreach.arms.ik.solve_ik`;
+- :class:`UrdfModelArm` (``urdf``, ``tip``, ``model``): the viewer's meshes and the simulator's URDF import.
 
 The capabilities are protocols of their own members only (not sub-protocols of :class:`Arm`), so an object
 that has them qualifies, and an annotation combines them with :class:`Arm` where both are needed. What the
 shipped arms have: :class:`~mvreach.arms.planar.PlanarArm` is an :class:`AnatomicalArm` (shoulder ``(0,)``,
 elbow ``1``); :class:`~mvreach.arms.human.HumanArm` is posed, anatomical, joint-framed and bounded in reach;
 :class:`~mvreach.arms.urdf.UrdfArm` is posed, rate-limited, anatomical (as declared, default none) and
-joint-framed.
+joint-framed, and a URDF model arm.
 """
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+import os
+from typing import Any, Protocol, runtime_checkable
 
 from numpy.typing import ArrayLike
 
@@ -161,6 +163,31 @@ class BoundedReachArm(Protocol):
 
     @property
     def reach(self) -> float: ...
+
+
+@runtime_checkable
+class UrdfModelArm(Protocol):
+    """An arm built from a URDF with Pinocchio (:class:`~mvreach.arms.urdf.UrdfArm`), whose file the viewer
+    (meshes) and the simulator (MuJoCo's URDF import) read again.
+
+    Attributes
+    ----------
+    urdf : str, bytes or path-like
+        The URDF file path, or its XML.
+    tip : str
+        The frame of the hand point.
+    model : pinocchio.Model
+        The reduced model of the chain.
+    """
+
+    @property
+    def urdf(self) -> str | bytes | os.PathLike[str]: ...
+
+    @property
+    def tip(self) -> str: ...
+
+    @property
+    def model(self) -> Any: ...
 
 
 class SpatialLayoutArm(AnatomicalArm, JointFramedArm, Protocol):
