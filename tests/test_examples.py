@@ -53,7 +53,7 @@ DOC_PAGES = {
     "users/datasets.md": ["dask.distributed", "pyarrow", "pandas"],
 }
 NOT_RUN = {
-    ("users/datasets.md", 'frame = mr.dataset.open("motions")'): "reads the dataset `mvreach dataset` wrote above",
+    ("users/datasets.md", 'frame = mr.dataset.open_dataset("motions")'): "reads what `mvreach dataset` wrote above",
 }
 
 

@@ -34,13 +34,29 @@ def reference(cluster: Any, tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_dataset_is_complete_and_reads_back(reference: Path) -> None:
     assert ds.verify(reference) == []
-    frame = ds.open(reference)
+    frame = ds.open_dataset(reference)
     assert list(frame.motion) == list(range(240))
     q = np.stack(frame.q[0])
     assert q.shape[1] == 7 and q.shape[0] == len(frame.t[0])
     assert set(frame.duration) == {0.8, 1.0}
     assert np.all(np.stack(frame.sigma) > 0)
     assert np.allclose(q[0], frame.start[0])
+
+
+def test_open_is_a_deprecated_alias_of_open_dataset(reference: Path) -> None:
+    """``mvreach.dataset.open`` (it shadowed the builtin) still reads the dataset, warning with the new name;
+    ``from mvreach.dataset import *`` no longer shadows the builtin ``open``."""
+    with pytest.warns(
+        DeprecationWarning, match=r"mvreach\.dataset\.open is deprecated: use mvreach\.dataset\.open_dataset"
+    ):
+        old = ds.open
+    assert old is ds.open_dataset
+    assert list(old(reference).motion) == list(range(240))
+    namespace: dict[str, Any] = {}
+    exec("from mvreach.dataset import *", namespace)
+    assert "open" not in namespace and "open_dataset" in namespace
+    with pytest.raises(AttributeError, match="no attribute 'opne'"):
+        ds.opne  # noqa: B018
 
 
 def test_one_worker_gives_byte_identical_shards(reference: Path, tmp_path: Path) -> None:
@@ -129,7 +145,7 @@ def test_float32_samples_are_the_float64_ones_rounded(durations: list[float]) ->
 
 def test_shard_write_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A shard write that dies half-way leaves the shard already there untouched, and no temporary file."""
-    import mvreach.dataset.parquet as parquet
+    import mvreach.dataset.shards as shards
     from mvreach.dataset.shards import generate_shard, shard_name
 
     spec = ds.parse_spec(small_spec(count=4, shard_size=2))
@@ -141,7 +157,7 @@ def test_shard_write_is_atomic(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) 
         Path(where).write_bytes(before[: len(before) // 2])
         raise OSError("disk full")
 
-    monkeypatch.setattr(parquet, "write_parquet", crash)
+    monkeypatch.setattr(shards, "write_parquet", crash)  # the writer generate_shard calls
     with pytest.raises(OSError, match="disk full"):
         generate_shard(spec, 0, str(tmp_path))
     assert path.read_bytes() == before

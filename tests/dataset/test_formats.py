@@ -42,7 +42,7 @@ def test_both_formats_hold_the_same_motions(both: dict[str, Path]) -> None:
 
 
 def test_dense_arrays_are_the_rows_padded_with_nan(both: dict[str, Path]) -> None:
-    frame, dense = ds.open(both["parquet"]), ds.open_arrays(both["zarr"])
+    frame, dense = ds.open_dataset(both["parquet"]), ds.open_arrays(both["zarr"])
     assert list(dense["motion"]) == list(frame.motion) == list(range(60))
     longest = max(len(t) for t in frame.t)
     assert dense["q"].shape == (60, longest, 7) and dense["hand"].shape == (60, longest, 3)
@@ -82,7 +82,7 @@ def test_a_corrupt_zarr_shard_is_regenerated(cluster: Any, both: dict[str, Path]
 
 def test_open_refuses_a_zarr_dataset_and_names_open_arrays(both: dict[str, Path]) -> None:
     with pytest.raises(ValueError, match="open_arrays"):
-        ds.open(both["zarr"])
+        ds.open_dataset(both["zarr"])
     with pytest.raises(FileNotFoundError, match="no manifest"):
         ds.open_arrays(both["zarr"] / "shards")
 

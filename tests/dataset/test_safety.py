@@ -105,12 +105,12 @@ def test_an_incomplete_dataset_is_refused_unless_allowed(tmp_path: Path) -> None
     for read in (ds.open, ds.open_arrays):
         with pytest.raises(ValueError, match=r"incomplete dataset: 2 of its 3 shards .*allow_incomplete=True"):
             read(out)
-    frame = ds.open(out, allow_incomplete=True)
+    frame = ds.open_dataset(out, allow_incomplete=True)
     assert list(frame.motion) == [0, 1, 4, 5]
     assert list(ds.open_arrays(out, allow_incomplete=True)["motion"]) == [0, 1, 4, 5]
     (out / "shards" / shard_name(2)).unlink()  # a listed shard deleted
     with pytest.raises(ValueError, match=r"1 of its 3 shards .*; 1 listed shard file\(s\) are gone"):
-        ds.open(out)
+        ds.open_dataset(out)
 
 
 def test_only_the_shards_the_manifest_lists_are_read(tmp_path: Path) -> None:
@@ -119,7 +119,7 @@ def test_only_the_shards_the_manifest_lists_are_read(tmp_path: Path) -> None:
     spec = ds.parse_spec(small_spec(count=6, shard_size=2))
     build(out, spec, shards=[0, 2])
     generate_shard(spec, 1, str(out / "shards"))  # on disk, unlisted
-    assert list(ds.open(out, allow_incomplete=True).motion) == [0, 1, 4, 5]
+    assert list(ds.open_dataset(out, allow_incomplete=True).motion) == [0, 1, 4, 5]
 
 
 # --- 6. resuming mixes shards of a changed preset or URDF file, or of another mvreach version ----------------------
@@ -458,7 +458,7 @@ def test_verify_of_a_huge_count_reports_instead_of_running_out_of_memory(tmp_pat
         f"{shard_name(0)}: holds 2 motions, not motions 0 to {5 * 10**11 - 1}",
         f"{shard_name(1)}: holds 2 motions, not motions {5 * 10**11} to {10**12 - 1}",
     ]
-    assert np.all(ds.open(out).motion == [0, 1, 2, 3])  # the rows are what they are; verify says they are wrong
+    assert np.all(ds.open_dataset(out).motion == [0, 1, 2, 3])  # the rows are what they are; verify says they are wrong
 
 
 def test_a_tls_scheduler_is_reached_with_its_certificates_only(tmp_path: Path) -> None:

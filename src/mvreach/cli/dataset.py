@@ -6,6 +6,8 @@ from pathlib import Path
 
 import click
 
+from mvreach import dataset
+from mvreach._extras import require
 from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.preflight import Need, check_extras
 
@@ -80,11 +82,9 @@ def dataset_command(
     Shard k is drawn from its own seed, so the shards are byte-identical whatever the workers. A rerun keeps
     shards whose sha256 matches the manifest and regenerates the others; it refuses a folder holding shards of
     another spec, of another mvreach version, of a changed URDF or preset file, or shards no manifest accounts
-    for. Every motion rule of the spec is checked before any work. Read it back with `mvreach.dataset.open(DIR)`
+    for. Every motion rule of the spec is checked before any work. Read it back with `mvreach.dataset.open_dataset(DIR)`
     (the shards the manifest lists, each checked against its sha256).
     """
-    from mvreach import dataset
-
     if template:
         click.echo(dataset.TEMPLATE, nl=False)
         return
@@ -119,8 +119,6 @@ def _security(tls: dict[str, Path | None]) -> object:
     """A ``distributed.Security`` of the TLS files given (encryption required), or None: Dask's configuration."""
     if not any(tls.values()):
         return None
-    from mvreach._extras import require
-
     distributed = require("distributed", "dataset", "mvreach datasets")
     files = {key: str(value) for key, value in tls.items() if value is not None}
     return distributed.Security(require_encryption=True, **files)

@@ -10,7 +10,6 @@ from mvreach.cli.errors import library_errors
 from mvreach.cli.options import check_output_file
 from mvreach.cli.preflight import Need, check_extras
 from mvreach.experiments import sigma_table_fit
-from mvreach.plotting.sigma import plot_sigma_table
 
 #: How long a refit takes, in the help texts: in words, since a number would drift (the measured time is in
 #: docs/measured.json, written by ``make measured``, and shown in docs/getting_started.md).
@@ -46,6 +45,8 @@ def sigma_table_command(output: Path, plot: Path | None, quiet: bool) -> None:
     table = sigma_table_fit.regenerate_table(output, progress=not quiet)
     click.echo(f"wrote {output}", err=True)
     if plot is not None:
+        from mvreach.plotting.sigma import plot_sigma_table  # optional: the plot extra (matplotlib)
+
         plot_sigma_table(table).savefig(plot, dpi=110, format="png")
         click.echo(f"wrote {plot}", err=True)
 

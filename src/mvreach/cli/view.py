@@ -15,6 +15,8 @@ from mvreach.cli.errors import library_errors
 from mvreach.cli.options import build_arm, check_output_file
 from mvreach.cli.plan import check_motion, plan_command, plan_motion
 from mvreach.cli.preflight import Need, arm_need, check_extras
+from mvreach.human.minimum_jerk import minimum_jerk_joint
+from mvreach.viewer.api import view
 
 #: The options of ``mvreach plan`` that ``mvreach view`` does not take (it writes no motion file).
 _NOT_SHARED = ("output", "fmt", "plot")
@@ -75,8 +77,6 @@ def view_command(
       mvreach view --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal-hand 0.5,0.2,0.4 --html panda.html
       mvreach view --arm human --start 0,-1,0,1.5,0,0,0 --goal 0.3,0,0,0.5,0,0,0 --preset human --serve
     """
-    from mvreach.viewer import view
-
     if (html is None) == (not serve):
         raise click.UsageError("give one of --html FILE (write a file) or --serve (a live viewer)")
     check_extras(Need("view", "mvreach view"), arm_need(arm_name, urdf))  # named before any planning
@@ -91,8 +91,6 @@ def view_command(
     check_motion(motion, options, arm)
     motions: dict[str, Any] = {"mvreach": motion}
     if minimum_jerk:
-        from mvreach.human.baselines import minimum_jerk_joint
-
         motions["minimum jerk"] = minimum_jerk_joint(motion.q[0], motion.q[-1], motion.t)
     if html is not None:
         written = view(motions, arm, html=html, detail=detail)

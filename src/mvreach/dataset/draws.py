@@ -11,7 +11,8 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.dataset.spec import IK_DRAWS, DatasetSpec, SpecError
+from mvreach.arms.ik import solve_ik
+from mvreach.dataset.spec_types import IK_DRAWS, DatasetSpec, SpecError
 
 __all__ = ["draw_hand_goal", "draw_parameters"]
 
@@ -24,8 +25,6 @@ def draw_hand_goal(
     Up to ``draws`` targets are drawn; ``SpecError`` naming ``goal.hand_low`` / ``goal.hand_high`` if none is
     reachable within the joint limits.
     """
-    from mvreach.arms.ik import solve_ik
-
     assert spec.hand_low is not None and spec.hand_high is not None
     target = spec.hand_low
     for _ in range(draws):

@@ -19,8 +19,8 @@ from pathlib import Path
 from typing import Any
 
 from mvreach._version import __version__
-from mvreach.dataset.shards import SUFFIXES, shard_name, write_atomic
-from mvreach.dataset.spec import FORMATS, MAX_SHARDS, DatasetSpec, SpecError, file_digest
+from mvreach.dataset.spec_types import FORMATS, MAX_SHARDS, DatasetSpec, SpecError
+from mvreach.dataset.storage import SUFFIXES, sha256, shard_name, write_atomic
 
 __all__ = [
     "MANIFEST",
@@ -41,9 +41,6 @@ _SHARD_FILE = re.compile(r"shard-(\d{5,})(" + "|".join(re.escape(suffix) for suf
 _HEX_DIGEST = re.compile(r"[0-9a-f]{64}")
 #: How to start afresh, for the messages of :func:`load_manifest`.
 _WAY_OUT = "choose another output folder, or delete that folder's manifest.json and shards/ to start afresh"
-
-#: Hex sha256 of a file's bytes (the shards' checksum).
-sha256 = file_digest
 
 
 class ManifestError(ValueError):
@@ -252,7 +249,7 @@ def pending_shards(out: Path, spec: DatasetSpec, checksums: dict[str, str]) -> l
 
 
 def write_manifest(out: Path, spec: DatasetSpec, checksums: dict[str, str], complete: bool) -> None:
-    """Write the manifest atomically (:func:`mvreach.dataset.shards.write_atomic`)."""
+    """Write the manifest atomically (:func:`mvreach.dataset.storage.write_atomic`)."""
     manifest = {
         "mvreach_version": __version__,
         "spec": _spec_json(spec),

@@ -7,7 +7,7 @@ columns are those of :class:`mvreach.dataset.shards.ShardArrays`:
 - numbers, and ``fixed_size_list<double, n>`` for per-joint values (``start``, ``goal``, ``target``, ``sigma``);
 - ``list<float>`` (``list<double>`` with ``dtype = "float64"``) for a per-sample quantity: motion i's N_i
   samples of width w, row after row (C order), so ``frame.q[i].reshape(-1, n)`` is its (N_i, n) joint path.
-  The width is the field's ``sample_width`` metadata (1 for ``t``); :func:`mvreach.dataset.open` returns the
+  The width is the field's ``sample_width`` metadata (1 for ``t``); :func:`mvreach.dataset.open_dataset` returns the
   (N_i, w) arrays;
 - with noise, ``list<list<float>>`` for ``noise_q`` and ``noise_hand``: K sample paths per motion, each flat.
 
@@ -26,7 +26,7 @@ from typing import Any, BinaryIO
 import numpy as np
 
 from mvreach._extras import require
-from mvreach.dataset.shards import NOISE, ShardArrays
+from mvreach.dataset.arrays import NOISE, ShardArrays
 
 __all__ = ["PARQUET_OPTIONS", "SAMPLE_WIDTH", "arrow_table", "write_parquet"]
 

@@ -3,7 +3,7 @@
 :func:`mvreach.reach` checks its arguments in several places (the settings of the law, the settling time
 against the duration, landing against sigma), so the spec is not checked again by hand here: a few probe
 motions are planned, in the calling process, exactly as a shard plans its motions
-(:func:`mvreach.dataset.shards.plan_motions`), at the shortest and the longest duration and the smallest and
+(:func:`mvreach.dataset.motions.plan_motions`), at the shortest and the longest duration and the smallest and
 the largest sigma of the spec. A value reach refuses (a lag or settling time too short, a rate too low or too
 high for sigma, zero weights, a duration too short to land, ...) is refused there, as a :class:`SpecError`
 naming the spec field, instead of once per shard inside the workers.
@@ -17,7 +17,10 @@ from typing import Any
 
 import numpy as np
 
-from mvreach.dataset.spec import DatasetSpec, SpecError
+from mvreach.core.rollout import DEFAULT_SETTLE
+from mvreach.dataset.motions import plan_motions
+from mvreach.dataset.spec_types import DatasetSpec, SpecError
+from mvreach.planning.preset import load_preset
 
 __all__ = [
     "BYTES_PER_VALUE",
@@ -58,11 +61,7 @@ def _settle(spec: DatasetSpec, n_joints: int, duration: float) -> float:
     if spec.settle is not None:
         return spec.settle
     if spec.preset is not None:
-        from mvreach.planning.preset import load_preset
-
         return float(load_preset(spec.preset).reach_arguments(n_joints, duration)["settle"])
-    from mvreach.core.rollout import DEFAULT_SETTLE
-
     return DEFAULT_SETTLE
 
 
@@ -101,7 +100,7 @@ def check_shard_memory(spec: DatasetSpec, n_joints: int, hand_dim: int) -> None:
 
 
 def _probe_parameters(spec: DatasetSpec) -> dict[str, Any]:
-    """Probe motions (the ``drawn`` parameters of :func:`mvreach.dataset.shards.plan_motions`): each extreme
+    """Probe motions (the ``drawn`` parameters of :func:`mvreach.dataset.motions.plan_motions`): each extreme
     duration with the smallest and the largest sigma, between opposite corners of the start and goal boxes."""
     durations = sorted({_shortest(spec), _longest(spec)})
     low_goal = spec.goal_low if spec.goal_low is not None else spec.start_low
@@ -140,8 +139,6 @@ def check_motion_rules(spec: DatasetSpec, arm: Any) -> None:
     """Refuse, before any work, a spec whose shards would be too large (:func:`check_shard_memory`) or whose
     motions :func:`mvreach.reach` would refuse: probe motions at the spec's extremes (:func:`_probe_parameters`)
     are planned as a shard plans its motions; ``SpecError`` naming the spec field otherwise."""
-    from mvreach.dataset.shards import plan_motions
-
     check_shard_memory(spec, int(arm.n_joints), int(arm.hand_dim))
     try:
         plan_motions(spec, arm, _probe_parameters(spec))

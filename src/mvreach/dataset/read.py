@@ -1,6 +1,6 @@
-"""Read a dataset back: :func:`open` as one pandas DataFrame (Parquet), :func:`open_arrays` as dense arrays.
+"""Read a dataset back: :func:`open_dataset` as one pandas DataFrame (Parquet), :func:`open_arrays` as dense arrays.
 
-The same without mvreach, in one line (without the checks of :func:`open`: every shard file there, listed or
+The same without mvreach, in one line (without the checks of :func:`open_dataset`: every shard file there, listed or
 not, complete or not, none checked against its sha256)::
 
     import pandas; frame = pandas.read_parquet(out / "shards")          # Parquet: one row per motion
@@ -22,10 +22,13 @@ from typing import Any
 import numpy as np
 
 from mvreach._extras import require
-from mvreach.dataset.manifest import MANIFEST, Manifest, read_manifest
+from mvreach.dataset.arrays import NOISE, TRAJECTORIES, ShardArrays
+from mvreach.dataset.manifest import MANIFEST, Manifest, read_manifest, shard_files
 from mvreach.dataset.parquet import SAMPLE_WIDTH
+from mvreach.dataset.storage import sha256
+from mvreach.dataset.zarr_store import dense_arrays, dimensions
 
-__all__ = ["open", "open_arrays", "verify"]
+__all__ = ["open_arrays", "open_dataset", "verify"]
 
 
 def _manifest(out: str | Path) -> Manifest:
@@ -63,7 +66,7 @@ def _shards(out: str | Path, manifest: Manifest, allow_incomplete: bool) -> list
     return present
 
 
-def open(out: str | Path, allow_incomplete: bool = False) -> Any:  # noqa: A001 - mr.dataset.open is the name the issue asks for
+def open_dataset(out: str | Path, allow_incomplete: bool = False) -> Any:
     """The Parquet dataset in ``out`` as a ``pandas.DataFrame`` sorted by ``motion``, read with pyarrow.
 
     Only the shards the manifest lists are read, each checked against its sha256 as it is read.
@@ -151,9 +154,6 @@ def _sample_rows(column: Any, width: int) -> tuple[np.ndarray, np.ndarray]:
 
 def _parquet_shard(path: Path, manifest: Manifest) -> dict[str, np.ndarray]:
     """A Parquet shard as the dense arrays of :func:`mvreach.dataset.zarr_store.dense_arrays`."""
-    from mvreach.dataset.shards import NOISE, TRAJECTORIES, ShardArrays
-    from mvreach.dataset.zarr_store import dense_arrays
-
     table = _parquet_table(path, manifest)
     columns: dict[str, np.ndarray] = {}
     trajectories: dict[str, np.ndarray] = {}
@@ -180,7 +180,7 @@ def open_arrays(out: str | Path, allow_incomplete: bool = False) -> dict[str, np
     """The dataset in ``out`` (Parquet or Zarr) as dense arrays, motions in order.
 
     Only the shards the manifest lists are read, each checked against its sha256; ``allow_incomplete`` and the
-    errors as for :func:`open`.
+    errors as for :func:`open_dataset`.
 
     Returns
     -------
@@ -190,8 +190,6 @@ def open_arrays(out: str | Path, allow_incomplete: bool = False) -> dict[str, np
         ``noise_q`` (motion, sample, time, joint), ``noise_hand``, ``noise_t`` and ``noise_length``
         (:mod:`mvreach.dataset.zarr_store`).
     """
-    from mvreach.dataset.zarr_store import dimensions
-
     manifest = _manifest(out)
     read = _zarr_shard if manifest.format == "zarr" else _parquet_shard
     shards = [read(path, manifest) for path in _shards(out, manifest, allow_incomplete)]
@@ -222,8 +220,6 @@ def verify(out: str | Path) -> list[str]:
     """Problems of a dataset folder ([] if none): shards missing, corrupt or unlisted, a shard whose motions are
     not its own (motions lost or duplicated). ``ManifestError`` naming the file and the key for a malformed
     manifest, ``FileNotFoundError`` without one."""
-    from mvreach.dataset.manifest import sha256, shard_files
-
     manifest = _manifest(out)
     folder = Path(out)
     problems = []

@@ -144,7 +144,7 @@ def generate(
     distributed = require("distributed", "dataset", "mvreach datasets")
     used_workers = None
     if scheduler is None:
-        from mvreach.dataset.local_cluster import local_client
+        from mvreach.dataset.local_cluster import local_client  # optional: the dataset extra (imports dask)
 
         used_workers = local_workers(workers, len(pending))
         connection = local_client(used_workers)

@@ -23,7 +23,7 @@ CONNECT_TIMEOUT = 30.0
 
 
 async def _identity(address: str, security: Any, timeout: float) -> Any:
-    from distributed.comm.core import connect
+    from distributed.comm.core import connect  # optional: the dataset extra (dask[distributed])
 
     comm = await connect(address, timeout=timeout, **security.get_connection_args("client"))  # type: ignore[no-untyped-call]
     try:
@@ -52,7 +52,7 @@ def scheduler_identity(address: str, security: Any = None, timeout: float = CONN
         Naming the address: refused, no answer within ``timeout``, or an answer that is not Dask's protocol or
         not a scheduler's.
     """
-    import distributed
+    import distributed  # optional: the dataset extra (dask[distributed])
 
     security = distributed.Security() if security is None else security  # type: ignore[no-untyped-call]
     try:
@@ -80,7 +80,7 @@ def scheduler_identity(address: str, security: Any = None, timeout: float = CONN
 def connect_scheduler(address: str, security: Any = None, timeout: float = CONNECT_TIMEOUT) -> Any:
     """A ``distributed.Client`` of the scheduler at ``address``, once it answered as one
     (:func:`scheduler_identity`); same arguments and errors."""
-    import distributed
+    import distributed  # optional: the dataset extra (dask[distributed])
 
     security = distributed.Security() if security is None else security  # type: ignore[no-untyped-call]
     scheduler_identity(address, security, timeout)

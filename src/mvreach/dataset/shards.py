@@ -18,22 +18,28 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import os
-import warnings
-from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any
 
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.core.threads import serial
+from mvreach.dataset.arrays import METRICS, NOISE, TRAJECTORIES, ShardArrays
 from mvreach.dataset.draws import draw_parameters
+from mvreach.dataset.motions import plan_motions
+from mvreach.dataset.parquet import write_parquet
 from mvreach.dataset.spec import DatasetSpec, build_arm
+from mvreach.dataset.storage import SUFFIXES, sha256, shard_name, write_atomic
+from mvreach.dataset.zarr_store import write_zarr
+from mvreach.metrics import batch_path_metrics
+from mvreach.stochastic.simulate import simulate
 
 __all__ = [
     "HEAP_SETTINGS",
     "METRICS",
+    "NOISE",
+    "SUFFIXES",
     "TRAJECTORIES",
     "ShardArrays",
     "generate_shard",
@@ -44,57 +50,12 @@ __all__ = [
     "write_atomic",
 ]
 
-Written = TypeVar("Written")
-
-METRICS = ("path_area", "max_deviation_ratio", "peak_time_ratio", "peak_to_mean_speed")
-#: Per-sample columns, in order.
-TRAJECTORIES = ("t", "q", "qd", "qdd", "hand")
-#: Monte Carlo columns (with ``[noise]``).
-NOISE = ("noise_t", "noise_q", "noise_hand")
-#: File name endings of the formats.
-SUFFIXES = {"parquet": ".parquet", "zarr": ".zarr.zip"}
-
-
-def shard_name(k: int, format: str = "parquet") -> str:  # noqa: A002 - the spec field's name
-    """File name of shard ``k`` inside ``DIR/shards``."""
-    return f"shard-{k:05d}{SUFFIXES[format]}"
-
-
-@dataclass(frozen=True)
-class ShardArrays:
-    """The motions of one shard, in motion order, whatever the file format.
-
-    Attributes
-    ----------
-    columns : dict of str to ndarray
-        One value per motion: shape (B,) (``motion``, ``shard``, ``duration``, ``settle`` and the metrics) or
-        (B, n) (``start``, ``goal``, ``target``, ``sigma``).
-    offsets : ndarray, shape (B + 1,)
-        Motion i's samples are the rows ``offsets[i]:offsets[i + 1]`` of the trajectories.
-    trajectories : dict of str to ndarray
-        ``t`` (S,) and ``q``, ``qd``, ``qdd`` (S, n), ``hand`` (S, d): all motions' samples one after the other.
-    noise : dict of str to list of ndarray, or None
-        Per motion: ``noise_t`` (M_i,), ``noise_q`` (K, M_i, n), ``noise_hand`` (K, M_i, d); None without noise.
-    """
-
-    columns: dict[str, np.ndarray]
-    offsets: np.ndarray
-    trajectories: dict[str, FloatArray]
-    noise: dict[str, list[FloatArray]] | None
-
-    @property
-    def lengths(self) -> np.ndarray:
-        """Samples per motion, (B,)."""
-        return np.diff(self.offsets)
-
 
 def _noise_paths(
     spec: DatasetSpec, arm: Any, motion: Any, rows: np.ndarray, drawn: dict[str, Any]
 ) -> tuple[list[FloatArray], list[FloatArray], list[FloatArray]]:
     """``spec.noise_samples`` Monte Carlo paths (eq. 39, :func:`mvreach.simulate`) of every motion of a duration
     group over [0, t_f], at the sample period: times (M,), joint paths (K, M, n) [rad] and hand paths (K, M, d)."""
-    from mvreach.stochastic.simulate import simulate
-
     times, joints, hands = [], [], []
     for j, row in enumerate(rows):
         ensemble = simulate(
@@ -113,29 +74,6 @@ def _noise_paths(
         joints.append(ensemble.q.astype(spec.dtype))
         hands.append(np.asarray(arm.fk(ensemble.q), dtype=spec.dtype))
     return times, joints, hands
-
-
-def plan_motions(spec: DatasetSpec, arm: Any, drawn: dict[str, Any]) -> list[tuple[np.ndarray, Any]]:
-    """(rows, batch Motion) per distinct duration: motions of one duration are planned as one batch."""
-    from mvreach.planning.reach import reach
-
-    groups, group_of = np.unique(drawn["duration"], return_inverse=True)
-    planned = []
-    for index, duration in enumerate(groups):
-        rows = np.flatnonzero(group_of == index)
-        options: dict[str, Any] = {"arm": arm, "rate": spec.rate, "dtype": spec.dtype}
-        if spec.preset is not None:
-            options["preset"] = spec.preset
-        sigma = drawn["sigma"]
-        if sigma is not None:
-            options["sigma"] = sigma if isinstance(sigma, str) else sigma[rows]
-        for name in ("settle", "lag", "weights"):
-            if getattr(spec, name) is not None:
-                options[name] = getattr(spec, name)
-        with warnings.catch_warnings():  # joint limits left on the way, sigma-table ranges: kept as planned
-            warnings.simplefilter("ignore")
-            planned.append((rows, reach(drawn["start"][rows], drawn["goal"][rows], float(duration), **options)))
-    return planned
 
 
 def _samples(planned: list[tuple[np.ndarray, Any]], offsets: np.ndarray, dtype: str) -> dict[str, FloatArray]:
@@ -168,8 +106,6 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     Warnings of the planner (joint limits left on the way, sigma-table ranges) are silenced: the dataset keeps
     every motion as planned.
     """
-    from mvreach.metrics import batch_path_metrics
-
     arm = build_arm(spec.arm)
     drawn = draw_parameters(spec, arm, k)
     size = spec.shard_count(k)
@@ -206,19 +142,6 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     return ShardArrays(columns, offsets, trajectories, noise)
 
 
-def write_atomic(write: Callable[[Path], Written], path: Path) -> Written:
-    """Call ``write(tmp)`` for a temporary file beside ``path``, rename it to ``path`` (``os.replace``) and return
-    what ``write`` returned."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        written = write(tmp)
-        os.replace(tmp, path)
-        return written
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 #: glibc heap settings of a process that generates shards: allocations up to 32 MiB from the heap, trimmed past
 #: 256 MiB. Dask's nannies start workers with MALLOC_TRIM_THRESHOLD_ = 65536, which also fixes the mmap threshold
 #: at 128 KiB: every temporary array of a batch is then mapped and faulted in afresh, and a worker planned 35 %
@@ -245,18 +168,11 @@ def generate_shard(spec: DatasetSpec, k: int, folder: str) -> tuple[int, str]:
     task per worker thread, one per core, and mvreach's own thread pool would share those cores. The first call
     in a process tunes its heap (:func:`tune_heap`).
     """
-    from mvreach.core.threads import serial
-    from mvreach.dataset.manifest import sha256
-
     tune_heap()
     with serial():
         arrays = shard_arrays(spec, k)
     path = Path(folder) / shard_name(k, spec.format)
     if spec.format == "zarr":
-        from mvreach.dataset.zarr_store import write_zarr
-
         write_atomic(lambda tmp: write_zarr(arrays, tmp), path)
         return k, sha256(path)
-    from mvreach.dataset.parquet import write_parquet
-
     return k, write_atomic(lambda tmp: write_parquet(arrays, tmp), path)

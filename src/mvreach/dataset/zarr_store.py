@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._extras import require
-from mvreach.dataset.shards import NOISE, ShardArrays
+from mvreach.dataset.arrays import NOISE, ShardArrays
 
 __all__ = ["MOTIONS_PER_CHUNK", "dense_arrays", "dimensions", "pad", "write_zarr"]
 
