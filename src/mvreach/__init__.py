@@ -32,12 +32,13 @@ _EXPORTS = {
     "FeedbackLaw": "mvreach.core.law",
     "Gains": "mvreach.core.gains",
     "HumanArm": "mvreach.arms.human",
-    "JointLimitWarning": "mvreach.planning.reach",
+    "JointLimitWarning": "mvreach.planning.problem",
     "Moments": "mvreach.stochastic.moments",
     "Motion": "mvreach.core.motion",
     "PlanarArm": "mvreach.arms.planar",
     "Preset": "mvreach.planning.preset",
     "ReachController": "mvreach.planning.controller",
+    "ReachProblem": "mvreach.planning.problem",
     "UrdfArm": "mvreach.arms.urdf",
     "compare": "mvreach.compare",
     "dataset": "mvreach.dataset",
@@ -74,6 +75,7 @@ __all__ = [
     "PlanarArm",
     "Preset",
     "ReachController",
+    "ReachProblem",
     "UrdfArm",
     "compare",
     "dataset",
@@ -108,7 +110,8 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    """The public names only (:data:`__all__`), not the module's own imports and helpers."""
+    return sorted(__all__)
 
 
 if TYPE_CHECKING:  # the names for type checkers and IDEs
@@ -126,7 +129,8 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs
     from mvreach.core.weights import DEFAULT_VELOCITY_WEIGHT, default_weights
     from mvreach.planning.controller import ReachController
     from mvreach.planning.preset import Preset, load_preset
-    from mvreach.planning.reach import JointLimitWarning, reach
+    from mvreach.planning.problem import JointLimitWarning, ReachProblem
+    from mvreach.planning.reach import reach
     from mvreach.stochastic.moments import Moments, endpoint_moments, state_moments
     from mvreach.stochastic.simulate import Ensemble, simulate
     from mvreach.viewer import view

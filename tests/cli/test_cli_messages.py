@@ -142,7 +142,7 @@ def test_every_warning_of_the_library_goes_through_the_one_helper() -> None:
     direct = [str(path.relative_to(source)) for path in source.rglob("*.py")
               if "warnings.warn(" in path.read_text() and path.name != "_warn.py"]  # fmt: skip
     assert direct == []
-    from mvreach.planning.reach import _warn_limit_violations
+    from mvreach.planning.problem import _warn_limit_violations
 
     arm = mr.PlanarArm([0.3, 0.3], limits=[[-1.0, 1.0], [0.1, 2.0]])
     line = sys._getframe().f_lineno + 1

@@ -76,7 +76,7 @@ def test_every_joint_moves_monotonically_so_the_limits_hold_on_the_way():
 
 
 def test_limit_overshoot_is_reported_not_clipped():
-    from mvreach.planning.reach import _warn_limit_violations
+    from mvreach.planning.problem import _warn_limit_violations
 
     arm = mr.PlanarArm([0.3, 0.3], limits=[[-1.0, 1.0], [0.1, 2.0]])
     path = np.array([[0.0, 1.0], [1.2, 1.0], [0.9, 1.0]])
@@ -89,18 +89,16 @@ def test_limit_overshoot_is_reported_not_clipped():
 
 
 def test_hand_paths_of_a_large_batch_equal_forward_kinematics_posture_by_posture() -> None:
-    """reach computes the hand in blocks of postures (planning.reach._FK_BLOCK): the same numbers as one fk
-    call, bit for bit, across block boundaries and for a batch that is not a multiple of the block."""
-    import mvreach.planning.reach as planning_reach
-
+    """The hand path of a batch is the forward kinematics of every posture of it, each computed alone."""
     arm = mr.HumanArm()
     rng = np.random.default_rng(7)
     middle = arm.limits.mean(axis=1)
     start = middle + rng.uniform(-0.2, 0.2, (77, 7))
     goal = middle + rng.uniform(-0.2, 0.2, (77, 7))
     motion = mr.reach(start, goal, 1.0, sigma=0.3, arm=arm, rate=100.0)
-    assert motion.q.shape[0] * motion.q.shape[1] > 1.2 * planning_reach._FK_BLOCK
     assert motion.hand is not None and motion.hand.shape == (77, motion.t.size, 3)
+    for b, k in zip(rng.integers(0, 77, 40), rng.integers(0, motion.t.size, 40), strict=True):
+        np.testing.assert_allclose(motion.hand[b, k], arm.fk(motion.q[b, k]), rtol=0, atol=1e-12)
     np.testing.assert_array_equal(motion.hand, arm.fk(motion.q))
     planar = mr.reach(start[:, :2], goal[:, :2], 1.0, sigma=0.3, arm=mr.PlanarArm([0.3, 0.33]), rate=100.0)
     np.testing.assert_array_equal(planar.hand, mr.PlanarArm([0.3, 0.33]).fk(planar.q))

@@ -9,8 +9,8 @@ from pathlib import Path
 from typing import Any
 
 import click
-import numpy as np
 
+import mvreach.planning.reach as planning_reach
 from mvreach.arms.names import ARM_NAMES
 from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import (
@@ -22,6 +22,8 @@ from mvreach.cli.options import (
     scalar_or_array,
 )
 from mvreach.cli.preflight import Need, arm_need, check_extras
+from mvreach.core.rollout import PAPER_DURATION
+from mvreach.planning.problem import ReachProblem
 from mvreach.sigma.lookup import auto_sigma_mapping
 
 #: Samples per planned motion, ``(duration + settle) * rate + 1``, that ``mvreach plan`` accepts: 1000 s at
@@ -228,9 +230,8 @@ def check_new_bag(path: Path | None) -> None:
 
 def plan_motion(options: dict[str, Any], arm: Any) -> Any:
     """Parse the options of ``mvreach plan`` (as given; None where not given), refuse motions of more than
-    :data:`MAX_SAMPLES` samples before planning any, and plan with :func:`mvreach.reach`."""
-    from mvreach.planning.reach import reach
-
+    :data:`MAX_SAMPLES` samples before planning any (asking the resolved problem), and plan with
+    :func:`mvreach.reach`."""
     start = bounded(parse_numbers(options["--start"], "--start"), "--start", MAX_ANGLE, "rad")
     goal = bounded(parse_numbers(options["--goal"], "--goal"), "--goal", MAX_ANGLE, "rad")
     goal_hand = bounded(parse_numbers(options["--goal-hand"], "--goal-hand"), "--goal-hand", MAX_HAND, "m")
@@ -244,7 +245,7 @@ def plan_motion(options: dict[str, Any], arm: Any) -> Any:
     }
     duration = options["--duration"]
     if duration is None and all(value is None for value in limits.values()):
-        duration = 0.8
+        duration = PAPER_DURATION
     arguments = {
         "start": start, "goal": goal, "duration": duration, "goal_hand": goal_hand,
         "sigma": sigma_value if isinstance(sigma_value, str) else scalar_or_array(sigma_value),
@@ -252,82 +253,35 @@ def plan_motion(options: dict[str, Any], arm: Any) -> Any:
         "lag": options["--lag"], "preset": options["--preset"], "rate": options["--rate"], "aim": options["--aim"],
         **limits,
     }  # fmt: skip
-    check_sample_count(arguments, options)
-    return reach(**arguments)
+    check_sample_count(ReachProblem.resolve(**arguments), options)
+    return planning_reach.reach(**arguments)  # looked up here: tests replace it
 
 
-def check_sample_count(arguments: dict[str, Any], options: dict[str, Any]) -> None:
+def check_sample_count(problem: ReachProblem, options: dict[str, Any]) -> None:
     """Refuse (naming the options) a plan whose motions could have more than :data:`MAX_SAMPLES` samples.
 
-    The settling time and the duration search within limits follow :func:`mvreach.reach`: with limits (given
-    or the arm's) the search may plan any t_f up to ``max(MAX_DURATION_OVER_SIGMA sigma, 2 x lower bound)``
-    (:mod:`mvreach.planning.limits`), also to name the shortest duration when a given one breaks a limit.
+    Asks the problem: :meth:`~mvreach.planning.problem.ReachProblem.max_samples` at a fixed duration, and where
+    limits apply (given or the arm's) the count at the upper end of the duration search
+    (:class:`~mvreach.planning.rules.TimingRule`), which also runs to name the shortest duration when a given
+    one breaks a limit.
     """
-    from mvreach.planning.reach import DEFAULT_SETTLE, DEFAULT_SIGMA
+    rate, timing = problem.rate, problem.timing
 
-    duration, settle, rate, preset = (arguments[key] for key in ("duration", "settle", "rate", "preset"))
-    chosen = None
-    if preset is not None:
-        from mvreach.planning.preset import load_preset
-
-        chosen = load_preset(preset)
-    fixed, per_second = DEFAULT_SETTLE, 0.0  # settling time [s] = fixed + per_second * t_f
-    if settle is not None:
-        fixed = settle
-    elif chosen is not None:
-        fixed, per_second = 0.0, chosen.settle_fraction / (1.0 - chosen.settle_fraction)
-    elif duration is None:
-        fixed, per_second = 0.0, DEFAULT_SETTLE / 0.8
-
-    def refuse(t_f: float, flags: str, what: str, advice: str) -> None:
-        settling = fixed + (t_f * per_second if per_second else 0.0)
-        samples = (t_f + settling) * rate + 1.0
+    def refuse(t_f: float, samples: float, flags: str, what: str, advice: str) -> None:
         if samples > MAX_SAMPLES:
             raise click.BadParameter(
-                f"{what}{t_f:.4g} s + {settling:.4g} s settling at {rate:g} Hz: {samples:.4g} samples, more than the "
-                f"{MAX_SAMPLES:,} samples per motion accepted; {advice}",
+                f"{what}{t_f:.4g} s + {problem.settle.settle(t_f):.4g} s settling at {rate:g} Hz: {samples:.4g} "
+                f"samples, more than the {MAX_SAMPLES:,} samples per motion accepted; {advice}",
                 param_hint=" / ".join(flag for flag in flags.split() if _given(flag, options)) or None,
             )
 
-    if duration is not None:
-        refuse(duration, "--duration --settle --rate", "", "lower the duration, the settling time or the rate")
-    try:
-        search = _longest_search(arguments, chosen, fixed, per_second, DEFAULT_SIGMA)
-    except (ValueError, TypeError):
-        search = None  # inputs mvreach.reach refuses, with its own message
-    if search is not None:
+    if timing.duration is not None:
+        advice = "lower the duration, the settling time or the rate"
+        refuse(timing.duration, problem.max_samples(), "--duration --settle --rate", "", advice)
+    if timing.upper is not None:
         what = "the shortest-duration search within the joint limits (given or the arm's) may plan up to "
         flags = "--max-velocity --max-acceleration --max-jerk --sigma --preset --rate"
-        refuse(search, flags, what, "raise the limits, lower sigma or the rate")
-
-
-def _longest_search(arguments: dict[str, Any], preset: Any, fixed: float, per_second: float, default: float) -> Any:
-    """The longest t_f [s] the duration search of :func:`mvreach.reach` may plan, or None if it cannot run."""
-    from mvreach.planning.limits import MAX_DURATION_OVER_SIGMA, check_rate_limits, duration_lower_bound
-
-    start, goal, arm, sigma = (arguments[key] for key in ("start", "goal", "arm", "sigma"))
-    if arm is not None and getattr(arm, "n_joints", None) != start.shape[0]:
-        return None  # refused by reach
-    velocity, acceleration, jerk = (arguments[key] for key in LIMIT_OPTIONS)
-    limits = check_rate_limits(velocity, acceleration, jerk, start.shape[0], arm)
-    if limits is None:
-        return None
-    if goal is None and arm is not None and arguments["goal_hand"] is not None:
-        from mvreach.arms.ik import solve_ik
-
-        goal = solve_ik(arm, arguments["goal_hand"], start)  # as reach would: it gets this goal instead
-        arguments.update(goal=goal, goal_hand=None)
-    if goal is None or np.shape(goal) != np.shape(start):
-        return None  # refused by reach
-    if isinstance(sigma, str):
-        from mvreach.sigma import for_arm
-
-        sigma = for_arm(arm, start, goal) if arm is not None else default
-    elif sigma is None:
-        sigma = default if preset is None else (preset.shoulder_sigma, preset.elbow_sigma, preset.distal_sigma)
-    with np.errstate(over="ignore", divide="ignore"):  # tiny limits: an infinite bound, refused
-        lower = duration_lower_bound(np.abs(goal - start), limits, fixed, per_second)
-    return max(MAX_DURATION_OVER_SIGMA * float(np.max(sigma)), 2.0 * lower)
+        refuse(timing.upper, problem.samples(timing.upper), flags, what, "raise the limits, lower sigma or the rate")
 
 
 def _given(flag: str, options: dict[str, Any]) -> bool:

@@ -40,8 +40,13 @@ DEFAULT_SIGMA = 0.2
 DEFAULT_SETTLE = 0.3
 #: Sampling rate [Hz] used when none is given.
 DEFAULT_RATE = 1000.0
-#: The paper's settling time per second of movement time (0.3 s after t_f = 0.8 s), used where t_f is searched.
-PAPER_SETTLE_SHARE = DEFAULT_SETTLE / 0.8
+#: The paper's movement time t_f [s] (section 4.1), which its settling time :data:`DEFAULT_SETTLE` follows.
+PAPER_DURATION = 0.8
+#: The paper's settling time as a share of t_f, ``settle_share`` = 0.3 / 0.8 (used where t_f is searched).
+PAPER_SETTLE_SHARE = DEFAULT_SETTLE / PAPER_DURATION
+#: The paper's settling time as a share of the whole time T = t_f + T_s, 0.3 / 1.1 (the share of a recorded
+#: duration given to settling, as :attr:`mvreach.planning.preset.Preset.settle_fraction`).
+PAPER_SETTLE_FRACTION = DEFAULT_SETTLE / (PAPER_DURATION + DEFAULT_SETTLE)
 
 
 @dataclass(frozen=True)

@@ -63,7 +63,7 @@ from mvreach.core.gains import solve_gains
 from mvreach.core.law import FeedbackLaw
 from mvreach.core.rollout import DEFAULT_RATE
 from mvreach.core.settle import landing_state
-from mvreach.planning.reach import reach
+from mvreach.planning.problem import ReachProblem
 
 #: Share of the settling time T_s that is the hold time constant (before clipping).
 HOLD_SHARE = 0.1
@@ -166,13 +166,14 @@ class ReachController:
     ) -> None:
         if isinstance(sigma, str):
             raise TypeError("sigma must be numbers here; resolve sigma='auto' with mvreach.sigma.for_arm first")
-        plan = reach(
+        problem = ReachProblem.resolve(
             start, goal, duration, sigma=sigma, weights=weights, settle=settle, rate=DEFAULT_RATE, aim=aim, lag=lag,
             preset=preset, arm=arm,
         )  # fmt: skip
-        if plan.is_batch:
+        if problem.batch_size is not None:
             raise ValueError("start and goal must be single postures of shape (n,)")
-        self.goal = np.asarray(goal, dtype=float)
+        plan = problem.sample()  # the law's aim (Motion.target) is the landing's, found by sampling
+        self.goal = problem.goal
         self.duration = positive_scalar("duration", duration)
         self.settle = plan.settle
         self.target = plan.target

@@ -28,6 +28,7 @@ from mvreach.core.motion import Motion
 from mvreach.core.rollout import Rollout
 from mvreach.core.sampling import accurate_step
 from mvreach.core.settle import settle_peaks
+from mvreach.planning.rules import SettleRule, TimingRule
 
 #: Names of the three limits, in the order of :attr:`RateLimits.values`.
 KINDS: tuple[str, ...] = ("velocity", "acceleration", "jerk")
@@ -39,6 +40,8 @@ _COARSE_STEP, _FINE_STEP, _BISECTION_WIDTH = 1.05, 1.005, 1e-7
 #: The search gives up beyond t_f / sigma = this: the law's own time scale is sigma, and beyond about 30 sigma
 #: a longer t_f no longer lowers its peaks (the motion is done early and the rest is a creep).
 MAX_DURATION_OVER_SIGMA = 30.0
+#: Longest movement time [s] the search for the shortest duration within limits considers.
+MAX_SEARCHED_DURATION = 1e6
 
 
 @dataclass(frozen=True)
@@ -188,16 +191,16 @@ def worst_excess(peaks: FloatArray, limits: RateLimits) -> tuple[float, int, int
     return float(ratio[kind, joint]), int(kind), int(joint)
 
 
-def duration_lower_bound(amplitude: FloatArray, limits: RateLimits, settle: float, settle_per_second: float) -> float:
+def duration_lower_bound(amplitude: FloatArray, limits: RateLimits, settle: float, settle_share: float) -> float:
     """A movement time t_f [s] below which no motion of the amplitudes (n,) [rad] over the whole time
-    ``t_f + settle + settle_per_second t_f`` can respect the limits.
+    ``t_f + settle + settle_share t_f`` can respect the limits.
 
     With a settling phase the motion is rest to rest: A / v_max, 2 sqrt(A / a_max) and (32 A / j_max)^(1/3)
     bound the whole time (bang-bang velocity, acceleration and jerk). Without one (both 0) it starts at rest
     (with zero acceleration where a jerk limit needs a lag) and ends at t_f still moving: A / v_max,
     sqrt(2 A / a_max) and (6 A / j_max)^(1/3) (full acceleration, or full jerk, all the way)."""
     velocity, acceleration, jerk = limits.values
-    free_end = settle == 0.0 and settle_per_second == 0.0
+    free_end = settle == 0.0 and settle_share == 0.0
     acceleration_factor, jerk_factor = (2.0, 6.0) if free_end else (4.0, 32.0)
     with np.errstate(over="ignore", divide="ignore"):  # limits as small as 5e-324 give inf: refused by reach
         bounds = np.concatenate(
@@ -208,7 +211,79 @@ def duration_lower_bound(amplitude: FloatArray, limits: RateLimits, settle: floa
             ]
         )
     total = float(np.max(bounds, initial=0.0))
-    return max((total - settle) / (1.0 + settle_per_second), 0.01 * total, 1e-3)
+    return max((total - settle) / (1.0 + settle_share), 0.01 * total, 1e-3)
+
+
+def search_interval(amplitude: FloatArray, limits: RateLimits, settle: SettleRule, sigma: FloatArray) -> TimingRule:
+    """The interval [lower, upper] of t_f [s] the search for the shortest duration walks, as a timing rule
+    without a fixed duration (:class:`~mvreach.planning.rules.TimingRule`).
+
+    ``lower`` is :func:`duration_lower_bound` for the amplitudes (n,) [rad] and the settling rule; ``upper``
+    the larger of :data:`MAX_DURATION_OVER_SIGMA` x the largest of ``sigma`` (B, n) and 2 x ``lower``.
+    """
+    lower = duration_lower_bound(amplitude, limits, settle.seconds, settle.settle_share)
+    return TimingRule(None, lower, max(MAX_DURATION_OVER_SIGMA * float(sigma.max()), 2.0 * lower))
+
+
+def plan_within_limits(
+    plan: Callable[[float], Motion],
+    peaks_of: Callable[[Motion], FloatArray],
+    timing: TimingRule,
+    limits: RateLimits,
+    joint_names: tuple[str, ...] | None,
+) -> Motion:
+    """The motion planned at the fixed duration of ``timing``, checked against ``limits``; without one, at the
+    shortest duration that respects them (:func:`shortest_duration`) in the interval of ``timing``.
+
+    ``plan`` maps a movement time t_f [s] to its Motion, ``peaks_of`` a Motion to its continuous peaks (3, n)
+    (:func:`continuous_peaks`): limits hold between the samples too. A fixed duration that breaks a limit raises
+    ``ValueError`` naming the joint, the limit and the shortest duration that respects them all.
+    """
+    assert timing.lower is not None and timing.upper is not None  # a timing with limits has its interval
+    lower, upper = timing.lower, timing.upper
+
+    def excess(movement_time: float) -> float:
+        try:
+            motion = plan(movement_time)
+        except ValueError:  # too short to land
+            return np.inf
+        return worst_excess(peaks_of(motion), limits)[0]
+
+    def search() -> float:
+        if not lower <= MAX_SEARCHED_DURATION:  # also inf, from limits as small as 5e-324
+            raise ValueError(
+                f"the limits need a movement time of at least {lower:.4g} s (amplitude / max_velocity, "
+                "2 sqrt(amplitude / max_acceleration), (32 amplitude / max_jerk)^(1/3)), beyond the "
+                f"{MAX_SEARCHED_DURATION:g} s searched: raise the limits or give a duration"
+            )
+        found = shortest_duration(excess, lower, upper)
+        if found is None:
+            peaks = peaks_of(plan(upper))
+            raise ValueError(
+                f"no duration up to {upper:.4g} s keeps every joint within its limits with these "
+                f"sigma, weights and lag: there {describe_break(peaks, limits, joint_names)}. The law's own time "
+                "scale is sigma: a larger sigma (or a lag) slows it down"
+            )
+        return found
+
+    duration = timing.duration
+    if duration is None:
+        return plan(search())
+    motion = plan(duration)
+    peaks = peaks_of(motion)
+    if worst_excess(peaks, limits)[0] > 1.0 + RELATIVE_TOLERANCE:
+        raise ValueError(
+            f"duration = {duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; the shortest "
+            f"duration that respects every limit is {_round_up(search()):.6g} s (duration=None, or no --duration "
+            "on the command line, plans at it)"
+        )
+    return motion
+
+
+def _round_up(value: float, digits: int = 6) -> float:
+    """``value`` rounded up at its ``digits``-th significant digit (a quoted shortest duration stays feasible)."""
+    scale = 10.0 ** (digits - 1 - math.floor(math.log10(value)))
+    return math.ceil(value * scale) / scale
 
 
 def shortest_duration(

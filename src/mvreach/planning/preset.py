@@ -43,7 +43,9 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import MIN_SETTLE_RATIO, FloatArray, count, file_path, real_scalar
+from mvreach.core.rollout import PAPER_SETTLE_FRACTION
 from mvreach.core.weights import check_weights
+from mvreach.planning.rules import SettleRule
 
 #: Joint groups that share a sigma, in order.
 GROUPS: tuple[str, ...] = ("shoulder", "elbow", "distal")
@@ -102,7 +104,7 @@ class Preset:
     velocity_weight: float
     acceleration_factor: float = 1.0
     lag: float = 0.0
-    settle_fraction: float = 0.3 / 1.1
+    settle_fraction: float = PAPER_SETTLE_FRACTION
     provenance: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
@@ -216,17 +218,38 @@ class Preset:
         whole recorded-like span. ``shoulder_joints`` / ``elbow_joint``: see :meth:`groups`.
         """
         t_f = _number("duration", duration, 0.0)
-        return {
-            "sigma": self.sigma(n_joints, shoulder_joints, elbow_joint),
-            "weights": self.weights(n_joints),
-            "lag": self.lag,
-            "settle": t_f * self.settle_per_second,
-        }
+        part = self.problem_part(n_joints, shoulder_joints, elbow_joint)
+        return {"sigma": part.sigma, "weights": part.weights, "lag": part.lag, "settle": part.settle.settle(t_f)}
 
     @property
-    def settle_per_second(self) -> float:
-        """Settling time per second of movement time, f / (1 - f) (f = :attr:`settle_fraction`)."""
-        return self.settle_fraction / (1.0 - self.settle_fraction)
+    def settle_rule(self) -> SettleRule:
+        """The settling time as the share :attr:`settle_fraction` of the whole time T = t_f + T_s."""
+        return SettleRule("share_of_total_time", self.settle_fraction, "preset")
+
+    def problem_part(
+        self,
+        n_joints: int,
+        shoulder_joints: Sequence[int] | None = None,
+        elbow_joint: int | None = None,
+        sigma: Any = None,
+        weights: Any = None,
+        lag: Any = None,
+    ) -> PresetPart:
+        """The preset's part of a :class:`~mvreach.planning.problem.ReachProblem` for ``n_joints`` joints.
+
+        ``sigma``, ``weights`` and ``lag`` given (not None) are kept and override the preset's (as in
+        :func:`mvreach.reach`); the preset's sigma needs the joint groups (``shoulder_joints`` /
+        ``elbow_joint``: :meth:`groups`) only when ``sigma`` is not given. The preset's weights follow the lag:
+        with a lag of 0 given over a lagged preset they are the 2n position and velocity weights only.
+        """
+        if sigma is None:
+            sigma = self.sigma(n_joints, shoulder_joints, elbow_joint)
+        lag = self.lag if lag is None else lag
+        if weights is None:
+            weights = self.weights(n_joints)
+            if not np.any(np.asarray(lag) > 0.0):  # a lag of 0 given over a lagged preset: no acceleration weights
+                weights = weights[: 2 * n_joints]
+        return PresetPart(sigma, weights, lag, self.settle_rule)
 
     def reach_kwargs(self, arm: Any, total_time: float) -> dict[str, Any]:
         """Keyword arguments of :func:`mvreach.reach` spanning a total time T = ``total_time`` [s] (e.g. a trial's
@@ -244,10 +267,17 @@ class Preset:
                 shoulder, elbow = None, None
         else:
             raise TypeError(f"arm must be an arm with n_joints or a joint count, got {type(arm).__name__}")
+        t_f, t_s = self.split(total_time)
+        arguments = self.reach_arguments(n_joints, t_f, shoulder, elbow)
+        return {"duration": t_f, **arguments, "settle": t_s}
+
+    def split(self, total_time: float) -> tuple[float, float]:
+        """(t_f, T_s) [s] spanning a whole time T = ``total_time`` [s] > 0: ``t_f = (1 - f) T`` and
+        ``T_s = T - t_f`` (f = :attr:`settle_fraction`), e.g. for
+        ``ReachProblem.resolve(start, goal, t_f, settle=T_s, preset=preset)`` over a recorded time T."""
         total = _number("total_time", total_time, 0.0)
         t_f = (1.0 - self.settle_fraction) * total
-        arguments = self.reach_arguments(n_joints, t_f, shoulder, elbow)
-        return {"duration": t_f, **arguments, "settle": total - t_f}
+        return t_f, total - t_f
 
     def as_dict(self) -> dict[str, Any]:
         """The preset file's content as a plain dict (see :func:`preset_from_dict`)."""
@@ -272,6 +302,28 @@ class Preset:
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(self.to_json())
         return target
+
+
+@dataclass(frozen=True)
+class PresetPart:
+    """What a :class:`Preset` contributes to a reach problem (:meth:`Preset.problem_part`).
+
+    Attributes
+    ----------
+    sigma : float or array_like, shape (n,)
+        Variance scale factors: each joint its group's, or the ones given.
+    weights : ndarray, shape (2n,) or (3n,), or array_like
+        ``diag(D)``: the preset's, or the ones given.
+    lag : float or array_like, shape (n,)
+        The lag [s]: the preset's, or the one given.
+    settle : SettleRule
+        The settling time as the preset's share of the whole time (:attr:`Preset.settle_rule`).
+    """
+
+    sigma: Any
+    weights: Any
+    lag: Any
+    settle: SettleRule
 
 
 def preset_from_dict(data: object, source: str = "preset") -> Preset:

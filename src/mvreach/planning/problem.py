@@ -1,0 +1,345 @@
+"""ReachProblem: what :func:`mvreach.reach` plans, resolved from its arguments into one frozen value.
+
+After Ruckig's ``InputParameter``: the problem is a value, its validation (:meth:`ReachProblem.resolve`, the one
+resolver :mod:`mvreach.planning.resolve`) is apart from its solving (:meth:`ReachProblem.sample`), and it can be
+asked about itself before anything is planned: how many samples its motion has (:meth:`ReachProblem.max_samples`)
+and where each of its numbers comes from (:meth:`ReachProblem.describe`). ``reach(...)`` is
+``ReachProblem.resolve(...).sample()``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from mvreach._checks import FloatArray
+from mvreach._warn import warn
+from mvreach.arms.ik import leaves_limits, limit_violations
+from mvreach.core.motion import Motion
+from mvreach.core.rollout import DEFAULT_RATE, Rollout
+from mvreach.core.sampling import MIN_LAST_INTERVAL
+from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
+from mvreach.planning.resolve import resolve_reach
+from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
+
+__all__ = ["JointLimitWarning", "ReachProblem"]
+
+
+class JointLimitWarning(UserWarning):
+    """A planned motion leaves the arm's joint limits on the way (the law itself knows no limits)."""
+
+
+@dataclass(frozen=True, eq=False)
+class ReachProblem:
+    """A reach, resolved: the postures, the law's per-joint settings and the rules of t_f, T_s and the goal.
+
+    Built by :meth:`resolve` from the arguments of :func:`mvreach.reach` (all of them, with its checks and
+    messages); ``reach(...)`` is ``ReachProblem.resolve(...).sample()``, to the bit.
+
+    Attributes
+    ----------
+    rollout : Rollout
+        The joint-space problem of the core (:class:`mvreach.core.rollout.Rollout`): start and goal postures,
+        per-joint sigma, lag and weights, each with a batch axis, the rate, the aim and the dtype. The
+        properties below read it in the shape of the motion, (n,) or (B, n).
+    settle : SettleRule
+        The settling time T_s [s] for any t_f (seconds, a share of t_f or a share of T = t_f + T_s).
+    timing : TimingRule
+        The movement time t_f [s]: fixed, or the shortest within ``limits``, with the search interval.
+    posture : PostureRule
+        How ``goal`` was obtained: given, or by inverse kinematics from a hand goal.
+    limits : RateLimits or None
+        Velocity, acceleration and jerk limits (3, n) [rad/s, rad/s^2, rad/s^3] (given or the arm's), or None.
+    arm : Arm or None
+        The arm: the motion's ``hand`` by forward kinematics, and a :class:`JointLimitWarning` if it leaves the
+        joint limits on the way.
+    origins : dict of str to str
+        Where ``sigma``, ``weights`` and ``lag`` come from: ``"given"``, ``"default"``, ``"preset"`` or (sigma)
+        ``"auto"``.
+
+    Notes
+    -----
+    The arrays are not copied on access: like a :class:`~mvreach.core.motion.Motion`'s, do not change them in
+    place. ``==`` compares every number (arrays by value) and the arm by identity.
+
+    Examples
+    --------
+    >>> import mvreach as mr
+    >>> problem = mr.ReachProblem.resolve([0.0, 1.0], [0.5, 1.4], duration=0.8, sigma=0.2)
+    >>> problem.sigma, problem.settle.settle(0.8), problem.max_samples()
+    (array([0.2, 0.2]), 0.3, 1101)
+    >>> motion = problem.sample()
+    >>> motion.t.shape[0] == problem.max_samples() and bool(abs(motion.q[-1] - problem.goal).max() < 1e-9)
+    True
+    >>> "T_s = 0.3 s (default)" in problem.describe()
+    True
+    """
+
+    rollout: Rollout
+    settle: SettleRule
+    timing: TimingRule
+    posture: PostureRule = field(default_factory=PostureRule)
+    limits: RateLimits | None = None
+    arm: Any = None
+    origins: Mapping[str, str] = field(default_factory=dict)
+
+    @classmethod
+    def resolve(
+        cls,
+        start: ArrayLike,
+        goal: ArrayLike | None = None,
+        duration: float | None = None,
+        sigma: ArrayLike | str | None = None,
+        weights: ArrayLike | None = None,
+        arm: Any | None = None,
+        settle: float | None = None,
+        lag: ArrayLike | None = None,
+        rate: float = DEFAULT_RATE,
+        aim: str = "goal",
+        goal_hand: ArrayLike | None = None,
+        goal_orientation: ArrayLike | None = None,
+        preset: Any = None,
+        max_velocity: ArrayLike | None = None,
+        max_acceleration: ArrayLike | None = None,
+        max_jerk: ArrayLike | None = None,
+        dtype: str = "float64",
+    ) -> ReachProblem:
+        """The problem of :func:`mvreach.reach` for these arguments (each as documented there).
+
+        Resolves the goal posture (``goal_hand`` by inverse kinematics), ``sigma="auto"``, the preset's sigma,
+        weights, lag and settling, the defaults, the limits (given or the arm's) and the search interval of t_f,
+        in the rules of :mod:`mvreach.planning.resolve`. Nothing is sampled. Bad input raises ``ValueError`` /
+        ``TypeError`` naming the argument, as :func:`mvreach.reach` does.
+        """
+        return cls(
+            **resolve_reach(
+                start,
+                goal,
+                duration,
+                sigma,
+                weights,
+                arm,
+                settle,
+                lag,
+                rate,
+                aim,
+                goal_hand,
+                goal_orientation,
+                preset,
+                max_velocity,
+                max_acceleration,
+                max_jerk,
+                dtype,
+            )  # fmt: skip
+        )
+
+    # ------------------------------------------------------------------ the numbers, in the motion's shape
+    def _shaped(self, values: FloatArray) -> FloatArray:
+        return values if self.rollout.batched else values[0]
+
+    @property
+    def start(self) -> FloatArray:
+        """Start joint positions [rad], (n,) or (B, n)."""
+        return self._shaped(self.rollout.start)
+
+    @property
+    def goal(self) -> FloatArray:
+        """Goal joint positions [rad] where the motion ends (aim ``"goal"``), (n,) or (B, n)."""
+        return self._shaped(self.rollout.goal)
+
+    @property
+    def sigma(self) -> FloatArray:
+        """Variance scale factors sigma_i > 0 (eq. 39), (n,) or (B, n)."""
+        return self._shaped(self.rollout.sigma)
+
+    @property
+    def weights(self) -> FloatArray:
+        """``diag(D)`` (eq. 12), (2n,) or (3n,) with a lag, or (B, 2n) / (B, 3n)."""
+        return self._shaped(self.rollout.weights)
+
+    @property
+    def lag(self) -> FloatArray:
+        """Smooth-onset lags [s] >= 0, (n,) or (B, n)."""
+        return self._shaped(self.rollout.lag)
+
+    @property
+    def rate(self) -> float:
+        """Sampling rate [Hz] of :meth:`sample` when none is given."""
+        return self.rollout.rate
+
+    @property
+    def aim(self) -> str:
+        """``"goal"`` (lands exactly at the goal) or ``"paper"`` (aims the law at the goal itself)."""
+        return "goal" if self.rollout.land else "paper"
+
+    @property
+    def dtype(self) -> str:
+        """``"float64"`` or ``"float32"``: the precision of the sampled arrays."""
+        return np.dtype(self.rollout.dtype).name
+
+    @property
+    def n_joints(self) -> int:
+        """Number of joints n."""
+        return int(self.rollout.start.shape[1])
+
+    @property
+    def batch_size(self) -> int | None:
+        """Number of motions B of a batch, or None for one motion."""
+        return int(self.rollout.start.shape[0]) if self.rollout.batched else None
+
+    # ------------------------------------------------------------------ questions before planning
+    def samples(self, duration: float, rate: float | None = None) -> float:
+        """Samples per motion at movement time ``duration`` = t_f [s] and ``rate`` [Hz] (default :attr:`rate`).
+
+        Exactly the length of the motion's ``t`` (:func:`mvreach.core.sampling.sample_times`): the times
+        ``k / rate`` up to the whole time t_f + T_s (T_s from :attr:`settle`) and that end itself. An int, or
+        ``inf`` where the whole time x rate overflows.
+        """
+        frequency = self.rate if rate is None else float(rate)
+        end = (duration + self.settle.settle(duration)) * frequency
+        if not math.isfinite(end):
+            return math.inf
+        return max(1, math.ceil(end - MIN_LAST_INTERVAL)) + 1
+
+    def max_samples(self, rate: float | None = None) -> float:
+        """The most samples per motion that :meth:`sample` returns at ``rate`` [Hz] (default :attr:`rate`).
+
+        Exact with a fixed duration (:meth:`samples` at it); with t_f searched, the count at the upper end of
+        the search interval (the longest motion the search plans). An int, or ``inf``. With limits and a fixed
+        duration, the search that names the shortest duration when the fixed one breaks a limit plans motions of
+        up to ``samples(timing.upper)``.
+        """
+        duration = self.timing.duration if self.timing.duration is not None else self.timing.upper
+        assert duration is not None  # a timing rule has a duration or a search interval
+        return self.samples(duration, rate)
+
+    # ------------------------------------------------------------------ solving
+    def sample(self, rate: float | None = None, dtype: str | None = None) -> Motion:
+        """The motion: ``q``, ``qd``, ``qdd``, ``qddd`` of shape (N, n), or (B, N, n) for a batch.
+
+        Parameters
+        ----------
+        rate : float, optional
+            Sampling rate [Hz] > 0; default :attr:`rate`. The shortest duration within limits does not depend on
+            it (the limits hold on the continuous motion).
+        dtype : {"float64", "float32"}, optional
+            Precision of the sampled arrays; default :attr:`dtype`.
+
+        Returns
+        -------
+        Motion
+            With an arm, ``hand`` holds the hand path; a motion that leaves the joint limits on the way comes with
+            a :class:`JointLimitWarning`. With limits, a fixed duration that breaks one raises ``ValueError``
+            naming the shortest duration that respects them (:func:`mvreach.planning.limits.plan_within_limits`).
+        """
+        rollout = self.rollout
+        if rate is not None or dtype is not None:
+            rollout = Rollout.from_postures(
+                rollout.start, rollout.goal, rollout.batched, rollout.sigma, rollout.weights, rollout.lag,
+                self.rate if rate is None else rate, self.aim, self.dtype if dtype is None else dtype,
+                rollout.joint_names,
+            )  # fmt: skip
+        settle = self.settle.settle
+
+        def plan(movement_time: float) -> Motion:
+            return rollout.sample(movement_time, settle(movement_time))
+
+        if self.limits is None:
+            assert self.timing.duration is not None  # a timing rule without limits has its duration
+            motion = plan(self.timing.duration)
+        else:
+            peaks = lambda motion: continuous_peaks(rollout, motion)  # noqa: E731
+            motion = plan_within_limits(plan, peaks, self.timing, self.limits, rollout.joint_names)
+        if self.arm is not None:
+            motion = replace(motion, hand=_hand_path(self.arm, motion.q))
+            _warn_limit_violations(self.arm, motion.q)
+        return motion if rollout.batched else motion.first()
+
+    # ------------------------------------------------------------------ describing
+    def describe(self) -> str:
+        """A summary of the problem, one rule or setting a line, saying where each number comes from."""
+        batch = "" if self.batch_size is None else f"a batch of {self.batch_size} motions, "
+        names = self.rollout.joint_names or tuple(f"joint{j + 1}" for j in range(self.n_joints))
+        lines = [
+            f"ReachProblem: {batch}{self.n_joints} joints ({', '.join(names)})"
+            + ("" if self.arm is None else f", arm {type(self.arm).__name__}"),
+            f"  start:   {_numbers(self.start)} rad",
+            f"  goal:    {_numbers(self.goal)} rad, {self.posture.describe()}",
+            f"  timing:  {self.timing.describe()}",
+            f"  settle:  {self.settle.describe()}",
+        ]
+        for name in ("sigma", "weights", "lag"):
+            unit = " s" if name == "lag" else ""
+            lines.append(f"  {name + ':':<8} {_numbers(getattr(self, name))}{unit} ({self.origins.get(name, 'given')})")
+        if self.limits is None:
+            lines.append("  limits:  none")
+        else:
+            for kind, values in zip(KINDS, self.limits.values, strict=True):
+                if np.isfinite(values).any():
+                    lines.append(f"  limits:  {kind} {_numbers(values)} {UNITS[kind]}")
+        aim = "lands at rest exactly at the goal" if self.aim == "goal" else "aims the law at the goal (stops short)"
+        lines.append(f"  aim:     {self.aim}: {aim}")
+        count = self.max_samples()
+        how = "" if self.timing.duration is not None else "at most "
+        lines.append(f"  samples: {self.rate:g} Hz, {self.dtype}, {how}{count:,} per motion")
+        return "\n".join(lines)
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ReachProblem):
+            return NotImplemented
+        mine, theirs = self.rollout, other.rollout
+        arrays = ("start", "goal", "sigma", "lag", "weights")
+        return (
+            all(np.array_equal(getattr(mine, name), getattr(theirs, name)) for name in arrays)
+            and (mine.rate, mine.land, mine.dtype, mine.batched, mine.joint_names)
+            == (theirs.rate, theirs.land, theirs.dtype, theirs.batched, theirs.joint_names)
+            and (self.settle, self.timing, self.posture) == (other.settle, other.timing, other.posture)
+            and ((self.limits is None and other.limits is None) or (
+                self.limits is not None and other.limits is not None
+                and np.array_equal(self.limits.values, other.limits.values)
+            ))
+            and self.arm is other.arm
+            and dict(self.origins) == dict(other.origins)
+        )  # fmt: skip
+
+    __hash__ = None  # type: ignore[assignment]  # holds arrays
+
+
+def _numbers(values: FloatArray) -> str:
+    """An array's values, 4 significant digits, long ones elided."""
+    return np.array2string(np.asarray(values), precision=4, separator=", ", threshold=16, max_line_width=10**6)
+
+
+def _hand_path(arm: object, q: FloatArray) -> FloatArray:
+    """The hand path (..., d) [m] of the joint path ``q`` (..., n), in one forward-kinematics call.
+
+    One call, not blocks of postures: measured over 262,000 postures (200 motions of 1.31 s at 1 kHz, CPU
+    time), blocks of 4,096 were no faster for any arm (HumanArm 91 ms in one call, 97 ms in blocks; the Panda
+    URDF 1.21 s, 1.39 s; PlanarArm 24 ms either way, its temporaries three times q's size in one call).
+    """
+    fk = getattr(arm, "fk", None)
+    if fk is None or getattr(arm, "n_joints", None) != q.shape[-1]:
+        raise TypeError(
+            f"arm must be an Arm with fk() and n_joints = {q.shape[-1]} (PlanarArm, HumanArm, UrdfArm), "
+            f"got {type(arm).__name__}"
+        )
+    return np.asarray(fk(q))
+
+
+def _warn_limit_violations(arm: Any, q: FloatArray) -> None:
+    tolerance = 1e-9  # [rad]: rounding, not a violation
+    if not leaves_limits(arm, q, tolerance):  # the usual case, in one pass: no report to build
+        return
+    report = limit_violations(arm, q, tolerance)  # some joint leaves (leaves_limits is report.any, exactly)
+    worst = np.max(report.overshoot.reshape(-1, q.shape[-1]), axis=0)
+    details = ", ".join(f"{name} by {worst[arm.joint_names.index(name)]:.3g} rad" for name in report.joint_names)
+    warn(
+        f"the motion leaves the joint limits on the way: {details}. The law knows no limits; the motion is "
+        "returned as planned (try a longer duration, other sigma or an intermediate goal)",
+        JointLimitWarning,
+    )

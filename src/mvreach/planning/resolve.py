@@ -1,0 +1,195 @@
+"""The one resolver of reach's arguments: every rule that turns the arguments of :func:`mvreach.reach` into the
+numbers of a :class:`~mvreach.planning.problem.ReachProblem`.
+
+In the order it applies them (the order of the checks, whose messages ``tests/test_bad_inputs.py`` pins):
+
+1. the goal posture (:class:`~mvreach.planning.rules.PostureRule`): ``goal`` as given, or the inverse kinematics
+   of ``goal_hand`` from ``start`` (:func:`mvreach.arms.ik.solve_ik`); with an arm, start and goal within its
+   joint limits;
+2. the limits (:func:`mvreach.planning.limits.check_rate_limits`: given, or the arm's own);
+3. the settling time (:class:`~mvreach.planning.rules.SettleRule`): ``settle`` seconds if given; else the
+   preset's share of the whole time; else, when t_f is searched, the paper's share of t_f
+   (:data:`mvreach.core.rollout.PAPER_SETTLE_SHARE`); else :data:`mvreach.core.rollout.DEFAULT_SETTLE`;
+4. the preset's sigma, weights and lag where not given (:meth:`mvreach.planning.preset.Preset.problem_part`),
+   then the defaults, then ``sigma="auto"`` (:func:`mvreach.sigma.for_arm`);
+5. the per-joint numbers of the core problem (:meth:`mvreach.core.rollout.Rollout.from_postures`);
+6. the timing (:class:`~mvreach.planning.rules.TimingRule`): the fixed duration, and with limits the search
+   interval (:func:`mvreach.planning.limits.search_interval`).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from mvreach._checks import FloatArray, as_float_array, as_positions, as_vector, has_attributes, positive_scalar
+from mvreach.arms.base import check_within_limits
+from mvreach.arms.ik import solve_ik
+from mvreach.core.rollout import (
+    DEFAULT_RATE,
+    DEFAULT_SETTLE,
+    DEFAULT_SIGMA,
+    PAPER_SETTLE_SHARE,
+    Rollout,
+    broadcast_postures,
+)
+from mvreach.planning.limits import check_rate_limits, search_interval
+from mvreach.planning.preset import Preset, PresetPart, load_preset
+from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
+from mvreach.sigma.lookup import for_arm
+
+__all__ = ["DEFAULT_SETTLE_RULE", "PAPER_SETTLE_RULE", "resolve_reach"]
+
+#: The settling time when none is given and t_f is fixed.
+DEFAULT_SETTLE_RULE = SettleRule("seconds", DEFAULT_SETTLE, "default")
+#: The settling time when none is given and t_f is searched: the paper's proportion of t_f.
+PAPER_SETTLE_RULE = SettleRule(
+    "share_of_duration", PAPER_SETTLE_SHARE, "the paper's 0.3 s after 0.8 s, as t_f is searched"
+)
+_GIVEN_POSTURE = PostureRule("given")
+
+
+def resolve_reach(
+    start: ArrayLike,
+    goal: ArrayLike | None = None,
+    duration: float | None = None,
+    sigma: ArrayLike | str | None = None,
+    weights: ArrayLike | None = None,
+    arm: Any | None = None,
+    settle: float | None = None,
+    lag: ArrayLike | None = None,
+    rate: float = DEFAULT_RATE,
+    aim: str = "goal",
+    goal_hand: ArrayLike | None = None,
+    goal_orientation: ArrayLike | None = None,
+    preset: Any = None,
+    max_velocity: ArrayLike | None = None,
+    max_acceleration: ArrayLike | None = None,
+    max_jerk: ArrayLike | None = None,
+    dtype: str = "float64",
+) -> dict[str, Any]:
+    """The fields of the :class:`~mvreach.planning.problem.ReachProblem` of reach's arguments (see
+    :func:`mvreach.reach` for each; the module docstring lists the rules). ``ValueError`` / ``TypeError`` naming
+    the argument for bad input, with the messages of :func:`mvreach.reach`."""
+    start_array = as_positions("start", start)
+    if arm is not None:
+        has_attributes("arm", arm, ("n_joints", "joint_names", "limits", "fk"), "an Arm (PlanarArm, HumanArm, UrdfArm)")
+    goal, posture = _resolve_goal(arm, start_array, goal, goal_hand, goal_orientation)
+    goal_array = as_positions("goal", goal, n_joints=start_array.shape[-1])
+    if arm is not None:
+        _check_arm_postures(arm, start_array, goal_array)
+    n_joints = start_array.shape[-1]
+    start_b, goal_b = (np.array(x) for x in broadcast_postures(start_array, goal_array))  # copies: a stored value
+    limits = check_rate_limits(max_velocity, max_acceleration, max_jerk, n_joints, arm)
+    if duration is None and limits is None:
+        raise TypeError(
+            "duration is required: the movement time t_f [s] > 0 (or give max_velocity / max_acceleration / "
+            "max_jerk, or an arm that declares them, to pick the shortest duration within those limits)"
+        )
+    t_f = None if duration is None else positive_scalar("duration", duration)
+    origins = {"sigma": "given", "weights": "given", "lag": "given"}
+    preset_settle = None
+    if preset is not None:
+        given = {"sigma": sigma, "weights": weights, "lag": lag}
+        part = _preset_part(preset, arm, n_joints, sigma, weights, lag)
+        origins.update({name: "preset" for name, value in given.items() if value is None})
+        sigma, weights, lag, preset_settle = part.sigma, part.weights, part.lag, part.settle
+    if sigma is None:
+        sigma, origins["sigma"] = DEFAULT_SIGMA, "default"
+    t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
+    if settle is not None:
+        settle_rule = SettleRule("seconds", t_s, "given")
+    elif preset_settle is not None:
+        settle_rule = preset_settle
+    else:
+        settle_rule = PAPER_SETTLE_RULE if t_f is None else DEFAULT_SETTLE_RULE
+    names = (tuple(getattr(arm, "joint_names", ())) or None) if arm is not None else None
+    if isinstance(sigma, str):
+        sigma, origins["sigma"] = _auto_sigma(sigma, arm, start_b, goal_b), "auto"
+    origins["weights"] = "default" if weights is None else origins["weights"]
+    origins["lag"] = "default" if lag is None else origins["lag"]
+    batched = start_array.ndim == 2 or goal_array.ndim == 2
+    rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
+    if limits is not None and limits.has_jerk and not np.any(rollout.lag > 0.0):
+        raise ValueError(
+            "max_jerk needs lag > 0: the paper's law (lag = 0) steps its acceleration at t = 0, an unbounded "
+            "jerk; give lag= (e.g. 0.05 s) for a smooth onset with finite jerk"
+        )
+    if limits is None:
+        timing = TimingRule(t_f)
+    else:
+        amplitude = np.abs(rollout.goal - rollout.start).max(axis=0)
+        interval = search_interval(amplitude, limits, settle_rule, rollout.sigma)
+        timing = TimingRule(t_f, interval.lower, interval.upper)
+    return {
+        "rollout": rollout, "settle": settle_rule, "timing": timing, "posture": posture, "limits": limits,
+        "arm": arm, "origins": origins,
+    }  # fmt: skip
+
+
+def _preset_part(preset: Any, arm: Any, n_joints: int, sigma: Any, weights: Any, lag: Any) -> PresetPart:
+    """The part of ``preset`` (a name, a path or a Preset), keeping sigma, weights and lag given (not None); its
+    sigma groups from the arm's ``shoulder_joints`` and ``elbow_joint``."""
+    if isinstance(preset, str | os.PathLike):
+        preset = load_preset(preset)
+    if not isinstance(preset, Preset):
+        raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
+    shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ()) or None
+    elbow = getattr(arm, "elbow_joint", None) if shoulder else None
+    try:  # the preset's sigma per group (shoulder, elbow, distal): the arm must say which joint is which
+        return preset.problem_part(n_joints, shoulder, elbow, sigma, weights, lag)
+    except ValueError as error:
+        if sigma is not None or shoulder is not None:
+            raise
+        what = f"{type(arm).__name__} with {n_joints} joints" if arm is not None else f"{n_joints} joints"
+        raise ValueError(
+            f"preset: its sigma is per joint group (shoulder, elbow, distal), and which joint is which is not "
+            f"known for {what} (HumanArm, the Panda and human_urdf arms declare it; 7 joints without an arm "
+            "are taken as HumanArm's); pass sigma (one number or one per joint), which overrides the preset's"
+        ) from error
+
+
+def _resolve_goal(
+    arm: Any, start: FloatArray, goal: ArrayLike | None, goal_hand: ArrayLike | None, orientation: ArrayLike | None
+) -> tuple[ArrayLike, PostureRule]:
+    """The goal posture and its rule: ``goal`` itself, or the inverse kinematics of ``goal_hand`` from ``start``."""
+    if goal_hand is None:
+        if orientation is not None:
+            raise ValueError("goal_orientation needs goal_hand")
+        if goal is None:
+            raise TypeError("goal is required: joint positions, or goal_hand= (a hand position) with arm=")
+        return goal, _GIVEN_POSTURE
+    if goal is not None:
+        raise ValueError("give either goal (joint positions) or goal_hand (a hand position), not both")
+    if arm is None:
+        raise ValueError("goal_hand needs arm= to solve the inverse kinematics")
+    if start.ndim != 1:
+        raise ValueError(f"goal_hand works with one start posture of shape (n,), got start of shape {start.shape}")
+    hand = as_vector("goal_hand", goal_hand, size=getattr(arm, "hand_dim", None))
+    if orientation is not None:
+        orientation = as_float_array("goal_orientation", orientation)
+        if orientation.shape != (3, 3):
+            raise ValueError(f"goal_orientation must be a 3x3 rotation matrix, got shape {orientation.shape}")
+    posture = PostureRule("inverse_kinematics", hand, orientation)
+    return solve_ik(arm, hand, start, target_orientation=orientation), posture
+
+
+def _check_arm_postures(arm: Any, start: FloatArray, goal: FloatArray) -> None:
+    n_joints = getattr(arm, "n_joints", None)
+    if n_joints != start.shape[-1]:
+        raise ValueError(
+            f"arm has {n_joints} joints but start has {start.shape[-1]}: give one position per joint of the arm"
+        )
+    check_within_limits(arm, "start", start)
+    check_within_limits(arm, "goal", goal)
+
+
+def _auto_sigma(sigma: str, arm: Any, start: FloatArray, goal: FloatArray) -> FloatArray:
+    if sigma != "auto":
+        raise ValueError(f"sigma must be a positive number, an array of them, or 'auto'; got {sigma!r}")
+    if arm is None:
+        raise ValueError("sigma='auto' needs arm= (a PlanarArm with 2 links or a 7-DOF arm)")
+    return for_arm(arm, start, goal)
