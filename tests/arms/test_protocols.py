@@ -5,7 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import click
 import numpy as np
@@ -148,3 +148,15 @@ def test_listing_the_arm_names_loads_no_arm() -> None:
     )
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]", result.stdout
+
+
+@pytest.mark.parametrize("protocol", (Arm, *CAPABILITIES), ids=lambda protocol: protocol.__name__)
+def test_the_fast_isinstance_agrees_with_typings(protocol: type, arms: dict[str, Arm]) -> None:
+    """The protocols' isinstance (members listed once) answers as typing's own check does, for the shipped arms,
+    objects with some members, a method that is None, and the protocols' own members."""
+    typing_check = type(Protocol).__instancecheck__  # typing._ProtocolMeta's, which lists the members every time
+    members = ("n_joints", "joint_names", "limits", "hand_dim", "fk", "jacobian", "shoulder_joints", "elbow_joint")
+    objects: list[object] = [*arms.values(), object(), None, 3, _object_with(ARM_MEMBERS), _object_with(members)]
+    objects.append(type("NoneMethod", (), {**{name: 1 for name in ARM_MEMBERS}, "fk": None})())
+    for value in objects:
+        assert isinstance(value, protocol) == typing_check(protocol, value), (protocol, value)

@@ -26,15 +26,57 @@ joint-framed, and a URDF model arm.
 from __future__ import annotations
 
 import os
-from typing import Any, Protocol, runtime_checkable
+from abc import ABCMeta
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray
 
+if TYPE_CHECKING:
+    _CapabilityMeta = ABCMeta
+else:
+
+    class _CapabilityMeta(type(Protocol)):
+        """The protocols' metaclass, with an ``isinstance`` that lists the members once: Python 3.11 collects
+        them afresh on every check (about 35 us an ``isinstance``, against about 2 us here). The test is the
+        same: every member present, methods not None."""
+
+        def __instancecheck__(cls, instance: Any) -> bool:
+            members = _MEMBERS.get(cls)
+            if members is None:
+                if not cls.__dict__.get("_is_protocol", False):  # a class deriving from a protocol
+                    return super().__instancecheck__(instance)
+                members = _MEMBERS[cls] = _protocol_members(cls)
+            data, methods = members
+            for name in data:
+                if not hasattr(instance, name):
+                    return False
+            for name in methods:
+                if getattr(instance, name, None) is None:
+                    return False
+            return True
+
+
+#: Protocol -> (data members, methods), filled on the first isinstance check.
+_MEMBERS: dict[type, tuple[tuple[str, ...], tuple[str, ...]]] = {}
+
+
+def _protocol_members(cls: type) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """(data members, methods) of protocol ``cls`` and its protocol bases, as ``typing`` collects them."""
+    data: set[str] = set()
+    methods: set[str] = set()
+    for base in cls.__mro__[:-1]:
+        if not base.__dict__.get("_is_protocol", False) or base.__name__ in ("Protocol", "Generic"):
+            continue
+        for name, value in (*base.__dict__.items(), *((n, None) for n in base.__dict__.get("__annotations__", {}))):
+            if not name.startswith("_"):
+                (methods if callable(value) else data).add(name)
+    return tuple(sorted(data)), tuple(sorted(methods))
+
 
 @runtime_checkable
-class Arm(Protocol):
+class Arm(Protocol, metaclass=_CapabilityMeta):
     """A serial arm with a hand point.
 
     Attributes
@@ -75,7 +117,7 @@ ARM_MEMBERS = ("n_joints", "joint_names", "limits", "hand_dim", "fk", "jacobian"
 
 
 @runtime_checkable
-class PosedArm(Protocol):
+class PosedArm(Protocol, metaclass=_CapabilityMeta):
     """An arm whose hand has an orientation as well as a position (spatial arms)."""
 
     def fk_pose(self, q: ArrayLike) -> FloatArray:
@@ -90,7 +132,7 @@ class PosedArm(Protocol):
 
 
 @runtime_checkable
-class RateLimitedArm(Protocol):
+class RateLimitedArm(Protocol, metaclass=_CapabilityMeta):
     """An arm that declares joint rate limits, which :func:`mvreach.reach` keeps by default.
 
     Attributes
@@ -114,7 +156,7 @@ class RateLimitedArm(Protocol):
 
 
 @runtime_checkable
-class AnatomicalArm(Protocol):
+class AnatomicalArm(Protocol, metaclass=_CapabilityMeta):
     """An arm that says which of its joints are the shoulder and the elbow (its anatomical layout).
 
     The human preset gives sigma per joint group (shoulder, elbow, distal joints) and ``sigma="auto"`` picks
@@ -142,7 +184,7 @@ class AnatomicalArm(Protocol):
 
 
 @runtime_checkable
-class JointFramedArm(Protocol):
+class JointFramedArm(Protocol, metaclass=_CapabilityMeta):
     """An arm that gives the axis of each joint in space (the interface of :func:`mvreach.sigma.spatial`)."""
 
     def joint_frames(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
@@ -152,7 +194,7 @@ class JointFramedArm(Protocol):
 
 
 @runtime_checkable
-class BoundedReachArm(Protocol):
+class BoundedReachArm(Protocol, metaclass=_CapabilityMeta):
     """An arm that knows how far its hand can get from the base.
 
     Attributes
@@ -166,7 +208,7 @@ class BoundedReachArm(Protocol):
 
 
 @runtime_checkable
-class UrdfModelArm(Protocol):
+class UrdfModelArm(Protocol, metaclass=_CapabilityMeta):
     """An arm built from a URDF with Pinocchio (:class:`~mvreach.arms.urdf.UrdfArm`), whose file the viewer
     (meshes) and the simulator (MuJoCo's URDF import) read again.
 
