@@ -45,7 +45,7 @@ def build_arm(
     name: str | None = None,
     *,
     lengths: ArrayLike | None = None,
-    urdf: str | os.PathLike[str] | None = None,
+    urdf: object = None,
     tip: str | None = None,
     prefix: str = "",
 ) -> Arm:
@@ -60,7 +60,7 @@ def build_arm(
     lengths : array_like, shape (n,), optional
         Link lengths [m] of the planar arm (anything ``numpy.asarray(lengths, dtype=float)`` reads).
     urdf : str or path-like, optional
-        A URDF file; with ``tip``, the frame of the hand point.
+        A URDF file (any other value is read as ``str(urdf)``); with ``tip``, the frame of the hand point.
     tip : str, optional
         The tip frame of the ``urdf`` chain.
     prefix : str
@@ -78,7 +78,7 @@ def build_arm(
         ``TypeError``, ``ImportError`` such as a missing extra).
     """
     if urdf is not None:
-        path = Path(os.fspath(urdf))
+        path = Path(urdf) if isinstance(urdf, os.PathLike) else Path(str(urdf))
         if not path.is_file():
             raise ArmFieldError("urdf", ValueError(f"no such file {str(path)!r}"))
         if tip is None:
