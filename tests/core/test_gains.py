@@ -208,21 +208,60 @@ def test_zero_goal_velocity_gives_eq22():
 # --------------------------------------------------------------------------------------------------------
 
 
+def reference_riccati_matrix(sigma, duration, weights):
+    """Backward DOP853 solution of each joint's 2x2 matrix Riccati equation (docs/method.md; DESIGN section 2)
+
+        -dP/dt = A'P + P A - P B B' P / (s B'P B),   A = [[0, 1], [0, 0]],  B = [0, 1]',  P(t_f) = diag(a, b),
+
+    written with the matrices, not per gain, and never using Proposition 1 or the ratio form. P shrinks like
+    exp(-(t_f - t) / (2 s)); the equation is homogeneous of degree one in P, so the rescaled
+    P~ = exp((t_f - t) / (2 s)) P obeys it plus P~ / (2 s) and stays of order one (rtol 1e-12, atol 1e-14).
+    Returns a function of t giving P~ (N, n, 2, 2); k_i1 = P11, k_i2 = P22, k_i5 = 2 P12.
+    """
+    s = np.asarray(sigma, dtype=float)
+    n = s.shape[0]
+    big_a, big_b = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([0.0, 1.0])
+
+    def rhs(_t_rev, y):  # d/d(t_f - t)
+        p = y.reshape(n, 2, 2)
+        pb = p @ big_b
+        riccati = big_a.T @ p + p @ big_a - pb[:, :, None] * pb[:, None, :] / (s * (pb @ big_b))[:, None, None]
+        return (riccati + p / (2.0 * s)[:, None, None]).ravel()
+
+    terminal = np.zeros((n, 2, 2))
+    terminal[:, 0, 0], terminal[:, 1, 1] = weights[:n], weights[n:]
+    sol = solve_ivp(rhs, (0.0, duration), terminal.ravel(), method="DOP853", rtol=REF_RTOL, atol=1e-14,
+                    dense_output=True)  # fmt: skip
+    assert sol.success, sol.message
+    return lambda t: sol.sol(duration - np.asarray(t, dtype=float)).T.reshape(-1, n, 2, 2)
+
+
 @pytest.mark.parametrize("index", range(len(COMBINATIONS)), ids=CASE_IDS)
 def test_proposition1(index):
-    """k_i1 k_i2 - k_i5^2/4 = d_i d_{n+i} exp(-(t_f - t)/sigma_i) to 1e-8 relative, from the raw Gains.k and
-    from Gains.proposition1_residual(); k_i2 > 0 everywhere."""
+    """Proposition 1, k_i1 k_i2 - k_i5^2/4 = d_i d_{n+i} exp(-(t_f - t)/sigma_i), for solve_gains against an
+    independent reference: the 2x2 matrix Riccati equation (:func:`reference_riccati_matrix`), on which
+    Proposition 1 holds (to 1e-9, its rounding; the equation, not the code), and solve_gains' raw k_i1, k_i2,
+    k_i5 and their determinant equal the reference's at every t to PROP1_TOL (1e-8) relative; k_i1 from k_i5
+    and Pn alone would satisfy the identity by construction, so the identity is checked on the reference and
+    the gains against it. Also Gains.proposition1_residual() and k_i2 > 0."""
     sigma, duration, goal, weights = case(index, 3, "moving")
     gains = mr.solve_gains(sigma, duration, goal, weights)
     n = 3
     a, b = weights[:n], weights[n:]
-    rhs = a * b * np.exp(-(duration - gains.t)[:, None] / sigma)
-    k1, k2, k5 = gains.k[..., 0], gains.k[..., 1], gains.k[..., 4]
-    representable = rhs > 1e-250  # the raw k (about sqrt(rhs)) are far from underflow here
+    p_scaled = reference_riccati_matrix(sigma, duration, weights)(gains.t)
+    det_scaled = np.linalg.det(p_scaled)  # Proposition 1: det P = a b exp(-(t_f - t) / s), so det P~ = a b
+    assert np.abs(det_scaled / (a * b) - 1.0).max() <= 1e-9
+    decay = np.exp(-(duration - gains.t)[:, None] / (2.0 * sigma))
+    representable = decay**2 > 1e-250  # the raw k (about decay) are far from underflow here
     assert representable.all()  # t_f / sigma <= 150 in this sample
-    lhs = k1 * k2 - 0.25 * k5**2
-    raw_residual = np.abs(lhs / rhs - 1.0)
-    assert raw_residual.max() <= PROP1_TOL, f"raw Proposition 1 residual {raw_residual.max():.3g}"
+    k1, k2, k5 = gains.k[..., 0], gains.k[..., 1], gains.k[..., 4]
+    ref1, ref2, ref5 = decay * p_scaled[..., 0, 0], decay * p_scaled[..., 1, 1], 2.0 * decay * p_scaled[..., 0, 1]
+    assert np.abs(k1 / ref1 - 1.0).max() <= PROP1_TOL
+    assert np.abs(k2 / ref2 - 1.0).max() <= PROP1_TOL
+    assert (np.abs(k5 - ref5) / np.sqrt(ref1 * ref2)).max() <= PROP1_TOL  # |k5| <= 2 sqrt(k1 k2); k5(t_f) = 0
+    determinant = k1 * k2 - 0.25 * k5**2
+    residual_vs_reference = np.abs(determinant / (decay**2 * det_scaled) - 1.0)
+    assert residual_vs_reference.max() <= PROP1_TOL, f"Proposition 1 vs the reference {residual_vs_reference.max():.3g}"
     residual = np.abs(gains.proposition1_residual())
     assert residual.shape == (gains.t.shape[0], n)
     assert residual.max() <= PROP1_TOL, f"proposition1_residual() {residual.max():.3g}"

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from mvreach.core import profile
+from mvreach.core import profile, riccati
 
 RTOL = 1e-12
 #: Global error of the RK4 profiles at tau_step, of the unit amplitude (module docstring of profile.py).
@@ -234,13 +234,34 @@ def test_lag_breakdown_message_names_the_numbers_and_where():
     assert "at t = 0.0246 s" in profile.lag_breakdown_message(0.02, 0.2, 1.5, tau=1.23)
 
 
-def test_lag_terminal_is_eq_L11_normalised():
-    p0, c0, lag_n = 0.7, 0.3, 0.25
-    y = np.empty(profile.LAG_STATES)
-    profile.lag_terminal(p0, c0, 1.0 / lag_n, y)
-    terminal = np.array([[1.0, 0.0, 0.0], [0.0, 1.0 / p0, lag_n / p0], [0.0, lag_n / p0, lag_n**2 / p0 + c0]])
-    q = terminal / terminal[2, 2]
-    np.testing.assert_allclose(y, [q[0, 0], q[0, 1], q[0, 2], q[1, 1], q[1, 2], np.log(terminal[2, 2])], rtol=1e-15)
+def terminal_cost(a: float, b: float, c: float, lag: float, e: float, v: float, alpha: float) -> float:
+    """The lag law's terminal cost (L3) in physical units: a e^2 + b (v + lag alpha)^2 + c alpha^2."""
+    return a * e * e + b * (v + lag * alpha) ** 2 + c * alpha * alpha
+
+
+@pytest.mark.parametrize(
+    "s, lag, a, b, c", [(0.2, 0.05, 1.0, 0.1, 0.0), (0.35, 0.3, 2.5, 0.4, 0.07), (0.1, 0.02, 0.3, 2.0, 5.0)]
+)
+def test_lag_terminal_is_the_terminal_cost_L3(s, lag, a, b, c):
+    """The normalised terminal states (eq. L11) against the terminal cost (L3) itself: its matrix P_f by
+    polarisation of the cost at physical states (not the matrix of L4/L11 written out), taken to the
+    dimensionless state (e, s v, s^2 alpha), divided by a, then normalised by its P33."""
+    basis = np.eye(3)
+    cost = lambda x: terminal_cost(a, b, c, lag, *x)  # noqa: E731
+    p_f = np.array([[0.5 * (cost(basis[i] + basis[j]) - cost(basis[i]) - cost(basis[j])) for j in range(3)]
+                    for i in range(3)])  # fmt: skip
+    np.fill_diagonal(p_f, [cost(basis[i]) for i in range(3)])
+    scale = np.diag([1.0, 1.0 / s, 1.0 / s**2])  # physical state = scale @ dimensionless state
+    p0_matrix = scale @ p_f @ scale / a
+    q = p0_matrix / p0_matrix[2, 2]
+    expected = [q[0, 0], q[0, 1], q[0, 2], q[1, 1], q[1, 2], np.log(p0_matrix[2, 2])]
+    p0, c0, inv_lag = s * s * a / b, c / (a * s**4), s / lag
+    tol = 1e-13 * np.abs(expected).max()  # rounding of the polarisation
+    np.testing.assert_allclose(riccati.lag_terminal(p0, c0, inv_lag), expected, rtol=1e-13, atol=tol)
+    node_t = np.array([0.0, 1e-3])  # the integrator starts from the same states at t_f
+    buf = np.empty((2, profile.LAG_STATES))
+    profile.lag_riccati(node_t, s, p0, c0, inv_lag, buf)
+    np.testing.assert_allclose(buf[-1], expected, rtol=1e-13, atol=tol)
 
 
 def reference_lag_p(lag_n: float, p0: float, c0: float, tau_f: float):

@@ -17,7 +17,8 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, positive_per_joint, positive_scalar
 from mvreach.core.gain_tables import fill_lagged, fill_paper
-from mvreach.core.profile import LAG_STATES, check_p0, lag_breakdown_message, lag_tau_step, tau_step
+from mvreach.core.profile import check_p0, lag_breakdown_message, lag_tau_step, tau_step
+from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import LAGGED, PAPER, integrate_curves
 from mvreach.core.weights import check_lag, check_lag_ratio, check_weights
 
@@ -220,7 +221,9 @@ def solve_gains(
     duration : float
         Movement time t_f [s] > 0.
     goal : array_like, shape (n,) or (2n,)
-        Desired final positions [rad], optionally followed by final velocities [rad/s] (eqs. 53-54).
+        The law's aim q-bar: the positions [rad] it drives the joints toward, optionally followed by final
+        velocities [rad/s] (eqs. 53-54). :func:`mvreach.reach` aims it beyond the landing goal for exact
+        landing (``aim="goal"``, see :mod:`mvreach.core.rollout`).
         With an array ``sigma`` of length n, a length-2n goal is read as positions and velocities; with a
         scalar sigma, goal is positions only.
     weights : array_like, shape (2n,) or, with lag > 0, (3n,), optional
@@ -248,15 +251,15 @@ def solve_gains(
     if sigma_array.ndim > 1 or sigma_array.shape == (0,):
         raise ValueError(f"sigma must be a scalar or shape (n,) with n >= 1, got shape {sigma_array.shape}")
     n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
-    qbar, vbar = check_goal(goal, n_joints)
-    n = qbar.shape[0]
+    aim_posture, aim_velocity = check_goal(goal, n_joints)
+    n = aim_posture.shape[0]
     s = positive_per_joint("sigma", sigma_array, n)
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
     lagged = bool((lags > 0.0).any())
     if lagged:
         check_lag_ratio(lags, s)
-    if lagged and (vbar != 0.0).any():
+    if lagged and (aim_velocity != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
     curves = _banked_curves(s, d, lags)
@@ -289,7 +292,7 @@ def solve_gains(
         j = int(np.argmax(t_f / s - breakdowns))
         broken_at = t_f / float(s[j]) - float(breakdowns[j])
         raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
-    return _banked_gains(t, s, d, qbar, vbar, lags, curves)
+    return _banked_gains(t, s, d, aim_posture, aim_velocity, lags, curves)
 
 
 def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[FloatArray, FloatArray]:
@@ -347,8 +350,8 @@ def _banked_gains(
     t: FloatArray,
     s: FloatArray,
     d: FloatArray,
-    qbar: FloatArray,
-    vbar: FloatArray,
+    aim_posture: FloatArray,
+    aim_velocity: FloatArray,
     lags: FloatArray,
     curves: tuple[FloatArray, np.ndarray, np.ndarray, FloatArray],
 ) -> Gains:
@@ -365,14 +368,14 @@ def _banked_gains(
         zeros = np.zeros((size, n))
         if lagged:
             k, riccati, log_k2 = np.empty((size, n, 6)), np.empty((size, n, LAG_STATES)), np.empty((size, n))
-            fill_lagged(*table_args, d[:n], lags, qbar, k, k0, riccati, feedback, rates, log_k2)
+            fill_lagged(*table_args, d[:n], lags, aim_posture, k, k0, riccati, feedback, rates, log_k2)
             return {"k": k, "k0": k0, "ratio_r": 2.0 * s**2 * feedback[..., 0], "ratio_p": zeros, "log_k2": log_k2,
                     "ratio_m": zeros, "ratio_w": zeros, "feedback": feedback, "feedback_rate": rates,
                     "feedforward": zeros, "feedforward_rate": zeros, "riccati": riccati}  # fmt: skip
         k, ratios, ff = np.empty((size, n, 5)), np.empty((5, size, n)), np.empty((2, size, n))
-        fill_paper(*table_args, d[:n], d[n:], qbar, vbar, k, k0, ratios, feedback, rates, ff)
+        fill_paper(*table_args, d[:n], d[n:], aim_posture, aim_velocity, k, k0, ratios, feedback, rates, ff)
         return {"k": k, "k0": k0, "ratio_r": ratios[0], "ratio_p": ratios[1], "log_k2": ratios[2],
                 "ratio_m": ratios[3], "ratio_w": ratios[4], "feedback": feedback, "feedback_rate": rates,
                 "feedforward": ff[0], "feedforward_rate": ff[1], "riccati": np.empty((size, n, 0))}  # fmt: skip
 
-    return Gains(t, s, d, np.concatenate([qbar, vbar]), lags, tables)
+    return Gains(t, s, d, np.concatenate([aim_posture, aim_velocity]), lags, tables)

@@ -8,34 +8,31 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, as_vector, positive_scalar
 from mvreach.core.gains import Gains
+from mvreach.core.hermite import cubic_hermite, cubic_hermite_kernel
 
 #: Times this far outside [0, t_f] [s, relative to t_f] are clamped to the interval; beyond it, rejected.
 _TIME_SLACK = 1e-9
 
 
 @nb.njit(cache=True)
-def law_step(t, step, values, slopes, qbar, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def law_step(t, step, values, slopes, aim_posture, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """u of every joint at time ``t`` (clamped to the grid) into ``out`` (n,); see :meth:`FeedbackLaw.step`.
 
     ``values`` and ``slopes`` (N, n, 4) hold (K_e, K_v, K_a, f) and their time derivatives on the uniform grid
     of spacing ``step`` [s]; cubic Hermite interpolation between nodes, as in :meth:`FeedbackLaw.__call__`.
+    ``aim_posture`` (n,) is the law's q-bar.
     """
     last = values.shape[0] - 1
     position = min(max(t / step, 0.0), float(last))
     index = min(int(position), last - 1)
     x = position - index
-    h00, h10 = (1.0 + 2.0 * x) * (1.0 - x) ** 2, x * (1.0 - x) ** 2
-    h01, h11 = x * x * (3.0 - 2.0 * x), x * x * (x - 1.0)
     for j in range(q.shape[0]):
         gain = np.empty(4)
         for c in range(4):
-            gain[c] = (
-                h00 * values[index, j, c]
-                + h10 * step * slopes[index, j, c]
-                + h01 * values[index + 1, j, c]
-                + h11 * step * slopes[index + 1, j, c]
+            gain[c] = cubic_hermite_kernel(
+                values[index, j, c], slopes[index, j, c], values[index + 1, j, c], slopes[index + 1, j, c], step, x
             )
-        out[j] = -gain[0] * (q[j] - qbar[j]) - gain[1] * qd[j] - gain[2] * qdd[j] - gain[3]
+        out[j] = -gain[0] * (q[j] - aim_posture[j]) - gain[1] * qd[j] - gain[2] * qdd[j] - gain[3]
     return out
 
 
@@ -75,7 +72,7 @@ class FeedbackLaw:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be a mvreach.Gains from solve_gains(), got {type(gains).__name__}")
         self.gains = gains
-        self._qbar = gains.goal[: gains.n_joints]
+        self._aim_posture = gains.goal[: gains.n_joints]
         n = gains.n_joints
         # the time-dependent parts, interpolated together: K_e, K_v, K_a and f
         self._values = np.concatenate([gains.feedback, gains.feedforward[..., None]], axis=-1).reshape(-1, 4 * n)
@@ -102,12 +99,9 @@ class FeedbackLaw:
         index = np.clip(np.searchsorted(grid, t, side="right") - 1, 0, grid.shape[0] - 2)
         h = grid[index + 1] - grid[index]
         x = np.asarray((t - grid[index]) / h)[..., None]
-        h00, h10 = (1 + 2 * x) * (1 - x) ** 2, x * (1 - x) ** 2
-        h01, h11 = x * x * (3 - 2 * x), x * x * (x - 1)
         step = np.asarray(h)[..., None]
         values, slopes = self._values, self._slopes
-        mixed = h00 * values[index] + h10 * step * slopes[index] + h01 * values[index + 1]
-        mixed = mixed + h11 * step * slopes[index + 1]
+        mixed = cubic_hermite(values[index], slopes[index], values[index + 1], slopes[index + 1], step, x)
         return np.asarray(mixed).reshape(*np.shape(t), self.n_joints, 4)
 
     def feedback(self, t: float | ArrayLike) -> FloatArray:
@@ -133,7 +127,7 @@ class FeedbackLaw:
         if out is None:
             out = np.empty(self.n_joints)
         command: FloatArray = law_step(
-            float(t), self._grid_step, self._step_values, self._step_slopes, self._qbar, q, qd,
+            float(t), self._grid_step, self._step_values, self._step_slopes, self._aim_posture, q, qd,
             qd if qdd is None else qdd, out,
         )  # fmt: skip
         return command
@@ -159,7 +153,7 @@ class FeedbackLaw:
         time = self._check_time(t)
         q_array, qd_array, qdd_array = self.check_state(q, qd, qdd)
         k_e, k_v, k_a, offset = np.moveaxis(self._interpolate(time), -1, 0)
-        u = -k_e * (q_array - self._qbar) - k_v * qd_array - offset
+        u = -k_e * (q_array - self._aim_posture) - k_v * qd_array - offset
         if qdd_array is not None:
             u = u - k_a * qdd_array
         return np.asarray(u)

@@ -2,7 +2,7 @@
 
 Every joint's noise-free motion is its amplitude times one universal profile (:mod:`mvreach.core.profile`), and
 the settling phase (:mod:`mvreach.core.settle`) is linear in the state at t_f, so the kernel also aims each joint
-for exact landing (see :mod:`mvreach.planning.reach`).
+for exact landing (the landing rule: :mod:`mvreach.core.rollout`).
 """
 
 from __future__ import annotations
@@ -15,7 +15,8 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach.core.motion import Motion
-from mvreach.core.profile import LAG_STATES, check_p0, lag_breakdown_message, unit_motion_lag, unit_motions
+from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motion_lag, unit_motions
+from mvreach.core.riccati import LAG_STATES
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
 from mvreach.core.steady import MAX_STEPS, integration_steps, steady_tails
 from mvreach.core.threads import share_out
@@ -191,7 +192,7 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
 
 
 @nb.njit(cache=True)
-def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim_posture, residual):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
     which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit.
     Returns False when a value overflowed (inf or NaN)."""
@@ -200,7 +201,7 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
     for j in range(n_joints):
         amplitude[j], offset[j] = _aim(kappa[j], start[b, j], goal[b, j], land)
         residual[b, j] = kappa[j]
-        target[b, j] = goal[b, j] - offset[j] * amplitude[j]
+        aim_posture[b, j] = goal[b, j] - offset[j] * amplitude[j]
     check = 0.0  # stays 0 unless a value is inf or NaN (0 x inf is NaN)
     for k in range(units.shape[2]):  # rows of the time-major outputs are contiguous
         for j in range(n_joints):
@@ -244,7 +245,7 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
     qd,
     qdd,
     qddd,
-    target,
+    aim_posture,
     residual,
     finite,
 ):  # noqa: E501  # pragma: no cover
@@ -254,7 +255,7 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
     for b in range(first, last):
         _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, t_out, dt, t_f,
                        settle, units, kappa)  # fmt: skip
-        finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual)
+        finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim_posture, residual)
 
 
 def substeps_per_sample(
@@ -324,7 +325,7 @@ def sample_motion(
     :data:`_MIN_TRAVEL_FRACTION` of the way (too short a duration for its sigma).
     """
     batch, n_joints = start.shape
-    qbar = np.empty((batch, n_joints))
+    aim_posture = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
     finite = np.empty(batch, dtype=np.bool_)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
@@ -343,7 +344,7 @@ def sample_motion(
         units, kappas, t_out = profiles
         outputs: list[FloatArray] = [np.empty((1, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         q, qd, qdd, qddd = outputs
-        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, qbar, kappa)
+        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, aim_posture, kappa)
     else:
         p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
         tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
@@ -352,11 +353,12 @@ def sample_motion(
         outputs = [np.empty((batch, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
                 np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
-                settle, land, *outputs, qbar, kappa, finite)  # fmt: skip
+                settle, land, *outputs, aim_posture, kappa, finite)  # fmt: skip
         share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
     return _finish(
-        start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, qbar, kappa, finite
-    )
+        start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, aim_posture, kappa,
+        finite,
+    )  # fmt: skip
 
 
 def _finish(
@@ -371,12 +373,12 @@ def _finish(
     joint_names: tuple[str, ...] | None,
     t_out: FloatArray,
     outputs: list[FloatArray],
-    qbar: FloatArray,
+    aim_posture: FloatArray,
     kappa: FloatArray,
     finite: np.ndarray,
 ) -> Motion:
     """The Motion, after the check that landing is possible."""
-    if not math.isfinite(float(kappa.sum())):  # the lag states broke down (profile.lag_breaks_down)
+    if not math.isfinite(float(kappa.sum())):  # the lag states broke down (riccati.lag_breaks_down)
         b, j = (int(i[0]) for i in np.nonzero(~np.isfinite(kappa)))
         raise ValueError(lag_breakdown_message(float(sigma[b, j]), float(lag[b, j]), duration))
     refused = (1.0 - kappa < _MIN_TRAVEL_FRACTION) if land else np.zeros(kappa.shape, dtype=bool)
@@ -397,4 +399,4 @@ def _finish(
             "1 / sigma^3) overflow float64; use smaller positions or a larger sigma"
         )
     q, qd, qdd, qddd = outputs
-    return Motion(t_out, q, qd, qdd, qddd, qbar, sigma, duration, settle, lag, weights, None, joint_names)
+    return Motion(t_out, q, qd, qdd, qddd, aim_posture, sigma, duration, settle, lag, weights, None, joint_names)

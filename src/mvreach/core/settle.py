@@ -13,7 +13,7 @@ which starts at v0 with slope a0 and ends at rest with zero acceleration. The or
 ``rho = a0 T_s / v0``, is 2 (a cubic Hermite blend) unless the joint is braking hard at t_f, where a larger c
 keeps the velocity from changing sign. ``rho`` does not depend on the amplitude of the motion (both v0 and
 a0 scale with it), so the whole motion stays proportional to its amplitude, which makes exact landing
-possible (see :mod:`mvreach.planning.reach`).
+possible (see :mod:`mvreach.core.rollout`).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def minimum_jerk(x: Quintic) -> tuple[Quintic, Quintic, Quintic, Quintic]:
     """The minimum-jerk quintic ``m(x) = 10 x^3 - 15 x^4 + 6 x^5`` and its first three derivatives in x.
 
     The one implementation of the quintic in mvreach: the make-up term of the landing plan here, and the
-    minimum-jerk baselines of :mod:`mvreach.human.baselines`. :data:`minimum_jerk_kernel` is the same
+    minimum-jerk baselines of the evaluation layer. :data:`minimum_jerk_kernel` is the same
     function compiled for the numba kernels.
 
     Parameters

@@ -20,7 +20,8 @@ import numpy as np
 import scipy.linalg
 
 from mvreach._checks import FloatArray
-from mvreach.core.profile import LAG_STATES, lag_breakdown_message, lag_tau_step, tau_step
+from mvreach.core.profile import lag_breakdown_message, lag_tau_step, tau_step
+from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import steady_point
 
 #: Joints with t_f / sigma above this look for a steady-state tail; shorter motions are integrated whole.
@@ -58,7 +59,7 @@ def steady_tails(
     ------
     ValueError
         When a joint would need more than :data:`MAX_STEPS` Runge-Kutta steps, or its lag states break down
-        before t = 0 (:func:`mvreach.core.profile.lag_breaks_down`).
+        before t = 0 (:func:`mvreach.core.riccati.lag_breaks_down`).
     """
     step = integration_steps(sigma, p0, lag)
     span = duration / sigma

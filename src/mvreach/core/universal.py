@@ -4,8 +4,8 @@ docs/method.md: in reverse dimensionless time tau = (t_f - t) / sigma the gains 
 and on the dimensionless weights only (P0 = sigma^2 a / b for the paper's law; also C0 and the lag ratio for
 the lag law, docs/lag_law.md), not on t_f. A movement of any duration uses the first t_f / sigma of one
 curve. So each curve is integrated once, from tau = 0 until it reaches its steady state (the Riccati fixed
-point, where the states change by less than 1e-13 relative per unit tau), with the classical RK4 step
-of :mod:`mvreach.core.profile`, and kept in a bank. A gain at any tau is then a cubic Hermite interpolation
+point, where the states change by less than 1e-13 relative per unit tau), with the one RK4 step
+of :mod:`mvreach.core.rk4`, and kept in a bank. A gain at any tau is then a cubic Hermite interpolation
 between two bank rows, with the exact slopes from the ODEs; past the steady state the states continue along
 their last slope (constant for the ratios; linear for log P33 and for the goal-velocity parts M, W, whose
 linearised flow is nilpotent there). Curves that would need more than :data:`MAX_ROWS` rows (extreme weight
@@ -25,16 +25,10 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.core.profile import (
-    BROKE_DOWN,
-    LAG_STATES,
-    _lag_rhs,
-    _riccati_step,
-    lag_breaks_down,
-    lag_tau_step,
-    lag_terminal,
-    tau_step,
-)
+from mvreach.core.hermite import cubic_hermite_kernel, cubic_hermite_slope_kernel
+from mvreach.core.profile import BROKE_DOWN, lag_tau_step, tau_step
+from mvreach.core.riccati import LAG_STATES, lag_breaks_down, lag_rhs, lag_terminal, paper_rhs, riccati_rhs
+from mvreach.core.rk4 import rk4_step
 
 #: Columns of the paper's bank.
 PAPER_STATES = 8
@@ -44,22 +38,8 @@ MAX_ROWS = 400_000
 MAX_BANK_FLOATS = 8_000_000
 #: Relative change per unit tau below which a curve counts as steady.
 _STEADY = 1e-13
-#: Statuses of an integrated curve (BROKE_DOWN: see :func:`mvreach.core.profile.lag_breaks_down`).
+#: Statuses of an integrated curve (BROKE_DOWN: see :func:`mvreach.core.riccati.lag_breaks_down`).
 NOT_STEADY, STEADY = 0, 1
-
-
-@nb.njit(cache=True, inline="always")
-def _paper_rhs(y, tau, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    r, p, log_k2, m_v, w_v = y[0], y[1], y[2] - 0.5 * tau, y[3], y[4]
-    decay = math.exp(log_k2)
-    out[0] = 2.0 * p - 0.5 * r * r
-    out[1] = p * (1.0 - 2.0 * r)
-    out[2] = r - 0.5
-    out[3] = w_v - m_v * r
-    out[4] = w_v * (1.0 - r) - 0.5 * m_v * r
-    out[5] = decay * r * r
-    out[6] = decay * r * m_v
-    out[7] = decay * m_v * m_v
 
 
 @nb.njit(cache=True, inline="always")
@@ -70,42 +50,21 @@ def _settles(lag_law, column):  # type: ignore[no-untyped-def]  # pragma: no cov
 
 
 @nb.njit(cache=True, inline="always")
-def _rk4_step(lag_law, inv_lag, y, tau, h, k1, k2, k3, k4, tmp):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """One classical RK4 step of length h from tau, in place on ``y``; returns the largest relative change per
-    unit tau of the columns that settle (the steady test)."""
-    k = y.shape[0]
-    for stage in range(4):  # explicit loops: no temporary arrays
-        if stage == 0:
-            weight, previous, dest = 0.0, k1, k1
-        elif stage == 1:
-            weight, previous, dest = 0.5, k1, k2
-        elif stage == 2:
-            weight, previous, dest = 0.5, k2, k3
-        else:
-            weight, previous, dest = 1.0, k3, k4
-        for c in range(k):  # stage 0 reads y alone (k1 is not yet written: 0 x garbage may be NaN)
-            tmp[c] = y[c] if stage == 0 else y[c] + weight * h * previous[c]
-        if lag_law:
-            _lag_rhs(tmp, inv_lag, dest)
-        else:
-            _paper_rhs(tmp, tau + weight * h, dest)
+def _advance(rhs, lag_law, inv_lag, y, tau, h):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """One RK4 step of length h from tau: (the new states, the largest relative change per unit tau of the
+    columns that settle: the steady test)."""
+    new = rk4_step(rhs, y, h, tau, tau + 0.5 * h, tau + h, inv_lag)
     change = 0.0
-    for c in range(k):
-        before = y[c]
-        y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
+    for c in range(len(y)):
         if _settles(lag_law, c):  # the change actually made (the ODE's rounding floor is ~1e-13)
-            change = max(change, abs(y[c] - before) / (h * max(1.0, abs(y[c]))))
-    return change
+            change = max(change, abs(new[c] - y[c]) / (h * max(1.0, abs(new[c]))))
+    return new, change
 
 
 @nb.njit(cache=True, inline="always")
-def _terminal(lag_law, p0, c0, inv_lag, y):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """The states at tau = 0 into ``y``."""
-    y[:] = 0.0
-    if lag_law:
-        lag_terminal(p0, c0, inv_lag, y)
-    else:
-        y[1], y[3] = p0, -2.0
+def _paper_terminal(p0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The paper's bank states at tau = 0: R = 0, Pn = P0, L = 0, M = -2, W = 0 and the integrals 0."""
+    return 0.0, p0, 0.0, -2.0, 0.0, 0.0, 0.0, 0.0
 
 
 @nb.njit(cache=True, inline="always")
@@ -120,18 +79,24 @@ def _earliest_steady(lag_law, p0, inv_lag):  # type: ignore[no-untyped-def]  # p
 @nb.njit(cache=True)
 def _integrate(lag_law, p0, c0, inv_lag, h, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Fill ``out`` (rows, k) from tau = 0 with step h until steady, full or broken down (lag law,
-    :func:`mvreach.core.profile.lag_breaks_down`); returns (rows filled, status)."""
-    k = out.shape[1]
-    y = np.zeros(k)
-    k1, k2, k3, k4, tmp = np.empty(k), np.empty(k), np.empty(k), np.empty(k), np.empty(k)
-    _terminal(lag_law, p0, c0, inv_lag, y)
-    out[0] = y
+    :func:`mvreach.core.riccati.lag_breaks_down`); returns (rows filled, status)."""
     earliest = _earliest_steady(lag_law, p0, inv_lag)
+    if lag_law:
+        return _integrate_curve(lag_rhs, True, inv_lag, lag_terminal(p0, c0, inv_lag), earliest, h, out)
+    return _integrate_curve(paper_rhs, False, inv_lag, _paper_terminal(p0), earliest, h, out)
+
+
+@nb.njit(cache=True, inline="always")
+def _integrate_curve(rhs, lag_law, inv_lag, y, earliest, h, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`_integrate` from the states ``y`` at tau = 0, with the right-hand side ``rhs``."""
+    for c in range(len(y)):
+        out[0, c] = y[c]
     for i in range(1, out.shape[0]):
-        change = _rk4_step(lag_law, inv_lag, y, (i - 1) * h, h, k1, k2, k3, k4, tmp)
+        y, change = _advance(rhs, lag_law, inv_lag, y, (i - 1) * h, h)
         if lag_law and lag_breaks_down(y):
             return i, BROKE_DOWN
-        out[i] = y
+        for c in range(len(y)):
+            out[i, c] = y[c]
         if change < _STEADY and i > 10 and i * h > earliest:
             return i + 1, STEADY
     return out.shape[0], NOT_STEADY
@@ -142,66 +107,62 @@ def steady_point(lag_law, p0, c0, inv_lag, h, max_steps, y):  # type: ignore[no-
     """Integrate the states the motion needs (R, Pn of the paper's law; Q and log P33 of the lag law) from
     tau = 0 with step h, keeping nothing, until they are steady as the bank decides it; they go to ``y``
     (2 or 6,). Returns the tau of the steady point, -1.0 if it takes more than ``max_steps`` steps, or
-    -1 - tau where the lag states break down (:func:`mvreach.core.profile.lag_breaks_down`) at tau."""
+    -1 - tau where the lag states break down (:func:`mvreach.core.riccati.lag_breaks_down`) at tau."""
     earliest = _earliest_steady(lag_law, p0, inv_lag)
     if not lag_law:
         r, p = 0.0, p0
         for i in range(1, max_steps + 1):
-            r_next, p_next = _riccati_step(r, p, h)
+            r_next, p_next = rk4_step(riccati_rhs, (r, p), h, 0.0, 0.0, 0.0, 0.0)
             change = max(abs(r_next - r) / max(1.0, abs(r_next)), abs(p_next - p) / max(1.0, abs(p_next))) / h
             r, p = r_next, p_next
             if change < _STEADY and i > 10 and i * h > earliest:
                 y[0], y[1] = r, p
                 return i * h
         return -1.0
-    k1, k2, k3, k4, tmp = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
-    _terminal(True, p0, c0, inv_lag, y)
+    state = lag_terminal(p0, c0, inv_lag)
     for i in range(1, max_steps + 1):
-        change = _rk4_step(True, inv_lag, y, (i - 1) * h, h, k1, k2, k3, k4, tmp)
-        if lag_breaks_down(y):
+        state, change = _advance(lag_rhs, True, inv_lag, state, (i - 1) * h, h)
+        if lag_breaks_down(state):
             return -i * h - 1.0
         if change < _STEADY and i > 10 and i * h > earliest:
+            for c in range(LAG_STATES):
+                y[c] = state[c]
             return i * h
     return -1.0
 
 
 @nb.njit(cache=True)
-def sample(lag_law, bank, offset, rows, h, tau, out, scratch):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """States and their tau-slopes at ``tau`` from one banked curve: ``out`` (2, k) = (values, slopes);
-    ``scratch`` is (2, k) workspace."""
+def sample(lag_law, bank, offset, rows, h, tau, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """States and their tau-slopes at ``tau`` from one banked curve: ``out`` (2, k) = (values, slopes)."""
+    if lag_law:
+        _sample_curve(lag_rhs, True, bank_inv_lag(bank, offset), bank, offset, rows, h, tau, out)
+    else:
+        _sample_curve(paper_rhs, False, 0.0, bank, offset, rows, h, tau, out)
+
+
+@nb.njit(cache=True, inline="always")
+def _sample_curve(rhs, lag_law, inv_lag, bank, offset, rows, h, tau, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`sample` with the right-hand side ``rhs`` of the curve's law: the cubic Hermite interpolant
+    between two rows, with the exact slopes from the ODE."""
     k = bank.shape[1]
-    y0, y1 = bank[offset + min(int(tau / h), rows - 1)], bank[offset + min(int(tau / h) + 1, rows - 1)]
-    d0, d1 = scratch[0], scratch[1]
     position = tau / h
     index = int(position)
     if index >= rows - 1:  # steady: continue along the last slope
         last = bank[offset + rows - 1]
         tau_last = (rows - 1) * h
-        if lag_law:
-            _lag_rhs(last, bank_inv_lag(bank, offset), d0)
-        else:
-            _paper_rhs(last, tau_last, d0)
+        d_last = rhs(last, tau_last, inv_lag)
         beyond = tau > tau_last * (1.0 + 1e-12)  # past a steady curve's end (not at the end of a grid curve)
         for c in range(k):
-            slope = 0.0 if beyond and _settles(lag_law, c) else d0[c]
+            slope = 0.0 if beyond and _settles(lag_law, c) else d_last[c]
             out[0, c] = last[c] + (tau - tau_last) * slope
             out[1, c] = slope
         return
-    if lag_law:
-        inv_lag = bank_inv_lag(bank, offset)
-        _lag_rhs(y0, inv_lag, d0)
-        _lag_rhs(y1, inv_lag, d1)
-    else:
-        _paper_rhs(y0, index * h, d0)
-        _paper_rhs(y1, (index + 1) * h, d1)
+    y0, y1 = bank[offset + index], bank[offset + index + 1]
+    d0, d1 = rhs(y0, index * h, inv_lag), rhs(y1, (index + 1) * h, inv_lag)
     x = position - index
-    h00, h10 = (1.0 + 2.0 * x) * (1.0 - x) ** 2, x * (1.0 - x) ** 2
-    h01, h11 = x * x * (3.0 - 2.0 * x), x * x * (x - 1.0)
-    g00, g10 = 6.0 * x * (x - 1.0) / h, (1.0 - x) * (1.0 - 3.0 * x)
-    g01, g11 = -6.0 * x * (x - 1.0) / h, x * (3.0 * x - 2.0)
     for c in range(k):
-        out[0, c] = h00 * y0[c] + h10 * h * d0[c] + h01 * y1[c] + h11 * h * d1[c]
-        out[1, c] = g00 * y0[c] + g10 * d0[c] + g01 * y1[c] + g11 * d1[c]
+        out[0, c] = cubic_hermite_kernel(y0[c], d0[c], y1[c], d1[c], h, x)
+        out[1, c] = cubic_hermite_slope_kernel(y0[c], d0[c], y1[c], d1[c], h, x)
 
 
 @nb.njit(cache=True, inline="always")
@@ -267,7 +228,7 @@ class ProfileBank:
             return self._entries[key]
 
     def breakdown(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> float:
-        """The tau at which a banked lag curve breaks down (:func:`mvreach.core.profile.lag_breaks_down`), or inf."""
+        """The tau at which a banked lag curve breaks down (:func:`mvreach.core.riccati.lag_breaks_down`), or inf."""
         return self._breakdowns.get((p0, c0, lag_ratio), math.inf)
 
 
