@@ -22,6 +22,17 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 from mvreach._version import __version__
+from mvreach.core import adapters as _adapters
+
+
+def _plot_motion(motion: Any, title: str | None = None) -> Any:
+    """Motion.plot's adapter (mvreach.core.adapters): the plotting layer draws the motion."""
+    from mvreach.plotting.motion import plot_motion  # optional: the plot extra (matplotlib)
+
+    return plot_motion(motion, title=title)
+
+
+_adapters.register_plot(_plot_motion)
 
 #: Public name -> the module that defines it (``mvreach.<name>`` itself for the public submodules).
 _EXPORTS = {

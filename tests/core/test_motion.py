@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
 import mvreach as mr
+import mvreach.core.adapters
 
 START, GOAL = [0.0, 1.0], [0.5, 1.4]
 
@@ -69,6 +74,40 @@ def test_plot_draws_planar_and_spatial_paths() -> None:
     np.testing.assert_allclose(figure.axes[0].lines[0].get_data_3d()[2], spatial.hand[:, 2])
     joints_only = plan(100.0).plot()
     assert len(joints_only.axes) == 1 and len(joints_only.axes[0].lines) == 2 + 1  # two joints and the t_f line
+
+
+def test_plot_is_the_plotting_layers_adapter() -> None:
+    """Motion.plot draws through the adapter the facade registers (mvreach.core.adapters): the core never
+    imports the plotting layer, and a user who imports only mvreach.core.motion still gets the figure."""
+    pytest.importorskip("matplotlib")
+    script = (
+        "import sys\n"
+        "from mvreach.core.rollout import rollout\n"
+        "motion = rollout([0.0, 1.0], [0.5, 1.4], 0.8, rate=100.0)\n"
+        "before = [m for m in sys.modules if m.startswith(('mvreach.plotting', 'matplotlib'))]\n"
+        "figure = motion.plot('t')\n"
+        "print(before, type(figure).__name__, 'mvreach.plotting.motion' in sys.modules)\n"
+    )
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True, env=env)
+    assert result.stdout.split() == ["[]", "Figure", "True"], result.stdout + result.stderr
+
+
+def test_plot_without_matplotlib_names_the_plot_extra(monkeypatch: pytest.MonkeyPatch) -> None:
+    motion = plan(100.0)
+    for name in [m for m in sys.modules if m == "matplotlib" or m.startswith(("matplotlib.", "mvreach.plotting"))]:
+        monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib now raises ImportError
+    with pytest.raises(
+        ImportError, match=r"^plotting needs matplotlib, which is not installed: pip install 'mvreach\[plot\]'"
+    ):
+        motion.plot()
+
+
+def test_plot_without_an_adapter_says_so(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(mvreach.core.adapters, "plot_motion", None)
+    with pytest.raises(RuntimeError, match="no plotting adapter registered"):
+        plan(100.0).plot()
 
 
 #: Issue 23, fuzzing finding 3: durations whose end lies just past a 1 kHz grid time left a last sample interval

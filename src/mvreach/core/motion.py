@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array
+from mvreach.core import adapters
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -122,10 +123,17 @@ class Motion:
 
     def plot(self, title: str | None = None) -> Figure:
         """Hand path (a 3-D axis for spatial arms), hand speed and joint angles: see
-        :func:`mvreach.plotting.motion.plot_motion` (needs the ``plot`` extra, matplotlib)."""
-        from mvreach.plotting.motion import plot_motion
+        :func:`mvreach.plotting.motion.plot_motion` (needs the ``plot`` extra, matplotlib).
 
-        return plot_motion(self, title=title)
+        The plotting layer provides it (:mod:`mvreach.core.adapters`, registered by ``import mvreach``); without
+        matplotlib it raises an ImportError (``MissingExtraError``) that names the extra."""
+        if adapters.plot_motion is None:
+            raise RuntimeError(
+                "Motion.plot has no plotting adapter registered (mvreach/__init__.py registers "
+                "mvreach.plotting.motion.plot_motion at import); call mvreach.plotting.motion.plot_motion(motion)"
+            )
+        figure: Figure = adapters.plot_motion(self, title=title)
+        return figure
 
 
 @dataclass(frozen=True)
