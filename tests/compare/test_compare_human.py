@@ -22,7 +22,7 @@ def test_with_humans_the_shape_measures_are_judged_by_closeness_to_them() -> Non
         "mvreach_a": {"straightness": 0.25, "peak_time_ratio": 0.36, "runtime": 0.02},
         "minimum_jerk_hand": {"straightness": 0.0, "peak_time_ratio": 0.5, "runtime": 0.01},
     }
-    targets = {m.name: m.target for m in judged_measures(table)}
+    targets = {m.name: m.reference for m in judged_measures(table)}
     assert targets["straightness"] == 0.3 and targets["peak_time_ratio"] == 0.35
     # mvreach is closest to the humans on both shape measures (a straight line is not "best" here) and loses on
     # runtime only: the humans are the reference, not a competitor (their runtime 0 does not count)

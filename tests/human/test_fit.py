@@ -24,7 +24,7 @@ from mvreach.human.fit import (
     fit_preset,
     measure_motion,
     measure_preset,
-    prepare_target,
+    prepare_trial,
     trimmed_mean,
 )
 from mvreach.human.recordings import open_dataset
@@ -52,19 +52,19 @@ def recorded_like_trial(preset: Preset, duration: float = 1.0):  # type: ignore[
 # ---------------------------------------------------------------- the fast measures are the validation's
 def test_fast_measures_equal_compare_trial_on_a_synthetic_trial() -> None:
     trial = synthetic_trial(joint_minimum_jerk(1.1))
-    target = prepare_target(trial)
+    prepared = prepare_trial(trial)
     result, _ = compare_trial(trial, {"preset": PresetLaw(PRESET)})
-    values, failed = measure_preset(PRESET, [target])
+    values, failed = measure_preset(PRESET, [prepared])
     assert not failed.any()
     for k, name in enumerate(MEASURES):
         assert values[0, k] == pytest.approx(result.models["preset"][name], rel=1e-12, abs=1e-12)
-        assert target.reference[k] == pytest.approx(result.models["minimum_jerk_joint"][name], abs=1e-9)
+        assert prepared.reference[k] == pytest.approx(result.models["minimum_jerk_joint"][name], abs=1e-9)
 
 
 @pytest.mark.skipif(not DATA.is_dir(), reason="ue-adl dataset not present")
 def test_fast_measures_equal_compare_trial_on_real_trials(real_trials: list) -> None:
-    targets = [prepare_target(trial) for trial in real_trials[:2]]
-    values, _ = measure_preset(PRESET, targets)
+    prepared_trials = [prepare_trial(trial) for trial in real_trials[:2]]
+    values, _ = measure_preset(PRESET, prepared_trials)
     for trial, row in zip(real_trials[:2], values, strict=True):
         result, _ = compare_trial(trial, {"preset": PresetLaw(PRESET)}, baselines=False)
         assert row[:4] == pytest.approx([result.models["preset"][name] for name in MEASURES], rel=1e-10)
@@ -72,8 +72,8 @@ def test_fast_measures_equal_compare_trial_on_real_trials(real_trials: list) -> 
 
 def test_measure_motion_of_the_recording_itself_is_perfect() -> None:
     trial = recorded_like_trial(PRESET)
-    target = prepare_target(trial)
-    values = measure_motion(target, trial.t, trial.q)
+    prepared = prepare_trial(trial)
+    values = measure_motion(prepared, trial.t, trial.q)
     assert values[0] == pytest.approx(0.0, abs=1e-12) and values[1] == pytest.approx(1.0)
     assert values[2] == 0.0 and values[4] == pytest.approx(0.0, abs=1e-12)
 
@@ -114,10 +114,10 @@ def test_fit_recovers_a_lower_objective_on_synthetic_trials() -> None:
 
 @pytest.mark.skipif(not DATA.is_dir(), reason="ue-adl dataset not present")
 def test_fit_lowers_the_objective_on_real_trials(real_trials: list) -> None:
-    targets = [prepare_target(trial) for trial in real_trials]
-    result = fit_preset(targets, max_evaluations=50, screen=10)
+    prepared_trials = [prepare_trial(trial) for trial in real_trials]
+    result = fit_preset(prepared_trials, max_evaluations=50, screen=10)
     assert result.objective < 0.95 * result.start_objective
-    again = fit_preset(targets, max_evaluations=50, screen=10)
+    again = fit_preset(prepared_trials, max_evaluations=50, screen=10)
     assert again.preset == result.preset  # deterministic
     provenance = result.preset.provenance
     assert provenance["participants"] == ["ADL001", "ADL005"] and provenance["objective"]["value"] == result.objective

@@ -2,10 +2,5 @@
 
 from __future__ import annotations
 
-from mvreach.evaluation.movement import (
-    Model,
-    Movement,
-    Trajectory,
-)
-
-__all__ = ["Model", "Movement", "Trajectory"]
+from mvreach.evaluation.movement import *  # noqa: F403
+from mvreach.evaluation.movement import __all__ as __all__

@@ -2,20 +2,5 @@
 
 from __future__ import annotations
 
-from mvreach.evaluation.harris_wolpert import (
-    HarrisWolpertModel,
-    MinimumVarianceReach,
-    hand_covariances,
-    minimum_variance_reach,
-    simulate,
-    state_covariances,
-)
-
-__all__ = [
-    "HarrisWolpertModel",
-    "MinimumVarianceReach",
-    "hand_covariances",
-    "minimum_variance_reach",
-    "simulate",
-    "state_covariances",
-]
+from mvreach.evaluation.harris_wolpert import *  # noqa: F403
+from mvreach.evaluation.harris_wolpert import __all__ as __all__

@@ -2,14 +2,5 @@
 
 from __future__ import annotations
 
-from mvreach.evaluation.ilqg import (
-    IlqgCost,
-    IlqgModel,
-    IlqgResult,
-    cost,
-    cost_gradient,
-    expected_cost,
-    solve_ilqg,
-)
-
-__all__ = ["IlqgCost", "IlqgModel", "IlqgResult", "cost", "cost_gradient", "expected_cost", "solve_ilqg"]
+from mvreach.evaluation.ilqg import *  # noqa: F403
+from mvreach.evaluation.ilqg import __all__ as __all__

@@ -2,12 +2,5 @@
 
 from __future__ import annotations
 
-from mvreach.evaluation.scoring import (
-    MEASURES,
-    Measure,
-    measure_trajectory,
-    movement_window,
-    score,
-)
-
-__all__ = ["MEASURES", "Measure", "measure_trajectory", "movement_window", "score"]
+from mvreach.evaluation.scoring import *  # noqa: F403
+from mvreach.evaluation.scoring import __all__ as __all__

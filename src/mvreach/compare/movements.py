@@ -2,26 +2,5 @@
 
 from __future__ import annotations
 
-from mvreach.evaluation.movement_sets import (
-    CENTRE,
-    CENTRE_OUT_DURATION,
-    RADIUS,
-    RecordedSet,
-    centre_out,
-    load_ue_adl,
-    movement_sets,
-    paper_planar,
-    ue_adl,
-)
-
-__all__ = [
-    "CENTRE",
-    "CENTRE_OUT_DURATION",
-    "RADIUS",
-    "RecordedSet",
-    "centre_out",
-    "load_ue_adl",
-    "movement_sets",
-    "paper_planar",
-    "ue_adl",
-]
+from mvreach.evaluation.movement_sets import *  # noqa: F403
+from mvreach.evaluation.movement_sets import __all__ as __all__

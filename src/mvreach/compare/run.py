@@ -2,30 +2,5 @@
 
 from __future__ import annotations
 
-from mvreach.evaluation.model_comparison import (
-    HUMAN_ROW,
-    HUMAN_TARGETED,
-    MVREACH_PREFIX,
-    ComparisonResult,
-    Loss,
-    Row,
-    judged_measures,
-    losses,
-    medians,
-    run_comparison,
-    write_markdown,
-)
-
-__all__ = [
-    "HUMAN_ROW",
-    "HUMAN_TARGETED",
-    "MVREACH_PREFIX",
-    "ComparisonResult",
-    "Loss",
-    "Row",
-    "judged_measures",
-    "losses",
-    "medians",
-    "run_comparison",
-    "write_markdown",
-]
+from mvreach.evaluation.model_comparison import *  # noqa: F403
+from mvreach.evaluation.model_comparison import __all__ as __all__

@@ -2,9 +2,5 @@
 
 from __future__ import annotations
 
-from mvreach.evaluation.two_link import (
-    LI_TODOROV,
-    TwoLinkArm,
-)
-
-__all__ = ["LI_TODOROV", "TwoLinkArm"]
+from mvreach.evaluation.two_link import *  # noqa: F403
+from mvreach.evaluation.two_link import __all__ as __all__

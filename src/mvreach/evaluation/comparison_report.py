@@ -97,7 +97,7 @@ def write_json(
 ) -> Path:
     """Write ``compare.json`` (the structure of the module docstring) to ``path``; returns ``path``."""
     data = {
-        "measures": {m.name: {"unit": m.unit, "target": m.target} for m in MEASURES},
+        "measures": {m.name: {"unit": m.unit, "target": m.reference} for m in MEASURES},
         "sets": {name: [movement.name for movement in movements] for name, movements in sets.items()},
         "models": [model.name for model in models],
         "rows": [

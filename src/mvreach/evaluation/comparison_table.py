@@ -125,7 +125,7 @@ def judged_measures(table: Mapping[str, Mapping[str, float | None]]) -> tuple[Me
     if human is None:
         return MEASURES
     return tuple(
-        replace(m, better="closer", target=human[m.name])
+        replace(m, better="closer", reference=human[m.name])
         if m.name in HUMAN_TARGETED and human.get(m.name) is not None
         else m
         for m in MEASURES

@@ -2,7 +2,7 @@
 
 Source: C. M. Harris and D. M. Wolpert, "Signal-dependent noise determines motor planning", Nature 394,
 780-784 (1998). The motor command is noisy with a standard deviation proportional to its size, and the planned
-(open-loop) command sequence is the one that brings the mean movement to the target and minimises the
+(open-loop) command sequence is the one that brings the mean movement to the goal and minimises the
 variance of the final position over a post-movement period.
 
 Plant (:mod:`mvreach.evaluation.two_link`): state ``x = (q, qd, torque)`` (6,), command ``u`` (2,) [N m], explicit
@@ -21,14 +21,14 @@ Equations implemented here (own derivation from the paper's formulation):
 * Cost (following the paper's post-movement period; its length is the choice of this module, by default
   ``T_post = T / 2``): the mean over the ``P + 1`` samples ``j = K ... K + P`` of the post-movement period
   ``[T, T + T_post]`` of ``trace(H_j Sigma_j H_j')`` [m^2], with the command zero after ``T`` (the arm then
-  rests at the target: zero velocity and torque are an equilibrium of the horizontal arm). It is a diagonal
+  rests at the goal: zero velocity and torque are an equilibrium of the horizontal arm). It is a diagonal
   quadratic form in the commands::
 
       V(u) = c^2 sum_{k,i} w_{k,i} u_{k,i}^2,     w_{k,i} = b_{k,i}' S_{k+1} b_{k,i} / (P + 1)
 
   with ``b_{k,i}`` column ``i`` of ``B_k`` and the backward sum ``S_j = [j >= K] H_j' H_j + A_j' S_{j+1} A_j``.
   The noise scale ``c`` only scales ``V``: the optimal commands do not depend on it.
-* Constraint: the mean reaches the target at rest, ``xbar_K = (q_goal, 0, 0, 0, 0)`` (6 equations), and
+* Constraint: the mean reaches the goal at rest, ``xbar_K = (q_goal, 0, 0, 0, 0)`` (6 equations), and
   linearised ``xbar_K + C (u - ubar) = x_goal`` with ``C = [Phi_{K,1} B_0, ..., Phi_{K,K} B_{K-1}]`` (6, 2K).
 * Iteration (sequential quadratic programming with ``w`` and ``C`` frozen at the current mean): the
   equality-constrained quadratic program ``min u' W u  s.t.  C u = d``, ``d = x_goal - xbar_K + C ubar``, has the
@@ -87,7 +87,7 @@ class MinimumVarianceReach:
     post_variance : float
         The minimised cost: mean hand-variance trace over the post-movement period [m^2].
     endpoint_error : float
-        Norm of the mean final state minus the target state ``(q_goal, 0, 0)`` [mixed units].
+        Norm of the mean final state minus the goal state ``(q_goal, 0, 0)`` [mixed units].
     iterations : int
         Quadratic programs solved.
     """
@@ -252,7 +252,7 @@ def minimum_variance_reach(
         # u_{K-1} reaches the hand position only two steps after T (command -> torque -> velocity -> angle)
         raise ValueError(f"post_fraction must give a post-movement period of at least 2 steps, got {fraction}")
     x0 = np.concatenate([q_start, np.zeros(4)])
-    target = np.concatenate([q_goal, np.zeros(4)])
+    goal_state = np.concatenate([q_goal, np.zeros(4)])
     u = np.zeros((steps, 2))
     x = simulate(plant, x0, u, step)
     iteration = 0
@@ -262,13 +262,13 @@ def minimum_variance_reach(
             raise RuntimeError(f"minimum_variance_reach did not converge in {max_iterations} iterations")
         weights, constraint = _weights_and_constraint(plant, x, u, step, post_steps)
         inverse = 1.0 / weights.reshape(-1)
-        rhs = target - x[-1] + constraint @ u.reshape(-1)
+        rhs = goal_state - x[-1] + constraint @ u.reshape(-1)
         gram = (constraint * inverse) @ constraint.T  # C W^-1 C'
         u_new = (inverse * (constraint.T @ np.linalg.solve(gram, rhs))).reshape(steps, 2)
         change = float(np.max(np.abs(u_new - u)))
         u = u_new
         x = simulate(plant, x0, u, step)
-        error = float(np.linalg.norm(x[-1] - target))
+        error = float(np.linalg.norm(x[-1] - goal_state))
         if error < tolerance and change < tolerance * max(1.0, float(np.max(np.abs(u)))):
             break
     sigma = state_covariances(plant, x, u, step)

@@ -50,33 +50,22 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, positive_scalar
+from mvreach.evaluation.ilqg_cost import (
+    DEFAULT_COST,
+    IlqgCost,
+    _check_problem,
+    _closed_loop,
+    _noise_basis,
+    _rollout,
+    _terminal,
+    cost,
+    cost_gradient,
+    expected_cost,
+)
 from mvreach.evaluation.movement import Movement, Trajectory
 from mvreach.evaluation.two_link import LI_TODOROV, TwoLinkArm
 
 __all__ = ["IlqgCost", "IlqgModel", "IlqgResult", "cost", "cost_gradient", "expected_cost", "solve_ilqg"]
-
-
-@dataclass(frozen=True)
-class IlqgCost:
-    """Weights of the iLQG cost ``w_p |p - p*|^2 + w_v |v|^2 + r sum |u|^2 dt``.
-
-    Parameters
-    ----------
-    position : float
-        ``w_p``, weight of the squared endpoint error [1/m^2].
-    velocity : float
-        ``w_v``, weight of the squared final hand speed [s^2/m^2].
-    effort : float
-        ``r``, weight of the integrated squared command [1/(N^2 m^2 s)].
-    """
-
-    position: float = 1.0
-    velocity: float = 0.1
-    effort: float = 1e-4
-
-    def __post_init__(self) -> None:
-        for name in ("position", "velocity", "effort"):
-            object.__setattr__(self, name, positive_scalar(name, getattr(self, name), allow_zero=True))
 
 
 @dataclass(frozen=True)
@@ -116,212 +105,19 @@ class IlqgResult:
     converged: bool
 
 
-def _terminal(
-    plant: TwoLinkArm, weights: IlqgCost, x: FloatArray, target: FloatArray
-) -> tuple[float, FloatArray, FloatArray]:
-    """Terminal cost ``h``, its exact gradient, and its Gauss-Newton Hessian."""
-    q, qd = x[0:2], x[2:4]
-    l1, l2 = plant.lengths
-    jac = plant.hand_jacobian(q)
-    w = qd[0] + qd[1]
-    s1, c1 = np.sin(q[0]), np.cos(q[0])
-    s12, c12 = np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
-    # d(J_p qd)/dq
-    dv_dq = np.array(
-        [
-            [-l1 * c1 * qd[0] - l2 * c12 * w, -l2 * c12 * w],
-            [-l1 * s1 * qd[0] - l2 * s12 * w, -l2 * s12 * w],
-        ]
-    )
-    residual = np.concatenate(
-        [np.sqrt(weights.position) * (plant.hand(q) - target), np.sqrt(weights.velocity) * (jac @ qd)]
-    )
-    d = np.zeros((4, 6))
-    d[0:2, 0:2] = np.sqrt(weights.position) * jac
-    d[2:4, 0:2] = np.sqrt(weights.velocity) * dv_dq
-    d[2:4, 2:4] = np.sqrt(weights.velocity) * jac
-    return float(residual @ residual), 2.0 * d.T @ residual, 2.0 * d.T @ d
-
-
-def _rollout(plant: TwoLinkArm, x0: FloatArray, u: FloatArray, dt: float) -> FloatArray:
-    x = np.empty((u.shape[0] + 1, 6))
-    x[0] = x0
-    for k in range(u.shape[0]):
-        x[k + 1] = plant.step(x[k], u[k], dt)
-    return x
-
-
-def _check_problem(x0: ArrayLike, target: ArrayLike, u: ArrayLike, dt: float) -> tuple[FloatArray, ...]:
-    x0 = as_vector("x0", x0, 6)
-    target = as_vector("target", target, 2)
-    u = as_float_array("u", u)
-    if u.ndim != 2 or u.shape[1] != 2 or u.shape[0] < 1:
-        raise ValueError(f"u must have shape (N, 2) with N >= 1, got {u.shape}")
-    positive_scalar("dt", dt)
-    return x0, target, u
-
-
-def cost(
-    u: ArrayLike,
-    x0: ArrayLike,
-    target: ArrayLike,
-    dt: float,
-    plant: TwoLinkArm = LI_TODOROV,
-    weights: IlqgCost = IlqgCost(),
-) -> float:
-    """Noise-free cost ``J = h(x_N) + r sum |u_k|^2 dt`` of a control sequence.
-
-    Parameters
-    ----------
-    u : array_like, shape (N, 2)
-        Commands [N m].
-    x0 : array_like, shape (6,)
-        Initial state.
-    target : array_like, shape (2,)
-        Target hand position [m].
-    dt : float
-        Time step [s].
-    plant : TwoLinkArm
-        The arm.
-    weights : IlqgCost
-        Cost weights.
-
-    Returns
-    -------
-    float
-        The cost [-].
-    """
-    x0, target, u = _check_problem(x0, target, u, dt)
-    x = _rollout(plant, x0, u, dt)
-    return _terminal(plant, weights, x[-1], target)[0] + weights.effort * dt * float(np.sum(u**2))
-
-
-def cost_gradient(
-    u: ArrayLike,
-    x0: ArrayLike,
-    target: ArrayLike,
-    dt: float,
-    plant: TwoLinkArm = LI_TODOROV,
-    weights: IlqgCost = IlqgCost(),
-) -> FloatArray:
-    """Gradient of :func:`cost` with respect to the control sequence, by the adjoint recursion.
-
-    Parameters
-    ----------
-    u, x0, target, dt, plant, weights
-        As in :func:`cost`.
-
-    Returns
-    -------
-    ndarray, shape (N, 2)
-        ``dJ/du_k``.
-    """
-    x0, target, u = _check_problem(x0, target, u, dt)
-    x = _rollout(plant, x0, u, dt)
-    adjoint = _terminal(plant, weights, x[-1], target)[1]
-    grad = np.empty_like(u)
-    for k in range(u.shape[0] - 1, -1, -1):
-        a, b = plant.linearize(x[k], u[k], dt)
-        grad[k] = 2.0 * weights.effort * dt * u[k] + b.T @ adjoint
-        adjoint = a.T @ adjoint
-    return grad
-
-
-def _noise_basis(plant: TwoLinkArm, dt: float) -> FloatArray:
-    """``C_i`` (2, 6, 2): noise column ``i`` is ``C_i u``."""
-    basis = np.zeros((2, 6, 2))
-    for i in range(2):
-        basis[i, 4 + i, i] = (dt / plant.tau) * plant.noise
-    return basis
-
-
-def _closed_loop(
-    plant: TwoLinkArm,
-    weights: IlqgCost,
-    x: FloatArray,
-    u: FloatArray,
-    gains: FloatArray,
-    target: FloatArray,
-    dt: float,
-) -> tuple[float, FloatArray]:
-    """Expected cost and covariance (N+1, 6, 6) of the closed-loop linearisation about ``(x, u)``."""
-    basis = _noise_basis(plant, dt)
-    n = u.shape[0]
-    sigma = np.zeros((n + 1, 6, 6))
-    noise_cost = 0.0
-    for k in range(n):
-        a, b = plant.linearize(x[k], u[k], dt)
-        gain = gains[k]
-        closed = a + b @ gain
-        nxt = closed @ sigma[k] @ closed.T
-        feedback = gain @ sigma[k] @ gain.T
-        for i in range(2):
-            column = basis[i] @ u[k]
-            nxt += np.outer(column, column) + basis[i] @ feedback @ basis[i].T
-        sigma[k + 1] = nxt
-        noise_cost += weights.effort * dt * float(np.trace(feedback))
-    value, _, hessian = _terminal(plant, weights, x[-1], target)
-    noise_cost += 0.5 * float(np.sum(hessian * sigma[-1]))
-    return value + weights.effort * dt * float(np.sum(u**2)) + noise_cost, sigma
-
-
-def expected_cost(
-    x: ArrayLike,
-    u: ArrayLike,
-    gains: ArrayLike,
-    target: ArrayLike,
-    dt: float,
-    plant: TwoLinkArm = LI_TODOROV,
-    weights: IlqgCost = IlqgCost(),
-) -> tuple[float, FloatArray]:
-    """Expected cost of a feedback controller under the closed-loop linearisation (the line-search objective).
-
-    Parameters
-    ----------
-    x : array_like, shape (N+1, 6)
-        Nominal (noise-free) states.
-    u : array_like, shape (N, 2)
-        Nominal commands [N m].
-    gains : array_like, shape (N, 2, 6)
-        Feedback gains ``L_k``.
-    target : array_like, shape (2,)
-        Target hand position [m].
-    dt : float
-        Time step [s].
-    plant : TwoLinkArm
-        The arm and its noise scale.
-    weights : IlqgCost
-        Cost weights.
-
-    Returns
-    -------
-    value : float
-        ``J(mean) + sum_k r dt tr(L Sigma_k L^T) + tr(D^T W D Sigma_N)`` [-].
-    covariance : ndarray, shape (N+1, 6, 6)
-        The state covariance ``Sigma_k``.
-    """
-    u = as_float_array("u", u)
-    x = as_float_array("x", x)
-    gains = as_float_array("gains", gains)
-    if u.ndim != 2 or u.shape[1] != 2 or x.shape != (u.shape[0] + 1, 6) or gains.shape != (u.shape[0], 2, 6):
-        raise ValueError(f"need x (N+1, 6), u (N, 2), gains (N, 2, 6); got {x.shape}, {u.shape}, {gains.shape}")
-    target = as_vector("target", target, 2)
-    return _closed_loop(plant, weights, x, u, gains, target, positive_scalar("dt", dt))
-
-
 def _backward(
     plant: TwoLinkArm,
     weights: IlqgCost,
     x: FloatArray,
     u: FloatArray,
-    target: FloatArray,
+    goal_hand: FloatArray,
     dt: float,
     mu: float,
 ) -> tuple[FloatArray, FloatArray] | None:
     """Feedforward ``l`` (N, 2) and gains ``L`` (N, 2, 6); ``None`` if ``H`` is not positive definite."""
     basis = _noise_basis(plant, dt)
     n = u.shape[0]
-    _, s_x, s_xx = _terminal(plant, weights, x[-1], target)
+    _, s_x, s_xx = _terminal(plant, weights, x[-1], goal_hand)
     feedforward = np.zeros((n, 2))
     gains = np.zeros((n, 2, 6))
     r2 = 2.0 * weights.effort * dt
@@ -349,10 +145,10 @@ def _backward(
 
 def solve_ilqg(
     x0: ArrayLike,
-    target: ArrayLike,
+    goal_hand: ArrayLike,
     duration: float,
     plant: TwoLinkArm = LI_TODOROV,
-    weights: IlqgCost = IlqgCost(),
+    weights: IlqgCost = DEFAULT_COST,
     dt: float = 0.01,
     u_init: ArrayLike | None = None,
     max_iterations: int = 100,
@@ -364,8 +160,8 @@ def solve_ilqg(
     ----------
     x0 : array_like, shape (6,)
         Initial state ``(q, qd, torque)`` [rad, rad/s, N m].
-    target : array_like, shape (2,)
-        Target hand position [m].
+    goal_hand : array_like, shape (2,)
+        Goal hand position [m].
     duration : float
         Movement time T [s]; ``N = round(T / dt)`` steps of ``T / N``.
     plant : TwoLinkArm
@@ -390,7 +186,7 @@ def solve_ilqg(
     steps = max(1, round(duration / positive_scalar("dt", dt)))
     step = duration / steps
     u = np.zeros((steps, 2)) if u_init is None else as_float_array("u_init", u_init)
-    x0, target, u = _check_problem(x0, target, u, step)
+    x0, goal_hand, u = _check_problem(x0, goal_hand, u, step)
     if u.shape[0] != steps:
         raise ValueError(f"u_init must have shape ({steps}, 2), got {u.shape}")
     max_iterations = count("max_iterations", max_iterations, minimum=1)
@@ -398,14 +194,14 @@ def solve_ilqg(
 
     x = _rollout(plant, x0, u, step)
     gains = np.zeros((steps, 2, 6))
-    value, sigma = _closed_loop(plant, weights, x, u, gains, target, step)
+    value, sigma = _closed_loop(plant, weights, x, u, gains, goal_hand, step)
     costs = [value]
     mu, mu_min, mu_max = 1e-6, 1e-9, 1e6
     converged = False
     for _ in range(max_iterations):
         accepted = False
         while mu <= mu_max and not accepted:
-            backward = _backward(plant, weights, x, u, target, step, mu)
+            backward = _backward(plant, weights, x, u, goal_hand, step, mu)
             if backward is None:
                 mu *= 10.0
                 continue
@@ -417,7 +213,7 @@ def solve_ilqg(
                 for k in range(steps):
                     u_new[k] = u[k] + alpha * feedforward[k] + new_gains[k] @ (x_new[k] - x[k])
                     x_new[k + 1] = plant.step(x_new[k], u_new[k], step)
-                new_value, new_sigma = _closed_loop(plant, weights, x_new, u_new, new_gains, target, step)
+                new_value, new_sigma = _closed_loop(plant, weights, x_new, u_new, new_gains, goal_hand, step)
                 if np.isfinite(new_value) and new_value < value:
                     accepted = True
                     break

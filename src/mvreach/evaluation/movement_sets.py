@@ -71,7 +71,7 @@ def centre_out(total_time: float = CENTRE_OUT_TOTAL_TIME) -> tuple[Movement, ...
     Returns
     -------
     tuple of Movement
-        Eight movements from the centre posture to the target postures.
+        Eight movements from the centre posture to the goal postures.
     """
     arm = li_todorov_arm()
     centre = np.array(CENTRE)
@@ -79,8 +79,8 @@ def centre_out(total_time: float = CENTRE_OUT_TOTAL_TIME) -> tuple[Movement, ...
     movements = []
     for degrees in range(0, 360, 45):
         angle = np.deg2rad(degrees)
-        target = centre + RADIUS * np.array([np.cos(angle), np.sin(angle)])
-        goal = layout.two_link_posture(arm, target)
+        goal_hand = centre + RADIUS * np.array([np.cos(angle), np.sin(angle)])
+        goal = layout.two_link_posture(arm, goal_hand)
         movements.append(Movement(f"out_{degrees:03d}", arm, start.copy(), goal, float(total_time)))
     return tuple(movements)
 

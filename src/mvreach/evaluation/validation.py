@@ -54,7 +54,7 @@ from mvreach.evaluation.validation_summary import (
     closest_models,
     json_safe,
 )
-from mvreach.human.fit import DEFAULT_EVALUATIONS, fit_preset, prepare_target
+from mvreach.human.fit import DEFAULT_EVALUATIONS, fit_preset, prepare_trial
 from mvreach.human.recordings import Trial, open_recordings
 from mvreach.human.usable import load_usable
 from mvreach.metrics.agreement import GRID_SIZE
@@ -125,12 +125,12 @@ def _cross_validate_preset(
     Every fit starts from :data:`mvreach.human.fit.DEFAULT_START` (never from a shipped preset). Returns the
     fitted parameters, training objective and medians per fold.
     """
-    targets = [prepare_target(trial) for trial in loaded]
+    prepared_trials = [prepare_trial(trial) for trial in loaded]
     report: dict[str, Any] = {}
     for k, test in enumerate(participant_folds(people, folds)):
         train = [person for person in people if person not in test]
         fit = fit_preset(
-            [target for target, r in zip(targets, results, strict=True) if r.participant in train],
+            [prepared for prepared, r in zip(prepared_trials, results, strict=True) if r.participant in train],
             max_evaluations=evaluations or DEFAULT_EVALUATIONS,
             progress=progress,
             command=f"mvreach validate-human (participant fold {k + 1} of {folds})",

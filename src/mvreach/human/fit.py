@@ -28,7 +28,7 @@ and a deterministic Sobol screen of :data:`DEFAULT_SCREEN` points over the bound
 basins) are evaluated, then Nelder-Mead (adaptive simplex) runs from the best point, and restarts once from its
 result with a smaller simplex. Deterministic. An evaluation needs one :func:`mvreach.reach` of three
 unit-amplitude joints per distinct trial length (:func:`preset_motions`) plus array arithmetic on
-precomputed human curves (:class:`TrialTarget`), so the fit's time is proportional to the evaluations.
+precomputed human curves (:class:`PreparedTrial`), so the fit's time is proportional to the evaluations.
 """
 
 from __future__ import annotations
@@ -48,10 +48,12 @@ from mvreach._checks import FloatArray, count
 from mvreach._provenance import utc_now
 from mvreach._version import __version__
 from mvreach.human.fit_measures import (
+    PreparedTrial,
     TrialTarget,
     measure_motion,
     measure_preset,
     prepare_target,
+    prepare_trial,
     preset_motions,
     refusal,
     unit_motion,
@@ -69,6 +71,7 @@ __all__ = [
     "FitResult",
     "NoRunnablePreset",
     "Objective",
+    "PreparedTrial",
     "TrialTarget",
     "fit_preset",
     "fixed_parameters",
@@ -76,6 +79,7 @@ __all__ = [
     "measure_preset",
     "medians",
     "prepare_target",
+    "prepare_trial",
     "preset_motions",
     "refusal",
     "trimmed_mean",
@@ -261,7 +265,7 @@ class NoRunnablePreset(ValueError):
 
 
 def fit_preset(
-    trials: Sequence[Trial] | Sequence[TrialTarget],
+    trials: Sequence[Trial] | Sequence[PreparedTrial],
     max_evaluations: int = DEFAULT_EVALUATIONS,
     fixed: Mapping[str, float] | None = None,
     start: Preset = DEFAULT_START,
@@ -274,8 +278,8 @@ def fit_preset(
 
     Parameters
     ----------
-    trials : sequence of Trial or TrialTarget
-        Training trials (:func:`prepare_target` is applied to Trials).
+    trials : sequence of Trial or PreparedTrial
+        Training trials (:func:`prepare_trial` is applied to Trials).
     max_evaluations : int
         Objective evaluations in all (>= 20); each is one reach per trial.
     fixed : dict of str to float, optional
@@ -309,16 +313,16 @@ def fit_preset(
     if len(trials) == 0:
         raise ValueError("trials must hold at least one trial")
     held = fixed_parameters(fixed, start)
-    targets = [t if isinstance(t, TrialTarget) else prepare_target(t) for t in trials]
+    prepared_trials = [t if isinstance(t, PreparedTrial) else prepare_trial(t) for t in trials]
     base = replace(start, **held, provenance={})
     names = [name for name in BOUNDS if name not in held]
-    reference = np.array([target.reference for target in targets])
+    reference = np.array([prepared.reference for prepared in prepared_trials])
     bar = tqdm(total=max_evaluations, desc="fit-preset", unit="eval", disable=not progress, leave=False)
     best: dict[str, Any] = {"value": math.inf, "vector": None, "count": 0, "ran": False}
     history: list[float] = []
 
     def score(vector: FloatArray) -> float:
-        values, failed = measure_preset(_to_preset(vector, names, base), targets)
+        values, failed = measure_preset(_to_preset(vector, names, base), prepared_trials)
         best["ran"] = best["ran"] or not failed.all()
         value = objective.terms(values, failed, reference)["value"]
         best["count"] += 1
@@ -335,7 +339,8 @@ def fit_preset(
             score(point)
         if not best["ran"]:  # not one trial ran at the start or the screen: say why before searching on
             bar.close()
-            raise NoRunnablePreset(dict(fixed or {}), refusal(base, targets), best["count"], len(targets))
+            reason = refusal(base, prepared_trials)
+            raise NoRunnablePreset(dict(fixed or {}), reason, best["count"], len(prepared_trials))
         for share, scale in ((0.7, 0.4), (1.0, 0.15)):  # a wide simplex, then a restart from the best point
             remaining = int(round(share * max_evaluations)) - best["count"]
             if remaining < len(names) + 2:
@@ -346,13 +351,13 @@ def fit_preset(
             minimize(score, x0, method="Nelder-Mead", options=options)
     bar.close()
     fitted = _to_preset(best["vector"], names, base)
-    values, failed = measure_preset(fitted, targets)
+    values, failed = measure_preset(fitted, prepared_trials)
     if failed.all():
-        raise NoRunnablePreset(dict(fixed or {}), refusal(fitted, targets), best["count"], len(targets))
+        raise NoRunnablePreset(dict(fixed or {}), refusal(fitted, prepared_trials), best["count"], len(prepared_trials))
     terms = objective.terms(values, failed, reference)
     provenance = {
-        "participants": sorted({target.participant for target in targets}),
-        "n_trials": len(targets),
+        "participants": sorted({prepared.participant for prepared in prepared_trials}),
+        "n_trials": len(prepared_trials),
         "command": command,
         "package_version": __version__,
         "objective": {

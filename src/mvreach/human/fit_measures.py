@@ -1,4 +1,4 @@
-"""The fit's fast measures: a recorded trial prepared once (:class:`TrialTarget`), a candidate preset's motions
+"""The fit's fast measures: a recorded trial prepared once (:class:`PreparedTrial`), a candidate preset's motions
 on many trials from a few reaches (:func:`preset_motions`), and their measures (:func:`measure_preset`).
 
 The measures are the registry's (:data:`mvreach.metrics.registry.FITTED_MEASURES`: joint RMSE [deg], speed R^2,
@@ -30,10 +30,12 @@ from mvreach.planning.preset import Preset
 from mvreach.planning.reach import reach
 
 __all__ = [
+    "PreparedTrial",
     "TrialTarget",
     "measure_motion",
     "measure_preset",
     "prepare_target",
+    "prepare_trial",
     "preset_motions",
     "refusal",
     "unit_motion",
@@ -46,7 +48,7 @@ _REFUSALS = (ValueError, FloatingPointError, ZeroDivisionError)
 
 
 @dataclass(frozen=True)
-class TrialTarget:
+class PreparedTrial:
     """One trial prepared for fast evaluation: what the measures compare with, on normalised time.
 
     Attributes: ``name``, ``participant``; the trial itself (``trial``, for :func:`preset_motion`); its arm;
@@ -72,10 +74,10 @@ class TrialTarget:
     reference: FloatArray = field(default_factory=lambda: np.zeros(5))
 
 
-def _on_grid(target: TrialTarget, values: FloatArray) -> FloatArray:
+def _on_grid(prepared: PreparedTrial, values: FloatArray) -> FloatArray:
     """Samples (N, ...) at the trial's times -> (M, ...) on the normalised grid."""
-    w = target.weight.reshape((-1,) + (1,) * (values.ndim - 1))
-    on_grid: FloatArray = values[target.index] * (1.0 - w) + values[target.index + 1] * w
+    w = prepared.weight.reshape((-1,) + (1,) * (values.ndim - 1))
+    on_grid: FloatArray = values[prepared.index] * (1.0 - w) + values[prepared.index + 1] * w
     return on_grid
 
 
@@ -86,7 +88,7 @@ def _arm(upper_arm: float, forearm: float, hand_length: float, side: str) -> Hum
     return HumanArm(upper_arm, forearm, hand_length, side="right" if side == "R" else "left", limits=limits)
 
 
-def prepare_target(trial: Trial) -> TrialTarget:
+def prepare_trial(trial: Trial) -> PreparedTrial:
     """Precompute the human curves, the rigid registration and the minimum-jerk reference of a trial."""
     t = trial.t
     arm = _arm(trial.upper_arm, trial.forearm, trial.hand_length, trial.id.side)
@@ -96,7 +98,7 @@ def prepare_target(trial: Trial) -> TrialTarget:
     hand = resample(t, trial.hand)
     rotation, translation = rigid_transform(recorded_fk, hand)
     human_speed = resample(t, speed(t, trial.hand))
-    target = TrialTarget(
+    prepared = PreparedTrial(
         trial.id.name,
         trial.id.participant,
         trial,
@@ -112,36 +114,36 @@ def prepare_target(trial: Trial) -> TrialTarget:
         translation,
     )
     baseline = minimum_jerk_joint(trial.q[0], trial.q[-1], t).q
-    return replace(target, reference=measure_motion(target, t, baseline))
+    return replace(prepared, reference=measure_motion(prepared, t, baseline))
 
 
-def measure_motion(target: TrialTarget, t: FloatArray, q: FloatArray, tip: FloatArray | None = None) -> FloatArray:
+def measure_motion(prepared: PreparedTrial, t: FloatArray, q: FloatArray, tip: FloatArray | None = None) -> FloatArray:
     """Measures (5,) of a motion q (N, 7) [rad] at times t (N,) against the trial (see the module docstring).
 
     Order: joint RMSE [deg], speed R^2, peak-time error, hand path RMSE [mm], refined peak-time error.
     ``tip`` (N, 3) [m] is FK(q) on the trial's arm if already computed.
     """
-    tip = np.asarray(target.arm.fk(q)) if tip is None else tip
+    tip = np.asarray(prepared.arm.fk(q)) if tip is None else tip
     tip_speed = point_speed(tip, t)
-    if t.shape[0] == target.trial.q.shape[0]:  # sampled like the recording: precomputed interpolation
-        grid_q, grid_tip, grid_speed = _on_grid(target, q), _on_grid(target, tip), _on_grid(target, tip_speed)
+    if t.shape[0] == prepared.trial.q.shape[0]:  # sampled like the recording: precomputed interpolation
+        grid_q, grid_tip, grid_speed = _on_grid(prepared, q), _on_grid(prepared, tip), _on_grid(prepared, tip_speed)
     else:
         grid_q, grid_tip, grid_speed = resample(t, q), resample(t, tip), resample(t, tip_speed)
-    hand = grid_tip @ target.rotation.T + target.translation
+    hand = grid_tip @ prepared.rotation.T + prepared.translation
     model = GridMotion(grid_q, hand, grid_speed, q[-1])
-    human = GridMotion(target.q, target.hand, target.speed, target.trial.q[-1])
+    human = GridMotion(prepared.q, prepared.hand, prepared.speed, prepared.trial.q[-1])
     return np.array(
         [
             registry.joint_rmse_deg(model, human),
             registry.speed_r2(model, human),
             registry.peak_time_error(model, human),
             registry.hand_path_rmse_mm(model, human),
-            abs(refined_peak_time(grid_speed) - target.refined_peak),
+            abs(refined_peak_time(grid_speed) - prepared.refined_peak),
         ]
     )
 
 
-def preset_motions(preset: Preset, targets: Sequence[TrialTarget]) -> dict[int, tuple[FloatArray, FloatArray]]:
+def preset_motions(preset: Preset, trials: Sequence[PreparedTrial]) -> dict[int, tuple[FloatArray, FloatArray]]:
     """Times (N,) and joint angles (N, 7) of ``preset`` on each trial that it can run, keyed by position.
 
     The same motions as :func:`~mvreach.evaluation.mvreach_models.preset_motion` trial by trial, computed with far fewer
@@ -156,17 +158,17 @@ def preset_motions(preset: Preset, targets: Sequence[TrialTarget]) -> dict[int, 
     for g, joints in enumerate(groups.values()):
         column[list(joints)] = g
     by_length: dict[tuple[int, float], list[int]] = {}
-    for k, target in enumerate(targets):
-        by_length.setdefault((target.trial.q.shape[0], target.trial.rate), []).append(k)
+    for k, prepared in enumerate(trials):
+        by_length.setdefault((prepared.trial.q.shape[0], prepared.trial.rate), []).append(k)
     motions: dict[int, tuple[FloatArray, FloatArray]] = {}
     for (_, rate), members in by_length.items():
         try:
-            unit = unit_motion(preset, targets[members[0]].trial.recorded_time, rate)
+            unit = unit_motion(preset, trials[members[0]].trial.recorded_time, rate)
         except _REFUSALS:
             continue
         shape = unit.q[:, column]  # (N, 7): 1 at the start, 0 at the goal
         for k in members:
-            q = targets[k].trial.q
+            q = trials[k].trial.q
             motions[k] = (unit.t, q[-1] + (q[0] - q[-1]) * shape)
     return motions
 
@@ -184,38 +186,43 @@ def unit_motion(preset: Preset, total: float, rate: float) -> Motion:
     )  # fmt: skip
 
 
-def refusal(preset: Preset, targets: Sequence[TrialTarget]) -> str:
-    """Why :func:`measure_preset` fails ``preset`` on the first of ``targets``: what :func:`mvreach.reach` says
+def refusal(preset: Preset, trials: Sequence[PreparedTrial]) -> str:
+    """Why :func:`measure_preset` fails ``preset`` on the first of ``trials``: what :func:`mvreach.reach` says
     (its rule and the accepted range), or that the measures are not finite."""
-    trial = targets[0].trial
+    trial = trials[0].trial
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             unit_motion(preset, trial.recorded_time, trial.rate)
     except _REFUSALS as error:
-        return f"mvreach.reach refuses it on trial {targets[0].name}: {error}"
-    return f"its measures on trial {targets[0].name} are not finite"
+        return f"mvreach.reach refuses it on trial {trials[0].name}: {error}"
+    return f"its measures on trial {trials[0].name} are not finite"
 
 
-def measure_preset(preset: Preset, targets: Sequence[TrialTarget]) -> tuple[FloatArray, np.ndarray]:
+def measure_preset(preset: Preset, trials: Sequence[PreparedTrial]) -> tuple[FloatArray, np.ndarray]:
     """Measures (K, 5) of ``preset`` on K trials (:func:`measure_motion`) and which trials failed (K,) bool.
 
     A trial fails when :func:`mvreach.reach` refuses the settings (e.g. too short to land) or its measures are
     not finite; it is charged the poor values of ``_FAILED``. FK runs once per arm on all its trials' motions.
     """
-    values = np.array([(*_FAILED, _FAILED[2])] * len(targets))
-    failed = np.ones(len(targets), dtype=bool)
+    values = np.array([(*_FAILED, _FAILED[2])] * len(trials))
+    failed = np.ones(len(trials), dtype=bool)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        motions = preset_motions(preset, targets)
+        motions = preset_motions(preset, trials)
         by_arm: dict[int, list[int]] = {}
         for k in motions:
-            by_arm.setdefault(id(targets[k].arm), []).append(k)
+            by_arm.setdefault(id(trials[k].arm), []).append(k)
         for members in by_arm.values():
-            tips = np.asarray(targets[members[0]].arm.fk(np.concatenate([motions[k][1] for k in members])))
+            tips = np.asarray(trials[members[0]].arm.fk(np.concatenate([motions[k][1] for k in members])))
             ends = np.cumsum([motions[k][1].shape[0] for k in members])[:-1]
             for k, tip in zip(members, np.split(tips, ends), strict=True):
-                measured = measure_motion(targets[k], *motions[k], tip=tip)
+                measured = measure_motion(trials[k], *motions[k], tip=tip)
                 if np.all(np.isfinite(measured)):
                     values[k], failed[k] = measured, False
     return values, failed
+
+
+#: The older names of :class:`PreparedTrial` and :func:`prepare_trial`.
+TrialTarget = PreparedTrial
+prepare_target = prepare_trial

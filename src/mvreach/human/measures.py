@@ -1,28 +1,10 @@
-"""The older path of :mod:`mvreach.metrics.agreement` (the agreement of a model with a recording), with
-``ERROR_METRICS`` of :mod:`mvreach.metrics.registry`: every name re-exported."""
+"""The older path of :mod:`mvreach.metrics.agreement` (and of ``ERROR_METRICS``, now in
+:mod:`mvreach.metrics.registry`): its public names, re-exported."""
 
 from __future__ import annotations
 
-from mvreach.metrics.agreement import (
-    GRID_SIZE,
-    path_rmse,
-    peak_time,
-    r_squared,
-    refined_peak_time,
-    resample,
-    rigid_transform,
-    rmse,
-)
+from mvreach.metrics.agreement import *  # noqa: F403
+from mvreach.metrics.agreement import __all__ as _moved
 from mvreach.metrics.registry import ERROR_METRICS
 
-__all__ = [
-    "ERROR_METRICS",
-    "GRID_SIZE",
-    "path_rmse",
-    "peak_time",
-    "r_squared",
-    "refined_peak_time",
-    "resample",
-    "rigid_transform",
-    "rmse",
-]
+__all__ = ["ERROR_METRICS", *_moved]

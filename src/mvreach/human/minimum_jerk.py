@@ -25,6 +25,8 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, increasing_times, positive_scalar
 from mvreach.core.settle import minimum_jerk
 
+__all__ = ["MinimumJerkMotion", "minimum_jerk_fraction", "minimum_jerk_hand", "minimum_jerk_joint"]
+
 
 def minimum_jerk_fraction(tau: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Fraction of the way ``m``, and ``dm/dtau``, ``d2m/dtau2`` of the minimum-jerk profile at ``tau`` in [0, 1].

@@ -14,6 +14,17 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray
 from mvreach.metrics.paths import peak_fraction
 
+__all__ = [
+    "GRID_SIZE",
+    "path_rmse",
+    "peak_time",
+    "r_squared",
+    "refined_peak_time",
+    "resample",
+    "rigid_transform",
+    "rmse",
+]
+
 #: Samples of the normalised-time grid.
 GRID_SIZE = 101
 
@@ -33,12 +44,12 @@ def rmse(a: ArrayLike, b: ArrayLike) -> float:
     return float(np.sqrt(np.mean((np.asarray(a, dtype=float) - np.asarray(b, dtype=float)) ** 2)))
 
 
-def rigid_transform(source: ArrayLike, target: ArrayLike) -> tuple[FloatArray, FloatArray]:
-    """Rotation R (d, d) and translation t (d,) minimising ``sum |source_k R^T + t - target_k|^2`` (Kabsch).
+def rigid_transform(source: ArrayLike, reference: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Rotation R (d, d) and translation t (d,) minimising ``sum |source_k R^T + t - reference_k|^2`` (Kabsch).
 
-    ``source`` and ``target`` are paths (M, d) sampled at the same times; ``source @ R.T + t`` is the fit.
+    ``source`` and ``reference`` are paths (M, d) sampled at the same times; ``source @ R.T + t`` is the fit.
     """
-    p, r = np.asarray(source, dtype=float), np.asarray(target, dtype=float)
+    p, r = np.asarray(source, dtype=float), np.asarray(reference, dtype=float)
     u, _, vt = np.linalg.svd((p - p.mean(axis=0)).T @ (r - r.mean(axis=0)))
     flip = np.diag([1.0] * (p.shape[1] - 1) + [float(np.sign(np.linalg.det(u @ vt)) or 1.0)])
     rotation = (u @ flip @ vt).T

@@ -56,9 +56,10 @@ class Measure:
     unit : str
         Unit ("" for a ratio).
     better : {"lower", "higher", "closer"}
-        Which way is better; ``"closer"`` means closer to ``target``.
-    target : float or None
-        The reference value of a ``"closer"`` measure (None: the recorded humans' value, known per data set).
+        Which way is better; ``"closer"`` means closer to ``reference``.
+    reference : float or None
+        The reference value of a ``"closer"`` measure (None: the recorded humans' value, known per data set);
+        ``compare.json`` calls it ``"target"``.
     function : callable or None
         The computation (arguments: the family's, see the module docstring); None for a value that a model or
         the runner supplies (``endpoint_variance``, ``runtime``).
@@ -67,16 +68,16 @@ class Measure:
     name: str
     unit: str
     better: Literal["lower", "higher", "closer"] = "lower"
-    target: float | None = None
+    reference: float | None = None
     function: Callable[..., Any] | None = None
 
 
-def score(measure: Measure, value: float, target: float | None = None) -> float:
+def score(measure: Measure, value: float, reference: float | None = None) -> float:
     """The badness of ``value`` on ``measure``: lower is better (``>= 0`` for a ``"closer"`` measure).
 
-    ``target`` overrides the measure's reference value of a ``"closer"`` measure (e.g. the humans' median).
+    ``reference`` overrides the measure's reference value of a ``"closer"`` measure (e.g. the humans' median).
     """
-    reference = measure.target if target is None else target
+    reference = measure.reference if reference is None else reference
     if measure.better == "closer" and reference is not None:
         return abs(value - reference)
     return -value if measure.better == "higher" else value
