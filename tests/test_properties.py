@@ -12,6 +12,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from references.fuzz import budget
+from scipy.integrate import solve_ivp
 
 import mvreach as mr
 
@@ -116,26 +117,84 @@ def test_motions_are_deterministic_and_linear_in_the_amplitude(problem, factor):
         )
 
 
-@pytest.mark.fuzz
-@EXAMPLES
-@given(problems(), _positive(0.25, 4.0))
-def test_the_profile_is_universal_in_time_over_sigma(problem, c):
+def direct_motion(start, goal, duration, sigma, weights, lag, t):
+    """q and qd (N, n) of the noise-free law aimed at the goal, integrated in physical units [s, rad] with
+    ``solve_ivp`` (DOP853, rtol 1e-12), never in mvreach's dimensionless form: per joint the matrix Riccati
+    equation -dP/dt = A'P + P A - P B B'P / (s B'P B) backward from its terminal cost (the paper's P_f =
+    diag(a, b); with a lag, the plant alpha' = (u - alpha) / lag and P_f of docs/lag_law.md eq. L4), then the
+    closed loop x' = A x + B u, u = -B'P x / (s B'P B), forward from rest."""
+    n = start.shape[0]
+    q, qd = np.empty((t.shape[0], n)), np.empty((t.shape[0], n))
+    for j in range(n):
+        s, a, b = sigma[j], weights[j], weights[n + j]
+        if lag[j] > 0.0:
+            c, lam = (weights[2 * n + j] if len(weights) == 3 * n else 0.0), lag[j]
+            big_a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / lam]])
+            big_b = np.array([0.0, 0.0, 1.0 / lam])
+            p_f = np.array([[a, 0.0, 0.0], [0.0, b, b * lam], [0.0, b * lam, b * lam**2 + c]])
+        else:
+            big_a, big_b, p_f = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([0.0, 1.0]), np.diag([a, b])
+        m = big_b.shape[0]
+
+        def riccati(_t_rev, y, big_a=big_a, big_b=big_b, s=s, m=m):
+            p = y.reshape(m, m)
+            pb = p @ big_b
+            return (big_a.T @ p + p @ big_a - np.outer(pb, pb) / (s * (big_b @ pb))).ravel()
+
+        backward = solve_ivp(riccati, (0.0, duration), p_f.ravel(), method="DOP853", rtol=1e-12, atol=1e-20,
+                             dense_output=True)  # fmt: skip
+        assert backward.success, backward.message
+
+        def loop(time, x, big_a=big_a, big_b=big_b, s=s, m=m, gains=backward.sol):
+            pb = gains(duration - time).reshape(m, m) @ big_b
+            return big_a @ x + big_b * (-(pb @ x) / (s * (pb @ big_b)))
+
+        x0 = np.zeros(m)
+        x0[0] = start[j] - goal[j]
+        forward = solve_ivp(loop, (0.0, duration), x0, method="DOP853", rtol=1e-12, atol=1e-14, t_eval=t)
+        assert forward.success, forward.message
+        q[:, j], qd[:, j] = goal[j] + forward.y[0], forward.y[1]
+    return q, qd
+
+
+#: (sigma (n,), velocity weight over position weight, acceleration weight or None, lag / sigma, t_f [s], c).
+UNIVERSAL_CASES = [
+    ([0.2, 0.3], 0.1, None, 0.0, 0.8, 2.0),
+    ([0.05, 0.4, 0.15], 3.0, None, 0.0, 0.6, 0.5),
+    ([0.2, 0.25], 0.1, 0.0, 0.25, 0.8, 4.0),
+    ([0.3], 1.0, 0.01, 1.0, 1.2, 0.5),
+]
+
+
+@pytest.mark.parametrize("sigma, ratio, acceleration, lag_ratio, duration, c", UNIVERSAL_CASES)
+def test_the_profile_is_universal_in_time_over_sigma(sigma, ratio, acceleration, lag_ratio, duration, c):
     """docs/method.md, "Dimensionless form and the universal profile": with P0 = sigma^2 a / b and lag / sigma
-    held, the motion depends on t / sigma only.
-    Scaling sigma, duration, settle and lag by c (velocity weight by c^2) and the rate by 1 / c gives the same
-    positions at the same samples, velocities divided by c."""
-    motion = _reach(**problem)
-    n = problem["sigma"].size
-    weights = np.array(problem["weights"], dtype=float)
-    weights[n : 2 * n] *= c * c
-    if weights.size == 3 * n:
-        weights[2 * n :] *= c**4  # C0 = c_acc / (a sigma^4) held
-    slow = _reach(**{**problem, "sigma": c * problem["sigma"], "duration": c * problem["duration"],
-                     "settle": c * problem["settle"], "lag": c * problem["lag"], "weights": weights,
-                     "rate": problem["rate"] / c})  # fmt: skip
-    assume(slow.t.size == motion.t.size)  # the sample count can differ by one through rounding of t * rate
-    np.testing.assert_allclose(slow.q, motion.q, rtol=0, atol=1e-8 * _scale(problem))
-    np.testing.assert_allclose(c * slow.qd, motion.qd, rtol=0, atol=1e-8 * max(1.0, np.abs(motion.qd).max()))
+    held, the motion depends on t / sigma only. Scaling sigma, duration and lag by c (velocity weight by c^2,
+    acceleration weight by c^4) and the rate by 1 / c gives the same positions at the same samples,
+    velocities divided by c. mvreach computes in that dimensionless form, so the two reaches alone would agree
+    by construction; here each is checked against :func:`direct_motion` in physical units at its own sigma,
+    and the two direct integrations against each other. Tolerance: 1e-8 of the amplitude (the profiles are
+    accurate to 1e-9, core/profile.py); c is a power of two, so the scaled sample times are exact."""
+    sigma = np.array(sigma)
+    n = sigma.shape[0]
+    start, goal = np.linspace(-0.4, 0.7, n), np.linspace(0.9, -0.3, n)
+    weights = [1.0] * n + [ratio] * n + ([] if acceleration is None else [acceleration] * n)
+    slow_weights = [1.0] * n + [ratio * c * c] * n + ([] if acceleration is None else [acceleration * c**4] * n)
+    motions, directs = [], []
+    for scale, w in ((1.0, weights), (c, slow_weights)):
+        problem = {"sigma": scale * sigma, "lag": scale * lag_ratio * sigma, "weights": w}
+        motion = mr.reach(start, goal, scale * duration, settle=0.0, rate=200.0 / scale, aim="paper", **problem)
+        q, qd = direct_motion(start, goal, scale * duration, problem["sigma"], np.array(w), problem["lag"], motion.t)
+        amplitude = np.abs(start - goal).max()
+        np.testing.assert_allclose(motion.q, q, rtol=0, atol=1e-8 * amplitude)
+        np.testing.assert_allclose(motion.qd, qd, rtol=0, atol=1e-8 * np.abs(qd).max())
+        motions.append(motion)
+        directs.append((q, qd))
+    assert motions[1].t.shape == motions[0].t.shape
+    np.testing.assert_array_equal(motions[1].t, c * motions[0].t)
+    np.testing.assert_allclose(directs[1][0], directs[0][0], rtol=0, atol=1e-9 * np.abs(start - goal).max())
+    np.testing.assert_allclose(c * directs[1][1], directs[0][1], rtol=0, atol=1e-9 * np.abs(directs[0][1]).max())
+    np.testing.assert_allclose(motions[1].q, motions[0].q, rtol=0, atol=1e-8 * np.abs(start - goal).max())
 
 
 @st.composite

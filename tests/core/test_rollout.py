@@ -21,13 +21,32 @@ def test_rollout_is_reach_without_an_arm(lag: float) -> None:
     assert core.hand is None and core.q.shape == (2, 251, 2)  # (0.8 + 0.2) s at 250 Hz, both ends
 
 
-def test_rollout_checks_its_arguments_like_reach() -> None:
-    with pytest.raises(ValueError, match="^duration "):
-        mr.rollout([0.0], [1.0], -1.0)
-    with pytest.raises(ValueError, match="^sigma "):
-        mr.rollout([0.0], [1.0], 0.8, sigma=0.0)
-    with pytest.raises(ValueError, match="^start and goal must have matching batch sizes"):
-        mr.rollout(np.zeros((2, 1)), np.zeros((3, 1)), 0.8)
+#: Bad arguments both rollout() and reach() take: (positional args, keyword args).
+BAD_CALLS = [
+    (([0.0], [1.0], -1.0), {}),
+    (([0.0], [1.0], 0.8), {"sigma": 0.0}),
+    ((np.zeros((2, 1)), np.zeros((3, 1)), 0.8), {}),
+    (([0.0], [1.0], 0.8), {"rate": -5.0}),
+    (([0.0], [1.0], 0.8), {"settle": -0.1}),
+    (([0.0], [1.0], 0.8), {"lag": -0.05}),
+    (([0.0, 1.0], [1.0, 0.5], 0.8), {"weights": [1.0, 1.0, 0.0, 1.0]}),
+    (([0.0], [1.0], 0.8), {"aim": "target"}),
+    (([0.0], [np.nan], 0.8), {}),
+]
+
+
+@pytest.mark.parametrize("args, kwargs", BAD_CALLS)
+def test_rollout_checks_its_arguments_like_reach(args: tuple, kwargs: dict) -> None:
+    """rollout() refuses what reach() refuses, with the same exception type and the same message."""
+    with pytest.raises((ValueError, TypeError)) as planned:
+        mr.reach(*args, **kwargs)
+    with pytest.raises(planned.type) as core:
+        mr.rollout(*args, **kwargs)
+    assert str(core.value) == str(planned.value)
+    first_word = str(core.value).split(" ")[0]
+    assert first_word in {"duration", "sigma", "start", "rate", "settle", "lag", "weights", "aim", "goal"}, str(
+        core.value
+    )
 
 
 def test_the_core_imports_no_arm_and_no_optional_dependency() -> None:

@@ -262,6 +262,10 @@ def solve_gains(
     if lagged and (aim_velocity != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
+    # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
+    # state and reused by every duration and replan. Motions integrate the same ODE themselves (sampling.py:
+    # one-off parameters, only t_f / sigma of it, on the sample nodes, without the GIL); tests/core/test_two_paths.py
+    # checks that both agree to h^4.
     curves = _banked_curves(s, d, lags)
     if n_intervals is None:
         if curves is not None:  # the banked curves were integrated with the accurate step

@@ -136,7 +136,13 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
     offset)`` (:func:`_aim`). Joints of the paper's law with the same substep count are integrated side by side
     (:func:`unit_motions`); lagged joints one by one. Joints with ``tails[j] >= 0`` have a steady-state
     tail (:func:`steady_tails`, row ``tails[j]`` of ``tail_mats``, ``tail_times``): exact propagation up to
-    their switch time, Runge-Kutta only after it."""
+    their switch time, Runge-Kutta only after it.
+
+    Motion path: the Riccati states are integrated here over the motion's own nodes, not read from the bank of
+    :mod:`mvreach.core.universal` that the gains use: a motion needs only t_f / sigma of a curve (the bank holds
+    it to steady state, tau of about 40-200), batches and datasets bring one-off (sigma, D, lag) by the thousand,
+    and this kernel runs without the GIL on worker threads while the bank is a locked Python structure. Same
+    right-hand side and RK4 step; tests/core/test_two_paths.py checks that both paths agree to h^4."""
     n_joints, n_samples = s.shape[0], t_out.shape[0]
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     has_tail = t_f - last_on_grid * dt > 1e-12 * max(1.0, t_f)
