@@ -1,11 +1,11 @@
 """A 7-DOF human-like arm (paper section 3, figure 10): 3 shoulder joints, elbow, forearm, 2 wrist joints.
 
-Convention (the angle definitions of the UE-ADL dataset, ``shared/data/ue-adl``)
-------------------------------------------------------------------------------------
-Base frame: origin at the shoulder (glenohumeral) centre, fixed to the trunk, axes as the dataset's lab
+Convention (the angle definitions of the UE-ADL recordings, ``shared/data/ue-adl``)
+---------------------------------------------------------------------------------------
+Base frame: origin at the shoulder (glenohumeral) centre, fixed to the trunk, axes as the recordings' lab
 frame: **x to the subject's right, y forward, z up**. The same frame is used for both sides.
 
-Zero posture: the dataset's static calibration pose, idealised: the arm straight and horizontal, pointing
+Zero posture: the recordings' static calibration pose, idealised: the arm straight and horizontal, pointing
 forward (+y), thumb up (forearm neutral, palm facing the body midline), wrist straight. Upper arm, forearm
 and hand then lie on the +y axis: elbow at ``(0, upper_arm, 0)``, wrist at ``(0, upper_arm + forearm, 0)``,
 hand point (fingertip) at ``(0, upper_arm + forearm + hand_length, 0)``.
@@ -30,11 +30,11 @@ forearm add ``Rx(q4) Ry(q5)`` at the elbow, the wrist ``Rz(q6) Rx(q7)`` at the w
 (``side="left"``) is the mirror image in the sagittal plane x = 0: every angle keeps its anatomical meaning,
 so the axes of q1, q3, q5 and q6 become -z, -y, -y, -z and ``fk_left(q) = diag(-1, 1, 1) fk_right(q)``.
 
-How this was matched to the dataset: its shoulder columns (horizontal abd-adduction, flexion-extension,
+How this was matched to the recordings: their shoulder columns (horizontal abd-adduction, flexion-extension,
 internal-external rotation) are the intrinsic Z-X-Y angles of the upper-arm marker cluster relative to the
 acromion cluster, both taken relative to the static pose, with the signs above (reproduced from the raw
-markers of ADL001 to a mean 0.2 deg; the signs of q1 and q3 mirrored on the left). The dataset's elbow is the
-angle between the forearm and upper-arm long axes; its pronation-supination, wrist flexion and deviation are
+markers of ADL001 to a mean 0.2 deg; the signs of q1 and q3 mirrored on the left). The recordings' elbow is the
+angle between the forearm and upper-arm long axes; their pronation-supination, wrist flexion and deviation are
 rotations about the forearm long axis, the vertical and the lateral axis of the static pose, again positive
 as tabled (agreement 1-5 deg). Those angles come from skin-marker clusters relative to a static pose that is
 not exactly this idealised one (e.g. the calibration elbow is not fully straight), so they can fall outside
@@ -131,7 +131,7 @@ class HumanArm:
 
     Notes
     -----
-    Base frame, zero posture and the sign of every angle: see the module docstring (the ue-adl dataset's
+    Base frame, zero posture and the sign of every angle: see the module docstring (the UE-ADL recordings'
     convention). Instances compare by identity (``eq=False``), so they can be hashed.
 
     Examples

@@ -119,8 +119,7 @@ def package_folder() -> Path:
 
 def check_outside_package(path: Path, option: str) -> None:
     """Refuse an output path inside the installed package: the command line never writes there."""
-    target = path.resolve()
-    if target.is_relative_to(package_folder()):
+    if path.resolve().is_relative_to(package_folder()):
         raise click.BadParameter(
             f"{path} is inside the installed mvreach package ({package_folder()}), which the command line never "
             "writes into; give a path elsewhere",
