@@ -1,8 +1,9 @@
 """mvreach's models of the evaluation: the feedback law with fixed settings, a preset, and the comparison's variants.
 
-Every one is a :class:`~mvreach.evaluation.movement.Model`: it plans a
-:class:`~mvreach.evaluation.movement.Movement` by :func:`mvreach.reach` with its whole motion, movement and
-settling phase, spanning the movement's total time T: movement time ``t_f = (1 - f) T`` and settling
+Every one is a :class:`~mvreach.evaluation.movement.Model`: it states a
+:class:`~mvreach.evaluation.movement.Movement` as a :class:`~mvreach.planning.problem.ReachProblem`
+(``problem(movement)``, the problem :func:`mvreach.reach` would plan) and samples it, with its whole motion,
+movement and settling phase, spanning the movement's total time T: movement time ``t_f = (1 - f) T`` and settling
 ``T_s = f T`` (f the settling share of T: the paper's 0.3 / 1.1, 0.3 s after 0.8 s, or a preset's own
 ``settle_fraction``), from the start to the goal posture, sampled at the movement's rate.
 
@@ -34,7 +35,7 @@ from mvreach.evaluation.movement import PAPER_SETTLE_SHARE_OF_TOTAL, Movement, T
 from mvreach.evaluation.recorded import recorded_movement
 from mvreach.human.recordings import Trial
 from mvreach.planning.preset import Preset, load_preset
-from mvreach.planning.reach import reach
+from mvreach.planning.problem import ReachProblem
 from mvreach.stochastic.moments import endpoint_moments
 
 __all__ = [
@@ -44,6 +45,7 @@ __all__ = [
     "PresetLaw",
     "TrialModel",
     "preset_motion",
+    "preset_problem",
 ]
 
 #: Settling share of the recorded time T: the paper's 0.3 s of 0.8 + 0.3 s.
@@ -84,13 +86,13 @@ class LawSettings:
     velocity_weight: float | None = None
     name: str = "mvreach"
 
-    def plan(self, movement: Movement) -> Trajectory:
-        """The law's motion over ``movement`` (sigma in ``Trajectory.sigma``)."""
+    def problem(self, movement: Movement) -> ReachProblem:
+        """The reach problem of the law over ``movement``: t_f = (1 - f) T, T_s = f T."""
         total = movement.total_time
         n = movement.start.shape[0]
         weights = None if self.velocity_weight is None else np.r_[np.ones(n), np.full(n, self.velocity_weight)]
         sigma: Any = self.sigma if isinstance(self.sigma, str) else np.asarray(self.sigma)
-        motion = reach(
+        return ReachProblem.resolve(
             movement.start,
             movement.goal,
             (1.0 - self.settle_fraction) * total,
@@ -101,23 +103,45 @@ class LawSettings:
             rate=movement.sample_rate,
             aim=self.aim,
         )
-        return _trajectory(motion)
+
+    def plan(self, movement: Movement) -> Trajectory:
+        """The law's motion over ``movement`` (sigma in ``Trajectory.sigma``)."""
+        return _trajectory(self.problem(movement).sample())
 
     def run(self, trial: Trial, arm: Any = None) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Times (N,) [s], joint angles (N, 7) [rad] and sigma (7,) of the law's motion over the trial."""
         return _run(self, trial, arm)
 
 
+def preset_problem(preset: Preset, movement: Movement) -> ReachProblem:
+    """The reach problem of ``preset`` over ``movement`` (aim "goal"): t_f and T_s split the total time T by the
+    preset's settling share (:meth:`~mvreach.planning.preset.Preset.split`), sigma, weights and lag are the
+    preset's part for the movement's joints (:meth:`~mvreach.planning.preset.Preset.problem_part`; the groups of
+    the 7-joint HumanArm), sampled at the movement's rate on its arm."""
+    duration, settle = preset.split(movement.total_time)
+    part = preset.problem_part(movement.start.shape[0])
+    return ReachProblem.resolve(
+        movement.start,
+        movement.goal,
+        duration,
+        sigma=part.sigma,
+        weights=part.weights,
+        lag=part.lag,
+        settle=settle,
+        arm=movement.arm,
+        rate=movement.sample_rate,
+        aim="goal",
+    )
+
+
 def preset_motion(preset: Preset, trial: Trial | Movement, arm: Any = None) -> Motion:
-    """The motion of :func:`mvreach.reach` with ``preset`` over a trial or a movement (aim "goal").
+    """The motion of ``preset`` over a trial or a movement (:func:`preset_problem`, sampled).
 
     A trial is sampled at its rate, on ``arm`` (optional, fills the hand path); a movement at its
-    :attr:`~mvreach.evaluation.movement.Movement.sample_rate`, on its arm. The groups are those of the
-    7-joint HumanArm.
+    :attr:`~mvreach.evaluation.movement.Movement.sample_rate`, on its arm.
     """
     movement = recorded_movement(trial, arm, rate=trial.rate) if isinstance(trial, Trial) else trial
-    arguments = preset.reach_kwargs(movement.start.shape[0], movement.total_time)
-    return reach(movement.start, movement.goal, arm=movement.arm, rate=movement.sample_rate, aim="goal", **arguments)
+    return preset_problem(preset, movement).sample()
 
 
 @dataclass(frozen=True)
@@ -127,9 +151,13 @@ class PresetLaw:
     preset: Preset
     name: str = "mvreach_human"
 
+    def problem(self, movement: Movement) -> ReachProblem:
+        """The reach problem of the preset over ``movement`` (:func:`preset_problem`)."""
+        return preset_problem(self.preset, movement)
+
     def plan(self, movement: Movement) -> Trajectory:
         """The preset's motion over ``movement`` (sigma in ``Trajectory.sigma``)."""
-        return _trajectory(preset_motion(self.preset, movement))
+        return _trajectory(self.problem(movement).sample())
 
     def run(self, trial: Trial, arm: Any = None) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Times (N,) [s], joint angles (N, 7) [rad] and sigma (7,) of the preset's motion over the trial."""
@@ -154,12 +182,12 @@ class MvreachModel:
     sigma: float | str | None = 0.2
     preset: str | None = None
 
-    def plan(self, movement: Movement) -> Trajectory:
-        """Plan ``movement`` with :func:`mvreach.reach`; ``ValueError`` when the arm does not support the variant."""
+    def problem(self, movement: Movement) -> ReachProblem:
+        """The reach problem of the variant over ``movement``; ``ValueError`` when the arm does not support it."""
         # the whole motion (t_f + T_s) spans T, like the other models' rest-to-rest motions
         share = load_preset(self.preset).settle_fraction if self.preset else DEFAULT_SETTLE_FRACTION
         total = movement.total_time
-        motion = reach(
+        return ReachProblem.resolve(
             movement.start,
             movement.goal,
             duration=(1.0 - share) * total,
@@ -170,6 +198,10 @@ class MvreachModel:
             settle=None if self.preset else share * total,  # a preset sets f T itself
             rate=movement.sample_rate,
         )
+
+    def plan(self, movement: Movement) -> Trajectory:
+        """Plan ``movement`` (:meth:`problem`, sampled) with the endpoint variance of the noisy law."""
+        motion = self.problem(movement).sample()
         _, cov = endpoint_moments(
             movement.start, motion.target, motion.duration, motion.sigma, motion.weights, motion.lag
         )

@@ -27,7 +27,7 @@ from mvreach.metrics.agreement import GRID_SIZE, peak_time, refined_peak_time, r
 from mvreach.metrics.paths import point_speed, speed
 from mvreach.metrics.registry import GridMotion
 from mvreach.planning.preset import Preset
-from mvreach.planning.reach import reach
+from mvreach.planning.problem import ReachProblem
 
 __all__ = [
     "PreparedTrial",
@@ -180,10 +180,11 @@ def unit_motion(preset: Preset, total: float, rate: float) -> Motion:
     sigma = np.array(list(preset.group_sigma.values()))
     duration = (1.0 - preset.settle_fraction) * total
     groups = sigma.shape[0]
-    return reach(
+    problem = ReachProblem.resolve(
         np.ones(groups), np.zeros(groups), duration, settle=total - duration, rate=rate, sigma=sigma,
         weights=preset.weights(groups), lag=preset.lag,
     )  # fmt: skip
+    return problem.sample()
 
 
 def refusal(preset: Preset, trials: Sequence[PreparedTrial]) -> str:
