@@ -89,7 +89,7 @@ def test_an_unparseable_manifest_is_an_error_naming_the_file(tmp_path: Path, no_
     other["motion"]["rate"] = 40.0
     with pytest.raises(ds.SpecError, match=r"^out: .*manifest\.json: not valid JSON"):
         ds.generate(ds.parse_spec(other), out, progress=False)
-    for read in (ds.open, ds.open_arrays, ds.verify):
+    for read in (ds.open_dataset, ds.open_arrays, ds.verify):
         with pytest.raises(ValueError, match=rf"{out / 'manifest.json'}: not valid JSON"):
             read(out)
     assert no_cluster == []
@@ -102,7 +102,7 @@ def test_an_incomplete_dataset_is_refused_unless_allowed(tmp_path: Path) -> None
     out = tmp_path / "data"
     spec = ds.parse_spec(small_spec(count=6, shard_size=2))
     build(out, spec, shards=[0, 2])  # shard 1 in flight when the run was killed
-    for read in (ds.open, ds.open_arrays):
+    for read in (ds.open_dataset, ds.open_arrays):
         with pytest.raises(ValueError, match=r"incomplete dataset: 2 of its 3 shards .*allow_incomplete=True"):
             read(out)
     frame = ds.open_dataset(out, allow_incomplete=True)
@@ -195,7 +195,7 @@ def test_a_flipped_bit_in_a_shard_is_refused_when_read(tmp_path: Path, fmt: str)
     data = bytearray(path.read_bytes())
     data[len(data) // 2] ^= 0x01  # a sample's value, in the middle of the trajectories
     path.write_bytes(bytes(data))
-    readers = [ds.open_arrays] if fmt == "zarr" else [ds.open, ds.open_arrays]
+    readers = [ds.open_arrays] if fmt == "zarr" else [ds.open_dataset, ds.open_arrays]
     for read in readers:
         with pytest.raises(ValueError, match=rf"{path}: the shard's sha256 differs from the manifest's"):
             read(out)
@@ -433,7 +433,7 @@ def test_a_malformed_manifest_is_an_error_naming_the_file_and_key(
     build(out, spec)
     (out / "manifest.json").write_text(json.dumps(change(manifest_of(out))))
     where = str(out / "manifest.json")
-    for read in (ds.open, ds.open_arrays, ds.verify):
+    for read in (ds.open_dataset, ds.open_arrays, ds.verify):
         with pytest.raises(ValueError, match=key) as error:
             read(out)
         assert str(error.value).startswith(where), str(error.value)

@@ -56,12 +56,13 @@ def _shortest(spec: DatasetSpec) -> float:
     return min(durations.values) if durations.values else durations.low
 
 
-def _settle(spec: DatasetSpec, n_joints: int, duration: float) -> float:
-    """The settling time [s] of a motion of ``duration`` (the spec's, the preset's or reach's default)."""
+def _settle(spec: DatasetSpec, duration: float) -> float:
+    """The settling time [s] of a motion of ``duration`` (the spec's, the preset's settle rule or reach's
+    default)."""
     if spec.settle is not None:
         return spec.settle
     if spec.preset is not None:
-        return float(load_preset(spec.preset).reach_arguments(n_joints, duration)["settle"])
+        return load_preset(spec.preset).settle_rule.settle(duration)
     return DEFAULT_SETTLE
 
 
@@ -73,7 +74,7 @@ def motion_bytes(spec: DatasetSpec, n_joints: int, hand_dim: int) -> float:
     and the hand at :data:`NOISE_BYTES_PER_VALUE`.
     """
     longest = _longest(spec)
-    samples = math.floor((longest + _settle(spec, n_joints, longest)) * spec.rate) + 2
+    samples = math.floor((longest + _settle(spec, longest)) * spec.rate) + 2
     paths = spec.noise_samples * (math.floor(longest * spec.rate) + 2) * (n_joints + hand_dim)
     return float(BYTES_PER_VALUE * samples * (4 * n_joints + hand_dim + 1) + NOISE_BYTES_PER_VALUE * paths)
 
