@@ -9,6 +9,12 @@ Ruckig (the optional ``bench`` extra) runs in the same process: ``calculate`` pl
 every 1 kHz time step, for the same 7-joint rest-to-rest move, with the limits mvreach's motion reaches.
 
 Run: python benchmarks/run.py        (or make bench)
+     python benchmarks/run.py --only planning --no-load    (the reach rows, idle only: for an A/B of two trees,
+                                                            run it alternately with PYTHONPATH=<tree>/src)
+
+``--only`` takes a comma-separated list of row groups (:data:`GROUPS`): ``gains`` (solve_gains, FeedbackLaw,
+ReachController), ``planning`` (the reach rows), ``ruckig`` (with the planning rows' motion), ``noise``
+(simulate). ``--no-load`` skips the measurement under load.
 """
 
 from __future__ import annotations
@@ -39,14 +45,65 @@ def timings(function: Callable[[], object], repeats: int, seconds: float = 2.0) 
     return float(np.percentile(samples, 50)), float(np.percentile(samples, 99))
 
 
-def measure() -> dict[str, tuple[float, float]]:
-    """Every row of the table in this process: name -> (p50, p99) seconds, or (rate p50, rate p99) per second."""
+#: Row groups of the table, for ``--only``.
+GROUPS = ("gains", "planning", "ruckig", "noise")
+
+
+def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
+    """The rows of ``groups`` in this process: name -> (p50, p99) seconds, or (rate p50, rate p99) per second."""
     import mvreach as mr
 
     rng = np.random.default_rng(0)
     n = 7
     start, goal = rng.uniform(-0.8, 0.8, n), rng.uniform(-0.8, 0.8, n)
     sigma = rng.uniform(0.1, 0.4, n)
+    results: dict[str, tuple[float, float]] = {}
+    if "gains" in groups:
+        results.update(_gains_rows(start, goal, sigma))
+    plan = lambda: mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3)  # noqa: E731
+    targets = rng.uniform(-0.8, 0.8, (64, 2, n))
+    calls = iter(range(10**9))
+
+    def replan() -> object:  # same settings, a new start and goal each call: the unit profiles are reused
+        k = next(calls) % 64
+        return mr.reach(targets[k, 0], targets[k, 1], 1.0, sigma=sigma, settle=0.3)
+
+    def cold() -> object:  # a new sigma each call: everything is integrated afresh
+        k = next(calls)
+        return mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * k), settle=0.3)
+
+    if "planning" in groups:
+        results["reach, one 7-joint motion, 1 kHz, 1.3 s"] = timings(replan, 2000)
+        results["reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call"] = timings(cold, 2000)
+        results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s, new sigma each call"] = timings(
+            lambda: mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * next(calls)), settle=0.3, lag=0.05), 2000
+        )
+        results["reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz"] = timings(
+            lambda: mr.reach([0.3, 1.2], [0.8, 0.6], 0.44, sigma=0.2, settle=0.16, rate=100.0), 5000
+        )
+    if "ruckig" in groups:
+        try:
+            results.update(_ruckig(start, goal, plan()))
+        except ImportError:
+            pass
+    batch = 1000
+    starts, goals = rng.uniform(-1, 1, (batch, n)), rng.uniform(-1, 1, (batch, n))
+    sigmas = rng.uniform(0.05, 0.5, (batch, n))
+    for dtype in ("float64", "float32") if "planning" in groups else ():
+        p50, p99 = timings(lambda d=dtype: mr.reach(starts, goals, 1.0, sigma=sigmas, dtype=d), 7, seconds=20.0)
+        results[f"reach, batch of 1,000 7-joint motions, own sigma, {dtype} [motions/s]"] = (batch / p50, batch / p99)
+    if "noise" in groups:
+        results["simulate, 10,000 samples of one 7-joint motion, dt = 1 ms"] = timings(
+            lambda: mr.simulate(start, goal, 1.0, sigma, n_samples=10_000, seed=1), 3, seconds=20.0
+        )
+    return results
+
+
+def _gains_rows(start: np.ndarray, goal: np.ndarray, sigma: np.ndarray) -> dict[str, tuple[float, float]]:
+    """The rows of solve_gains, FeedbackLaw and ReachController (group ``gains``)."""
+    import mvreach as mr
+
+    n = start.shape[0]
     results: dict[str, tuple[float, float]] = {}
     results["solve_gains, 7 joints, t_f = 1 s"] = timings(lambda: mr.solve_gains(sigma, 1.0, goal), 3000)
     gains = mr.solve_gains(sigma, 1.0, goal)
@@ -61,40 +118,6 @@ def measure() -> dict[str, tuple[float, float]]:
     results["ReachController.step, 7 joints"] = timings(lambda: controller.step(0.37, q, qd, out=out), 20000)
     results["ReachController.step after t_f (settling, re-planned each call), 7 joints"] = timings(
         lambda: controller.step(1.1, q, qd, out=out), 20000
-    )
-    plan = lambda: mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3)  # noqa: E731
-    targets = rng.uniform(-0.8, 0.8, (64, 2, n))
-    calls = iter(range(10**9))
-
-    def replan() -> object:  # same settings, a new start and goal each call: the unit profiles are reused
-        k = next(calls) % 64
-        return mr.reach(targets[k, 0], targets[k, 1], 1.0, sigma=sigma, settle=0.3)
-
-    def cold() -> object:  # a new sigma each call: everything is integrated afresh
-        k = next(calls)
-        return mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * k), settle=0.3)
-
-    results["reach, one 7-joint motion, 1 kHz, 1.3 s"] = timings(replan, 2000)
-    results["reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call"] = timings(cold, 2000)
-    results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s, new sigma each call"] = timings(
-        lambda: mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * next(calls)), settle=0.3, lag=0.05), 2000
-    )
-    results["reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz"] = timings(
-        lambda: mr.reach([0.3, 1.2], [0.8, 0.6], 0.44, sigma=0.2, settle=0.16, rate=100.0), 5000
-    )
-    motion = plan()
-    try:
-        results.update(_ruckig(start, goal, motion))
-    except ImportError:
-        pass
-    batch = 1000
-    starts, goals = rng.uniform(-1, 1, (batch, n)), rng.uniform(-1, 1, (batch, n))
-    sigmas = rng.uniform(0.05, 0.5, (batch, n))
-    for dtype in ("float64", "float32"):
-        p50, p99 = timings(lambda d=dtype: mr.reach(starts, goals, 1.0, sigma=sigmas, dtype=d), 7, seconds=20.0)
-        results[f"reach, batch of 1,000 7-joint motions, own sigma, {dtype} [motions/s]"] = (batch / p50, batch / p99)
-    results["simulate, 10,000 samples of one 7-joint motion, dt = 1 ms"] = timings(
-        lambda: mr.simulate(start, goal, 1.0, sigma, n_samples=10_000, seed=1), 3, seconds=20.0
     )
     return results
 
@@ -162,8 +185,9 @@ TARGETS: dict[str, str] = {
 }
 
 
-def _in_fresh_process() -> dict[str, tuple[float, float]]:
-    output = subprocess.run([sys.executable, __file__, "--measure"], check=True, capture_output=True, text=True).stdout
+def _in_fresh_process(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
+    command = [sys.executable, __file__, "--measure", "--only", ",".join(groups)]
+    output = subprocess.run(command, check=True, capture_output=True, text=True).stdout
     return {key: tuple(value) for key, value in json.loads(output.splitlines()[-1]).items()}  # type: ignore[misc]
 
 
@@ -178,16 +202,29 @@ def _shown(name: str, value: float) -> str:
     return f"{value * 1e6:,.1f} us" if value < 1e-3 else f"{value * 1e3:,.3f} ms"
 
 
-def main() -> None:
-    idle = _in_fresh_process()
-    busy_loops = _busy_processes()
-    try:
-        time.sleep(0.5)
-        busy = _in_fresh_process()
-    finally:
-        for process in busy_loops:
-            process.kill()
-            process.wait()
+def _options(argv: list[str]) -> tuple[tuple[str, ...], bool]:
+    """(row groups, whether to measure under load) from ``--only a,b`` and ``--no-load``."""
+    groups = GROUPS
+    if "--only" in argv:
+        groups = tuple(argv[argv.index("--only") + 1].split(","))
+        unknown = sorted(set(groups) - set(GROUPS))
+        if unknown:
+            raise SystemExit(f"--only takes groups of {', '.join(GROUPS)}; got {', '.join(unknown)}")
+    return groups, "--no-load" not in argv
+
+
+def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
+    idle = _in_fresh_process(groups)
+    busy: dict[str, tuple[float, float]] = {}
+    if load:
+        busy_loops = _busy_processes()
+        try:
+            time.sleep(0.5)
+            busy = _in_fresh_process(groups)
+        finally:
+            for process in busy_loops:
+                process.kill()
+                process.wait()
     cores = os.cpu_count()
     print(
         f"mvreach benchmarks ({cores} cores; busy = {cores + 1 if cores else '?'} busy-loop processes, "
@@ -204,9 +241,9 @@ def main() -> None:
         "reach, one 7-joint motion, 1 kHz, 1.3 s",
         "Ruckig calculate + 1,301 at_time samples, 7 joints",
     )
-    if ruckig_name in idle:
+    if ruckig_name in idle and reach_name in idle:
         for name in (reach_name, f"{reach_name}, new sigma each call"):
-            for label, table in (("idle", idle), ("busy", busy)):
+            for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
                 ratio50 = table[name][0] / table[ruckig_name][0]
                 ratio99 = table[name][1] / table[ruckig_name][1]
                 print(f"{name} / Ruckig plan+sample, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
@@ -219,7 +256,8 @@ def main() -> None:
 
 
 if __name__ == "__main__":
+    selected, under_load = _options(sys.argv)
     if "--measure" in sys.argv:
-        print(json.dumps(measure()))
+        print(json.dumps(measure(selected)))
     else:
-        main()
+        main(selected, under_load)
