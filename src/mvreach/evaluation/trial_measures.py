@@ -35,10 +35,10 @@ import numpy as np
 
 import mvreach.metrics.paths as path_measures
 from mvreach._checks import FloatArray
+from mvreach.evaluation.model_set import validation_baselines, validation_laws
 from mvreach.evaluation.movement import Model, Movement
-from mvreach.evaluation.mvreach_models import LawSettings, TrialModel
+from mvreach.evaluation.mvreach_models import TrialModel
 from mvreach.evaluation.recorded import recorded_movement
-from mvreach.evaluation.reference_models import MinimumJerkHandModel, MinimumJerkJointModel
 from mvreach.human.recordings import Trial
 from mvreach.metrics import registry
 from mvreach.metrics.agreement import GRID_SIZE, path_rmse, peak_time, resample, rigid_transform
@@ -117,13 +117,13 @@ def compare_trial(
         Feedback-law models by name (a :class:`~mvreach.evaluation.movement.Model` such as
         :class:`~mvreach.evaluation.mvreach_models.LawSettings` or
         :class:`~mvreach.evaluation.mvreach_models.PresetLaw`, or anything with the older
-        ``run(trial, arm) -> (t, q, sigma)``); default ``mvreach`` (sigma auto) and ``mvreach_paper`` (aim paper).
+        ``run(trial, arm) -> (t, q, sigma)``); default :func:`~mvreach.evaluation.model_set.validation_laws`
+        (``mvreach``, sigma auto, and ``mvreach_paper``, aim paper).
     baselines : bool
-        Add the two minimum-jerk baselines (:mod:`mvreach.evaluation.reference_models`; the hand model's
-        hand path is its straight line).
+        Add the two minimum-jerk baselines (:func:`~mvreach.evaluation.model_set.validation_baselines`).
     """
     if laws is None:
-        laws = {"mvreach": LawSettings(), "mvreach_paper": LawSettings(aim="paper")}
+        laws = validation_laws()
     arm = trial.arm()
     movement = recorded_movement(trial, arm, rate=trial.rate)
     t = trial.t
@@ -151,11 +151,11 @@ def compare_trial(
         runs[name] = (times, q, np.asarray(arm.fk(q)))
     tracking = float("nan")
     if baselines:
-        joint = MinimumJerkJointModel().plan(movement)
-        runs["minimum_jerk_joint"] = (joint.t, joint.q, joint.hand)
-        line = MinimumJerkHandModel(hand_path="line").plan(movement)
-        runs["minimum_jerk_hand"] = (line.t, line.q, line.hand)
-        tracking = float(np.max(np.linalg.norm(np.asarray(arm.fk(line.q)) - line.hand, axis=-1)))
+        for reference_model in validation_baselines():
+            baseline = reference_model.plan(movement)
+            runs[reference_model.name] = (baseline.t, baseline.q, baseline.hand)
+        line = runs["minimum_jerk_hand"]  # its hand path is the straight line: how far its joints' FK is from it
+        tracking = float(np.max(np.linalg.norm(np.asarray(arm.fk(line[1])) - line[2], axis=-1)))
     human_motion = GridMotion(grid_q["human"], hand["human"], speed["human"], trial.q[-1])
     human_fk_motion = GridMotion(grid_q["human"], hand["human_fk"], speed["human_fk"], trial.q[-1])
     human_deviation = path_measures.max_deviation_ratio(trial.hand)

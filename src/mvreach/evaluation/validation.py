@@ -39,8 +39,9 @@ from tqdm import tqdm
 from mvreach._checks import count
 from mvreach._provenance import provenance
 from mvreach.evaluation.calibration import calibrate
+from mvreach.evaluation.model_set import validation_laws
 from mvreach.evaluation.movement import Model
-from mvreach.evaluation.mvreach_models import DEFAULT_SETTLE_FRACTION, LawSettings, PresetLaw
+from mvreach.evaluation.mvreach_models import DEFAULT_SETTLE_FRACTION, PresetLaw
 from mvreach.evaluation.trial_measures import TrialCurves, TrialResult, compare_trial
 from mvreach.evaluation.validation_report import format_report
 from mvreach.evaluation.validation_summary import (
@@ -212,12 +213,7 @@ def run_validation(
     out.mkdir(parents=True, exist_ok=True)
     recordings = open_recordings(data_dir)
     names = recordings.trials[:limit] if limit else recordings.trials
-    laws: dict[str, Model] = {
-        "mvreach": LawSettings(sigma, settle_fraction=settle_fraction),
-        "mvreach_paper": LawSettings(sigma, aim="paper", settle_fraction=settle_fraction),
-    }
-    if chosen is not None:
-        laws[HUMAN] = PresetLaw(chosen)
+    laws = validation_laws(sigma, settle_fraction, chosen)
     loaded: list[Trial] = []
     results: list[TrialResult] = []
     curves: dict[str, TrialCurves] = {}
