@@ -28,12 +28,10 @@ comparison across models says little; the table shows them for completeness.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 from tqdm import tqdm
 
 from mvreach._checks import count
@@ -52,6 +50,7 @@ from mvreach.evaluation.model_set import default_models
 from mvreach.evaluation.movement import Model, Movement, Trajectory
 from mvreach.evaluation.movement_sets import load_ue_adl, movement_sets
 from mvreach.evaluation.reference_models import RecordedHumanModel
+from mvreach.evaluation.runner import plan_movement
 from mvreach.evaluation.scoring import MEASURES, measure_trajectory
 
 __all__ = [
@@ -99,16 +98,10 @@ class ComparisonResult:
 
 
 def plan_timed(model: Model, movement: Movement, repeats: int = 1) -> tuple[Trajectory, float]:
-    """Plan ``movement`` with ``model`` ``repeats`` times: the first trajectory and the median wall time [s]."""
-    times = []
-    trajectory = None
-    for _ in range(repeats):
-        begin = time.perf_counter()
-        result = model.plan(movement)
-        times.append(time.perf_counter() - begin)
-        trajectory = result if trajectory is None else trajectory
-    assert trajectory is not None
-    return trajectory, float(np.median(times))
+    """Plan ``movement`` with ``model`` ``repeats`` times: the first trajectory and the median wall time [s]
+    (:func:`mvreach.evaluation.runner.plan_movement`)."""
+    planned = plan_movement(model, movement, repeats)
+    return planned.trajectory, planned.runtime
 
 
 def run_comparison(

@@ -39,6 +39,7 @@ from mvreach.evaluation.model_set import validation_baselines, validation_laws
 from mvreach.evaluation.movement import Model, Movement
 from mvreach.evaluation.mvreach_models import TrialModel
 from mvreach.evaluation.recorded import recorded_movement
+from mvreach.evaluation.runner import plan_movement
 from mvreach.human.recordings import Trial
 from mvreach.metrics import registry
 from mvreach.metrics.agreement import GRID_SIZE, path_rmse, peak_time, resample, rigid_transform
@@ -96,12 +97,18 @@ def _joint_peaks(t: FloatArray, q: FloatArray) -> tuple[float, float]:
     return peak_time(resample(t, shoulder)), peak_time(resample(t, elbow))
 
 
-def _plan(law: Model | TrialModel, movement: Movement, trial: Trial, arm: Any) -> tuple[FloatArray, FloatArray, Any]:
-    """Times, angles and sigma of a model on the trial's movement (``plan``; the older ``run(trial, arm)``)."""
+def _plan(
+    law: Model | TrialModel, movement: Movement, trial: Trial, arm: Any
+) -> tuple[FloatArray, FloatArray, Any, list[str]]:
+    """Times, angles, sigma and warnings of a model on the trial's movement (``plan``, by the one runner; or the
+    older ``run(trial, arm)``)."""
     if isinstance(law, Model):
-        trajectory = law.plan(movement)
-        return trajectory.t, trajectory.q, trajectory.sigma
-    return law.run(trial, arm)
+        planned = plan_movement(law, movement, record_warnings=True)
+        return planned.trajectory.t, planned.trajectory.q, planned.trajectory.sigma, list(planned.notes)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        times, q, sigma = law.run(trial, arm)
+    return times, q, sigma, sorted({f"{w.category.__name__}: {w.message}" for w in caught})
 
 
 def compare_trial(
@@ -142,10 +149,8 @@ def compare_trial(
     sigma_used: tuple[float, ...] = ()
     runs: dict[str, tuple[FloatArray, FloatArray, FloatArray]] = {}
     for name, law in laws.items():
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            times, q, sigma = _plan(law, movement, trial, arm)
-        notes += sorted({f"{name}: {w.category.__name__}: {w.message}" for w in caught})
+        times, q, sigma, raised = _plan(law, movement, trial, arm)
+        notes += [f"{name}: {note}" for note in raised]
         if not sigma_used:
             sigma_used = tuple(float(s) for s in sigma)
         runs[name] = (times, q, np.asarray(arm.fk(q)))
