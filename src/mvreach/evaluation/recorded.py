@@ -30,7 +30,7 @@ def recorded_movement(trial: Trial, arm: Any, rate: float | None = None) -> Move
     Parameters
     ----------
     trial : Trial
-        A loaded trial (:meth:`mvreach.human.recordings.Dataset.load`).
+        A loaded trial (:meth:`mvreach.human.recordings.Recordings.load`).
     arm : Arm or None
         The arm the models plan on (``trial.arm()``), or None for a law run without a hand path
         (:meth:`~mvreach.evaluation.mvreach_models.LawSettings.run` without an arm).

@@ -174,7 +174,8 @@ def run_validation(
     Parameters
     ----------
     data_dir : path
-        Dataset folder (participants.csv, raw/, angles/, static/); trials are discovered from file names.
+        The recordings' folder, either layout (e.g. participants.csv, raw/, angles/, static/); trials are discovered
+        from file names.
     out_dir : path
         Output folder (created): ``summary.json``, ``report.md`` and PNG figures.
     progress : bool

@@ -256,7 +256,7 @@ def _first(candidates: list[Path]) -> Path | None:
 
 @dataclass(frozen=True)
 class Layout:
-    """A dataset folder read as one of the two layouts (``kind``: ``"compressed"`` or ``"published"``)."""
+    """A folder of recordings read as one of the two layouts (``kind``: ``"compressed"`` or ``"published"``)."""
 
     kind: LayoutKind
     root: Path
@@ -360,7 +360,7 @@ def _has_published_folders(root: Path) -> bool:
 
 
 def detect_layout(root: str | Path) -> Layout:
-    """The layout of the dataset folder ``root`` (see the module docstring for the rule).
+    """The layout of the recordings' folder ``root`` (see the module docstring for the rule).
 
     ``FileNotFoundError`` if ``root`` is not a folder or looks like neither layout (the message names the
     participants sheet of each).
