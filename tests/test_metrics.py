@@ -185,3 +185,53 @@ def test_integrated_squared_jerk_of_a_motion_ending_just_past_a_sample(settle, p
     expected = metrics.integrated_squared_jerk(on_grid.t, on_grid.hand)
     assert 1.0 < expected < 1e3
     assert metrics.integrated_squared_jerk(past_grid.t, past_grid.hand) == pytest.approx(expected, rel=1e-6)
+
+
+# ---------------------------------------------------------------- the measures registry
+def test_agreement_measures_batched_equal_one_by_one_and_the_formulas() -> None:
+    """The fitted agreement measures on a batch (K, M, ...) equal each row's value and the textbook formulas."""
+    from mvreach.metrics import registry
+
+    rng = np.random.default_rng(7)
+    k, m = 4, 101
+    tau = np.linspace(0.0, 1.0, m)
+    model = registry.GridMotion(
+        rng.normal(size=(k, m, 7)),
+        rng.normal(size=(k, m, 3)),
+        np.sin(np.pi * tau) ** 2 + 0.1 * rng.random((k, m)),
+        rng.normal(size=(k, 7)),
+    )
+    human = registry.GridMotion(
+        rng.normal(size=(k, m, 7)),
+        rng.normal(size=(k, m, 3)),
+        np.sin(np.pi * tau**0.8) ** 2 + 0.0 * tau,
+        rng.normal(size=(k, 7)),
+    )
+    human = registry.GridMotion(human.q, human.hand, np.broadcast_to(human.speed, (k, m)).copy(), human.end_q)
+    batched = {name: registry.AGREEMENT_MEASURES[name].function(model, human) for name in registry.FITTED_MEASURES}
+    for row in range(k):
+        one_model = registry.GridMotion(model.q[row], model.hand[row], model.speed[row], model.end_q[row])
+        one_human = registry.GridMotion(human.q[row], human.hand[row], human.speed[row], human.end_q[row])
+        ref_speed, mod_speed = human.speed[row] / human.speed[row].max(), model.speed[row] / model.speed[row].max()
+        expected = {
+            "joint_rmse_deg": np.sqrt(np.mean((model.q[row] - human.q[row]) ** 2)) * 180.0 / np.pi,
+            "speed_r2": 1.0 - np.sum((ref_speed - mod_speed) ** 2) / np.sum((ref_speed - ref_speed.mean()) ** 2),
+            "peak_time_error": abs(tau[np.argmax(model.speed[row])] - tau[np.argmax(human.speed[row])]),
+            "hand_path_rmse_mm": 1e3 * np.sqrt(np.mean(np.linalg.norm(model.hand[row] - human.hand[row], axis=1) ** 2)),
+        }
+        for name in registry.FITTED_MEASURES:
+            single = registry.AGREEMENT_MEASURES[name].function(one_model, one_human)
+            assert isinstance(single, float), name
+            assert batched[name][row] == pytest.approx(single, rel=1e-12, abs=1e-12), name
+            assert single == pytest.approx(expected[name], rel=1e-10, abs=1e-12), name
+
+
+def test_every_measure_is_read_the_same_way() -> None:
+    from mvreach.metrics.registry import AGREEMENT_MEASURES, ERROR_METRICS, MOTION_MEASURES, score
+
+    peak = MOTION_MEASURES["peak_time_ratio"]
+    assert score(peak, 0.4) == pytest.approx(0.1) and score(peak, 0.6, reference=0.7) == pytest.approx(0.1)
+    assert score(AGREEMENT_MEASURES["speed_r2"], 0.9) < score(AGREEMENT_MEASURES["speed_r2"], 0.8)
+    assert score(MOTION_MEASURES["squared_jerk"], 2.0) > score(MOTION_MEASURES["squared_jerk"], 1.0)
+    assert "speed_r2" not in ERROR_METRICS and "joint_rmse_deg" in ERROR_METRICS
+    assert [m for m, v in AGREEMENT_MEASURES.items() if v.better == "lower"] == list(ERROR_METRICS)

@@ -33,10 +33,10 @@ def plot_comparison(
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib
+    import matplotlib  # optional: the plot extra
 
     matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     names = list(trajectories)
     columns = max(len(names), 1)

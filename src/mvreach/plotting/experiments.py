@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 
 def plot_gain_profiles(profiles: Sequence[GainProfile], names: Sequence[str], title: str) -> Figure:
     """One panel per profile with the named gains of eq. 20 against time (Figs. 1 and 7)."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     fig, axes = plt.subplots(1, len(profiles), figsize=(5.5 * len(profiles), 4), squeeze=False)
     for ax, profile in zip(axes[0], profiles, strict=True):
@@ -37,7 +37,7 @@ def plot_gain_profiles(profiles: Sequence[GainProfile], names: Sequence[str], ti
 def plot_reaches(reaches: Sequence[PlanarReach], variants: Sequence[str], title: str) -> Figure:
     """Hand paths (top row, with the straight chord) and speed profiles (bottom row), one column per
     variant, every movement overlaid (Figs. 6, 8 and 12, 14a)."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     fig, axes = plt.subplots(2, len(variants), figsize=(4.6 * len(variants), 8), squeeze=False)
     names = sorted({r.name for r in reaches}, key=[r.name for r in reaches].index)
@@ -67,7 +67,7 @@ def plot_reaches(reaches: Sequence[PlanarReach], variants: Sequence[str], title:
 
 def plot_fitts(experiments: dict[str, FittsExperiment], title: str) -> Figure:
     """Duration against log2(2A/W): exact W (line fit) and Monte Carlo W beside it (Figs. 9 and 14b)."""
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     fig, axes = plt.subplots(1, len(experiments), figsize=(5.5 * len(experiments), 4), squeeze=False)
     for ax, (label, experiment) in zip(axes[0], experiments.items(), strict=True):

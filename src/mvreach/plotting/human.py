@@ -82,7 +82,7 @@ def plot_trial_overlay(
         Models to draw (those of ``curves`` among them), e.g. ``("mvreach_human", "minimum_jerk_joint")``;
         default every model of ``curves``.
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     fig, axes = plt.subplots(2, 5, figsize=(19, 7.5))
     flat = list(axes.ravel())
@@ -147,7 +147,7 @@ def plot_metric_distributions(
     metrics : dict, optional
         Metric name -> axis label; default :data:`DISTRIBUTION_METRICS`.
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     shown = metrics or DISTRIBUTION_METRICS
     columns = 4

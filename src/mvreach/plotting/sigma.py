@@ -39,7 +39,7 @@ def plot_sigma_table(table: SigmaTable, q2_start: Sequence[float] | None = None,
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     wanted = DEFAULT_Q2_PANELS if q2_start is None else tuple(q2_start)
     if len(wanted) == 0:
