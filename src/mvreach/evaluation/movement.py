@@ -1,7 +1,8 @@
 """The one interface of the evaluation: a :class:`Movement`, a :class:`Recording`, a :class:`Trajectory`, a
 :class:`Model`.
 
-Every model of :mod:`mvreach.evaluation` (the mvreach laws and presets, minimum jerk, Ruckig, iLQG,
+The :class:`Recording` (:mod:`mvreach.human.recordings`, re-exported here) is the one definition of a recorded
+motion's hand paths. Every model of :mod:`mvreach.evaluation` (the mvreach laws and presets, minimum jerk, Ruckig, iLQG,
 Harris-Wolpert, the recorded human) takes one :class:`Movement` (a reach between two joint configurations of an
 arm in a given time, optionally carrying the :class:`Recording` it was taken from) and returns one
 :class:`Trajectory` (sampled joint angles and hand positions, the endpoint variance and sigma where the model
@@ -17,6 +18,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.human.recordings import Recording
 
 __all__ = ["DEFAULT_RATE", "PAPER_SETTLE_SHARE_OF_TOTAL", "Model", "Movement", "Recording", "Trajectory"]
 
@@ -24,38 +26,6 @@ __all__ = ["DEFAULT_RATE", "PAPER_SETTLE_SHARE_OF_TOTAL", "Model", "Movement", "
 PAPER_SETTLE_SHARE_OF_TOTAL = 0.3 / 1.1
 #: The models' sampling rate [Hz] where a movement names none.
 DEFAULT_RATE = 1000.0
-
-
-@dataclass(frozen=True)
-class Recording:
-    """A recorded human motion (a UE-ADL trial, :class:`mvreach.human.recordings.Trial`), as the evaluation reads it.
-
-    Attributes
-    ----------
-    t : FloatArray, shape (N,)
-        Sample times [s] from the first sample.
-    q : FloatArray, shape (N, n)
-        The recorded joint angles [rad].
-    hand : FloatArray, shape (N, 3) or None
-        The recorded hand path [m]: the fingertip marker relative to the acromion cluster, lab axes
-        (:mod:`mvreach.human.recordings`), where the recording has one.
-    rate : float or None
-        The sampling rate [Hz] of ``t``.
-
-    The hand path of the recorded angles on the movement's arm is :meth:`kinematic_hand`: it is measured as
-    every model's hand is (forward kinematics of joint angles), and it is the ``human_recorded`` row of
-    ``mvreach compare``; the validation measures against both (``hand_path_rmse_mm``: the marker path,
-    ``hand_path_rmse_fk_mm``: the kinematic one).
-    """
-
-    t: FloatArray
-    q: FloatArray
-    hand: FloatArray | None = None
-    rate: float | None = None
-
-    def kinematic_hand(self, arm: Any) -> FloatArray:
-        """Hand positions (N, d) [m] of the recorded angles on ``arm``, by its forward kinematics."""
-        return np.asarray(arm.fk(self.q), dtype=float)
 
 
 @dataclass(frozen=True)

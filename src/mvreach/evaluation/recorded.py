@@ -10,8 +10,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
-
 from mvreach.evaluation.movement import Movement, Recording
 from mvreach.human.recordings import Trial
 
@@ -19,9 +17,9 @@ __all__ = ["recorded_movement", "recording_of"]
 
 
 def recording_of(trial: Trial) -> Recording:
-    """The :class:`~mvreach.evaluation.movement.Recording` of ``trial``: times (N,) [s], angles (N, 7) [rad],
-    hand path (N, 3) [m] and rate [Hz]."""
-    return Recording(trial.t, np.asarray(trial.q, dtype=float), trial.hand, trial.rate)
+    """The :class:`~mvreach.human.recordings.Recording` of ``trial`` (:attr:`Trial.recording`): times (N,) [s],
+    angles (N, 7) [rad], hand path (N, 3) [m] and rate [Hz]."""
+    return trial.recording
 
 
 def recorded_movement(trial: Trial, arm: Any, rate: float | None = None) -> Movement:

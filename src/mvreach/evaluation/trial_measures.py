@@ -133,15 +133,17 @@ def compare_trial(
         laws = validation_laws()
     arm = trial.arm()
     movement = recorded_movement(trial, arm, rate=trial.rate)
-    t = trial.t
+    recording = movement.recording
+    assert recording is not None and recording.hand is not None  # a trial's movement carries its recording
+    t, recorded_hand, kinematic_hand = recording.t, recording.hand, recording.kinematic_hand(arm)
     grid_q = {"human": resample(t, trial.q)}
-    recorded_fk = resample(t, arm.fk(trial.q))
-    hand = {"human": resample(t, trial.hand)}
+    recorded_fk = resample(t, kinematic_hand)
+    hand = {"human": resample(t, recorded_hand)}
     rotation, translation = rigid_transform(recorded_fk, hand["human"])  # arm frame -> recorded fingertip
     hand["human_fk"] = recorded_fk @ rotation.T + translation
     speed = {
-        "human": resample(t, path_measures.speed(t, trial.hand)),
-        "human_fk": resample(t, path_measures.speed(t, arm.fk(trial.q))),
+        "human": resample(t, path_measures.speed(t, recorded_hand)),
+        "human_fk": resample(t, path_measures.speed(t, kinematic_hand)),
     }
     shoulder_peak, elbow_peak = _joint_peaks(t, trial.q)
     low, high = trial.arm(limits=None).limits.T  # HumanArm's anatomical ranges [rad]
@@ -163,7 +165,7 @@ def compare_trial(
         tracking = float(np.max(np.linalg.norm(np.asarray(arm.fk(line[1])) - line[2], axis=-1)))
     human_motion = GridMotion(grid_q["human"], hand["human"], speed["human"], trial.q[-1])
     human_fk_motion = GridMotion(grid_q["human"], hand["human_fk"], speed["human_fk"], trial.q[-1])
-    human_deviation = path_measures.max_deviation_ratio(trial.hand)
+    human_deviation = path_measures.max_deviation_ratio(recorded_hand)
     human_peak = peak_time(speed["human"])
     results: dict[str, dict[str, float]] = {}
     for name, (times, q, tip) in runs.items():
@@ -193,12 +195,12 @@ def compare_trial(
         "recorded_time_s": trial.recorded_time,
         "detected_movement_time_s": trial.window.movement_time(trial.rate),
         "alignment": trial.alignment,
-        "chord_mm": 1e3 * float(np.linalg.norm(trial.hand[-1] - trial.hand[0])),
+        "chord_mm": 1e3 * float(np.linalg.norm(recorded_hand[-1] - recorded_hand[0])),
         "peak_speed_m_s": float(speed["human"].max()),
         "peak_time_ratio": human_peak,
         "max_deviation_ratio": human_deviation,
         "peak_time_ratio_fk": peak_time(speed["human_fk"]),
-        "max_deviation_ratio_fk": path_measures.max_deviation_ratio(arm.fk(trial.q)),
+        "max_deviation_ratio_fk": path_measures.max_deviation_ratio(kinematic_hand),
         "fk_fingertip_rmse_mm": 1e3 * path_rmse(hand["human_fk"], hand["human"], register="none"),
         "fk_fingertip_rmse_start_mm": 1e3 * path_rmse(recorded_fk, hand["human"], register="start"),
         "fk_registration_angle_deg": float(np.degrees(np.arccos(np.clip((np.trace(rotation) - 1) / 2, -1, 1)))),

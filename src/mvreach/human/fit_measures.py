@@ -94,10 +94,12 @@ def prepare_trial(trial: Trial) -> PreparedTrial:
     arm = _arm(trial.upper_arm, trial.forearm, trial.hand_length, trial.id.side)
     position = np.linspace(0.0, 1.0, GRID_SIZE) * (t.shape[0] - 1)
     index = np.minimum(np.floor(position).astype(np.int64), t.shape[0] - 2)
-    recorded_fk = resample(t, arm.fk(trial.q))
-    hand = resample(t, trial.hand)
+    recording = trial.recording
+    assert recording.hand is not None  # a loaded trial has its hand path
+    recorded_fk = resample(t, recording.kinematic_hand(arm))
+    hand = resample(t, recording.hand)
     rotation, translation = rigid_transform(recorded_fk, hand)
-    human_speed = resample(t, speed(t, trial.hand))
+    human_speed = resample(t, speed(t, recording.hand))
     prepared = PreparedTrial(
         trial.id.name,
         trial.id.participant,

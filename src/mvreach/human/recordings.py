@@ -32,6 +32,7 @@ import functools
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -79,6 +80,7 @@ __all__ = [
     "Layout",
     "MarkerData",
     "Participant",
+    "Recording",
     "Recordings",
     "Trial",
     "TrialId",
@@ -99,6 +101,38 @@ __all__ = [
 @functools.lru_cache(maxsize=64)
 def _cached_hand_length(path: str, mtime: float, side: str) -> float | None:
     return static_hand_length(path, side)
+
+
+@dataclass(frozen=True)
+class Recording:
+    """A recorded human motion (a UE-ADL trial's :attr:`Trial.recording`): the one definition of its hand paths.
+
+    The hand path of the recorded angles on the movement's arm is :meth:`kinematic_hand`: it is measured as
+    every model's hand is (forward kinematics of joint angles), and it is the ``human_recorded`` row of
+    ``mvreach compare`` (:mod:`mvreach.evaluation`); the validation measures against both
+    (``hand_path_rmse_mm``: the marker path, ``hand_path_rmse_fk_mm``: the kinematic one).
+
+    Attributes
+    ----------
+    t : FloatArray, shape (N,)
+        Sample times [s] from the first sample.
+    q : FloatArray, shape (N, n)
+        The recorded joint angles [rad].
+    hand : FloatArray, shape (N, 3) or None
+        The recorded hand path [m]: the fingertip marker relative to the acromion cluster, lab axes
+        (see the module docstring), where the recording has one.
+    rate : float or None
+        The sampling rate [Hz] of ``t``.
+    """
+
+    t: FloatArray
+    q: FloatArray
+    hand: FloatArray | None = None
+    rate: float | None = None
+
+    def kinematic_hand(self, arm: Any) -> FloatArray:
+        """Hand positions (N, d) [m] of the recorded angles on ``arm``, by its forward kinematics."""
+        return np.asarray(arm.fk(self.q), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -142,6 +176,11 @@ class Trial:
     def t(self) -> FloatArray:
         """Sample times [s] from onset, shape (N,)."""
         return np.arange(self.q.shape[0]) / self.rate
+
+    @property
+    def recording(self) -> Recording:
+        """The trial as a :class:`Recording`: its times, angles, hand path and rate."""
+        return Recording(self.t, np.asarray(self.q, dtype=float), self.hand, self.rate)
 
     def arm(self, limits: ArrayLike | None = RECORDED_LIMITS) -> HumanArm:
         """A HumanArm with this participant's segment lengths and side.
