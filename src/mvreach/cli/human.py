@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import click
+from tqdm import tqdm
 
 from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import check_output_file, check_output_folder, one_number
@@ -115,10 +117,6 @@ def fit_preset_command(
     package version, objective, date). Use it with `mvreach validate-human DIR --preset FILE`.
     """
     check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
-    from dataclasses import replace
-
-    from tqdm import tqdm
-
     from mvreach.human.fit import BOUNDS, DEFAULT_EVALUATIONS, NoRunnablePreset, fixed_parameters
     from mvreach.human.fit import fit_preset as run_fit
     from mvreach.human.recordings import open_recordings
