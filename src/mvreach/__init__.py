@@ -4,8 +4,8 @@ Implements Kim, Jang & Park, "Kinematic feedback control laws for generating nat
 Bioinspir. Biomim. 9 (2014) 016002. The package layout (docs: architecture):
 
 - :mod:`mvreach.core`: the method in joint space (weights, gains, law, settle, rollout, :class:`Motion`);
-- :mod:`mvreach.planning`: :func:`reach` with arms, hand goals, ``sigma="auto"``, presets and limits, and the
-  online :class:`ReachController`;
+- :mod:`mvreach.planning`: :func:`reach` with arms, hand goals, ``sigma="auto"``, presets and limits, the problem
+  it plans as a value (:class:`ReachProblem`), and the online :class:`ReachController`;
 - :mod:`mvreach.stochastic`: exact moments and Monte Carlo of the noisy law;
 - :mod:`mvreach.sim`: MuJoCo computed-torque tracking of a motion (the ``sim`` extra); :func:`view`: the 3-D
   viewer (the ``view`` extra);

@@ -24,6 +24,7 @@ import mvreach.cli.plan
 import mvreach.core.rollout
 import mvreach.planning.reach
 from mvreach.cli import main
+from mvreach.core.sampling import sample_times
 from mvreach.export import write_motion
 from mvreach.human.dataset import open_dataset, read_participants
 
@@ -68,7 +69,8 @@ def test_too_many_samples_are_refused_before_planning(no_planning, extra, named)
 
 
 def test_the_sample_bound_is_the_number_of_samples_planned(monkeypatch):
-    """Under the bound the motion is planned and has at most MAX_SAMPLES samples; just over it, refused."""
+    """Under the bound the motion is planned and has at most MAX_SAMPLES samples; just over it, refused. The
+    count is the length of the sample times (mvreach.core.sampling.sample_times), not (duration + settle) x rate."""
     monkeypatch.setattr(mvreach.cli.plan, "MAX_SAMPLES", 500)
     rng = np.random.default_rng(3)
     outcomes = set()
@@ -76,7 +78,7 @@ def test_the_sample_bound_is_the_number_of_samples_planned(monkeypatch):
         duration, settle, rate = (
             float(x) for x in (rng.uniform(0.05, 1), rng.choice([0, rng.uniform(0, 0.5)]), rng.uniform(50, 900))
         )
-        samples = (duration + settle) * rate + 1
+        samples = sample_times(duration, settle, rate).shape[0]
         args = [*BASE, "--duration", f"{duration!r}", "--settle", f"{settle!r}", "--rate", f"{rate!r}"]
         result = run(args)
         outcomes.add(samples > 500)
@@ -84,8 +86,12 @@ def test_the_sample_bound_is_the_number_of_samples_planned(monkeypatch):
             assert result.exit_code == 2 and "500 samples per motion" in result.output
         else:
             assert result.exit_code == 0, result.output
-            assert len(json.loads(result.stdout)["t"]) <= 500
+            assert len(json.loads(result.stdout)["t"]) == samples <= 500
     assert outcomes == {True, False}
+    for duration, count in ((4.693, 500), (4.6951, 501)):  # (duration + 0.3 s) x 100 Hz + 1 = 500.3, 500.51
+        assert sample_times(duration, 0.3, 100.0).shape[0] == count
+        result = run([*BASE, "--duration", str(duration), "--settle", "0.3", "--rate", "100"])
+        assert (result.exit_code == 0) == (count <= 500), result.output
     # the duration search within limits: every motion it plans stays under the bound it was given
     planned = []
     sample_motion = mvreach.core.rollout.sample_motion

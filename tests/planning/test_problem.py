@@ -104,6 +104,12 @@ def test_the_timing_rule_holds_the_search_interval_of_the_limits() -> None:
     assert problem.timing == TimingRule(None, lower, max(MAX_DURATION_OVER_SIGMA * 0.3, 2 * lower))
     assert problem.timing.lower is not None and problem.timing.upper is not None
     assert problem.timing.lower <= problem.sample().duration <= problem.timing.upper
+    # a fast law (sigma 0.01 s) under a slow limit: 2 x the kinematic bound, not 30 sigma, is the ceiling the
+    # search walks up to (here in vain: the law's peaks scale with 1 / sigma, whatever t_f)
+    fast = ReachProblem.resolve(start, goal, None, sigma=0.01, max_velocity=1.0)
+    assert fast.timing.lower is not None and fast.timing.upper == 2.0 * fast.timing.lower > 30 * 0.01
+    with pytest.raises(ValueError, match=f"no duration up to {fast.timing.upper:.4g} s keeps every joint"):
+        fast.sample()
     fixed = ReachProblem.resolve(start, goal, 2.0, sigma=0.2)
     assert fixed.timing == TimingRule(2.0) and not fixed.timing.searched and fixed.limits is None
 
@@ -207,7 +213,9 @@ def test_describe_names_every_rule() -> None:
     assert "limits:  velocity [2., 3.] rad/s" in text and "aim:     goal" in text
     assert f"at most {problem.max_samples():,} per motion" in text
     fixed = ReachProblem.resolve(np.full(7, 0.1), np.full(7, 0.3), 0.9, preset=PRESET).describe()
-    assert "t_f = 0.9 s (fixed)" in fixed and "of the whole time T = t_f + T_s" in fixed and "(preset)" in fixed
+    assert "t_f = 0.9 s (fixed)" in fixed and "(preset)" in fixed
+    f = PRESET.settle_fraction
+    assert f"T_s = {f:.6g} x the whole time T = t_f + T_s, so {f / (1 - f):.6g} x t_f (preset)" in fixed
     assert "goal posture as given" in fixed and "limits:  none" in fixed and ", 1,191 per motion" in fixed
 
 

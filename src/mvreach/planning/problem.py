@@ -24,7 +24,7 @@ from mvreach.core.motion import Motion
 from mvreach.core.rollout import DEFAULT_RATE, Rollout
 from mvreach.core.sampling import MIN_LAST_INTERVAL
 from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
-from mvreach.planning.resolve import resolve_reach
+from mvreach.planning.resolve import joint_names, resolve_limits, resolve_postures, resolve_settings, resolve_timing
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
 
 __all__ = ["JointLimitWarning", "ReachProblem"]
@@ -32,6 +32,17 @@ __all__ = ["JointLimitWarning", "ReachProblem"]
 
 class JointLimitWarning(UserWarning):
     """A planned motion leaves the arm's joint limits on the way (the law itself knows no limits)."""
+
+
+def _in_motion_shape(name: str, doc: str) -> Any:
+    """A property reading the Rollout's array ``name`` (B, ...) in the shape of the motion: without its batch
+    axis for one motion."""
+
+    def read(problem: ReachProblem) -> FloatArray:
+        values: FloatArray = getattr(problem.rollout, name)
+        return values if problem.rollout.batched else values[0]
+
+    return property(read, doc=doc)
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,61 +122,27 @@ class ReachProblem:
     ) -> ReachProblem:
         """The problem of :func:`mvreach.reach` for these arguments (each as documented there).
 
-        Resolves the goal posture (``goal_hand`` by inverse kinematics), ``sigma="auto"``, the preset's sigma,
-        weights, lag and settling, the defaults, the limits (given or the arm's) and the search interval of t_f,
-        in the rules of :mod:`mvreach.planning.resolve`. Nothing is sampled. Bad input raises ``ValueError`` /
-        ``TypeError`` naming the argument, as :func:`mvreach.reach` does.
+        The one resolver of reach's arguments: the goal posture (``goal_hand`` by inverse kinematics), the
+        limits (given or the arm's), the preset's sigma, weights, lag and settling, the defaults and
+        ``sigma="auto"``, the core's per-joint numbers and the timing with its search interval, in this order,
+        by the rules of :mod:`mvreach.planning.resolve`. Nothing is sampled. Bad input raises ``ValueError`` /
+        ``TypeError`` naming the argument, with the messages of :func:`mvreach.reach`.
         """
-        return cls(
-            **resolve_reach(
-                start,
-                goal,
-                duration,
-                sigma,
-                weights,
-                arm,
-                settle,
-                lag,
-                rate,
-                aim,
-                goal_hand,
-                goal_orientation,
-                preset,
-                max_velocity,
-                max_acceleration,
-                max_jerk,
-                dtype,
-            )  # fmt: skip
-        )
+        start_b, goal_b, batched, posture = resolve_postures(start, goal, arm, goal_hand, goal_orientation)
+        limits, t_f = resolve_limits((max_velocity, max_acceleration, max_jerk), duration, start_b.shape[1], arm)
+        settings = resolve_settings((start_b, goal_b), t_f is None, (sigma, weights, lag), settle, preset, arm)
+        sigma, weights, lag, settle_rule, origins = settings
+        names = joint_names(arm)
+        rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
+        timing = resolve_timing(t_f, limits, rollout, settle_rule)
+        return cls(rollout, settle_rule, timing, posture, limits, arm, origins)
 
     # ------------------------------------------------------------------ the numbers, in the motion's shape
-    def _shaped(self, values: FloatArray) -> FloatArray:
-        return values if self.rollout.batched else values[0]
-
-    @property
-    def start(self) -> FloatArray:
-        """Start joint positions [rad], (n,) or (B, n)."""
-        return self._shaped(self.rollout.start)
-
-    @property
-    def goal(self) -> FloatArray:
-        """Goal joint positions [rad] where the motion ends (aim ``"goal"``), (n,) or (B, n)."""
-        return self._shaped(self.rollout.goal)
-
-    @property
-    def sigma(self) -> FloatArray:
-        """Variance scale factors sigma_i > 0 (eq. 39), (n,) or (B, n)."""
-        return self._shaped(self.rollout.sigma)
-
-    @property
-    def weights(self) -> FloatArray:
-        """``diag(D)`` (eq. 12), (2n,) or (3n,) with a lag, or (B, 2n) / (B, 3n)."""
-        return self._shaped(self.rollout.weights)
-
-    @property
-    def lag(self) -> FloatArray:
-        """Smooth-onset lags [s] >= 0, (n,) or (B, n)."""
-        return self._shaped(self.rollout.lag)
+    start = _in_motion_shape("start", "Start joint positions [rad], (n,) or (B, n).")
+    goal = _in_motion_shape("goal", "Goal joint positions [rad], where the motion ends, (n,) or (B, n).")
+    sigma = _in_motion_shape("sigma", "Variance scale factors sigma_i > 0 (eq. 39), (n,) or (B, n).")
+    weights = _in_motion_shape("weights", "``diag(D)`` (eq. 12), (2n,) or (3n,) with a lag, or (B, 2n) / (B, 3n).")
+    lag = _in_motion_shape("lag", "Smooth-onset lags [s] >= 0, (n,) or (B, n).")
 
     @property
     def rate(self) -> float:

@@ -105,6 +105,12 @@ def reach(
     Motion
         ``q``, ``qd``, ``qdd``, ``qddd`` of shape (N, n), or (B, N, n) for batched input.
 
+    See Also
+    --------
+    ReachProblem : ``reach(...)`` is ``ReachProblem.resolve(...).sample()``: the resolved problem says where
+        each number comes from (``describe()``) and how many samples it gives (``max_samples()``) before
+        anything is planned.
+
     Notes
     -----
     Measured (``make bench``, 2 cores): one 7-joint motion at 1 kHz over 1.3 s takes 0.05 ms p50 when replanned

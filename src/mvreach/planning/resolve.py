@@ -1,7 +1,9 @@
-"""The one resolver of reach's arguments: every rule that turns the arguments of :func:`mvreach.reach` into the
-numbers of a :class:`~mvreach.planning.problem.ReachProblem`.
+"""The rules of the one resolver of reach's arguments, :meth:`mvreach.planning.problem.ReachProblem.resolve`:
+every rule that turns the arguments of :func:`mvreach.reach` into the numbers of a problem.
 
-In the order it applies them (the order of the checks, whose messages ``tests/test_bad_inputs.py`` pins):
+In the order the resolver applies them (the order of the checks, whose messages ``tests/test_bad_inputs.py``
+pins): :func:`resolve_postures`, :func:`resolve_limits`, :func:`resolve_settings`, the core's checks, and
+:func:`resolve_timing`:
 
 1. the goal posture (:class:`~mvreach.planning.rules.PostureRule`): ``goal`` as given, or the inverse kinematics
    of ``goal_hand`` from ``start`` (:func:`mvreach.arms.ik.solve_ik`); with an arm, start and goal within its
@@ -19,6 +21,7 @@ In the order it applies them (the order of the checks, whose messages ``tests/te
 
 from __future__ import annotations
 
+import functools
 import os
 from typing import Any
 
@@ -29,19 +32,26 @@ from mvreach._checks import FloatArray, as_float_array, as_positions, as_vector,
 from mvreach.arms.base import check_within_limits
 from mvreach.arms.ik import solve_ik
 from mvreach.core.rollout import (
-    DEFAULT_RATE,
     DEFAULT_SETTLE,
     DEFAULT_SIGMA,
     PAPER_SETTLE_SHARE,
     Rollout,
     broadcast_postures,
 )
-from mvreach.planning.limits import check_rate_limits, search_interval
+from mvreach.planning.limits import RateLimits, check_rate_limits, search_interval
 from mvreach.planning.preset import Preset, PresetPart, load_preset
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
 from mvreach.sigma.lookup import for_arm
 
-__all__ = ["DEFAULT_SETTLE_RULE", "PAPER_SETTLE_RULE", "resolve_reach"]
+__all__ = [
+    "DEFAULT_SETTLE_RULE",
+    "PAPER_SETTLE_RULE",
+    "joint_names",
+    "resolve_limits",
+    "resolve_postures",
+    "resolve_settings",
+    "resolve_timing",
+]
 
 #: The settling time when none is given and t_f is fixed.
 DEFAULT_SETTLE_RULE = SettleRule("seconds", DEFAULT_SETTLE, "default")
@@ -52,82 +62,114 @@ PAPER_SETTLE_RULE = SettleRule(
 _GIVEN_POSTURE = PostureRule("given")
 
 
-def resolve_reach(
-    start: ArrayLike,
-    goal: ArrayLike | None = None,
-    duration: float | None = None,
-    sigma: ArrayLike | str | None = None,
-    weights: ArrayLike | None = None,
-    arm: Any | None = None,
-    settle: float | None = None,
-    lag: ArrayLike | None = None,
-    rate: float = DEFAULT_RATE,
-    aim: str = "goal",
-    goal_hand: ArrayLike | None = None,
-    goal_orientation: ArrayLike | None = None,
-    preset: Any = None,
-    max_velocity: ArrayLike | None = None,
-    max_acceleration: ArrayLike | None = None,
-    max_jerk: ArrayLike | None = None,
-    dtype: str = "float64",
-) -> dict[str, Any]:
-    """The fields of the :class:`~mvreach.planning.problem.ReachProblem` of reach's arguments (see
-    :func:`mvreach.reach` for each; the module docstring lists the rules). ``ValueError`` / ``TypeError`` naming
-    the argument for bad input, with the messages of :func:`mvreach.reach`."""
+def resolve_postures(
+    start: ArrayLike, goal: ArrayLike | None, arm: Any, goal_hand: ArrayLike | None, orientation: ArrayLike | None
+) -> tuple[FloatArray, FloatArray, bool, PostureRule]:
+    """Rule 1: (start, goal) as (B, n) copies, whether the caller gave a batch, and the posture rule.
+
+    With an arm, start and goal must lie within its joint limits, one position per joint of it.
+    """
     start_array = as_positions("start", start)
     if arm is not None:
         has_attributes("arm", arm, ("n_joints", "joint_names", "limits", "fk"), "an Arm (PlanarArm, HumanArm, UrdfArm)")
-    goal, posture = _resolve_goal(arm, start_array, goal, goal_hand, goal_orientation)
+    goal, posture = _resolve_goal(arm, start_array, goal, goal_hand, orientation)
     goal_array = as_positions("goal", goal, n_joints=start_array.shape[-1])
     if arm is not None:
         _check_arm_postures(arm, start_array, goal_array)
-    n_joints = start_array.shape[-1]
-    start_b, goal_b = (np.array(x) for x in broadcast_postures(start_array, goal_array))  # copies: a stored value
-    limits = check_rate_limits(max_velocity, max_acceleration, max_jerk, n_joints, arm)
-    if duration is None and limits is None:
+    start_b, goal_b = broadcast_postures(start_array, goal_array)
+    batched = start_array.ndim == 2 or goal_array.ndim == 2
+    # the problem is a value: copies of the caller's arrays (what came as lists, and the IK's goal, are new)
+    if isinstance(start, np.ndarray):
+        start_b = np.array(start_b)
+    if isinstance(goal, np.ndarray):
+        goal_b = np.array(goal_b)
+    return start_b, goal_b, batched, posture
+
+
+def resolve_limits(
+    limits: tuple[ArrayLike | None, ArrayLike | None, ArrayLike | None], duration: float | None, n_joints: int, arm: Any
+) -> tuple[RateLimits | None, float | None]:
+    """Rule 2: the (max_velocity, max_acceleration, max_jerk) limits, given or the arm's, and the fixed t_f [s]
+    (None: the shortest within the limits, which then must exist)."""
+    rate_limits = check_rate_limits(*limits, n_joints, arm)
+    if duration is None and rate_limits is None:
         raise TypeError(
             "duration is required: the movement time t_f [s] > 0 (or give max_velocity / max_acceleration / "
             "max_jerk, or an arm that declares them, to pick the shortest duration within those limits)"
         )
-    t_f = None if duration is None else positive_scalar("duration", duration)
+    return rate_limits, None if duration is None else positive_scalar("duration", duration)
+
+
+def resolve_settings(
+    postures: tuple[FloatArray, FloatArray],
+    searched: bool,
+    law: tuple[ArrayLike | str | None, ArrayLike | None, ArrayLike | None],
+    settle: float | None,
+    preset: Any,
+    arm: Any,
+) -> tuple[ArrayLike, ArrayLike | None, ArrayLike | None, SettleRule, dict[str, str]]:
+    """Rules 3 and 4: (sigma, weights, lag) of ``law`` with the preset's and the defaults where not given and
+    ``sigma="auto"`` resolved, the settle rule, and where each of sigma, weights and lag comes from.
+
+    ``postures`` are (start, goal), (B, n) each; ``searched`` is True when t_f is searched.
+    """
+    sigma, weights, lag = law
+    start, goal = postures
     origins = {"sigma": "given", "weights": "given", "lag": "given"}
     preset_settle = None
     if preset is not None:
-        given = {"sigma": sigma, "weights": weights, "lag": lag}
-        part = _preset_part(preset, arm, n_joints, sigma, weights, lag)
-        origins.update({name: "preset" for name, value in given.items() if value is None})
+        part = _preset_part(preset, arm, start.shape[1], sigma, weights, lag)
+        origins.update({name: "preset" for name, value in zip(origins, law, strict=True) if value is None})
         sigma, weights, lag, preset_settle = part.sigma, part.weights, part.lag, part.settle
     if sigma is None:
         sigma, origins["sigma"] = DEFAULT_SIGMA, "default"
     t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
     if settle is not None:
-        settle_rule = SettleRule("seconds", t_s, "given")
+        settle_rule = _given_settle(t_s)
     elif preset_settle is not None:
         settle_rule = preset_settle
     else:
-        settle_rule = PAPER_SETTLE_RULE if t_f is None else DEFAULT_SETTLE_RULE
-    names = (tuple(getattr(arm, "joint_names", ())) or None) if arm is not None else None
+        settle_rule = PAPER_SETTLE_RULE if searched else DEFAULT_SETTLE_RULE
     if isinstance(sigma, str):
-        sigma, origins["sigma"] = _auto_sigma(sigma, arm, start_b, goal_b), "auto"
+        sigma, origins["sigma"] = _auto_sigma(sigma, arm, start, goal), "auto"
     origins["weights"] = "default" if weights is None else origins["weights"]
     origins["lag"] = "default" if lag is None else origins["lag"]
-    batched = start_array.ndim == 2 or goal_array.ndim == 2
-    rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
-    if limits is not None and limits.has_jerk and not np.any(rollout.lag > 0.0):
+    return sigma, weights, lag, settle_rule, origins
+
+
+def resolve_timing(
+    duration: float | None, limits: RateLimits | None, rollout: Rollout, settle: SettleRule
+) -> TimingRule:
+    """Rule 6: the timing rule of the fixed ``duration`` t_f [s] (or None) and, with limits, the interval of the
+    search for the shortest t_f (:func:`mvreach.planning.limits.search_interval`). A jerk limit needs a lag."""
+    if limits is None:
+        assert duration is not None  # resolve_limits: no limits, a duration
+        return _fixed_timing(duration)
+    if limits.has_jerk and not np.any(rollout.lag > 0.0):
         raise ValueError(
             "max_jerk needs lag > 0: the paper's law (lag = 0) steps its acceleration at t = 0, an unbounded "
             "jerk; give lag= (e.g. 0.05 s) for a smooth onset with finite jerk"
         )
-    if limits is None:
-        timing = TimingRule(t_f)
-    else:
-        amplitude = np.abs(rollout.goal - rollout.start).max(axis=0)
-        interval = search_interval(amplitude, limits, settle_rule, rollout.sigma)
-        timing = TimingRule(t_f, interval.lower, interval.upper)
-    return {
-        "rollout": rollout, "settle": settle_rule, "timing": timing, "posture": posture, "limits": limits,
-        "arm": arm, "origins": origins,
-    }  # fmt: skip
+    amplitude = np.abs(rollout.goal - rollout.start).max(axis=0)
+    interval = search_interval(amplitude, limits, settle, rollout.sigma)
+    return TimingRule(duration, interval.lower, interval.upper)
+
+
+@functools.lru_cache(maxsize=256)
+def _given_settle(seconds: float) -> SettleRule:
+    """The rule of a settling time given in seconds (cached: a replanning loop gives the same one again)."""
+    return SettleRule("seconds", seconds, "given")
+
+
+@functools.lru_cache(maxsize=256)
+def _fixed_timing(duration: float) -> TimingRule:
+    """The timing rule of a fixed duration without limits (cached, as :func:`_given_settle`)."""
+    return TimingRule(duration)
+
+
+def joint_names(arm: Any) -> tuple[str, ...] | None:
+    """The arm's joint names, carried into the Motion (None without an arm, or for an arm without names)."""
+    return (tuple(getattr(arm, "joint_names", ())) or None) if arm is not None else None
 
 
 def _preset_part(preset: Any, arm: Any, n_joints: int, sigma: Any, weights: Any, lag: Any) -> PresetPart:

@@ -92,7 +92,7 @@ class SettleRule:
         elif self.kind == "share_of_duration":
             text = f"T_s = {self.value:.6g} x t_f"
         else:
-            text = f"T_s = {self.value:.6g} of the whole time T = t_f + T_s ({self.settle_share:.6g} x t_f)"
+            text = f"T_s = {self.value:.6g} x the whole time T = t_f + T_s, so {self.settle_share:.6g} x t_f"
         return f"{text} ({self.source})"
 
 
