@@ -135,7 +135,12 @@ class ReachProblem:
         names = joint_names(arm)
         rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
         timing = resolve_timing(t_f, limits, rollout, settle_rule)
-        return cls(rollout, settle_rule, timing, posture, limits, arm, origins)
+        # the fields set at once: the frozen __init__'s seven object.__setattr__ cost 1 us of a 25 us replan
+        problem = object.__new__(cls)
+        problem.__dict__.update(
+            rollout=rollout, settle=settle_rule, timing=timing, posture=posture, limits=limits, arm=arm, origins=origins
+        )
+        return problem
 
     # ------------------------------------------------------------------ the numbers, in the motion's shape
     start = _in_motion_shape("start", "Start joint positions [rad], (n,) or (B, n).")

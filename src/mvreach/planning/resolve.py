@@ -115,14 +115,19 @@ def resolve_settings(
     """
     sigma, weights, lag = law
     start, goal = postures
-    origins = {"sigma": "given", "weights": "given", "lag": "given"}
-    preset_settle = None
+    fallback, preset_settle = "default", None  # where what is not given comes from
     if preset is not None:
         part = _preset_part(preset, arm, start.shape[1], sigma, weights, lag)
-        origins.update({name: "preset" for name, value in zip(origins, law, strict=True) if value is None})
-        sigma, weights, lag, preset_settle = part.sigma, part.weights, part.lag, part.settle
+        fallback, preset_settle = "preset", part.settle
+    origins = {
+        "sigma": fallback if sigma is None else "given",
+        "weights": fallback if weights is None else "given",
+        "lag": fallback if lag is None else "given",
+    }
+    if preset is not None:
+        sigma, weights, lag = part.sigma, part.weights, part.lag
     if sigma is None:
-        sigma, origins["sigma"] = DEFAULT_SIGMA, "default"
+        sigma = DEFAULT_SIGMA
     t_s = positive_scalar("settle", DEFAULT_SETTLE if settle is None else settle, allow_zero=True)
     if settle is not None:
         settle_rule = _given_settle(t_s)
@@ -132,8 +137,6 @@ def resolve_settings(
         settle_rule = PAPER_SETTLE_RULE if searched else DEFAULT_SETTLE_RULE
     if isinstance(sigma, str):
         sigma, origins["sigma"] = _auto_sigma(sigma, arm, start, goal), "auto"
-    origins["weights"] = "default" if weights is None else origins["weights"]
-    origins["lag"] = "default" if lag is None else origins["lag"]
     return sigma, weights, lag, settle_rule, origins
 
 
