@@ -59,6 +59,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, positive_scalar
+from mvreach.arms.protocols import Arm
 from mvreach.core.gains import solve_gains
 from mvreach.core.law import FeedbackLaw
 from mvreach.core.rollout import DEFAULT_RATE
@@ -162,7 +163,7 @@ class ReachController:
         aim: str = "goal",
         lag: ArrayLike | None = None,
         preset: Any = None,
-        arm: Any = None,
+        arm: Arm | None = None,
     ) -> None:
         if isinstance(sigma, str):
             raise TypeError("sigma must be numbers here; resolve sigma='auto' with mvreach.sigma.for_arm first")

@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import MIN_SETTLE_RATIO, FloatArray, count, file_path, real_scalar
+from mvreach.arms.protocols import Arm, anatomical_layout
 from mvreach.core.rollout import PAPER_SETTLE_FRACTION
 from mvreach.core.weights import check_weights
 from mvreach.planning.rules import SettleRule
@@ -251,7 +252,7 @@ class Preset:
                 weights = weights[: 2 * n_joints]
         return PresetPart(sigma, weights, lag, self.settle_rule)
 
-    def reach_kwargs(self, arm: Any, total_time: float) -> dict[str, Any]:
+    def reach_kwargs(self, arm: Arm | int, total_time: float) -> dict[str, Any]:
         """Keyword arguments of :func:`mvreach.reach` spanning a total time T = ``total_time`` [s] (e.g. a trial's
         recorded time) with the movement and the settling phase.
 
@@ -260,11 +261,11 @@ class Preset:
         """
         if isinstance(arm, int | np.integer) and not isinstance(arm, bool):
             n_joints, shoulder, elbow = int(arm), None, None
-        elif isinstance(getattr(arm, "n_joints", None), int):
-            n_joints, shoulder, elbow = arm.n_joints, getattr(arm, "shoulder_joints", None), None
-            elbow = getattr(arm, "elbow_joint", None)
-            if not shoulder or elbow is None:
-                shoulder, elbow = None, None
+        elif not isinstance(arm, int) and isinstance(getattr(arm, "n_joints", None), int):
+            n_joints, (shoulder_joints, elbow_joint) = arm.n_joints, anatomical_layout(arm)
+            shoulder, elbow = (
+                (shoulder_joints, elbow_joint) if shoulder_joints and elbow_joint is not None else (None, None)
+            )
         else:
             raise TypeError(f"arm must be an arm with n_joints or a joint count, got {type(arm).__name__}")
         t_f, t_s = self.split(total_time)

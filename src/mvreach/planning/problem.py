@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray
 from mvreach._warn import warn
 from mvreach.arms.ik import leaves_limits, limit_violations
+from mvreach.arms.protocols import Arm
 from mvreach.core.motion import Motion
 from mvreach.core.rollout import DEFAULT_RATE, Rollout
 from mvreach.core.sampling import MIN_LAST_INTERVAL
@@ -96,7 +97,7 @@ class ReachProblem:
     timing: TimingRule
     posture: PostureRule = field(default_factory=PostureRule)
     limits: RateLimits | None = None
-    arm: Any = None
+    arm: Arm | None = None
     origins: Mapping[str, str] = field(default_factory=dict)
 
     @classmethod
@@ -107,7 +108,7 @@ class ReachProblem:
         duration: float | None = None,
         sigma: ArrayLike | str | None = None,
         weights: ArrayLike | None = None,
-        arm: Any | None = None,
+        arm: Arm | None = None,
         settle: float | None = None,
         lag: ArrayLike | None = None,
         rate: float = DEFAULT_RATE,
@@ -313,7 +314,7 @@ def _hand_path(arm: object, q: FloatArray) -> FloatArray:
     return np.asarray(fk(q))
 
 
-def _warn_limit_violations(arm: Any, q: FloatArray) -> None:
+def _warn_limit_violations(arm: Arm, q: FloatArray) -> None:
     tolerance = 1e-9  # [rad]: rounding, not a violation
     if not leaves_limits(arm, q, tolerance):  # the usual case, in one pass: no report to build
         return

@@ -15,6 +15,7 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
+from mvreach.arms.protocols import Arm
 from mvreach.core.motion import Motion
 from mvreach.core.rollout import DEFAULT_RATE, DEFAULT_SETTLE, DEFAULT_SIGMA
 from mvreach.planning.limits import MAX_SEARCHED_DURATION
@@ -29,7 +30,7 @@ def reach(
     duration: float | None = None,
     sigma: ArrayLike | str | None = None,
     weights: ArrayLike | None = None,
-    arm: Any | None = None,
+    arm: Arm | None = None,
     settle: float | None = None,
     lag: ArrayLike | None = None,
     rate: float = DEFAULT_RATE,

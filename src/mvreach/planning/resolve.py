@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray, as_float_array, as_positions, as_vector, has_attributes, positive_scalar
 from mvreach.arms.base import check_within_limits
 from mvreach.arms.ik import solve_ik
+from mvreach.arms.protocols import Arm, anatomical_layout
 from mvreach.core.rollout import (
     DEFAULT_SETTLE,
     DEFAULT_SIGMA,
@@ -63,7 +64,11 @@ _GIVEN_POSTURE = PostureRule("given")
 
 
 def resolve_postures(
-    start: ArrayLike, goal: ArrayLike | None, arm: Any, goal_hand: ArrayLike | None, orientation: ArrayLike | None
+    start: ArrayLike,
+    goal: ArrayLike | None,
+    arm: Arm | None,
+    goal_hand: ArrayLike | None,
+    orientation: ArrayLike | None,
 ) -> tuple[FloatArray, FloatArray, bool, PostureRule]:
     """Rule 1: (start, goal) as (B, n) copies, whether the caller gave a batch, and the posture rule.
 
@@ -87,7 +92,10 @@ def resolve_postures(
 
 
 def resolve_limits(
-    limits: tuple[ArrayLike | None, ArrayLike | None, ArrayLike | None], duration: float | None, n_joints: int, arm: Any
+    limits: tuple[ArrayLike | None, ArrayLike | None, ArrayLike | None],
+    duration: float | None,
+    n_joints: int,
+    arm: Arm | None,
 ) -> tuple[RateLimits | None, float | None]:
     """Rule 2: the (max_velocity, max_acceleration, max_jerk) limits, given or the arm's, and the fixed t_f [s]
     (None: the shortest within the limits, which then must exist)."""
@@ -106,7 +114,7 @@ def resolve_settings(
     law: tuple[ArrayLike | str | None, ArrayLike | None, ArrayLike | None],
     settle: float | None,
     preset: Any,
-    arm: Any,
+    arm: Arm | None,
 ) -> tuple[ArrayLike, ArrayLike | None, ArrayLike | None, SettleRule, dict[str, str]]:
     """Rules 3 and 4: (sigma, weights, lag) of ``law`` with the preset's and the defaults where not given and
     ``sigma="auto"`` resolved, the settle rule, and where each of sigma, weights and lag comes from.
@@ -170,20 +178,20 @@ def _fixed_timing(duration: float) -> TimingRule:
     return TimingRule(duration)
 
 
-def joint_names(arm: Any) -> tuple[str, ...] | None:
+def joint_names(arm: Arm | None) -> tuple[str, ...] | None:
     """The arm's joint names, carried into the Motion (None without an arm, or for an arm without names)."""
-    return (tuple(getattr(arm, "joint_names", ())) or None) if arm is not None else None
+    return (tuple(arm.joint_names) or None) if arm is not None else None
 
 
-def _preset_part(preset: Any, arm: Any, n_joints: int, sigma: Any, weights: Any, lag: Any) -> PresetPart:
+def _preset_part(preset: Any, arm: Arm | None, n_joints: int, sigma: Any, weights: Any, lag: Any) -> PresetPart:
     """The part of ``preset`` (a name, a path or a Preset), keeping sigma, weights and lag given (not None); its
     sigma groups from the arm's ``shoulder_joints`` and ``elbow_joint``."""
     if isinstance(preset, str | os.PathLike):
         preset = load_preset(preset)
     if not isinstance(preset, Preset):
         raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
-    shoulder = tuple(getattr(arm, "shoulder_joints", ()) or ()) or None
-    elbow = getattr(arm, "elbow_joint", None) if shoulder else None
+    shoulder_joints, elbow_joint = anatomical_layout(arm)
+    shoulder, elbow = (shoulder_joints, elbow_joint) if shoulder_joints else (None, None)
     try:  # the preset's sigma per group (shoulder, elbow, distal): the arm must say which joint is which
         return preset.problem_part(n_joints, shoulder, elbow, sigma, weights, lag)
     except ValueError as error:
@@ -198,7 +206,11 @@ def _preset_part(preset: Any, arm: Any, n_joints: int, sigma: Any, weights: Any,
 
 
 def _resolve_goal(
-    arm: Any, start: FloatArray, goal: ArrayLike | None, goal_hand: ArrayLike | None, orientation: ArrayLike | None
+    arm: Arm | None,
+    start: FloatArray,
+    goal: ArrayLike | None,
+    goal_hand: ArrayLike | None,
+    orientation: ArrayLike | None,
 ) -> tuple[ArrayLike, PostureRule]:
     """The goal posture and its rule: ``goal`` itself, or the inverse kinematics of ``goal_hand`` from ``start``."""
     if goal_hand is None:
@@ -213,7 +225,7 @@ def _resolve_goal(
         raise ValueError("goal_hand needs arm= to solve the inverse kinematics")
     if start.ndim != 1:
         raise ValueError(f"goal_hand works with one start posture of shape (n,), got start of shape {start.shape}")
-    hand = as_vector("goal_hand", goal_hand, size=getattr(arm, "hand_dim", None))
+    hand = as_vector("goal_hand", goal_hand, size=arm.hand_dim if isinstance(arm, Arm) else None)
     if orientation is not None:
         orientation = as_float_array("goal_orientation", orientation)
         if orientation.shape != (3, 3):
@@ -222,8 +234,8 @@ def _resolve_goal(
     return solve_ik(arm, hand, start, target_orientation=orientation), posture
 
 
-def _check_arm_postures(arm: Any, start: FloatArray, goal: FloatArray) -> None:
-    n_joints = getattr(arm, "n_joints", None)
+def _check_arm_postures(arm: Arm, start: FloatArray, goal: FloatArray) -> None:
+    n_joints = arm.n_joints
     if n_joints != start.shape[-1]:
         raise ValueError(
             f"arm has {n_joints} joints but start has {start.shape[-1]}: give one position per joint of the arm"
@@ -232,7 +244,7 @@ def _check_arm_postures(arm: Any, start: FloatArray, goal: FloatArray) -> None:
     check_within_limits(arm, "goal", goal)
 
 
-def _auto_sigma(sigma: str, arm: Any, start: FloatArray, goal: FloatArray) -> FloatArray:
+def _auto_sigma(sigma: str, arm: Arm | None, start: FloatArray, goal: FloatArray) -> FloatArray:
     if sigma != "auto":
         raise ValueError(f"sigma must be a positive number, an array of them, or 'auto'; got {sigma!r}")
     if arm is None:

@@ -42,7 +42,7 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, choice, count, has_attributes
 from mvreach._warn import warn
-from mvreach.arms.protocols import AnatomicalArm, JointFramedArm, anatomical_layout
+from mvreach.arms.protocols import AnatomicalArm, Arm, JointFramedArm, anatomical_layout
 from mvreach.sigma.table import SigmaTable, active_table
 
 if TYPE_CHECKING:
@@ -319,7 +319,7 @@ def auto_sigma_mapping(arm: object) -> str | None:
     return None
 
 
-def for_arm(arm: AnatomicalArm, start: ArrayLike, goal: ArrayLike) -> FloatArray:
+def for_arm(arm: Arm, start: ArrayLike, goal: ArrayLike) -> FloatArray:
     """``sigma="auto"`` of :func:`mvreach.reach`: sigma of shape (B, n) for start, goal of shape (n,) or (B, n).
 
     The arm's mapping is :func:`auto_sigma_mapping`'s: :func:`planar` for a two-link planar arm, :func:`spatial`
@@ -339,9 +339,9 @@ def for_arm(arm: AnatomicalArm, start: ArrayLike, goal: ArrayLike) -> FloatArray
             f"elbow_joint={elbow}. Pass sigma explicitly."
         )
     start_b, goal_b = _pair(start, goal, n_joints, ("start", "goal"))
-    if mapping == "planar":
-        return planar(start_b, goal_b)
-    return spatial(arm, start_b, goal_b)  # type: ignore[arg-type]  # auto_sigma_mapping checked joint_frames
+    if mapping == "spatial" and isinstance(arm, AnatomicalArm) and isinstance(arm, JointFramedArm):
+        return spatial(arm, start_b, goal_b)
+    return planar(start_b, goal_b)
 
 
 def _spatial_joints(arm: SpatialLayoutArm) -> tuple[tuple[int, ...], int, int]:
