@@ -15,8 +15,9 @@ position Jacobian. Beyond it, code asks an arm for a *capability* only where it 
 - :class:`BoundedReachArm` (``reach``): the early "beyond reach" refusal of :func:`~mvreach.arms.ik.solve_ik`;
 - :class:`UrdfModelArm` (``urdf``, ``tip``, ``model``): the viewer's meshes and the simulator's URDF import.
 
-The capabilities are protocols of their own members only (not sub-protocols of :class:`Arm`), so an object
-that has them qualifies, and an annotation combines them with :class:`Arm` where both are needed. What the
+The capabilities but :class:`UrdfModelArm` are protocols of their own members only (not sub-protocols of
+:class:`Arm`), so an object that has them qualifies, and an annotation combines them with :class:`Arm` where
+both are needed. What the
 shipped arms have: :class:`~mvreach.arms.planar.PlanarArm` is an :class:`AnatomicalArm` (shoulder ``(0,)``,
 elbow ``1``); :class:`~mvreach.arms.human.HumanArm` is posed, anatomical, joint-framed and bounded in reach;
 :class:`~mvreach.arms.urdf.UrdfArm` is posed, rate-limited, anatomical (as declared, default none) and
@@ -208,9 +209,10 @@ class BoundedReachArm(Protocol, metaclass=_CapabilityMeta):
 
 
 @runtime_checkable
-class UrdfModelArm(Protocol, metaclass=_CapabilityMeta):
-    """An arm built from a URDF with Pinocchio (:class:`~mvreach.arms.urdf.UrdfArm`), whose file the viewer
-    (meshes) and the simulator (MuJoCo's URDF import) read again.
+class UrdfModelArm(Arm, Protocol, metaclass=_CapabilityMeta):
+    """An :class:`Arm` built from a URDF with Pinocchio (:class:`~mvreach.arms.urdf.UrdfArm`), whose file the
+    viewer (meshes) and the simulator (MuJoCo's URDF import) read again: the one capability that includes the
+    contract, since its readers need both.
 
     Attributes
     ----------

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import has_attributes
+from mvreach.arms.protocols import Arm
 from mvreach.planning.controller import ReachController
 from mvreach.sim.model import SimModel, build_model
 from mvreach.sim.push import Push
@@ -63,7 +64,7 @@ def controller_for(motion: Any) -> Any:
 
 def push_demo(
     motion: Any,
-    arm: Any = None,
+    arm: Arm | None = None,
     push: Push | None = None,
     *,
     model: SimModel | None = None,

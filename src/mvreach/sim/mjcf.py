@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.arms.human import HumanArm
+from mvreach.arms.planar import PlanarArm
 from mvreach.sim.anthropometry import (
     DEFAULT_BODY_MASS,
     DEFAULT_ROD_DENSITY,
@@ -75,7 +77,7 @@ def _chain(name: str, bodies: list[tuple[str, FloatArray, list[tuple[str, FloatA
     return "".join(lines)
 
 
-def human_mjcf(arm: Any, body_mass: float = DEFAULT_BODY_MASS) -> str:
+def human_mjcf(arm: HumanArm, body_mass: float = DEFAULT_BODY_MASS) -> str:
     """MJCF of a :class:`~mvreach.arms.human.HumanArm` with Winter's segments for a body of ``body_mass`` [kg].
 
     Three bodies: the upper arm (the three shoulder hinges), the forearm (elbow flexion and supination, at the
@@ -100,7 +102,7 @@ def human_mjcf(arm: Any, body_mass: float = DEFAULT_BODY_MASS) -> str:
     return _chain(f"mvreach_human_{arm.side}", bodies, hand_point - previous)
 
 
-def planar_mjcf(arm: Any, density: float = DEFAULT_ROD_DENSITY, radius: float = DEFAULT_ROD_RADIUS) -> str:
+def planar_mjcf(arm: PlanarArm, density: float = DEFAULT_ROD_DENSITY, radius: float = DEFAULT_ROD_RADIUS) -> str:
     """MJCF of a :class:`~mvreach.arms.planar.PlanarArm`: one body per link, uniform rods of linear ``density``
     [kg/m] and ``radius`` [m], hinges about +z."""
     along, up = np.array([1.0, 0.0, 0.0]), np.array([0.0, 0.0, 1.0])

@@ -18,6 +18,9 @@ from numpy.typing import NDArray
 
 from mvreach._checks import FloatArray, has_attributes
 from mvreach._extras import require
+from mvreach.arms.human import HumanArm
+from mvreach.arms.planar import PlanarArm
+from mvreach.arms.protocols import Arm, UrdfModelArm
 from mvreach.sim.anthropometry import DEFAULT_BODY_MASS, DEFAULT_ROD_DENSITY
 from mvreach.sim.mjcf import HAND_BODY, human_mjcf, planar_mjcf
 from mvreach.sim.urdf_model import chain_urdf, effort_limits, hand_link
@@ -68,7 +71,7 @@ class SimModel:
         return mujoco().MjModel.from_xml_string(self.xml)
 
 
-def build_model(arm: Any, body_mass: float = DEFAULT_BODY_MASS, rod_density: float = DEFAULT_ROD_DENSITY) -> SimModel:
+def build_model(arm: Arm, body_mass: float = DEFAULT_BODY_MASS, rod_density: float = DEFAULT_ROD_DENSITY) -> SimModel:
     """The MuJoCo model of ``arm`` (see the module docstring).
 
     Parameters
@@ -93,11 +96,11 @@ def build_model(arm: Any, body_mass: float = DEFAULT_BODY_MASS, rod_density: flo
     """
     has_attributes("arm", arm, ("n_joints", "joint_names"), "an arm (UrdfArm, HumanArm or PlanarArm)")
     kind = type(arm).__name__
-    if hasattr(arm, "urdf") and hasattr(arm, "model"):
+    if isinstance(arm, UrdfModelArm):
         xml, efforts, hand = chain_urdf(arm), effort_limits(arm), hand_link(arm)
-    elif kind == "HumanArm":
+    elif isinstance(arm, HumanArm):
         xml, efforts, hand = human_mjcf(arm, body_mass), np.full(arm.n_joints, np.inf), HAND_BODY
-    elif kind == "PlanarArm":
+    elif isinstance(arm, PlanarArm):
         xml, efforts, hand = planar_mjcf(arm, rod_density), np.full(arm.n_joints, np.inf), HAND_BODY
     else:
         raise TypeError(f"arm must be a UrdfArm, HumanArm or PlanarArm, got {kind}")

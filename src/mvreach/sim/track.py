@@ -28,6 +28,7 @@ import numpy as np
 
 from mvreach._checks import FloatArray, choice, has_attributes, positive_scalar
 from mvreach._warn import warn
+from mvreach.arms.protocols import Arm
 from mvreach.sim.model import SimModel, build_model, mujoco
 from mvreach.sim.push import Push, check_push
 
@@ -84,7 +85,7 @@ class TrackResult:
 
 def track(
     motion: Any,
-    arm: Any = None,
+    arm: Arm | None = None,
     *,
     model: SimModel | None = None,
     bandwidth: float = DEFAULT_BANDWIDTH,

@@ -20,11 +20,11 @@ from __future__ import annotations
 import os
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.arms.protocols import UrdfModelArm
 
 #: Mass [kg] and principal inertia [kg m^2] given to a massless link that a chain joint moves: MuJoCo refuses
 #: such bodies, which URDFs use between the hinges of a ball-like joint (the example-robot-data human's
@@ -47,7 +47,7 @@ def urdf_text(urdf: object) -> str:
     raise TypeError(f"arm.urdf must be a path or URDF XML, got {type(urdf).__name__}")
 
 
-def chain_urdf(arm: Any) -> str:
+def chain_urdf(arm: UrdfModelArm) -> str:
     """URDF text of ``arm`` (an :class:`~mvreach.arms.urdf.UrdfArm`) for MuJoCo, rewritten as the module says.
 
     Raises
@@ -111,7 +111,7 @@ def _give_mass(link: ElementTree.Element) -> None:
     ElementTree.SubElement(inertial, "inertia", {**moments, "ixy": "0", "ixz": "0", "iyz": "0"})
 
 
-def effort_limits(arm: Any) -> FloatArray:
+def effort_limits(arm: UrdfModelArm) -> FloatArray:
     """The URDF's ``<limit effort>`` of each of the arm's joints [N m or N], ``inf`` where it declares none."""
     root = ElementTree.fromstring(urdf_text(arm.urdf))
     efforts = {}
@@ -122,7 +122,7 @@ def effort_limits(arm: Any) -> FloatArray:
     return np.array([efforts.get(name, np.inf) for name in arm.joint_names])
 
 
-def hand_link(arm: Any) -> str:
+def hand_link(arm: UrdfModelArm) -> str:
     """The link that carries the arm's tip: ``arm.tip`` if it is a link, else the child of the last chain joint."""
     root = ElementTree.fromstring(urdf_text(arm.urdf))
     if any(link.get("name") == arm.tip for link in root.findall("link")):

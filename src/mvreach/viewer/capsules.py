@@ -19,6 +19,7 @@ import numpy as np
 from mvreach._checks import FloatArray
 from mvreach.arms.human import HumanArm
 from mvreach.arms.planar import PlanarArm
+from mvreach.arms.protocols import JointFramedArm
 from mvreach.viewer.part_types import ArmParts, Part
 
 #: Rings per hemisphere and points per ring of a capsule mesh.
@@ -80,7 +81,7 @@ def _chain_points(arm: object) -> tuple[Callable[[FloatArray], FloatArray], tupl
         names = tuple(f"link{k + 1}" for k in range(arm.n_joints))
         return _planar_points(arm.lengths), names, "+z", np.array([0.0, -0.45, 1.0])
     fk: Callable[[FloatArray], FloatArray] = arm.fk  # type: ignore[attr-defined]
-    frames = getattr(arm, "joint_frames", None)
+    frames = arm.joint_frames if isinstance(arm, JointFramedArm) else None
 
     def chain(q: FloatArray) -> FloatArray:
         hand = np.asarray(fk(q), dtype=float)

@@ -9,6 +9,7 @@ found, else capsules between the joints (:mod:`mvreach.viewer.capsules`).
 
 from __future__ import annotations
 
+from mvreach.arms.protocols import UrdfModelArm
 from mvreach.viewer import capsules, urdf_meshes
 from mvreach.viewer.part_types import UP_DIRECTIONS, ArmParts, Part, up_vector
 
@@ -34,7 +35,7 @@ def arm_parts(arm: object, detail: str = "visual") -> ArmParts:
     """
     if detail not in ("visual", "collision"):
         raise ValueError(f"detail must be 'visual' or 'collision', got {detail!r}")
-    if hasattr(arm, "model") and hasattr(arm, "urdf"):
+    if isinstance(arm, UrdfModelArm):
         meshed = urdf_meshes.urdf_parts(arm, detail)
         if meshed is not None:
             return meshed

@@ -27,6 +27,7 @@ import numpy as np
 from mvreach._checks import FloatArray
 from mvreach._extras import require
 from mvreach._warn import warn
+from mvreach.arms.protocols import UrdfModelArm
 from mvreach.arms.urdf_chain import pinocchio_module
 from mvreach.viewer.part_types import ArmParts, Part
 
@@ -36,7 +37,7 @@ _VIEWS = {"human": ("+y", (1.0, 0.35, 0.6))}
 _DEFAULT_VIEW = ("+z", (1.0, 0.6, 0.5))
 
 
-def _urdf_source(arm: Any) -> tuple[str, Path | None]:
+def _urdf_source(arm: UrdfModelArm) -> tuple[str, Path | None]:
     """The URDF text and the file it came from (None for XML given as a string or bytes)."""
     urdf = arm.urdf
     if isinstance(urdf, bytes):
@@ -134,14 +135,14 @@ def _link_meshes(link: ElementTree.Element, detail: str, urdf_path: Path | None,
     return []
 
 
-def model_configuration(arm: Any, q: FloatArray) -> FloatArray:
+def model_configuration(arm: UrdfModelArm, q: FloatArray) -> FloatArray:
     """The reduced model's configurations (N, model.nq) for the arm's joint angles ``q`` (N, n): mimic joints
     follow their joints (the arm's coupling ``q_model = A q + b``)."""
     coupling = getattr(arm, "_coupling", None)
     return q if coupling is None else q @ coupling[0].T + coupling[1]
 
 
-def urdf_parts(arm: Any, detail: str = "visual") -> ArmParts | None:
+def urdf_parts(arm: UrdfModelArm, detail: str = "visual") -> ArmParts | None:
     """The meshed parts of a :class:`~mvreach.arms.UrdfArm`, posed in the URDF's world frame, or None if no
     link has a mesh that can be read (see the module docstring)."""
     pin = pinocchio_module()
