@@ -12,6 +12,7 @@ import click
 
 import mvreach.planning.reach as planning_reach
 from mvreach.arms.names import ARM_NAMES
+from mvreach.arms.protocols import Arm
 from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import (
     FiniteFloat,
@@ -228,7 +229,7 @@ def check_new_bag(path: Path | None) -> None:
         )
 
 
-def plan_motion(options: dict[str, Any], arm: Any) -> Any:
+def plan_motion(options: dict[str, Any], arm: Arm | None) -> Any:
     """Parse the options of ``mvreach plan`` (as given; None where not given), refuse motions of more than
     :data:`MAX_SAMPLES` samples before planning any (asking the resolved problem), and plan with
     :func:`mvreach.reach`."""
@@ -294,7 +295,7 @@ def _given(flag: str, options: dict[str, Any]) -> bool:
     return context.get_parameter_source(flag.removeprefix("--")) is not click.core.ParameterSource.DEFAULT
 
 
-def check_motion(motion: Any, options: dict[str, Any], arm: Any) -> None:
+def check_motion(motion: Any, options: dict[str, Any], arm: Arm | None) -> None:
     """Refuse to write a motion holding NaN or inf, naming where and, if one option alone causes it, which.
 
     mvreach.reach accepted the inputs, so this is a defect of the library: the message says so.

@@ -12,13 +12,14 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach.arms.ik import solve_ik
+from mvreach.arms.protocols import Arm
 from mvreach.dataset.spec_types import IK_DRAWS, DatasetSpec, SpecError
 
 __all__ = ["draw_hand_goal", "draw_parameters"]
 
 
 def draw_hand_goal(
-    arm: Any, spec: DatasetSpec, start: FloatArray, rng: np.random.Generator, draws: int = IK_DRAWS
+    arm: Arm, spec: DatasetSpec, start: FloatArray, rng: np.random.Generator, draws: int = IK_DRAWS
 ) -> FloatArray:
     """Goal posture [rad] for a hand target [m] drawn from the spec's hand box, by IK from ``start``.
 
@@ -39,7 +40,7 @@ def draw_hand_goal(
     )
 
 
-def draw_parameters(spec: DatasetSpec, arm: Any, k: int) -> dict[str, Any]:
+def draw_parameters(spec: DatasetSpec, arm: Arm, k: int) -> dict[str, Any]:
     """Start, goal, duration and sigma of every motion of shard ``k``, from the shard's own seed, plus the
     generator (its later draws are the shard's noise)."""
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(spec.n_shards)[k])

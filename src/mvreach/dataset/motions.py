@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from mvreach.arms.protocols import Arm
 from mvreach.core.motion import Motion
 from mvreach.dataset.spec_types import DatasetSpec
 from mvreach.planning.problem import ReachProblem
@@ -17,7 +18,7 @@ __all__ = ["motion_problem", "plan_motions"]
 
 
 def motion_problem(
-    spec: DatasetSpec, arm: Any, drawn: dict[str, Any], rows: np.ndarray, duration: float
+    spec: DatasetSpec, arm: Arm, drawn: dict[str, Any], rows: np.ndarray, duration: float
 ) -> ReachProblem:
     """The :class:`~mvreach.planning.problem.ReachProblem` of the motions ``rows`` of the drawn parameters
     (``start``, ``goal`` (B, n) [rad], ``sigma``), all of movement time ``duration`` [s]: the spec's arm, rate,
@@ -38,7 +39,7 @@ def motion_problem(
     )
 
 
-def plan_motions(spec: DatasetSpec, arm: Any, drawn: dict[str, Any]) -> list[tuple[np.ndarray, Motion]]:
+def plan_motions(spec: DatasetSpec, arm: Arm, drawn: dict[str, Any]) -> list[tuple[np.ndarray, Motion]]:
     """(rows, batch Motion) per distinct duration: motions of one duration are planned as one batch, the
     sample of its :func:`motion_problem`."""
     groups, group_of = np.unique(drawn["duration"], return_inverse=True)

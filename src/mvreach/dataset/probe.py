@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from mvreach.arms.protocols import Arm
 from mvreach.core.rollout import DEFAULT_SETTLE
 from mvreach.dataset.motions import plan_motions
 from mvreach.dataset.spec_types import DatasetSpec, SpecError
@@ -136,7 +137,7 @@ def _spec_message(spec: DatasetSpec, message: str) -> str:
     return f"{field}: {text} (planning a probe motion at the spec's extreme durations and sigmas)"
 
 
-def check_motion_rules(spec: DatasetSpec, arm: Any) -> None:
+def check_motion_rules(spec: DatasetSpec, arm: Arm) -> None:
     """Refuse, before any work, a spec whose shards would be too large (:func:`check_shard_memory`) or whose
     motions :func:`mvreach.reach` would refuse: probe motions at the spec's extremes (:func:`_probe_parameters`)
     are planned as a shard plans its motions; ``SpecError`` naming the spec field otherwise."""

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.arms.protocols import Arm
 from mvreach.core.threads import serial
 from mvreach.dataset.arrays import METRICS, NOISE, TRAJECTORIES, ShardArrays
 from mvreach.dataset.draws import draw_parameters
@@ -52,7 +53,7 @@ __all__ = [
 
 
 def _noise_paths(
-    spec: DatasetSpec, arm: Any, motion: Any, rows: np.ndarray, drawn: dict[str, Any]
+    spec: DatasetSpec, arm: Arm, motion: Any, rows: np.ndarray, drawn: dict[str, Any]
 ) -> tuple[list[FloatArray], list[FloatArray], list[FloatArray]]:
     """``spec.noise_samples`` Monte Carlo paths (eq. 39, :func:`mvreach.simulate`) of every motion of a duration
     group over [0, t_f], at the sample period: times (M,), joint paths (K, M, n) [rad] and hand paths (K, M, d)."""

@@ -135,7 +135,7 @@ def build_arm(arm: Mapping[str, Any]) -> Arm:
         raise fail(f"arm.{error.field}", str(error)) from None
 
 
-def _probe_hand_targets(arm: Any, spec: DatasetSpec) -> None:
+def _probe_hand_targets(arm: Arm, spec: DatasetSpec) -> None:
     """Solve a few hand targets of the spec by IK; ``SpecError`` naming ``goal.hand_low`` if one fails."""
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(1)[0].generate_state(4))
     for _ in range(IK_PROBES):

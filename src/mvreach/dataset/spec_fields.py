@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.arms.protocols import Arm
 from mvreach.dataset.spec_types import MAX_DURATION_STEPS, Durations, SpecError
 
 __all__ = [
@@ -90,7 +91,7 @@ def box(table: Mapping[str, Any], prefix: str, keys: tuple[str, str], size: int)
     return low, high
 
 
-def within_limits(arm: Any, low: FloatArray, high: FloatArray, prefix: str) -> None:
+def within_limits(arm: Arm, low: FloatArray, high: FloatArray, prefix: str) -> None:
     lower, upper = arm.limits[:, 0], arm.limits[:, 1]
     for key, values in (("low", low), ("high", high)):
         bad = (values < lower - 1e-12) | (values > upper + 1e-12)

@@ -45,12 +45,12 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_vector, positive_scalar
+from mvreach.arms.protocols import Arm
 from mvreach.evaluation.movement import Movement, Trajectory
 from mvreach.evaluation.two_link import LI_TODOROV, TwoLinkArm
 
@@ -309,7 +309,7 @@ class HarrisWolpertModel:
     post_fraction: float = 0.5
     name: str = "harris_wolpert"
 
-    def plant_for(self, arm: Any) -> TwoLinkArm:
+    def plant_for(self, arm: Arm | None) -> TwoLinkArm:
         """The plant with the segment lengths of ``arm`` (a two-link arm with ``lengths``, shape (2,) [m])."""
         lengths = getattr(arm, "lengths", None)
         if lengths is None or np.shape(lengths) != (2,):

@@ -30,6 +30,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.arms.protocols import Arm
 from mvreach.core.motion import Motion
 from mvreach.evaluation.movement import PAPER_SETTLE_SHARE_OF_TOTAL, Movement, Trajectory
 from mvreach.evaluation.recorded import recorded_movement
@@ -55,7 +56,7 @@ DEFAULT_SETTLE_FRACTION = PAPER_SETTLE_SHARE_OF_TOTAL
 class TrialModel(Protocol):
     """A model that :func:`mvreach.evaluation.trial_measures.compare_trial` can run on a trial (the older form)."""
 
-    def run(self, trial: Trial, arm: Any = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def run(self, trial: Trial, arm: Arm | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Times (N,) [s], joint angles (N, 7) [rad] and sigma (7,) of the model's motion over the trial."""
         ...
 
@@ -66,7 +67,7 @@ def _trajectory(motion: Motion, endpoint_variance: float | None = None) -> Traje
     return Trajectory(motion.t, motion.q, hand, endpoint_variance, np.asarray(motion.sigma))
 
 
-def _run(model: Any, trial: Trial, arm: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
+def _run(model: Any, trial: Trial, arm: Arm | None) -> tuple[FloatArray, FloatArray, FloatArray]:
     trajectory = model.plan(recorded_movement(trial, arm, rate=trial.rate))
     assert trajectory.sigma is not None  # every mvreach model reports its sigma
     return trajectory.t, trajectory.q, trajectory.sigma
@@ -108,7 +109,7 @@ class LawSettings:
         """The law's motion over ``movement`` (sigma in ``Trajectory.sigma``)."""
         return _trajectory(self.problem(movement).sample())
 
-    def run(self, trial: Trial, arm: Any = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def run(self, trial: Trial, arm: Arm | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Times (N,) [s], joint angles (N, 7) [rad] and sigma (7,) of the law's motion over the trial."""
         return _run(self, trial, arm)
 
@@ -134,7 +135,7 @@ def preset_problem(preset: Preset, movement: Movement) -> ReachProblem:
     )
 
 
-def preset_motion(preset: Preset, trial: Trial | Movement, arm: Any = None) -> Motion:
+def preset_motion(preset: Preset, trial: Trial | Movement, arm: Arm | None = None) -> Motion:
     """The motion of ``preset`` over a trial or a movement (:func:`preset_problem`, sampled).
 
     A trial is sampled at its rate, on ``arm`` (optional, fills the hand path); a movement at its
@@ -159,7 +160,7 @@ class PresetLaw:
         """The preset's motion over ``movement`` (sigma in ``Trajectory.sigma``)."""
         return _trajectory(self.problem(movement).sample())
 
-    def run(self, trial: Trial, arm: Any = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+    def run(self, trial: Trial, arm: Arm | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Times (N,) [s], joint angles (N, 7) [rad] and sigma (7,) of the preset's motion over the trial."""
         return _run(self, trial, arm)
 

@@ -8,8 +8,7 @@ the recorded angles, the recorded hand path (:attr:`~mvreach.human.recordings.Tr
 
 from __future__ import annotations
 
-from typing import Any
-
+from mvreach.arms.protocols import Arm
 from mvreach.evaluation.movement import Movement, Recording
 from mvreach.human.recordings import Trial
 
@@ -22,7 +21,7 @@ def recording_of(trial: Trial) -> Recording:
     return trial.recording
 
 
-def recorded_movement(trial: Trial, arm: Any, rate: float | None = None) -> Movement:
+def recorded_movement(trial: Trial, arm: Arm | None, rate: float | None = None) -> Movement:
     """The movement of ``trial`` (see the module docstring), named after it.
 
     Parameters

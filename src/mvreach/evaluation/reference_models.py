@@ -28,6 +28,7 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach._extras import require
+from mvreach.arms.protocols import Arm
 from mvreach.evaluation.movement import Movement, Trajectory
 from mvreach.human.minimum_jerk import minimum_jerk_hand, minimum_jerk_joint
 
@@ -37,7 +38,7 @@ __all__ = ["MinimumJerkHandModel", "MinimumJerkJointModel", "RecordedHumanModel"
 _MINIMUM_JERK_PEAKS = (1.875, 10.0 / np.sqrt(3.0), 60.0)
 
 
-def _hand(arm: Any, q: FloatArray) -> FloatArray:
+def _hand(arm: Arm, q: FloatArray) -> FloatArray:
     return np.asarray(arm.fk(q), dtype=float)
 
 

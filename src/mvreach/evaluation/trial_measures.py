@@ -35,6 +35,7 @@ import numpy as np
 
 import mvreach.metrics.paths as path_measures
 from mvreach._checks import FloatArray
+from mvreach.arms.protocols import Arm
 from mvreach.evaluation.model_set import validation_baselines, validation_laws
 from mvreach.evaluation.movement import Model, Movement
 from mvreach.evaluation.mvreach_models import TrialModel
@@ -98,7 +99,7 @@ def _joint_peaks(t: FloatArray, q: FloatArray) -> tuple[float, float]:
 
 
 def _plan(
-    law: Model | TrialModel, movement: Movement, trial: Trial, arm: Any
+    law: Model | TrialModel, movement: Movement, trial: Trial, arm: Arm | None
 ) -> tuple[FloatArray, FloatArray, Any, list[str]]:
     """Times, angles, sigma and warnings of a model on the trial's movement (``plan``, by the one runner; or the
     older ``run(trial, arm)``)."""

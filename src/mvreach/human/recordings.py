@@ -32,7 +32,6 @@ import functools
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -40,6 +39,7 @@ from numpy.typing import ArrayLike
 from mvreach._checks import FloatArray
 from mvreach._warn import warn
 from mvreach.arms.human import WINTER_LENGTH_RATIOS, HumanArm
+from mvreach.arms.protocols import Arm
 from mvreach.human.layouts import (
     PARTICIPANT_COLUMNS,
     Layout,
@@ -130,7 +130,7 @@ class Recording:
     hand: FloatArray | None = None
     rate: float | None = None
 
-    def kinematic_hand(self, arm: Any) -> FloatArray:
+    def kinematic_hand(self, arm: Arm) -> FloatArray:
         """Hand positions (N, d) [m] of the recorded angles on ``arm``, by its forward kinematics."""
         return np.asarray(arm.fk(self.q), dtype=float)
 
