@@ -15,7 +15,7 @@ from mvreach.core.universal import sample
 
 
 @nb.njit(cache=True)
-def fill_paper(bank, offsets, rows, steps, t, s, a, b, aim_posture, aim_velocity, k, k0, ratios, feedback, rates, ff):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
+def fill_paper(bank, offsets, rows, steps, t, s, a, b, target, target_velocity, k, k0, ratios, feedback, rates, ff):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
     """Paper's law: ``k`` (N, n, 5), ``k0`` (N,), ``ratios`` (5, N, n) = R, Pn, log k2, M, W, ``feedback`` and
     ``rates`` (N, n, 3), ``ff`` (2, N, n) = feedforward and its rate."""
     n_nodes, n_joints = t.shape[0], s.shape[0]
@@ -23,7 +23,7 @@ def fill_paper(bank, offsets, rows, steps, t, s, a, b, aim_posture, aim_velocity
     out = np.empty((2, bank.shape[1]))
     k0[:] = 0.0
     for j in range(n_joints):
-        sj, bj, qj, vj = s[j], b[j], aim_posture[j], aim_velocity[j]
+        sj, bj, qj, vj = s[j], b[j], target[j], target_velocity[j]
         for i in range(n_nodes):
             tau = (t_f - t[i]) / sj
             sample(False, bank, offsets[j], rows[j], steps[j], tau, out)
@@ -52,7 +52,7 @@ def fill_paper(bank, offsets, rows, steps, t, s, a, b, aim_posture, aim_velocity
 
 
 @nb.njit(cache=True)
-def fill_lagged(bank, offsets, rows, steps, t, s, a, lag, aim_posture, k, k0, riccati, feedback, rates, log_k2):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
+def fill_lagged(bank, offsets, rows, steps, t, s, a, lag, target, k, k0, riccati, feedback, rates, log_k2):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
     """Lag law: ``k`` (N, n, 6) (eq. L5), ``k0`` (N,), ``riccati`` (N, n, 6), ``feedback`` and ``rates``
     (N, n, 3) (eq. L8), ``log_k2`` (N, n)."""
     n_nodes, n_joints = t.shape[0], s.shape[0]
@@ -75,7 +75,7 @@ def fill_lagged(bank, offsets, rows, steps, t, s, a, lag, aim_posture, k, k0, ri
             k[i, j, 3] = scale * 2.0 * q12 * sj
             k[i, j, 4] = scale * 2.0 * q13 * sj * sj
             k[i, j, 5] = scale * 2.0 * q23 * sj**3
-            k0[i] += k[i, j, 0] * aim_posture[j] * aim_posture[j]
+            k0[i] += k[i, j, 0] * target[j] * target[j]
             log_k2[i, j] = log_p33 + math.log(a[j] * q22 * sj * sj)
             feedback[i, j, 0] = lag_n * q13 / (sj * sj)
             feedback[i, j, 1] = lag_n * q23 / sj

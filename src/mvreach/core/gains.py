@@ -221,7 +221,7 @@ def solve_gains(
     duration : float
         Movement time t_f [s] > 0.
     goal : array_like, shape (n,) or (2n,)
-        The law's aim q-bar: the positions [rad] it drives the joints toward, optionally followed by final
+        The law's target q-bar (the glossary's *target*): the positions [rad] it drives the joints toward, optionally followed by final
         velocities [rad/s] (eqs. 53-54). :func:`mvreach.reach` aims it beyond the landing goal for exact
         landing (``aim="goal"``, see :mod:`mvreach.core.rollout`).
         With an array ``sigma`` of length n, a length-2n goal is read as positions and velocities; with a
@@ -251,15 +251,15 @@ def solve_gains(
     if sigma_array.ndim > 1 or sigma_array.shape == (0,):
         raise ValueError(f"sigma must be a scalar or shape (n,) with n >= 1, got shape {sigma_array.shape}")
     n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
-    aim_posture, aim_velocity = check_goal(goal, n_joints)
-    n = aim_posture.shape[0]
+    target, target_velocity = check_goal(goal, n_joints)
+    n = target.shape[0]
     s = positive_per_joint("sigma", sigma_array, n)
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
     lagged = bool((lags > 0.0).any())
     if lagged:
         check_lag_ratio(lags, s)
-    if lagged and (aim_velocity != 0.0).any():
+    if lagged and (target_velocity != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
     # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
@@ -296,7 +296,7 @@ def solve_gains(
         j = int(np.argmax(t_f / s - breakdowns))
         broken_at = t_f / float(s[j]) - float(breakdowns[j])
         raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
-    return _banked_gains(t, s, d, aim_posture, aim_velocity, lags, curves)
+    return _banked_gains(t, s, d, target, target_velocity, lags, curves)
 
 
 def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[FloatArray, FloatArray]:
@@ -354,8 +354,8 @@ def _banked_gains(
     t: FloatArray,
     s: FloatArray,
     d: FloatArray,
-    aim_posture: FloatArray,
-    aim_velocity: FloatArray,
+    target: FloatArray,
+    target_velocity: FloatArray,
     lags: FloatArray,
     curves: tuple[FloatArray, np.ndarray, np.ndarray, FloatArray],
 ) -> Gains:
@@ -372,14 +372,14 @@ def _banked_gains(
         zeros = np.zeros((size, n))
         if lagged:
             k, riccati, log_k2 = np.empty((size, n, 6)), np.empty((size, n, LAG_STATES)), np.empty((size, n))
-            fill_lagged(*table_args, d[:n], lags, aim_posture, k, k0, riccati, feedback, rates, log_k2)
+            fill_lagged(*table_args, d[:n], lags, target, k, k0, riccati, feedback, rates, log_k2)
             return {"k": k, "k0": k0, "ratio_r": 2.0 * s**2 * feedback[..., 0], "ratio_p": zeros, "log_k2": log_k2,
                     "ratio_m": zeros, "ratio_w": zeros, "feedback": feedback, "feedback_rate": rates,
                     "feedforward": zeros, "feedforward_rate": zeros, "riccati": riccati}  # fmt: skip
         k, ratios, ff = np.empty((size, n, 5)), np.empty((5, size, n)), np.empty((2, size, n))
-        fill_paper(*table_args, d[:n], d[n:], aim_posture, aim_velocity, k, k0, ratios, feedback, rates, ff)
+        fill_paper(*table_args, d[:n], d[n:], target, target_velocity, k, k0, ratios, feedback, rates, ff)
         return {"k": k, "k0": k0, "ratio_r": ratios[0], "ratio_p": ratios[1], "log_k2": ratios[2],
                 "ratio_m": ratios[3], "ratio_w": ratios[4], "feedback": feedback, "feedback_rate": rates,
                 "feedforward": ff[0], "feedforward_rate": ff[1], "riccati": np.empty((size, n, 0))}  # fmt: skip
 
-    return Gains(t, s, d, np.concatenate([aim_posture, aim_velocity]), lags, tables)
+    return Gains(t, s, d, np.concatenate([target, target_velocity]), lags, tables)

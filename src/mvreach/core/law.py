@@ -15,12 +15,12 @@ _TIME_SLACK = 1e-9
 
 
 @nb.njit(cache=True)
-def law_step(t, step, values, slopes, aim_posture, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def law_step(t, step, values, slopes, target, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """u of every joint at time ``t`` (clamped to the grid) into ``out`` (n,); see :meth:`FeedbackLaw.step`.
 
     ``values`` and ``slopes`` (N, n, 4) hold (K_e, K_v, K_a, f) and their time derivatives on the uniform grid
     of spacing ``step`` [s]; cubic Hermite interpolation between nodes, as in :meth:`FeedbackLaw.__call__`.
-    ``aim_posture`` (n,) is the law's q-bar.
+    ``target`` (n,) is the law's q-bar.
     """
     last = values.shape[0] - 1
     position = min(max(t / step, 0.0), float(last))
@@ -32,7 +32,7 @@ def law_step(t, step, values, slopes, aim_posture, q, qd, qdd, out):  # type: ig
             gain[c] = cubic_hermite_kernel(
                 values[index, j, c], slopes[index, j, c], values[index + 1, j, c], slopes[index + 1, j, c], step, x
             )
-        out[j] = -gain[0] * (q[j] - aim_posture[j]) - gain[1] * qd[j] - gain[2] * qdd[j] - gain[3]
+        out[j] = -gain[0] * (q[j] - target[j]) - gain[1] * qd[j] - gain[2] * qdd[j] - gain[3]
     return out
 
 
@@ -72,7 +72,7 @@ class FeedbackLaw:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be a mvreach.Gains from solve_gains(), got {type(gains).__name__}")
         self.gains = gains
-        self._aim_posture = gains.goal[: gains.n_joints]
+        self._target = gains.goal[: gains.n_joints]
         n = gains.n_joints
         # the time-dependent parts, interpolated together: K_e, K_v, K_a and f
         self._values = np.concatenate([gains.feedback, gains.feedforward[..., None]], axis=-1).reshape(-1, 4 * n)
@@ -127,7 +127,7 @@ class FeedbackLaw:
         if out is None:
             out = np.empty(self.n_joints)
         command: FloatArray = law_step(
-            float(t), self._grid_step, self._step_values, self._step_slopes, self._aim_posture, q, qd,
+            float(t), self._grid_step, self._step_values, self._step_slopes, self._target, q, qd,
             qd if qdd is None else qdd, out,
         )  # fmt: skip
         return command
@@ -153,7 +153,7 @@ class FeedbackLaw:
         time = self._check_time(t)
         q_array, qd_array, qdd_array = self.check_state(q, qd, qdd)
         k_e, k_v, k_a, offset = np.moveaxis(self._interpolate(time), -1, 0)
-        u = -k_e * (q_array - self._aim_posture) - k_v * qd_array - offset
+        u = -k_e * (q_array - self._target) - k_v * qd_array - offset
         if qdd_array is not None:
             u = u - k_a * qdd_array
         return np.asarray(u)

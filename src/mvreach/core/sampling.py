@@ -198,7 +198,7 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
 
 
 @nb.njit(cache=True)
-def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim_posture, residual):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
     which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit.
     Returns False when a value overflowed (inf or NaN)."""
@@ -207,7 +207,7 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim_post
     for j in range(n_joints):
         amplitude[j], offset[j] = _aim(kappa[j], start[b, j], goal[b, j], land)
         residual[b, j] = kappa[j]
-        aim_posture[b, j] = goal[b, j] - offset[j] * amplitude[j]
+        target[b, j] = goal[b, j] - offset[j] * amplitude[j]
     check = 0.0  # stays 0 unless a value is inf or NaN (0 x inf is NaN)
     for k in range(units.shape[2]):  # rows of the time-major outputs are contiguous
         for j in range(n_joints):
@@ -251,7 +251,7 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
     qd,
     qdd,
     qddd,
-    aim_posture,
+    target,
     residual,
     finite,
 ):  # noqa: E501  # pragma: no cover
@@ -261,7 +261,7 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
     for b in range(first, last):
         _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, t_out, dt, t_f,
                        settle, units, kappa)  # fmt: skip
-        finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, aim_posture, residual)
+        finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual)
 
 
 def substeps_per_sample(
@@ -331,7 +331,7 @@ def sample_motion(
     :data:`_MIN_TRAVEL_FRACTION` of the way (too short a duration for its sigma).
     """
     batch, n_joints = start.shape
-    aim_posture = np.empty((batch, n_joints))
+    target = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
     finite = np.empty(batch, dtype=np.bool_)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
@@ -350,7 +350,7 @@ def sample_motion(
         units, kappas, t_out = profiles
         outputs: list[FloatArray] = [np.empty((1, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         q, qd, qdd, qddd = outputs
-        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, aim_posture, kappa)
+        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, target, kappa)
     else:
         p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
         tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
@@ -359,10 +359,10 @@ def sample_motion(
         outputs = [np.empty((batch, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
                 np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
-                settle, land, *outputs, aim_posture, kappa, finite)  # fmt: skip
+                settle, land, *outputs, target, kappa, finite)  # fmt: skip
         share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
     return _finish(
-        start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, aim_posture, kappa,
+        start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, target, kappa,
         finite,
     )  # fmt: skip
 
@@ -379,7 +379,7 @@ def _finish(
     joint_names: tuple[str, ...] | None,
     t_out: FloatArray,
     outputs: list[FloatArray],
-    aim_posture: FloatArray,
+    target: FloatArray,
     kappa: FloatArray,
     finite: np.ndarray,
 ) -> Motion:
@@ -405,4 +405,4 @@ def _finish(
             "1 / sigma^3) overflow float64; use smaller positions or a larger sigma"
         )
     q, qd, qdd, qddd = outputs
-    return Motion(t_out, q, qd, qdd, qddd, aim_posture, sigma, duration, settle, lag, weights, None, joint_names)
+    return Motion(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)

@@ -18,12 +18,13 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.core.rollout import PAPER_SETTLE_FRACTION
 from mvreach.human.recordings import Recording
 
 __all__ = ["DEFAULT_RATE", "PAPER_SETTLE_SHARE_OF_TOTAL", "Model", "Movement", "Recording", "Trajectory"]
 
-#: The paper's settling time as a share of the whole time T = t_f + T_s: 0.3 s after 0.8 s, 0.3 / 1.1.
-PAPER_SETTLE_SHARE_OF_TOTAL = 0.3 / 1.1
+#: The paper's settling share of the whole time T = t_f + T_s (:data:`mvreach.core.rollout.PAPER_SETTLE_FRACTION`).
+PAPER_SETTLE_SHARE_OF_TOTAL = PAPER_SETTLE_FRACTION
 #: The models' sampling rate [Hz] where a movement names none.
 DEFAULT_RATE = 1000.0
 

@@ -167,7 +167,7 @@ def state_moments(
     Parameters
     ----------
     start, goal : array_like, shape (n,)
-        Start positions and the law's aim q-bar [rad] (the posture the law drives toward, as the paper aims it;
+        Start positions and the law's target q-bar [rad] (the posture the law drives toward, as the paper aims it;
         no landing correction).
     duration : float
         Movement time t_f [s] > 0.
@@ -185,7 +185,7 @@ def state_moments(
     -------
     Moments
     """
-    q0, aim_posture, t_f, s = single_movement(start, goal, duration, sigma)
+    q0, target, t_f, s = single_movement(start, goal, duration, sigma)
     n = q0.shape[0]
     if times is None:
         t_eval = np.linspace(0.0, t_f, 201)
@@ -193,20 +193,20 @@ def state_moments(
         t_eval = as_vector("times", times)
         if np.any(np.diff(t_eval) <= 0.0) or t_eval[0] < 0.0 or t_eval[-1] > t_f:
             raise ValueError(f"times must be increasing and lie in [0, duration] = [0, {t_f:g}] s")
-    amplitude = q0 - aim_posture
+    amplitude = q0 - target
     if np.any(np.abs(amplitude) > MAX_AMPLITUDE):
         raise ValueError(
             f"start - goal must be at most {MAX_AMPLITUDE:g} rad in magnitude for every joint (its square, the "
             f"scale of the second moments, must be a finite float), got {amplitude}"
         )
-    law = FeedbackLaw(solve_gains(s, t_f, aim_posture, weights, lag=lag))
+    law = FeedbackLaw(solve_gains(s, t_f, target, weights, lag=lag))
     check_finite_gains(law.gains)
     d = 3 if law.has_lag else 2
     mean0 = np.zeros((n, d))
     mean0[:, 0] = 1.0  # unit amplitude, scaled below
     y0 = np.concatenate([mean0.ravel(), np.zeros(n * d * d)])
     rhs = _moment_rhs(law, s)
-    failure = f"the moment equations could not be integrated for start = {q0}, goal = {aim_posture}, "
+    failure = f"the moment equations could not be integrated for start = {q0}, goal = {target}, "
     failure += f"duration = {t_f:g} s, "
     failure += f"sigma = {s}, lag = {law.gains.lag}"
     with np.errstate(over="ignore", invalid="ignore"):
@@ -230,7 +230,7 @@ def state_moments(
             f"sigma = {s} (the variances scale like the amplitude squared, those of qd and qdd also with the "
             "gains): scale the movement down"
         )
-    means[:, 0] += aim_posture[:, None]
+    means[:, 0] += target[:, None]
     mean = means.transpose(2, 1, 0).reshape(count, d * n)  # components first, then joints
     cov = np.zeros((count, d * n, d * n))
     joints = np.arange(n)

@@ -199,7 +199,7 @@ def simulate(
     Parameters
     ----------
     start, goal : array_like, shape (n,)
-        Start positions and the law's aim q-bar [rad] (the posture the law drives toward, as the paper aims it;
+        Start positions and the law's target q-bar [rad] (the posture the law drives toward, as the paper aims it;
         no landing correction).
     duration : float
         Movement time t_f [s] > 0.
@@ -231,7 +231,7 @@ def simulate(
         For bad input, and for runs beyond :data:`MAX_STEPS`, :data:`MAX_WORK` or :data:`MAX_BYTES` (checked
         before anything is allocated).
     """
-    q0, aim_posture, t_f, s = single_movement(start, goal, duration, sigma)
+    q0, target, t_f, s = single_movement(start, goal, duration, sigma)
     n = q0.shape[0]
     step = positive_scalar("dt", dt)
     samples = count("n_samples", n_samples, minimum=1)
@@ -245,7 +245,7 @@ def simulate(
     _refuse_steps(max(n_steps, t_f * lower_rate / STEP_FRACTION), step, lower_rate, t_f, s, lags)
     step = t_f / n_steps
     stride = max(1, n_steps // 100) if save_every is None else count("save_every", save_every, minimum=1)
-    law = FeedbackLaw(solve_gains(s, t_f, aim_posture, weights, lag=lags))
+    law = FeedbackLaw(solve_gains(s, t_f, target, weights, lag=lags))
     rate = fastest_rate(law.gains)
     substeps = max(1, math.ceil(step * rate / STEP_FRACTION - 1e-9))
     total = n_steps * substeps
@@ -271,9 +271,9 @@ def simulate(
     qd_out = np.empty_like(q_out)
     qdd_out = np.empty_like(q_out) if law.has_lag else None
     # the loop is linear and homogeneous in the amplitude: integrate in units of |start - goal| per joint
-    scale = np.abs(q0 - aim_posture)
+    scale = np.abs(q0 - target)
     scale[scale == 0.0] = 1.0
-    error = np.broadcast_to((q0 - aim_posture) / scale, (samples, n)).copy()
+    error = np.broadcast_to((q0 - target) / scale, (samples, n)).copy()
     velocity = np.zeros((samples, n))
     acceleration = np.zeros((samples, n))
     block = max(1, min(_GAIN_BLOCK, total, _NORMALS_PER_BLOCK // (samples * n)))
@@ -289,7 +289,7 @@ def simulate(
                 bar.update(end - k)
                 k = end
             with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, by name
-                q_out[:, slot] = error * scale + aim_posture
+                q_out[:, slot] = error * scale + target
                 qd_out[:, slot] = velocity * scale
                 if qdd_out is not None:
                     qdd_out[:, slot] = acceleration * scale
@@ -297,7 +297,7 @@ def simulate(
     if not all(np.isfinite(array).all() for array in outputs):
         raise ValueError(
             "the sample paths overflow float64: the amplitude |start - goal| = "
-            f"{np.abs(q0 - aim_posture).max():.3g} rad "
+            f"{np.abs(q0 - target).max():.3g} rad "
             f"times the law's gains (up to {rate:.3g}^2 1/s^2) is too large to represent; scale the movement down"
         )
     t = np.asarray(saved, dtype=float) * step
