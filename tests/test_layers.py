@@ -7,7 +7,10 @@ Imports inside functions count (grimp reads every import statement); imports und
 
 from __future__ import annotations
 
+import ast
 import copy
+import re
+import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +23,7 @@ from importlinter.application import use_cases  # noqa: E402
 from importlinter.application.app_config import settings  # noqa: E402
 
 PYPROJECT = Path(__file__).resolve().parents[1] / "pyproject.toml"
+PACKAGE = PYPROJECT.parent / "src" / "mvreach"
 
 
 @pytest.fixture(scope="module")
@@ -135,3 +139,41 @@ def test_no_layer_imports_the_facade(graph: Any) -> None:
         for d in graph.get_import_details(importer=m, imported="mvreach")
     ]
     assert details == []
+
+
+def _function_imports(node: ast.AST, in_function: bool = False) -> list[ast.Import | ast.ImportFrom]:
+    """The import statements inside functions below ``node``, those under ``if TYPE_CHECKING:`` left out."""
+    found = []
+    for child in ast.iter_child_nodes(node):
+        if isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
+            continue
+        if in_function and isinstance(child, ast.Import | ast.ImportFrom):
+            found.append(child)
+        inside = in_function or isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef | ast.Lambda)
+        found += _function_imports(child, inside)
+    return found
+
+
+def imports_inside_functions(package: Path = PACKAGE) -> list[tuple[str, int, str, str]]:
+    """(file, line, import statement, its comment) of every import inside a function of ``package``."""
+    rows = []
+    for path in sorted(package.rglob("*.py")):
+        text = path.read_text()
+        lines = text.splitlines()
+        for node in _function_imports(ast.parse(text)):
+            line = lines[node.lineno - 1]
+            comment = line.split("#", 1)[1].strip() if "#" in line else ""
+            rows.append((str(path.relative_to(package.parent)), node.lineno, ast.unparse(node), comment))
+    return rows
+
+
+def test_imports_inside_functions_are_optional_extras_named_in_a_comment() -> None:
+    """An import inside a function is one of an optional extra, and says which: ``# optional: the plot extra``
+    (any words after), naming an extra of pyproject.toml."""
+    extras = set(tomllib.loads(PYPROJECT.read_text())["project"]["optional-dependencies"])
+    unnamed = [
+        f"{file}:{line}: {statement}  # {comment}"
+        for file, line, statement, comment in imports_inside_functions()
+        if not ((found := re.search(r"optional: the (\w+) extra", comment)) and found.group(1) in extras)
+    ]
+    assert unnamed == []
