@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, has_attributes, positive_scalar
 from mvreach.arms.base import check_joint_positions, check_within_limits
@@ -162,8 +163,6 @@ class _HandFit:
         if self.posed is None or self.orientation is None:
             error = self.position - self.arm.fk(q)
             return error, float(np.linalg.norm(error)), 0.0
-        from scipy.spatial.transform import Rotation  # on first use: scipy.spatial takes 0.15-0.45 s to import
-
         pose = self.posed.fk_pose(q)
         position_error = self.position - pose[:3, 3]
         angle_error = Rotation.from_matrix(self.orientation @ pose[:3, :3].T).as_rotvec()

@@ -40,7 +40,7 @@ def robot_data_path(subpath: str) -> Path:
     """
     roots = []
     try:
-        from example_robot_data import getModelPath
+        from example_robot_data import getModelPath  # optional: the robots extra
 
         roots.append(Path(getModelPath(subpath)))
     except (ImportError, OSError):

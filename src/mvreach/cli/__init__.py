@@ -19,7 +19,7 @@ import sys
 
 import click
 
-from mvreach import __version__
+from mvreach._version import __version__
 from mvreach.cli.compare import compare_command
 from mvreach.cli.dataset import dataset_command
 from mvreach.cli.human import fit_preset_command, validate_human_command

@@ -39,7 +39,7 @@ def compare_command(out: Path, repeats: int, ue_adl: Path | None, quiet: bool) -
     check_extras(ue_adl_need(ue_adl))  # before the imports
     figures = optional_extra(Need("plot", "the PNG figures"))
     optional_extra(RUCKIG)
-    from mvreach.evaluation.model_comparison import run_comparison
+    from mvreach.evaluation.model_comparison import run_comparison  # optional: the compare extra, checked first
 
     check_output_folder(out, "--out")
     result = run_comparison(out, repeats=repeats, progress=not quiet, figures=figures, ue_adl=ue_adl)

@@ -64,9 +64,9 @@ def validate_human_command(
     """
     check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
     figures = not no_figures and optional_extra(Need("plot", "the PNG figures"))
-    from mvreach.evaluation.validation import run_validation
-    from mvreach.evaluation.validation_report import summary_table
-    from mvreach.evaluation.validation_summary import DEFAULT_PRESET_FOLDS
+    from mvreach.evaluation.validation import run_validation  # optional: the human extra, checked first
+    from mvreach.evaluation.validation_report import summary_table  # optional: the human extra, checked first
+    from mvreach.evaluation.validation_summary import DEFAULT_PRESET_FOLDS  # optional: the human extra, as above
 
     if preset_folds == 1:
         raise click.BadParameter("use 0 (no cross-validation) or at least 2 folds", param_hint="--preset-folds")
@@ -117,10 +117,15 @@ def fit_preset_command(
     package version, objective, date). Use it with `mvreach validate-human DIR --preset FILE`.
     """
     check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
-    from mvreach.human.fit import BOUNDS, DEFAULT_EVALUATIONS, NoRunnablePreset, fixed_parameters
-    from mvreach.human.fit import fit_preset as run_fit
-    from mvreach.human.recordings import open_recordings
-    from mvreach.human.usable import load_usable
+    from mvreach.human.fit import (  # optional: the human extra, checked first
+        BOUNDS,
+        DEFAULT_EVALUATIONS,
+        NoRunnablePreset,
+        fixed_parameters,
+    )
+    from mvreach.human.fit import fit_preset as run_fit  # optional: the human extra, checked first
+    from mvreach.human.recordings import open_recordings  # optional: the human extra, checked first
+    from mvreach.human.usable import load_usable  # optional: the human extra, checked first
 
     held: dict[str, float] = {}
     for item in fixed:

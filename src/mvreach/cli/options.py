@@ -111,10 +111,8 @@ def check_output_folder(path: Path, option: str) -> None:
 
 
 def package_folder() -> Path:
-    """The folder of the installed ``mvreach`` package (resolved)."""
-    import mvreach
-
-    return Path(mvreach.__file__).resolve().parent
+    """The folder of the installed ``mvreach`` package (resolved): the parent of this ``cli`` package."""
+    return Path(__file__).resolve().parents[1]
 
 
 def check_outside_package(path: Path, option: str) -> None:

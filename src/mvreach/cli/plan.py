@@ -24,6 +24,7 @@ from mvreach.cli.options import (
 )
 from mvreach.cli.preflight import Need, arm_need, check_extras
 from mvreach.core.rollout import PAPER_DURATION
+from mvreach.export import format_for, motion_text, non_finite, write_motion
 from mvreach.planning.problem import ReachProblem
 from mvreach.sigma.lookup import auto_sigma_mapping
 
@@ -175,7 +176,6 @@ def plan_command(
       mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal-hand 0.5,0.2,0.4 --format rosbag2 -o reach_bag
           (then: ros2 bag play reach_bag)
     """
-    from mvreach.export import format_for, motion_text, write_motion
 
     if (goal is None) == (goal_hand is None):
         raise click.UsageError("give exactly one of --goal (joint angles) or --goal-hand (a hand position)")
@@ -199,7 +199,7 @@ def plan_command(
     check_output_file(output, "--output")
     check_output_file(plot, "--plot")
     if plot is not None:
-        from mvreach.plotting.motion import plot_motion
+        from mvreach.plotting.motion import plot_motion  # optional: the plot extra (matplotlib)
     options = {
         "--start": start, "--goal": goal, "--goal-hand": goal_hand, "--duration": duration, "--sigma": sigma,
         "--weights": weights, "--settle": settle, "--lag": lag, "--preset": preset, "--max-velocity": max_velocity,
@@ -300,7 +300,6 @@ def check_motion(motion: Any, options: dict[str, Any], arm: Arm | None) -> None:
 
     mvreach.reach accepted the inputs, so this is a defect of the library: the message says so.
     """
-    from mvreach.export import non_finite
 
     problem = non_finite(motion)
     if problem is None:

@@ -94,7 +94,7 @@ def ue_adl_need(root: Path | None) -> Need | None:
     that itself)."""
     if root is None:
         return None
-    from mvreach.human.layouts import detect_layout
+    from mvreach.human.layouts import detect_layout  # optional: the human extra is what this function checks
 
     try:
         layout = detect_layout(root)

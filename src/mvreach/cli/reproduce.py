@@ -35,12 +35,12 @@ def reproduce_command(out: Path, refit: bool, quiet: bool) -> None:
     """
     check_extras(Need("plot", "mvreach reproduce (the report's figures)"))  # before the imports
     optional_extra(RUCKIG)
-    from mvreach.experiments.reproduce import reproduce as run
+    from mvreach.experiments.reproduce import reproduce as run  # optional: the plot extra, checked first
 
     check_output_folder(out, "--out")
     if refit:
-        from mvreach import sigma
-        from mvreach.experiments.sigma_table_fit import regenerate_table
+        from mvreach import sigma  # optional: the plot extra, checked first
+        from mvreach.experiments.sigma_table_fit import regenerate_table  # optional: the plot extra, checked first
 
         out.mkdir(parents=True, exist_ok=True)
         regenerate_table(out / "sigma_table.json", progress=not quiet)

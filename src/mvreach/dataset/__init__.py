@@ -24,9 +24,9 @@ builtin ``open`` in ``from mvreach.dataset import *``.
 
 from __future__ import annotations
 
-import warnings
 from typing import Any
 
+from mvreach._warn import warn
 from mvreach.dataset.manifest import ManifestError
 from mvreach.dataset.read import open_arrays, open_dataset, verify
 from mvreach.dataset.run import GenerateResult, check_out, generate
@@ -52,11 +52,10 @@ __all__ = [
 def __getattr__(name: str) -> Any:
     """``open``: the deprecated alias of :func:`open_dataset` (a ``DeprecationWarning`` naming it)."""
     if name == "open":
-        warnings.warn(
+        warn(
             "mvreach.dataset.open is deprecated: use mvreach.dataset.open_dataset (the same function; 'open' "
             "shadowed the builtin)",
             DeprecationWarning,
-            stacklevel=2,
         )
         return open_dataset
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -31,7 +31,7 @@ def plot_motion(motion: Motion, title: str | None = None) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # optional: the plot extra
 
     if motion.is_batch:
         raise ValueError("motion must be a single motion (N, n), not a batch")

@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.spatial.transform import Rotation
 
 from mvreach._checks import FloatArray, as_positions, choice, count, has_attributes
 from mvreach._warn import warn
@@ -236,8 +237,6 @@ def shoulder_elbow_motion(
     elbow_axis = _unit(axes_0[:, elbow], "the elbow axis")
     if mode == "link":
         relative = _link_frame(upper_1, axes_1[:, elbow]) @ np.swapaxes(_link_frame(upper_0, elbow_axis), -1, -2)
-        from scipy.spatial.transform import Rotation
-
         rotvec = Rotation.from_matrix(relative).as_rotvec()
         alpha = np.linalg.norm(rotvec, axis=-1)
         omega = rotvec / np.maximum(alpha, 1e-300)[:, None]
