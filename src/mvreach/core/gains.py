@@ -221,9 +221,9 @@ def solve_gains(
     duration : float
         Movement time t_f [s] > 0.
     goal : array_like, shape (n,) or (2n,)
-        The law's target q-bar (the glossary's *target*): the positions [rad] it drives the joints toward, optionally followed by final
-        velocities [rad/s] (eqs. 53-54). :func:`mvreach.reach` aims it beyond the landing goal for exact
-        landing (``aim="goal"``, see :mod:`mvreach.core.rollout`).
+        The law's target q-bar (the glossary's *target*): the positions [rad] it drives the joints toward,
+        optionally followed by final velocities [rad/s] (eqs. 53-54). :func:`mvreach.reach` aims it beyond the
+        landing goal for exact landing (``aim="goal"``, see :mod:`mvreach.core.rollout`).
         With an array ``sigma`` of length n, a length-2n goal is read as positions and velocities; with a
         scalar sigma, goal is positions only.
     weights : array_like, shape (2n,) or, with lag > 0, (3n,), optional
