@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 import mvreach as mr
+from mvreach.core import rollout as rollout_module
+from mvreach.core.rollout import Rollout
 
 
 @pytest.mark.parametrize("lag", [0.0, 0.05])
@@ -61,3 +63,31 @@ def test_the_core_imports_no_arm_and_no_optional_dependency() -> None:
     )
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert result.stdout.strip() == "[]", result.stdout
+
+
+@pytest.mark.parametrize("sigma, lag", [(0.2, None), (1, 0.05), (0.3, 0.0), (0.25, -0.0)])
+def test_settings_given_as_plain_numbers_are_checked_once_and_owned_by_each_rollout(sigma: float, lag: float) -> None:
+    """The cache of checked plain-number settings gives what the checks of the same settings as arrays give, to the
+    bit, and every Rollout its own arrays: changing one problem's in place leaves the next problem as it was."""
+    start, goal = np.zeros((1, 3)), np.full((1, 3), 0.4)
+    given_lag = None if lag is None else np.full(3, lag)
+    reference = Rollout.from_postures(start, goal, False, np.full(3, float(sigma)), None, given_lag)  # no cache key
+    rollout_module._RECENT_SETTINGS.clear()
+    first = Rollout.from_postures(start, goal, False, sigma, None, lag)  # checked, and its results kept
+    checked = {name: getattr(first, name).copy() for name in ("sigma", "lag", "weights")}
+    for name in ("sigma", "lag", "weights"):  # a caller breaking "do not change in place" harms only its own problem
+        if getattr(first, name).flags.writeable:  # (the default weights are shared and read-only)
+            getattr(first, name)[...] = 9.0
+    second = Rollout.from_postures(start, goal, False, sigma, None, lag)  # from the cache
+    for name in ("sigma", "lag", "weights"):
+        assert np.array_equal(getattr(second, name), getattr(reference, name)), name
+        assert getattr(second, name).tobytes() == checked[name].tobytes(), name  # the bits of the checks' result
+        assert getattr(second, name).flags.writeable == getattr(first, name).flags.writeable, name
+        if getattr(second, name).flags.writeable:
+            assert not np.shares_memory(getattr(second, name), getattr(first, name)), name
+    other_lag = Rollout.from_postures(start, goal, False, sigma, None, 0.07)  # each number is in the key
+    assert np.array_equal(other_lag.lag, np.full((1, 3), 0.07)) and other_lag.weights.shape == (1, 9)
+    other_batch = Rollout.from_postures(np.zeros((2, 4)), np.ones((2, 4)), True, sigma, None, lag)  # so is the shape
+    assert other_batch.sigma.shape == other_batch.lag.shape == (2, 4)
+    with pytest.raises(ValueError, match="sigma must be > 0"):
+        Rollout.from_postures(start, goal, False, -float(sigma), None, lag)  # another number: checked again

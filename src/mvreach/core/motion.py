@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -77,7 +77,7 @@ class Motion:
         if not self.is_batch:
             raise ValueError("first() takes a batch (B, N, n); this motion is a single one")
         hand = None if self.hand is None else self.hand[0]
-        return Motion(
+        return motion_of(
             self.t, self.q[0], self.qd[0], self.qdd[0], self.qddd[0], self.target[0], self.sigma[0], self.duration,
             self.settle, self.lag[0], self.weights[0], hand, self.joint_names,
         )  # fmt: skip
@@ -134,6 +134,14 @@ class Motion:
             )
         figure: Figure = adapters.plot_motion(self, title=title)
         return figure
+
+
+def motion_of(*values: Any) -> Motion:
+    """``Motion(*values)``, all 13 fields in their order, for the sampler's own checked arrays: the same value
+    without the frozen ``__init__``'s one ``object.__setattr__`` per field (2 us of a 50 us replan)."""
+    motion = object.__new__(Motion)
+    motion.__dict__.update(zip(_MOTION_FIELDS, values, strict=True))
+    return motion
 
 
 @dataclass(frozen=True)
@@ -196,3 +204,6 @@ def hermite_states(
         states.append(np.where(on_right, sampled[..., index + 1, :], value))
     outside = ((at < times[0]) | (at > times[-1]))[:, None]
     return states[0], np.where(outside, 0.0, states[1]), np.where(outside, 0.0, states[2])
+
+
+_MOTION_FIELDS: tuple[str, ...] = tuple(field.name for field in fields(Motion))

@@ -48,6 +48,11 @@ PAPER_SETTLE_SHARE = DEFAULT_SETTLE / PAPER_DURATION
 #: duration given to settling, as :attr:`mvreach.planning.preset.Preset.settle_fraction`).
 PAPER_SETTLE_FRACTION = DEFAULT_SETTLE / (PAPER_DURATION + DEFAULT_SETTLE)
 
+#: The checked (sigma, lag, weights) of recent settings given as plain numbers, by :func:`_plain_settings_key`: a
+#: control loop replans with the same ones, and their checks cost a quarter of a small replan.
+_RECENT_SETTINGS: dict[tuple[object, ...], tuple[FloatArray, FloatArray, FloatArray]] = {}
+_MAX_RECENT_SETTINGS = 64
+
 
 @dataclass(frozen=True)
 class Rollout:
@@ -106,10 +111,19 @@ class Rollout:
             raise ValueError(f"rate must be a rate whose sample period 1 / rate is finite, got {rate_hz:g} Hz")
         land = choice("aim", aim, ("goal", "paper")) == "goal"
         out_type = {"float64": np.float64, "float32": np.float32}[choice("dtype", dtype, ("float64", "float32"))]
-        sigma_b = positive_per_joint("sigma", sigma, n_joints, batch=batch)
-        lag_b = check_lag(0.0 if lag is None else lag, n_joints, batch=batch)
-        check_lag_ratio(lag_b, sigma_b)
-        weights_b = check_weights(weights, n_joints, batch=batch, lag=lag_b)
+        key = _plain_settings_key(sigma, lag, weights, n_joints, batch)
+        checked = _RECENT_SETTINGS.get(key) if key is not None else None
+        if checked is None:
+            sigma_b = positive_per_joint("sigma", sigma, n_joints, batch=batch)
+            lag_b = check_lag(0.0 if lag is None else lag, n_joints, batch=batch)
+            check_lag_ratio(lag_b, sigma_b)
+            weights_b = check_weights(weights, n_joints, batch=batch, lag=lag_b)
+            if key is not None:
+                if len(_RECENT_SETTINGS) >= _MAX_RECENT_SETTINGS:
+                    _RECENT_SETTINGS.clear()
+                _RECENT_SETTINGS[key] = (_owned(sigma_b), _owned(lag_b), _owned(weights_b))
+        else:  # the same checks passed before for these numbers: their results, each problem owning its own
+            sigma_b, lag_b, weights_b = (_owned(values) for values in checked)
         return cls(start, goal, sigma_b, lag_b, weights_b, rate_hz, land, out_type, batched, joint_names)
 
     def sample(self, duration: float, settle: float) -> Motion:
@@ -119,6 +133,22 @@ class Rollout:
             self.start, self.goal, duration, settle, self.rate, self.sigma, self.weights, self.lag, self.land,
             self.dtype, self.joint_names,
         )  # fmt: skip
+
+
+def _plain_settings_key(
+    sigma: object, lag: object, weights: object, n_joints: int, batch: int
+) -> tuple[object, ...] | None:
+    """The cache key of settings given as one plain number each (sigma, lag or None) and default weights, with the
+    exact bits of each number (``float.hex``: -0.0 is not 0.0); None for any other settings (arrays are checked
+    every time)."""
+    if weights is not None or type(sigma) not in (float, int) or (lag is not None and type(lag) not in (float, int)):
+        return None
+    return (float(sigma).hex(), None if lag is None else float(lag).hex(), n_joints, batch)  # type: ignore[arg-type]
+
+
+def _owned(values: FloatArray) -> FloatArray:
+    """A copy of a writable array; a read-only one (the shared default weights) as it is."""
+    return values.copy() if values.flags.writeable else values
 
 
 def broadcast_postures(start: FloatArray, goal: FloatArray) -> tuple[FloatArray, FloatArray]:

@@ -14,7 +14,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.core.motion import Motion
+from mvreach.core.motion import Motion, motion_of
 from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motion_lag, unit_motions
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
@@ -405,4 +405,4 @@ def _finish(
             "1 / sigma^3) overflow float64; use smaller positions or a larger sigma"
         )
     q, qd, qdd, qddd = outputs
-    return Motion(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
+    return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)

@@ -228,14 +228,15 @@ class ReachProblem:
                 rollout.joint_names,
             )  # fmt: skip
         settle = self.settle.settle
-
-        def plan(movement_time: float) -> Motion:
-            return rollout.sample(movement_time, settle(movement_time))
-
         if self.limits is None:
-            assert self.timing.duration is not None  # a timing rule without limits has its duration
-            motion = plan(self.timing.duration)
+            duration = self.timing.duration
+            assert duration is not None  # a timing rule without limits has its duration
+            motion = rollout.sample(duration, settle(duration))
         else:
+
+            def plan(movement_time: float) -> Motion:
+                return rollout.sample(movement_time, settle(movement_time))
+
             peaks = lambda motion: continuous_peaks(rollout, motion)  # noqa: E731
             motion = plan_within_limits(plan, peaks, self.timing, self.limits, rollout.joint_names)
         if self.arm is not None:
