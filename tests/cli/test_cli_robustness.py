@@ -22,11 +22,12 @@ from references.human import make_dataset
 import mvreach as mr
 import mvreach.cli.plan
 import mvreach.core.rollout
-import mvreach.planning.reach
+import mvreach.planning.resolve
 from mvreach.cli import main
 from mvreach.core.sampling import sample_times
 from mvreach.export import write_motion
 from mvreach.human.dataset import open_dataset, read_participants
+from mvreach.planning.problem import ReachProblem
 
 BASE = ["plan", "--start", "0,1.5", "--goal", "0.4,1.0"]
 MVREACH = Path(sys.executable).parent / "mvreach"
@@ -46,7 +47,7 @@ def no_planning(monkeypatch):
     def fail(*args, **kwargs):
         raise AssertionError("mvreach.reach was called")
 
-    monkeypatch.setattr(mvreach.planning.reach, "reach", fail)
+    monkeypatch.setattr(ReachProblem, "sample", fail)
 
 
 # ---------------------------------------------------------------- the sample bound, before planning
@@ -130,17 +131,17 @@ def test_huge_or_non_finite_inputs_are_refused(no_planning, extra, named):
 
 def test_a_non_finite_motion_is_never_written_and_its_cause_is_named(tmp_path, monkeypatch):
     """A library that returns NaN for some accepted input (here: any lag) is caught and the option named."""
-    reach = mr.reach
+    sample = ReachProblem.sample
 
-    def nan_with_lag(*args, **kwargs):
-        motion = reach(*args, **{**kwargs, "lag": None})
-        if kwargs.get("lag") is None:
+    def nan_with_lag(problem, *args, **kwargs):
+        motion = sample(problem, *args, **kwargs)
+        if not np.any(problem.lag > 0.0):
             return motion
         qd = motion.qd.copy()
         qd[5, 1] = np.nan
         return replace(motion, qd=qd)
 
-    monkeypatch.setattr(mvreach.planning.reach, "reach", nan_with_lag)
+    monkeypatch.setattr(ReachProblem, "sample", nan_with_lag)
     out = tmp_path / "m.json"
     result = run([*BASE, "--rate", "100", "--lag", "0.05", "-o", str(out)])
     assert result.exit_code == 1 and not out.exists()
@@ -160,7 +161,7 @@ def test_unexpected_errors_are_one_line_with_their_type(monkeypatch, error, show
     def broken(*args, **kwargs):
         raise error
 
-    monkeypatch.setattr(mvreach.planning.reach, "reach", broken)
+    monkeypatch.setattr(ReachProblem, "sample", broken)
     result = run(BASE)
     assert result.exit_code == 1 and shown in result.output and len(result.output.strip().splitlines()) == 1
     monkeypatch.setenv("MVREACH_TRACEBACK", "1")
@@ -168,13 +169,13 @@ def test_unexpected_errors_are_one_line_with_their_type(monkeypatch, error, show
 
 
 def test_warnings_are_one_line(monkeypatch):
-    reach = mr.reach
+    sample = ReachProblem.sample
 
-    def warning(*args, **kwargs):
+    def warning(problem, *args, **kwargs):
         warnings.warn("joint 'elbow' leaves its limits by 0.1 rad", mr.JointLimitWarning, stacklevel=2)
-        return reach(*args, **kwargs)
+        return sample(problem, *args, **kwargs)
 
-    monkeypatch.setattr(mvreach.planning.reach, "reach", warning)
+    monkeypatch.setattr(ReachProblem, "sample", warning)
     result = run([*BASE, "--rate", "50"])
     assert result.exit_code == 0
     assert "warning: JointLimitWarning: joint 'elbow' leaves its limits by 0.1 rad\n" in result.stderr
@@ -314,3 +315,20 @@ def test_reproducers_through_the_entry_point(tmp_path):
                           capture_output=True, text=True, env=environment, timeout=60)  # fmt: skip
     assert done.returncode == 2 and "folder" in done.stderr and "does not exist" in done.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.csv"]
+
+
+def test_a_hand_goal_is_solved_once(tmp_path, monkeypatch):
+    """``mvreach plan`` resolves the problem once, for its sample bound and its motion: one inverse kinematics."""
+    solve_ik = mvreach.planning.resolve.solve_ik
+    calls = []
+
+    def counted(*args, **kwargs):
+        calls.append(args)
+        return solve_ik(*args, **kwargs)
+
+    monkeypatch.setattr(mvreach.planning.resolve, "solve_ik", counted)
+    out = tmp_path / "m.json"
+    result = run(["plan", "--lengths", "0.35,0.35", "--start", "0,1.5", "--goal-hand", "0.3,0.3", "--rate", "100",
+                  "-o", str(out)])  # fmt: skip
+    assert result.exit_code == 0, result.output
+    assert len(calls) == 1 and out.exists()

@@ -29,6 +29,7 @@ from mvreach.cli import main
 from mvreach.cli.errors import OPTION_NAMES, option_message
 from mvreach.cli.sigma_table import REFIT_TIME
 from mvreach.export import to_dict
+from mvreach.planning.problem import ReachProblem
 
 PLANAR = ["plan", "--start", "0,1.5", "--goal", "0.4,1.0", "--lengths", "0.35,0.35", "--rate", "50"]
 HUMAN_START, HUMAN_GOAL = [0, -1, 0, 1.5, 0, 0, 0], [0.3, 0, 0, 0.6, 0, 0, 0]
@@ -148,7 +149,7 @@ def test_a_missing_extra_is_one_error_line_before_planning(tmp_path, monkeypatch
     def fail(*args, **kwargs):
         raise AssertionError("planned before naming the missing extra")
 
-    monkeypatch.setattr(mvreach.planning.reach, "reach", fail)
+    monkeypatch.setattr(ReachProblem, "sample", fail)
     result = run([*PLANAR, "-o", str(tmp_path / "m.csv"), "--plot", str(tmp_path / "m.png")])
     assert result.exit_code == 1
     assert result.stderr.strip().splitlines() == [
@@ -195,7 +196,7 @@ def test_nothing_is_written_into_the_package(tmp_path, monkeypatch, args):
 
     for module, name in [(mvreach.experiments.sigma_table_fit, "regenerate_table"), (mvreach.human.fit, "fit_preset"),
                          (mvreach.human.validate, "run_validation"), (mvreach.experiments.reproduce, "reproduce"),
-                         (mvreach.planning.reach, "reach")]:  # fmt: skip
+                         (ReachProblem, "sample")]:  # fmt: skip
         monkeypatch.setattr(module, name, fail)  # so that a broken refusal writes nothing either
     package = Path(mr.__file__).resolve().parent
     before = sorted(path for path in package.rglob("*") if "__pycache__" not in path.parts)

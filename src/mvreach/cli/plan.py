@@ -10,7 +10,6 @@ from typing import Any
 
 import click
 
-import mvreach.planning.reach as planning_reach
 from mvreach.arms.names import ARM_NAMES
 from mvreach.arms.protocols import Arm
 from mvreach.cli.errors import CommandError, library_errors
@@ -231,8 +230,8 @@ def check_new_bag(path: Path | None) -> None:
 
 def plan_motion(options: dict[str, Any], arm: Arm | None) -> Any:
     """Parse the options of ``mvreach plan`` (as given; None where not given), refuse motions of more than
-    :data:`MAX_SAMPLES` samples before planning any (asking the resolved problem), and plan with
-    :func:`mvreach.reach`."""
+    :data:`MAX_SAMPLES` samples before planning any (asking the resolved problem), and sample that problem: what
+    :func:`mvreach.reach` does, with its arguments resolved once (``--goal-hand``'s inverse kinematics too)."""
     start = bounded(parse_numbers(options["--start"], "--start"), "--start", MAX_ANGLE, "rad")
     goal = bounded(parse_numbers(options["--goal"], "--goal"), "--goal", MAX_ANGLE, "rad")
     goal_hand = bounded(parse_numbers(options["--goal-hand"], "--goal-hand"), "--goal-hand", MAX_HAND, "m")
@@ -254,8 +253,9 @@ def plan_motion(options: dict[str, Any], arm: Arm | None) -> Any:
         "lag": options["--lag"], "preset": options["--preset"], "rate": options["--rate"], "aim": options["--aim"],
         **limits,
     }  # fmt: skip
-    check_sample_count(ReachProblem.resolve(**arguments), options)
-    return planning_reach.reach(**arguments)  # looked up here: tests replace it
+    problem = ReachProblem.resolve(**arguments)
+    check_sample_count(problem, options)
+    return problem.sample()
 
 
 def check_sample_count(problem: ReachProblem, options: dict[str, Any]) -> None:

@@ -35,10 +35,18 @@ def sample_times(duration: float, settle: float, rate: float) -> FloatArray:
     sample periods gives the two samples 0 and the end.
     """
     end = duration + settle
-    count = max(1, math.ceil(end * rate - MIN_LAST_INTERVAL))
-    times = np.arange(count + 1, dtype=np.float64) / rate
+    times = np.arange(int(sample_count(end, rate)), dtype=np.float64) / rate  # int(inf): OverflowError
     times[-1] = end
     return times
+
+
+def sample_count(end: float, rate: float) -> float:
+    """The number N of :func:`sample_times` up to ``end`` = duration + settle [s] at ``rate`` [Hz], without
+    building them: an int, or ``inf`` where ``end x rate`` overflows."""
+    periods = end * rate
+    if not math.isfinite(periods):
+        return math.inf
+    return max(1, math.ceil(periods - MIN_LAST_INTERVAL)) + 1
 
 
 #: Shortest last sample interval of :func:`sample_times`, in sample periods 1 / rate.

@@ -9,7 +9,6 @@ and where each of its numbers comes from (:meth:`ReachProblem.describe`). ``reac
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -23,7 +22,7 @@ from mvreach.arms.ik import leaves_limits, limit_violations
 from mvreach.arms.protocols import Arm
 from mvreach.core.motion import Motion
 from mvreach.core.rollout import DEFAULT_RATE, Rollout
-from mvreach.core.sampling import MIN_LAST_INTERVAL
+from mvreach.core.sampling import sample_count
 from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
 from mvreach.planning.resolve import joint_names, resolve_limits, resolve_postures, resolve_settings, resolve_timing
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
@@ -183,11 +182,7 @@ class ReachProblem:
         ``k / rate`` up to the whole time t_f + T_s (T_s from :attr:`settle`) and that end itself. An int, or
         ``inf`` where the whole time x rate overflows.
         """
-        frequency = self.rate if rate is None else float(rate)
-        end = (duration + self.settle.settle(duration)) * frequency
-        if not math.isfinite(end):
-            return math.inf
-        return max(1, math.ceil(end - MIN_LAST_INTERVAL)) + 1
+        return sample_count(duration + self.settle.settle(duration), self.rate if rate is None else float(rate))
 
     def max_samples(self, rate: float | None = None) -> float:
         """The most samples per motion that :meth:`sample` returns at ``rate`` [Hz] (default :attr:`rate`).

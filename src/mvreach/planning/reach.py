@@ -11,38 +11,36 @@ sampling in :meth:`~mvreach.planning.problem.ReachProblem.sample`. Landing is ex
 
 from __future__ import annotations
 
-from typing import Any
+import inspect
+from collections.abc import Callable
+from typing import Any, ParamSpec, cast
 
-from numpy.typing import ArrayLike
-
-from mvreach.arms.protocols import Arm
 from mvreach.core.motion import Motion
-from mvreach.core.rollout import DEFAULT_RATE, DEFAULT_SETTLE, DEFAULT_SIGMA
+from mvreach.core.rollout import DEFAULT_SETTLE, DEFAULT_SIGMA
 from mvreach.planning.limits import MAX_SEARCHED_DURATION
 from mvreach.planning.problem import JointLimitWarning, ReachProblem
 
 __all__ = ["DEFAULT_SETTLE", "DEFAULT_SIGMA", "MAX_SEARCHED_DURATION", "JointLimitWarning", "ReachProblem", "reach"]
 
 
-def reach(
-    start: ArrayLike,
-    goal: ArrayLike | None = None,
-    duration: float | None = None,
-    sigma: ArrayLike | str | None = None,
-    weights: ArrayLike | None = None,
-    arm: Arm | None = None,
-    settle: float | None = None,
-    lag: ArrayLike | None = None,
-    rate: float = DEFAULT_RATE,
-    aim: str = "goal",
-    goal_hand: ArrayLike | None = None,
-    goal_orientation: ArrayLike | None = None,
-    preset: Any = None,
-    max_velocity: ArrayLike | None = None,
-    max_acceleration: ArrayLike | None = None,
-    max_jerk: ArrayLike | None = None,
-    dtype: str = "float64",
-) -> Motion:
+_Arguments = ParamSpec("_Arguments")
+
+
+def _parameters_of(
+    resolver: Callable[_Arguments, ReachProblem],
+) -> Callable[[Callable[..., Motion]], Callable[_Arguments, Motion]]:
+    """Give the decorated function the parameters of ``resolver``, for type checkers and ``inspect.signature``
+    (help, the docs): reach's parameters are written once, in :meth:`ReachProblem.resolve`."""
+
+    def adopt(function: Callable[..., Motion]) -> Callable[_Arguments, Motion]:
+        function.__signature__ = inspect.signature(resolver).replace(return_annotation="Motion")  # type: ignore[attr-defined]
+        return cast(Callable[_Arguments, Motion], function)
+
+    return adopt
+
+
+@_parameters_of(ReachProblem.resolve)
+def reach(*arguments: Any, **keywords: Any) -> Motion:
     """Noise-free closed-loop motion of the minimum-variance law (eq. 44) plus the settling phase.
 
     Parameters
@@ -126,7 +124,4 @@ def reach(
     >>> bool(abs(motion.q[-1] - [0.5, 1.4]).max() < 1e-9 and abs(motion.qd[-1]).max() == 0.0)
     True
     """
-    return ReachProblem.resolve(
-        start, goal, duration, sigma, weights, arm, settle, lag, rate, aim, goal_hand, goal_orientation, preset,
-        max_velocity, max_acceleration, max_jerk, dtype,
-    ).sample()  # fmt: skip
+    return ReachProblem.resolve(*arguments, **keywords).sample()
