@@ -53,7 +53,13 @@ OPTION_NAMES: dict[str, str] = {
 #: Parameter names that mean another option in one command (keyed by the command's name).
 COMMAND_OPTIONS: dict[str, dict[str, str]] = {
     "fit-preset": {"path": "--out", "evaluations": "--evaluations", "fixed": "--fix"},
-    "validate-human": {"path": "--out", "limit": "--limit", "preset_folds": "--preset-folds"},
+    "validate-human": {
+        "path": "--out",
+        "limit": "--limit",
+        "preset_folds": "--preset-folds",
+        "natural_durations": "--natural-duration",
+        "with_orientation": "--with-orientation",
+    },
     "reproduce": {"path": "--out"},
     "sigma-table": {"path": "--output"},
 }

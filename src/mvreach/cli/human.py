@@ -37,6 +37,13 @@ from mvreach.cli.preflight import Need, check_extras, optional_extra, ue_adl_nee
 @click.option("--no-calibrate", is_flag=True, help="Skip the participant-split calibration model.")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--limit", type=click.IntRange(min=1), default=None, help="Use only the first N trials (a quick look).")
+@click.option("--from-hand", is_flag=True,
+              help="Give every model only the start posture, the hand target (FK of the recorded end posture) and "
+              "the time: each chooses its own end posture (no figures, no calibration, no --sigma).")  # fmt: skip
+@click.option("--natural-duration", is_flag=True,
+              help="With --from-hand: plan at the natural duration instead of the recorded time.")  # fmt: skip
+@click.option("--with-orientation", is_flag=True,
+              help="With --from-hand: give the models the recorded end orientation of the hand too.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @library_errors("validate-human")
 def validate_human_command(
@@ -49,6 +56,9 @@ def validate_human_command(
     no_calibrate: bool,
     no_figures: bool,
     limit: int | None,
+    from_hand: bool,
+    natural_duration: bool,
+    with_orientation: bool,
     quiet: bool,
 ) -> None:
     """Compare mvreach with recorded human reaches and with minimum jerk (paper section 4.2).
@@ -61,6 +71,12 @@ def validate_human_command(
     medians per model under "aggregate"), OUT/report.md and figures. Models: mvreach (sigma auto), the
     minimum-jerk baselines, mvreach_human (the preset), mvreach_human_cv (the preset fitted on other
     participants) and mvreach_calibrated.
+
+    With --from-hand every model gets what a user has: the start posture, the hand target, the recorded time
+    (or --natural-duration) and with --with-orientation the hand's end orientation. Models: mvreach_human (the
+    preset's posture model), mvreach_human_nearest (the nearest IK posture), minimum_jerk_joint (to the nearest
+    IK posture), minimum_jerk_hand and mvreach_human_cv (posture model and preset fitted on other participants);
+    the end posture RMSE joins the measures, and the summary counts refused trials and hands off the target.
     """
     check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
     figures = not no_figures and optional_extra(Need("plot", "the PNG figures"))
@@ -70,8 +86,43 @@ def validate_human_command(
 
     if preset_folds == 1:
         raise click.BadParameter("use 0 (no cross-validation) or at least 2 folds", param_hint="--preset-folds")
+    for flag, given in (("--natural-duration", natural_duration), ("--with-orientation", with_orientation)):
+        if given and not from_hand:
+            raise click.BadParameter("only with --from-hand", param_hint=flag)
+    if from_hand and preset.strip().lower() == "none":
+        raise click.BadParameter("--from-hand needs a preset (its models are the preset's)", param_hint="--preset")
     sigma_value: float | str = "auto" if sigma.strip() == "auto" else one_number(sigma, "--sigma", positive=True)
     check_output_folder(out_dir, "--out")
+    if from_hand:
+        from mvreach.evaluation.from_hand_validation import run_from_hand_validation  # optional: the human extra
+        from mvreach.evaluation.validation_summary import FROM_HAND_MEASURES  # optional: the human extra, as above
+
+        summary = run_from_hand_validation(
+            data_dir,
+            out_dir,
+            progress=not quiet,
+            limit=limit,
+            preset=preset,
+            preset_folds=DEFAULT_PRESET_FOLDS if preset_folds is None else preset_folds,
+            fit_evaluations=fit_evaluations,
+            natural_durations=natural_duration,
+            with_orientation=with_orientation,
+        )
+        checks = summary["from_hand"]["checks"]
+        click.echo(summary_table(summary, FROM_HAND_MEASURES), nl=False)
+        off = {name: n for name, n in checks["trials_off_target"].items() if n}
+        click.echo(
+            f"refused trials: {checks['n_trials_refused']}; hand off the target (> {checks['landing_tolerance_m']:g} "
+            f"m): {', '.join(f'{name} {n}' for name, n in off.items()) or 'none'}"
+        )
+        if summary["from_hand"]["duration_cv"]:
+            table = summary["from_hand"]["duration_cv"]
+            click.echo("natural duration, median relative error on unseen participants: " + ", ".join(
+                f"{name} {row['median_relative_error']:.3f}" for name, row in table.items()))  # fmt: skip
+        for note in summary["notes"]:
+            click.echo(f"note: {note}", err=True)
+        click.echo(f"wrote {out_dir / 'summary.json'} and {out_dir / 'report.md'}", err=True)
+        return
     summary = run_validation(
         data_dir,
         out_dir,

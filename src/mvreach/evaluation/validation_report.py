@@ -15,6 +15,7 @@ _LABELS = {
     "joint_rmse_deg": "joint angle RMSE, 7 joints [deg]",
     "shoulder_elbow_rmse_deg": "joint RMSE, q1-q4 [deg]",
     "end_error_deg": "end posture error [deg]",
+    "end_posture_rmse_deg": "chosen end posture RMSE [deg]",
     "speed_r2": "R^2 of normalised hand speed",
     "peak_time_ratio": "time to peak speed / T",
     "peak_time_error": "abs(peak time ratio - human)",
@@ -27,6 +28,9 @@ _LABELS = {
 }
 
 
+_COUNT = {4: "four", 5: "five"}
+
+
 def _number(value: float) -> str:
     return "0" if abs(value) < 1e-9 else f"{value:.3g}"
 
@@ -36,9 +40,11 @@ def _headline(summary: dict[str, Any], measures: Sequence[str]) -> list[str]:
     agg, beats = summary["aggregate"], summary.get("beats_minimum_jerk", {})
     lines = [
         "",
-        "## Headline: the four measures against minimum jerk in joint space",
+        f"## Headline: the {_COUNT.get(len(measures), len(measures))} measures against minimum jerk in joint space",
         "",
-        "| model | " + " | ".join(_LABELS[m] for m in measures) + " | beats minimum_jerk_joint on all four |",
+        "| model | "
+        + " | ".join(_LABELS[m] for m in measures)
+        + f" | beats minimum_jerk_joint on all {_COUNT.get(len(measures), len(measures))} |",
         "|---" * (len(measures) + 2) + "|",
     ]
     for model in summary["models"]:
@@ -118,7 +124,9 @@ def format_report(summary: dict[str, Any]) -> str:
         "|---" * (len(models) + 3) + "|",
     ]
     for metric, label in _LABELS.items():
-        cells = [_number(agg[m][metric]) if m in agg else "-" for m in models]
+        if not any(metric in agg.get(m, {}) for m in models):
+            continue  # e.g. the chosen end posture of --from-hand
+        cells = [_number(agg[m][metric]) if metric in agg.get(m, {}) else "-" for m in models]
         lines.append(
             f"| {label} | {f'{human[metric]:.3g}' if metric in human else '-'} | "
             + " | ".join(cells)

@@ -37,7 +37,7 @@ def closest_models(summary: dict[str, dict[str, float]], human: dict[str, float]
     choice: dict[str, str] = {}
     for metric in next(iter(summary.values())):
         medians = {model: values[metric] for model, values in summary.items()}
-        if metric in ERROR_METRICS:
+        if metric in ERROR_METRICS or metric == "end_posture_rmse_deg":  # the latter: --from-hand's
             distance = medians
         elif metric == "speed_r2":
             distance = {m: -v for m, v in medians.items()}
@@ -63,11 +63,16 @@ def json_safe(value: Any) -> Any:
 
 #: The four measures of the preset's acceptance test against ``minimum_jerk_joint`` (``speed_r2``: higher).
 HEADLINE_MEASURES: tuple[str, ...] = FITTED_MEASURES
+#: The five measures of ``validate-human --from-hand``: the chosen end posture against the recorded one, then
+#: the four headline ones.
+FROM_HAND_MEASURES: tuple[str, ...] = ("end_posture_rmse_deg", *HEADLINE_MEASURES)
 
 
-def beats_minimum_jerk(summary: dict[str, dict[str, float]]) -> dict[str, dict[str, bool]]:
-    """Per model, whether its median beats ``minimum_jerk_joint`` on each of :data:`HEADLINE_MEASURES` (and
-    ``"all"`` of them): lower errors, higher ``speed_r2``."""
+def beats_minimum_jerk(
+    summary: dict[str, dict[str, float]], measures: tuple[str, ...] = HEADLINE_MEASURES
+) -> dict[str, dict[str, bool]]:
+    """Per model, whether its median beats ``minimum_jerk_joint`` on each of ``measures`` (default
+    :data:`HEADLINE_MEASURES`; and ``"all"`` of them): lower errors, higher ``speed_r2``."""
     reference = summary.get("minimum_jerk_joint")
     if reference is None:
         return {}
@@ -76,8 +81,7 @@ def beats_minimum_jerk(summary: dict[str, dict[str, float]]) -> dict[str, dict[s
         if model == "minimum_jerk_joint":
             continue
         flags = {
-            m: bool(values[m] > reference[m]) if m == "speed_r2" else bool(values[m] < reference[m])
-            for m in HEADLINE_MEASURES
+            m: bool(values[m] > reference[m]) if m == "speed_r2" else bool(values[m] < reference[m]) for m in measures
         }
         out[model] = {**flags, "all": all(flags.values())}
     return out

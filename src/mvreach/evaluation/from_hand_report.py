@@ -1,0 +1,77 @@
+"""The Markdown report of ``validate-human --from-hand`` (``report.md``), written from a
+:func:`~mvreach.evaluation.from_hand_validation.run_from_hand_validation` summary."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from mvreach.evaluation.duration_cv import format_duration_table
+from mvreach.evaluation.validation_report import _LABELS, _headline, _made_by, _number, _preset_cv_section
+from mvreach.evaluation.validation_summary import FROM_HAND_MEASURES, HUMAN_CV
+
+__all__ = ["format_from_hand_report"]
+
+
+def format_from_hand_report(summary: dict[str, Any]) -> str:
+    """Markdown report of a from-hand summary: the medians per model, the five headline measures against minimum
+    jerk, the landing and refusal checks, the folds of ``mvreach_human_cv`` and the duration models' table."""
+    agg, models, from_hand = summary["aggregate"], summary["models"], summary["from_hand"]
+    checks = from_hand["checks"]
+    time_given = "the natural duration" if from_hand["natural_duration"] else "the recorded time"
+    orientation = "and the recorded end orientation of the hand" if from_hand["with_orientation"] else ""
+    lines = [
+        f"# mvreach from the hand target vs recorded human reaches ({summary['n_trials']} trials, "
+        f"{len(summary['participants'])} participants)",
+        "",
+        _made_by(summary),
+        "",
+        f"Dataset: `{summary['dataset']}`. Every model gets the start posture, the hand target (FK of the recorded "
+        f"end posture) {orientation} and {time_given}; it chooses its own end posture. Medians over trials. Run "
+        f"time {summary.get('runtime_s', float('nan')):.0f} s. Definitions: `mvreach.evaluation.from_hand` "
+        "(models), `mvreach.evaluation.trial_measures` (measures).",
+        "",
+        "| metric | " + " | ".join(models) + " |",
+        "|---" * (len(models) + 1) + "|",
+    ]
+    for metric, label in _LABELS.items():
+        if any(metric in agg.get(m, {}) for m in models):
+            cells = [_number(agg[m][metric]) if metric in agg.get(m, {}) else "-" for m in models]
+            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    lines += _headline(summary, FROM_HAND_MEASURES)
+    tolerance = checks["landing_tolerance_m"]
+    lines += [
+        "",
+        "## Checks",
+        "",
+        f"- Trials refused: {checks['n_trials_refused']} ({checks['n_refused']} refusals by a model)."
+        + "".join(f"\n  - {r['trial']} by {r['model']}: {r['reason']}" for r in checks["refused"]),
+        f"- The hand at the end of the plan against the target (tolerance {tolerance:g} m):",
+    ]
+    for name in models:
+        lines.append(
+            f"  - {name}: {checks['trials_off_target'][name]} of {checks['trials_planned'][name]} trials off "
+            f"target, largest distance {checks['max_landing_error_m'][name]:.3g} m"
+        )
+    if summary.get("preset_cv"):
+        lines += _preset_cv_section(summary, HUMAN_CV)
+        lines += [""] + [
+            f"- {fold}: posture model fitted on {', '.join(c['posture_fitted_on']) or '(none: nearest IK)'}; "
+            f"preset on {', '.join(c['fitted_on'])}"
+            + (f"; duration on {', '.join(c['duration_fitted_on'])}" if c["duration_fitted_on"] else "")
+            for fold, c in summary["preset_cv"].items()
+        ]
+    if from_hand.get("duration_cv"):
+        lines += [
+            "",
+            "## Natural duration: participant-fold cross-validation of the candidates",
+            "",
+            "Relative error |T_pred - T| / T on unseen participants (`mvreach.evaluation.duration_cv`); "
+            "`power_distance_arm` is the shipped form.",
+            "",
+            format_duration_table(from_hand["duration_cv"]).rstrip("\n"),
+        ]
+    if summary["notes"]:
+        lines += ["", "## Notes", ""] + [f"- {note}" for note in summary["notes"]]
+    if summary["skipped"]:
+        lines += ["", "## Skipped", ""] + [f"- {note}" for note in summary["skipped"]]
+    return "\n".join(lines) + "\n"
