@@ -133,3 +133,13 @@ def test_no_fold_sees_its_test_participants(tmp_path: Path) -> None:
         row["models"]["minimum_jerk_joint"]["end_error_deg"], abs=1e-9
     )
     assert (tmp_path / "out" / "report.md").read_text().count("five measures") == 1
+
+
+def test_a_tie_to_rounding_is_no_win() -> None:
+    from mvreach.evaluation.validation_summary import beats_minimum_jerk
+
+    reference = {"end_posture_rmse_deg": 13.9, "joint_rmse_deg": 9.0, "speed_r2": 0.6, "peak_time_error": 0.1,
+                 "hand_path_rmse_mm": 60.0}  # fmt: skip
+    tied = {**reference, "end_posture_rmse_deg": 13.9 - 1e-12, "joint_rmse_deg": 8.0}
+    flags = beats_minimum_jerk({"minimum_jerk_joint": reference, "m": tied}, FROM_HAND_MEASURES)["m"]
+    assert flags["joint_rmse_deg"] and not flags["end_posture_rmse_deg"] and not flags["all"]

@@ -18,7 +18,7 @@ def format_from_hand_report(summary: dict[str, Any]) -> str:
     agg, models, from_hand = summary["aggregate"], summary["models"], summary["from_hand"]
     checks = from_hand["checks"]
     time_given = "the natural duration" if from_hand["natural_duration"] else "the recorded time"
-    orientation = "and the recorded end orientation of the hand" if from_hand["with_orientation"] else ""
+    orientation = ", the recorded end orientation of the hand" if from_hand["with_orientation"] else ""
     lines = [
         f"# mvreach from the hand target vs recorded human reaches ({summary['n_trials']} trials, "
         f"{len(summary['participants'])} participants)",
@@ -26,7 +26,7 @@ def format_from_hand_report(summary: dict[str, Any]) -> str:
         _made_by(summary),
         "",
         f"Dataset: `{summary['dataset']}`. Every model gets the start posture, the hand target (FK of the recorded "
-        f"end posture) {orientation} and {time_given}; it chooses its own end posture. Medians over trials. Run "
+        f"end posture){orientation} and {time_given}; it chooses its own end posture. Medians over trials. Run "
         f"time {summary.get('runtime_s', float('nan')):.0f} s. Definitions: `mvreach.evaluation.from_hand` "
         "(models), `mvreach.evaluation.trial_measures` (measures).",
         "",

@@ -72,7 +72,8 @@ def beats_minimum_jerk(
     summary: dict[str, dict[str, float]], measures: tuple[str, ...] = HEADLINE_MEASURES
 ) -> dict[str, dict[str, bool]]:
     """Per model, whether its median beats ``minimum_jerk_joint`` on each of ``measures`` (default
-    :data:`HEADLINE_MEASURES`; and ``"all"`` of them): lower errors, higher ``speed_r2``."""
+    :data:`HEADLINE_MEASURES`; and ``"all"`` of them): lower errors, higher ``speed_r2``, by more than 1e-9 of
+    the reference's value (a tie to rounding, e.g. two models landing on one end posture, is no win)."""
     reference = summary.get("minimum_jerk_joint")
     if reference is None:
         return {}
@@ -80,8 +81,12 @@ def beats_minimum_jerk(
     for model, values in summary.items():
         if model == "minimum_jerk_joint":
             continue
+        margin = {m: 1e-9 * max(1.0, abs(reference[m])) for m in measures}  # a tie to rounding is no win
         flags = {
-            m: bool(values[m] > reference[m]) if m == "speed_r2" else bool(values[m] < reference[m]) for m in measures
+            m: bool(values[m] > reference[m] + margin[m])
+            if m == "speed_r2"
+            else bool(values[m] < reference[m] - margin[m])
+            for m in measures
         }
         out[model] = {**flags, "all": all(flags.values())}
     return out
