@@ -14,7 +14,8 @@ Run: python benchmarks/run.py        (or make bench)
 
 ``--only`` takes a comma-separated list of row groups (:data:`GROUPS`): ``gains`` (solve_gains, FeedbackLaw,
 ReachController), ``planning`` (the reach rows), ``ruckig`` (with the planning rows' motion), ``noise``
-(simulate). ``--no-load`` skips the measurement under load.
+(simulate), ``posture`` (natural_posture, :mod:`benchmarks.posture`). ``--no-load`` skips the measurement under
+load.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ def timings(function: Callable[[], object], repeats: int, seconds: float = 2.0) 
 
 
 #: Row groups of the table, for ``--only``.
-GROUPS = ("gains", "planning", "ruckig", "noise")
+GROUPS = ("gains", "planning", "ruckig", "noise", "posture")
 
 
 def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
@@ -96,6 +97,11 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
         results["simulate, 10,000 samples of one 7-joint motion, dt = 1 ms"] = timings(
             lambda: mr.simulate(start, goal, 1.0, sigma, n_samples=10_000, seed=1), 3, seconds=20.0
         )
+    if "posture" in groups:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        from posture import posture_rows
+
+        results.update(posture_rows(timings))
     return results
 
 
@@ -182,6 +188,7 @@ TARGETS: dict[str, str] = {
     "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": "(p50 <= 0.5 x Ruckig)",
     "reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz": "p50 <= 30 us",
     "reach, batch of 1,000 7-joint motions, own sigma, float64 [motions/s]": ">= 5,000 /s",
+    "natural_posture, 7-joint HumanArm, hand target": "p50 <= 1 ms",
 }
 
 

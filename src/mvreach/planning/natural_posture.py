@@ -1,0 +1,329 @@
+"""A human-like end posture for a hand target: the redundancy of a 7-DOF arm resolved as people resolve it.
+
+A hand target leaves four of the seven joints of a human arm free (three with an orientation): the elbow can
+swivel about the shoulder-hand axis, and the forearm and wrist can take many angles. :func:`natural_posture`
+picks the posture in two steps:
+
+1. **Prediction.** A per-joint linear (ridge) regression (:class:`PostureModel`) predicts the end posture ``qhat`` from
+   what a user has: the start posture (7 angles [rad]) and the hand target relative to the shoulder in units of
+   the arm's length (the straight-arm reach), mirrored to the right side for a left arm (the angles keep their
+   anatomical meaning on both sides), with its quadratic terms and its distance: 17 features
+   (:func:`posture_features`). The features are standardised and clipped to the range seen in the fit, so
+   that a target far from the fitted ones does not extrapolate the quadratic terms.
+2. **Projection.** The posture nearest ``qhat`` in the norm ``sum_j w_j (q_j - qhat_j)^2`` that puts the hand
+   exactly on the target (and the orientation, when given), within the joint limits
+   (:mod:`mvreach.planning.posture_ik`). The weights ``w_j`` are the inverse cross-validated mean squared
+   errors of the prediction of joint j: the IK moves the joints the model predicts worst.
+
+The model is fitted by :func:`mvreach.human.posture_fit.fit_posture_model` on the UE-ADL development set; the
+one shipped with the human preset is :func:`shipped_posture_model`. What it was fitted on limits what it knows:
+reaches towards the edge of the workspace (forward to the maximal reach, across to the other side), hands at
+86-100 % of the arm's length from the shoulder, the last posture of a reach of healthy adults.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import weakref
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import lru_cache
+from importlib import resources
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from mvreach._checks import FloatArray, as_vector, real_scalar
+from mvreach.arms.base import check_within_limits
+from mvreach.arms.human import HumanArm
+from mvreach.arms.ik import _rotation_matrix, solve_ik
+from mvreach.arms.protocols import Arm
+from mvreach.planning.posture_ik import project_posture, zero_posture_chain
+
+#: The ``form`` of a posture model's dict (:meth:`PostureModel.as_dict`).
+POSTURE_FORMAT = "ridge-start-target-quadratic/1"
+#: Number of features of :func:`posture_features` for a 7-joint arm.
+N_FEATURES = 17
+#: Landing tolerance of :func:`natural_posture` [m], and [rad] for the orientation.
+TOLERANCE = 1e-6
+#: Orientation error weight [m/rad] of the projection (as :func:`mvreach.arms.ik.solve_ik`).
+ORIENTATION_WEIGHT = 0.1
+
+_N_JOINTS = 7
+_ROWS, _COLS = np.triu_indices(3)
+_VECTOR_FIELDS = ("feature_mean", "feature_scale", "feature_low", "feature_high")
+_JOINT_FIELDS = ("intercept", "weights")
+
+
+def posture_features(start: ArrayLike, target: ArrayLike, length: ArrayLike, mirror: ArrayLike) -> FloatArray:
+    """The regression features of :class:`PostureModel`, shape ``(..., 17)``.
+
+    Parameters
+    ----------
+    start : array_like, shape (..., 7)
+        Start postures [rad].
+    target : array_like, shape (..., 3)
+        Hand targets [m] relative to the shoulder, in the arm's base frame.
+    length : array_like, shape (...)
+        Arm length [m] (:attr:`HumanArm.reach`): the target is divided by it.
+    mirror : array_like, shape (...)
+        -1 for a left arm (x is mirrored to the right side), +1 for a right arm.
+
+    Returns
+    -------
+    ndarray, shape (..., 17)
+        ``start`` (7), ``g = target / length`` mirrored (3), ``g_a g_b`` for a <= b (6) and ``|g|`` (1).
+    """
+    q = np.asarray(start, dtype=float)
+    g = np.array(target, dtype=float) / np.asarray(length, dtype=float)[..., None]
+    g[..., 0] *= np.asarray(mirror, dtype=float)
+    products = g[..., _ROWS] * g[..., _COLS]
+    distance = np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
+    return np.concatenate([q, g, products, distance], axis=-1)
+
+
+def _floats(name: str, value: object, size: int) -> tuple[float, ...]:
+    if isinstance(value, str | bytes) or not isinstance(value, Sequence | np.ndarray):
+        raise TypeError(f"{name} must be a sequence of {size} numbers, got {type(value).__name__}")
+    values = tuple(real_scalar(f"{name}[{i}]", item) for i, item in enumerate(value))
+    if len(values) != size:
+        raise ValueError(f"{name} must have {size} entries, got {len(values)}")
+    if not all(math.isfinite(item) for item in values):
+        raise ValueError(f"{name} must be finite, got {list(values)}")
+    return values
+
+
+@dataclass(frozen=True)
+class PostureModel:
+    """The fitted posture model of :func:`natural_posture` (see the module docstring).
+
+    Attributes
+    ----------
+    feature_mean, feature_scale : tuple of 17 float
+        Standardisation of :func:`posture_features`: ``z = (x - mean) / scale``.
+    feature_low, feature_high : tuple of 17 float
+        Range of ``z`` in the fit; ``z`` is clipped to it before the prediction.
+    coefficients : tuple of 17 tuples of 7 float
+        Ridge coefficients [rad per unit of z], row per feature, column per joint.
+    intercept : tuple of 7 float
+        Predicted posture [rad] at ``z = 0`` (the fit's mean end posture).
+    weights : tuple of 7 float
+        Projection weights ``w_j`` (inverse cross-validated mean squared error, normalised to mean 1).
+    provenance : dict
+        Where the values come from: data, participants, trial count, objective, settings (not compared).
+    """
+
+    feature_mean: tuple[float, ...]
+    feature_scale: tuple[float, ...]
+    feature_low: tuple[float, ...]
+    feature_high: tuple[float, ...]
+    coefficients: tuple[tuple[float, ...], ...]
+    intercept: tuple[float, ...]
+    weights: tuple[float, ...]
+    provenance: Mapping[str, Any] = field(default_factory=dict, compare=False)
+
+    def __post_init__(self) -> None:
+        for name in _VECTOR_FIELDS:
+            object.__setattr__(self, name, _floats(name, getattr(self, name), N_FEATURES))
+        for name in _JOINT_FIELDS:
+            object.__setattr__(self, name, _floats(name, getattr(self, name), _N_JOINTS))
+        rows = self.coefficients
+        if isinstance(rows, str | bytes) or not isinstance(rows, Sequence | np.ndarray) or len(rows) != N_FEATURES:
+            raise ValueError(f"coefficients must be {N_FEATURES} rows of {_N_JOINTS} numbers")
+        object.__setattr__(
+            self, "coefficients", tuple(_floats(f"coefficients[{i}]", row, _N_JOINTS) for i, row in enumerate(rows))
+        )
+        if min(self.feature_scale) <= 0.0:
+            raise ValueError(f"feature_scale must be > 0, got {list(self.feature_scale)}")
+        if min(self.weights) <= 0.0:
+            raise ValueError(f"weights must be > 0, got {list(self.weights)}")
+        if any(low > high for low, high in zip(self.feature_low, self.feature_high, strict=True)):
+            raise ValueError("feature_low must not exceed feature_high")
+        if not isinstance(self.provenance, Mapping):
+            raise TypeError(f"provenance must be a dict, got {type(self.provenance).__name__}")
+        object.__setattr__(self, "provenance", dict(self.provenance))
+        arrays = (np.array(self.feature_mean), np.array(self.feature_scale), np.array(self.feature_low),
+                  np.array(self.feature_high), np.array(self.coefficients), np.array(self.intercept))  # fmt: skip
+        object.__setattr__(self, "_arrays", arrays)
+
+    def predict(self, features: ArrayLike) -> FloatArray:
+        """Predicted end postures [rad], shape ``(..., 7)``, for features ``(..., 17)`` of :func:`posture_features`."""
+        mean, scale, low, high, coefficients, intercept = self._arrays  # type: ignore[attr-defined]
+        z = np.clip((np.asarray(features, dtype=float) - mean) / scale, low, high)
+        return np.asarray(intercept + z @ coefficients)
+
+    def as_dict(self) -> dict[str, Any]:
+        """A plain dict for JSON (the ``"posture"`` entry of a preset file; :meth:`from_dict` reads it back)."""
+        data: dict[str, Any] = {"form": POSTURE_FORMAT}
+        for name in (*_VECTOR_FIELDS, *_JOINT_FIELDS):
+            data[name] = list(getattr(self, name))
+        data["coefficients"] = [list(row) for row in self.coefficients]
+        data["provenance"] = dict(self.provenance)
+        return data
+
+    @classmethod
+    def from_dict(cls, data: object, source: str = "posture") -> PostureModel:
+        """The model of an :meth:`as_dict` dict; ``ValueError`` naming ``source`` and the field if malformed."""
+        if not isinstance(data, Mapping):
+            raise ValueError(f"{source}: a posture model must be a JSON object, got {type(data).__name__}")
+        required = (*_VECTOR_FIELDS, "coefficients", *_JOINT_FIELDS)
+        known = {*required, "form", "provenance"}
+        unknown = sorted(repr(key) for key in data if key not in known)
+        if unknown:
+            raise ValueError(f"{source}: unknown field {unknown[0]} (known: {', '.join(sorted(known))})")
+        if data.get("form", POSTURE_FORMAT) != POSTURE_FORMAT:
+            raise ValueError(f"{source}: field 'form' must be {POSTURE_FORMAT!r}, got {data['form']!r}")
+        missing = [name for name in required if name not in data]
+        if missing:
+            raise ValueError(f"{source}: missing field {missing[0]!r}")
+        try:
+            return cls(**{name: data[name] for name in required}, provenance=data.get("provenance", {}))
+        except (ValueError, TypeError) as error:
+            raise ValueError(f"{source}: field {error}") from None
+
+
+@lru_cache(maxsize=1)
+def shipped_posture_model() -> PostureModel:
+    """The posture model shipped with the human preset: the ``"posture"`` entry of ``mvreach/data/preset_human.json``.
+
+    Raises
+    ------
+    LookupError
+        If the shipped preset has no ``"posture"`` entry (pass a :class:`PostureModel` as ``model`` instead).
+    """
+    text = resources.files("mvreach").joinpath("data/preset_human.json").read_text(encoding="utf-8")
+    data = json.loads(text)
+    if not isinstance(data, Mapping) or "posture" not in data:
+        raise LookupError(
+            "the shipped human preset (mvreach/data/preset_human.json) has no 'posture' entry: pass a "
+            "PostureModel as model= (mvreach.human.posture_fit.fit_posture_model fits one)"
+        )
+    return PostureModel.from_dict(data["posture"], source="preset_human.json: posture")
+
+
+def _resolve_model(model: object) -> PostureModel:
+    if isinstance(model, PostureModel):
+        return model
+    if isinstance(model, str):
+        if model != "human":
+            raise ValueError(f"model must be 'human' or a PostureModel, got {model!r}")
+        return shipped_posture_model()
+    raise TypeError(f"model must be 'human' or a PostureModel, got {type(model).__name__}")
+
+
+def _orientation(value: ArrayLike) -> FloatArray:
+    """``value`` as a rotation matrix (3, 3): the check of solve_ik's ``target_orientation``, named here."""
+    try:
+        return np.ascontiguousarray(_rotation_matrix(value))
+    except (ValueError, TypeError) as error:
+        raise type(error)(str(error).replace("target_orientation", "orientation")) from None
+
+
+def natural_posture(
+    arm: Arm,
+    start: ArrayLike,
+    hand_target: ArrayLike,
+    orientation: ArrayLike | None = None,
+    model: PostureModel | str = "human",
+) -> FloatArray:
+    """A human-like end posture that puts the hand exactly on ``hand_target``, within the arm's limits.
+
+    The posture model predicts the end posture from the start posture and the target, and the nearest posture
+    to that prediction on the target is returned (see the module docstring). Deterministic.
+
+    Parameters
+    ----------
+    arm : Arm
+        A :class:`~mvreach.arms.human.HumanArm`: the 7-DOF human arm, any segment lengths, side and limits.
+        Other arms raise ``ValueError``: the model is fitted in the HumanArm's joint angles.
+    start : array_like, shape (7,)
+        Start posture [rad], within the limits.
+    hand_target : array_like, shape (3,)
+        Hand point (fingertip) target [m] relative to the shoulder, in the arm's base frame.
+    orientation : array_like, shape (3, 3), optional
+        Hand rotation in the base frame (the frame of :meth:`HumanArm.fk_pose`); reached to 1e-6 rad.
+    model : PostureModel or "human"
+        The fitted model; ``"human"``: the one shipped with the human preset (:func:`shipped_posture_model`).
+
+    Returns
+    -------
+    ndarray, shape (7,)
+        End posture [rad] within ``arm.limits`` with ``|arm.fk(q) - hand_target| <= 1e-6`` m.
+
+    Raises
+    ------
+    ValueError
+        For an arm that is no HumanArm, a start of the wrong shape, NaN or outside the limits, a target of the
+        wrong shape or NaN, or a target the arm cannot reach within its limits (naming it).
+    TypeError
+        For a model that is neither a PostureModel nor ``"human"``, or an arm that is no arm.
+    """
+    if not isinstance(arm, HumanArm):
+        raise ValueError(
+            f"natural_posture supports mvreach.HumanArm (any lengths, side and limits), got {type(arm).__name__}: "
+            "the posture model is fitted in the HumanArm's joint angles; for other arms use "
+            "mvreach.arms.ik.solve_ik (the nearest posture)"
+        )
+    fitted = _resolve_model(model)
+    q0 = as_vector("start", start, arm.n_joints)
+    check_within_limits(arm, "start", q0)
+    target = as_vector("hand_target", hand_target, 3)
+    rotation = None if orientation is None else _orientation(orientation)
+    distance = float(np.linalg.norm(target))
+    if distance > arm.reach + TOLERANCE:
+        raise ValueError(
+            f"hand_target {target.tolist()} is beyond the reach of this arm: it is {distance:.4g} m from the "
+            f"shoulder, the straight arm reaches {arm.reach:.4g} m"
+        )
+    mirror = -1.0 if arm.side == "left" else 1.0
+    preferred = fitted.predict(posture_features(q0, target, arm.reach, mirror))
+    lower, upper = np.ascontiguousarray(arm.limits[:, 0]), np.ascontiguousarray(arm.limits[:, 1])
+    chain = _chain_of(arm)
+    winv = 1.0 / np.asarray(fitted.weights)
+    wanted = rotation if rotation is not None else np.eye(3)
+
+    def project(initial: FloatArray) -> FloatArray:
+        q, _, _, _ = project_posture(preferred, initial, winv, lower, upper, *chain, target, wanted,
+                                  rotation is not None, ORIENTATION_WEIGHT)  # fmt: skip
+        return np.asarray(q)
+
+    preferred = np.ascontiguousarray(preferred)
+    centre = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper), 0.0)
+    for initial in (preferred, q0, centre):  # from the prediction, then (a target far from it) from the start
+        q = project(initial)
+        if _lands(arm, q, target, rotation):
+            return q
+    # neither landed (a target near the limits, far from the prediction): damped least squares, then the
+    # projection from there
+    seed = np.clip(preferred, lower, upper)
+    try:
+        landed = solve_ik(arm, target, seed, rotation, tolerance=TOLERANCE, orientation_tolerance=TOLERANCE)
+    except ValueError as error:
+        raise ValueError(f"natural_posture: hand_target {target.tolist()}: {error}") from None
+    q = project(landed)
+    return q if _lands(arm, q, target, rotation) else np.clip(landed, lower, upper)
+
+
+def _lands(arm: HumanArm, q: FloatArray, target: FloatArray, rotation: FloatArray | None) -> bool:
+    """Whether ``q`` is within the limits and puts the hand on ``target`` (and ``rotation``) to the tolerance."""
+    if not np.all(np.isfinite(q)) or np.any(q < arm.limits[:, 0]) or np.any(q > arm.limits[:, 1]):
+        return False
+    if rotation is None:
+        return float(np.linalg.norm(arm.fk(q) - target)) <= TOLERANCE
+    pose = arm.fk_pose(q)
+    cos = 0.5 * (np.trace(rotation @ pose[:3, :3].T) - 1.0)
+    angle = math.acos(min(1.0, max(-1.0, float(cos))))
+    return float(np.linalg.norm(pose[:3, 3] - target)) <= TOLERANCE and angle <= TOLERANCE
+
+
+_CHAINS: weakref.WeakKeyDictionary[HumanArm, tuple[FloatArray, FloatArray, FloatArray]] = weakref.WeakKeyDictionary()
+
+
+def _chain_of(arm: HumanArm) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """:func:`zero_posture_chain` of ``arm``, cached per arm (HumanArms are immutable and hash by identity)."""
+    chain = _CHAINS.get(arm)
+    if chain is None:
+        chain = _CHAINS[arm] = zero_posture_chain(arm)
+    return chain
