@@ -40,12 +40,8 @@ from mvreach.arms.protocols import Arm, PosedArm
 from mvreach.evaluation.movement import Model, Movement, Trajectory
 from mvreach.evaluation.mvreach_models import PresetLaw
 from mvreach.evaluation.reference_models import MinimumJerkHandModel, MinimumJerkJointModel
+from mvreach.planning.natural_posture import natural_posture, shipped_posture_model
 from mvreach.planning.preset import Preset
-
-try:  # issue 25, item 1 (another helper's module): the human posture model
-    from mvreach.planning.natural_posture import natural_posture, shipped_posture_model
-except ImportError:  # pragma: no cover - until it lands; model_posture then falls back to the nearest IK posture
-    natural_posture = shipped_posture_model = None  # type: ignore[assignment]
 
 __all__ = [
     "FromHandModel",
@@ -128,12 +124,9 @@ def preset_posture_model(preset: Preset) -> Any:
 
 
 def model_posture(model: Any = "human") -> PostureRule:
-    """The posture rule of a posture model (``"human"`` or a fitted one): ``mvreach.natural_posture``.
-
-    Without the posture model's module (``mvreach.planning.natural_posture``) this is :func:`nearest_posture`.
-    """
-    if natural_posture is None:
-        return nearest_posture
+    """The posture rule of a posture model (``"human"`` or a fitted
+    :class:`~mvreach.planning.natural_posture.PostureModel`):
+    :func:`mvreach.planning.natural_posture.natural_posture`."""
     rule = natural_posture
 
     def posture(arm: Arm, start: FloatArray, target: FloatArray, orientation: FloatArray | None) -> FloatArray:
@@ -146,10 +139,8 @@ def model_posture(model: Any = "human") -> PostureRule:
 
 def posture_rule(model: Any = "human") -> tuple[PostureRule, str | None]:
     """The posture rule of ``model`` (:func:`model_posture`) and None, or, when the posture model is not
-    available (no module, or ``"human"`` and the shipped preset has no posture entry), :func:`nearest_posture`
-    and a note saying so."""
-    if natural_posture is None or shipped_posture_model is None:
-        return nearest_posture, "no posture model (mvreach.planning.natural_posture): the nearest IK posture"
+    available (``"human"`` and the shipped preset has no posture entry), :func:`nearest_posture` and a note
+    saying so."""
     if isinstance(model, str):
         try:
             shipped_posture_model()

@@ -60,15 +60,11 @@ from mvreach.evaluation.validation_summary import (
 )
 from mvreach.human.duration_fit import fit_duration_model
 from mvreach.human.fit import DEFAULT_EVALUATIONS, fit_preset, prepare_trial
+from mvreach.human.posture_fit import fit_posture_model
 from mvreach.human.recordings import Trial, open_recordings
 from mvreach.human.usable import load_usable
 from mvreach.planning.natural_duration import DurationModel, natural_duration
 from mvreach.planning.preset import Preset, load_preset
-
-try:  # issue 25, item 1 (another helper's module): the posture model's fit
-    from mvreach.human.posture_fit import fit_posture_model
-except ImportError:  # pragma: no cover - until it lands: mvreach_human_cv then takes the nearest IK posture
-    fit_posture_model = None  # type: ignore[assignment]
 
 __all__ = ["LANDING_TOLERANCE", "run_from_hand_validation"]
 
@@ -127,7 +123,7 @@ def run_from_hand_validation(
     natural_durations: bool = False,
     with_orientation: bool = False,
     command: str | None = None,
-    fit_posture: Callable[[list[Trial]], Any] | None = None,
+    fit_posture: Callable[[list[Trial]], Any] = fit_posture_model,
     fit_law: Callable[..., Any] = fit_preset,
 ) -> dict[str, Any]:
     """Run the from-hand validation (module docstring); write summary.json and report.md in ``out_dir``.
@@ -140,9 +136,9 @@ def run_from_hand_validation(
         Plan at the natural duration instead of the recorded time.
     with_orientation : bool
         Give the models the recorded end orientation of the hand too.
-    fit_posture : callable, optional
-        trials -> posture model of ``mvreach_human_cv`` (default :func:`mvreach.human.posture_fit
-        .fit_posture_model`; without it the nearest IK posture, noted).
+    fit_posture : callable
+        trials -> the posture model of ``mvreach_human_cv`` (:func:`mvreach.human.posture_fit.fit_posture_model`;
+        a result of None: the nearest IK posture).
     fit_law : callable
         The preset fit (:func:`mvreach.human.fit.fit_preset`; tests pass a cheap spy).
 
@@ -156,7 +152,6 @@ def run_from_hand_validation(
     if count("preset_folds", preset_folds) == 1:
         raise ValueError(f"preset_folds must be 0 (no cross-validation) or an integer >= 2, got {preset_folds!r}")
     chosen = load_preset(preset)
-    fit_posture = fit_posture if fit_posture is not None else fit_posture_model
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     recordings = open_recordings(data_dir)
@@ -205,13 +200,11 @@ def run_from_hand_validation(
     names_order = tuple(m.name for m in models)
     preset_cv: dict[str, Any] = {}
     if folds:
-        if fit_posture is None:
-            notes.append(f"{HUMAN_CV}: no posture model fit available (mvreach.human.posture_fit): nearest IK posture")
         prepared = [prepare_trial(trial) for trial in kept]
         for k, test in enumerate(folds):
             train = [t for t in kept if t.id.participant not in test]
             train_people = sorted({t.id.participant for t in train})
-            posture_model = fit_posture(train) if fit_posture is not None else None
+            posture_model = fit_posture(train)
             law = fit_law(
                 [p for p, t in zip(prepared, kept, strict=True) if t.id.participant not in test],
                 max_evaluations=fit_evaluations or DEFAULT_EVALUATIONS,
