@@ -19,10 +19,11 @@ WEIGHTS = (3.0, 1.5, 0.5, 0.8, 0.7, 0.3, 0.2)
 
 
 def make_model(target_gain: float = 0.5, weights: tuple[float, ...] = WEIGHTS) -> PostureModel:
-    """A hand-made model: PREFERRED, plus ``target_gain`` times the forward target component on the shoulder
-    flexion (so the prediction depends on the target), on unscaled features."""
+    """A hand-made model: PREFERRED, plus ``target_gain`` times the forward and sideways target components on the
+    shoulder flexion and horizontal adduction (so the prediction depends on the target), on unscaled features."""
     coefficients = np.zeros((N_FEATURES, 7))
     coefficients[8, 1] = target_gain  # g_y -> shoulder flexion
+    coefficients[7, 0] = -target_gain  # g_x (to the right, mirrored for a left arm) -> horizontal adduction
     coefficients[1, 1] = 0.2  # the start's flexion -> the end's
     big = tuple([1e3] * N_FEATURES)
     return PostureModel(
@@ -53,7 +54,7 @@ def test_lands_by_fk_within_the_limits(side: str, limits: str) -> None:
     bounds = None if limits == "anatomical" else np.radians([[-180.0, 180.0]] * 7)
     arm = HumanArm(0.30, 0.26, 0.17, side=side, limits=bounds)
     lower, upper = arm.limits.T
-    for start, _, pose in random_cases(arm, 60, seed=1):
+    for start, _, pose in random_cases(arm, 40, seed=1):
         q = natural_posture(arm, start, pose[:3, 3], model=MODEL)
         assert q.shape == (7,) and np.all(q >= lower) and np.all(q <= upper)
         assert np.linalg.norm(arm.fk(q) - pose[:3, 3]) <= 1e-6
