@@ -7,13 +7,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from references.human import DATA, joint_minimum_jerk, synthetic_trial
+from references.human import DATA, joint_minimum_jerk, make_dataset, synthetic_trial
 
 from mvreach.arms.human import HumanArm
 from mvreach.arms.ik import solve_ik
 from mvreach.human import posture_fit
 from mvreach.human.layouts import TrialId
-from mvreach.human.posture_fit import fit_posture_model, trial_examples
+from mvreach.human.posture_fit import fit_posture_folder, fit_posture_model, trial_examples
 from mvreach.planning.natural_posture import PostureModel, natural_posture
 
 TABLE = np.radians([-23.0, -39.0, -11.0, 67.0, -26.0, -19.0, 0.0])
@@ -110,6 +110,20 @@ def test_a_model_that_ignores_the_target_does_worse() -> None:
     examples = trial_examples(test)
     errors = [np.sqrt(np.mean((m.predict(examples.features) - examples.ends) ** 2)) for m in (model, blind)]
     assert errors[0] < 0.5 * errors[1]
+
+
+def test_fit_of_a_folder_equals_the_fit_of_its_trials(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from mvreach.human.recordings import open_recordings
+    from mvreach.human.usable import load_usable_trials
+
+    people = {"SUB01": (1.7, 320.0, 250.0), "SUB02": (1.6, 300.0, 240.0)}
+    root = make_dataset(tmp_path, people, ["SUB01FR1", "SUB01AL2", "SUB02FR1", "SUB02AR1"])
+    model = fit_posture_folder(root)
+    recordings = open_recordings(root)
+    trials, _ = load_usable_trials(recordings, recordings.trials)
+    expected = fit_posture_model(trials, data=root.name)
+    assert model == expected and model.provenance["trials_left_out"] == []
+    assert model.provenance["n_trials"] == 4 and model.provenance["data"] == root.name
 
 
 def test_bad_input() -> None:

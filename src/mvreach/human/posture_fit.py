@@ -17,15 +17,18 @@ the rest is linear algebra.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach.arms.human import HumanArm
-from mvreach.human.recordings import Trial
+from mvreach.human.recordings import Trial, open_recordings
+from mvreach.human.usable import load_usable_trials
 from mvreach.planning.natural_posture import N_FEATURES, PostureModel, posture_features
 
 #: Ridge penalties (on standardised features): on each joint's own start angle, on the other start angles,
@@ -192,3 +195,17 @@ def _grid(name: str, values: Sequence[float]) -> list[float]:
     if not grid or not all(math.isfinite(value) and value > 0.0 for value in grid):
         raise ValueError(f"{name} must be a non-empty sequence of finite numbers > 0, got {list(values)}")
     return grid
+
+
+def fit_posture_folder(folder: str | os.PathLike[str]) -> PostureModel:
+    """The posture model fitted on the usable trials of a UE-ADL folder (the shipped one: ``shared/data/ue-adl``).
+
+    Loads them as ``validate-human`` does (:func:`mvreach.human.usable.load_usable_trials`) and records the folder's
+    name and the trials left out in the provenance.
+    """
+    path = Path(folder)
+    recordings = open_recordings(path)
+    trials, skipped = load_usable_trials(recordings, recordings.trials)
+    model = fit_posture_model(trials, data=path.name)
+    provenance = {**model.provenance, "trials_left_out": list(skipped)}
+    return replace(model, provenance=provenance)
