@@ -60,6 +60,8 @@ _EXPORTS = {
     "load_arm": "mvreach.arms.robots",
     "load_preset": "mvreach.planning.preset",
     "metrics": "mvreach.metrics",
+    "natural_duration": "mvreach.planning.natural_duration",
+    "natural_posture": "mvreach.planning.natural_posture",
     "reach": "mvreach.planning.reach",
     "rollout": "mvreach.core.rollout",
     "sigma": "mvreach.sigma",
@@ -97,6 +99,8 @@ __all__ = [
     "load_arm",
     "load_preset",
     "metrics",
+    "natural_duration",
+    "natural_posture",
     "reach",
     "rollout",
     "sigma",
@@ -139,6 +143,8 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs
     from mvreach.core.rollout import DEFAULT_SIGMA, rollout
     from mvreach.core.weights import DEFAULT_VELOCITY_WEIGHT, default_weights
     from mvreach.planning.controller import ReachController
+    from mvreach.planning.natural_duration import natural_duration
+    from mvreach.planning.natural_posture import natural_posture
     from mvreach.planning.preset import Preset, load_preset
     from mvreach.planning.problem import JointLimitWarning, ReachProblem
     from mvreach.planning.reach import reach

@@ -52,7 +52,7 @@ OPTION_NAMES: dict[str, str] = {
 }
 #: Parameter names that mean another option in one command (keyed by the command's name).
 COMMAND_OPTIONS: dict[str, dict[str, str]] = {
-    "fit-preset": {"path": "--out", "evaluations": "--evaluations", "fixed": "--fix"},
+    "fit-preset": {"path": "--out", "evaluations": "--evaluations", "fixed": "--fix", "name_or_path": "--base"},
     "validate-human": {
         "path": "--out",
         "limit": "--limit",

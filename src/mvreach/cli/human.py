@@ -11,6 +11,7 @@ from tqdm import tqdm
 from mvreach.cli.errors import CommandError, library_errors
 from mvreach.cli.options import check_output_file, check_output_folder, one_number
 from mvreach.cli.preflight import Need, check_extras, optional_extra, ue_adl_need
+from mvreach.planning.preset import load_preset
 
 
 @click.command("validate-human")
@@ -151,6 +152,12 @@ def validate_human_command(
               help="Objective evaluations of the search [default: 500; the time grows in proportion].")  # fmt: skip
 @click.option("--fix", "fixed", multiple=True, metavar="NAME=VALUE",
               help="Hold a parameter at a value, e.g. --fix lag=0 (repeatable).")  # fmt: skip
+@click.option("--only", default=None, metavar="PARTS",
+              help="Comma-separated parts to fit: law (sigma, weights, lag, settling), posture (the human posture of "
+                   "a hand target), duration (the natural duration); the others are kept from --base "
+                   "[default: all three].")  # fmt: skip
+@click.option("--base", default="human", show_default=True,
+              help="The preset whose parts --only leaves out are kept: 'human' (shipped) or a file.")  # fmt: skip
 @click.option("--quiet", is_flag=True, help="No progress bar.")
 @library_errors("fit-preset")
 def fit_preset_command(
@@ -159,13 +166,18 @@ def fit_preset_command(
     participants: str | None,
     evaluations: int | None,
     fixed: tuple[str, ...],
+    only: str | None,
+    base: str,
     quiet: bool,
 ) -> None:
-    """Fit every preset parameter to the recorded reaches of DATA_DIR and write the preset file.
+    """Fit the preset to the recorded reaches of DATA_DIR and write the preset file.
 
-    The objective weighs joint RMSE, speed R^2, peak-time error and hand path RMSE, each relative to minimum
-    jerk on the same trials (mvreach.human.fit). The file records its provenance (participants, this command,
-    package version, objective, date). Use it with `mvreach validate-human DIR --preset FILE`.
+    The law's parameters: a search whose objective weighs joint RMSE, speed R^2, peak-time error and hand path
+    RMSE, each relative to minimum jerk on the same trials (mvreach.human.fit), the long part. The posture model
+    and the natural duration: closed-form least squares (mvreach.human.preset_models), quick and byte for byte
+    again: `--only posture,duration` over the shipped preset writes the shipped file. The file records its provenance
+    (participants, this command, package version, objective; the law's fit its date). Use it with
+    `mvreach validate-human DIR --preset FILE`.
     """
     check_extras(ue_adl_need(data_dir))  # before the imports, which take seconds
     from mvreach.human.fit import (  # optional: the human extra, checked first
@@ -175,6 +187,7 @@ def fit_preset_command(
         fixed_parameters,
     )
     from mvreach.human.fit import fit_preset as run_fit  # optional: the human extra, checked first
+    from mvreach.human.preset_models import PRESET_MODELS, fit_preset_models  # optional: the human extra, as above
     from mvreach.human.recordings import open_recordings  # optional: the human extra, checked first
     from mvreach.human.usable import load_usable  # optional: the human extra, checked first
 
@@ -192,7 +205,9 @@ def fit_preset_command(
     except (ValueError, TypeError) as error:
         given = " ".join(fixed)
         raise click.BadParameter(f"{given}: {str(error).removeprefix('fixed: ')}", param_hint="--fix") from None
+    parts = _fit_parts(only)
     check_output_file(out_path, "--out")
+    start_preset = load_preset(base)
     recordings = open_recordings(data_dir)
     available = sorted({trial.participant for trial in recordings.trials})
     chosen = available
@@ -212,23 +227,53 @@ def fit_preset_command(
         except (ValueError, FileNotFoundError) as error:
             skipped.append(f"{trial_id.name}: {error}")
     command = f"mvreach fit-preset {data_dir} --out {out_path}"
-    command += f" --participants {','.join(chosen)}" if participants is not None else ""
+    chosen_parts = f" --participants {','.join(chosen)}" if participants is not None else ""
+    command += chosen_parts
     command += f" --evaluations {evaluations}" if evaluations is not None else ""
     command += "".join(f" --fix {item}" for item in fixed)
-    try:
-        result = run_fit(trials, evaluations or DEFAULT_EVALUATIONS, fixed=held, progress=not quiet, command=command)
-    except NoRunnablePreset as error:  # its own words: reach's advice may name options this command lacks
-        given = " ".join(f"--fix {item}" for item in fixed)
-        raise CommandError(f"{given}{': ' if given else ''}{error.explanation()}; {out_path} was not written") from None
-    preset = result.preset
-    if skipped:
-        preset = replace(preset, provenance={**preset.provenance, "skipped": skipped})
+    command += f" --only {','.join(parts)}" if only is not None else ""
+    command += f" --base {base}" if base != "human" else ""
+    preset, summary = start_preset, f"kept the law's parameters of {base}"
+    if "law" in parts:
+        try:
+            budget = evaluations or DEFAULT_EVALUATIONS
+            result = run_fit(trials, budget, fixed=held, progress=not quiet, command=command)
+        except NoRunnablePreset as error:  # its own words: reach's advice may name options this command lacks
+            given = " ".join(f"--fix {item}" for item in fixed)
+            raise CommandError(
+                f"{given}{': ' if given else ''}{error.explanation()}; {out_path} was not written"
+            ) from None
+        preset = result.preset
+        if skipped:
+            preset = replace(preset, provenance={**preset.provenance, "skipped": skipped})
+        summary = (
+            f"objective {result.start_objective:.4f} -> {result.objective:.4f} in {result.evaluations} evaluations, "
+            f"{result.runtime_s:.0f} s"
+        )
+    models = [part for part in parts if part in PRESET_MODELS]
+    if models:  # their provenance without --out: the same command writes the same bytes wherever it writes them
+        model_command = f"mvreach fit-preset {data_dir}{chosen_parts} --only {','.join(models)}"
+        preset = fit_preset_models(trials, preset, models, command=model_command, data=str(data_dir))
     preset.save(out_path)
     click.echo(preset.to_json())
-    click.echo(
-        f"wrote {out_path}: objective {result.start_objective:.4f} -> {result.objective:.4f} in "
-        f"{result.evaluations} evaluations, {result.runtime_s:.0f} s ({len(trials)} trials)",
-        err=True,
-    )
+    click.echo(f"wrote {out_path}: {summary}; fitted {', '.join(parts)} ({len(trials)} trials)", err=True)
     if skipped:
         click.echo(f"skipped {len(skipped)} trial(s), not usable (see the preset's provenance): {skipped[0]}", err=True)
+
+
+#: The parts of a preset that ``mvreach fit-preset --only`` names.
+FIT_PARTS: tuple[str, ...] = ("law", "posture", "duration")
+
+
+def _fit_parts(only: str | None) -> list[str]:
+    """The parts of ``--only`` (all of :data:`FIT_PARTS` when not given), in their order."""
+    if only is None:
+        return list(FIT_PARTS)
+    named = {part.strip() for part in only.split(",") if part.strip()}
+    unknown = sorted(named - set(FIT_PARTS))
+    if unknown or not named:
+        raise click.BadParameter(
+            f"{unknown[0] if unknown else 'nothing given'}: not a part of a preset (known: {', '.join(FIT_PARTS)})",
+            param_hint="--only",
+        )
+    return [part for part in FIT_PARTS if part in named]

@@ -24,6 +24,7 @@ from mvreach.cli.options import (
 from mvreach.cli.preflight import Need, arm_need, check_extras
 from mvreach.core.rollout import PAPER_DURATION
 from mvreach.export import format_for, motion_text, non_finite, write_motion
+from mvreach.planning.preset import load_preset
 from mvreach.planning.problem import ReachProblem
 from mvreach.sigma.lookup import auto_sigma_mapping
 
@@ -51,10 +52,19 @@ STDOUT_FORMATS = ("json", "trajectory", "csv")
     help="Hand-space goal [m], 'x,y' (planar) or 'x,y,z', solved by inverse kinematics within the limits.",
 )
 @click.option(
+    "--posture",
+    type=click.Choice(["human", "nearest"]),
+    default=None,
+    help="The goal posture of --goal-hand: 'human' (the human posture model of --preset human, for --arm human) "
+    "or 'nearest' (the inverse kinematics nearest the start) [default: 'human' where the preset and the arm have "
+    "it, else 'nearest'].",
+)
+@click.option(
     "--duration",
     type=FiniteFloat(min=0.0, min_open=True),
     default=None,
-    help="Movement time t_f [s] [default: 0.8; with --max-* limits, the shortest within them (and the arm's)]. "
+    help="Movement time t_f [s] [default: the --preset's natural duration for this movement (human); else 0.8; "
+    "with --max-* limits, the shortest within them (and the arm's)]. "
     f"(duration + settle) x rate may give at most {MAX_SAMPLES:,} samples.",
 )
 @click.option(
@@ -139,6 +149,7 @@ def plan_command(
     start: str,
     goal: str | None,
     goal_hand: str | None,
+    posture: str | None,
     duration: float | None,
     sigma: str | None,
     weights: str | None,
@@ -200,7 +211,8 @@ def plan_command(
     if plot is not None:
         from mvreach.plotting.motion import plot_motion  # optional: the plot extra (matplotlib)
     options = {
-        "--start": start, "--goal": goal, "--goal-hand": goal_hand, "--duration": duration, "--sigma": sigma,
+        "--start": start, "--goal": goal, "--goal-hand": goal_hand, "--posture": posture, "--duration": duration,
+        "--sigma": sigma,
         "--weights": weights, "--settle": settle, "--lag": lag, "--preset": preset, "--max-velocity": max_velocity,
         "--max-acceleration": max_acceleration, "--max-jerk": max_jerk, "--rate": rate, "--aim": aim,
     }  # fmt: skip
@@ -244,18 +256,23 @@ def plan_motion(options: dict[str, Any], arm: Arm | None) -> Any:
         for name, flag in zip(LIMIT_OPTIONS, ("--max-velocity", "--max-acceleration", "--max-jerk"), strict=True)
     }
     duration = options["--duration"]
-    if duration is None and all(value is None for value in limits.values()):
+    if duration is None and all(value is None for value in limits.values()) and not _natural_duration(options):
         duration = PAPER_DURATION
     arguments = {
         "start": start, "goal": goal, "duration": duration, "goal_hand": goal_hand,
         "sigma": sigma_value if isinstance(sigma_value, str) else scalar_or_array(sigma_value),
         "weights": parse_numbers(options["--weights"], "--weights"), "arm": arm, "settle": options["--settle"],
         "lag": options["--lag"], "preset": options["--preset"], "rate": options["--rate"], "aim": options["--aim"],
-        **limits,
+        "posture": options.get("--posture"), **limits,
     }  # fmt: skip
     problem = ReachProblem.resolve(**arguments)
     check_sample_count(problem, options)
     return problem.sample()
+
+
+def _natural_duration(options: dict[str, Any]) -> bool:
+    """True when ``--preset`` names a preset with a natural duration (the default t_f then)."""
+    return options["--preset"] is not None and load_preset(options["--preset"]).duration is not None
 
 
 def check_sample_count(problem: ReachProblem, options: dict[str, Any]) -> None:

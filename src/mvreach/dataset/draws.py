@@ -14,14 +14,28 @@ from mvreach._checks import FloatArray
 from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm
 from mvreach.dataset.spec_types import IK_DRAWS, DatasetSpec, SpecError
+from mvreach.planning.natural_posture import PostureModel, natural_posture
+from mvreach.planning.resolve import posture_model, resolve_preset
 
-__all__ = ["draw_hand_goal", "draw_parameters"]
+__all__ = ["draw_hand_goal", "draw_parameters", "hand_goal_model"]
+
+
+def hand_goal_model(spec: DatasetSpec, arm: Arm) -> PostureModel | None:
+    """The posture model of the spec's hand-box goals (``goal.posture``, by reach's rule
+    :func:`mvreach.planning.resolve.posture_model`), or None for the nearest inverse kinematics."""
+    return posture_model(spec.posture, resolve_preset(spec.preset), arm)[0]
 
 
 def draw_hand_goal(
-    arm: Arm, spec: DatasetSpec, start: FloatArray, rng: np.random.Generator, draws: int = IK_DRAWS
+    arm: Arm,
+    spec: DatasetSpec,
+    start: FloatArray,
+    rng: np.random.Generator,
+    draws: int = IK_DRAWS,
+    model: PostureModel | None = None,
 ) -> FloatArray:
-    """Goal posture [rad] for a hand target [m] drawn from the spec's hand box, by IK from ``start``.
+    """Goal posture [rad] for a hand target [m] drawn from the spec's hand box: the posture ``model``'s
+    (:func:`hand_goal_model`), or without one the inverse kinematics from ``start``.
 
     Up to ``draws`` targets are drawn; ``SpecError`` naming ``goal.hand_low`` / ``goal.hand_high`` if none is
     reachable within the joint limits.
@@ -31,6 +45,8 @@ def draw_hand_goal(
     for _ in range(draws):
         target = rng.uniform(spec.hand_low, spec.hand_high)
         try:
+            if model is not None:
+                return natural_posture(arm, start, target, model=model)
             return solve_ik(arm, target, start, restarts=3)
         except ValueError:
             continue
@@ -50,7 +66,8 @@ def draw_parameters(spec: DatasetSpec, arm: Arm, k: int) -> dict[str, Any]:
     if spec.goal_low is not None and spec.goal_high is not None:
         goal = rng.uniform(spec.goal_low, spec.goal_high, size=(size, n))
     else:
-        goal = np.stack([draw_hand_goal(arm, spec, start[i], rng) for i in range(size)])
+        model = hand_goal_model(spec, arm)
+        goal = np.stack([draw_hand_goal(arm, spec, start[i], rng, model=model) for i in range(size)])
     duration = spec.durations.draw(rng, size)
     sigma: Any = spec.sigma
     if isinstance(spec.sigma, tuple):

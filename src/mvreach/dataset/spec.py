@@ -19,6 +19,9 @@ A spec (``mvreach dataset --template`` prints one)::
     [goal]                # goals: a joint box [rad] (low / high), or a hand box [m] (hand_low / hand_high)
     low = [...]           # solved by inverse kinematics from each start
     high = [...]
+    posture = "human"     # optional, a hand box's goal posture: "human" (the human posture model) or "nearest"
+                          # (the inverse kinematics nearest the start) [default: as reach, "human" with
+                          # preset = "human" on the human arm, else "nearest"]
 
     [motion]
     duration = 1.0        # t_f [s]; or durations = [0.8, 1.0, 1.2] (one drawn per motion), or
@@ -53,7 +56,7 @@ import numpy as np
 from mvreach.arms.factory import ArmFieldError
 from mvreach.arms.factory import build_arm as make_arm
 from mvreach.arms.protocols import Arm
-from mvreach.dataset.draws import draw_hand_goal
+from mvreach.dataset.draws import draw_hand_goal, hand_goal_model
 from mvreach.dataset.probe import check_motion_rules
 from mvreach.dataset.spec_fields import (
     box,
@@ -79,6 +82,7 @@ from mvreach.dataset.spec_types import (
 )
 from mvreach.dataset.storage import file_digest
 from mvreach.planning.preset import load_preset
+from mvreach.planning.resolve import POSTURES
 
 __all__ = [
     "MAX_DURATION_STEPS",
@@ -138,15 +142,20 @@ def build_arm(arm: Mapping[str, Any]) -> Arm:
 def _probe_hand_targets(arm: Arm, spec: DatasetSpec) -> None:
     """Solve a few hand targets of the spec by IK; ``SpecError`` naming ``goal.hand_low`` if one fails."""
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(1)[0].generate_state(4))
+    model = hand_goal_model(spec, arm)
     for _ in range(IK_PROBES):
         start = rng.uniform(spec.start_low, spec.start_high)
-        draw_hand_goal(arm, spec, start, rng, draws=1)
+        draw_hand_goal(arm, spec, start, rng, draws=1, model=model)
 
 
 def preset_digest(preset: Any) -> str:
     """Hex sha256 of a preset's fitted values (its provenance left out): the same for the same values, whether
     shipped or read from a file."""
     values = {item.name: getattr(preset, item.name) for item in dataclasses.fields(preset) if item.name != "provenance"}
+    for name in ("posture", "duration"):  # its fitted models by their values too (absent ones as before they were)
+        model = values.pop(name, None)
+        if model is not None:
+            values[name] = {key: value for key, value in model.as_dict().items() if key != "provenance"}
     return hashlib.sha256(json.dumps(values, sort_keys=True, default=str).encode()).hexdigest()
 
 
@@ -203,9 +212,14 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bo
         if "low" in goal or "high" in goal:
             raise fail("goal", "give a joint box (low / high) or a hand box (hand_low / hand_high), not both")
         hand_low, hand_high = box(goal, "goal", ("hand_low", "hand_high"), int(arm.hand_dim))
+    elif "posture" in goal:
+        raise fail("goal.posture", "is the goal posture of a hand box (hand_low / hand_high): leave it out here")
     else:
         goal_low, goal_high = box(goal, "goal", ("low", "high"), n)
         within_limits(arm, goal_low, goal_high, "goal")
+    posture = goal.get("posture")
+    if posture is not None and posture not in POSTURES:
+        raise fail("goal.posture", f"must be one of {', '.join(POSTURES)}, got {posture!r}")
     motion = table(data, "motion")
     if "duration" in motion and "durations" in motion:
         raise fail("motion.duration", "give duration or durations, not both")
@@ -253,6 +267,7 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bo
         noise_samples=parse_noise(data),
         source=dict(data),
         inputs=inputs,
+        posture=posture,
     )
     if check_ik and hand_low is not None:
         _probe_hand_targets(arm, spec)

@@ -93,6 +93,10 @@ class DatasetSpec:
         Goal joint box [rad], or None with a hand box.
     hand_low, hand_high : ndarray, shape (d,) or None
         Goal hand box [m], or None with a joint box.
+    posture : {"human", "nearest"} or None
+        The goal posture of a hand-box target (``goal.posture``, :func:`mvreach.reach`'s ``posture``): None is
+        reach's default, the human posture model with ``preset = "human"`` on the human arm, else the nearest
+        inverse kinematics.
     durations : Durations
         The distribution of the movement time t_f [s].
     sigma : float, ndarray (n,), "auto", tuple (low (n,), high (n,)), or None
@@ -141,6 +145,7 @@ class DatasetSpec:
     noise_samples: int
     source: Mapping[str, Any] = dataclasses.field(repr=False)
     inputs: Mapping[str, str] = dataclasses.field(default_factory=dict, repr=False)
+    posture: str | None = None
 
     @property
     def n_shards(self) -> int:

@@ -227,7 +227,7 @@ def fixed_parameters(fixed: Mapping[str, float] | None, start: Preset = DEFAULT_
     sigma, a duration long enough to land) are met or not during the fit: one whose evaluations all fail
     raises :class:`NoRunnablePreset`.
     """
-    held = dict(fixed or {})
+    held: dict[str, Any] = dict(fixed or {})
     unknown = sorted(set(held) - set(BOUNDS))
     if unknown:
         raise ValueError(f"fixed: unknown parameter {unknown[0]!r} (known: {', '.join(BOUNDS)})")
@@ -312,7 +312,7 @@ def fit_preset(
     screen = min(count("screen", screen), max_evaluations // 2)
     if len(trials) == 0:
         raise ValueError("trials must hold at least one trial")
-    held = fixed_parameters(fixed, start)
+    held: dict[str, Any] = fixed_parameters(fixed, start)
     prepared_trials = [t if isinstance(t, PreparedTrial) else prepare_trial(t) for t in trials]
     base = replace(start, **held, provenance={})
     names = [name for name in BOUNDS if name not in held]

@@ -117,12 +117,14 @@ class ReachController:
     Parameters
     ----------
     start, goal : array_like, shape (n,)
-        Start and goal joint positions [rad].
-    duration : float
-        Movement time t_f [s] > 0 of the optimal law.
-    sigma, weights, settle, aim, lag, preset, arm
+        Start and goal joint positions [rad] (or ``goal_hand`` instead of ``goal``).
+    duration : float or None
+        Movement time t_f [s] > 0 of the optimal law; None: the preset's natural duration for this movement (or,
+        with an arm that declares limits, the shortest within them), as in :func:`mvreach.reach`.
+    sigma, weights, settle, aim, lag, preset, arm, goal_hand, goal_orientation, posture
         As in :func:`mvreach.reach` (``sigma`` numbers; resolve ``"auto"`` with :mod:`mvreach.sigma` first;
-        ``arm`` only checks the postures against its limits and places the preset's joint groups).
+        ``arm`` checks the postures against its limits, places the preset's joint groups and solves
+        ``goal_hand``: by default the human posture model with ``preset="human"`` on a HumanArm).
 
     Attributes
     ----------
@@ -155,8 +157,8 @@ class ReachController:
     def __init__(
         self,
         start: ArrayLike,
-        goal: ArrayLike,
-        duration: float,
+        goal: ArrayLike | None = None,
+        duration: float | None = None,
         sigma: ArrayLike | None = None,
         weights: ArrayLike | None = None,
         settle: float | None = None,
@@ -164,18 +166,21 @@ class ReachController:
         lag: ArrayLike | None = None,
         preset: Any = None,
         arm: Arm | None = None,
+        goal_hand: ArrayLike | None = None,
+        goal_orientation: ArrayLike | None = None,
+        posture: str | None = None,
     ) -> None:
         if isinstance(sigma, str):
             raise TypeError("sigma must be numbers here; resolve sigma='auto' with mvreach.sigma.for_arm first")
         problem = ReachProblem.resolve(
             start, goal, duration, sigma=sigma, weights=weights, settle=settle, rate=DEFAULT_RATE, aim=aim, lag=lag,
-            preset=preset, arm=arm,
+            preset=preset, arm=arm, goal_hand=goal_hand, goal_orientation=goal_orientation, posture=posture,
         )  # fmt: skip
         if problem.batch_size is not None:
             raise ValueError("start and goal must be single postures of shape (n,)")
         plan = problem.sample()  # the law's aim (Motion.target) is the landing's, found by sampling
         self.goal = problem.goal
-        self.duration = positive_scalar("duration", duration)
+        self.duration = plan.duration
         self.settle = plan.settle
         self.target = plan.target
         self.lag = plan.lag

@@ -24,6 +24,12 @@ Parameters (all fitted)
   :func:`mvreach.reach` applies to 2n weights with a lag.
 * ``settle_fraction`` f in [0, 1): the share of a recorded duration T given to the settling phase, so that
   the movement time is ``t_f = (1 - f) T`` and the settling time ``T_s = f T``.
+* ``posture`` (optional): the human posture model of a hand target
+  (:class:`~mvreach.planning.natural_posture.PostureModel`, :func:`mvreach.natural_posture`): the goal posture
+  :func:`mvreach.reach` gives ``goal_hand`` with this preset, ``posture="human"``.
+* ``duration`` (optional): the natural whole time T of a movement
+  (:class:`~mvreach.planning.natural_duration.DurationModel`): what :func:`mvreach.reach` plans with this preset
+  when neither a duration nor limits are given.
 
 ``provenance`` records where the values come from (participants, command line, package version, objective
 and its value, date); it is carried along but takes no part in comparisons (``==``).
@@ -46,6 +52,8 @@ from mvreach._checks import MIN_SETTLE_RATIO, FloatArray, count, file_path, real
 from mvreach.arms.protocols import Arm, anatomical_layout
 from mvreach.core.rollout import PAPER_SETTLE_FRACTION
 from mvreach.core.weights import check_weights
+from mvreach.planning.natural_duration import DurationModel
+from mvreach.planning.natural_posture import PostureModel
 from mvreach.planning.rules import SettleRule
 
 #: Joint groups that share a sigma, in order.
@@ -95,6 +103,10 @@ class Preset:
     settle_fraction : float
         Share f in [0, 1) of a recorded duration T given to settling: ``t_f = (1 - f) T``, ``T_s = f T``; 0 or
         at least :data:`mvreach._checks.MIN_SETTLE_RATIO` (1e-6), as reach() refuses shorter settling phases.
+    posture : PostureModel or None
+        The human posture model of a hand target (``reach(goal_hand=..., posture="human")``), if fitted.
+    duration : DurationModel or None
+        The natural whole time T [s] of a movement (``reach`` without duration and limits), if fitted.
     provenance : dict
         Where the values come from (not compared by ``==``).
     """
@@ -106,6 +118,8 @@ class Preset:
     acceleration_factor: float = 1.0
     lag: float = 0.0
     settle_fraction: float = PAPER_SETTLE_FRACTION
+    posture: PostureModel | None = None
+    duration: DurationModel | None = None
     provenance: Mapping[str, Any] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
@@ -130,6 +144,9 @@ class Preset:
                     "acceleration_factor x velocity_weight x lag^2 (the acceleration weights of D) must be finite, got "
                     f"{self.acceleration_factor!r} x {self.velocity_weight!r} x {self.lag!r}^2 ({error})"
                 ) from None
+        for name, kind in (("posture", PostureModel), ("duration", DurationModel)):
+            if getattr(self, name) is not None and not isinstance(getattr(self, name), kind):
+                raise TypeError(f"{name} must be a {kind.__name__} or None, got {type(getattr(self, name)).__name__}")
         if not isinstance(self.provenance, Mapping):
             raise TypeError(f"provenance must be a dict, got {type(self.provenance).__name__}")
         object.__setattr__(self, "provenance", dict(self.provenance))
@@ -290,6 +307,8 @@ class Preset:
             "acceleration_factor": self.acceleration_factor,
             "lag": self.lag,
             "settle_fraction": self.settle_fraction,
+            **({} if self.posture is None else {"posture": self.posture.as_dict()}),
+            **({} if self.duration is None else {"duration": self.duration.as_dict()}),
             "provenance": dict(self.provenance),
         }
 
@@ -331,12 +350,15 @@ def preset_from_dict(data: object, source: str = "preset") -> Preset:
     """A :class:`Preset` from the dict of a preset file; ``ValueError`` naming ``source`` and the bad field.
 
     Required fields: ``sigma`` ({"shoulder", "elbow", "distal"} -> number), ``velocity_weight``, ``lag``,
-    ``settle_fraction``; optional: ``acceleration_factor`` (1), ``provenance`` ({}), ``format`` (must be
-    ``"mvreach-preset"`` if given), ``format_version`` (1). Unknown fields are refused (they are typos).
+    ``settle_fraction``; optional: ``acceleration_factor`` (1), ``posture`` and ``duration`` (the models' dicts,
+    :meth:`PostureModel.from_dict <mvreach.planning.natural_posture.PostureModel.from_dict>`,
+    :meth:`DurationModel.from_dict <mvreach.planning.natural_duration.DurationModel.from_dict>`; none),
+    ``provenance`` ({}), ``format`` (must be ``"mvreach-preset"`` if given), ``format_version`` (1). Unknown
+    fields are refused (they are typos).
     """
     if not isinstance(data, Mapping):
         raise ValueError(f"{source}: a preset must be a JSON object, got {type(data).__name__}")
-    known = {*_FIELDS, "provenance", "format", "format_version"}
+    known = {*_FIELDS, "posture", "duration", "provenance", "format", "format_version"}
     unknown = sorted(repr(key) for key in data if key not in known)  # repr: keys of any type sort
     if unknown:
         raise ValueError(f"{source}: unknown field {unknown[0]} (known: {', '.join(sorted(known))})")
@@ -353,6 +375,10 @@ def preset_from_dict(data: object, source: str = "preset") -> Preset:
         raise ValueError(
             f"{source}: field 'sigma' must map exactly the groups {', '.join(GROUPS)} to numbers, got {sigma!r}"
         )
+    posture = data.get("posture")  # each model names its own fields in its errors
+    duration = data.get("duration")
+    posture_model = None if posture is None else PostureModel.from_dict(posture, f"{source}: posture")
+    duration_model = None if duration is None else DurationModel.from_dict(duration, f"{source}: duration")
     try:
         return Preset(
             shoulder_sigma=sigma["shoulder"],
@@ -362,6 +388,8 @@ def preset_from_dict(data: object, source: str = "preset") -> Preset:
             acceleration_factor=data.get("acceleration_factor", 1.0),
             lag=data["lag"],
             settle_fraction=data["settle_fraction"],
+            posture=posture_model,
+            duration=duration_model,
             provenance=data.get("provenance", {}),
         )
     except (ValueError, TypeError) as error:  # a bad value or a wrong type: either way a malformed file

@@ -24,7 +24,15 @@ from mvreach.core.motion import Motion
 from mvreach.core.rollout import DEFAULT_RATE, Rollout
 from mvreach.core.sampling import sample_count
 from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
-from mvreach.planning.resolve import joint_names, resolve_limits, resolve_postures, resolve_settings, resolve_timing
+from mvreach.planning.resolve import (
+    joint_names,
+    natural_movement_time,
+    resolve_limits,
+    resolve_postures,
+    resolve_preset,
+    resolve_settings,
+    resolve_timing,
+)
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
 
 __all__ = ["JointLimitWarning", "ReachProblem"]
@@ -119,6 +127,7 @@ class ReachProblem:
         max_acceleration: ArrayLike | None = None,
         max_jerk: ArrayLike | None = None,
         dtype: str = "float64",
+        posture: str | None = None,
     ) -> ReachProblem:
         """The problem of :func:`mvreach.reach` for these arguments (each as documented there).
 
@@ -128,17 +137,32 @@ class ReachProblem:
         by the rules of :mod:`mvreach.planning.resolve`. Nothing is sampled. Bad input raises ``ValueError`` /
         ``TypeError`` naming the argument, with the messages of :func:`mvreach.reach`.
         """
-        start_b, goal_b, batched, posture = resolve_postures(start, goal, arm, goal_hand, goal_orientation)
-        limits, t_f = resolve_limits((max_velocity, max_acceleration, max_jerk), duration, start_b.shape[1], arm)
-        settings = resolve_settings((start_b, goal_b), t_f is None, (sigma, weights, lag), settle, preset, arm)
+        chosen = resolve_preset(preset)
+        hand_goal = (goal_hand, goal_orientation, posture)
+        start_b, goal_b, batched, posture_rule = resolve_postures(start, goal, arm, hand_goal, chosen)
+        natural = chosen is not None and chosen.duration is not None
+        limits, t_f = resolve_limits(
+            (max_velocity, max_acceleration, max_jerk), duration, start_b.shape[1], arm, natural
+        )
+        source = "given"
+        if t_f is None and limits is None:
+            assert chosen is not None  # resolve_limits: no duration, no limits, a preset's natural duration
+            t_f, source = natural_movement_time(chosen, arm, (start_b, goal_b), batched, posture_rule), "natural"
+        settings = resolve_settings((start_b, goal_b), t_f is None, (sigma, weights, lag), settle, chosen, arm)
         sigma, weights, lag, settle_rule, origins = settings
         names = joint_names(arm)
         rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
-        timing = resolve_timing(t_f, limits, rollout, settle_rule)
+        timing = resolve_timing(t_f, limits, rollout, settle_rule, source)
         # the fields set at once: the frozen __init__'s seven object.__setattr__ cost 1 us of a 25 us replan
         problem = object.__new__(cls)
         problem.__dict__.update(
-            rollout=rollout, settle=settle_rule, timing=timing, posture=posture, limits=limits, arm=arm, origins=origins
+            rollout=rollout,
+            settle=settle_rule,
+            timing=timing,
+            posture=posture_rule,
+            limits=limits,
+            arm=arm,
+            origins=origins,
         )
         return problem
 

@@ -28,8 +28,17 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, as_float_array, as_positions, as_vector, has_attributes, positive_scalar
+from mvreach._checks import (
+    FloatArray,
+    as_float_array,
+    as_positions,
+    as_vector,
+    choice,
+    has_attributes,
+    positive_scalar,
+)
 from mvreach.arms.base import check_within_limits
+from mvreach.arms.human import HumanArm
 from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm, anatomical_layout
 from mvreach.core.rollout import (
@@ -40,6 +49,8 @@ from mvreach.core.rollout import (
     broadcast_postures,
 )
 from mvreach.planning.limits import RateLimits, check_rate_limits, search_interval
+from mvreach.planning.natural_duration import natural_duration
+from mvreach.planning.natural_posture import PostureModel, natural_posture
 from mvreach.planning.preset import Preset, PresetPart, load_preset
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
 from mvreach.sigma.lookup import for_arm
@@ -47,9 +58,13 @@ from mvreach.sigma.lookup import for_arm
 __all__ = [
     "DEFAULT_SETTLE_RULE",
     "PAPER_SETTLE_RULE",
+    "POSTURES",
     "joint_names",
+    "natural_movement_time",
+    "posture_model",
     "resolve_limits",
     "resolve_postures",
+    "resolve_preset",
     "resolve_settings",
     "resolve_timing",
 ]
@@ -61,23 +76,35 @@ PAPER_SETTLE_RULE = SettleRule(
     "share_of_duration", PAPER_SETTLE_SHARE, "the paper's 0.3 s after 0.8 s, as t_f is searched"
 )
 _GIVEN_POSTURE = PostureRule("given")
+#: The rules of ``reach(posture=...)`` for a hand goal: the human posture model, or the nearest inverse kinematics.
+POSTURES: tuple[str, ...] = ("human", "nearest")
+
+
+def resolve_preset(preset: Any) -> Preset | None:
+    """Rule 0: the preset, a name (``"human"``), a preset file's path or a Preset, loaded once; or None."""
+    if preset is None or isinstance(preset, Preset):
+        return preset
+    if isinstance(preset, str | os.PathLike):
+        return load_preset(preset)
+    raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
 
 
 def resolve_postures(
     start: ArrayLike,
     goal: ArrayLike | None,
     arm: Arm | None,
-    goal_hand: ArrayLike | None,
-    orientation: ArrayLike | None,
+    hand_goal: tuple[ArrayLike | None, ArrayLike | None, str | None],
+    preset: Preset | None,
 ) -> tuple[FloatArray, FloatArray, bool, PostureRule]:
     """Rule 1: (start, goal) as (B, n) copies, whether the caller gave a batch, and the posture rule.
 
-    With an arm, start and goal must lie within its joint limits, one position per joint of it.
+    ``hand_goal`` is (goal_hand, goal_orientation, posture) as given to :func:`mvreach.reach`. With an arm, start
+    and goal must lie within its joint limits, one position per joint of it.
     """
     start_array = as_positions("start", start)
     if arm is not None:
         has_attributes("arm", arm, ("n_joints", "joint_names", "limits", "fk"), "an Arm (PlanarArm, HumanArm, UrdfArm)")
-    goal, posture = _resolve_goal(arm, start_array, goal, goal_hand, orientation)
+    goal, posture = _resolve_goal(arm, start_array, goal, hand_goal, preset)
     goal_array = as_positions("goal", goal, n_joints=start_array.shape[-1])
     if arm is not None:
         _check_arm_postures(arm, start_array, goal_array)
@@ -96,16 +123,33 @@ def resolve_limits(
     duration: float | None,
     n_joints: int,
     arm: Arm | None,
+    natural: bool = False,
 ) -> tuple[RateLimits | None, float | None]:
     """Rule 2: the (max_velocity, max_acceleration, max_jerk) limits, given or the arm's, and the fixed t_f [s]
-    (None: the shortest within the limits, which then must exist)."""
+    (None: the shortest within the limits, which then must exist, or with neither duration nor limits the
+    natural duration, when ``natural``: the preset has one)."""
     rate_limits = check_rate_limits(*limits, n_joints, arm)
-    if duration is None and rate_limits is None:
+    if duration is None and rate_limits is None and not natural:
         raise TypeError(
             "duration is required: the movement time t_f [s] > 0 (or give max_velocity / max_acceleration / "
-            "max_jerk, or an arm that declares them, to pick the shortest duration within those limits)"
+            "max_jerk, or an arm that declares them, to pick the shortest duration within those limits; or a "
+            "preset with a natural duration, such as 'human')"
         )
     return rate_limits, None if duration is None else positive_scalar("duration", duration)
+
+
+def natural_movement_time(preset: Preset, arm: Arm | None, postures: tuple[FloatArray, FloatArray], batched: bool,
+                          posture: PostureRule) -> float:  # fmt: skip
+    """Rule 2b: the movement time t_f [s] of the preset's natural duration T for this movement (its
+    :class:`~mvreach.planning.natural_duration.DurationModel`), ``t_f = (1 - f) T`` (:meth:`Preset.split`)."""
+    if batched:
+        raise ValueError(
+            "duration is required for a batch: the natural duration of a preset is one movement's (give duration=)"
+        )
+    assert preset.duration is not None  # resolve_limits: natural only with a duration model
+    start, goal = postures
+    total = natural_duration(preset.duration, arm, start[0], goal[0], posture.goal_hand)
+    return preset.split(total)[0]
 
 
 def resolve_settings(
@@ -113,7 +157,7 @@ def resolve_settings(
     searched: bool,
     law: tuple[ArrayLike | str | None, ArrayLike | None, ArrayLike | None],
     settle: float | None,
-    preset: Any,
+    preset: Preset | None,
     arm: Arm | None,
 ) -> tuple[ArrayLike, ArrayLike | None, ArrayLike | None, SettleRule, dict[str, str]]:
     """Rules 3 and 4: (sigma, weights, lag) of ``law`` with the preset's and the defaults where not given and
@@ -149,13 +193,14 @@ def resolve_settings(
 
 
 def resolve_timing(
-    duration: float | None, limits: RateLimits | None, rollout: Rollout, settle: SettleRule
+    duration: float | None, limits: RateLimits | None, rollout: Rollout, settle: SettleRule, source: str = "given"
 ) -> TimingRule:
     """Rule 6: the timing rule of the fixed ``duration`` t_f [s] (or None) and, with limits, the interval of the
-    search for the shortest t_f (:func:`mvreach.planning.limits.search_interval`). A jerk limit needs a lag."""
+    search for the shortest t_f (:func:`mvreach.planning.limits.search_interval`). A jerk limit needs a lag.
+    ``source``: where a fixed t_f comes from, ``"given"`` or ``"natural"``."""
     if limits is None:
         assert duration is not None  # resolve_limits: no limits, a duration
-        return _fixed_timing(duration)
+        return _fixed_timing(duration) if source == "given" else TimingRule(duration, source=source)
     if limits.has_jerk and not np.any(rollout.lag > 0.0):
         raise ValueError(
             "max_jerk needs lag > 0: the paper's law (lag = 0) steps its acceleration at t = 0, an unbounded "
@@ -163,7 +208,7 @@ def resolve_timing(
         )
     amplitude = np.abs(rollout.goal - rollout.start).max(axis=0)
     interval = search_interval(amplitude, limits, settle, rollout.sigma)
-    return TimingRule(duration, interval.lower, interval.upper)
+    return TimingRule(duration, interval.lower, interval.upper, source)
 
 
 @functools.lru_cache(maxsize=256)
@@ -183,13 +228,9 @@ def joint_names(arm: Arm | None) -> tuple[str, ...] | None:
     return (tuple(arm.joint_names) or None) if arm is not None else None
 
 
-def _preset_part(preset: Any, arm: Arm | None, n_joints: int, sigma: Any, weights: Any, lag: Any) -> PresetPart:
-    """The part of ``preset`` (a name, a path or a Preset), keeping sigma, weights and lag given (not None); its
-    sigma groups from the arm's ``shoulder_joints`` and ``elbow_joint``."""
-    if isinstance(preset, str | os.PathLike):
-        preset = load_preset(preset)
-    if not isinstance(preset, Preset):
-        raise TypeError(f"preset must be a name such as 'human', a preset file path or a Preset, got {preset!r}")
+def _preset_part(preset: Preset, arm: Arm | None, n_joints: int, sigma: Any, weights: Any, lag: Any) -> PresetPart:
+    """The part of ``preset``, keeping sigma, weights and lag given (not None); its sigma groups from the arm's
+    ``shoulder_joints`` and ``elbow_joint``."""
     shoulder_joints, elbow_joint = anatomical_layout(arm)
     shoulder, elbow = (shoulder_joints, elbow_joint) if shoulder_joints else (None, None)
     try:  # the preset's sigma per group (shoulder, elbow, distal): the arm must say which joint is which
@@ -209,13 +250,18 @@ def _resolve_goal(
     arm: Arm | None,
     start: FloatArray,
     goal: ArrayLike | None,
-    goal_hand: ArrayLike | None,
-    orientation: ArrayLike | None,
+    hand_goal: tuple[ArrayLike | None, ArrayLike | None, str | None],
+    preset: Preset | None,
 ) -> tuple[ArrayLike, PostureRule]:
-    """The goal posture and its rule: ``goal`` itself, or the inverse kinematics of ``goal_hand`` from ``start``."""
+    """The goal posture and its rule: ``goal`` itself, or for ``goal_hand`` the human posture model's posture or
+    the nearest inverse kinematics from ``start`` (``posture``; by default the human one where the preset has a
+    posture model and the arm is one it knows)."""
+    goal_hand, orientation, posture = hand_goal
     if goal_hand is None:
         if orientation is not None:
             raise ValueError("goal_orientation needs goal_hand")
+        if posture is not None:
+            raise ValueError("posture picks how the goal posture of goal_hand is found: give goal_hand, or no posture")
         if goal is None:
             raise TypeError("goal is required: joint positions, or goal_hand= (a hand position) with arm=")
         return goal, _GIVEN_POSTURE
@@ -230,8 +276,42 @@ def _resolve_goal(
         orientation = as_float_array("goal_orientation", orientation)
         if orientation.shape != (3, 3):
             raise ValueError(f"goal_orientation must be a 3x3 rotation matrix, got shape {orientation.shape}")
-    posture = PostureRule("inverse_kinematics", hand, orientation)
-    return solve_ik(arm, hand, start, target_orientation=orientation), posture
+    model, source = posture_model(posture, preset, arm)
+    if model is None:
+        rule = PostureRule("inverse_kinematics", hand, orientation)
+        return solve_ik(arm, hand, start, target_orientation=orientation), rule
+    rule = PostureRule("natural", hand, orientation, source)
+    return natural_posture(arm, start, hand, orientation, model=model), rule
+
+
+def posture_model(posture: str | None, preset: Preset | None, arm: Arm) -> tuple[PostureModel | None, str]:
+    """The rule of ``reach(posture=...)`` for a hand goal: the posture model to use (None: the nearest inverse
+    kinematics, :func:`mvreach.arms.ik.solve_ik`) and where it comes from.
+
+    ``posture`` None is the default: ``"human"`` where the preset has a posture model and the arm is one the model
+    knows, else ``"nearest"``. ``"human"`` takes the preset's model, or without one the shipped human preset's.
+    """
+    if posture is None:  # the default: the human posture where the preset and the arm support it
+        supported = preset is not None and preset.posture is not None and _knows_posture(arm)
+        posture = "human" if supported else "nearest"
+    if choice("posture", posture, POSTURES) == "nearest":
+        return None, ""
+    if not _knows_posture(arm):
+        raise ValueError(
+            f"posture='human' needs an arm of the human posture model (HumanArm), got {type(arm).__name__}; "
+            "use posture='nearest' (the inverse kinematics nearest the start)"
+        )
+    if preset is not None and preset.posture is not None:
+        return preset.posture, " of the preset"
+    shipped = load_preset("human").posture
+    if shipped is None:
+        raise ValueError("posture='human': the shipped human preset has no posture model")
+    return shipped, " of the shipped human preset"
+
+
+def _knows_posture(arm: Arm) -> bool:
+    """True for an arm the human posture model is fitted for."""
+    return isinstance(arm, HumanArm)
 
 
 def _check_arm_postures(arm: Arm, start: FloatArray, goal: FloatArray) -> None:

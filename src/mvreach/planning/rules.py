@@ -22,8 +22,8 @@ __all__ = ["PostureRule", "SettleRule", "TimingRule"]
 
 #: The kinds of :class:`SettleRule`.
 SETTLE_KINDS: tuple[str, ...] = ("seconds", "share_of_duration", "share_of_total_time")
-#: The kinds of :class:`PostureRule` (issue 25 adds a rule for a natural posture).
-POSTURE_KINDS: tuple[str, ...] = ("given", "inverse_kinematics")
+#: The kinds of :class:`PostureRule`.
+POSTURE_KINDS: tuple[str, ...] = ("given", "inverse_kinematics", "natural")
 
 
 @dataclass(frozen=True)
@@ -102,23 +102,31 @@ class PostureRule:
 
     Attributes
     ----------
-    kind : {"given", "inverse_kinematics"}
+    kind : {"given", "inverse_kinematics", "natural"}
         ``"given"``: the ``goal`` joint positions as given. ``"inverse_kinematics"``: solved from ``start``
-        within the arm's joint limits to reach ``goal_hand`` (:func:`mvreach.arms.ik.solve_ik`).
+        within the arm's joint limits to reach ``goal_hand``, the nearest solution the descent finds
+        (:func:`mvreach.arms.ik.solve_ik`; ``reach(posture="nearest")``). ``"natural"``: the human posture model's
+        posture for ``goal_hand`` (:func:`mvreach.natural_posture`; ``reach(posture="human")``).
     goal_hand : ndarray, shape (d,), or None
-        The hand goal [m] (d = 2 planar, 3 spatial) of an ``"inverse_kinematics"`` rule.
+        The hand goal [m] (d = 2 planar, 3 spatial) of an ``"inverse_kinematics"`` or ``"natural"`` rule.
     goal_orientation : ndarray, shape (3, 3), or None
         The hand orientation (rotation matrix) solved for with ``goal_hand``, if any.
+    source : str
+        Where a ``"natural"`` rule's model comes from (e.g. ``"the preset's"``), for :meth:`describe`; not
+        compared by ``==``.
     """
 
     kind: str = "given"
     goal_hand: FloatArray | None = None
     goal_orientation: FloatArray | None = None
+    source: str = field(default="", compare=False)
 
     def __post_init__(self) -> None:
         choice("kind", self.kind, POSTURE_KINDS)
-        if (self.kind == "inverse_kinematics") != (self.goal_hand is not None):
-            raise ValueError("goal_hand is given with, and only with, an 'inverse_kinematics' posture rule")
+        if (self.kind != "given") != (self.goal_hand is not None):
+            raise ValueError(
+                "goal_hand is given with, and only with, an 'inverse_kinematics' or 'natural' posture rule"
+            )
         for name in ("goal_hand", "goal_orientation"):
             value = getattr(self, name)
             if value is not None:
@@ -139,7 +147,12 @@ class PostureRule:
         """One line saying how the goal posture was obtained."""
         if self.kind == "given":
             return "goal posture as given"
-        text = f"goal posture by inverse kinematics from start to the hand goal {_numbers(self.goal_hand)} m"
+        if self.kind == "natural":
+            text = (
+                f"goal posture by the human posture model{self.source} for the hand goal {_numbers(self.goal_hand)} m"
+            )
+        else:
+            text = f"goal posture by inverse kinematics from start to the hand goal {_numbers(self.goal_hand)} m"
         return text + (" with the given hand orientation" if self.goal_orientation is not None else "")
 
 
@@ -152,6 +165,9 @@ class TimingRule:
     duration : float or None
         The fixed t_f [s] > 0, or None for the shortest t_f at which the motion respects every limit
         (:func:`mvreach.planning.limits.shortest_duration`).
+    source : str
+        Where a fixed t_f comes from: ``"given"``, or ``"natural"`` (a preset's natural duration for this
+        movement, :class:`~mvreach.planning.natural_duration.DurationModel`); not compared by ``==``.
     lower, upper : float or None
         The interval [s] the search for the shortest t_f walks: ``lower`` is the kinematic bound
         :func:`mvreach.planning.limits.duration_lower_bound` and ``upper`` the larger of
@@ -164,6 +180,7 @@ class TimingRule:
     duration: float | None = None
     lower: float | None = None
     upper: float | None = None
+    source: str = field(default="given", compare=False)
 
     def __post_init__(self) -> None:
         if self.duration is None and self.upper is None:
@@ -181,7 +198,8 @@ class TimingRule:
         interval = "" if self.lower is None else f"searched in [{self.lower:.4g}, {self.upper:.4g}] s"
         if self.duration is None:
             return f"t_f = the shortest within the limits, {interval}"
-        text = f"t_f = {self.duration:g} s (fixed)"
+        natural = ", the preset's natural duration for this movement" if self.source == "natural" else ""
+        text = f"t_f = {self.duration:g} s (fixed{natural})"
         if self.lower is not None:
             text += f", checked against the limits (a break names the shortest t_f, {interval})"
         return text
