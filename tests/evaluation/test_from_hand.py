@@ -143,3 +143,20 @@ def test_a_tie_to_rounding_is_no_win() -> None:
     tied = {**reference, "end_posture_rmse_deg": 13.9 - 1e-12, "joint_rmse_deg": 8.0}
     flags = beats_minimum_jerk({"minimum_jerk_joint": reference, "m": tied}, FROM_HAND_MEASURES)["m"]
     assert flags["joint_rmse_deg"] and not flags["end_posture_rmse_deg"] and not flags["all"]
+
+
+def test_the_preset_decides_the_posture_rule() -> None:
+    from dataclasses import replace
+
+    from mvreach.evaluation.from_hand import posture_rule, preset_posture_model
+
+    shipped = load_preset("human")
+    assert shipped.posture is not None
+    rule, note = posture_rule(preset_posture_model(shipped))
+    target = ARM.fk(GOAL)
+    chosen = rule(ARM, START, target, None)
+    nearest = nearest_posture(ARM, START, target, None)
+    assert np.linalg.norm(ARM.fk(chosen) - target) <= 1e-6 and note is None
+    assert np.degrees(np.max(np.abs(chosen - nearest))) > 1.0  # the posture model, not the nearest IK posture
+    rule, note = posture_rule(preset_posture_model(replace(shipped, posture=None)))
+    assert rule is nearest_posture and note is not None and "no posture model" in note

@@ -40,7 +40,7 @@ from mvreach.arms.protocols import Arm, PosedArm
 from mvreach.evaluation.movement import Model, Movement, Trajectory
 from mvreach.evaluation.mvreach_models import PresetLaw
 from mvreach.evaluation.reference_models import MinimumJerkHandModel, MinimumJerkJointModel
-from mvreach.planning.natural_posture import natural_posture, shipped_posture_model
+from mvreach.planning.natural_posture import PostureModel, natural_posture, shipped_posture_model
 from mvreach.planning.preset import Preset
 
 __all__ = [
@@ -116,11 +116,9 @@ def nearest_posture(arm: Arm, start: FloatArray, target: FloatArray, orientation
     return solve_ik(arm, target, start, orientation)
 
 
-def preset_posture_model(preset: Preset) -> Any:
-    """The posture model a preset carries (its ``posture`` attribute, when the preset has one), else ``"human"``
-    (the shipped one)."""
-    model = getattr(preset, "posture", None)
-    return "human" if model is None else model
+def preset_posture_model(preset: Preset) -> PostureModel | None:
+    """The posture model a preset carries (:attr:`~mvreach.planning.preset.Preset.posture`), None without one."""
+    return preset.posture
 
 
 def model_posture(model: Any = "human") -> PostureRule:
@@ -138,9 +136,10 @@ def model_posture(model: Any = "human") -> PostureRule:
 
 
 def posture_rule(model: Any = "human") -> tuple[PostureRule, str | None]:
-    """The posture rule of ``model`` (:func:`model_posture`) and None, or, when the posture model is not
-    available (``"human"`` and the shipped preset has no posture entry), :func:`nearest_posture` and a note
-    saying so."""
+    """The posture rule of ``model`` (:func:`model_posture`) and None, or, when there is no posture model (None,
+    or ``"human"`` and the shipped preset has no posture entry), :func:`nearest_posture` and a note saying so."""
+    if model is None:
+        return nearest_posture, "the preset has no posture model: the nearest IK posture"
     if isinstance(model, str):
         try:
             shipped_posture_model()
