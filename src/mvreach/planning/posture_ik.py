@@ -48,6 +48,35 @@ def zero_posture_chain(arm: HumanArm) -> tuple[FloatArray, FloatArray, FloatArra
     return np.ascontiguousarray(axes, dtype=float), np.ascontiguousarray(points, dtype=float), hand
 
 
+# Small products as loops: numba compiles a BLAS-backed ``@`` per signature (about 1.7 s each), loops in 0.1 s.
+@nb.njit(cache=True, nogil=True)
+def _matmul(a, b):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    out = np.zeros((a.shape[0], b.shape[1]))
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            value = a[i, k]
+            for j in range(b.shape[1]):
+                out[i, j] += value * b[k, j]
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _matvec(a, x):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    out = np.zeros(a.shape[0])
+    for i in range(a.shape[0]):
+        for k in range(a.shape[1]):
+            out[i] += a[i, k] * x[k]
+    return out
+
+
+@nb.njit(cache=True, nogil=True)
+def _dot(x, y):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    total = 0.0
+    for i in range(x.shape[0]):
+        total += x[i] * y[i]
+    return total
+
+
 @nb.njit(cache=True, nogil=True)
 def _chain(q, axes0, points0, hand0, axes, points):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Product of exponentials at ``q``: world axes and points of the joints (written into ``axes``, ``points``),
@@ -78,9 +107,8 @@ def _chain(q, axes0, points0, hand0, axes, points):  # type: ignore[no-untyped-d
                                         + local[a, 2] * points0[i, 2])  # fmt: skip
         for a in range(3):
             translation[a] += rotation[a, 0] * moved[0] + rotation[a, 1] * moved[1] + rotation[a, 2] * moved[2]
-        product = rotation @ local
-        rotation[:, :] = product
-    hand = rotation @ hand0 + translation
+        rotation[:, :] = _matmul(rotation, local)
+    hand = _matvec(rotation, hand0) + translation
     return rotation, hand
 
 
@@ -105,7 +133,7 @@ def _rotation_vector(m):  # type: ignore[no-untyped-def]  # pragma: no cover - n
         axis[a] = 0.5 * (m[a, k] + m[k, a])
     axis[k] = math.sqrt(max(0.5 * (m[k, k] + 1.0), 0.0))
     axis = axis / max(float(np.linalg.norm(axis)), 1e-300)
-    if axis @ vee < 0.0:
+    if _dot(axis, vee) < 0.0:
         axis = -axis
     return axis * angle
 
@@ -126,7 +154,7 @@ def _residual(q, axes0, points0, hand0, position, orientation, use_orientation, 
     position_error = math.sqrt(error[0] ** 2 + error[1] ** 2 + error[2] ** 2)
     angle_error = 0.0
     if use_orientation:
-        vector = _rotation_vector(orientation @ rotation.T)
+        vector = _rotation_vector(_matmul(orientation, rotation.T.copy()))
         angle_error = math.sqrt(vector[0] ** 2 + vector[1] ** 2 + vector[2] ** 2)
         for a in range(3):
             error[3 + a] = weight * vector[a]
@@ -147,13 +175,42 @@ def _weighted_step(jac, winv, free, d, error, damping):  # type: ignore[no-untyp
             dfree[i] = d[i]
             for a in range(m):
                 scaled[a, i] = jac[a, i] * winv[i]
-    normal = scaled @ jac.T
+    normal = _matmul(scaled, jac.T.copy())
     floor = 1e-12 * max(np.trace(normal) / m, 1e-12)  # keeps a rank-deficient system (held joints) solvable
     for a in range(m):
         normal[a, a] += damping * damping + floor
-    rhs = error - jac @ dfree
-    multiplier = np.linalg.solve(normal, rhs)
-    return dfree + scaled.T @ multiplier
+    rhs = error - _matvec(jac, dfree)
+    multiplier = _solve_positive_definite(normal, rhs)
+    return dfree + _matvec(scaled.T.copy(), multiplier)
+
+
+@nb.njit(cache=True, nogil=True)
+def _solve_positive_definite(a, b):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """``a^-1 b`` for a small symmetric positive definite ``a`` (m, m), by Cholesky (no LAPACK: compiles fast)."""
+    m = a.shape[0]
+    lower = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1):
+            total = a[i, j]
+            for k in range(j):
+                total -= lower[i, k] * lower[j, k]
+            if i == j:
+                lower[i, i] = math.sqrt(max(total, 1e-300))
+            else:
+                lower[i, j] = total / lower[j, j]
+    y = np.empty(m)
+    for i in range(m):
+        total = b[i]
+        for k in range(i):
+            total -= lower[i, k] * y[k]
+        y[i] = total / lower[i, i]
+    x = np.empty(m)
+    for i in range(m - 1, -1, -1):
+        total = y[i]
+        for k in range(i + 1, m):
+            total -= lower[k, i] * x[k]
+        x[i] = total / lower[i, i]
+    return x
 
 
 @nb.njit(cache=True, nogil=True)
@@ -200,7 +257,7 @@ def project_posture(  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     q = np.minimum(np.maximum(initial, lower), upper)
     position_error, angle_error = _residual(q, axes0, points0, hand0, position, orientation, use_orientation,
                                             weight, axes, points, jac, error)  # fmt: skip
-    cost = error @ error
+    cost = _dot(error, error)
     damping, pull = 1e-3, 1.0
     objective = np.inf  # the weighted squared distance to the preferred posture
     iterations = 0
@@ -212,7 +269,7 @@ def project_posture(  # type: ignore[no-untyped-def]  # pragma: no cover - numba
             trial, axes0, points0, hand0, position, orientation, use_orientation, weight, axes, points, trial_jac,
             trial_error,
         )  # fmt: skip
-        trial_cost = trial_error @ trial_error
+        trial_cost = _dot(trial_error, trial_error)
         if trial_cost < cost or trial_cost < 1e-8:  # accept
             damping, pull = max(damping / 10.0, 1e-7), min(2.0 * pull, 1.0)
             moved = np.max(np.abs(trial - q))
@@ -237,11 +294,11 @@ def project_posture(  # type: ignore[no-untyped-def]  # pragma: no cover - numba
             trial, axes0, points0, hand0, position, orientation, use_orientation, weight, axes, points, trial_jac,
             trial_error,
         )  # fmt: skip
-        if trial_error @ trial_error >= cost:
+        if _dot(trial_error, trial_error) >= cost:
             break
         q = trial
         jac[:, :], error[:] = trial_jac, trial_error
-        cost, position_error, angle_error = trial_error @ trial_error, trial_position, trial_angle
+        cost, position_error, angle_error = _dot(trial_error, trial_error), trial_position, trial_angle
     return q, position_error, angle_error, iterations
 
 
