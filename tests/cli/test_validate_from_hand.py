@@ -46,3 +46,5 @@ def test_from_hand_run_prints_the_five_measures(tmp_path: Path) -> None:
     assert summary["models"] == ["mvreach_human", "mvreach_human_nearest", "minimum_jerk_joint",
                                  "minimum_jerk_hand", "mvreach_human_cv"]  # fmt: skip
     assert "natural duration, median relative error" in result.output
+    turns = summary["from_hand"]["checks"]["max_orientation_error_rad"]
+    assert set(turns) == set(summary["models"]) and all(0.0 <= turn <= 1e-6 for turn in turns.values())

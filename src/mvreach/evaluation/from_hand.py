@@ -185,11 +185,13 @@ class FromHandModel:
 @dataclass(frozen=True)
 class HandCheck:
     """What :class:`HandTargetView` keeps of one plan: the posture chosen (n,) [rad], the last planned posture
-    (n,) [rad] and the distance [m] from the hand there to the target."""
+    (n,) [rad], the distance [m] from the hand there to the target and, when an orientation was given, the angle
+    [rad] of the rotation from the hand's orientation there to it (else NaN)."""
 
     goal: FloatArray
     end: FloatArray
     landing_error: float
+    orientation_error: float = float("nan")
 
 
 @dataclass(frozen=True)
@@ -219,7 +221,11 @@ class HandTargetView:
         trajectory = self.model.plan_to(given, goal)
         end = np.asarray(trajectory.q[-1], dtype=float)
         landing = float(np.linalg.norm(np.asarray(given.arm.fk(end), dtype=float) - given.hand_target))
-        self.checks[movement.name] = HandCheck(goal, end, landing)
+        turn = float("nan")
+        if given.orientation is not None:
+            rotation = np.asarray(given.arm.fk_pose(end), dtype=float)[:3, :3]
+            turn = float(np.arccos(np.clip((np.trace(rotation.T @ given.orientation) - 1.0) / 2.0, -1.0, 1.0)))
+        self.checks[movement.name] = HandCheck(goal, end, landing, turn)
         return trajectory
 
 

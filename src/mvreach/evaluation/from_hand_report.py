@@ -51,6 +51,11 @@ def format_from_hand_report(summary: dict[str, Any]) -> str:
         lines.append(
             f"  - {name}: {checks['trials_off_target'][name]} of {checks['trials_planned'][name]} trials off "
             f"target, largest distance {checks['max_landing_error_m'][name]:.3g} m"
+            + (
+                f"; largest orientation error {turn:.3g} rad"
+                if (turn := checks.get("max_orientation_error_rad", {}).get(name)) is not None
+                else ""
+            )
         )
     if summary.get("preset_cv"):
         lines += _preset_cv_section(summary, HUMAN_CV)

@@ -103,6 +103,7 @@ def _run_models(trial: Trial, views: Sequence[HandTargetView], refused: list[dic
                 **models[view.name],
                 "end_posture_rmse_deg": float(np.degrees(np.sqrt(np.mean((check.end - trial.q[-1]) ** 2)))),
                 "landing_error_m": check.landing_error,
+                **({"orientation_error_rad": check.orientation_error} if view.with_orientation else {}),
             }
     return replace(result, models=models)
 
@@ -238,6 +239,16 @@ def run_from_hand_validation(
     checks = {
         "landing_tolerance_m": LANDING_TOLERANCE,
         "max_landing_error_m": {name: float(max(v)) if v else float("nan") for name, v in landing.items()},
+        "max_orientation_error_rad": {
+            name: float(
+                max(
+                    (r.models[name]["orientation_error_rad"] for r in results if name in r.models), default=float("nan")
+                )
+            )
+            for name in names_order
+        }
+        if with_orientation
+        else {},
         "trials_off_target": {name: int(sum(e > LANDING_TOLERANCE for e in v)) for name, v in landing.items()},
         "trials_planned": {name: len(v) for name, v in landing.items()},
         "refused": refused,
