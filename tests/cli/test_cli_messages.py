@@ -93,9 +93,10 @@ def test_a_preset_on_an_arm_without_joint_groups_advises_sigma_which_then_works(
     motion = json.loads(advised.stdout)
     preset = mr.load_preset("human")
     assert motion["sigma"] == [0.2] * 6 and motion["lag"][0] == pytest.approx(preset.lag)
-    expected = mr.reach([0, -1, 1, 0, 0, 0], [0.2, -1, 1, 0, 0, 0], 0.8, arm=mr.load_arm("ur5"), sigma=0.2,
-                        weights=preset.weights(6), lag=preset.lag, rate=20,
-                        settle=0.8 * preset.settle_fraction / (1 - preset.settle_fraction))  # fmt: skip
+    ur5_arm, start, goal = mr.load_arm("ur5"), [0, -1, 1, 0, 0, 0], [0.2, -1, 1, 0, 0, 0]
+    t_f, t_s = preset.split(mr.natural_duration(preset.duration, ur5_arm, start, goal))  # no --duration: the preset's
+    expected = mr.reach(start, goal, t_f, arm=ur5_arm, sigma=0.2, weights=preset.weights(6), lag=preset.lag, rate=20,
+                        settle=t_s)  # fmt: skip
     np.testing.assert_allclose(motion["q"], expected.q, rtol=0, atol=1e-12)
 
 

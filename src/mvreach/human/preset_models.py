@@ -23,6 +23,8 @@ __all__ = ["PRESET_MODELS", "fit_preset_models"]
 
 #: The models of a preset that :func:`fit_preset_models` fits, by name.
 PRESET_MODELS: tuple[str, ...] = ("posture", "duration")
+#: Fewest trials a natural duration is fitted on (its three coefficients).
+MIN_DURATION_TRIALS = 3
 
 
 def fit_preset_models(
@@ -48,15 +50,25 @@ def fit_preset_models(
     Returns
     -------
     Preset
-        A new preset; ``preset`` itself is not changed.
+        A new preset; ``preset`` itself is not changed. Trials of one participant fit no posture model (its
+        weights are cross-validated by participant), fewer than :data:`MIN_DURATION_TRIALS` no duration: the
+        preset then has none, and a note in its provenance says why.
     """
     unknown = [name for name in models if name not in PRESET_MODELS]
     if unknown:
         raise ValueError(f"models: unknown model {unknown[0]!r} (known: {', '.join(PRESET_MODELS)})")
     posture, duration = preset.posture, preset.duration
-    if "posture" in models:
+    notes = list(preset.provenance.get("notes", []))
+    if "posture" in models and len({trial.id.participant for trial in trials}) < 2:
+        posture = None  # not another people's model under this fit's name
+        notes.append("no posture model: its fit needs trials of at least 2 participants (cross-validated by them)")
+    elif "posture" in models:
         fitted = fit_posture_model(trials, data=data or "")
         posture = replace(fitted, provenance={**fitted.provenance, "command": command, "package_version": __version__})
-    if "duration" in models:
+    if "duration" in models and len(trials) < MIN_DURATION_TRIALS:
+        duration = None
+        notes.append(f"no natural duration: its fit needs at least {MIN_DURATION_TRIALS} trials (3 coefficients)")
+    elif "duration" in models:
         duration = fit_duration_model(trials, command=command, data=data)
-    return replace(preset, posture=posture, duration=duration)
+    provenance = {**preset.provenance, "notes": notes} if notes else dict(preset.provenance)
+    return replace(preset, posture=posture, duration=duration, provenance=provenance)

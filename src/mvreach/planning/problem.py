@@ -140,13 +140,14 @@ class ReachProblem:
         chosen = resolve_preset(preset)
         hand_goal = (goal_hand, goal_orientation, posture)
         start_b, goal_b, batched, posture_rule = resolve_postures(start, goal, arm, hand_goal, chosen)
-        natural = chosen is not None and chosen.duration is not None
+        given_limits = max_velocity is not None or max_acceleration is not None or max_jerk is not None
+        natural = chosen is not None and chosen.duration is not None and not given_limits
         limits, t_f = resolve_limits(
             (max_velocity, max_acceleration, max_jerk), duration, start_b.shape[1], arm, natural
         )
         source = "given"
-        if t_f is None and limits is None:
-            assert chosen is not None  # resolve_limits: no duration, no limits, a preset's natural duration
+        if t_f is None and natural:  # the arm's own limits, if any, then check it as they check a given duration
+            assert chosen is not None
             t_f, source = natural_movement_time(chosen, arm, (start_b, goal_b), batched, posture_rule), "natural"
         settings = resolve_settings((start_b, goal_b), t_f is None, (sigma, weights, lag), settle, chosen, arm)
         sigma, weights, lag, settle_rule, origins = settings

@@ -126,8 +126,8 @@ def resolve_limits(
     natural: bool = False,
 ) -> tuple[RateLimits | None, float | None]:
     """Rule 2: the (max_velocity, max_acceleration, max_jerk) limits, given or the arm's, and the fixed t_f [s]
-    (None: the shortest within the limits, which then must exist, or with neither duration nor limits the
-    natural duration, when ``natural``: the preset has one)."""
+    (None: the shortest within the limits, which then must exist, or the natural duration, when ``natural``: the
+    preset has one and no limit is given; the arm's own limits then check it)."""
     rate_limits = check_rate_limits(*limits, n_joints, arm)
     if duration is None and rate_limits is None and not natural:
         raise TypeError(
