@@ -48,7 +48,10 @@ def reach(*arguments: Any, **keywords: Any) -> Motion:
     start, goal : array_like, shape (n,) or (B, n)
         Start and goal joint positions [rad]. The arm starts at rest. A batch gives B motions at once.
     duration : float or None
-        Movement time t_f [s] > 0 of the optimal law. None (with limits) picks the shortest t_f at which the
+        Movement time t_f [s] > 0 of the optimal law. None with a preset that has a natural duration (``"human"``)
+        and no limit given: the preset's natural duration for this movement (a power law in the hand distance
+        and the arm length fitted on the UE-ADL development set, :mod:`mvreach.planning.natural_duration`; the
+        arm's own limits check it as a given duration). None with limits picks the shortest t_f at which the
         motion respects every limit, sigma, weights, lag and settle kept as given (:mod:`mvreach.planning.limits`).
     sigma : float or array_like, shape (n,) or (B, n), or "auto"
         Variance scale factors sigma_i > 0 (eq. 39); default :data:`DEFAULT_SIGMA`. ``"auto"`` picks them from
@@ -76,9 +79,9 @@ def reach(*arguments: Any, **keywords: Any) -> Motion:
         ``"goal"`` aims the law so that the arm ends at rest exactly at ``goal``; ``"paper"`` aims it at
         ``goal`` itself, as the paper does, so the arm stops short.
     goal_hand : array_like, shape (d,), optional
-        A hand-space goal [m] (d = 2 planar, 3 spatial) instead of ``goal``: the goal posture is solved by
-        inverse kinematics from ``start`` within the joint limits (:func:`mvreach.arms.ik.solve_ik`); an
-        unreachable target raises ``ValueError`` naming it. Needs ``arm`` and one start posture.
+        A hand-space goal [m] (d = 2 planar, 3 spatial) instead of ``goal``: the goal posture is found within the
+        joint limits by the rule ``posture``; an unreachable target raises ``ValueError`` naming it. Needs
+        ``arm`` and one start posture.
     goal_orientation : array_like, shape (3, 3), optional
         Hand orientation (rotation matrix) to reach with ``goal_hand``, for arms with a pose (``fk_pose``).
     preset : str, path or Preset, optional
@@ -98,6 +101,18 @@ def reach(*arguments: Any, **keywords: Any) -> Motion:
     dtype : {"float64", "float32"}
         Precision of the sampled q, qd, qdd, qddd (computed in float64 either way); float32 halves the memory
         of large batches.
+    posture : {"human", "nearest"}, optional
+        The goal posture of ``goal_hand``. ``"human"``: the human posture model (:func:`mvreach.natural_posture`,
+        the preset's, else the shipped human preset's), for a :class:`~mvreach.arms.human.HumanArm`.
+        ``"nearest"``: the inverse kinematics from ``start`` (:func:`mvreach.arms.ik.solve_ik`), usually the
+        posture nearest the start. Default: ``"human"`` where the preset has a posture model and the arm is a
+        HumanArm, else ``"nearest"``. The model was fitted on the UE-ADL development set (8 healthy adults, 160
+        reaches forward and across to targets at 86-100 % of the arm's length, start postures with the hand on
+        a table). On people it never saw, its end postures lie about a third as far from the recorded ones as
+        ``"nearest"``'s (``mvreach validate-human DATA --from-hand`` measures it); the elbow, the humeral
+        rotation and the wrist are its weakest joints, each person's own offsets its largest error. It knows no
+        orientation (met exactly when given, with nothing human about the rest) and, outside that workspace,
+        clips its inputs to what it saw.
 
     Returns
     -------
