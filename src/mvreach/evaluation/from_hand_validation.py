@@ -33,7 +33,6 @@ import numpy as np
 from tqdm import tqdm
 
 from mvreach._checks import count
-from mvreach._provenance import provenance
 from mvreach.evaluation.duration_cv import cross_validate_durations, duration_cases
 from mvreach.evaluation.from_hand import (
     FromHandModel,
@@ -53,10 +52,8 @@ from mvreach.evaluation.validation_summary import (
     DEFAULT_PRESET_FOLDS,
     FROM_HAND_MEASURES,
     HUMAN_CV,
-    aggregate,
-    beats_minimum_jerk,
-    closest_models,
     json_safe,
+    summary_head,
 )
 from mvreach.human.duration_fit import fit_duration_model
 from mvreach.human.fit import DEFAULT_EVALUATIONS, fit_preset, prepare_trial
@@ -261,23 +258,8 @@ def run_from_hand_validation(
             duration_table = cross_validate_durations(duration_cases(kept), preset_folds)
         except ValueError as error:  # too few trials to fit a fold
             notes.append(f"no duration cross-validation: {error}")
-    human_values = {key: np.array([r.human[key] for r in results]) for key in results[0].human}
-    human = {key: float(np.nanmedian(v)) if np.any(np.isfinite(v)) else float("nan") for key, v in human_values.items()}
-    summary_models = aggregate(results, names_order)
     summary: dict[str, Any] = {
-        "provenance": provenance(command),
-        "dataset": str(Path(data_dir).resolve()),
-        "n_trials": len(results),
-        "participants": people,
-        "models": list(names_order),
-        "aggregate": summary_models,
-        "human": human,
-        "aggregate_by_task": {
-            task: aggregate([r for r in results if r.task == task], names_order)
-            for task in sorted({r.task for r in results})
-        },
-        "closest": closest_models(summary_models, human),
-        "beats_minimum_jerk": beats_minimum_jerk(summary_models, FROM_HAND_MEASURES),
+        **summary_head(command, data_dir, results, people, names_order, FROM_HAND_MEASURES),
         "preset": {"source": str(preset) if not isinstance(preset, Preset) else "given", **chosen.as_dict()},
         "preset_cv": preset_cv,
         "from_hand": {

@@ -37,7 +37,6 @@ import numpy as np
 from tqdm import tqdm
 
 from mvreach._checks import count
-from mvreach._provenance import provenance
 from mvreach.evaluation.calibration import calibrate
 from mvreach.evaluation.model_set import validation_laws
 from mvreach.evaluation.movement import Model
@@ -50,10 +49,8 @@ from mvreach.evaluation.validation_summary import (
     HUMAN,
     HUMAN_CV,
     MODELS,
-    aggregate,
-    beats_minimum_jerk,
-    closest_models,
     json_safe,
+    summary_head,
 )
 from mvreach.human.fit import DEFAULT_EVALUATIONS, fit_preset, prepare_trial
 from mvreach.human.recordings import Trial, open_recordings
@@ -244,22 +241,8 @@ def run_validation(
     if preset_folds:
         preset_cv = _cross_validate_preset(loaded, results, curves, people, preset_folds, fit_evaluations, progress)
         models = (*models, HUMAN_CV)
-    human = {key: float(np.nanmedian([r.human[key] for r in results])) for key in results[0].human}
-    summary_models = aggregate(results, models)
     summary: dict[str, Any] = {
-        "provenance": provenance(command),
-        "dataset": str(Path(data_dir).resolve()),
-        "n_trials": len(results),
-        "participants": people,
-        "models": list(models),
-        "aggregate": summary_models,
-        "human": human,
-        "aggregate_by_task": {
-            task: aggregate([r for r in results if r.task == task], models)
-            for task in sorted({r.task for r in results})
-        },
-        "closest": closest_models(summary_models, human),
-        "beats_minimum_jerk": beats_minimum_jerk(summary_models),
+        **summary_head(command, data_dir, results, people, models),
         "calibration": calibration,
         "preset": {} if chosen is None else {"source": str(preset) if not isinstance(preset, Preset) else "given",
                                               **chosen.as_dict()},

@@ -6,10 +6,12 @@ writes it as Markdown and :mod:`mvreach.plotting.human` draws it.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from mvreach._provenance import provenance
 from mvreach.evaluation.trial_measures import TrialResult
 from mvreach.metrics.registry import ERROR_METRICS, FITTED_MEASURES
 
@@ -90,3 +92,34 @@ def beats_minimum_jerk(
         }
         out[model] = {**flags, "all": all(flags.values())}
     return out
+
+
+def summary_head(
+    command: str | None,
+    data_dir: str | Path,
+    results: list[TrialResult],
+    people: list[str],
+    models: tuple[str, ...],
+    measures: tuple[str, ...] = HEADLINE_MEASURES,
+) -> dict[str, Any]:
+    """The part of ``summary.json`` both validations write: provenance, the data, the models' medians overall and
+    per task, the human medians (NaN for a measure no trial has), the closest models and which beat minimum jerk
+    on ``measures``."""
+    human_values = {key: np.array([r.human[key] for r in results]) for key in results[0].human}
+    human = {key: float(np.nanmedian(v)) if np.any(np.isfinite(v)) else float("nan") for key, v in human_values.items()}
+    summary_models = aggregate(results, models)
+    return {
+        "provenance": provenance(command),
+        "dataset": str(Path(data_dir).resolve()),
+        "n_trials": len(results),
+        "participants": people,
+        "models": list(models),
+        "aggregate": summary_models,
+        "human": human,
+        "aggregate_by_task": {
+            task: aggregate([r for r in results if r.task == task], models)
+            for task in sorted({r.task for r in results})
+        },
+        "closest": closest_models(summary_models, human),
+        "beats_minimum_jerk": beats_minimum_jerk(summary_models, measures),
+    }
