@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from mvreach.evaluation.duration_cv import format_duration_table
-from mvreach.evaluation.validation_report import _LABELS, _headline, _made_by, _number, _preset_cv_section
+from mvreach.evaluation.validation_report import _headline, _made_by, _preset_cv_section, metric_rows
 from mvreach.evaluation.validation_summary import FROM_HAND_MEASURES, HUMAN_CV
 
 __all__ = ["format_from_hand_report"]
@@ -33,10 +33,8 @@ def format_from_hand_report(summary: dict[str, Any]) -> str:
         "| metric | " + " | ".join(models) + " |",
         "|---" * (len(models) + 1) + "|",
     ]
-    for metric, label in _LABELS.items():
-        if any(metric in agg.get(m, {}) for m in models):
-            cells = [_number(agg[m][metric]) if metric in agg.get(m, {}) else "-" for m in models]
-            lines.append(f"| {label} | " + " | ".join(cells) + " |")
+    for _, label, cells in metric_rows(agg, models):
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
     lines += _headline(summary, FROM_HAND_MEASURES)
     tolerance = checks["landing_tolerance_m"]
     lines += [

@@ -31,6 +31,16 @@ _LABELS = {
 _COUNT = {4: "four", 5: "five"}
 
 
+def metric_rows(agg: dict[str, dict[str, float]], models: list[str]) -> list[tuple[str, str, list[str]]]:
+    """(metric, label, the models' cells) for each labelled measure some model has ("-" where one has not; a
+    measure none has, e.g. the chosen end posture outside --from-hand, is left out)."""
+    return [
+        (metric, label, [_number(agg[m][metric]) if metric in agg.get(m, {}) else "-" for m in models])
+        for metric, label in _LABELS.items()
+        if any(metric in agg.get(m, {}) for m in models)
+    ]
+
+
 def _number(value: float) -> str:
     return "0" if abs(value) < 1e-9 else f"{value:.3g}"
 
@@ -123,10 +133,7 @@ def format_report(summary: dict[str, Any]) -> str:
         "| metric | human | " + " | ".join(models) + " | closest |",
         "|---" * (len(models) + 3) + "|",
     ]
-    for metric, label in _LABELS.items():
-        if not any(metric in agg.get(m, {}) for m in models):
-            continue  # e.g. the chosen end posture of --from-hand
-        cells = [_number(agg[m][metric]) if metric in agg.get(m, {}) else "-" for m in models]
+    for metric, label, cells in metric_rows(agg, models):
         lines.append(
             f"| {label} | {f'{human[metric]:.3g}' if metric in human else '-'} | "
             + " | ".join(cells)
