@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import as_vector, real_scalar
 from mvreach.arms.protocols import Arm, BoundedReachArm
+from mvreach.planning.fitted_model import model_from_dict
 
 __all__ = ["DURATION_FORMAT", "DurationModel", "arm_length", "hand_distance", "natural_duration"]
 
@@ -130,23 +131,9 @@ class DurationModel:
     @classmethod
     def from_dict(cls, data: object, source: str = "duration") -> DurationModel:
         """The model of an :meth:`as_dict` dict; ``ValueError`` naming ``source`` and the field if malformed."""
-        if not isinstance(data, Mapping):
-            raise ValueError(f"{source}: a duration model must be a JSON object, got {type(data).__name__}")
         required = ("intercept", "distance_exponent", "arm_length_exponent", *_RANGE_FIELDS,
                     "reference_distance", "reference_arm_length")  # fmt: skip
-        known = {*required, "form", "provenance"}
-        unknown = sorted(repr(key) for key in data if key not in known)
-        if unknown:
-            raise ValueError(f"{source}: unknown field {unknown[0]} (known: {', '.join(sorted(known))})")
-        if data.get("form", DURATION_FORMAT) != DURATION_FORMAT:
-            raise ValueError(f"{source}: field 'form' must be {DURATION_FORMAT!r}, got {data['form']!r}")
-        missing = [name for name in required if name not in data]
-        if missing:
-            raise ValueError(f"{source}: missing field {missing[0]!r}")
-        try:
-            return cls(**{name: data[name] for name in required}, provenance=data.get("provenance", {}))
-        except (ValueError, TypeError) as error:
-            raise ValueError(f"{source}: field {error}") from None
+        return model_from_dict(cls, data, source, "duration model", DURATION_FORMAT, required)
 
 
 def arm_length(arm: Arm) -> float | None:
