@@ -3,6 +3,7 @@ target matters (synthetic and on the development set), bad input."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -14,7 +15,7 @@ from mvreach.arms.ik import solve_ik
 from mvreach.human import posture_fit
 from mvreach.human.layouts import TrialId
 from mvreach.human.posture_fit import fit_posture_folder, fit_posture_model, trial_examples
-from mvreach.planning.natural_posture import PostureModel, natural_posture
+from mvreach.planning.natural_posture import N_FEATURES, PostureModel, natural_posture
 
 TABLE = np.radians([-23.0, -39.0, -11.0, 67.0, -26.0, -19.0, 0.0])
 REACH = np.radians([4.0, -9.0, -5.0, 4.0, -23.0, -23.0, 10.0])
@@ -53,13 +54,15 @@ TRIALS = synthetic_trials()
 def test_ridge_against_augmented_least_squares() -> None:
     examples = trial_examples(TRIALS)
     x, y = examples.features, examples.ends
-    penalty = (1.0, 100.0, 10.0)
+    penalty = (1.0, 100.0, 10.0, 3.0, 30.0)
     mean, scale, coefficients, intercept = posture_fit._ridge(x, y, penalty)
     z = (x - x.mean(0)) / np.where(x.std(0) > 1e-12, x.std(0), 1.0)
     for j in range(7):
         root = np.full(x.shape[1], np.sqrt(penalty[2]))
         root[:7] = np.sqrt(penalty[1])
         root[j] = np.sqrt(penalty[0])
+        root[17:21] = np.sqrt(penalty[2] * penalty[3])  # the displacement and its length
+        root[21:] = np.sqrt(penalty[2] * penalty[4])  # start x target
         design = np.vstack([z, np.diag(root)])  # independent: ridge as an augmented least-squares problem
         wanted = np.r_[y[:, j] - y[:, j].mean(), np.zeros(x.shape[1])]
         reference = np.linalg.lstsq(design, wanted, rcond=None)[0]
@@ -93,7 +96,8 @@ def test_weights_are_the_inverse_held_out_errors() -> None:
     for person in sorted(set(examples.people)):  # the held-out errors again, by prediction through the model
         test = groups == person
         fold = fit_posture_model([t for t in TRIALS if t.id.participant != person])
-        fold = replace(fold, feature_low=(-1e9,) * 17, feature_high=(1e9,) * 17)  # no clipping, like the fit's
+        unclipped = (-1e9,) * N_FEATURES, (1e9,) * N_FEATURES  # no clipping, like the fit's
+        fold = replace(fold, feature_low=unclipped[0], feature_high=unclipped[1])
         squared += np.sum((fold.predict(examples.features[test]) - examples.ends[test]) ** 2, axis=0)
     inverse = 1.0 / (squared / len(TRIALS))
     np.testing.assert_allclose(model.weights, inverse / inverse.mean(), rtol=1e-9)
@@ -133,6 +137,8 @@ def test_bad_input() -> None:
         fit_posture_model(TRIALS, own=())
     with pytest.raises(ValueError, match="target must be a non-empty sequence"):
         fit_posture_model(TRIALS, target=(1.0, -1.0))
+    with pytest.raises(ValueError, match="cross must be a non-empty sequence"):
+        fit_posture_model(TRIALS, cross=(math.nan,))
     with pytest.raises(ValueError, match="must not repeat a trial"):
         fit_posture_model(TRIALS + TRIALS[:1])
 

@@ -4,6 +4,7 @@ kernel's Jacobian against finite differences, mirror symmetry, determinism, the 
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -20,10 +21,13 @@ WEIGHTS = (3.0, 1.5, 0.5, 0.8, 0.7, 0.3, 0.2)
 
 def make_model(target_gain: float = 0.5, weights: tuple[float, ...] = WEIGHTS) -> PostureModel:
     """A hand-made model: PREFERRED, plus ``target_gain`` times the forward and sideways target components on the
-    shoulder flexion and horizontal adduction (so the prediction depends on the target), on unscaled features."""
+    shoulder flexion and horizontal adduction (so the prediction depends on the target), and on the sideways
+    displacement from the start hand and a start x target product, on unscaled features."""
     coefficients = np.zeros((N_FEATURES, 7))
     coefficients[8, 1] = target_gain  # g_y -> shoulder flexion
     coefficients[7, 0] = -target_gain  # g_x (to the right, mirrored for a left arm) -> horizontal adduction
+    coefficients[17, 2] = 0.5 * target_gain  # d_x (mirrored) -> humeral rotation
+    coefficients[21 + 3 * 3 + 0, 4] = 0.5 * target_gain  # elbow start x g_x -> supination
     coefficients[1, 1] = 0.2  # the start's flexion -> the end's
     big = tuple([1e3] * N_FEATURES)
     return PostureModel(
@@ -74,7 +78,7 @@ def test_a_preferred_posture_on_the_target_is_returned_as_is() -> None:
     model = make_model(target_gain=0.0)  # the prediction depends on the start only
     arm = HumanArm()
     start = np.radians([-23.0, -39.0, -11.0, 67.0, -26.0, -19.0, 0.0])
-    preferred = model.predict(posture_features(start, np.zeros(3), arm.reach, 1.0))
+    preferred = model.predict(posture_features(start, np.zeros(3), arm.reach, 1.0, arm.fk(start)))
     q = natural_posture(arm, start, arm.fk(preferred), model=model)
     np.testing.assert_allclose(q, preferred, atol=1e-9)
 
@@ -87,7 +91,7 @@ def test_is_the_weighted_nearest_posture_on_the_target_scipy_slsqp() -> None:
     start = np.radians([-23.0, -39.0, -11.0, 67.0, -26.0, -19.0, 0.0])
     for _ in range(6):
         target = arm.fk(PREFERRED + rng.normal(0.0, 0.25, 7))
-        preferred = MODEL.predict(posture_features(start, target, arm.reach, 1.0))
+        preferred = MODEL.predict(posture_features(start, target, arm.reach, 1.0, arm.fk(start)))
         q = natural_posture(arm, start, target, model=MODEL)
         reference = minimize(
             lambda x, p=preferred: float(np.sum(w * (x - p) ** 2)),
@@ -131,8 +135,28 @@ def test_the_target_matters() -> None:
     for q, target in zip(postures, targets, strict=True):
         assert np.linalg.norm(arm.fk(q) - target) <= 1e-6
     assert np.max(np.abs(postures[0] - postures[1])) > 0.1
-    features = [posture_features(start, target, arm.reach, 1.0) for target in targets]
+    features = [posture_features(start, target, arm.reach, 1.0, arm.fk(start)) for target in targets]
     assert not np.allclose(MODEL.predict(features[0]), MODEL.predict(features[1]))
+
+
+def test_features_one_by_one() -> None:
+    """Independent reference: every feature written out by index, for a left arm (x mirrored), and a batch."""
+    arm = HumanArm(0.31, 0.25, 0.18, side="left")
+    start = np.radians([-23.0, -39.0, -11.0, 67.0, -26.0, -19.0, 5.0])
+    target = np.array([-0.2, 0.55, 0.15])
+    hand = arm.fk(start)
+    f = posture_features(start, target, arm.reach, -1.0, hand)
+    g = [-target[0] / arm.reach, target[1] / arm.reach, target[2] / arm.reach]
+    h = [-hand[0] / arm.reach, hand[1] / arm.reach, hand[2] / arm.reach]
+    d = [g[k] - h[k] for k in range(3)]
+    expected = [*start, *g, g[0] * g[0], g[0] * g[1], g[0] * g[2], g[1] * g[1], g[1] * g[2], g[2] * g[2],
+                math.sqrt(sum(v * v for v in g)), *d, math.sqrt(sum(v * v for v in d))]  # fmt: skip
+    expected += [start[i] * g[k] for i in range(7) for k in range(3)]
+    assert f.shape == (N_FEATURES,) == (len(expected),)
+    np.testing.assert_allclose(f, expected, rtol=1e-14, atol=1e-15)
+    batch = posture_features(np.vstack([start, start]), np.vstack([target, target]), [arm.reach] * 2, [-1.0] * 2,
+                             np.vstack([hand, hand]))  # fmt: skip
+    np.testing.assert_allclose(batch, [f, f], rtol=0, atol=0)
 
 
 def test_mirror_symmetry_and_determinism() -> None:

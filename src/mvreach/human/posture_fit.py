@@ -4,18 +4,20 @@ Each trial gives one example: the features of :func:`~mvreach.planning.natural_p
 start posture ``q[0]`` and the hand target ``arm.fk(q[-1])`` on the participant-sized arm ``trial.arm()``) and
 the recorded end posture ``q[-1]``. The task label and the participant are no inputs.
 
-Per joint j, a ridge regression on the standardised features, with three penalties: on joint j's own start
-angle (``own``), on the other start angles (``start``) and on the target features (``target``). Rather than
-choose one triple (with 8 participants the choice follows noise: picked by an inner cross-validation it did
-worse on held-out participants), the model averages the fits over the grid :data:`OWN_GRID` x
-:data:`START_GRID` x :data:`TARGET_GRID`. The projection weight of joint j is ``1 / MSE_j``, the
-leave-one-participant-out mean squared error of the averaged prediction of joint j, normalised to mean 1. So the
-whole fit sees only the trials it is given (fold isolation) and is deterministic: trials are sorted by name, and
-the rest is linear algebra.
+Per joint j, a ridge regression on the standardised features, with five penalties: on joint j's own start
+angle (``own``), on the other start angles (``start``), on the target features (``target``), and, as multiples
+of ``target``, on the hand's displacement from its start position (``displacement``) and on the start-angle x
+target products (``cross``). Rather than choose one set (with 8 participants the choice follows noise: picked by
+an inner cross-validation it did worse on held-out participants), the model averages the fits over the grid
+:data:`OWN_GRID` x :data:`START_GRID` x :data:`TARGET_GRID` x :data:`DISPLACEMENT_GRID` x :data:`CROSS_GRID`.
+The projection weight of joint j is ``1 / MSE_j``, the leave-one-participant-out mean squared error of the
+averaged prediction of joint j, normalised to mean 1. So the whole fit sees only the trials it is given (fold
+isolation) and is deterministic: trials are sorted by name, and the rest is linear algebra.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 from collections.abc import Sequence
@@ -32,10 +34,16 @@ from mvreach.human.usable import load_usable_trials
 from mvreach.planning.natural_posture import N_FEATURES, PostureModel, posture_features
 
 #: Ridge penalties (on standardised features): on each joint's own start angle, on the other start angles,
-#: and on the target features. The model is the average of the fits over all 27 combinations.
+#: and on the target features; on the displacement and on the products, as multiples of the target penalty.
+#: The model is the average of the fits over all 243 combinations.
 OWN_GRID: tuple[float, ...] = (1.0, 10.0, 100.0)
 START_GRID: tuple[float, ...] = (100.0, 300.0, 1000.0)
 TARGET_GRID: tuple[float, ...] = (3.0, 10.0, 30.0)
+DISPLACEMENT_GRID: tuple[float, ...] = (3.0, 10.0, 30.0)
+CROSS_GRID: tuple[float, ...] = (10.0, 30.0, 100.0)
+#: Feature columns of :func:`~mvreach.planning.natural_posture.posture_features`: the displacement and its
+#: length, then the start-angle x target products.
+_DISPLACEMENT, _CROSS = slice(17, 21), slice(21, 42)
 #: What the fit minimises, for the provenance.
 OBJECTIVE = (
     "ridge: squared error [rad^2] of the end posture plus the penalties, per joint, averaged over the penalty "
@@ -45,7 +53,7 @@ OBJECTIVE = (
 
 @dataclass(frozen=True)
 class Examples:
-    """What the fit reads of the trials, sorted by trial name: features (N, 17), start and end postures (N, 7)
+    """What the fit reads of the trials, sorted by trial name: features (N, 42), start and end postures (N, 7)
     [rad], hand targets (N, 3) [m], the participant-sized arms and the participant ids."""
 
     features: FloatArray
@@ -69,7 +77,8 @@ def trial_examples(trials: Sequence[Trial]) -> Examples:
     targets = np.array([arm.fk(end) for arm, end in zip(arms, ends, strict=True)], dtype=float)
     lengths = np.array([arm.reach for arm in arms])
     mirrors = np.array([-1.0 if arm.side == "left" else 1.0 for arm in arms])
-    features = posture_features(starts, targets, lengths, mirrors)
+    hands = np.array([arm.fk(start) for arm, start in zip(arms, starts, strict=True)], dtype=float)
+    features = posture_features(starts, targets, lengths, mirrors, hands)
     return Examples(features, starts, ends, targets, arms, tuple(trial.id.participant for trial in ordered))
 
 
@@ -79,19 +88,23 @@ def _standardise(x: FloatArray) -> tuple[FloatArray, FloatArray]:
     return mean, np.where(scale > 1e-12, scale, 1.0)
 
 
-def _penalties(penalty: tuple[float, float, float], n_features: int, n_joints: int) -> FloatArray:
+Penalty = tuple[float, float, float, float, float]
+
+
+def _penalties(penalty: Penalty, n_features: int, n_joints: int) -> FloatArray:
     """Diagonal ridge penalties (J, F): ``own`` on joint j's own start angle, ``start`` on the other start
-    angles, ``target`` on the target features."""
-    own, start, target = penalty
+    angles, ``target`` on the target features, ``displacement * target`` on the displacement features and
+    ``cross * target`` on the start x target products."""
+    own, start, target, displacement, cross = penalty
     pens = np.full((n_joints, n_features), target)
+    pens[:, _DISPLACEMENT] = displacement * target
+    pens[:, _CROSS] = cross * target
     pens[:, :n_joints] = start
     pens[np.arange(n_joints), np.arange(n_joints)] = own
     return pens
 
 
-def _ridge(
-    x: FloatArray, y: FloatArray, penalty: tuple[float, float, float]
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def _ridge(x: FloatArray, y: FloatArray, penalty: Penalty) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Per-joint ridge on standardised ``x``: (mean, scale, coefficients (F, J), intercept (J,))."""
     mean, scale = _standardise(x)
     z = (x - mean) / scale
@@ -104,7 +117,7 @@ def _ridge(
     return mean, scale, coefficients, intercept
 
 
-def _ensemble(x: FloatArray, y: FloatArray, grid: Sequence[tuple[float, float, float]]) -> tuple[FloatArray, ...]:
+def _ensemble(x: FloatArray, y: FloatArray, grid: Sequence[Penalty]) -> tuple[FloatArray, ...]:
     """The average of the ridge fits over the penalty ``grid``: (mean, scale, coefficients (F, J), intercept).
 
     Every fit standardises ``x`` the same way and has the same intercept, so the average of the predictions
@@ -115,7 +128,7 @@ def _ensemble(x: FloatArray, y: FloatArray, grid: Sequence[tuple[float, float, f
     return mean, scale, coefficients, intercept
 
 
-def held_out_residuals(examples: Examples, grid: Sequence[tuple[float, float, float]]) -> FloatArray:
+def held_out_residuals(examples: Examples, grid: Sequence[Penalty]) -> FloatArray:
     """Predicted minus recorded end postures (N, 7) [rad], each trial predicted by the ensemble fitted without
     its participant (leave-one-participant-out)."""
     x, y = examples.features, examples.ends
@@ -133,6 +146,8 @@ def fit_posture_model(
     own: Sequence[float] = OWN_GRID,
     start: Sequence[float] = START_GRID,
     target: Sequence[float] = TARGET_GRID,
+    displacement: Sequence[float] = DISPLACEMENT_GRID,
+    cross: Sequence[float] = CROSS_GRID,
     data: str = "shared/data/ue-adl",
 ) -> PostureModel:
     """The :class:`~mvreach.planning.natural_posture.PostureModel` fitted on ``trials`` (see the module docstring).
@@ -143,7 +158,10 @@ def fit_posture_model(
         Loaded trials of at least two participants (:func:`mvreach.human.usable.load_usable_trials`).
     own, start, target : sequence of float
         Ridge penalties (> 0) on each joint's own start angle, on the other start angles and on the target
-        features; the model averages the fits over all their combinations.
+        features; the model averages the fits over all their combinations (with ``displacement`` and ``cross``).
+    displacement, cross : sequence of float
+        Penalties (> 0) on the displacement features and on the start x target products, as multiples of the
+        target penalty.
     data : str
         What the trials are, for the provenance.
 
@@ -152,8 +170,9 @@ def fit_posture_model(
     PostureModel
         Bit-identical for the same trials (in any order).
     """
-    grids = [_grid(name, values) for name, values in (("own", own), ("start", start), ("target", target))]
-    grid = [(a, b, c) for a in grids[0] for b in grids[1] for c in grids[2]]
+    named = (("own", own), ("start", start), ("target", target), ("displacement", displacement), ("cross", cross))
+    grids = [_grid(name, values) for name, values in named]
+    grid: list[Penalty] = list(itertools.product(*grids))  # type: ignore[arg-type]
     examples = trial_examples(list(trials))
     participants = sorted(set(examples.people))
     if len(participants) < 2:
@@ -172,10 +191,11 @@ def fit_posture_model(
         "objective": OBJECTIVE,
         "held_out_prediction_rmse_deg": [float(np.degrees(np.sqrt(value))) for value in squared],
         "settings": {
-            "penalty_grids": {"own": grids[0], "start": grids[1], "target": grids[2]},
+            "penalty_grids": {name: values for (name, _), values in zip(named, grids, strict=True)},
             "weights_cross_validation": "leave-one-participant-out",
             "features": f"{N_FEATURES}: start posture, target / arm length (mirrored to the right side), its "
-            "quadratic terms and distance",
+            "quadratic terms and distance, the hand's displacement from its start and its length, start x target",
+            "penalties_of_displacement_and_cross": "multiples of the target penalty",
         },
     }
     return PostureModel(

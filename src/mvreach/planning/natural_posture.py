@@ -7,9 +7,10 @@ picks the posture in two steps:
 1. **Prediction.** A per-joint linear (ridge) regression (:class:`PostureModel`) predicts the end posture ``qhat`` from
    what a user has: the start posture (7 angles [rad]) and the hand target relative to the shoulder in units of
    the arm's length (the straight-arm reach), mirrored to the right side for a left arm (the angles keep their
-   anatomical meaning on both sides), with its quadratic terms and its distance: 17 features
-   (:func:`posture_features`). The features are standardised and clipped to the range seen in the fit, so
-   that a target far from the fitted ones does not extrapolate the quadratic terms.
+   anatomical meaning on both sides), with its quadratic terms and its distance, the hand's displacement from its
+   start position (``arm.fk(start)``, same units) and its length, and the products of the start angles with the
+   target: 42 features (:func:`posture_features`). The features are standardised and clipped to the range seen in
+   the fit, so that a target far from the fitted ones does not extrapolate the quadratic terms.
 2. **Projection.** The posture nearest ``qhat`` in the norm ``sum_j w_j (q_j - qhat_j)^2`` that puts the hand
    exactly on the target (and the orientation, when given), within the joint limits
    (:mod:`mvreach.planning.posture_ik`). The weights ``w_j`` are the inverse cross-validated mean squared
@@ -43,9 +44,9 @@ from mvreach.arms.protocols import Arm
 from mvreach.planning.posture_ik import project_posture, zero_posture_chain
 
 #: The ``form`` of a posture model's dict (:meth:`PostureModel.as_dict`).
-POSTURE_FORMAT = "ridge-start-target-quadratic/1"
+POSTURE_FORMAT = "ridge-start-target-quadratic-cross/2"
 #: Number of features of :func:`posture_features` for a 7-joint arm.
-N_FEATURES = 17
+N_FEATURES = 42
 #: Landing tolerance of :func:`natural_posture` [m], and [rad] for the orientation.
 TOLERANCE = 1e-6
 #: Orientation error weight [m/rad] of the projection (as :func:`mvreach.arms.ik.solve_ik`).
@@ -57,8 +58,10 @@ _VECTOR_FIELDS = ("feature_mean", "feature_scale", "feature_low", "feature_high"
 _JOINT_FIELDS = ("intercept", "weights")
 
 
-def posture_features(start: ArrayLike, target: ArrayLike, length: ArrayLike, mirror: ArrayLike) -> FloatArray:
-    """The regression features of :class:`PostureModel`, shape ``(..., 17)``.
+def posture_features(
+    start: ArrayLike, target: ArrayLike, length: ArrayLike, mirror: ArrayLike, start_hand: ArrayLike
+) -> FloatArray:
+    """The regression features of :class:`PostureModel`, shape ``(..., 42)``.
 
     Parameters
     ----------
@@ -70,18 +73,29 @@ def posture_features(start: ArrayLike, target: ArrayLike, length: ArrayLike, mir
         Arm length [m] (:attr:`HumanArm.reach`): the target is divided by it.
     mirror : array_like, shape (...)
         -1 for a left arm (x is mirrored to the right side), +1 for a right arm.
+    start_hand : array_like, shape (..., 3)
+        Hand positions of the start postures [m] relative to the shoulder (``arm.fk(start)``).
 
     Returns
     -------
-    ndarray, shape (..., 17)
-        ``start`` (7), ``g = target / length`` mirrored (3), ``g_a g_b`` for a <= b (6) and ``|g|`` (1).
+    ndarray, shape (..., 42)
+        ``start`` (7), ``g = target / length`` mirrored (3), ``g_a g_b`` for a <= b (6), ``|g|`` (1), the
+        displacement ``d = g - h`` from the start hand ``h = start_hand / length`` (mirrored) (3), ``|d|`` (1) and
+        ``start_i g_k`` (21, index ``21 + 3 i + k``).
     """
     q = np.asarray(start, dtype=float)
-    g = np.array(target, dtype=float) / np.asarray(length, dtype=float)[..., None]
-    g[..., 0] *= np.asarray(mirror, dtype=float)
+    scale = np.asarray(length, dtype=float)[..., None]
+    flip = np.asarray(mirror, dtype=float)
+    g = np.array(target, dtype=float) / scale
+    g[..., 0] *= flip
+    h = np.array(start_hand, dtype=float) / scale
+    h[..., 0] *= flip
     products = g[..., _ROWS] * g[..., _COLS]
     distance = np.sqrt(np.sum(g * g, axis=-1, keepdims=True))
-    return np.concatenate([q, g, products, distance], axis=-1)
+    d = g - h
+    moved = np.sqrt(np.sum(d * d, axis=-1, keepdims=True))
+    cross = (q[..., :, None] * g[..., None, :]).reshape(*q.shape[:-1], 3 * q.shape[-1])
+    return np.concatenate([q, g, products, distance, d, moved, cross], axis=-1)
 
 
 def _floats(name: str, value: object, size: int) -> tuple[float, ...]:
@@ -101,11 +115,11 @@ class PostureModel:
 
     Attributes
     ----------
-    feature_mean, feature_scale : tuple of 17 float
+    feature_mean, feature_scale : tuple of 42 float
         Standardisation of :func:`posture_features`: ``z = (x - mean) / scale``.
-    feature_low, feature_high : tuple of 17 float
+    feature_low, feature_high : tuple of 42 float
         Range of ``z`` in the fit; ``z`` is clipped to it before the prediction.
-    coefficients : tuple of 17 tuples of 7 float
+    coefficients : tuple of 42 tuples of 7 float
         Ridge coefficients [rad per unit of z], row per feature, column per joint.
     intercept : tuple of 7 float
         Predicted posture [rad] at ``z = 0`` (the fit's mean end posture).
@@ -149,7 +163,7 @@ class PostureModel:
         object.__setattr__(self, "_arrays", arrays)
 
     def predict(self, features: ArrayLike) -> FloatArray:
-        """Predicted end postures [rad], shape ``(..., 7)``, for features ``(..., 17)`` of :func:`posture_features`."""
+        """Predicted end postures [rad], shape ``(..., 7)``, for features ``(..., 42)`` of :func:`posture_features`."""
         mean, scale, low, high, coefficients, intercept = self._arrays  # type: ignore[attr-defined]
         z = np.clip((np.asarray(features, dtype=float) - mean) / scale, low, high)
         return np.asarray(intercept + z @ coefficients)
@@ -278,7 +292,7 @@ def natural_posture(
             f"shoulder, the straight arm reaches {arm.reach:.4g} m"
         )
     mirror = -1.0 if arm.side == "left" else 1.0
-    preferred = fitted.predict(posture_features(q0, target, arm.reach, mirror))
+    preferred = fitted.predict(posture_features(q0, target, arm.reach, mirror, arm.fk(q0)))
     lower, upper = np.ascontiguousarray(arm.limits[:, 0]), np.ascontiguousarray(arm.limits[:, 1])
     chain = _chain_of(arm)
     winv = 1.0 / np.asarray(fitted.weights)
