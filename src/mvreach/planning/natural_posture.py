@@ -41,6 +41,7 @@ from mvreach.arms.base import check_within_limits
 from mvreach.arms.human import HumanArm
 from mvreach.arms.ik import _rotation_matrix, solve_ik
 from mvreach.arms.protocols import Arm
+from mvreach.planning.fitted_model import model_from_dict
 from mvreach.planning.posture_ik import project_posture, zero_posture_chain
 
 #: The ``form`` of a posture model's dict (:meth:`PostureModel.as_dict`).
@@ -180,22 +181,8 @@ class PostureModel:
     @classmethod
     def from_dict(cls, data: object, source: str = "posture") -> PostureModel:
         """The model of an :meth:`as_dict` dict; ``ValueError`` naming ``source`` and the field if malformed."""
-        if not isinstance(data, Mapping):
-            raise ValueError(f"{source}: a posture model must be a JSON object, got {type(data).__name__}")
         required = (*_VECTOR_FIELDS, "coefficients", *_JOINT_FIELDS)
-        known = {*required, "form", "provenance"}
-        unknown = sorted(repr(key) for key in data if key not in known)
-        if unknown:
-            raise ValueError(f"{source}: unknown field {unknown[0]} (known: {', '.join(sorted(known))})")
-        if data.get("form", POSTURE_FORMAT) != POSTURE_FORMAT:
-            raise ValueError(f"{source}: field 'form' must be {POSTURE_FORMAT!r}, got {data['form']!r}")
-        missing = [name for name in required if name not in data]
-        if missing:
-            raise ValueError(f"{source}: missing field {missing[0]!r}")
-        try:
-            return cls(**{name: data[name] for name in required}, provenance=data.get("provenance", {}))
-        except (ValueError, TypeError) as error:
-            raise ValueError(f"{source}: field {error}") from None
+        return model_from_dict(cls, data, source, "posture model", POSTURE_FORMAT, required)
 
 
 @lru_cache(maxsize=1)
