@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from mvreach.evaluation.duration_cv import format_duration_table
-from mvreach.evaluation.validation_report import _headline, _made_by, _preset_cv_section, metric_rows
+from mvreach.evaluation.validation_report import _headline, _preset_cv_section, metric_rows, report_head
 from mvreach.evaluation.validation_summary import FROM_HAND_MEASURES, HUMAN_CV
 
 __all__ = ["format_from_hand_report"]
@@ -19,20 +19,12 @@ def format_from_hand_report(summary: dict[str, Any]) -> str:
     checks = from_hand["checks"]
     time_given = "the natural duration" if from_hand["natural_duration"] else "the recorded time"
     orientation = ", the recorded end orientation of the hand" if from_hand["with_orientation"] else ""
-    lines = [
-        f"# mvreach from the hand target vs recorded human reaches ({summary['n_trials']} trials, "
-        f"{len(summary['participants'])} participants)",
-        "",
-        _made_by(summary),
-        "",
-        f"Dataset: `{summary['dataset']}`. Every model gets the start posture, the hand target (FK of the recorded "
-        f"end posture){orientation} and {time_given}; it chooses its own end posture. Medians over trials. Run "
-        f"time {summary.get('runtime_s', float('nan')):.0f} s. Definitions: `mvreach.evaluation.from_hand` "
-        "(models), `mvreach.evaluation.trial_measures` (measures).",
-        "",
-        "| metric | " + " | ".join(models) + " |",
-        "|---" * (len(models) + 1) + "|",
-    ]
+    about = (
+        f"Every model gets the start posture, the hand target (FK of the recorded end posture){orientation} and "
+        f"{time_given}; it chooses its own end posture. Medians over trials. Definitions: "
+        "`mvreach.evaluation.from_hand` (models), `mvreach.evaluation.trial_measures` (measures)."
+    )
+    lines = report_head(summary, "mvreach from the hand target vs recorded human reaches", about, list(models))
     for _, label, cells in metric_rows(agg, models):
         lines.append(f"| {label} | " + " | ".join(cells) + " |")
     lines += _headline(summary, FROM_HAND_MEASURES)

@@ -31,6 +31,22 @@ _LABELS = {
 _COUNT = {4: "four", 5: "five"}
 
 
+def report_head(summary: dict[str, Any], title: str, about: str, columns: list[str]) -> list[str]:
+    """The first lines of a validation report: the title with the trial and participant counts, who made it, the
+    dataset, ``about`` (what the models get and the definitions), the run time, and the head of the measures'
+    table with ``columns`` after its ``metric`` column."""
+    return [
+        f"# {title} ({summary['n_trials']} trials, {len(summary['participants'])} participants)",
+        "",
+        _made_by(summary),
+        "",
+        f"Dataset: `{summary['dataset']}`. {about} Run time {summary.get('runtime_s', float('nan')):.0f} s.",
+        "",
+        "| metric | " + " | ".join(columns) + " |",
+        "|---" * (len(columns) + 1) + "|",
+    ]
+
+
 def metric_rows(agg: dict[str, dict[str, float]], models: list[str]) -> list[tuple[str, str, list[str]]]:
     """(metric, label, the models' cells) for each labelled measure some model has ("-" where one has not; a
     measure none has, e.g. the chosen end posture outside --from-hand, is left out)."""
@@ -120,19 +136,11 @@ def format_report(summary: dict[str, Any]) -> str:
     every model and the humans, the model closest to the humans, and where the data and the paper disagree."""
     agg, human, models, trials = summary["aggregate"], summary["human"], summary["models"], summary["trials"]
     warned = sum(any("SigmaRangeWarning" in note for note in t["notes"]) for t in trials)
-    lines = [
-        f"# mvreach vs recorded human reaches ({summary['n_trials']} trials, "
-        f"{len(summary['participants'])} participants)",
-        "",
-        _made_by(summary),
-        "",
-        f"Dataset: `{summary['dataset']}`. Medians over trials; human = the recordings. Run time "
-        f"{summary.get('runtime_s', float('nan')):.0f} s. Definitions: `mvreach.evaluation.trial_measures` (measures), "
-        "`mvreach.evaluation.validation` (models).",
-        "",
-        "| metric | human | " + " | ".join(models) + " | closest |",
-        "|---" * (len(models) + 3) + "|",
-    ]
+    about = (
+        "Medians over trials; human = the recordings. Definitions: `mvreach.evaluation.trial_measures` (measures), "
+        "`mvreach.evaluation.validation` (models)."
+    )
+    lines = report_head(summary, "mvreach vs recorded human reaches", about, ["human", *models, "closest"])
     for metric, label, cells in metric_rows(agg, models):
         lines.append(
             f"| {label} | {f'{human[metric]:.3g}' if metric in human else '-'} | "
