@@ -48,3 +48,18 @@ def test_fit_preset_only_keeps_the_other_parts_of_the_base(tmp_path) -> None:
 def test_fit_preset_only_names_the_parts_it_knows(tmp_path) -> None:
     result = CliRunner().invoke(main, ["fit-preset", str(tmp_path), "--only", "elbow", "--out", str(tmp_path / "p")])
     assert result.exit_code == 2 and "elbow: not a part of a preset (known: law, posture, duration)" in result.output
+
+
+@pytest.mark.skipif(not DATA.is_dir(), reason="ue-adl dataset not present")
+def test_fit_preset_refits_a_posture_entry_of_an_older_form(tmp_path, monkeypatch) -> None:
+    """The base's posture entry is not read when the posture is refitted: one of another form refits alike."""
+    shipped = json.loads(SHIPPED.read_text())
+    base_path = tmp_path / "base.json"
+    base_path.write_text(json.dumps(dict(shipped, posture={"form": "ridge-start-target-quadratic/1"})))
+    monkeypatch.chdir(ROOT)
+    out = tmp_path / "preset.json"
+    data = os.path.relpath(DATA, ROOT)
+    args = ["fit-preset", data, "--only", "posture,duration", "--base", str(base_path), "--out", str(out), "--quiet"]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    assert out.read_bytes() == SHIPPED.read_bytes()

@@ -101,3 +101,15 @@ def test_a_duration_model_round_trips_through_the_preset_file(tmp_path) -> None:
     again = load_preset(path)
     assert again == PRESET and again.posture == PRESET.posture and again.duration == PRESET.duration
     assert isinstance(again.duration, DurationModel)
+
+
+def test_load_preset_leaves_out_the_models_asked(tmp_path) -> None:
+    path = tmp_path / "preset.json"
+    path.write_text(PRESET.to_json().replace('"form": "' + PRESET.posture.as_dict()["form"], '"form": "older/1'))
+    with pytest.raises(ValueError, match="posture: field 'form' must be"):
+        load_preset(path)
+    without = load_preset(path, leave_out=("posture",))
+    assert without.posture is None and without.duration == PRESET.duration and without.lag == PRESET.lag
+    assert load_preset(PRESET, leave_out=("duration",)).duration is None
+    with pytest.raises(ValueError, match="leave_out: 'lag' is not an optional field"):
+        load_preset("human", leave_out=("lag",))

@@ -207,7 +207,7 @@ def fit_preset_command(
         raise click.BadParameter(f"{given}: {str(error).removeprefix('fixed: ')}", param_hint="--fix") from None
     parts = _fit_parts(only)
     check_output_file(out_path, "--out")
-    start_preset = load_preset(base)
+    start_preset = load_preset(base, leave_out=[part for part in parts if part != "law"])  # refitted anyway
     recordings = open_recordings(data_dir)
     available = sorted({trial.participant for trial in recordings.trials})
     chosen = available

@@ -41,7 +41,7 @@ import json
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -399,8 +399,11 @@ def preset_from_dict(data: object, source: str = "preset") -> Preset:
         raise ValueError(f"{source}: field {text}") from None
 
 
-def load_preset(name_or_path: str | os.PathLike[str] | Preset) -> Preset:
+def load_preset(name_or_path: str | os.PathLike[str] | Preset, leave_out: Sequence[str] = ()) -> Preset:
     """A shipped preset by name (``"human"``) or a preset JSON file by path (a Preset is returned as is).
+
+    ``leave_out``: optional fields of the file not read, e.g. ``("posture",)`` for a model about to be refitted,
+    whose entry may be of an older form (a Preset given is returned without them too).
 
     An :class:`os.PathLike` (e.g. a :class:`~pathlib.Path`), or a string that contains a path separator or ends
     in ``.json``, is read as a file (``FileNotFoundError`` if missing); any other string must be a shipped name
@@ -408,8 +411,12 @@ def load_preset(name_or_path: str | os.PathLike[str] | Preset) -> Preset:
     that cannot name a file, a folder, a file that is not UTF-8 text or JSON, and a malformed preset raise
     ``ValueError`` naming the argument or the file (and the field).
     """
+    unknown = sorted(set(leave_out) - {"posture", "duration"})
+    if unknown:
+        raise ValueError(f"leave_out: {unknown[0]!r} is not an optional field of a preset (posture, duration)")
     if isinstance(name_or_path, Preset):
-        return name_or_path
+        cleared: dict[str, Any] = {name: None for name in leave_out}
+        return replace(name_or_path, **cleared)
     if not isinstance(name_or_path, str | os.PathLike):
         raise TypeError(f"name_or_path must be a preset name, a path or a Preset, got {type(name_or_path).__name__}")
     text_name = name_or_path if isinstance(name_or_path, str) else None
@@ -417,7 +424,7 @@ def load_preset(name_or_path: str | os.PathLike[str] | Preset) -> Preset:
     if text_name is not None and not is_path and text_name in SHIPPED_PRESETS:
         source = f"shipped preset {text_name!r}"
         text = resources.files("mvreach").joinpath("data", SHIPPED_PRESETS[text_name]).read_text()
-        return preset_from_dict(_parse_json(text, source), source)
+        return preset_from_dict(_without(_parse_json(text, source), leave_out), source)
     if not is_path and (not text_name or "\x00" in text_name or not _is_file(Path(text_name))):
         raise ValueError(
             f"name_or_path: unknown preset {text_name!r}: give a shipped name ({', '.join(SHIPPED_PRESETS)}) or "
@@ -432,7 +439,12 @@ def load_preset(name_or_path: str | os.PathLike[str] | Preset) -> Preset:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError:
         raise ValueError(f"{path}: not a preset file (not UTF-8 text)") from None
-    return preset_from_dict(_parse_json(text, str(path)), str(path))
+    return preset_from_dict(_without(_parse_json(text, str(path)), leave_out), str(path))
+
+
+def _without(data: object, fields: Sequence[str]) -> object:
+    """A preset file's dict without ``fields`` (anything else as it is, for :func:`preset_from_dict` to judge)."""
+    return {key: value for key, value in data.items() if key not in fields} if isinstance(data, Mapping) else data
 
 
 def _is_file(path: Path) -> bool:
