@@ -148,15 +148,15 @@ def test_a_tie_to_rounding_is_no_win() -> None:
 def test_the_preset_decides_the_posture_rule() -> None:
     from dataclasses import replace
 
-    from mvreach.evaluation.from_hand import posture_rule, preset_posture_model
+    from mvreach.evaluation.from_hand import posture_rule
 
     shipped = load_preset("human")
     assert shipped.posture is not None
-    rule, note = posture_rule(preset_posture_model(shipped))
+    rule, note = posture_rule(shipped.posture)
     target = ARM.fk(GOAL)
     chosen = rule(ARM, START, target, None)
     nearest = nearest_posture(ARM, START, target, None)
     assert np.linalg.norm(ARM.fk(chosen) - target) <= 1e-6 and note is None
     assert np.degrees(np.max(np.abs(chosen - nearest))) > 1.0  # the posture model, not the nearest IK posture
-    rule, note = posture_rule(preset_posture_model(replace(shipped, posture=None)))
+    rule, note = posture_rule(replace(shipped, posture=None).posture)
     assert rule is nearest_posture and note is not None and "no posture model" in note

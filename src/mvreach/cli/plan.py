@@ -255,24 +255,21 @@ def plan_motion(options: dict[str, Any], arm: Arm | None) -> Any:
         name: scalar_or_array(parse_numbers(options[flag], flag, allow_inf=True))
         for name, flag in zip(LIMIT_OPTIONS, ("--max-velocity", "--max-acceleration", "--max-jerk"), strict=True)
     }
+    preset = None if options["--preset"] is None else load_preset(options["--preset"])  # read once, for both uses
     duration = options["--duration"]
-    if duration is None and all(value is None for value in limits.values()) and not _natural_duration(options):
+    natural = preset is not None and preset.duration is not None  # the preset's own duration is the default then
+    if duration is None and all(value is None for value in limits.values()) and not natural:
         duration = PAPER_DURATION
     arguments = {
         "start": start, "goal": goal, "duration": duration, "goal_hand": goal_hand,
         "sigma": sigma_value if isinstance(sigma_value, str) else scalar_or_array(sigma_value),
         "weights": parse_numbers(options["--weights"], "--weights"), "arm": arm, "settle": options["--settle"],
-        "lag": options["--lag"], "preset": options["--preset"], "rate": options["--rate"], "aim": options["--aim"],
+        "lag": options["--lag"], "preset": preset, "rate": options["--rate"], "aim": options["--aim"],
         "posture": options.get("--posture"), **limits,
     }  # fmt: skip
     problem = ReachProblem.resolve(**arguments)
     check_sample_count(problem, options)
     return problem.sample()
-
-
-def _natural_duration(options: dict[str, Any]) -> bool:
-    """True when ``--preset`` names a preset with a natural duration (the default t_f then)."""
-    return options["--preset"] is not None and load_preset(options["--preset"]).duration is not None
 
 
 def check_sample_count(problem: ReachProblem, options: dict[str, Any]) -> None:

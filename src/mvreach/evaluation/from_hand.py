@@ -28,19 +28,18 @@ The models of ``--from-hand`` (:func:`from_hand_models`):
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.arms.human import HumanArm
 from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm, PosedArm
 from mvreach.evaluation.movement import Model, Movement, Trajectory
 from mvreach.evaluation.mvreach_models import PresetLaw
 from mvreach.evaluation.reference_models import MinimumJerkHandModel, MinimumJerkJointModel
-from mvreach.planning.natural_posture import PostureModel, natural_posture, shipped_posture_model
+from mvreach.planning.natural_posture import natural_posture, shipped_posture_model
 from mvreach.planning.preset import Preset
 
 __all__ = [
@@ -53,7 +52,6 @@ __all__ = [
     "model_posture",
     "nearest_posture",
     "posture_rule",
-    "preset_posture_model",
 ]
 
 #: A posture rule: (arm, start (n,) [rad], hand target (d,) [m], orientation (3, 3) or None) -> end posture (n,).
@@ -116,21 +114,13 @@ def nearest_posture(arm: Arm, start: FloatArray, target: FloatArray, orientation
     return solve_ik(arm, target, start, orientation)
 
 
-def preset_posture_model(preset: Preset) -> PostureModel | None:
-    """The posture model a preset carries (:attr:`~mvreach.planning.preset.Preset.posture`), None without one."""
-    return preset.posture
-
-
 def model_posture(model: Any = "human") -> PostureRule:
     """The posture rule of a posture model (``"human"`` or a fitted
     :class:`~mvreach.planning.natural_posture.PostureModel`):
     :func:`mvreach.planning.natural_posture.natural_posture`."""
-    rule = natural_posture
 
     def posture(arm: Arm, start: FloatArray, target: FloatArray, orientation: FloatArray | None) -> FloatArray:
-        if not isinstance(arm, HumanArm):
-            raise ValueError(f"the posture model needs a HumanArm, got {type(arm).__name__}")
-        return np.asarray(rule(arm, start, target, orientation, model=model), dtype=np.float64)
+        return natural_posture(arm, start, target, orientation, model=model)  # a ValueError for arms it lacks
 
     return posture
 
@@ -216,7 +206,7 @@ class HandTargetView:
         """The from-hand model's plan of the hand target of ``movement`` (see the class docstring)."""
         given = from_hand_movement(movement, self.with_orientation)
         if self.total_time is not None:
-            given = from_hand_movement(movement, self.with_orientation, self.total_time(given))
+            given = replace(given, total_time=self.total_time(given))
         goal = self.model.goal(given)
         trajectory = self.model.plan_to(given, goal)
         end = np.asarray(trajectory.q[-1], dtype=float)
@@ -236,7 +226,7 @@ def from_hand_models(preset: Preset | None, posture: PostureRule | None = None) 
     """
     models: list[FromHandModel] = []
     if preset is not None:
-        human = posture if posture is not None else posture_rule(preset_posture_model(preset))[0]
+        human = posture if posture is not None else posture_rule(preset.posture)[0]
         models += [
             FromHandModel("mvreach_human", human, PresetLaw(preset)),
             FromHandModel("mvreach_human_nearest", nearest_posture, PresetLaw(preset, name="mvreach_human_nearest")),

@@ -42,7 +42,6 @@ from mvreach.evaluation.from_hand import (
     model_posture,
     nearest_posture,
     posture_rule,
-    preset_posture_model,
 )
 from mvreach.evaluation.from_hand_report import format_from_hand_report
 from mvreach.evaluation.mvreach_models import PresetLaw
@@ -59,7 +58,7 @@ from mvreach.human.duration_fit import fit_duration_model
 from mvreach.human.fit import DEFAULT_EVALUATIONS, fit_preset, prepare_trial
 from mvreach.human.posture_fit import fit_posture_model
 from mvreach.human.recordings import Trial, open_recordings
-from mvreach.human.usable import load_usable
+from mvreach.human.usable import load_usable_trials
 from mvreach.planning.natural_duration import DurationModel, natural_duration
 from mvreach.planning.preset import Preset, load_preset
 
@@ -154,13 +153,8 @@ def run_from_hand_validation(
     out.mkdir(parents=True, exist_ok=True)
     recordings = open_recordings(data_dir)
     names = recordings.trials[:limit] if limit else recordings.trials
-    loaded: list[Trial] = []
-    skipped = list(recordings.notes)
-    for trial_id in tqdm(names, desc="load", unit="trial", disable=not progress):
-        try:
-            loaded.append(load_usable(recordings, trial_id))
-        except (ValueError, FileNotFoundError) as error:
-            skipped.append(f"{trial_id.name}: {error}")
+    loaded, unusable = load_usable_trials(recordings, tqdm(names, desc="load", unit="trial", disable=not progress))
+    skipped = [*recordings.notes, *unusable]
     if not loaded:
         raise ValueError(f"{data_dir}: no trial could be compared: {skipped[:3]}")
     people = sorted({trial.id.participant for trial in loaded})
@@ -174,12 +168,12 @@ def run_from_hand_validation(
         for test in folds:
             fitted = fit_duration_model([t for t in loaded if t.id.participant not in test])
             fold_durations.update(dict.fromkeys(test, fitted))
-    shipped_duration = getattr(chosen, "duration", None) if natural_durations else None
+    shipped_duration = chosen.duration if natural_durations else None
     if natural_durations and shipped_duration is None:
         if not fold_durations:
             raise ValueError("natural_durations: the preset has no duration model and there are no folds to fit one")
         notes.append("the preset has no duration model: every model takes the one fitted without the trial's fold")
-    human_rule, posture_note = posture_rule(preset_posture_model(chosen))
+    human_rule, posture_note = posture_rule(chosen.posture)
     if posture_note:
         notes.append(f"mvreach_human: {posture_note}")
     models = from_hand_models(chosen, human_rule)

@@ -31,7 +31,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
-from typing import Any
+from typing import Any, TypeGuard
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -222,6 +222,12 @@ def _orientation(value: ArrayLike) -> FloatArray:
         raise type(error)(str(error).replace("target_orientation", "orientation")) from None
 
 
+def knows_arm(arm: object) -> TypeGuard[HumanArm]:
+    """True for an arm the posture model is fitted for: a :class:`~mvreach.arms.human.HumanArm` (any lengths, side
+    and limits)."""
+    return isinstance(arm, HumanArm)
+
+
 def natural_posture(
     arm: Arm,
     start: ArrayLike,
@@ -261,7 +267,7 @@ def natural_posture(
     TypeError
         For a model that is neither a PostureModel nor ``"human"``, or an arm that is no arm.
     """
-    if not isinstance(arm, HumanArm):
+    if not knows_arm(arm):
         raise ValueError(
             f"natural_posture supports mvreach.HumanArm (any lengths, side and limits), got {type(arm).__name__}: "
             "the posture model is fitted in the HumanArm's joint angles; for other arms use "

@@ -38,7 +38,6 @@ from mvreach._checks import (
     positive_scalar,
 )
 from mvreach.arms.base import check_within_limits
-from mvreach.arms.human import HumanArm
 from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm, anatomical_layout
 from mvreach.core.rollout import (
@@ -50,7 +49,7 @@ from mvreach.core.rollout import (
 )
 from mvreach.planning.limits import RateLimits, check_rate_limits, search_interval
 from mvreach.planning.natural_duration import natural_duration
-from mvreach.planning.natural_posture import PostureModel, natural_posture
+from mvreach.planning.natural_posture import PostureModel, knows_arm, natural_posture
 from mvreach.planning.preset import Preset, PresetPart, load_preset
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
 from mvreach.sigma.lookup import for_arm
@@ -292,11 +291,11 @@ def posture_model(posture: str | None, preset: Preset | None, arm: Arm) -> tuple
     knows, else ``"nearest"``. ``"human"`` takes the preset's model, or without one the shipped human preset's.
     """
     if posture is None:  # the default: the human posture where the preset and the arm support it
-        supported = preset is not None and preset.posture is not None and _knows_posture(arm)
+        supported = preset is not None and preset.posture is not None and knows_arm(arm)
         posture = "human" if supported else "nearest"
     if choice("posture", posture, POSTURES) == "nearest":
         return None, ""
-    if not _knows_posture(arm):
+    if not knows_arm(arm):
         raise ValueError(
             f"posture='human' needs an arm of the human posture model (HumanArm), got {type(arm).__name__}; "
             "use posture='nearest' (the inverse kinematics nearest the start)"
@@ -307,11 +306,6 @@ def posture_model(posture: str | None, preset: Preset | None, arm: Arm) -> tuple
     if shipped is None:
         raise ValueError("posture='human': the shipped human preset has no posture model")
     return shipped, " of the shipped human preset"
-
-
-def _knows_posture(arm: Arm) -> bool:
-    """True for an arm the human posture model is fitted for."""
-    return isinstance(arm, HumanArm)
 
 
 def _check_arm_postures(arm: Arm, start: FloatArray, goal: FloatArray) -> None:
