@@ -46,6 +46,12 @@ class Motion:
         Hand positions [m] (d = 2 planar, 3 spatial) when an arm was given.
     joint_names : tuple of str, or None
         The arm's joint names when an arm was given.
+    time_scale : float
+        The scale k > 0 of time when the motion is a shape stretched in time to meet velocity / acceleration /
+        jerk limits (``reach(duration=None, max_...=...)``, :mod:`mvreach.planning.time_scaling`): it is the
+        motion planned at the shape duration ``duration / k`` with the same arguments, in time stretched by k,
+        ``q(t) = q_ref(t / k)``; ``sigma``, ``lag``, ``weights``, ``duration`` and ``settle`` above are the
+        scaled ones actually used. 1.0 for every other motion.
     """
 
     t: FloatArray
@@ -61,6 +67,7 @@ class Motion:
     weights: FloatArray
     hand: FloatArray | None = None
     joint_names: tuple[str, ...] | None = None
+    time_scale: float = 1.0
 
     @property
     def n_joints(self) -> int:
@@ -79,7 +86,7 @@ class Motion:
         hand = None if self.hand is None else self.hand[0]
         return motion_of(
             self.t, self.q[0], self.qd[0], self.qdd[0], self.qddd[0], self.target[0], self.sigma[0], self.duration,
-            self.settle, self.lag[0], self.weights[0], hand, self.joint_names,
+            self.settle, self.lag[0], self.weights[0], hand, self.joint_names, self.time_scale,
         )  # fmt: skip
 
     def at(self, t: ArrayLike) -> MotionState:
@@ -137,10 +144,14 @@ class Motion:
 
 
 def motion_of(*values: Any) -> Motion:
-    """``Motion(*values)``, all 13 fields in their order, for the sampler's own checked arrays: the same value
-    without the frozen ``__init__``'s one ``object.__setattr__`` per field (2 us of a 50 us replan)."""
+    """``Motion(*values)``, the fields in their order (the first 13, or all 14 with ``time_scale``), for the
+    sampler's own checked arrays: the same value without the frozen ``__init__``'s one ``object.__setattr__`` per
+    field (2 us of a 50 us replan)."""
+    if len(values) not in (len(_MOTION_FIELDS) - 1, len(_MOTION_FIELDS)):
+        raise TypeError(f"motion_of takes {len(_MOTION_FIELDS) - 1} or {len(_MOTION_FIELDS)} values, got {len(values)}")
     motion = object.__new__(Motion)
-    motion.__dict__.update(zip(_MOTION_FIELDS, values, strict=True))
+    motion.__dict__["time_scale"] = 1.0
+    motion.__dict__.update(zip(_MOTION_FIELDS, values, strict=False))
     return motion
 
 

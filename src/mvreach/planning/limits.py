@@ -1,12 +1,18 @@
-"""Velocity, acceleration and jerk limits: checking a planned motion and finding the shortest duration.
+"""Velocity, acceleration and jerk limits: checking a planned motion, and the shortest motion within them.
 
-Peaks do not fall monotonically with the duration (measured: for fixed sigma the law's own time scale is
-sigma, so once t_f / sigma is large a longer t_f no longer slows the joints down, and the peak acceleration
-and jerk of the settling phase can rise again; 55 of 60 random settings had some non-monotone stretch). The
-search of :func:`shortest_duration` therefore does not assume monotonicity: it walks up a geometric grid of
-durations from a kinematic lower bound (5 % steps), refines the first feasible step on a 0.5 % grid, and
-bisects the last 0.5 % step down to a relative width of 1e-7. It returns the shortest feasible duration up to
-windows of feasibility narrower than the grid steps.
+Two timings meet limits with ``duration=None``. The default, ``timing="shape"``, keeps the shape of the motion
+at a reference duration and stretches its time (:mod:`mvreach.planning.time_scaling`): the shortest stretch is
+the closed form :func:`limit_scale` of the reference's continuous peaks, so it always exists and is exactly
+tight. ``timing="fixed-sigma"`` holds sigma, lag and weights as given and searches t_f
+(:func:`shortest_duration`).
+
+Peaks do not fall monotonically with the duration at fixed sigma (measured: the law's own time scale is sigma,
+so once t_f / sigma is large a longer t_f no longer slows the joints down, and the peak acceleration and jerk
+of the settling phase can rise again; 55 of 60 random settings had some non-monotone stretch). The search of
+:func:`shortest_duration` therefore does not assume monotonicity: it walks up a geometric grid of durations
+from a kinematic lower bound (5 % steps), refines the first feasible step on a 0.5 % grid, and bisects the
+last 0.5 % step down to a relative width of 1e-7. It returns the shortest feasible duration up to windows of
+feasibility narrower than the grid steps, and a feasible lower bound as it is.
 
 Peaks are those of the continuous motion (:func:`continuous_peaks`), not of its samples: a motion at 10 Hz
 reached 1.99 times its acceleration limit between three samples, and the jerk steps at t_f, between two samples
@@ -111,9 +117,7 @@ def continuous_peaks(problem: Rollout, motion: Motion) -> FloatArray:
     ``motion`` is ``problem.sample(motion.duration, motion.settle)``, (B, N, n).
     """
     t_f, settle = motion.duration, motion.settle
-    spacing = CHECK_SPACING * float(accurate_step(problem.sigma, problem.weights, problem.lag).min())
-    intervals = max(_MIN_CHECK_INTERVALS, math.ceil(t_f * problem.rate - 1e-9))
-    intervals = max(intervals, min(math.ceil(t_f / spacing - 1e-9), _MAX_CHECK_INTERVALS))
+    intervals = check_intervals(problem, t_f, problem.rate)
     peaks = [peak_rates(motion.qd, motion.qdd, motion.qddd)]
     at_t_f = round(t_f * problem.rate)
     if (
@@ -138,6 +142,15 @@ def continuous_peaks(problem: Rollout, motion: Motion) -> FloatArray:
         scale = np.divide(aimed, reached, out=np.zeros_like(aimed), where=reached != 0.0)[:, None, :]
         peaks.append(_phase_peaks(check.qd * scale, check.qdd * scale, check.qddd * scale, settle))
     return np.asarray(np.max(peaks, axis=0), dtype=np.float64)
+
+
+def check_intervals(problem: Rollout, t_f: float, rate: float) -> int:
+    """Intervals of the check grid of :func:`continuous_peaks` over [0, t_f] (t_f [s]) for a motion of ``problem``
+    sampled at ``rate`` [Hz] (0: any rate): at most :data:`CHECK_SPACING` accurate Runge-Kutta steps apart, at
+    least :data:`_MIN_CHECK_INTERVALS` and at least the motion's own intervals."""
+    spacing = CHECK_SPACING * float(accurate_step(problem.sigma, problem.weights, problem.lag).min())
+    intervals = max(_MIN_CHECK_INTERVALS, math.ceil(t_f * rate - 1e-9))
+    return max(intervals, min(math.ceil(t_f / spacing - 1e-9), _MAX_CHECK_INTERVALS))
 
 
 def _phase_peaks(qd: FloatArray, qdd: FloatArray, qddd: FloatArray, settle: float) -> FloatArray:
@@ -183,6 +196,55 @@ def _refined_peaks(values):  # type: ignore[no-untyped-def]  # pragma: no cover 
     return out
 
 
+#: Smallest time scale k: a motion so small that its limits would allow it in under 1 / 1000 of its shape
+#: duration (an amplitude below about 1e-6 of what the limits allow in that time) is planned at this scale, its
+#: limits then kept with room; one that does not move at all is planned at it too.
+MIN_SCALE = 1e-3
+#: The power of k by which each kind of peak (velocity, acceleration, jerk) falls when time is stretched by k.
+_POWERS = np.array([1.0, 2.0, 3.0])
+
+
+def limit_scale(peaks: FloatArray, limits: RateLimits) -> float:
+    """The smallest time scale k with every peak / k^p within its limit: the largest of ``peak_v / v_max``,
+    ``(peak_a / a_max)^(1/2)`` and ``(peak_j / j_max)^(1/3)`` over the joints (and :data:`MIN_SCALE`).
+
+    Parameters
+    ----------
+    peaks : ndarray, shape (3, n)
+        Continuous peaks |qd|, |qdd|, |qddd| of the reference motion [rad/s, rad/s^2, rad/s^3]
+        (:func:`mvreach.planning.limits.continuous_peaks`).
+    limits : RateLimits
+        The limits (3, n); ``inf`` where a joint has none.
+
+    Returns
+    -------
+    float
+        k > 0 (dimensionless): the reference stretched by k reaches ``peaks / k^(1, 2, 3)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> limits = RateLimits(np.array([[1.0], [4.0], [np.inf]]))
+    >>> limit_scale(np.array([[0.5], [16.0], [100.0]]), limits)
+    2.0
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(np.isfinite(limits.values), peaks / limits.values, 0.0)
+        scales = ratio ** (1.0 / _POWERS[:, None])
+    return max(float(np.max(scales, initial=0.0)), MIN_SCALE)
+
+
+def shape_message(scale: float, duration: float, settle: float) -> str:
+    """The part of a limit break's message that names the shortest motion of the same shape: ``scale`` = k of
+    the motion of movement time ``duration`` [s] and settling time ``settle`` [s], and how to plan it."""
+    shortest = _round_up(scale * duration)
+    return (
+        f"the shortest motion of the same shape has t_f = {shortest:.6g} s (+ {scale * settle:.4g} s settling): "
+        f"the same motion {scale:.6g} times slower, sigma, lag and the settling time scaled with it; plan it with "
+        f"duration=None, shape_duration={duration!r}, settle={settle!r}"
+    )
+
+
 def worst_excess(peaks: FloatArray, limits: RateLimits) -> tuple[float, int, int]:
     """(largest peak / limit, kind index, joint index) over the joints and kinds that have a limit."""
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -222,7 +284,8 @@ def search_interval(amplitude: FloatArray, limits: RateLimits, settle: SettleRul
     the larger of :data:`MAX_DURATION_OVER_SIGMA` x the largest of ``sigma`` (B, n) and 2 x ``lower``.
     """
     lower = duration_lower_bound(amplitude, limits, settle.seconds, settle.settle_share)
-    return TimingRule(None, lower, max(MAX_DURATION_OVER_SIGMA * float(sigma.max()), 2.0 * lower))
+    upper = max(MAX_DURATION_OVER_SIGMA * float(sigma.max()), 2.0 * lower)
+    return TimingRule(None, lower, upper, method="fixed-sigma")
 
 
 def plan_within_limits(
@@ -232,14 +295,23 @@ def plan_within_limits(
     limits: RateLimits,
     joint_names: tuple[str, ...] | None,
 ) -> Motion:
-    """The motion planned at the fixed duration of ``timing``, checked against ``limits``; without one, at the
-    shortest duration that respects them (:func:`shortest_duration`) in the interval of ``timing``.
+    """The motion planned at the fixed duration of ``timing``, checked against ``limits``; without one
+    (``timing="fixed-sigma"``), at the shortest duration that respects them with sigma, lag and weights held as
+    given (:func:`shortest_duration`) in the interval of ``timing``.
 
     ``plan`` maps a movement time t_f [s] to its Motion, ``peaks_of`` a Motion to its continuous peaks (3, n)
     (:func:`continuous_peaks`): limits hold between the samples too. A fixed duration that breaks a limit raises
-    ``ValueError`` naming the joint, the limit and the shortest duration that respects them all.
+    ``ValueError`` naming the joint, the limit, the value reached and the shortest motion of the same shape (the
+    closed form :func:`limit_scale` of its own peaks, with how to plan it), and with ``timing="fixed-sigma"`` also
+    the shortest duration the search finds with sigma held fixed.
+
+    What the fixed-sigma search guarantees: the duration it returns respects every limit (to
+    :data:`RELATIVE_TOLERANCE`), and no duration on its grid below it does (5 % steps from the kinematic bound,
+    0.5 % steps in the last one, bisection to 1e-7 relative): it is the shortest up to windows of feasibility
+    narrower than those steps, since the peaks are not monotone in t_f. Below the kinematic bound it looks
+    nowhere: a feasible bound is returned as it is. It can refuse limits that the default shape-keeping timing
+    meets (beyond :data:`MAX_DURATION_OVER_SIGMA` sigma a longer t_f no longer slows the law).
     """
-    assert timing.lower is not None and timing.upper is not None  # a timing with limits has its interval
     lower, upper = timing.lower, timing.upper
 
     def excess(movement_time: float) -> float:
@@ -250,19 +322,22 @@ def plan_within_limits(
         return worst_excess(peaks_of(motion), limits)[0]
 
     def search() -> float:
+        assert lower is not None and upper is not None  # a fixed-sigma timing has its interval
         if not lower <= MAX_SEARCHED_DURATION:  # also inf, from limits as small as 5e-324
             raise ValueError(
                 f"the limits need a movement time of at least {lower:.4g} s (amplitude / max_velocity, "
                 "2 sqrt(amplitude / max_acceleration), (32 amplitude / max_jerk)^(1/3)), beyond the "
-                f"{MAX_SEARCHED_DURATION:g} s searched: raise the limits or give a duration"
+                f"{MAX_SEARCHED_DURATION:g} s searched with sigma held fixed: raise the limits, give a duration, "
+                f"or {SHAPE_WAY_OUT}"
             )
         found = shortest_duration(excess, lower, upper)
         if found is None:
             peaks = peaks_of(plan(upper))
             raise ValueError(
                 f"no duration up to {upper:.4g} s keeps every joint within its limits with these "
-                f"sigma, weights and lag: there {describe_break(peaks, limits, joint_names)}. The law's own time "
-                "scale is sigma: a larger sigma (or a lag) slows it down"
+                f"sigma, weights and lag held fixed (timing='fixed-sigma'): there "
+                f"{describe_break(peaks, limits, joint_names)}. The law's own time scale is sigma: a larger sigma "
+                f"(or a lag) slows it down; or {SHAPE_WAY_OUT}"
             )
         return found
 
@@ -272,12 +347,25 @@ def plan_within_limits(
     motion = plan(duration)
     peaks = peaks_of(motion)
     if worst_excess(peaks, limits)[0] > 1.0 + RELATIVE_TOLERANCE:
-        raise ValueError(
-            f"duration = {duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; the shortest "
-            f"duration that respects every limit is {_round_up(search()):.6g} s (duration=None, or no --duration "
-            "on the command line, plans at it)"
+        message = (
+            f"duration = {duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; "
+            f"{shape_message(limit_scale(peaks, limits), duration, motion.settle)}"
         )
+        if lower is not None:
+            message += (
+                f". With sigma, lag and weights held fixed the shortest duration that respects every limit is "
+                f"{_round_up(search()):.6g} s (with settle={motion.settle!r}; timing='fixed-sigma', duration=None "
+                "plans the shortest with the settling time a share of it)"
+            )
+        raise ValueError(message)
     return motion
+
+
+#: How a refusal of the fixed-sigma search points to the default timing, which meets any limits.
+SHAPE_WAY_OUT = (
+    "use the default timing='shape', which keeps the motion's shape at shape_duration and stretches its time "
+    "(sigma and lag with it) to meet any limits exactly"
+)
 
 
 def _round_up(value: float, digits: int = 6) -> float:
@@ -322,11 +410,32 @@ def shortest_duration(
 
 
 def describe_break(peaks: FloatArray, limits: RateLimits, joint_names: tuple[str, ...] | None) -> str:
-    """'joint NAME reaches 4.89 rad/s, above its velocity limit 2.175 rad/s' for the worst excess."""
+    """'joint NAME reaches 4.89 rad/s, 125 % above its velocity limit 2.175 rad/s' for the worst excess.
+
+    The value reached is printed with as many significant digits (4 at least) as it takes to differ from the
+    limit printed with the same digits, so a value just above its limit never reads as equal to it; the excess
+    is given relative to the limit."""
     _, kind, joint = worst_excess(peaks, limits)
     name = joint_names[joint] if joint_names else f"joint{joint + 1}"  # as in mvreach.export
     label = KINDS[kind]
+    value, limit = float(peaks[kind, joint]), float(limits.values[kind, joint])
+    shown, bound = distinct_numbers(value, limit)
     return (
-        f"joint {name!r} reaches {peaks[kind, joint]:.4g} {UNITS[label]}, above its {label} limit "
-        f"{limits.values[kind, joint]:.4g} {UNITS[label]}"
+        f"joint {name!r} reaches {shown} {UNITS[label]}, {_percent(value / limit - 1.0)} above its {label} limit "
+        f"{bound} {UNITS[label]}"
     )
+
+
+def distinct_numbers(value: float, limit: float, digits: int = 4) -> tuple[str, str]:
+    """``value`` and ``limit`` printed with ``digits`` significant digits, or more until they differ (17 at most:
+    distinct floats then differ)."""
+    for count in range(digits, 18):
+        shown, bound = f"{value:.{count}g}", f"{limit:.{count}g}"
+        if shown != bound:
+            return shown, bound
+    return repr(value), repr(limit)
+
+
+def _percent(share: float) -> str:
+    """A relative excess as a percentage with 3 significant digits (``'1.2e-05 %'`` for tiny ones)."""
+    return f"{100.0 * share:.3g} %"

@@ -32,8 +32,10 @@ from mvreach.planning.resolve import (
     resolve_preset,
     resolve_settings,
     resolve_timing,
+    shape_settle,
 )
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
+from mvreach.planning.time_scaling import plan_shape, scale_reference
 
 __all__ = ["JointLimitWarning", "ReachProblem"]
 
@@ -128,6 +130,8 @@ class ReachProblem:
         max_jerk: ArrayLike | None = None,
         dtype: str = "float64",
         posture: str | None = None,
+        timing: str = "shape",
+        shape_duration: float | None = None,
     ) -> ReachProblem:
         """The problem of :func:`mvreach.reach` for these arguments (each as documented there).
 
@@ -141,7 +145,8 @@ class ReachProblem:
         hand_goal = (goal_hand, goal_orientation, posture)
         start_b, goal_b, batched, posture_rule = resolve_postures(start, goal, arm, hand_goal, chosen)
         given_limits = max_velocity is not None or max_acceleration is not None or max_jerk is not None
-        natural = chosen is not None and chosen.duration is not None and not given_limits
+        limits_asked = given_limits or shape_duration is not None or timing != "shape"
+        natural = chosen is not None and chosen.duration is not None and not limits_asked
         limits, t_f = resolve_limits(
             (max_velocity, max_acceleration, max_jerk), duration, start_b.shape[1], arm, natural
         )
@@ -153,13 +158,14 @@ class ReachProblem:
         sigma, weights, lag, settle_rule, origins = settings
         names = joint_names(arm)
         rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
-        timing = resolve_timing(t_f, limits, rollout, settle_rule, source)
+        timing_rule = resolve_timing(t_f, limits, rollout, settle_rule, source, timing, shape_duration)
+        settle_rule = shape_settle(settle_rule, timing_rule)
         # the fields set at once: the frozen __init__'s seven object.__setattr__ cost 1 us of a 25 us replan
         problem = object.__new__(cls)
         problem.__dict__.update(
             rollout=rollout,
             settle=settle_rule,
-            timing=timing,
+            timing=timing_rule,
             posture=posture_rule,
             limits=limits,
             arm=arm,
@@ -217,9 +223,22 @@ class ReachProblem:
         duration, the search that names the shortest duration when the fixed one breaks a limit plans motions of
         up to ``samples(timing.upper)``.
         """
-        duration = self.timing.duration if self.timing.duration is not None else self.timing.upper
+        timing = self.timing
+        if timing.duration is None and timing.shape_duration is not None:  # the motion stretched in time
+            return self.samples(self.time_scale() * timing.shape_duration, rate)
+        duration = timing.duration if timing.duration is not None else timing.upper
         assert duration is not None  # a timing rule has a duration or a search interval
         return self.samples(duration, rate)
+
+    def time_scale(self) -> float:
+        """The time scale k of the motion :meth:`sample` returns (:attr:`Motion.time_scale`): with limits and the
+        shape-keeping timing of ``duration=None``, the smallest k that meets them, from the motion at the shape
+        duration (planned for it, on a grid of about 100-2,000 samples); else 1.0."""
+        timing, limits = self.timing, self.limits
+        if limits is None or timing.duration is not None or timing.shape_duration is None:
+            return 1.0
+        t_ref = timing.shape_duration
+        return scale_reference(self.rollout, t_ref, self.settle.settle(t_ref), limits)[0]
 
     # ------------------------------------------------------------------ solving
     def sample(self, rate: float | None = None, dtype: str | None = None) -> Motion:
@@ -247,11 +266,13 @@ class ReachProblem:
                 self.rate if rate is None else rate, self.aim, self.dtype if dtype is None else dtype,
                 rollout.joint_names,
             )  # fmt: skip
-        settle = self.settle.settle
+        settle, timing = self.settle.settle, self.timing
         if self.limits is None:
-            duration = self.timing.duration
+            duration = timing.duration
             assert duration is not None  # a timing rule without limits has its duration
             motion = rollout.sample(duration, settle(duration))
+        elif timing.duration is None and timing.shape_duration is not None:  # the shape, stretched in time
+            motion = plan_shape(rollout, timing.shape_duration, settle(timing.shape_duration), self.limits)
         else:
 
             def plan(movement_time: float) -> Motion:

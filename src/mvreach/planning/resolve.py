@@ -15,8 +15,10 @@ pins): :func:`resolve_postures`, :func:`resolve_limits`, :func:`resolve_settings
 4. the preset's sigma, weights and lag where not given (:meth:`mvreach.planning.preset.Preset.problem_part`),
    then the defaults, then ``sigma="auto"`` (:func:`mvreach.sigma.for_arm`);
 5. the per-joint numbers of the core problem (:meth:`mvreach.core.rollout.Rollout.from_postures`);
-6. the timing (:class:`~mvreach.planning.rules.TimingRule`): the fixed duration, and with limits the search
-   interval (:func:`mvreach.planning.limits.search_interval`).
+6. the timing (:class:`~mvreach.planning.rules.TimingRule`): the fixed duration, and with limits how the
+   shortest motion within them is found: the shape at ``shape_duration`` stretched in time (the default,
+   :mod:`mvreach.planning.time_scaling`; a settling time in seconds becomes that share of the shape duration,
+   :func:`shape_settle`), or the fixed-sigma search interval (:func:`mvreach.planning.limits.search_interval`).
 """
 
 from __future__ import annotations
@@ -51,7 +53,8 @@ from mvreach.planning.limits import RateLimits, check_rate_limits, search_interv
 from mvreach.planning.natural_duration import natural_duration
 from mvreach.planning.natural_posture import PostureModel, knows_arm, natural_posture
 from mvreach.planning.preset import Preset, PresetPart, load_preset
-from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
+from mvreach.planning.rules import TIMINGS, PostureRule, SettleRule, TimingRule
+from mvreach.planning.time_scaling import DEFAULT_SHAPE_DURATION
 from mvreach.sigma.lookup import for_arm
 
 __all__ = [
@@ -66,6 +69,7 @@ __all__ = [
     "resolve_preset",
     "resolve_settings",
     "resolve_timing",
+    "shape_settle",
 ]
 
 #: The settling time when none is given and t_f is fixed.
@@ -192,11 +196,30 @@ def resolve_settings(
 
 
 def resolve_timing(
-    duration: float | None, limits: RateLimits | None, rollout: Rollout, settle: SettleRule, source: str = "given"
+    duration: float | None,
+    limits: RateLimits | None,
+    rollout: Rollout,
+    settle: SettleRule,
+    source: str = "given",
+    method: str = "shape",
+    shape_duration: float | None = None,
 ) -> TimingRule:
-    """Rule 6: the timing rule of the fixed ``duration`` t_f [s] (or None) and, with limits, the interval of the
-    search for the shortest t_f (:func:`mvreach.planning.limits.search_interval`). A jerk limit needs a lag.
-    ``source``: where a fixed t_f comes from, ``"given"`` or ``"natural"``."""
+    """Rule 6: the timing rule of the fixed ``duration`` t_f [s] (or None) and, with limits, how the shortest
+    motion within them is found: ``method`` ``"shape"`` keeps the shape of the motion at ``shape_duration`` [s]
+    (default :data:`~mvreach.planning.time_scaling.DEFAULT_SHAPE_DURATION`) and stretches its time
+    (:mod:`mvreach.planning.time_scaling`); ``"fixed-sigma"`` searches t_f in the interval of
+    :func:`mvreach.planning.limits.search_interval`. A jerk limit needs a lag. ``source``: where a fixed t_f
+    comes from, ``"given"`` or ``"natural"``. ``shape_duration`` is only for the shape-keeping timing of
+    ``duration=None`` under limits (``ValueError`` otherwise)."""
+    choice("timing", method, TIMINGS)
+    if shape_duration is not None:
+        shape_duration = positive_scalar("shape_duration", shape_duration)
+        if duration is not None or limits is None or method != "shape":
+            raise ValueError(
+                "shape_duration sets the reference duration of the shape that duration=None keeps under limits "
+                "(timing='shape'); give it without a duration, with max_velocity / max_acceleration / max_jerk "
+                "or an arm that declares them"
+            )
     if limits is None:
         assert duration is not None  # resolve_limits: no limits, a duration
         return _fixed_timing(duration) if source == "given" else TimingRule(duration, source=source)
@@ -205,9 +228,23 @@ def resolve_timing(
             "max_jerk needs lag > 0: the paper's law (lag = 0) steps its acceleration at t = 0, an unbounded "
             "jerk; give lag= (e.g. 0.05 s) for a smooth onset with finite jerk"
         )
+    if method == "shape":
+        if duration is not None:  # checked; a break names the shortest motion of its shape, in closed form
+            return TimingRule(duration, source=source)
+        return TimingRule(None, shape_duration=DEFAULT_SHAPE_DURATION if shape_duration is None else shape_duration)
     amplitude = np.abs(rollout.goal - rollout.start).max(axis=0)
     interval = search_interval(amplitude, limits, settle, rollout.sigma)
-    return TimingRule(duration, interval.lower, interval.upper, source)
+    return TimingRule(duration, interval.lower, interval.upper, source, method="fixed-sigma")
+
+
+def shape_settle(rule: SettleRule, timing: TimingRule) -> SettleRule:
+    """The settling rule of a motion stretched in time (``timing`` of method ``"shape"`` without a duration):
+    a rule in seconds is the settling time of the shape at its ``shape_duration``, so it becomes that share of
+    t_f and scales with it; a share of t_f or of the whole time scales already."""
+    if timing.duration is not None or timing.shape_duration is None or rule.kind != "seconds":
+        return rule
+    source = f"{rule.source}: {rule.value:g} s at the shape duration {timing.shape_duration:g} s, scaled with t_f"
+    return SettleRule("share_of_duration", rule.value / timing.shape_duration, source)
 
 
 @functools.lru_cache(maxsize=256)

@@ -6,7 +6,7 @@ movement time are obtained. Each is a small frozen value that says what it is an
   as a share of the whole time T = t_f + T_s (a preset's ``settle_fraction``).
 - :class:`PostureRule`: the goal posture, given, or solved by inverse kinematics from a hand goal.
 - :class:`TimingRule`: the movement time t_f [s], fixed, or the shortest within velocity / acceleration / jerk
-  limits, with the interval the search for it walks.
+  limits: the reference motion's shape stretched in time (the default), or a search with sigma held fixed.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 
 from mvreach._checks import FloatArray, choice
 
-__all__ = ["PostureRule", "SettleRule", "TimingRule"]
+__all__ = ["TIMINGS", "PostureRule", "SettleRule", "TimingRule"]
 
 #: The kinds of :class:`SettleRule`.
 SETTLE_KINDS: tuple[str, ...] = ("seconds", "share_of_duration", "share_of_total_time")
@@ -156,6 +156,10 @@ class PostureRule:
         return text + (" with the given hand orientation" if self.goal_orientation is not None else "")
 
 
+#: The timings of ``reach(duration=None)`` under limits (:class:`TimingRule`).
+TIMINGS: tuple[str, ...] = ("shape", "fixed-sigma")
+
+
 @dataclass(frozen=True)
 class TimingRule:
     """The movement time t_f [s]: fixed, or the shortest within the limits.
@@ -163,30 +167,44 @@ class TimingRule:
     Attributes
     ----------
     duration : float or None
-        The fixed t_f [s] > 0, or None for the shortest t_f at which the motion respects every limit
-        (:func:`mvreach.planning.limits.shortest_duration`).
+        The fixed t_f [s] > 0, or None for the shortest motion that respects every limit: by ``method``.
+    lower, upper : float or None
+        The interval [s] the fixed-sigma search for the shortest t_f walks (``method="fixed-sigma"``):
+        ``lower`` is the kinematic bound :func:`mvreach.planning.limits.duration_lower_bound` and ``upper`` the
+        larger of :data:`~mvreach.planning.limits.MAX_DURATION_OVER_SIGMA` x the largest sigma and 2 x
+        ``lower`` (the motions planned never last longer). Both None without that search. With a fixed duration
+        the search runs only when that duration breaks a limit, to name the shortest one in the error.
+        ``lower`` can be ``inf`` (limits as small as 5e-324): such a search is refused when it would run.
     source : str
         Where a fixed t_f comes from: ``"given"``, or ``"natural"`` (a preset's natural duration for this
         movement, :class:`~mvreach.planning.natural_duration.DurationModel`); not compared by ``==``.
-    lower, upper : float or None
-        The interval [s] the search for the shortest t_f walks: ``lower`` is the kinematic bound
-        :func:`mvreach.planning.limits.duration_lower_bound` and ``upper`` the larger of
-        :data:`~mvreach.planning.limits.MAX_DURATION_OVER_SIGMA` x the largest sigma and 2 x ``lower`` (the
-        motions planned never last longer). Both None without limits. With limits and a fixed duration the
-        search runs only when that duration breaks a limit, to name the shortest one in the error. ``lower``
-        can be ``inf`` (limits as small as 5e-324): such a search is refused when it would run.
+    method : {"shape", "fixed-sigma"}
+        How the shortest motion within limits is found. ``"shape"`` (the default): the motion at
+        ``shape_duration`` with the arguments as given, stretched in time by the smallest k that meets every
+        limit (:mod:`mvreach.planning.time_scaling`; sigma, lag, t_f and the settling time scale by k).
+        ``"fixed-sigma"``: sigma, lag and weights as given, t_f searched in [lower, upper]
+        (:func:`mvreach.planning.limits.shortest_duration`).
+    shape_duration : float or None
+        The reference movement time [s] whose shape ``method="shape"`` keeps, when t_f is not fixed.
     """
 
     duration: float | None = None
     lower: float | None = None
     upper: float | None = None
     source: str = field(default="given", compare=False)
+    method: str = "shape"
+    shape_duration: float | None = None
 
     def __post_init__(self) -> None:
-        if self.duration is None and self.upper is None:
-            raise ValueError("a timing rule needs a duration or a search interval (lower, upper)")
+        choice("method", self.method, TIMINGS)
+        if self.duration is None and self.upper is None and self.shape_duration is None:
+            raise ValueError("a timing rule needs a duration, a search interval (lower, upper) or a shape_duration")
         if (self.lower is None) != (self.upper is None):
             raise ValueError("lower and upper of a timing rule are given together or not at all")
+        if self.duration is None and (self.method == "shape") != (self.shape_duration is not None):
+            raise ValueError(
+                "a timing rule without a duration has a shape_duration with, and only with, method 'shape'"
+            )
 
     @property
     def searched(self) -> bool:
@@ -197,7 +215,12 @@ class TimingRule:
         """One line saying how t_f is obtained."""
         interval = "" if self.lower is None else f"searched in [{self.lower:.4g}, {self.upper:.4g}] s"
         if self.duration is None:
-            return f"t_f = the shortest within the limits, {interval}"
+            if self.method == "shape":
+                return (
+                    f"t_f = k x {self.shape_duration:g} s: the motion at t_f = {self.shape_duration:g} s stretched in "
+                    "time by the smallest k that meets every limit (sigma, lag and settling scaled by k)"
+                )
+            return f"t_f = the shortest within the limits with sigma held fixed, {interval}"
         natural = ", the preset's natural duration for this movement" if self.source == "natural" else ""
         text = f"t_f = {self.duration:g} s (fixed{natural})"
         if self.lower is not None:
