@@ -4,7 +4,9 @@ The model is the shipped one (the ``"posture"`` entry of the human preset); with
 UE-ADL development set (``$MVREACH_UE_DATA``, default ``../shared/data/ue-adl`` beside the repository) if that
 folder is present; else the rows are left out. The calls: the default right HumanArm (anatomical limits), 64
 starts near the arm hanging at the side and 64 hand targets of forward and across reaches at 85-100 % of the arm's
-length (the workspace the model was fitted on), one pair per call in turn, with and without a hand orientation.
+length (the workspace the model was fitted on), one pair per call in turn, with and without a hand orientation;
+and the model carried to the human URDF and the Panda (32 starts and targets halfway between the limits' centre
+and random postures).
 """
 
 from __future__ import annotations
@@ -79,7 +81,49 @@ def posture_rows(timings: Callable[[Callable[[], object], int], tuple[float, flo
         start, target, rotation = pairs[next(counter) % len(pairs)]
         return natural_posture(arm, start, target, rotation, model=model)  # type: ignore[arg-type]
 
-    return {
+    rows = {
         "natural_posture, 7-joint HumanArm, hand target": timings(position, 2000),
         "natural_posture, 7-joint HumanArm, hand target and orientation": timings(posed, 1000),
     }
+    rows.update(transferred_rows(timings, model))
+    return rows
+
+
+def robot_calls(arm: object, count: int = 32) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``count`` (start, hand target) pairs of a URDF arm: postures halfway from the limits' centre to random ones."""
+    rng = np.random.default_rng(5)
+    lower, upper = arm.limits.T  # type: ignore[attr-defined]
+    centre = np.clip(np.zeros(len(lower)), lower, upper)
+    return [
+        (
+            centre + 0.5 * (rng.uniform(lower, upper) - centre),
+            arm.fk(centre + 0.6 * (rng.uniform(lower, upper) - centre)),
+        )  # type: ignore[attr-defined]
+        for _ in range(count)
+    ]
+
+
+def transferred_rows(
+    timings: Callable[[Callable[[], object], int], tuple[float, float]], model: object
+) -> dict[str, tuple[float, float]]:
+    """The model carried to the human URDF and the Panda (:mod:`mvreach.planning.posture_transfer`); none without
+    the robots extra."""
+    from mvreach._extras import MissingExtraError
+    from mvreach.arms.robots import load_arm
+    from mvreach.planning.natural_posture import natural_posture
+
+    rows = {}
+    for name in ("human_urdf", "panda"):
+        try:
+            arm = load_arm(name)
+        except MissingExtraError:
+            return rows
+        pairs = robot_calls(arm)
+        turns = iter(range(10**9))
+
+        def call(arm: object = arm, pairs: list = pairs, turns: object = turns) -> object:
+            start, target = pairs[next(turns) % len(pairs)]  # type: ignore[call-overload]
+            return natural_posture(arm, start, target, model=model)  # type: ignore[arg-type]
+
+        rows[f"natural_posture, {name} (the model carried over), hand target"] = timings(call, 200)
+    return rows

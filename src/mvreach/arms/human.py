@@ -185,6 +185,12 @@ class HumanArm:
         return cls(ratios[0] * h, ratios[1] * h, ratios[2] * h, side=side, limits=limits)  # type: ignore[arg-type]
 
     @property
+    def body_axes(self) -> tuple[str, str, str]:
+        """The base-frame axes that point lateral (to the arm's side), forward and up
+        (:mod:`mvreach.arms.body_frame`): ``("x", "y", "z")``, ``("-x", "y", "z")`` for a left arm."""
+        return ("x", "y", "z") if self.side == "right" else ("-x", "y", "z")
+
+    @property
     def reach(self) -> float:
         """Distance [m] from the shoulder to the hand point with the arm straight (the largest reach)."""
         return float(self.upper_arm + self.forearm + self.hand_length)

@@ -73,7 +73,8 @@ def load_panda(tip: str = "panda_hand_tcp") -> UrdfArm:
     """Franka Emika Panda, 7 joints from ``panda_link0``; the two finger joints are locked (closed).
 
     Its first four joints (base yaw, shoulder pitch, upper-arm roll, elbow) are declared as
-    ``shoulder_joints=(0, 1, 2)`` and ``elbow_joint=3`` for the 7-DOF sigma mapping.
+    ``shoulder_joints=(0, 1, 2)`` and ``elbow_joint=3`` for the 7-DOF sigma mapping. Its body axes are REP 103's
+    (x forward, z up), taken as a right arm.
 
     Parameters
     ----------
@@ -97,7 +98,7 @@ def load_human_right_arm(tip_offset: tuple[float, float, float] = HUMAN_URDF_FIN
     Joints: ``right_shoulder_Z/X/Y`` (``shoulder_joints=(0, 1, 2)``), ``right_elbow_Z`` (``elbow_joint=3``),
     ``right_elbow_Y``, ``right_wrist_Z/X`` (the clavicle, trunk, head
     and legs are locked at zero, the model's neutral configuration, arms hanging). Positions are in the
-    ``right_clavicle`` frame: x forward, y up, z to the right.
+    ``right_clavicle`` frame: x forward, y up, z to the right (``body_axes=("z", "x", "y")``).
 
     Parameters
     ----------
@@ -112,6 +113,7 @@ def load_human_right_arm(tip_offset: tuple[float, float, float] = HUMAN_URDF_FIN
         tip_offset=tip_offset,
         shoulder_joints=(0, 1, 2),
         elbow_joint=3,
+        body_axes=("z", "x", "y"),
     )
 
 

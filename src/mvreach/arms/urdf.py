@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_vector, count, positive_limits
 from mvreach.arms.base import check_joint_positions
+from mvreach.arms.body_frame import REP103_BODY_AXES, check_body_axes
 from mvreach.arms.urdf_chain import (
     ONE_DOF_JOINTS,
     build_model,
@@ -68,6 +69,11 @@ class UrdfArm:
         The chain's elbow joint, likewise; default ``None``.
     max_acceleration, max_jerk : float or array_like, shape (n,), optional
         Joint acceleration [rad/s^2] and jerk [rad/s^3] limits, which URDF has no field for; default none.
+    body_axes : tuple of 3 str
+        The base-frame axes (``"x"``, ``"-y"``, ...) that point lateral (away from the body's midline on the
+        arm's side), forward and up (:mod:`mvreach.arms.body_frame`); they let the human posture model carry over
+        to this arm. Default ROS REP 103 (x forward, y left, z up) for a right arm: ``("-y", "x", "z")``. For a
+        left arm name the axis that points left first.
 
     Attributes
     ----------
@@ -108,6 +114,7 @@ class UrdfArm:
     elbow_joint: int | str | None = None
     max_acceleration: FloatArray | None = None
     max_jerk: FloatArray | None = None
+    body_axes: tuple[str, str, str] = REP103_BODY_AXES
     n_joints: int = field(init=False)
     joint_names: tuple[str, ...] = field(init=False)
     limits: FloatArray = field(init=False)
@@ -198,6 +205,7 @@ class UrdfArm:
             if value is not None:
                 object.__setattr__(self, name, positive_limits(name, value, self.n_joints))
         object.__setattr__(self, "shoulder_joints", shoulder)
+        object.__setattr__(self, "body_axes", check_body_axes(self.body_axes))
         object.__setattr__(self, "elbow_joint", elbow)
 
     def __getstate__(self) -> dict[str, Any]:

@@ -31,7 +31,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
-from typing import Any, TypeGuard
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -43,6 +43,7 @@ from mvreach.arms.ik import _rotation_matrix, solve_ik
 from mvreach.arms.protocols import Arm
 from mvreach.planning.fitted_model import model_from_dict
 from mvreach.planning.posture_ik import project_posture, zero_posture_chain
+from mvreach.planning.posture_transfer import body_layout, transferred_posture, transfers_to
 
 #: The ``form`` of a posture model's dict (:meth:`PostureModel.as_dict`).
 POSTURE_FORMAT = "ridge-start-target-quadratic-cross/2"
@@ -50,6 +51,9 @@ POSTURE_FORMAT = "ridge-start-target-quadratic-cross/2"
 N_FEATURES = 42
 #: Landing tolerance of :func:`natural_posture` [m], and [rad] for the orientation.
 TOLERANCE = 1e-6
+#: Restarts of the last-resort inverse kinematics on the equivalent HumanArm of another arm: a target a person
+#: cannot reach within the anatomical limits gets the nearest posture instead, soon.
+_TRANSFER_RESTARTS = 1
 #: Orientation error weight [m/rad] of the projection (as :func:`mvreach.arms.ik.solve_ik`).
 ORIENTATION_WEIGHT = 0.1
 
@@ -222,10 +226,11 @@ def _orientation(value: ArrayLike) -> FloatArray:
         raise type(error)(str(error).replace("target_orientation", "orientation")) from None
 
 
-def knows_arm(arm: object) -> TypeGuard[HumanArm]:
-    """True for an arm the posture model is fitted for: a :class:`~mvreach.arms.human.HumanArm` (any lengths, side
-    and limits)."""
-    return isinstance(arm, HumanArm)
+def knows_arm(arm: object) -> bool:
+    """True for an arm the posture model serves: a :class:`~mvreach.arms.human.HumanArm` (any lengths, side and
+    limits), which it is fitted for, or an arm it is carried to through the elbow's swivel
+    (:func:`~mvreach.planning.posture_transfer.transfers_to`: 7 joints with a shoulder, an elbow and body axes)."""
+    return isinstance(arm, HumanArm) or transfers_to(arm)
 
 
 def natural_posture(
@@ -243,12 +248,15 @@ def natural_posture(
     Parameters
     ----------
     arm : Arm
-        A :class:`~mvreach.arms.human.HumanArm`: the 7-DOF human arm, any segment lengths, side and limits.
-        Other arms raise ``ValueError``: the model is fitted in the HumanArm's joint angles.
+        A :class:`~mvreach.arms.human.HumanArm` (any segment lengths, side and limits), which the model is fitted
+        for; or a 7-joint arm that declares ``shoulder_joints``, ``elbow_joint`` and ``body_axes`` (a
+        :class:`~mvreach.arms.urdf.UrdfArm` such as ``load_arm("human_urdf")`` or ``load_arm("panda")``), which
+        gets the human elbow swivel (:mod:`mvreach.planning.posture_transfer`). Other arms raise ``ValueError``.
     start : array_like, shape (7,)
         Start posture [rad], within the limits.
     hand_target : array_like, shape (3,)
-        Hand point (fingertip) target [m] relative to the shoulder, in the arm's base frame.
+        Hand point target [m] in the arm's base frame (for a HumanArm: the fingertip, relative to the
+        shoulder).
     orientation : array_like, shape (3, 3), optional
         Hand rotation in the base frame (the frame of :meth:`HumanArm.fk_pose`); reached to 1e-6 rad.
     model : PostureModel or "human"
@@ -269,23 +277,72 @@ def natural_posture(
     """
     if not knows_arm(arm):
         raise ValueError(
-            f"natural_posture supports mvreach.HumanArm (any lengths, side and limits), got {type(arm).__name__}: "
-            "the posture model is fitted in the HumanArm's joint angles; for other arms use "
-            "mvreach.arms.ik.solve_ik (the nearest posture)"
+            f"natural_posture supports mvreach.HumanArm and arms with 7 joints that declare shoulder_joints, "
+            f"elbow_joint and body_axes (UrdfArm: the human URDF, the Panda), got {type(arm).__name__}: for other "
+            "arms use mvreach.arms.ik.solve_ik (the nearest posture)"
         )
     fitted = _resolve_model(model)
     q0 = as_vector("start", start, arm.n_joints)
     check_within_limits(arm, "start", q0)
     target = as_vector("hand_target", hand_target, 3)
     rotation = None if orientation is None else _orientation(orientation)
+    if isinstance(arm, HumanArm):
+        _check_reach(target, arm.reach)
+        return _human_posture(arm, fitted, q0, target, rotation)
+    layout = body_layout(arm)
+
+    def human_start(human: HumanArm, hand: FloatArray) -> FloatArray:
+        try:
+            return _nearest_on_target(human, fitted, mean_start, mean_start, hand, None, _TRANSFER_RESTARTS)
+        except ValueError:  # a start hand the equivalent arm cannot reach within its limits
+            return mean_start
+
+    def human_posture(human: HumanArm, begun: FloatArray, human_target: FloatArray) -> FloatArray:
+        return _human_posture(human, fitted, begun, human_target, None, _TRANSFER_RESTARTS)
+
+    limits = layout.human.limits
+    mean_start: FloatArray = np.clip(np.asarray(fitted.feature_mean[:_N_JOINTS]), limits[:, 0], limits[:, 1])
+    try:
+        return transferred_posture(arm, q0, target, rotation, human_start, human_posture, TOLERANCE)
+    except ValueError as error:
+        raise ValueError(f"natural_posture: hand_target {target.tolist()}: {error}") from None
+
+
+def _check_reach(target: FloatArray, reach: float) -> None:
     distance = float(np.linalg.norm(target))
-    if distance > arm.reach + TOLERANCE:
+    if distance > reach + TOLERANCE:
         raise ValueError(
             f"hand_target {target.tolist()} is beyond the reach of this arm: it is {distance:.4g} m from the "
-            f"shoulder, the straight arm reaches {arm.reach:.4g} m"
+            f"shoulder, the straight arm reaches {reach:.4g} m"
         )
+
+
+def _human_posture(
+    arm: HumanArm,
+    fitted: PostureModel,
+    q0: FloatArray,
+    target: FloatArray,
+    rotation: FloatArray | None,
+    restarts: int = 10,
+) -> FloatArray:
+    """The two steps of the module docstring on a HumanArm, for checked inputs."""
     mirror = -1.0 if arm.side == "left" else 1.0
     preferred = fitted.predict(posture_features(q0, target, arm.reach, mirror, arm.fk(q0)))
+    return _nearest_on_target(arm, fitted, np.ascontiguousarray(preferred), q0, target, rotation, restarts)
+
+
+def _nearest_on_target(
+    arm: HumanArm,
+    fitted: PostureModel,
+    preferred: FloatArray,
+    q0: FloatArray,
+    target: FloatArray,
+    rotation: FloatArray | None,
+    restarts: int = 10,
+) -> FloatArray:
+    """Step 2 of the module docstring: the posture nearest ``preferred`` in the model's weights with the hand on
+    ``target`` (and ``rotation``), within the limits; ``q0`` is the second first guess, ``restarts`` those of the
+    damped least squares that is the last resort."""
     lower, upper = np.ascontiguousarray(arm.limits[:, 0]), np.ascontiguousarray(arm.limits[:, 1])
     chain = _chain_of(arm)
     winv = 1.0 / np.asarray(fitted.weights)
@@ -296,7 +353,6 @@ def natural_posture(
                                   rotation is not None, ORIENTATION_WEIGHT)  # fmt: skip
         return np.asarray(q)
 
-    preferred = np.ascontiguousarray(preferred)
     centre = np.where(np.isfinite(lower) & np.isfinite(upper), 0.5 * (lower + upper), 0.0)
     for initial in (preferred, q0, centre):  # from the prediction, then (a target far from it) from the start
         q = project(initial)
@@ -306,7 +362,8 @@ def natural_posture(
     # projection from there
     seed = np.clip(preferred, lower, upper)
     try:
-        landed = solve_ik(arm, target, seed, rotation, tolerance=TOLERANCE, orientation_tolerance=TOLERANCE)
+        landed = solve_ik(arm, target, seed, rotation, tolerance=TOLERANCE, orientation_tolerance=TOLERANCE,
+                          restarts=restarts)  # fmt: skip
     except ValueError as error:
         raise ValueError(f"natural_posture: hand_target {target.tolist()}: {error}") from None
     q = project(landed)

@@ -334,8 +334,9 @@ def posture_model(posture: str | None, preset: Preset | None, arm: Arm) -> tuple
         return None, ""
     if not knows_arm(arm):
         raise ValueError(
-            f"posture='human' needs an arm of the human posture model (HumanArm), got {type(arm).__name__}; "
-            "use posture='nearest' (the inverse kinematics nearest the start)"
+            f"posture='human' needs an arm of the human posture model (a HumanArm, or a 7-joint arm that declares "
+            f"shoulder_joints, elbow_joint and body_axes), got {type(arm).__name__}; use posture='nearest' (the "
+            "inverse kinematics nearest the start)"
         )
     if preset is not None and preset.posture is not None:
         return preset.posture, " of the preset"
