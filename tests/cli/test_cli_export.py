@@ -159,7 +159,9 @@ def test_plan_with_lag_preset_and_limits(tmp_path):
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     reference = mr.reach([0, 1.5], [0.4, 1.0], None, lag=0.05, max_velocity=0.5, max_jerk=80.0, rate=500)
-    assert data["duration"] == pytest.approx(reference.duration) and data["lag"] == [0.05, 0.05]
+    assert data["duration"] == pytest.approx(reference.duration)
+    # the lag actually used: the shape at 1 s (lag 0.05 s) stretched in time, its lag with it
+    assert data["lag"] == pytest.approx([0.05 * reference.time_scale] * 2, rel=1e-12)
     assert np.abs(np.array(data["qd"])).max() <= 0.5 * (1 + 1e-9) and data["qdd"][0] == [0.0, 0.0]
     result = runner.invoke(main, [*base, "--duration", "0.3", "--max-velocity", "0.5"])
     assert result.exit_code != 0 and "breaks a limit" in result.output and "Traceback" not in result.output

@@ -59,8 +59,9 @@ def no_planning(monkeypatch):
         (["--rate", "1e9"], "--rate"),
         (["--duration", "900", "--rate", "1200"], "--duration / --rate"),
         (["--max-velocity", "1e-9"], "--max-velocity"),  # the duration search would start at 4e8 s
-        (["--duration", "0.87", "--max-velocity", "5e-324"], "--max-velocity"),  # the search bound is inf
-        (["--max-acceleration", "1", "--sigma", "50"], "--max-acceleration / --sigma"),  # up to 30 sigma
+        # the fixed-sigma search: its bound is inf; it walks up to 30 sigma
+        (["--duration", "0.87", "--max-velocity", "5e-324", "--timing", "fixed-sigma"], "--max-velocity"),
+        (["--max-acceleration", "1", "--sigma", "50", "--timing", "fixed-sigma"], "--max-acceleration / --sigma"),
     ],
 )
 def test_too_many_samples_are_refused_before_planning(no_planning, extra, named):
@@ -104,8 +105,12 @@ def test_the_sample_bound_is_the_number_of_samples_planned(monkeypatch):
 
     monkeypatch.setattr(mvreach.core.rollout, "sample_motion", counting)
     monkeypatch.setattr(mvreach.cli.plan, "MAX_SAMPLES", 20_000)
-    result = run([*BASE, "--max-velocity", "0.04", "--rate", "1000"])  # a search up to 2 x 9.1 s: refused
-    assert result.exit_code == 2 and not planned
+    result = run([*BASE, "--max-velocity", "0.04", "--rate", "1000", "--timing", "fixed-sigma"])
+    assert result.exit_code == 2 and not planned  # a search up to 2 x 9.1 s: refused before planning
+    result = run([*BASE, "--max-velocity", "0.004", "--rate", "1000"])  # stretched to 156 s: refused
+    assert result.exit_code == 2 and "the motion stretched in time" in result.output
+    assert planned and max(planned) <= 500  # only the reference at 1 s, on its check grid
+    planned.clear()
     result = run([*BASE, "--max-velocity", "0.5", "--rate", "1000"])
     assert result.exit_code == 0 and planned and max(planned) <= 20_000
 

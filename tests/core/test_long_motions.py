@@ -112,7 +112,12 @@ def test_solve_gains_refuses_stiff_weights_and_oversized_grids_before_allocating
         (dict(start=[0.25, -0.04], goal=[0.5, -0.85], duration=0.8, rate=5e-324), "rate"),
         (dict(start=[0.25, -0.04], goal=[0.5, -0.85], duration=0.8, rate=1e-6), "rate = 1e-06 Hz is too low"),
         (dict(start=[-0.98], goal=[-0.74], duration=None, settle=0.42, max_velocity=5e-324, rate=168), "limits"),
-        (dict(start=[-0.98], goal=[-0.74], duration=None, max_velocity=1e-9), "beyond the 1e\\+06 s searched"),
+        (dict(start=[-0.98], goal=[-0.74], duration=None, max_velocity=1e-9), "beyond the 1e\\+06 s planned"),
+        (
+            dict(start=[-0.98], goal=[-0.74], duration=None, max_velocity=1e-9, timing="fixed-sigma"),
+            "beyond the 1e\\+06 s searched",
+        ),  # fmt: skip
+        (dict(start=[-0.98], goal=[-0.74], duration=0.87, max_velocity=5e-324), "beyond the 1e\\+06 s planned"),
     ],
 )
 def test_library_reproducers_of_the_cli_fuzz_are_clear_errors(kwargs, message):

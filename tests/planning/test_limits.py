@@ -61,7 +61,7 @@ PROPERTY = settings(
 def test_shortest_duration_respects_every_limit_and_is_tight(seed, rate):
     start, goal, sigma, lag, limits = _problem(seed)
     try:
-        motion = mr.reach(start, goal, None, sigma=sigma, lag=lag, rate=rate, **limits)
+        motion = mr.reach(start, goal, None, sigma=sigma, lag=lag, rate=rate, timing="fixed-sigma", **limits)
     except ValueError as error:  # limits below what the law reaches at any t_f (its time scale is sigma)
         assert "no duration up to" in str(error)
         assume(False)
@@ -70,10 +70,14 @@ def test_shortest_duration_respects_every_limit_and_is_tight(seed, rate):
     assert np.abs(motion.q[-1] - goal).max() < 1e-9 * max(1.0, np.abs(goal).max())
     shorter = 0.99 * motion.duration
     with pytest.raises(ValueError, match="breaks a limit") as caught:
-        mr.reach(start, goal, shorter, sigma=sigma, lag=lag, rate=rate, settle=0.3 / 0.8 * shorter, **limits)
+        mr.reach(
+            start, goal, shorter, sigma=sigma, lag=lag, rate=rate, settle=0.3 / 0.8 * shorter, timing="fixed-sigma",
+            **limits,
+        )  # fmt: skip
     message = str(caught.value)
     assert re.search(
-        r"joint 'joint\d' reaches [\d.e+-]+ rad/s(\^2|\^3)?, above its (velocity|acceleration|jerk) limit", message
+        r"joint 'joint\d' reaches [\d.e+-]+ rad/s(\^2|\^3)?, [\d.e+-]+ % above its (velocity|acceleration|jerk) limit",
+        message,
     )
     shortest = float(re.search(r"shortest duration that respects every limit is ([\d.e+-]+) s", message).group(1))
     # with the settling time held at the value given, the shortest duration is longer than the breaking one and
@@ -122,9 +126,12 @@ def test_jerk_limit_needs_a_lag_and_arguments_are_checked():
         mr.reach([0.0], [1.0], 0.8, sigma=0.2, max_acceleration="fast")
 
 
-def test_infeasible_limits_are_reported():
-    with pytest.raises(ValueError, match="no duration up to"):
-        mr.reach([0.0], [1.0], None, sigma=0.02, settle=0.0, max_velocity=0.01)
+def test_infeasible_limits_of_the_fixed_sigma_search_are_reported():
+    with pytest.raises(ValueError, match="no duration up to .* use the default timing='shape'"):
+        mr.reach([0.0], [1.0], None, sigma=0.02, settle=0.0, max_velocity=0.01, timing="fixed-sigma")
+    # the default keeps the shape and stretches time: the same limits are met, tightly
+    motion = mr.reach([0.0], [1.0], None, sigma=0.02, settle=0.0, max_velocity=0.01)
+    assert np.abs(motion.qd).max() == pytest.approx(0.01, rel=1e-6) and motion.time_scale > 1.0
 
 
 def test_batches_share_the_shortest_duration():
@@ -172,7 +179,7 @@ def test_random_urdf_arms_limits_default_to_the_urdf_and_hold(seed):
     arm = mr.UrdfArm(_random_arm_urdf(rng, peaks[0]), tip="l8", max_acceleration=peaks[1], max_jerk=peaks[2])
     assert np.all(np.isfinite(arm.max_velocity))
     try:
-        motion = mr.reach(start, goal, None, sigma=0.2, lag=lag, arm=arm)
+        motion = mr.reach(start, goal, None, sigma=0.2, lag=lag, arm=arm, timing="fixed-sigma")
     except ValueError as error:
         assert "no duration up to" in str(error)
         assume(False)
@@ -184,6 +191,9 @@ def test_random_urdf_arms_limits_default_to_the_urdf_and_hold(seed):
         mr.reach(
             start, goal, 0.99 * motion.duration, sigma=0.2, lag=lag, arm=arm, settle=0.375 * 0.99 * motion.duration
         )
+    shaped = mr.reach(start, goal, None, sigma=0.2, lag=lag, arm=arm)  # the default: never refused, tight
+    assert _within(shaped, limits)
+    assert np.max(peak_rates(shaped.qd, shaped.qdd, shaped.qddd) / np.stack(list(limits.values()))) > 1 - 1e-6
 
 
 def _fine_peaks(motion, start, goal, **settings):
@@ -215,14 +225,15 @@ BETWEEN_SAMPLES = {
 @pytest.mark.parametrize("name", list(BETWEEN_SAMPLES))
 def test_limits_hold_between_the_samples_at_any_rate(name):
     start, goal, settings, rate, limit, kind = BETWEEN_SAMPLES[name]
-    motion = mr.reach(start, goal, None, rate=rate, **settings, **limit)
+    motion = mr.reach(start, goal, None, rate=rate, timing="fixed-sigma", **settings, **limit)
     value = next(iter(limit.values()))
     peak = _fine_peaks(motion, start, goal, **settings)[KINDS.index(kind), 0]
     assert peak <= value * (1.0 + CONTINUOUS_TOLERANCE)
     assert peak >= value * (1.0 - 1e-3)  # and still the shortest: the limit is reached
     # independent of the output rate: the same motion at 1 kHz and 10 kHz
     for other in (1000.0, 1e4):
-        assert mr.reach(start, goal, None, rate=other, **settings, **limit).duration == pytest.approx(motion.duration)
+        other_motion = mr.reach(start, goal, None, rate=other, timing="fixed-sigma", **settings, **limit)
+        assert other_motion.duration == pytest.approx(motion.duration)
     # a given duration that breaks the limit between samples only is refused
     with pytest.raises(ValueError, match=f"above its {kind} limit"):
         mr.reach(start, goal, 0.999 * motion.duration, settle=motion.settle, rate=rate, **settings, **limit)
@@ -242,7 +253,7 @@ def test_without_settling_the_duration_is_the_shortest(name):
     """The returned duration keeps the limit (continuous peaks); 0.1 % shorter breaks it."""
     settings, limit, kind = WITHOUT_SETTLING[name]
     value, row = next(iter(limit.values())), KINDS.index(kind)
-    motion = mr.reach([0.0], [1.0], None, settle=0.0, **settings, **limit)
+    motion = mr.reach([0.0], [1.0], None, settle=0.0, timing="fixed-sigma", **settings, **limit)
     assert motion.settle == 0.0 and motion.t[-1] == motion.duration
     assert _fine_peaks(motion, [0.0], [1.0], **settings)[row, 0] <= value * (1.0 + CONTINUOUS_TOLERANCE)
     shorter = mr.reach([0.0], [1.0], 0.999 * motion.duration, settle=0.0, **settings)

@@ -82,7 +82,12 @@ def test_settle_rules_follow_the_arguments() -> None:
     assert ReachProblem.resolve(start, goal, 0.8, settle=0.1).settle == SettleRule("seconds", 0.1)
     searched = ReachProblem.resolve(start, goal, None, max_velocity=2.0)
     assert searched.settle == SettleRule("share_of_duration", 0.3 / 0.8)
-    assert ReachProblem.resolve(start, goal, None, max_velocity=2.0, settle=0.2).settle.kind == "seconds"
+    fixed_sigma = ReachProblem.resolve(start, goal, None, max_velocity=2.0, settle=0.2, timing="fixed-sigma")
+    assert fixed_sigma.settle == SettleRule("seconds", 0.2)
+    # the shape-keeping default: 0.2 s is the settling time of the shape at its shape duration, scaled with t_f
+    shaped = ReachProblem.resolve(start, goal, None, max_velocity=2.0, settle=0.2, shape_duration=0.8)
+    assert shaped.settle == SettleRule("share_of_duration", 0.2 / 0.8)
+    assert shaped.sample().settle == pytest.approx(0.25 * shaped.sample().duration, rel=1e-15)
     motion = searched.sample()
     assert motion.settle == pytest.approx(0.375 * motion.duration, rel=1e-15)
     # the paper's shares, of t_f and of T, are one rule: 0.3 s after 0.8 s
@@ -95,18 +100,21 @@ def test_settle_rules_follow_the_arguments() -> None:
 def test_the_timing_rule_holds_the_search_interval_of_the_limits() -> None:
     """The interval against the kinematic bound and the 30 sigma ceiling, computed here from the amplitudes."""
     start, goal = np.array([0.0, 1.0]), np.array([0.5, 1.4])
-    problem = ReachProblem.resolve(start, goal, None, sigma=[0.2, 0.3], max_acceleration=[5.0, 8.0])
+    problem = ReachProblem.resolve(
+        start, goal, None, sigma=[0.2, 0.3], max_acceleration=[5.0, 8.0], timing="fixed-sigma"
+    )
     assert problem.timing.searched and problem.limits is not None
     lower = duration_lower_bound(np.abs(goal - start), problem.limits, 0.0, 0.375)
     amplitude, a_max = np.abs(goal - start), np.array([5.0, 8.0])
     # rest to rest over t_f (1 + 0.375): 2 sqrt(A / a_max) bounds the whole time
     assert lower == pytest.approx(float(np.max(2 * np.sqrt(amplitude / a_max))) / 1.375, rel=1e-12)
-    assert problem.timing == TimingRule(None, lower, max(MAX_DURATION_OVER_SIGMA * 0.3, 2 * lower))
+    upper = max(MAX_DURATION_OVER_SIGMA * 0.3, 2 * lower)
+    assert problem.timing == TimingRule(None, lower, upper, method="fixed-sigma")
     assert problem.timing.lower is not None and problem.timing.upper is not None
     assert problem.timing.lower <= problem.sample().duration <= problem.timing.upper
     # a fast law (sigma 0.01 s) under a slow limit: 2 x the kinematic bound, not 30 sigma, is the ceiling the
     # search walks up to (here in vain: the law's peaks scale with 1 / sigma, whatever t_f)
-    fast = ReachProblem.resolve(start, goal, None, sigma=0.01, max_velocity=1.0)
+    fast = ReachProblem.resolve(start, goal, None, sigma=0.01, max_velocity=1.0, timing="fixed-sigma")
     assert fast.timing.lower is not None and fast.timing.upper == 2.0 * fast.timing.lower > 30 * 0.01
     with pytest.raises(ValueError, match=f"no duration up to {fast.timing.upper:.4g} s keeps every joint"):
         fast.sample()
@@ -207,11 +215,15 @@ def test_describe_names_every_rule() -> None:
     lines = text.splitlines()
     assert lines[0].startswith("ReachProblem: 2 joints") and "PlanarArm" in lines[0]
     assert "inverse kinematics" in text and "[0.2, 0.4] m" in text  # the posture rule
-    assert "t_f = the shortest within the limits, searched in [" in text  # the timing rule and its interval
+    assert "t_f = k x 1 s: the motion at t_f = 1 s stretched in time by the smallest k" in text  # the timing rule
+    searched = ReachProblem.resolve([0.3, 1.2], [0.5, 1.0], None, max_velocity=2.0, timing="fixed-sigma").describe()
+    assert "t_f = the shortest within the limits with sigma held fixed, searched in [" in searched
+    assert "at most " in searched
     assert "T_s = 0.375 x t_f (the paper's 0.3 s after 0.8 s" in text  # the settle rule
     assert "sigma:" in text and "(auto)" in text and "weights:" in text and "(default)" in text
     assert "limits:  velocity [2., 3.] rad/s" in text and "aim:     goal" in text
-    assert f"at most {problem.max_samples():,} per motion" in text
+    assert f"Hz, float64, {problem.max_samples():,} per motion" in text  # exact: the stretch is known
+    assert problem.max_samples() == problem.sample().t.shape[0]
     fixed = ReachProblem.resolve(np.full(7, 0.1), np.full(7, 0.3), 0.9, preset=PRESET).describe()
     assert "t_f = 0.9 s (fixed)" in fixed and "(preset)" in fixed
     f = PRESET.settle_fraction
@@ -242,7 +254,9 @@ def test_the_problem_is_a_frozen_value() -> None:
         (lambda: SettleRule("share_of_total_time", 1.0), ValueError, r"must be in \[0, 1\)"),
         (lambda: PostureRule("natural_guess"), ValueError, "kind must be one of"),
         (lambda: PostureRule("inverse_kinematics"), ValueError, "goal_hand is given with, and only with"),
-        (lambda: TimingRule(None), ValueError, "needs a duration or a search interval"),
+        (lambda: TimingRule(None), ValueError, "needs a duration, a search interval"),
+        (lambda: TimingRule(None, 0.1, 1.0), ValueError, "shape_duration with, and only with, method 'shape'"),
+        (lambda: TimingRule(None, method="quick"), ValueError, "method must be one of"),
         (lambda: TimingRule(1.0, 0.5, None), ValueError, "lower and upper"),
     ],
 )

@@ -32,6 +32,8 @@ OPTION_NAMES: dict[str, str] = {
     "goal_hand": "--goal-hand",
     "target_position": "--goal-hand",
     "duration": "--duration",
+    "shape_duration": "--shape-duration",
+    "timing": "--timing",
     "sigma": "--sigma",
     "weights": "--weights",
     "settle": "--settle",
@@ -74,7 +76,8 @@ def option_message(
     """``message`` with the library's parameter names replaced by the options of :data:`OPTION_NAMES`.
 
     Rewritten are: a parameter name that opens the message (``"weights must ..."``, ``"fmt: ..."``, also
-    ``"start and goal ..."``), a keyword form anywhere (``"arm="``, ``"sigma='auto'"`` -> ``"--sigma auto"``),
+    ``"start and goal ..."``), a keyword form anywhere (``"arm="``, ``"sigma='auto'"`` -> ``"--sigma auto"``,
+    ``"settle=0.3"`` -> ``"--settle 0.3"``, ``"duration=None"`` -> ``"no --duration"``),
     a comparison (``"lag > 0"``), an instruction (``"pass sigma"``) and any name with an underscore
     (``goal_hand``), which cannot be an English word. Other occurrences of short names (``"the goal"``) stay.
 
@@ -105,6 +108,8 @@ def option_message(
     'path starts and ends at the same point'
     >>> option_message("arm= has no hand", available=["--arm", "--urdf"])
     '--arm/--urdf has no hand'
+    >>> option_message("plan it with duration=None, shape_duration=0.6, settle=0.3")
+    'plan it with no --duration, --shape-duration 0.6, --settle 0.3'
     """
     table = {**OPTION_NAMES, **(options or {})}
     if available is not None:
@@ -115,12 +120,17 @@ def option_message(
         table = {name: option for name, option in table.items() if option}
 
     def keyword(match: re.Match[str]) -> str:
-        name, value = match.group("name"), match.group("value")
+        name, value = match.group("name"), match.group("value") or match.group("plain")
         if name not in table:
             return match.group(0)
+        if value == "None":  # duration=None: the option left out
+            return f"no {table[name]}"
         return table[name] + (f" {value}" if value else "")
 
-    text = re.sub(rf"\b(?P<name>{_IDENTIFIER})=(?!=)(?:'(?P<value>[^']*)')?", keyword, message)
+    number = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![\w.])"
+    text = re.sub(
+        rf"\b(?P<name>{_IDENTIFIER})=(?!=)(?:'(?P<value>[^']*)'|(?P<plain>None\b|{number}))?", keyword, message
+    )
 
     def leading(match: re.Match[str]) -> str:
         names = [part.strip() for part in match.group(0).split(" and ")]

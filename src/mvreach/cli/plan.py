@@ -64,8 +64,25 @@ STDOUT_FORMATS = ("json", "trajectory", "csv")
     type=FiniteFloat(min=0.0, min_open=True),
     default=None,
     help="Movement time t_f [s] [default: the --preset's natural duration for this movement (human); else 0.8; "
-    "with --max-* limits, the shortest within them (and the arm's)]. "
+    "with --max-* limits (or --shape-duration), the shortest within them (and the arm's): the motion at "
+    "--shape-duration stretched in time]. "
     f"(duration + settle) x rate may give at most {MAX_SAMPLES:,} samples.",
+)
+@click.option(
+    "--shape-duration",
+    type=FiniteFloat(min=0.0, min_open=True),
+    default=None,
+    help="Without --duration, under limits: the movement time [s] of the motion whose shape is kept and whose "
+    "time is stretched (sigma, lag and settling with it) to the shortest that meets every limit [default: 1]; "
+    "--settle is then the settling time at it.",
+)
+@click.option(
+    "--timing",
+    type=click.Choice(["shape", "fixed-sigma"]),
+    default=None,
+    help="Without --duration, under limits: 'shape' keeps the motion's shape and stretches its time (always "
+    "feasible, exactly tight); 'fixed-sigma' holds --sigma and --lag and searches t_f (may be refused) "
+    "[default: shape].",
 )
 @click.option(
     "--sigma",
@@ -151,6 +168,8 @@ def plan_command(
     goal_hand: str | None,
     posture: str | None,
     duration: float | None,
+    shape_duration: float | None,
+    timing: str | None,
     sigma: str | None,
     weights: str | None,
     lengths: str | None,
@@ -181,7 +200,7 @@ def plan_command(
       mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal-hand 0.5,0.2,0.4 --duration 1 -o m.json
       mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal 0.3,0,0,-1.5,0,1.8,0.8 --lag 0.05 \\
           --max-acceleration 10 --max-jerk 200 -o fastest.csv
-          (the shortest duration within the limits)
+          (the shortest within the limits: the motion at 1 s stretched in time)
       mvreach plan --arm human --start 0,-1,0,1.5,0,0,0 --goal 0.3,0,0,0.5,0,0,0 --duration 0.8 --preset human
       mvreach plan --arm panda --start 0,-0.5,0,-2,0,1.6,0.8 --goal-hand 0.5,0.2,0.4 --format rosbag2 -o reach_bag
           (then: ros2 bag play reach_bag)
@@ -212,7 +231,7 @@ def plan_command(
         from mvreach.plotting.motion import plot_motion  # optional: the plot extra (matplotlib)
     options = {
         "--start": start, "--goal": goal, "--goal-hand": goal_hand, "--posture": posture, "--duration": duration,
-        "--sigma": sigma,
+        "--shape-duration": shape_duration, "--timing": timing, "--sigma": sigma,
         "--weights": weights, "--settle": settle, "--lag": lag, "--preset": preset, "--max-velocity": max_velocity,
         "--max-acceleration": max_acceleration, "--max-jerk": max_jerk, "--rate": rate, "--aim": aim,
     }  # fmt: skip
@@ -258,14 +277,16 @@ def plan_motion(options: dict[str, Any], arm: Arm | None) -> Any:
     preset = None if options["--preset"] is None else load_preset(options["--preset"])  # read once, for both uses
     duration = options["--duration"]
     natural = preset is not None and preset.duration is not None  # the preset's own duration is the default then
-    if duration is None and all(value is None for value in limits.values()) and not natural:
+    timing = {"timing": options["--timing"]} if options.get("--timing") is not None else {}
+    asked = options.get("--shape-duration") is not None or bool(timing)  # the limits' timing, the arm's limits too
+    if duration is None and all(value is None for value in limits.values()) and not natural and not asked:
         duration = PAPER_DURATION
     arguments = {
         "start": start, "goal": goal, "duration": duration, "goal_hand": goal_hand,
         "sigma": sigma_value if isinstance(sigma_value, str) else scalar_or_array(sigma_value),
         "weights": parse_numbers(options["--weights"], "--weights"), "arm": arm, "settle": options["--settle"],
         "lag": options["--lag"], "preset": preset, "rate": options["--rate"], "aim": options["--aim"],
-        "posture": options.get("--posture"), **limits,
+        "posture": options.get("--posture"), **limits, "shape_duration": options.get("--shape-duration"), **timing,
     }  # fmt: skip
     problem = ReachProblem.resolve(**arguments)
     check_sample_count(problem, options)
@@ -293,6 +314,11 @@ def check_sample_count(problem: ReachProblem, options: dict[str, Any]) -> None:
     if timing.duration is not None:
         advice = "lower the duration, the settling time or the rate"
         refuse(timing.duration, problem.max_samples(), "--duration --settle --rate", "", advice)
+    elif timing.shape_duration is not None:  # the motion stretched in time to meet the limits: known exactly
+        what = "the motion stretched in time to meet the joint limits (given or the arm's) lasts "
+        flags = "--max-velocity --max-acceleration --max-jerk --shape-duration --settle --rate"
+        stretched = problem.time_scale() * timing.shape_duration
+        refuse(stretched, problem.max_samples(), flags, what, "raise the limits, or lower the rate")
     if timing.upper is not None:
         what = "the shortest-duration search within the joint limits (given or the arm's) may plan up to "
         flags = "--max-velocity --max-acceleration --max-jerk --sigma --preset --rate"

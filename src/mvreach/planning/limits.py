@@ -112,7 +112,9 @@ def continuous_peaks(problem: Rollout, motion: Motion) -> FloatArray:
     t_f at most :data:`CHECK_SPACING` accurate Runge-Kutta steps apart (25 samples per sigma for the paper's
     default weights) with at least :data:`_MIN_CHECK_INTERVALS` intervals: the motion's own samples when they
     are such a grid (t_f a sample time), else the motion sampled again on one; each peak between two
-    grid samples is refined by the parabola through three (:func:`_refined_peaks`). The settling phase's peaks
+    grid samples is refined by the Hermite interpolant through the sampled values and derivatives (velocity:
+    quintic, acceleration: cubic, :func:`_hermite_peaks`) or the parabola through three (jerk,
+    :func:`_refined_peaks`). The settling phase's peaks
     are exact (:func:`mvreach.core.settle.settle_peaks`, from the state at t_f), the jerk's step at t_f included.
     ``motion`` is ``problem.sample(motion.duration, motion.settle)``, (B, N, n).
     """
@@ -126,7 +128,7 @@ def continuous_peaks(problem: Rollout, motion: Motion) -> FloatArray:
         and (at_t_f < motion.t.shape[0] - 1 or settle == 0.0)
     ):  # t_f is one of the motion's own samples, and they are fine enough
         own = slice(0, at_t_f + 1)
-        peaks.append(_phase_peaks(motion.qd[:, own], motion.qdd[:, own], motion.qddd[:, own], settle))
+        peaks.append(_phase_peaks(motion.qd[:, own], motion.qdd[:, own], motion.qddd[:, own], settle, t_f))
         return np.asarray(np.max(peaks, axis=0), dtype=np.float64)
     rows = max(1, _CHECK_VALUES // ((intervals + 1) * motion.n_joints))
     for first in range(0, problem.start.shape[0], rows):
@@ -140,7 +142,7 @@ def continuous_peaks(problem: Rollout, motion: Motion) -> FloatArray:
         reached = problem.start[part] - problem.goal[part]
         aimed = problem.start[part] - motion.target[part]
         scale = np.divide(aimed, reached, out=np.zeros_like(aimed), where=reached != 0.0)[:, None, :]
-        peaks.append(_phase_peaks(check.qd * scale, check.qdd * scale, check.qddd * scale, settle))
+        peaks.append(_phase_peaks(check.qd * scale, check.qdd * scale, check.qddd * scale, settle, t_f))
     return np.asarray(np.max(peaks, axis=0), dtype=np.float64)
 
 
@@ -153,10 +155,15 @@ def check_intervals(problem: Rollout, t_f: float, rate: float) -> int:
     return max(intervals, min(math.ceil(t_f / spacing - 1e-9), _MAX_CHECK_INTERVALS))
 
 
-def _phase_peaks(qd: FloatArray, qdd: FloatArray, qddd: FloatArray, settle: float) -> FloatArray:
-    """Peaks (3, n) of the movement phase sampled on an even grid through t_f (B, M, n each, the last sample at
-    t_f), refined between samples, and of the settling phase of ``settle`` [s] that follows it."""
-    peaks: FloatArray = np.stack([_refined_peaks(x) for x in (qd, qdd, qddd)]).max(axis=1)
+def _phase_peaks(qd: FloatArray, qdd: FloatArray, qddd: FloatArray, settle: float, t_f: float) -> FloatArray:
+    """Peaks (3, n) of the movement phase sampled on an even grid through t_f [s] (B, M, n each, the last sample
+    at t_f), refined between samples (:func:`_hermite_peaks` for the velocity and the acceleration, whose
+    derivatives are sampled too; :func:`_refined_peaks` for the jerk), and of the settling phase of ``settle``
+    [s] that follows it."""
+    spacing = t_f / max(qd.shape[1] - 1, 1)
+    velocity = _hermite_peaks(qd, qdd, qddd, spacing, True)
+    acceleration = _hermite_peaks(qdd, qddd, qddd, spacing, False)
+    peaks: FloatArray = np.stack([velocity, acceleration, _refined_peaks(qddd)]).max(axis=1)
     if settle > 0.0:
         peaks = np.maximum(peaks, settle_peaks(qd[:, -1], qdd[:, -1], settle).max(axis=1))
     return peaks
@@ -237,12 +244,87 @@ def limit_scale(peaks: FloatArray, limits: RateLimits) -> float:
 def shape_message(scale: float, duration: float, settle: float) -> str:
     """The part of a limit break's message that names the shortest motion of the same shape: ``scale`` = k of
     the motion of movement time ``duration`` [s] and settling time ``settle`` [s], and how to plan it."""
+    if not scale * duration <= MAX_SEARCHED_DURATION:
+        return (
+            f"the same shape would need t_f = {scale * duration:.4g} s (stretched {scale:.4g} times), beyond the "
+            f"{MAX_SEARCHED_DURATION:g} s planned: raise the limits"
+        )
     shortest = _round_up(scale * duration)
     return (
         f"the shortest motion of the same shape has t_f = {shortest:.6g} s (+ {scale * settle:.4g} s settling): "
         f"the same motion {scale:.6g} times slower, sigma, lag and the settling time scaled with it; plan it with "
         f"duration=None, shape_duration={duration!r}, settle={settle!r}"
     )
+
+
+def check_stretch(scale: float, shape_duration: float) -> None:
+    """Refuse (``ValueError`` naming the limits) a stretch of the shape at ``shape_duration`` [s] by ``scale``
+    beyond :data:`MAX_SEARCHED_DURATION` (limits as small as 1e-9, or 5e-324: k inf)."""
+    if not scale * shape_duration <= MAX_SEARCHED_DURATION:
+        raise ValueError(
+            f"the limits need a movement time of {scale * shape_duration:.4g} s for the shape at shape_duration = "
+            f"{shape_duration:g} s (stretched {scale:.4g} times), beyond the {MAX_SEARCHED_DURATION:g} s planned: "
+            "raise the limits"
+        )
+
+
+@nb.njit(cache=True, inline="always")
+def _hermite_slope(f0, d0, c0, f1, d1, c1, quintic, x):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(value, derivative) at x in [0, 1] of the Hermite interpolant on one interval in units of its length:
+    values f, derivatives d and (quintic) second derivatives c at both ends; cubic without them."""
+    if quintic:
+        gap_p, gap_v, gap_a = f1 - f0 - d0 - 0.5 * c0, d1 - d0 - c0, c1 - c0
+        c3 = 10.0 * gap_p - 4.0 * gap_v + 0.5 * gap_a
+        c4 = -15.0 * gap_p + 7.0 * gap_v - gap_a
+        c5 = 6.0 * gap_p - 3.0 * gap_v + 0.5 * gap_a
+        value = f0 + x * (d0 + x * (0.5 * c0 + x * (c3 + x * (c4 + x * c5))))
+        return value, d0 + x * (c0 + x * (3.0 * c3 + x * (4.0 * c4 + x * 5.0 * c5)))
+    a2 = 3.0 * (f1 - f0) - 2.0 * d0 - d1
+    a3 = 2.0 * (f0 - f1) + d0 + d1
+    return f0 + x * (d0 + x * (a2 + x * a3)), d0 + x * (2.0 * a2 + 3.0 * x * a3)
+
+
+#: Pieces of a sample interval in which :func:`_hermite_peaks` looks for a sign change of the slope.
+_HERMITE_PIECES = 4
+
+
+@nb.njit(cache=True)
+def _hermite_peaks(values, slopes, curvatures, spacing, quintic):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Largest |value| (B, n) of samples (B, M, n) on an even grid of ``spacing`` [s] and, between each two, of
+    the Hermite interpolant through the values and their sampled derivatives ``slopes`` (cubic, error of fourth
+    order in the spacing) and ``curvatures`` (``quintic``: sixth order). Its extrema are the zeros of its
+    derivative, found by bisection in each quarter of an interval where that changes sign (to 1e-15 of it)."""
+    batch, count, n = values.shape
+    out = np.zeros((batch, n))
+    for b in range(batch):
+        for j in range(n):
+            peak = 0.0
+            for k in range(count):
+                peak = max(peak, abs(float(values[b, k, j])))
+            for k in range(count - 1):
+                f0, f1 = float(values[b, k, j]), float(values[b, k + 1, j])
+                d0, d1 = spacing * float(slopes[b, k, j]), spacing * float(slopes[b, k + 1, j])
+                c0 = c1 = 0.0
+                if quintic:
+                    c0 = spacing * spacing * float(curvatures[b, k, j])
+                    c1 = spacing * spacing * float(curvatures[b, k + 1, j])
+                left, left_slope = 0.0, d0
+                for piece in range(1, _HERMITE_PIECES + 1):
+                    right = piece / _HERMITE_PIECES
+                    right_slope = _hermite_slope(f0, d0, c0, f1, d1, c1, quintic, right)[1]
+                    if left_slope * right_slope < 0.0:
+                        low, high, low_slope = left, right, left_slope
+                        for _ in range(50):
+                            middle = 0.5 * (low + high)
+                            slope = _hermite_slope(f0, d0, c0, f1, d1, c1, quintic, middle)[1]
+                            if slope * low_slope > 0.0:
+                                low, low_slope = middle, slope
+                            else:
+                                high = middle
+                        peak = max(peak, abs(_hermite_slope(f0, d0, c0, f1, d1, c1, quintic, 0.5 * (low + high))[0]))
+                    left, left_slope = right, right_slope
+            out[b, j] = peak
+    return out
 
 
 def worst_excess(peaks: FloatArray, limits: RateLimits) -> tuple[float, int, int]:

@@ -218,10 +218,11 @@ class ReachProblem:
     def max_samples(self, rate: float | None = None) -> float:
         """The most samples per motion that :meth:`sample` returns at ``rate`` [Hz] (default :attr:`rate`).
 
-        Exact with a fixed duration (:meth:`samples` at it); with t_f searched, the count at the upper end of
-        the search interval (the longest motion the search plans). An int, or ``inf``. With limits and a fixed
-        duration, the search that names the shortest duration when the fixed one breaks a limit plans motions of
-        up to ``samples(timing.upper)``.
+        Exact with a fixed duration (:meth:`samples` at it) and with the shape-keeping timing of limits (at the
+        stretched duration, :meth:`time_scale`, which plans the reference motion to know it); with the fixed-sigma
+        search, the count at the upper end of the search interval (the longest motion the search plans). An int,
+        or ``inf``. With limits, a fixed duration and ``timing="fixed-sigma"``, the search that names the shortest
+        duration when the fixed one breaks a limit plans motions of up to ``samples(timing.upper)``.
         """
         timing = self.timing
         if timing.duration is None and timing.shape_duration is not None:  # the motion stretched in time
@@ -310,7 +311,7 @@ class ReachProblem:
         aim = "lands at rest exactly at the goal" if self.aim == "goal" else "aims the law at the goal (stops short)"
         lines.append(f"  aim:     {self.aim}: {aim}")
         count = self.max_samples()
-        how = "" if self.timing.duration is not None else "at most "
+        how = "at most " if self.timing.duration is None and self.timing.shape_duration is None else ""
         lines.append(f"  samples: {self.rate:g} Hz, {self.dtype}, {how}{count:,} per motion")
         return "\n".join(lines)
 

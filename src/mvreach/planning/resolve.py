@@ -216,7 +216,7 @@ def resolve_timing(
         shape_duration = positive_scalar("shape_duration", shape_duration)
         if duration is not None or limits is None or method != "shape":
             raise ValueError(
-                "shape_duration sets the reference duration of the shape that duration=None keeps under limits "
+                "shape_duration is the movement time [s] of the shape kept under limits when no duration is given "
                 "(timing='shape'); give it without a duration, with max_velocity / max_acceleration / max_jerk "
                 "or an arm that declares them"
             )

@@ -28,7 +28,7 @@ import numpy as np
 
 from mvreach.core.motion import Motion
 from mvreach.core.rollout import Rollout
-from mvreach.planning.limits import RateLimits, check_intervals, continuous_peaks, limit_scale
+from mvreach.planning.limits import RateLimits, check_intervals, check_stretch, continuous_peaks, limit_scale
 
 __all__ = ["DEFAULT_SHAPE_DURATION", "plan_shape", "scale_reference", "scaled_rollout"]
 
@@ -64,4 +64,5 @@ def plan_shape(rollout: Rollout, shape_duration: float, settle: float, limits: R
     dtype with the scaled settings (:func:`scaled_rollout`), movement time ``k shape_duration`` and settling
     time ``k settle``. Its ``time_scale`` is k."""
     scale, _ = scale_reference(rollout, shape_duration, settle, limits)
+    check_stretch(scale, shape_duration)
     return replace(scaled_rollout(rollout, scale).sample(scale * shape_duration, scale * settle), time_scale=scale)
