@@ -79,6 +79,7 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
         results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s, new sigma each call"] = timings(
             lambda: mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * next(calls)), settle=0.3, lag=0.05), 2000
         )
+        results.update(_limits_rows(start, goal, sigma, calls))
         results["reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz"] = timings(
             lambda: mr.reach([0.3, 1.2], [0.8, 0.6], 0.44, sigma=0.2, settle=0.16, rate=100.0), 5000
         )
@@ -103,6 +104,38 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
 
         results.update(posture_rows(timings))
     return results
+
+
+#: The 7-joint limits of the duration=None rows [rad/s, rad/s^2, rad/s^3].
+LIMITS = {"max_velocity": 1.0, "max_acceleration": 5.0, "max_jerk": 60.0}
+
+
+def _limits_rows(
+    start: np.ndarray, goal: np.ndarray, sigma: np.ndarray, calls: object
+) -> dict[str, tuple[float, float]]:
+    """duration=None under velocity, acceleration and jerk limits (the shape at 1 s stretched in time, issue 26)
+    beside the same reach with its duration given, a new sigma each call (nothing reused)."""
+    import mvreach as mr
+
+    counter = iter(calls)  # type: ignore[call-overload]
+    shaped = mr.reach(start, goal, None, sigma=sigma, lag=0.05, **LIMITS)
+    k = shaped.time_scale
+
+    def new(values: np.ndarray) -> np.ndarray:
+        return values * (1.0 + 1e-9 * next(counter))
+
+    given = {"settle": shaped.settle, "lag": 0.05 * k, "weights": shaped.weights}
+    return {
+        "reach, duration=None, 7 joints, v/a/j limits, lag 0.05 s, 1 kHz, new sigma each call": timings(
+            lambda: mr.reach(start, goal, None, sigma=new(sigma), lag=0.05, **LIMITS), 500
+        ),
+        "reach, same motion, duration given, limits checked, new sigma each call": timings(
+            lambda: mr.reach(start, goal, shaped.duration, sigma=new(sigma) * k, **given, **LIMITS), 500
+        ),
+        "reach, same motion, duration given, no limits, new sigma each call": timings(
+            lambda: mr.reach(start, goal, shaped.duration, sigma=new(sigma) * k, **given), 500
+        ),
+    }
 
 
 def _gains_rows(start: np.ndarray, goal: np.ndarray, sigma: np.ndarray) -> dict[str, tuple[float, float]]:
@@ -152,32 +185,36 @@ def _ruckig(start: np.ndarray, goal: np.ndarray, motion: object) -> dict[str, tu
 
 
 def ruckig_duration_ratios(count: int = 20) -> list[float]:
-    """mvreach's shortest duration under velocity/acceleration/jerk limits over Ruckig's time-optimal one
-    (whole motion: t_f + settle), for random 7-joint moves (lag 0.05 s, limits from a 1 s motion)."""
+    """The whole-motion ratios of :func:`ruckig_ratios` (benchmarks/measure_docs.py quotes them)."""
+    return ruckig_ratios(count)[0]
+
+
+def ruckig_ratios(count: int = 20) -> tuple[list[float], list[float]]:
+    """mvreach's duration=None motion under velocity/acceleration/jerk limits over Ruckig's time-optimal duration
+    under the same limits: (whole motion t_f + settle, movement t_f only), for random 7-joint moves (start in
+    [-1, 1], goal = start + U(-1.5, 1.5) rad, limits U(0.5, 3) rad/s, U(2, 20) rad/s^2, U(20, 400) rad/s^3,
+    sigma 0.2, lag 0.05 s: the problems of issue 26)."""
     from ruckig import InputParameter, Ruckig, Trajectory
 
     import mvreach as mr
-    from mvreach.planning.limits import peak_rates
 
-    rng = np.random.default_rng(3)
-    ratios = []
+    rng = np.random.default_rng(7)
+    whole, movement = [], []
     for _ in range(count):
-        start, goal = rng.uniform(-1, 1, 7), rng.uniform(-1, 1, 7)
-        sigma = rng.uniform(0.1, 0.3, 7)
-        nominal = mr.reach(start, goal, 1.0, sigma=sigma, lag=0.05)
-        peaks = peak_rates(nominal.qd, nominal.qdd, nominal.qddd)
-        limits = {"max_velocity": peaks[0], "max_acceleration": peaks[1], "max_jerk": peaks[2]}
-        try:
-            motion = mr.reach(start, goal, None, sigma=sigma, lag=0.05, **limits)
-        except ValueError:
-            continue
+        start = rng.uniform(-1.0, 1.0, 7)
+        goal = start + rng.uniform(-1.5, 1.5, 7)
+        spans = {"max_velocity": (0.5, 3.0), "max_acceleration": (2.0, 20.0), "max_jerk": (20.0, 400.0)}
+        limits = {name: rng.uniform(*span, 7) for name, span in spans.items()}
+        motion = mr.reach(start, goal, None, sigma=0.2, lag=0.05, **limits)
         planner, parameters, trajectory = Ruckig(7), InputParameter(7), Trajectory(7)
         parameters.current_position, parameters.target_position = start.tolist(), goal.tolist()
-        parameters.max_velocity, parameters.max_acceleration = peaks[0].tolist(), peaks[1].tolist()
-        parameters.max_jerk = peaks[2].tolist()
+        parameters.max_velocity = limits["max_velocity"].tolist()
+        parameters.max_acceleration = limits["max_acceleration"].tolist()
+        parameters.max_jerk = limits["max_jerk"].tolist()
         planner.calculate(parameters, trajectory)
-        ratios.append((motion.duration + motion.settle) / trajectory.duration)
-    return ratios
+        whole.append((motion.duration + motion.settle) / trajectory.duration)
+        movement.append(motion.duration / trajectory.duration)
+    return whole, movement
 
 
 TARGETS: dict[str, str] = {
@@ -187,6 +224,7 @@ TARGETS: dict[str, str] = {
     "reach, one 7-joint motion, 1 kHz, 1.3 s": "p50 <= 0.5 x Ruckig",
     "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": "(p50 <= 0.5 x Ruckig)",
     "reach, two-link 0.6 s (0.44 + 0.16 settle), 100 Hz": "p50 <= 30 us",
+    "reach, duration=None, 7 joints, v/a/j limits, lag 0.05 s, 1 kHz, new sigma each call": "p50 <= 2 x given",
     "reach, batch of 1,000 7-joint motions, own sigma, float64 [motions/s]": ">= 5,000 /s",
     "natural_posture, 7-joint HumanArm, hand target": "p50 <= 1 ms",
 }
@@ -254,12 +292,19 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
                 ratio50 = table[name][0] / table[ruckig_name][0]
                 ratio99 = table[name][1] / table[ruckig_name][1]
                 print(f"{name} / Ruckig plan+sample, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
-        ratios = ruckig_duration_ratios()
-        if ratios:
+        whole, movement = ruckig_ratios()
+        for label, ratios in (("whole motion t_f + T_s", whole), ("movement t_f only", movement)):
             print(
-                f"shortest mvreach duration (lag 0.05 s) / Ruckig time-optimal duration, same limits, {len(ratios)} "
+                f"mvreach duration=None ({label}) / Ruckig time-optimal duration, same v/a/j limits, {len(ratios)} "
                 f"random 7-joint moves: median {np.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}"
             )
+    shaped = "reach, duration=None, 7 joints, v/a/j limits, lag 0.05 s, 1 kHz, new sigma each call"
+    for given in ("reach, same motion, duration given, limits checked, new sigma each call",
+                  "reach, same motion, duration given, no limits, new sigma each call"):  # fmt: skip
+        for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
+            if shaped in table and given in table:
+                ratio50, ratio99 = (table[shaped][i] / table[given][i] for i in (0, 1))
+                print(f"duration=None / {given.removeprefix('reach, ')}, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ from references.fuzz import budget
 from scipy.integrate import solve_ivp
 
 import mvreach as mr
+from mvreach.planning.limits import MIN_SCALE
 
 EXAMPLES = settings(max_examples=budget(ci=500, full=5000))
 #: Refusals that are part of the contract (see README "Failure modes").
@@ -222,3 +223,54 @@ def test_a_batch_is_its_motions_one_by_one(same):
     for k, single in enumerate(singles):
         np.testing.assert_array_equal(batch.q[k], single.q)
         np.testing.assert_array_equal(batch.qddd[k], single.qddd)
+
+
+@st.composite
+def limited_problems(draw: st.DrawFn) -> dict:
+    """A problem of issue 26 under limits, duration left out: 1-7 joints, start in [-1, 1] rad, goal within
+    1.5 rad of it, per-joint limits velocity 0.5-3 rad/s, acceleration 2-20 rad/s^2, jerk 20-400 rad/s^3 (each
+    kind present or not, one at least; jerk with a lag), sigma 0.05-0.5, a lag up to sigma, the settling time
+    by default, 0 or in seconds, a shape duration 0.3-2 s."""
+    n = draw(st.integers(1, 7))
+    start = np.array(draw(st.lists(st.floats(-1.0, 1.0), min_size=n, max_size=n)))
+    goal = start + np.array(draw(st.lists(st.floats(-1.5, 1.5), min_size=n, max_size=n)))
+    sigma = draw(_positive(0.05, 0.5))
+    lag = draw(st.one_of(st.just(0.0), _positive(0.05, 1.0).map(lambda ratio: ratio * sigma)))
+    spans = {"max_velocity": (0.5, 3.0), "max_acceleration": (2.0, 20.0), "max_jerk": (20.0, 400.0)}
+    kinds = [kind for kind in spans if (kind != "max_jerk" or lag > 0.0) and draw(st.booleans())]
+    kinds = kinds or ["max_velocity"]
+    limits = {kind: np.array(draw(st.lists(st.floats(*spans[kind]), min_size=n, max_size=n))) for kind in kinds}
+    settle = draw(st.one_of(st.none(), st.just(0.0), _positive(0.05, 0.6)))
+    return {
+        "start": start, "goal": goal, "sigma": sigma, "lag": lag, "settle": settle,
+        "shape_duration": draw(_positive(0.3, 2.0)), "rate": draw(st.sampled_from([1000.0, 10000.0])), **limits,
+    }  # fmt: skip
+
+
+@pytest.mark.fuzz
+@settings(max_examples=budget(ci=30, full=500))
+@given(limited_problems())
+def test_limits_are_met_exactly_by_the_shape_stretched_in_time(problem):
+    """duration=None under limits (issue 26): never refused; every limit holds on the samples (1 kHz or 10 kHz)
+    to 1e-9; the binding one is used to 1 - 1e-6 (the reference motion at its shape duration sampled at 50 kHz,
+    its peaks divided by k, k^2, k^3); and the motion is the reference in stretched time, |q(k t) - q_ref(t)|
+    <= 1e-9 rad, against the reference planned by reach() at its shape duration."""
+    limits = np.stack([np.broadcast_to(problem.get(kind, np.inf), problem["start"].shape) for kind in
+                       ("max_velocity", "max_acceleration", "max_jerk")])  # fmt: skip
+    motion = mr.reach(duration=None, **problem)
+    k = motion.time_scale
+    peaks = np.stack([np.abs(x).max(axis=0) for x in (motion.qd, motion.qdd, motion.qddd)])
+    assert np.all(peaks <= limits * (1.0 + 1e-9))
+    shape_duration = problem["shape_duration"]
+    settle = 0.375 * shape_duration if problem["settle"] is None else problem["settle"]
+    assert motion.duration == pytest.approx(k * shape_duration, rel=1e-14)
+    assert motion.settle == pytest.approx(k * settle, rel=1e-12)
+    law = {"sigma": problem["sigma"], "lag": problem["lag"], "settle": settle}
+    fine = mr.reach(problem["start"], problem["goal"], shape_duration, rate=5e4, **law)
+    reference_peaks = np.stack([np.abs(x).max(axis=0) for x in (fine.qd, fine.qdd, fine.qddd)])
+    used = reference_peaks / k ** np.array([[1.0], [2.0], [3.0]]) / limits
+    assert used.max() >= 1.0 - 1e-6 or k == MIN_SCALE
+    reference = mr.reach(problem["start"], problem["goal"], shape_duration, rate=1000.0, **law)
+    stretched = mr.reach(duration=None, **{**problem, "rate": 1000.0 / k})
+    assert stretched.t.shape == reference.t.shape
+    assert np.abs(stretched.q - reference.q).max() <= 1e-9

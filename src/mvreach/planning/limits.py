@@ -252,7 +252,8 @@ def shape_message(scale: float, duration: float, settle: float) -> str:
     shortest = _round_up(scale * duration)
     return (
         f"the shortest motion of the same shape has t_f = {shortest:.6g} s (+ {scale * settle:.4g} s settling): "
-        f"the same motion {scale:.6g} times slower, sigma, lag and the settling time scaled with it; plan it with "
+        f"the same motion {distinct_numbers(scale, 1.0, 6)[0]} times slower, sigma, lag and the settling time scaled "
+        "with it; plan it with "
         f"duration=None, shape_duration={duration!r}, settle={settle!r}"
     )
 
