@@ -51,8 +51,8 @@ def reach(*arguments: Any, **keywords: Any) -> Motion:
         Movement time t_f [s] > 0 of the optimal law. None with a preset that has a natural duration (``"human"``)
         and no limit given: the preset's natural duration for this movement (a power law in the hand distance
         and the arm length fitted on the UE-ADL development set, :mod:`mvreach.planning.natural_duration`; the
-        arm's own limits check it as a given duration). None with limits picks the shortest t_f at which the
-        motion respects every limit, sigma, weights, lag and settle kept as given (:mod:`mvreach.planning.limits`).
+        arm's own limits check it as a given duration). None with limits: the shortest motion of one shape that
+        respects every limit, always found, exactly tight (``timing``, :mod:`mvreach.planning.time_scaling`).
     sigma : float or array_like, shape (n,) or (B, n), or "auto"
         Variance scale factors sigma_i > 0 (eq. 39); default :data:`DEFAULT_SIGMA`. ``"auto"`` picks them from
         the paper's table (planar two-link arms) or 7-DOF mapping; it needs ``arm``.
@@ -95,9 +95,11 @@ def reach(*arguments: Any, **keywords: Any) -> Motion:
         and in the settling phase too, whatever the rate (:func:`mvreach.planning.limits.continuous_peaks`).
         With ``arm``, a limit not given defaults to the arm's own (``arm.max_velocity`` etc., e.g. the URDF's
         ``<limit velocity=...>``). A ``duration`` whose motion breaks a limit raises ``ValueError`` naming the
-        joint, the limit, the value reached and the shortest duration that respects them all.
+        joint, the limit, the value reached and the shortest motion of the same shape, with the arguments that
+        plan it (``duration=None, shape_duration=<that duration>, settle=<its settling time>``).
         ``max_jerk`` needs ``lag > 0``: the paper's law steps its acceleration at t = 0. With
-        ``duration=None`` and no ``settle`` given, the settling time keeps the paper's proportion 0.3 / 0.8 of t_f.
+        ``duration=None`` and no ``settle`` given, the settling time keeps the paper's proportion 0.3 / 0.8 of t_f
+        (a ``settle`` given is the shape's, at ``shape_duration``, and scales with the motion).
     dtype : {"float64", "float32"}
         Precision of the sampled q, qd, qdd, qddd (computed in float64 either way); float32 halves the memory
         of large batches.
@@ -113,6 +115,21 @@ def reach(*arguments: Any, **keywords: Any) -> Motion:
         rotation and the wrist are its weakest joints, each person's own offsets its largest error. It knows no
         orientation (met exactly when given, with nothing human about the rest) and, outside that workspace,
         clips its inputs to what it saw.
+    timing : {"shape", "fixed-sigma"}
+        How ``duration=None`` meets the limits. ``"shape"`` (the default): the motion these arguments give at
+        ``shape_duration``, stretched in time by the smallest factor k that meets every limit, k = the largest of
+        peak velocity / max_velocity, (peak acceleration / max_acceleration)^(1/2) and (peak jerk /
+        max_jerk)^(1/3) over the joints, from the continuous peaks: the same motion, ``q(t) = q_ref(t / k)``, with
+        sigma, lag, t_f and the settling time times k and the weights adjusted so that P0 = sigma^2 a / b (and the
+        lag law's C0, lag / sigma) stay fixed. Never refused, exactly tight (the binding limit is used to 1e-9),
+        no search; k < 1 speeds a motion up to its limits. ``Motion.time_scale`` is k, ``Motion.sigma``, ``lag``
+        and ``weights`` the scaled ones used. ``"fixed-sigma"``: sigma, lag and weights held as given, t_f
+        searched (:func:`mvreach.planning.limits.plan_within_limits` says what it guarantees); it refuses limits
+        that the law's own time scale, sigma, cannot meet.
+    shape_duration : float, optional
+        The movement time [s] > 0 of the reference motion whose shape ``timing="shape"`` keeps; default
+        :data:`~mvreach.planning.time_scaling.DEFAULT_SHAPE_DURATION` (1 s, for presets too: their sigma were
+        fitted on reaches of 0.6-1.6 s). Only with ``duration=None`` under limits.
 
     Returns
     -------
