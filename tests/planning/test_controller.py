@@ -87,3 +87,18 @@ def test_controller_inputs_and_reset():
     again = controller(0.95, GOAL, np.zeros(2))
     assert np.all(first != 0.0) and not np.allclose(first, again)
     np.testing.assert_array_equal(controller(1.2, GOAL, np.zeros(2)), 0.0)
+
+
+def test_under_limits_the_controller_runs_the_stretched_motion():
+    """duration=None with limits (issue 26): the controller's law is that of the shape stretched in time (the
+    plan's scaled sigma and weights), so the closed loop follows reach()'s motion and keeps its limits."""
+    limits = {"max_velocity": 0.5, "max_acceleration": 3.0}
+    motion = mr.reach(START, GOAL, None, sigma=0.2, rate=1e4, **limits)
+    controller = mr.ReachController(START, GOAL, None, sigma=0.2, **limits)
+    assert controller.time_scale == motion.time_scale > 1.0
+    assert controller.duration == motion.duration and controller.settle == motion.settle
+    np.testing.assert_array_equal(controller.law.gains.sigma, motion.sigma)
+    t, q, qd = run(controller, 1e-4, end=motion.t[-1])
+    assert np.abs(q - motion.q[: q.shape[0]]).max() < 1e-3  # the integrator's O(dt) error
+    assert np.abs(qd).max() <= 0.5 * (1 + 1e-3)
+    assert np.abs(q[-1] - GOAL).max() < 1e-4

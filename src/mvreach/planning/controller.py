@@ -119,9 +119,12 @@ class ReachController:
     start, goal : array_like, shape (n,)
         Start and goal joint positions [rad] (or ``goal_hand`` instead of ``goal``).
     duration : float or None
-        Movement time t_f [s] > 0 of the optimal law; None: the preset's natural duration for this movement (or,
-        with an arm that declares limits, the shortest within them), as in :func:`mvreach.reach`.
+        Movement time t_f [s] > 0 of the optimal law; None: the preset's natural duration for this movement, or
+        with limits (given, or an arm's that declares them) the shortest motion of the same shape within them, as
+        in :func:`mvreach.reach`: the law is then that of the stretched motion (its scaled sigma, lag and
+        weights, ``Motion.time_scale``).
     sigma, weights, settle, aim, lag, preset, arm, goal_hand, goal_orientation, posture
+    max_velocity, max_acceleration, max_jerk, timing, shape_duration
         As in :func:`mvreach.reach` (``sigma`` numbers; resolve ``"auto"`` with :mod:`mvreach.sigma` first;
         ``arm`` checks the postures against its limits, places the preset's joint groups and solves
         ``goal_hand``: by default the human posture model with ``preset="human"`` on a HumanArm).
@@ -132,6 +135,9 @@ class ReachController:
         Time constant [s] of the holding law after ``t_f + settle`` (module docstring).
     horizon_floor : float
         Smallest time left [s] the settling law replans over, ``3 x hold_time``.
+    time_scale : float
+        The planned motion's :attr:`~mvreach.core.motion.Motion.time_scale` (k of a shape stretched to meet
+        limits; 1.0 otherwise).
 
     Notes
     -----
@@ -169,12 +175,19 @@ class ReachController:
         goal_hand: ArrayLike | None = None,
         goal_orientation: ArrayLike | None = None,
         posture: str | None = None,
+        max_velocity: ArrayLike | None = None,
+        max_acceleration: ArrayLike | None = None,
+        max_jerk: ArrayLike | None = None,
+        timing: str = "shape",
+        shape_duration: float | None = None,
     ) -> None:
         if isinstance(sigma, str):
             raise TypeError("sigma must be numbers here; resolve sigma='auto' with mvreach.sigma.for_arm first")
         problem = ReachProblem.resolve(
             start, goal, duration, sigma=sigma, weights=weights, settle=settle, rate=DEFAULT_RATE, aim=aim, lag=lag,
             preset=preset, arm=arm, goal_hand=goal_hand, goal_orientation=goal_orientation, posture=posture,
+            max_velocity=max_velocity, max_acceleration=max_acceleration, max_jerk=max_jerk, timing=timing,
+            shape_duration=shape_duration,
         )  # fmt: skip
         if problem.batch_size is not None:
             raise ValueError("start and goal must be single postures of shape (n,)")
@@ -184,6 +197,7 @@ class ReachController:
         self.settle = plan.settle
         self.target = plan.target
         self.lag = plan.lag
+        self.time_scale = plan.time_scale
         self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.target, plan.weights, lag=plan.lag))
         self.hold_time = min(max(HOLD_SHARE * self.settle, MIN_HOLD_TIME), MAX_HOLD_TIME)
         self.horizon_floor = 3.0 * self.hold_time
