@@ -54,7 +54,8 @@ def main(data: Path = DATA) -> None:
         p50, p99 = np.percentile(times, [50, 99]) * 1e3
         nat, near = errors.natural, errors.nearest
         print(
-            f"| {name} | {len(nat)} (skipped {len(errors.skipped)}) | {np.median(nat):.1f}, {np.percentile(nat, 90):.1f} "
+            f"| {name} | {len(nat)} (skipped {len(errors.skipped)}) "
+            f"| {np.median(nat):.1f}, {np.percentile(nat, 90):.1f} "
             f"| {np.median(near):.1f}, {np.percentile(near, 90):.1f} | {p50:.2f} / {p99:.2f} |"
         )
 

@@ -16,7 +16,14 @@ from mvreach.arms.ik import solve_ik
 from mvreach.arms.urdf import UrdfArm
 from mvreach.planning import posture_transfer
 from mvreach.planning.natural_posture import knows_arm, natural_posture
-from mvreach.planning.posture_transfer import _bounded_least_squares, body_layout, elbow_offset, transfers_to
+from mvreach.planning.posture_transfer import (
+    _bounded_least_squares,
+    body_layout,
+    elbow_offset,
+    swivel_angle,
+    swivelled_posture,
+    transfers_to,
+)
 from mvreach.planning.problem import ReachProblem
 
 PANDA = load_panda()
@@ -91,8 +98,8 @@ def test_bounded_least_squares_agrees_with_scipy() -> None:
                            xtol=1e-14, ftol=1e-14, gtol=1e-14).x  # fmt: skip
     assert ours[2] == upper[2]  # the bound binds
     cost = lambda q: float(np.sum(pieces(q)[0] ** 2))  # noqa: E731
-    # it stops once a step lowers the cost by less than 1e-6 of it: the cost is that close, the posture 1e-4
-    assert cost(ours) <= cost(theirs) * (1.0 + 1e-5)
+    # it stops once a step lowers the cost by less than _COST_TOLERANCE (1e-5) of it: the cost is that close
+    assert cost(ours) <= cost(theirs) * (1.0 + 10 * posture_transfer._COST_TOLERANCE)
     np.testing.assert_allclose(ours, theirs, atol=1e-4)
 
 
@@ -165,7 +172,8 @@ def test_the_transfer_gives_the_models_elbow_on_the_arm_it_is_fitted_in() -> Non
 @pytest.mark.skipif(not DATA.is_dir(), reason="the UE-ADL development set is not present")
 def test_recorded_elbows_on_the_human_urdf() -> None:
     """Recorded reaches carried to the human URDF: the model's elbow swivel is nearer the recorded one than the
-    nearest posture's (measured on all 160 trials with participant folds: median 15.6 against 37.1 deg)."""
+    nearest posture's (measured on all 160 trials with participant folds, benchmarks/posture_transfer.py: median
+    14.6 against 37.6 deg; 14.4 on the HumanArm the model is fitted in)."""
     from mvreach.evaluation.swivel_transfer import swivel_errors
     from mvreach.human.recordings import open_recordings
     from mvreach.human.usable import load_usable_trials
@@ -175,6 +183,27 @@ def test_recorded_elbows_on_the_human_urdf() -> None:
     errors = swivel_errors(trials, HUMAN_URDF)
     assert len(errors.natural) == len(trials) and not errors.skipped
     assert np.median(errors.natural) < 0.6 * np.median(errors.nearest)
+
+
+@pytest.mark.parametrize("name", sorted(ROBOTS))
+def test_the_swivel_is_the_one_asked_for(name: str) -> None:
+    """swivelled_posture turns the elbow to a wanted direction as well as scipy's least squares to tight
+    tolerances does (the evaluation's independent solver), in the median over random targets and directions."""
+    from mvreach.evaluation.swivel_transfer import _swivelled_exactly
+
+    arm = ROBOTS[name]
+    layout = body_layout(arm)
+    rng = np.random.default_rng(4)
+    ours, exact = [], []
+    for start, target, _ in _problems(arm, 8, seed=5):
+        axis = (target - layout.shoulder) / np.linalg.norm(target - layout.shoulder)
+        wanted = np.cross(axis, rng.normal(size=3))
+        for q, out in ((swivelled_posture(arm, layout, start, target, wanted, None, 1e-6), ours),
+                       (_swivelled_exactly(arm, target, wanted), exact)):  # fmt: skip
+            assert np.linalg.norm(arm.fk(q) - target) <= 1e-6 and _within(arm, q)
+            elbow = arm.joint_frames(q)[0][layout.elbow_joint] - layout.shoulder
+            out.append(abs(np.degrees(swivel_angle(elbow, wanted, axis))))
+    assert np.median(ours) <= np.median(exact) + 1.0
 
 
 def test_the_resolver_gives_robots_the_human_posture_with_the_preset() -> None:

@@ -3,8 +3,9 @@
 A recorded reach gives, on the participant's :class:`~mvreach.arms.human.HumanArm`, the hand and the elbow
 offset (:func:`~mvreach.planning.posture_transfer.elbow_offset`) at the start and at the end. Scaled by the arm
 lengths and turned into the other arm's body axes (:mod:`mvreach.arms.body_frame`), they give that arm a start
-posture with the recorded start's hand and elbow, and a hand target. :func:`swivel_errors` then compares the
-elbow offset of two end postures with the recorded end's:
+posture with the recorded start's hand and elbow swivel (found by scipy's least squares, apart from the planner's
+solver), and a hand target. :func:`swivel_errors` then compares the elbow offset of two end postures with the
+recorded end's:
 
 - ``natural``: :func:`~mvreach.planning.natural_posture.natural_posture` (the human posture model carried over);
 - ``nearest``: :func:`~mvreach.arms.ik.solve_ik` from the start (the nearest posture).
@@ -20,13 +21,15 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import least_squares
 
 from mvreach._checks import FloatArray
+from mvreach.arms.body_frame import reference_posture
 from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm
 from mvreach.human.recordings import Trial
 from mvreach.planning.natural_posture import PostureModel, natural_posture
-from mvreach.planning.posture_transfer import body_layout, elbow_offset, landmark_posture
+from mvreach.planning.posture_transfer import body_layout, elbow_offset, point_residuals, rotation_about, swivel_angle
 
 
 @dataclass(frozen=True)
@@ -39,20 +42,40 @@ class SwivelErrors:
     skipped: tuple[str, ...]
 
 
-def swivel_angle(offset: FloatArray, wanted: FloatArray, axis: FloatArray) -> float:
-    """The angle [deg] about the unit ``axis`` (3,) between two elbow offsets (3,) normal to it."""
-    return float(np.degrees(np.arctan2(axis @ np.cross(wanted, offset), wanted @ offset)) % 360.0)
-
-
-def _signed(angle: float) -> float:
-    return angle - 360.0 if angle > 180.0 else angle
-
-
 def _landmarks(arm: Arm, q: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Hand (3,) [m] and elbow offset (3,) of posture ``q`` of a HumanArm, in its body axes."""
     elbow, hand = arm.segment_points(q)[1], arm.fk(q)  # type: ignore[attr-defined]
     mirror = np.diag([-1.0, 1.0, 1.0]) if arm.side == "left" else np.eye(3)  # type: ignore[attr-defined]
     return mirror @ hand, mirror @ elbow_offset(elbow, np.zeros(3), hand)
+
+
+def _swivelled_exactly(arm: Arm, target: FloatArray, wanted: FloatArray) -> FloatArray:
+    """The posture with the hand on ``target`` and the elbow swivel nearest ``wanted``, found apart from the
+    planner's own solver (:func:`~mvreach.planning.posture_transfer.swivelled_posture`), so that the evaluation's
+    starts do not move with it: scipy's bounded least squares to tight tolerances on the same residuals, from the
+    nearest posture of the reference posture and from the reference posture, each landed by solve_ik."""
+    layout = body_layout(arm)
+    nearest = solve_ik(arm, target, reference_posture(arm))
+    points, _ = arm.joint_frames(nearest)  # type: ignore[attr-defined]
+    elbow = points[layout.elbow_joint] - layout.shoulder
+    axis = (target - layout.shoulder) / np.linalg.norm(target - layout.shoulder)
+    turned = layout.shoulder + rotation_about(axis, swivel_angle(elbow, wanted, axis)) @ elbow
+    pieces = point_residuals(arm, layout, target, turned, nearest, None)
+    lower, upper = arm.limits[:, 0], arm.limits[:, 1]
+    best, best_angle = nearest, abs(swivel_angle(elbow, wanted, axis))
+    for seed in (nearest, reference_posture(arm)):
+        first = np.clip(seed, np.nextafter(lower, upper), np.nextafter(upper, lower))
+        found = least_squares(lambda q: pieces(q)[0], first, jac=lambda q: pieces(q)[1], bounds=(lower, upper),
+                              xtol=1e-12, ftol=1e-12, gtol=1e-12)  # fmt: skip
+        try:
+            landed = solve_ik(arm, target, np.clip(found.x, lower, upper))
+        except ValueError:
+            continue
+        points, _ = arm.joint_frames(landed)  # type: ignore[attr-defined]
+        angle = abs(swivel_angle(points[layout.elbow_joint] - layout.shoulder, wanted, axis))
+        if angle < best_angle:
+            best, best_angle = landed, angle
+    return best
 
 
 def carried_reach(arm: Arm, trial: Trial) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -71,8 +94,7 @@ def carried_reach(arm: Arm, trial: Trial) -> tuple[FloatArray, FloatArray, Float
     start_hand, start_offset = _landmarks(person, trial.q[0])
     end_hand, end_offset = _landmarks(person, trial.q[-1])
     start_target = layout.shoulder + body.T @ (scale * start_hand)
-    first = landmark_posture(arm, layout, start_target, body.T @ start_offset, np.zeros(arm.n_joints))
-    start = solve_ik(arm, start_target, first)
+    start = _swivelled_exactly(arm, start_target, body.T @ start_offset)
     return start, layout.shoulder + body.T @ (scale * end_hand), body.T @ end_offset
 
 
@@ -98,7 +120,7 @@ def swivel_errors(
         for q in ends:
             points, _ = arm.joint_frames(q)  # type: ignore[attr-defined]
             offset = elbow_offset(points[layout.elbow_joint], layout.shoulder, target)
-            errors.append(abs(_signed(swivel_angle(offset, wanted, axis))))
+            errors.append(abs(np.degrees(swivel_angle(offset, wanted, axis))))
         natural.append(errors[0])
         nearest.append(errors[1])
     return SwivelErrors(np.array(natural), np.array(nearest), tuple(skipped))

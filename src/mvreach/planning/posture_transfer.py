@@ -17,17 +17,17 @@ off the line, so a nearly straight arm, whose swivel hardly matters, weighs litt
    axes, from the shoulder centre), nearest the model's mean start posture.
 3. The **human end**: :func:`~mvreach.planning.natural_posture.natural_posture` on the equivalent arm, from the
    human start to the target in body axes.
-4. The **arm's end**: the posture nearest the arm's start that puts the hand on the target (and the
-   orientation, when given) with the elbow offset of the human end (:func:`landmark_posture`), landed exactly by
-   :func:`~mvreach.arms.ik.solve_ik`.
+4. The **arm's end**: the nearest posture (:func:`~mvreach.arms.ik.solve_ik` from the arm's start), turned about
+   the shoulder-hand line until its elbow lies in the direction of the human end's (:func:`swivelled_posture`).
 
-Step 4 keeps the joints the elbow does not decide (the wrist, for a position target) near the start. A target
+Step 4 keeps the joints the elbow does not decide (the wrist, for a position target) near the nearest posture. A target
 that the equivalent arm cannot reach within the anatomical limits (behind the back, say) has no human posture:
 it gets the nearest posture (:func:`~mvreach.arms.ik.solve_ik` from the start).
 """
 
 from __future__ import annotations
 
+import math
 import weakref
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -40,14 +40,19 @@ from mvreach.arms.human import WINTER_LENGTH_RATIOS, HumanArm
 from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm, JointFramedArm, anatomical_layout
 
-#: Weights of the least squares of :func:`landmark_posture`: hand error per arm length, orientation error
-#: [per rad], elbow offset, and distance from the reference posture [per rad]. The hand and orientation are
-#: landed exactly afterwards; the small last weight only settles the joints the elbow leaves free.
-HAND_WEIGHT, ORIENTATION_WEIGHT, ELBOW_WEIGHT, REFERENCE_WEIGHT = 100.0, 10.0, 1.0, 0.03
-#: Margin [rad] that keeps the least squares' first posture strictly inside the limits.
-_INSIDE = 1e-9
-#: Step size [rad] and relative cost decrease at which the least squares stops, and its most steps.
-_STEP_TOLERANCE, _COST_TOLERANCE, _MAX_ITERATIONS = 1e-6, 1e-6, 30
+#: Weights of the least squares of :func:`swivelled_posture`: hand and elbow point errors per arm length, the
+#: orientation error [per rad], and the distance from the nearest posture [per rad] (which only settles the joints
+#: the two points leave free).
+HAND_WEIGHT, ELBOW_WEIGHT, ORIENTATION_WEIGHT, REFERENCE_WEIGHT = 10.0, 1.0, 1.0, 1e-2
+#: Swivel error [rad] at which the turn from the nearest posture is kept without trying from the start.
+CLOSE_ENOUGH = math.radians(1.0)
+#: Largest hand error [per arm length] that counts as reached by the least squares (then landed exactly by the
+#: inverse kinematics).
+REACHED = 1e-3
+#: First damping of the least squares (Levenberg's, as a share of the normal matrix's largest diagonal entry), its
+#: step size [rad] and relative cost decrease at which it
+#: stops, and its most steps.
+_FIRST_DAMPING, _STEP_TOLERANCE, _COST_TOLERANCE, _MAX_ITERATIONS = 1e-3, 1e-5, 1e-5, 30
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,74 +120,120 @@ def elbow_offset(elbow: FloatArray, shoulder: FloatArray, hand: FloatArray) -> F
     return np.asarray((e - (e @ axis) * axis) / np.linalg.norm(e))
 
 
-def landmark_posture(
+Pieces = Callable[[FloatArray], tuple[FloatArray, FloatArray]]
+
+
+def rotation_about(axis: FloatArray, angle: float) -> FloatArray:
+    """The rotation matrix (3, 3) by ``angle`` [rad] about the unit ``axis`` (3,) (Rodrigues)."""
+    x, y, z = axis
+    cross = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    return np.asarray(np.eye(3) + np.sin(angle) * cross + (1.0 - np.cos(angle)) * (cross @ cross))
+
+
+def swivel_angle(offset: FloatArray, wanted: FloatArray, axis: FloatArray) -> float:
+    """The signed angle [rad] about the unit ``axis`` (3,) from ``offset`` to ``wanted`` (3,), both taken normal to
+    it."""
+    return float(np.arctan2(axis @ np.cross(offset, wanted), offset @ wanted - (offset @ axis) * (wanted @ axis)))
+
+
+def swivelled_posture(
+    arm: Arm,
+    layout: BodyLayout,
+    start: FloatArray,
+    target: FloatArray,
+    wanted: FloatArray,
+    rotation: FloatArray | None,
+    tolerance: float,
+) -> FloatArray:
+    """The posture (7,) [rad] with the hand on ``target`` [m] (and the hand frame at ``rotation``) whose elbow lies
+    in the direction ``wanted`` (3,) off the shoulder-hand line, within the limits.
+
+    From the nearest posture ``n`` (:func:`~mvreach.arms.ik.solve_ik` from ``start``), the elbow point is turned
+    about the shoulder-hand line by the swivel angle from its direction to ``wanted``: the arm turned as a whole
+    about that line keeps its hand, so the turned elbow and the hand are both reachable without limits, and the
+    least squares of the two points (and the orientation) from ``n`` (:data:`HAND_WEIGHT` ..., Levenberg-Marquardt
+    projected onto the limits) vanishes at a posture that has them. Where the limits stop the turn, it ends with
+    the hand on the target (the heavier weight) and the elbow as near the turned point as they allow. That
+    posture is landed exactly by :func:`~mvreach.arms.ik.solve_ik` to ``tolerance`` [m] (and [rad]). Unless its
+    swivel is within :data:`CLOSE_ENOUGH` of ``wanted``, the same is tried from ``start`` (the turn from ``n``
+    can run into a limit that another branch of the shoulder angles avoids). The landed posture whose elbow is
+    nearest ``wanted`` is returned, ``n`` if neither comes nearer.
+    """
+    nearest = solve_ik(arm, target, start, rotation, tolerance=tolerance, orientation_tolerance=tolerance)
+    points, _ = arm.joint_frames(nearest)  # type: ignore[attr-defined]
+    elbow = points[layout.elbow_joint] - layout.shoulder
+    axis = (target - layout.shoulder) / np.linalg.norm(target - layout.shoulder)
+    across = np.eye(3) - np.outer(axis, axis)
+    length = layout.human.reach
+    if min(np.linalg.norm(across @ elbow), np.linalg.norm(across @ wanted)) < 1e-6 * length:
+        return nearest  # a straight arm, or no wanted direction: no swivel to choose
+    turned = layout.shoulder + rotation_about(axis, swivel_angle(elbow, wanted, axis)) @ elbow
+    pieces = point_residuals(arm, layout, target, turned, nearest, rotation)
+    best, best_angle = nearest, abs(swivel_angle(elbow, wanted, axis))
+    for seed in (nearest, start):
+        q = _bounded_least_squares(pieces, seed, arm.limits[:, 0], arm.limits[:, 1])
+        if np.linalg.norm(arm.fk(q) - target) > REACHED * length:
+            continue
+        try:
+            landed = solve_ik(arm, target, q, rotation, tolerance=tolerance, orientation_tolerance=tolerance)
+        except ValueError:
+            continue
+        points, _ = arm.joint_frames(landed)  # type: ignore[attr-defined]
+        angle = abs(swivel_angle(points[layout.elbow_joint] - layout.shoulder, wanted, axis))
+        if angle < best_angle:
+            best, best_angle = landed, angle
+        if best_angle <= CLOSE_ENOUGH:
+            break
+    return best
+
+
+def point_residuals(
     arm: Arm,
     layout: BodyLayout,
     target: FloatArray,
-    offset: FloatArray,
+    elbow_target: FloatArray,
     reference: FloatArray,
-    rotation: FloatArray | None = None,
-) -> FloatArray:
-    """The posture within the limits, nearest ``reference``, with the hand on ``target`` [m] (and the hand
-    frame at ``rotation``) and the elbow offset :func:`elbow_offset` in the direction of ``offset`` (3,) (its
-    length, the sine of the elbow's angle off the shoulder-hand line, is the arm's own), as far as the arm allows:
-    the residual ``o - |o| u`` for the offset ``o`` and the unit direction ``u`` of ``offset``, which vanishes
-    when the directions agree and fades as the arm straightens. The weighted least squares of
-    :data:`HAND_WEIGHT` ... :data:`REFERENCE_WEIGHT` (Levenberg-Marquardt with the analytic Jacobian, each step
-    projected onto the limits). Not landed exactly: :func:`transferred_posture` lands it."""
-    lower, upper = arm.limits[:, 0], arm.limits[:, 1]
+    rotation: FloatArray | None,
+) -> Pieces:
+    """``q -> (residuals, Jacobian)`` of :func:`swivelled_posture`: the hand and elbow point errors per arm length,
+    the orientation error (with ``rotation``) and ``q - reference``, weighted."""
     length = layout.human.reach
-    axis = (target - layout.shoulder) / np.linalg.norm(target - layout.shoulder)
-    across = np.eye(3) - np.outer(axis, axis)
-    wanted = across @ offset
-    direction = wanted / max(float(np.linalg.norm(wanted)), 1e-12)
-    n = arm.n_joints
-    before_elbow = np.arange(n) < layout.elbow_joint
+    before_elbow = (np.arange(arm.n_joints) < layout.elbow_joint)[:, None]
+    identity = np.eye(arm.n_joints)
 
     def pieces(q: FloatArray) -> tuple[FloatArray, FloatArray]:
         points, axes = arm.joint_frames(q)  # type: ignore[attr-defined]
         elbow = points[layout.elbow_joint]
-        e = elbow - layout.shoulder
-        size = np.linalg.norm(e)
-        moved = np.where(before_elbow[:, None], np.cross(axes, elbow - points), 0.0)  # d elbow / d q_j (n, 3)
-        off = across @ e / size  # this posture's elbow offset; its length is set by the hand's distance
-        sine = np.linalg.norm(off)
-        towards = np.eye(3) - np.outer(direction, off / max(sine, 1e-12))  # d(off - |off| direction) / d off
-        parts = [HAND_WEIGHT / length * (arm.fk(q) - target), ELBOW_WEIGHT * (off - sine * direction)]
-        rows = [HAND_WEIGHT / length * arm.jacobian(q), ELBOW_WEIGHT * towards @ (across @ moved.T) / size]
+        moved = np.where(before_elbow, np.cross(axes, elbow - points), 0.0)  # d elbow / d q_j (n, 3)
+        parts = [HAND_WEIGHT / length * (arm.fk(q) - target), ELBOW_WEIGHT / length * (elbow - elbow_target)]
+        rows = [HAND_WEIGHT / length * arm.jacobian(q), ELBOW_WEIGHT / length * moved.T]
         if rotation is not None:
             pose = arm.fk_pose(q)  # type: ignore[attr-defined]
-            residual = rotation @ pose[:3, :3].T
-            error = 0.5 * np.array([residual[2, 1] - residual[1, 2], residual[0, 2] - residual[2, 0],
-                                    residual[1, 0] - residual[0, 1]])  # fmt: skip
+            turn = rotation @ pose[:3, :3].T
+            error = 0.5 * np.array([turn[2, 1] - turn[1, 2], turn[0, 2] - turn[2, 0], turn[1, 0] - turn[0, 1]])
             parts.append(-ORIENTATION_WEIGHT * error)
             rows.append(ORIENTATION_WEIGHT * arm.pose_jacobian(q)[3:])  # type: ignore[attr-defined]
         parts.append(REFERENCE_WEIGHT * (q - reference))
-        rows.append(REFERENCE_WEIGHT * np.eye(n))
+        rows.append(REFERENCE_WEIGHT * identity)
         return np.concatenate(parts), np.concatenate(rows)
 
-    inside_lower = np.where(np.isfinite(lower), lower + _INSIDE, -np.inf)
-    inside_upper = np.where(np.isfinite(upper), upper - _INSIDE, np.inf)
-    return _bounded_least_squares(pieces, np.clip(reference, inside_lower, inside_upper), lower, upper)
+    return pieces
 
 
-def _bounded_least_squares(
-    pieces: Callable[[FloatArray], tuple[FloatArray, FloatArray]], q: FloatArray, lower: FloatArray, upper: FloatArray
-) -> FloatArray:
+def _bounded_least_squares(pieces: Pieces, q: FloatArray, lower: FloatArray, upper: FloatArray) -> FloatArray:
     """Levenberg-Marquardt on ``pieces(q) = (residuals, Jacobian)`` from ``q`` within the box ``[lower, upper]``:
     joints pressed against a bound that the descent pushes further are held there, and each step is projected
     onto the box. Stops when a step moves no joint by more than :data:`_STEP_TOLERANCE` [rad] or lowers the cost
     by less than :data:`_COST_TOLERANCE` of it, or after :data:`_MAX_ITERATIONS` steps."""
     residual, jacobian = pieces(q)
     cost = float(residual @ residual)
-    damping, growth = 1e-3, 2.0
+    damping, growth = _FIRST_DAMPING * float(np.max(np.sum(jacobian * jacobian, axis=0))), 2.0
     for _ in range(_MAX_ITERATIONS):
         gradient = jacobian.T @ residual
         held = ((q <= lower) & (gradient > 0.0)) | ((q >= upper) & (gradient < 0.0))
         free = np.where(held, 0.0, 1.0)
         normal = (jacobian.T @ jacobian) * np.outer(free, free)
-        scale = np.diag(normal) + 1e-12
-        step = np.linalg.solve(normal + damping * np.diag(scale) + np.diag(1.0 - free), free * gradient)
+        step = np.linalg.solve(normal + np.diag(damping * free + (1.0 - free)), free * gradient)
         trial = np.clip(q - step, lower, upper)
         taken = q - trial
         predicted = cost - float(np.sum((residual - jacobian @ taken) ** 2))
@@ -238,5 +289,4 @@ def transferred_posture(
         return solve_ik(arm, target, start, rotation, tolerance=tolerance, orientation_tolerance=tolerance)
     elbow, hand = human.segment_points(human_end)[1], human.fk(human_end)
     wanted = body.T @ elbow_offset(elbow, np.zeros(3), hand)
-    q = landmark_posture(arm, layout, target, wanted, start, rotation)
-    return solve_ik(arm, target, q, rotation, tolerance=tolerance, orientation_tolerance=tolerance)
+    return swivelled_posture(arm, layout, start, target, wanted, rotation, tolerance)
