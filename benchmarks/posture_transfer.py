@@ -40,7 +40,8 @@ def main(data: Path = DATA) -> None:
         models.update(dict.fromkeys(test, fitted))
     print(f"{len(trials)} trials of {len(people)} participants ({data})")
     print(
-        "| arm | trials | swivel error, natural (median, p90) [deg] | nearest IK [deg] | natural_posture p50 / p99 [ms] |"
+        "| arm | trials | swivel error, natural (median, p90) [deg] | nearest IK [deg] "
+        "| natural_posture p50 / p99 [ms] |"
     )
     print("|---|---|---|---|---|")
     for name in ARMS:
