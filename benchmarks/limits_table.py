@@ -124,23 +124,28 @@ def part_two(count: int = 40, seed: int = 40) -> list[dict]:
             continue
         shape = mr.reach(start, goal, None, sigma=0.2, **limits)
 
-        def feasible(t_f: float, start=start, goal=goal, values=values) -> bool:  # type: ignore[no-untyped-def]
+        def feasible(t_f: float, settle: float | None, start=start, goal=goal, values=values) -> bool:  # type: ignore[no-untyped-def]
             try:
-                check = mr.reach(start, goal, t_f, sigma=0.2, settle=share * t_f, rate=1e4)
+                check = mr.reach(
+                    start, goal, t_f, sigma=0.2, settle=share * t_f if settle is None else settle, rate=1e4
+                )
             except ValueError:
                 return False
             return _ratio(check, values) <= 1.0 + 1e-9
 
-        shortest = motion.duration
+        shortest = {"share": motion.duration, "held": motion.duration}
         t_f = motion.duration / 1.001
         while t_f > 0.3 * motion.duration:
-            if feasible(t_f):
-                shortest = t_f
+            if feasible(t_f, None):
+                shortest["share"] = t_f
+            if feasible(t_f, motion.settle):
+                shortest["held"] = t_f
             t_f /= 1.001
         rows.append(
             {
                 "refused": False,
-                "over": motion.duration / shortest - 1.0,
+                "over": motion.duration / shortest["share"] - 1.0,
+                "over_held": motion.duration / shortest["held"] - 1.0,
                 "used": _ratio(
                     mr.reach(start, goal, motion.duration, sigma=0.2, settle=motion.settle, rate=1e4), values
                 ),
@@ -266,9 +271,11 @@ def main(quick: bool = False) -> None:
     print(f"  refused: {len(fixed) - len(accepted)}")
     if accepted:
         over = [row["over"] for row in accepted]
-        print(
-            f"  returned t_f / shortest feasible on a 0.1 % scan - 1: max {max(over):.3g}, median {np.median(over):.3g}"
-        )
+        print(f"  returned t_f / shortest feasible on a 0.1 % scan - 1, settling a share of t_f (as searched): max "
+              f"{max(over):.3g}, median {np.median(over):.3g}")  # fmt: skip
+        held = [row["over_held"] for row in accepted]
+        print(f"  the same, settling held at the returned motion's: max {max(held):.3g}, median {np.median(held):.3g}, "
+              f"{sum(h > 0 for h in held)} of {len(held)} shorter")  # fmt: skip
         print(f"  binding limit used: min {min(row['used'] for row in accepted):.6f}")
         ratio = [row["shape_over_fixed"] for row in accepted]
         print(

@@ -1,11 +1,13 @@
 """Velocity, acceleration and jerk limits (mvreach.planning.limits through reach()), property-tested with hypothesis.
 
-Each example draws a 7-joint problem (start, goal, sigma per joint, lag, limits per joint) and checks the
-three promises of reach(): a motion planned with duration=None respects every limit on every sample (to
-1e-9 relative); it is tight (1 % shorter breaks a limit, which reach() reports); and a breaking duration
-raises ValueError naming the joint, the limit, the value reached and the shortest duration. The limits hold in
-continuous time too, at any rate (issue 23): the fuzz cases that broke them between samples are checked against
-the same motion sampled at 200 kHz, and so is the shortest duration without a settling phase.
+The fixed-sigma search (``timing="fixed-sigma"``, the default before issue 26; the shape-keeping default is
+tested in test_time_scaling.py). Each example draws a 7-joint problem (start, goal, sigma per joint, lag,
+limits per joint) and checks the three promises of that search: a motion planned with duration=None respects
+every limit on every sample (to 1e-9 relative); it is tight (1 % shorter breaks a limit, which reach()
+reports); and a breaking duration raises ValueError naming the joint, the limit, the value reached and the
+shortest duration. The limits hold in continuous time too, at any rate (issue 23): the fuzz cases that broke
+them between samples are checked against the same motion sampled at 200 kHz, and so is the shortest duration
+without a settling phase.
 """
 
 from __future__ import annotations
