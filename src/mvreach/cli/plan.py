@@ -111,7 +111,9 @@ STDOUT_FORMATS = ("json", "trajectory", "csv")
     "--settle",
     type=FiniteFloat(min=0.0),
     default=None,
-    help="Settling time after t_f [s] [default: 0.3, or the preset's share].",
+    help="Settling time after t_f [s] [default: 0.3; without --duration under limits 0.375 x t_f, the paper's "
+    "0.3 s after 0.8 s; or the preset's share]. Without --duration under limits: the settling time at "
+    "--shape-duration, stretched with the motion.",
 )
 @click.option("--lag", type=FiniteFloat(min=0.0), default=None,
               help="Smooth onset: lag [s] between command and acceleration [0].")  # fmt: skip
