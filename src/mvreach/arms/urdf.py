@@ -288,6 +288,30 @@ class UrdfArm:
         axes = np.where(np.linalg.norm(columns[3:], axis=0) > 0.5, columns[3:], columns[:3]).T
         return np.stack([(origins - self._base_position) @ self._base_rotation, axes @ self._base_rotation])
 
+    def hand_and_joint_point(self, q: ArrayLike, joint: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The hand point (3,) [m] and its Jacobian (3, n), and the origin of joint ``joint``'s frame (3,) [m] and
+        its Jacobian (3, n), in the base frame, for one posture ``q`` (n,) [rad]: one Pinocchio pass for
+        what ``fk``, ``jacobian`` and ``joint_frames`` give apart (the posture transfer's inner loop)."""
+        posture = check_joint_positions(self, "q", q)
+        if posture.ndim != 1:
+            raise ValueError(f"q must be one posture of shape ({self.n_joints},), got shape {posture.shape}")
+        joint = self._joint_index("joint", joint)
+        if self._coupling is not None:
+            posture = self._coupling[0] @ posture + self._coupling[1]
+        pin = pinocchio_module()
+        data = self._data()
+        pin.computeJointJacobians(self.model, data, posture)
+        pin.updateFramePlacement(self.model, data, self._tip_id)
+        frame = pin.LOCAL_WORLD_ALIGNED
+        hand_jacobian = pin.getFrameJacobian(self.model, data, self._tip_id, frame)[:3]
+        point_jacobian = pin.getJointJacobian(self.model, data, self._joint_ids[joint], frame)[:3]
+        if self._coupling is not None:
+            hand_jacobian, point_jacobian = hand_jacobian @ self._coupling[0], point_jacobian @ self._coupling[0]
+        turn, origin = self._base_rotation.T, self._base_position
+        hand = turn @ (data.oMf[self._tip_id].translation - origin)
+        point = turn @ (data.oMi[self._joint_ids[joint]].translation - origin)
+        return hand, turn @ hand_jacobian, point, turn @ point_jacobian
+
     def joint_frames(self, q: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """A point on each joint axis [m] and the unit axis, both ``(..., n, 3)`` in the base frame.
 

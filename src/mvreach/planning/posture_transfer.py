@@ -39,6 +39,7 @@ from mvreach.arms.body_frame import arm_length, body_rotation, shoulder_centre
 from mvreach.arms.human import WINTER_LENGTH_RATIOS, HumanArm
 from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm, JointFramedArm, anatomical_layout
+from mvreach.arms.urdf import UrdfArm
 
 #: Weights of the least squares of :func:`swivelled_posture`: hand and elbow point errors per arm length, the
 #: orientation error [per rad], and the distance from the nearest posture [per rad] (which only settles the joints
@@ -52,7 +53,7 @@ REACHED = 1e-3
 #: First damping of the least squares (Levenberg's, as a share of the normal matrix's largest diagonal entry), its
 #: step size [rad] and relative cost decrease at which it
 #: stops, and its most steps.
-_FIRST_DAMPING, _STEP_TOLERANCE, _COST_TOLERANCE, _MAX_ITERATIONS = 1e-3, 1e-5, 1e-5, 30
+_FIRST_DAMPING, _STEP_TOLERANCE, _COST_TOLERANCE, _MAX_ITERATIONS = 1e-3, 1e-5, 1e-5, 15
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,6 +188,21 @@ def swivelled_posture(
     return best
 
 
+def hand_and_elbow(
+    arm: Arm, layout: BodyLayout, q: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The hand point (3,) [m] and its Jacobian (3, n), and the elbow joint's point (3,) [m] and its Jacobian (3, n),
+    at posture ``q`` (n,): in one pass where the arm offers it (``UrdfArm.hand_and_joint_point``), else from
+    ``fk``, ``jacobian`` and ``joint_frames`` (the elbow moves with the joints before it, about their axes)."""
+    if isinstance(arm, UrdfArm):
+        return arm.hand_and_joint_point(q, layout.elbow_joint)
+    points, axes = arm.joint_frames(q)  # type: ignore[attr-defined]
+    elbow = points[layout.elbow_joint]
+    before = (np.arange(arm.n_joints) < layout.elbow_joint)[:, None]
+    moved = np.where(before, np.cross(axes, elbow - points), 0.0)  # d elbow / d q_j, (n, 3)
+    return np.asarray(arm.fk(q)), np.asarray(arm.jacobian(q)), elbow, moved.T
+
+
 def point_residuals(
     arm: Arm,
     layout: BodyLayout,
@@ -198,15 +214,12 @@ def point_residuals(
     """``q -> (residuals, Jacobian)`` of :func:`swivelled_posture`: the hand and elbow point errors per arm length,
     the orientation error (with ``rotation``) and ``q - reference``, weighted."""
     length = layout.human.reach
-    before_elbow = (np.arange(arm.n_joints) < layout.elbow_joint)[:, None]
     identity = np.eye(arm.n_joints)
 
     def pieces(q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        points, axes = arm.joint_frames(q)  # type: ignore[attr-defined]
-        elbow = points[layout.elbow_joint]
-        moved = np.where(before_elbow, np.cross(axes, elbow - points), 0.0)  # d elbow / d q_j (n, 3)
-        parts = [HAND_WEIGHT / length * (arm.fk(q) - target), ELBOW_WEIGHT / length * (elbow - elbow_target)]
-        rows = [HAND_WEIGHT / length * arm.jacobian(q), ELBOW_WEIGHT / length * moved.T]
+        hand, hand_jacobian, elbow, elbow_jacobian = hand_and_elbow(arm, layout, q)
+        parts = [HAND_WEIGHT / length * (hand - target), ELBOW_WEIGHT / length * (elbow - elbow_target)]
+        rows = [HAND_WEIGHT / length * hand_jacobian, ELBOW_WEIGHT / length * elbow_jacobian]
         if rotation is not None:
             pose = arm.fk_pose(q)  # type: ignore[attr-defined]
             turn = rotation @ pose[:3, :3].T
