@@ -53,7 +53,7 @@ REACHED = 1e-3
 #: First damping of the least squares (Levenberg's, as a share of the normal matrix's largest diagonal entry), its
 #: step size [rad] and relative cost decrease at which it
 #: stops, and its most steps.
-_FIRST_DAMPING, _STEP_TOLERANCE, _COST_TOLERANCE, _MAX_ITERATIONS = 1e-3, 1e-5, 1e-5, 15
+_FIRST_DAMPING, _STEP_TOLERANCE, _COST_TOLERANCE, _MAX_ITERATIONS = 1e-3, 1e-5, 1e-5, 30
 
 
 @dataclass(frozen=True, eq=False)
