@@ -36,6 +36,17 @@ def law_step(t, step, values, slopes, target, q, qd, qdd, out):  # type: ignore[
     return out
 
 
+@nb.njit(cache=True)
+def checked_law_step(t, step, values, slopes, target, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`law_step` if every entry of ``q``, ``qd`` and ``qdd`` is finite (then True), else False and ``out``
+    untouched: the finiteness check of the checked call, compiled with it."""
+    for j in range(q.shape[0]):
+        if not (np.isfinite(q[j]) and np.isfinite(qd[j]) and np.isfinite(qdd[j])):
+            return False
+    law_step(t, step, values, slopes, target, q, qd, qdd, out)
+    return True
+
+
 class FeedbackLaw:
     """``u = law(t, q, qd)`` (or ``law(t, q, qd, qdd)`` with a lag): the minimum-variance law.
 
@@ -82,6 +93,8 @@ class FeedbackLaw:
         self._grid_step = float(gains.t[1] - gains.t[0])
         self._step_values = np.ascontiguousarray(self._values.reshape(-1, n, 4))
         self._step_slopes = np.ascontiguousarray(self._slopes.reshape(-1, n, 4))
+        self._state_shape = (n,)
+        self._latest_time = gains.duration * (1.0 + _TIME_SLACK)
 
     @property
     def n_joints(self) -> int:
@@ -148,8 +161,33 @@ class FeedbackLaw:
         """Control u [rad/s^2] at time ``t`` [s] for positions ``q``, velocities ``qd`` (and, with a lag, the
         accelerations ``qdd``, required then and refused otherwise).
 
-        The states have shape (n,) for one state or (B, n) for a batch; u has the same shape.
+        The states have shape (n,) for one state or (B, n) for a batch; u has the same shape. One state given as
+        float64 arrays of shape (n,) with a float time (or a numpy float64) takes a compiled path (shapes and the
+        time checked here, finiteness in the kernel; anything else, or a failed check, takes the general path,
+        which names the problem): the same u as :meth:`step`, to the bit.
         """
+        if (
+            type(q) is np.ndarray
+            and type(qd) is np.ndarray
+            and q.shape == self._state_shape
+            and qd.shape == self._state_shape
+            and q.dtype == np.float64
+            and qd.dtype == np.float64
+            and isinstance(t, float)
+            and 0.0 <= t <= self._latest_time
+        ):
+            if qdd is None:
+                if not self.gains.has_lag:
+                    out = np.empty(self._state_shape)
+                    if checked_law_step(t, self._grid_step, self._step_values, self._step_slopes, self._target, q,
+                                        qd, qd, out):  # fmt: skip
+                        return out
+            elif type(qdd) is np.ndarray and qdd.shape == self._state_shape and qdd.dtype == np.float64:
+                if self.gains.has_lag:
+                    out = np.empty(self._state_shape)
+                    if checked_law_step(t, self._grid_step, self._step_values, self._step_slopes, self._target, q,
+                                        qd, qdd, out):  # fmt: skip
+                        return out
         time = self._check_time(t)
         q_array, qd_array, qdd_array = self.check_state(q, qd, qdd)
         k_e, k_v, k_a, offset = np.moveaxis(self._interpolate(time), -1, 0)
