@@ -235,7 +235,7 @@ def limit_scale(peaks: FloatArray, limits: RateLimits) -> float:
     >>> limit_scale(np.array([[0.5], [16.0], [100.0]]), limits)
     2.0
     """
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # limits as small as 5e-324
         ratio = np.where(np.isfinite(limits.values), peaks / limits.values, 0.0)
         scales = ratio ** (1.0 / _POWERS[:, None])
     return max(float(np.max(scales, initial=0.0)), MIN_SCALE)
@@ -330,7 +330,7 @@ def _hermite_peaks(values, slopes, curvatures, spacing, quintic):  # type: ignor
 
 def worst_excess(peaks: FloatArray, limits: RateLimits) -> tuple[float, int, int]:
     """(largest peak / limit, kind index, joint index) over the joints and kinds that have a limit."""
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # limits as small as 5e-324
         ratio = np.where(np.isfinite(limits.values), peaks / limits.values, 0.0)
     kind, joint = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
     return float(ratio[kind, joint]), int(kind), int(joint)

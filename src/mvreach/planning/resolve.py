@@ -74,9 +74,9 @@ __all__ = [
 
 #: The settling time when none is given and t_f is fixed.
 DEFAULT_SETTLE_RULE = SettleRule("seconds", DEFAULT_SETTLE, "default")
-#: The settling time when none is given and t_f is searched: the paper's proportion of t_f.
+#: The settling time when none is given and t_f is not (it is found within limits): the paper's proportion of t_f.
 PAPER_SETTLE_RULE = SettleRule(
-    "share_of_duration", PAPER_SETTLE_SHARE, "the paper's 0.3 s after 0.8 s, as t_f is searched"
+    "share_of_duration", PAPER_SETTLE_SHARE, "the paper's 0.3 s after 0.8 s, as t_f is not given"
 )
 _GIVEN_POSTURE = PostureRule("given")
 #: The rules of ``reach(posture=...)`` for a hand goal: the human posture model, or the nearest inverse kinematics.

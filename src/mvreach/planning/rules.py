@@ -86,7 +86,7 @@ class SettleRule:
         return self.settle_share * duration
 
     def describe(self) -> str:
-        """One line, e.g. ``"T_s = 0.375 x t_f (the paper's 0.3 s after 0.8 s, as t_f is searched)"``."""
+        """One line, e.g. ``"T_s = 0.375 x t_f (the paper's 0.3 s after 0.8 s, as t_f is not given)"``."""
         if self.kind == "seconds":
             text = f"T_s = {self.value:g} s"
         elif self.kind == "share_of_duration":
