@@ -13,8 +13,9 @@ from mvreach._checks import file_path, has_attributes, real_scalar
 from mvreach._extras import require
 from mvreach.viewer.live import add_controls
 from mvreach.viewer.parts import arm_parts
-from mvreach.viewer.render_signal import add_render_signal
+from mvreach.viewer.render_signal import RENDER_SIGNAL_SCRIPT
 from mvreach.viewer.scene import Stage, build_stage
+from mvreach.viewer.seek_pause import SEEK_PAUSE_SCRIPT
 from mvreach.viewer.tracks import frame_times, make_tracks
 
 #: Host the live server listens on unless told otherwise: this machine only.
@@ -124,8 +125,10 @@ def write_html(viser: Any, parts: Any, tracks: Any, times: Any, path: Path, hold
     """Record the scene frame by frame (one frame per entry of ``times``) and write it as one HTML file.
 
     A viser server is needed to build the scene: it listens on an ephemeral port of 127.0.0.1 while the
-    scene is recorded and is stopped before returning. The page reports how far it has drawn on
-    ``window.mvreachView`` (:mod:`mvreach.viewer.render_signal`).
+    scene is recorded and is stopped before returning. Two inline scripts go at the end of the page's
+    ``<head>``: the page reports how far it has drawn on ``window.mvreachView``
+    (:mod:`mvreach.viewer.render_signal`), and a seek on the time slider pauses playback first, so that the
+    player lands on the time clicked also when frames are slow to draw (:mod:`mvreach.viewer.seek_pause`).
     """
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints its address and "Server stopped"
         server = viser.ViserServer(host=LOCAL_HOST, port=0, verbose=False)
@@ -136,8 +139,14 @@ def write_html(viser: Any, parts: Any, tracks: Any, times: Any, path: Path, hold
                 serializer.insert_sleep(float(times[k] - times[k - 1]))
                 stage.show(k, grow_trail=True)
             serializer.insert_sleep(max(float(hold), 1e-3))
-            text = add_render_signal(serializer.as_html())
+            text = _add_to_head(serializer.as_html(), (RENDER_SIGNAL_SCRIPT, SEEK_PAUSE_SCRIPT))
         finally:
             server.stop()
     path.write_text(text, encoding="utf-8")
     return path
+
+
+def _add_to_head(html: str, scripts: Sequence[str]) -> str:
+    """``html`` (a viser page with a ``</head>`` tag) with ``scripts`` inserted, in order, before ``</head>``."""
+    head_end = html.index("</head>")
+    return html[:head_end] + "".join(scripts) + html[head_end:]

@@ -41,20 +41,3 @@ RENDER_SIGNAL_SCRIPT = (
     "requestAnimationFrame(tick);"
     "})();</script>"
 )
-
-
-def add_render_signal(html: str) -> str:
-    """``html`` (a viser page) with the rendered-state script at the end of its ``<head>``.
-
-    Parameters
-    ----------
-    html : str
-        A complete HTML document with a ``</head>`` tag (viser's ``StateSerializer.as_html()``).
-
-    Returns
-    -------
-    str
-        The same document with :data:`RENDER_SIGNAL_SCRIPT` inserted before ``</head>``.
-    """
-    head_end = html.index("</head>")
-    return html[:head_end] + RENDER_SIGNAL_SCRIPT + html[head_end:]
