@@ -137,3 +137,21 @@ def test_the_last_sample_interval_is_at_least_half_a_period_and_at_stays_accurat
     np.testing.assert_allclose(state.qd, expected.qd, rtol=0.0, atol=1e-8)
     # the settling phase's end is not polynomial ((1 - x)^c, Motion.at): measured 1.3e-5 there, 3e-7 while moving
     np.testing.assert_allclose(state.qdd, expected.qdd, rtol=0.0, atol=1e-4 if settle else 1e-6)
+
+
+def test_motion_of_is_the_dataclass_and_time_scale_defaults_to_one() -> None:
+    """motion_of (the sampler's fast constructor) gives the same value as Motion(...), with the 13 fields of the
+    sampler (time_scale 1.0) or all 14; a batch's first() keeps time_scale."""
+    from dataclasses import fields, replace
+
+    from mvreach.core.motion import Motion, motion_of
+
+    motion = mr.reach([0.0, 1.0], [0.5, 1.4], duration=0.8, sigma=0.2, rate=100.0)
+    values = [getattr(motion, field.name) for field in fields(Motion)]
+    assert motion.time_scale == 1.0 and fields(Motion)[-1].name == "time_scale"
+    assert motion_of(*values[:-1]).__dict__.keys() == Motion(*values).__dict__.keys()
+    assert motion_of(*values[:-1]).time_scale == 1.0 and motion_of(*values[:-1], 2.5).time_scale == 2.5
+    with pytest.raises(TypeError, match="motion_of takes 13 or 14 values, got 12"):
+        motion_of(*values[:-2])
+    batch = mr.reach([[0.0, 1.0], [0.2, 1.0]], [0.5, 1.4], duration=0.8, sigma=0.2, rate=100.0)
+    assert replace(batch, time_scale=1.7).first().time_scale == 1.7
