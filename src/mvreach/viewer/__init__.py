@@ -8,8 +8,9 @@ hand-speed plot over time; viser's player (HTML) or the panel (live) has play / 
 Modules: :mod:`~mvreach.viewer.part_types` (what is drawn), :mod:`~mvreach.viewer.parts` (which parts),
 :mod:`~mvreach.viewer.urdf_meshes` (URDF meshes), :mod:`~mvreach.viewer.capsules` (capsules from kinematics),
 :mod:`~mvreach.viewer.tracks` (motions as shown), :mod:`~mvreach.viewer.scene` (the scene),
-:mod:`~mvreach.viewer.live` (live controls), :mod:`~mvreach.viewer.api` (:func:`view`). viser is an optional
-extra: ``pip install 'mvreach[view]'``.
+:mod:`~mvreach.viewer.live` (live controls), :mod:`~mvreach.viewer.render_signal` and
+:mod:`~mvreach.viewer.seek_pause` (the exported page's inline scripts), :mod:`~mvreach.viewer.api` (:func:`view`).
+viser is an optional extra: ``pip install 'mvreach[view]'``.
 """
 
 from __future__ import annotations
