@@ -71,7 +71,8 @@ class ReachProblem:
     settle : SettleRule
         The settling time T_s [s] for any t_f (seconds, a share of t_f or a share of T = t_f + T_s).
     timing : TimingRule
-        The movement time t_f [s]: fixed, or the shortest within ``limits``, with the search interval.
+        The movement time t_f [s]: fixed, or the shortest within ``limits``: the shape at ``shape_duration``
+        stretched in time (the default), or the fixed-sigma search with its interval.
     posture : PostureRule
         How ``goal`` was obtained: given, or by inverse kinematics from a hand goal.
     limits : RateLimits or None
@@ -234,7 +235,7 @@ class ReachProblem:
     def time_scale(self) -> float:
         """The time scale k of the motion :meth:`sample` returns (:attr:`Motion.time_scale`): with limits and the
         shape-keeping timing of ``duration=None``, the smallest k that meets them, from the motion at the shape
-        duration (planned for it, on a grid of about 100-2,000 samples); else 1.0."""
+        duration (planned for it, on the check grid of :func:`~mvreach.planning.limits.continuous_peaks`); else 1.0."""
         timing, limits = self.timing, self.limits
         if limits is None or timing.duration is not None or timing.shape_duration is None:
             return 1.0
