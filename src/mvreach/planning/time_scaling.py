@@ -12,12 +12,16 @@ every dimensionless number is unchanged, so the result is the same motion in str
 landing exactly where the reference lands (the aim depends only on the dimensionless numbers). The peaks scale
 the same way, so the shortest stretch that keeps every limit is a closed form in the reference motion's
 continuous peaks (:func:`mvreach.planning.limits.limit_scale`): no search, never infeasible, and exactly tight
-(the binding limit is used to the accuracy of the peaks, 1e-7 relative or better).
+(the binding limit is used to the accuracy of the peaks: measured on the 60 random problems of issue 26,
+benchmarks/limits_table.py, every limit held to 1e-12 on the samples at 1 kHz and 10 kHz and the binding one
+used to 1 - 1.3e-9 on the motion sampled at 100 kHz; |q(k t) - q_ref(t)| <= 5e-15 rad).
 
 ``reach(duration=None, max_velocity=...)`` plans the reference at ``shape_duration`` (1 s by default) and
 returns it stretched by the smallest such k (:func:`plan_shape`). k < 1 (a motion sped up to its limits) is
 allowed: ``duration=None`` has always meant the shortest motion within the limits, and only so is the binding
-limit used whatever the limits are.
+limit used whatever the limits are (on those 60 problems k ran from 0.11 to 3.1). A batch has one time axis, so
+one k, the largest of its motions'. The cost is two integrations of the law (the reference on the check grid of
+its continuous peaks, then the stretched motion), which cover the same dimensionless horizon.
 """
 
 from __future__ import annotations
