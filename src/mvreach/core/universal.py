@@ -181,7 +181,7 @@ class ProfileBank:
     def __init__(self, lag_law: bool) -> None:
         self.lag_law = lag_law
         self.columns = LAG_STATES if lag_law else PAPER_STATES
-        self.bank = np.zeros((4096, self.columns))  # grows by doubling; rows up to self._used are filled
+        self.bank = _empty_bank(self.columns)  # rows up to self._used are filled
         self._used = 1  # row 0 stays zero
         self._entries: dict[tuple[float, ...], tuple[int, int, float] | None] = {}
         self._breakdowns: dict[tuple[float, ...], float] = {}
@@ -210,15 +210,12 @@ class ProfileBank:
                 self._entries[key] = None
                 return None
             needed = self._used + block.shape[0]
-            if needed * self.columns > MAX_BANK_FLOATS:  # full: start afresh (offsets taken before are stale)
-                self.bank, self._used, self._entries, self._breakdowns = np.zeros_like(self.bank), 1, {}, {}
+            if needed * self.columns > MAX_BANK_FLOATS or needed > self.bank.shape[0]:
+                # full: start afresh in a new array (offsets taken before are stale)
+                self.bank = _empty_bank(self.columns, 1 + block.shape[0])
+                self._used, self._entries, self._breakdowns = 1, {}, {}
                 self.generation += 1
                 needed = 1 + block.shape[0]
-            if needed > self.bank.shape[0]:  # amortised growth; filled rows never change, so offsets stay valid
-                rows = max(needed, min(2 * self.bank.shape[0], MAX_BANK_FLOATS // self.columns))
-                grown = np.zeros((rows, self.columns))
-                grown[: self._used] = self.bank[: self._used]
-                self.bank = grown
             offset = self._used + 1
             self.bank[self._used : needed] = block
             self._used = needed
@@ -230,6 +227,15 @@ class ProfileBank:
     def breakdown(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> float:
         """The tau at which a banked lag curve breaks down (:func:`mvreach.core.riccati.lag_breaks_down`), or inf."""
         return self._breakdowns.get((p0, c0, lag_ratio), math.inf)
+
+
+def _empty_bank(columns: int, rows: int = 1) -> FloatArray:
+    """A bank array of :data:`MAX_BANK_FLOATS` floats (at least ``rows`` rows), row 0 zero and the rest unwritten:
+    ``np.empty`` takes address space, not memory, so the pages are only used as curves fill them, and the bank
+    never has to grow (a grown bank was copied whole: tens of milliseconds for a new curve in a full one)."""
+    bank = np.empty((max(rows, MAX_BANK_FLOATS // columns), columns))
+    bank[0] = 0.0
+    return bank
 
 
 PAPER = ProfileBank(lag_law=False)
