@@ -216,15 +216,18 @@ def test_a_breaking_duration_names_the_shortest_of_its_shape_and_the_call_that_p
 
 
 def test_a_natural_duration_that_breaks_the_arms_limits_suggests_a_call_that_plans():
-    """A preset's natural duration checked against the arm's own limits: the suggested call must not fall back
-    on the natural duration again (shape_duration asks for the limits' timing)."""
+    """The human preset's natural duration checked against the Panda's own velocity limits: the message says
+    where the duration comes from, and the suggested call does not fall back on the natural duration again
+    (shape_duration asks for the limits' timing)."""
     arm = mr.load_arm("panda")
     q0 = arm.limits.mean(axis=1)
-    preset = mr.Preset(0.05, 0.05, 0.05, 0.1)
-    with pytest.raises(ValueError, match="breaks a limit") as caught:
-        mr.reach(q0, q0 + 1.0, 0.2, arm=arm, preset=preset)
-    found = re.search(r"shape_duration=([\d.e+-]+), settle=([\d.e+-]+)$", str(caught.value))
-    assert found is not None
-    motion = mr.reach(q0, q0 + 1.0, None, arm=arm, preset=preset, shape_duration=float(found.group(1)),
-                      settle=float(found.group(2)), rate=1e5)  # fmt: skip
+    goal = np.minimum(q0 + np.array([2.5, 1.5, 2.0, 1.0, 2.0, 1.5, 2.5]), arm.limits[:, 1] - 1e-3)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mr.JointLimitWarning)
+        with pytest.raises(ValueError, match="the preset's natural duration [\\d.]+ s breaks a limit") as caught:
+            mr.reach(q0, goal, None, arm=arm, preset="human")
+        found = re.search(r"shape_duration=([\d.e+-]+), settle=([\d.e+-]+)$", str(caught.value))
+        assert found is not None
+        motion = mr.reach(q0, goal, None, arm=arm, preset="human", shape_duration=float(found.group(1)),
+                          settle=float(found.group(2)), rate=1e5)  # fmt: skip
     assert np.abs(motion.qd).max(axis=0).max() == pytest.approx(arm.max_velocity.min(), rel=1e-6)

@@ -430,8 +430,9 @@ def plan_within_limits(
     motion = plan(duration)
     peaks = peaks_of(motion)
     if worst_excess(peaks, limits)[0] > 1.0 + RELATIVE_TOLERANCE:
+        given = "the preset's natural duration " if timing.source == "natural" else "duration = "
         message = (
-            f"duration = {duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; "
+            f"{given}{duration:g} s breaks a limit: {describe_break(peaks, limits, joint_names)}; "
             f"{shape_message(limit_scale(peaks, limits), duration, motion.settle)}"
         )
         if lower is not None:
