@@ -116,7 +116,7 @@ def nearest_posture(arm: Arm, start: FloatArray, target: FloatArray, orientation
 
 def model_posture(model: Any = "human") -> PostureRule:
     """The posture rule of a posture model (``"human"`` or a fitted
-    :class:`~mvreach.planning.natural_posture.PostureModel`):
+    :class:`~mvreach.planning.posture_model.PostureModel`):
     :func:`mvreach.planning.natural_posture.natural_posture`."""
 
     def posture(arm: Arm, start: FloatArray, target: FloatArray, orientation: FloatArray | None) -> FloatArray:

@@ -1,6 +1,6 @@
 """Fit the posture model of :func:`mvreach.planning.natural_posture.natural_posture` on recorded reaches.
 
-Each trial gives one example: the features of :func:`~mvreach.planning.natural_posture.posture_features` (its
+Each trial gives one example: the features of :func:`~mvreach.planning.posture_model.posture_features` (its
 start posture ``q[0]`` and the hand target ``arm.fk(q[-1])`` on the participant-sized arm ``trial.arm()``) and
 the recorded end posture ``q[-1]``. The task label and the participant are no inputs.
 
@@ -31,7 +31,7 @@ from mvreach._checks import FloatArray
 from mvreach.arms.human import HumanArm
 from mvreach.human.recordings import Trial, open_recordings
 from mvreach.human.usable import load_usable_trials
-from mvreach.planning.natural_posture import N_FEATURES, PostureModel, posture_features
+from mvreach.planning.posture_model import N_FEATURES, PostureModel, posture_features
 
 #: Ridge penalties (on standardised features): on each joint's own start angle, on the other start angles,
 #: and on the target features; on the displacement and on the products, as multiples of the target penalty.
@@ -41,7 +41,7 @@ START_GRID: tuple[float, ...] = (100.0, 300.0, 1000.0)
 TARGET_GRID: tuple[float, ...] = (3.0, 10.0, 30.0)
 DISPLACEMENT_GRID: tuple[float, ...] = (3.0, 10.0, 30.0)
 CROSS_GRID: tuple[float, ...] = (10.0, 30.0, 100.0)
-#: Feature columns of :func:`~mvreach.planning.natural_posture.posture_features`: the displacement and its
+#: Feature columns of :func:`~mvreach.planning.posture_model.posture_features`: the displacement and its
 #: length, then the start-angle x target products.
 _DISPLACEMENT, _CROSS = slice(17, 21), slice(21, 42)
 #: What the fit minimises, for the provenance.
@@ -150,7 +150,7 @@ def fit_posture_model(
     cross: Sequence[float] = CROSS_GRID,
     data: str = "shared/data/ue-adl",
 ) -> PostureModel:
-    """The :class:`~mvreach.planning.natural_posture.PostureModel` fitted on ``trials`` (see the module docstring).
+    """The :class:`~mvreach.planning.posture_model.PostureModel` fitted on ``trials`` (see the module docstring).
 
     Parameters
     ----------

@@ -1,5 +1,5 @@
 """Reading a fitted model of a preset file back: the one check of its fields (:class:`~mvreach.planning.
-natural_posture.PostureModel`, :class:`~mvreach.planning.natural_duration.DurationModel`)."""
+posture_model.PostureModel`, :class:`~mvreach.planning.natural_duration.DurationModel`)."""
 
 from __future__ import annotations
 

@@ -25,7 +25,7 @@ Parameters (all fitted)
 * ``settle_fraction`` f in [0, 1): the share of a recorded duration T given to the settling phase, so that
   the movement time is ``t_f = (1 - f) T`` and the settling time ``T_s = f T``.
 * ``posture`` (optional): the human posture model of a hand target
-  (:class:`~mvreach.planning.natural_posture.PostureModel`, :func:`mvreach.natural_posture`): the goal posture
+  (:class:`~mvreach.planning.posture_model.PostureModel`, :func:`mvreach.natural_posture`): the goal posture
   :func:`mvreach.reach` gives ``goal_hand`` with this preset, ``posture="human"``.
 * ``duration`` (optional): the natural whole time T of a movement
   (:class:`~mvreach.planning.natural_duration.DurationModel`): what :func:`mvreach.reach` plans with this preset
@@ -53,7 +53,7 @@ from mvreach.arms.protocols import Arm, anatomical_layout
 from mvreach.core.rollout import PAPER_SETTLE_FRACTION
 from mvreach.core.weights import check_weights
 from mvreach.planning.natural_duration import DurationModel
-from mvreach.planning.natural_posture import PostureModel
+from mvreach.planning.posture_model import PostureModel
 from mvreach.planning.rules import SettleRule
 
 #: Joint groups that share a sigma, in order.
@@ -351,7 +351,7 @@ def preset_from_dict(data: object, source: str = "preset") -> Preset:
 
     Required fields: ``sigma`` ({"shoulder", "elbow", "distal"} -> number), ``velocity_weight``, ``lag``,
     ``settle_fraction``; optional: ``acceleration_factor`` (1), ``posture`` and ``duration`` (the models' dicts,
-    :meth:`PostureModel.from_dict <mvreach.planning.natural_posture.PostureModel.from_dict>`,
+    :meth:`PostureModel.from_dict <mvreach.planning.posture_model.PostureModel.from_dict>`,
     :meth:`DurationModel.from_dict <mvreach.planning.natural_duration.DurationModel.from_dict>`; none),
     ``provenance`` ({}), ``format`` (must be ``"mvreach-preset"`` if given), ``format_version`` (1). Unknown
     fields are refused (they are typos).
