@@ -150,3 +150,21 @@ def test_a_sub_picosecond_tail_after_the_last_sample_is_sampled_right(lag):
     nudged = mr.reach([0.0], [1.0], np.exp(1e-12), sigma=1.0, weights=weights, settle=0.0, rate=20.0, lag=lag)
     exact = mr.reach([0.0], [1.0], 1.0, sigma=1.0, weights=weights, settle=0.0, rate=20.0, lag=lag)
     np.testing.assert_allclose(nudged.q[:-1], exact.q[:-1], rtol=0, atol=1e-9)
+
+
+def test_a_batch_shares_the_tails_of_equal_joints_and_keeps_the_others_apart():
+    """steady_tails computes one tail per distinct (sigma, P0, C0, lag): a batch that repeats some settings and
+    mixes others gives every motion bit for bit as planned on its own, and as many tails as distinct joints."""
+    rng = np.random.default_rng(7)
+    sigma = np.array([[0.02, 0.03, 0.04]] * 3 + [[0.02, 0.025, 0.04], [0.035, 0.03, 0.045]])  # rows 0-2 equal
+    start, goal = rng.normal(size=(5, 3)), rng.normal(size=(5, 3))
+    p0 = sigma**2 / 0.1
+    index, mats, _ = steady.steady_tails(sigma, p0, 0 * sigma, 0 * sigma, 5.0, 200.0)
+    distinct = {tuple(row) for row in np.stack([sigma, p0], -1)[index >= 0].tolist()}
+    assert mats.shape[0] == len(distinct) and (index >= 0).sum() > len(distinct)  # shared, yet all there
+    batch = mr.reach(start, goal, 5.0, sigma=sigma, weights=[1.0] * 3 + [0.1] * 3, rate=200.0)
+    for b in range(5):
+        mvreach.core.sampling._RECENT_PROFILES.clear()
+        alone = mr.reach(start[b], goal[b], 5.0, sigma=sigma[b], weights=[1.0] * 3 + [0.1] * 3, rate=200.0)
+        np.testing.assert_array_equal(batch.q[b], alone.q)
+        np.testing.assert_array_equal(batch.qddd[b], alone.qddd)

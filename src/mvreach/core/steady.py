@@ -68,34 +68,65 @@ def steady_tails(
     mats: list[FloatArray] = []
     times: list[list[float]] = []
     dt = 1.0 / rate
-    for b, j in zip(*np.nonzero((span > TAIL_MIN_TAU) | (steps_needed > MAX_STEPS)), strict=True):
-        s, h, lagged = float(sigma[b, j]), float(step[b, j]), bool(lag[b, j] > 0.0)
-        inv_lag = s / float(lag[b, j]) if lagged else 0.0
-        y = np.empty(LAG_STATES if lagged else 2)
-        limit = int(min(MAX_STEPS, math.ceil(steps_needed[b, j])))
-        tau_s = steady_point(lagged, float(p0[b, j]), float(c0[b, j]), inv_lag, h, limit, y)
-        if tau_s < -1.0:  # the lag states broke down at -1 - tau_s, before t = 0 (limit <= span / h)
-            raise ValueError(lag_breakdown_message(s, float(lag[b, j]), duration, span[b, j] + 1.0 + tau_s))
-        if tau_s < 0.0 or tau_s + 1.0 >= span[b, j]:
-            if steps_needed[b, j] > MAX_STEPS:
-                raise ValueError(_too_stiff(b, j, s, float(lag[b, j]), float(p0[b, j]), steps_needed[b, j]))
-            continue
-        if lagged:
-            q13, q23 = y[2], y[4]
-            a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-q13, -q23, -(1.0 + inv_lag)]])
-            rates = np.array([[0.0, 0.0, 1.0], [-q13, -q23, -(1.0 + inv_lag)], [0.0, 0.0, 0.0]])
-        else:  # e'' = -(R/2) e - e', e''' = (Pn - R^2/4) e - (R/2) e' - e'' (profile.unit_motions)
-            r, pn = y[0], y[1]
-            a = np.array([[0.0, 1.0, 0.0], [-0.5 * r, -1.0, 0.0], [0.0, 0.0, 0.0]])
-            rates = np.array([[-0.5 * r, -1.0, 0.0], [pn - 0.25 * r * r + 0.5 * r, 1.0 - 0.5 * r, 0.0], [0, 0, 0]])
-        t_switch = duration - s * (tau_s + 1.0)
-        k_switch = min(int(math.floor(t_switch * rate)), int(math.floor(duration * rate + 1e-9)))
-        index[b, j] = len(mats)
-        mats.append(np.stack([_expm(a, dt / s), _expm(a, (t_switch - k_switch * dt) / s), rates]))
-        times.append([t_switch, s * h, float(k_switch)])
+    wanted = (span > TAIL_MIN_TAU) | (steps_needed > MAX_STEPS)
+    # a tail depends on (sigma, P0, C0, lag) alone (duration and rate are shared): one per distinct joint, so a
+    # batch of motions with one preset's settings computes its n tails once, not B n times
+    keys = np.stack([sigma[wanted], p0[wanted], c0[wanted], lag[wanted]], axis=-1)
+    distinct, first, which = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    rows, columns = np.nonzero(wanted)
+    tail_of = np.full(distinct.shape[0], -1, dtype=np.int64)
+    for u in range(distinct.shape[0]):
+        b, j = int(rows[first[u]]), int(columns[first[u]])
+        tail = _tail(b, j, sigma, p0, c0, lag, step, span, steps_needed, duration, rate, dt)
+        if tail is not None:
+            tail_of[u] = len(mats)
+            mats.append(tail[0])
+            times.append(tail[1])
+    index[rows, columns] = tail_of[np.ravel(which)]
     if not mats:
         return index, np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
     return index, np.array(mats), np.array(times)
+
+
+def _tail(
+    b: int,
+    j: int,
+    sigma: FloatArray,
+    p0: FloatArray,
+    c0: FloatArray,
+    lag: FloatArray,
+    step: FloatArray,
+    span: FloatArray,
+    steps_needed: FloatArray,
+    duration: float,
+    rate: float,
+    dt: float,
+) -> tuple[FloatArray, list[float]] | None:
+    """The tail of joint ``j`` of motion ``b`` (its mats (3, 3, 3) and times (3,) of :func:`steady_tails`), or None
+    where the joint is integrated whole."""
+    s, h, lagged = float(sigma[b, j]), float(step[b, j]), bool(lag[b, j] > 0.0)
+    inv_lag = s / float(lag[b, j]) if lagged else 0.0
+    y = np.empty(LAG_STATES if lagged else 2)
+    limit = int(min(MAX_STEPS, math.ceil(steps_needed[b, j])))
+    tau_s = steady_point(lagged, float(p0[b, j]), float(c0[b, j]), inv_lag, h, limit, y)
+    if tau_s < -1.0:  # the lag states broke down at -1 - tau_s, before t = 0 (limit <= span / h)
+        raise ValueError(lag_breakdown_message(s, float(lag[b, j]), duration, span[b, j] + 1.0 + tau_s))
+    if tau_s < 0.0 or tau_s + 1.0 >= span[b, j]:
+        if steps_needed[b, j] > MAX_STEPS:
+            raise ValueError(_too_stiff(b, j, s, float(lag[b, j]), float(p0[b, j]), steps_needed[b, j]))
+        return None
+    if lagged:
+        q13, q23 = y[2], y[4]
+        a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-q13, -q23, -(1.0 + inv_lag)]])
+        rates = np.array([[0.0, 0.0, 1.0], [-q13, -q23, -(1.0 + inv_lag)], [0.0, 0.0, 0.0]])
+    else:  # e'' = -(R/2) e - e', e''' = (Pn - R^2/4) e - (R/2) e' - e'' (profile.unit_motions)
+        r, pn = y[0], y[1]
+        a = np.array([[0.0, 1.0, 0.0], [-0.5 * r, -1.0, 0.0], [0.0, 0.0, 0.0]])
+        rates = np.array([[-0.5 * r, -1.0, 0.0], [pn - 0.25 * r * r + 0.5 * r, 1.0 - 0.5 * r, 0.0], [0, 0, 0]])
+    t_switch = duration - s * (tau_s + 1.0)
+    k_switch = min(int(math.floor(t_switch * rate)), int(math.floor(duration * rate + 1e-9)))
+    mats = np.stack([_expm(a, dt / s), _expm(a, (t_switch - k_switch * dt) / s), rates])
+    return mats, [t_switch, s * h, float(k_switch)]
 
 
 def _expm(a: FloatArray, tau: float) -> FloatArray:
