@@ -156,6 +156,9 @@ class HumanArm:
     _hand_point: FloatArray = field(init=False, repr=False, compare=False)
     _skew: FloatArray = field(init=False, repr=False, compare=False)
     _skew_squared: FloatArray = field(init=False, repr=False, compare=False)
+    _axis_index: np.ndarray = field(init=False, repr=False, compare=False)
+    _axis_sign: FloatArray = field(init=False, repr=False, compare=False)
+    _lengths: FloatArray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         lengths = [positive_scalar(name, getattr(self, name)) for name in ("upper_arm", "forearm", "hand_length")]
@@ -176,6 +179,9 @@ class HumanArm:
         object.__setattr__(self, "_skew_squared", self._skew @ self._skew)
         object.__setattr__(self, "_points", points)
         object.__setattr__(self, "_hand_point", (upper_arm + forearm + hand_length) * _Y)
+        object.__setattr__(self, "_axis_index", np.argmax(np.abs(axes), axis=1).astype(np.int64))
+        object.__setattr__(self, "_axis_sign", axes[np.arange(7), np.argmax(np.abs(axes), axis=1)].copy())
+        object.__setattr__(self, "_lengths", np.array(lengths, dtype=np.float64))
 
     @classmethod
     def from_height(cls, height: float, side: str = "right", limits: ArrayLike | None = None) -> HumanArm:
@@ -234,7 +240,7 @@ class HumanArm:
         angles = check_joint_positions(self, "q", q)
         flat = np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64)
         hand = np.empty((flat.shape[0], 3))
-        _hand_points(flat, self._skew, self._skew_squared, self._points, self._hand_point, hand)
+        _hand_points(flat, self._axis_index, self._axis_sign, self._lengths, hand)
         return hand.reshape(*angles.shape[:-1], 3)
 
     def fk_pose(self, q: ArrayLike) -> FloatArray:
@@ -292,35 +298,24 @@ class HumanArm:
 
 
 @nb.njit(cache=True, nogil=True)
-def _hand_points(q, skew, skew_squared, points, hand_point, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """Hand points (M, 3) of postures q (M, 7): the space-frame product of exponentials of :meth:`HumanArm._chain`,
-    ``R <- R exp([w_i] q_i)``, ``t <- t + R (I - exp([w_i] q_i)) p_i``, posture by posture."""
-    local = np.empty((3, 3))
-    rotation = np.empty((3, 3))
-    product = np.empty((3, 3))
+def _hand_points(q, axis, sign, lengths, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Hand points (M, 3) of postures q (M, 7), posture by posture, nested from the hand in: in the zero posture
+    the segments lie on +y and every joint axis is a signed coordinate axis (``axis`` (7,) its index, ``sign``
+    (7,) its sign), so the product of exponentials of :meth:`HumanArm._chain` is
+    ``R1 R2 R3 (u e_y + R4 R5 (f e_y + R6 R7 h e_y))`` for the lengths (u, f, h), each ``Ri`` a plane rotation."""
+    v = np.empty(3)
     for m in range(q.shape[0]):
-        translation = np.zeros(3)
-        for a in range(3):
-            for b in range(3):
-                rotation[a, b] = 1.0 if a == b else 0.0
-        for i in range(7):
-            sin, cos = math.sin(q[m, i]), math.cos(q[m, i])
-            for a in range(3):
-                for b in range(3):
-                    local[a, b] = (1.0 if a == b else 0.0) + sin * skew[i, a, b] + (1.0 - cos) * skew_squared[i, a, b]
-            for a in range(3):  # t += R (p - L p)
-                offset_a = 0.0
-                for b in range(3):
-                    moved = points[i, b] - (local[b, 0] * points[i, 0] + local[b, 1] * points[i, 1]
-                                            + local[b, 2] * points[i, 2])  # fmt: skip
-                    offset_a += rotation[a, b] * moved
-                translation[a] += offset_a
-            for a in range(3):
-                for b in range(3):
-                    product[a, b] = (
-                        rotation[a, 0] * local[0, b] + rotation[a, 1] * local[1, b] + rotation[a, 2] * local[2, b]
-                    )
-            rotation[:, :] = product
-        for a in range(3):
-            out[m, a] = (rotation[a, 0] * hand_point[0] + rotation[a, 1] * hand_point[1]
-                         + rotation[a, 2] * hand_point[2] + translation[a])  # fmt: skip
+        v[0], v[1], v[2] = 0.0, lengths[2], 0.0
+        for i in range(6, -1, -1):
+            if i == 4:
+                v[1] += lengths[1]
+            elif i == 2:
+                v[1] += lengths[0]
+            angle = sign[i] * q[m, i]
+            sin, cos = math.sin(angle), math.cos(angle)
+            a = (axis[i] + 1) % 3  # the plane (a, b) the rotation about axis[i] turns: x -> (y, z), y -> (z, x), ...
+            b = (axis[i] + 2) % 3
+            first, second = v[a], v[b]
+            v[a] = cos * first - sin * second
+            v[b] = sin * first + cos * second
+        out[m, 0], out[m, 1], out[m, 2] = v[0], v[1], v[2]

@@ -42,6 +42,7 @@ import math
 import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -422,9 +423,7 @@ def load_preset(name_or_path: str | os.PathLike[str] | Preset, leave_out: Sequen
     text_name = name_or_path if isinstance(name_or_path, str) else None
     is_path = text_name is None or "/" in text_name or "\\" in text_name or text_name.endswith(".json")
     if text_name is not None and not is_path and text_name in SHIPPED_PRESETS:
-        source = f"shipped preset {text_name!r}"
-        text = resources.files("mvreach").joinpath("data", SHIPPED_PRESETS[text_name]).read_text()
-        return preset_from_dict(_without(_parse_json(text, source), leave_out), source)
+        return _shipped_preset(text_name, tuple(sorted(set(leave_out))))
     if not is_path and (not text_name or "\x00" in text_name or not _is_file(Path(text_name))):
         raise ValueError(
             f"name_or_path: unknown preset {text_name!r}: give a shipped name ({', '.join(SHIPPED_PRESETS)}) or "
@@ -440,6 +439,15 @@ def load_preset(name_or_path: str | os.PathLike[str] | Preset, leave_out: Sequen
     except UnicodeDecodeError:
         raise ValueError(f"{path}: not a preset file (not UTF-8 text)") from None
     return preset_from_dict(_without(_parse_json(text, str(path)), leave_out), str(path))
+
+
+@lru_cache(maxsize=16)
+def _shipped_preset(name: str, leave_out: tuple[str, ...]) -> Preset:
+    """The shipped preset ``name`` without ``leave_out``, read and checked once per process: the package's data
+    files do not change under it, and a Preset is frozen (``reach(preset="human")`` asks for it every call)."""
+    source = f"shipped preset {name!r}"
+    text = resources.files("mvreach").joinpath("data", SHIPPED_PRESETS[name]).read_text()
+    return preset_from_dict(_without(_parse_json(text, source), leave_out), source)
 
 
 def _without(data: object, fields: Sequence[str]) -> object:
