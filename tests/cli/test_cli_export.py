@@ -54,6 +54,7 @@ def test_plan_json_npz_and_png(tmp_path):
     assert result.exit_code == 0, result.output
     with np.load(npz_path) as archive:
         assert archive["q"].shape == (1101, 2) and archive["hand"].shape == (1101, 2)
+        assert float(archive["time_scale"]) == 1.0  # no limits: not stretched
     assert png_path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -162,6 +163,7 @@ def test_plan_with_lag_preset_and_limits(tmp_path):
     assert data["duration"] == pytest.approx(reference.duration)
     # the lag actually used: the shape at 1 s (lag 0.05 s) stretched in time, its lag with it
     assert data["lag"] == pytest.approx([0.05 * reference.time_scale] * 2, rel=1e-12)
+    assert data["time_scale"] == reference.time_scale != 1.0  # the stretch is written with the motion
     assert np.abs(np.array(data["qd"])).max() <= 0.5 * (1 + 1e-9) and data["qdd"][0] == [0.0, 0.0]
     result = runner.invoke(main, [*base, "--duration", "0.3", "--max-velocity", "0.5"])
     assert result.exit_code != 0 and "breaks a limit" in result.output and "Traceback" not in result.output

@@ -104,3 +104,14 @@ def test_shape_duration_with_a_duration_is_refused_naming_both():
     code, output = _plan([*BASE, "--duration", "0.8", "--shape-duration", "0.5", "--max-velocity", "1"])
     assert code != 0 and "--shape-duration is the movement time [s] of the shape kept" in output
     assert "give it without a duration" in output
+
+
+def test_view_passes_every_motion_option_of_plan_on():
+    """mvreach view shares plan's motion options: every one must reach the planner (its _MOTION_FLAGS), or view
+    takes it and ignores it (--shape-duration and --timing were missed once). The arm options go their own way."""
+    from mvreach.cli import main
+    from mvreach.cli.view import _MOTION_FLAGS
+
+    options = {name: {o for p in main.commands[name].params for o in p.opts} for name in ("plan", "view")}
+    arm_options = {"--arm", "--lengths", "--tip", "--urdf"}
+    assert (options["plan"] & options["view"]) - arm_options == set(_MOTION_FLAGS)

@@ -25,7 +25,8 @@ _MOTION_FLAGS = {
     "--start": "start", "--goal": "goal", "--goal-hand": "goal_hand", "--duration": "duration", "--sigma": "sigma",
     "--weights": "weights", "--settle": "settle", "--lag": "lag", "--preset": "preset",
     "--max-velocity": "max_velocity", "--max-acceleration": "max_acceleration", "--max-jerk": "max_jerk",
-    "--rate": "rate", "--aim": "aim", "--posture": "posture",
+    "--rate": "rate", "--aim": "aim", "--posture": "posture", "--shape-duration": "shape_duration",
+    "--timing": "timing",
 }  # fmt: skip
 
 

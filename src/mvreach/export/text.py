@@ -27,12 +27,14 @@ from mvreach.export.trajectory import to_joint_trajectory
 
 def to_dict(motion: Motion) -> dict[str, Any]:
     """Plain-dict form (lists of floats, no negative zeros) of a single motion, as written to JSON (jerk
-    ``qddd`` included; ``hand`` when the motion has a hand path)."""
+    ``qddd`` included; ``hand`` when the motion has a hand path; ``time_scale``: the stretch of a motion kept
+    within limits, 1 otherwise)."""
     require_single(motion)
     data: dict[str, Any] = {
         "joint_names": list(joint_names_of(motion)),
         "duration": float(plain_zeros(motion.duration)),
         "settle": float(plain_zeros(motion.settle)),
+        "time_scale": float(motion.time_scale),
     }
     for name in ("sigma", "target", "t", "q", "qd", "qdd", "qddd", "lag"):
         data[name] = plain_zeros(getattr(motion, name)).tolist()

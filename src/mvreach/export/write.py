@@ -80,7 +80,9 @@ def write_motion(
         return write_rosbag(motion, target, effort, stamp=stamp, frame_id=frame_id)
     if fmt == "npz":
         arrays = {"t": motion.t, "q": motion.q, "qd": motion.qd, "qdd": motion.qdd, "qddd": motion.qddd}
-        arrays.update(target=motion.target, sigma=motion.sigma, lag=motion.lag)
+        arrays.update(
+            target=motion.target, sigma=motion.sigma, lag=motion.lag, time_scale=np.float64(motion.time_scale)
+        )
         if motion.hand is not None:
             arrays["hand"] = motion.hand
         arrays["joint_names"] = np.array(joint_names_of(motion))
