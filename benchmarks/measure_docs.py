@@ -210,13 +210,15 @@ def bench() -> dict[str, Any]:
         for process in loops:
             process.kill()
             process.wait()
-    ratios = run.ruckig_duration_ratios()
-    return {
-        "idle": idle,
-        "busy": busy,
-        "busy_loops": len(loops),
-        "ruckig_duration_ratio": {"median": statistics.median(ratios), "low": min(ratios), "high": max(ratios)},
-    }
+    return {"idle": idle, "busy": busy, "busy_loops": len(loops), **ruckig_ratio_entries(run)}
+
+
+def ruckig_ratio_entries(run: Any) -> dict[str, dict[str, float]]:
+    """Median and range of mvreach's natural motion under limits over Ruckig's time-optimal duration (benchmarks/
+    run.py ``ruckig_ratios``): the whole motion and the movement alone."""
+    whole, movement = run.ruckig_ratios()
+    summary = lambda ratios: {"median": statistics.median(ratios), "low": min(ratios), "high": max(ratios)}  # noqa: E731
+    return {"ruckig_duration_ratio": summary(whole), "ruckig_movement_ratio": summary(movement)}
 
 
 def load() -> tuple[float, float, float]:
@@ -356,14 +358,33 @@ def render_bench(measured: dict[str, Any]) -> str:
             lines.append(
                 f"| {label} | {bench_value(key, idle[0])} | {bench_value(key, busy[0])} | {bench_value(key, busy[1])} |"
             )
-    ratio = found["ruckig_duration_ratio"]
+    ratio, movement = found["ruckig_duration_ratio"], found.get("ruckig_movement_ratio")
+    moving = (
+        f"; the movement alone, without the settling, {movement['median']:.2f} x ({movement['low']:.2f}-"
+        f"{movement['high']:.2f})"
+        if movement
+        else ""
+    )
     return (
         "\n".join(lines)
-        + f"\n\nThe shortest duration within limits is {ratio['median']:.2f} x Ruckig's time-optimal one (lag 0.05 "
-        f"s, 20 random 7-joint moves, range {ratio['low']:.2f}-{ratio['high']:.2f}).\n\n"
+        + f"\n\nUnder velocity, acceleration and jerk limits with no duration given, the natural motion (its shape "
+        f"kept, its time stretched until the first limit binds) takes {ratio['median']:.2f} x Ruckig's time-optimal "
+        f"duration under the same limits (sigma 0.2, lag 0.05 s, 20 random 7-joint moves, range {ratio['low']:.2f}-"
+        f"{ratio['high']:.2f}){moving}.\n\n"
         f"*`benchmarks/run.py` (`make bench`): p50 in a fresh process, then again with {found['busy_loops']} busy-loop "
         "processes in sessions of their own; Ruckig in the same process. Batch rows are rates (the p99 one: the rate "
         "of the 99th-percentile call).* " + conditions(measured) + "\n"
+    )
+
+
+def render_ruckig(measured: dict[str, Any]) -> str:
+    """The README's sentence on the natural motion under limits against Ruckig's time-optimal one."""
+    ratio, movement = measured["bench"]["ruckig_duration_ratio"], measured["bench"]["ruckig_movement_ratio"]
+    return (
+        f"On 20 random 7-joint moves under random limits (sigma 0.2, lag 0.05 s; `benchmarks/run.py`), the whole "
+        f"natural motion takes {ratio['median']:.2f} x Ruckig's time-optimal duration under the same limits (median; "
+        f"{ratio['low']:.2f}-{ratio['high']:.2f}), the movement without its settling {movement['median']:.2f} x "
+        f"({movement['low']:.2f}-{movement['high']:.2f}).\n"
     )
 
 
@@ -384,6 +405,7 @@ RENDERERS: dict[str, Callable[[dict[str, Any]], str]] = {
     "sizes": render_sizes,
     "bench": render_bench,
     "compare": render_compare,
+    "ruckig": render_ruckig,
 }
 
 
