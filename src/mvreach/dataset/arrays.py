@@ -25,8 +25,8 @@ class ShardArrays:
     Attributes
     ----------
     columns : dict of str to ndarray
-        One value per motion: shape (B,) (``motion``, ``shard``, ``duration``, ``settle`` and the metrics) or
-        (B, n) (``start``, ``goal``, ``target``, ``sigma``).
+        One value per motion: shape (B,) (``motion``, ``shard``, ``duration``, ``settle``, ``time_scale`` and the
+        metrics) or (B, n) (``start``, ``goal``, ``target``, ``sigma``).
     offsets : ndarray, shape (B + 1,)
         Motion i's samples are the rows ``offsets[i]:offsets[i + 1]`` of the trajectories.
     trajectories : dict of str to ndarray

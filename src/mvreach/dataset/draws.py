@@ -58,7 +58,8 @@ def draw_hand_goal(
 
 def draw_parameters(spec: DatasetSpec, arm: Arm, k: int) -> dict[str, Any]:
     """Start, goal, duration and sigma of every motion of shard ``k``, from the shard's own seed, plus the
-    generator (its later draws are the shard's noise)."""
+    generator (its later draws are the shard's noise). The duration is None (nothing drawn) when the spec plans
+    its motions within limits without a duration."""
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(spec.n_shards)[k])
     size = spec.shard_count(k)
     n = int(arm.n_joints)
@@ -68,7 +69,7 @@ def draw_parameters(spec: DatasetSpec, arm: Arm, k: int) -> dict[str, Any]:
     else:
         model = hand_goal_model(spec, arm)
         goal = np.stack([draw_hand_goal(arm, spec, start[i], rng, model=model) for i in range(size)])
-    duration = spec.durations.draw(rng, size)
+    duration = None if spec.durations is None else spec.durations.draw(rng, size)  # None: within the limits
     sigma: Any = spec.sigma
     if isinstance(spec.sigma, tuple):
         sigma = rng.uniform(spec.sigma[0], spec.sigma[1], size=(size, n))

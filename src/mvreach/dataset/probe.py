@@ -7,6 +7,13 @@ motions are planned, in the calling process, exactly as a shard plans its motion
 the largest sigma of the spec. A value reach refuses (a lag or settling time too short, a rate too low or too
 high for sigma, zero weights, a duration too short to land, ...) is refused there, as a :class:`SpecError`
 naming the spec field, instead of once per shard inside the workers.
+
+A spec planned within limits without a duration has no longest duration to bound a shard's memory with: its two
+probe motions (opposite corners of the boxes, the smallest and the largest sigma) are resolved first and their
+stretched movement times (:meth:`~mvreach.planning.problem.ReachProblem.time_scale`, computed without sampling
+the stretched motion) stand for it. The reference motion's peaks grow with each joint's movement, which the
+corners make largest; with a sigma range or a hand box (whose goals may lie outside the start box the probes
+use) this is an estimate, not a bound.
 """
 
 from __future__ import annotations
@@ -19,9 +26,10 @@ import numpy as np
 
 from mvreach.arms.protocols import Arm
 from mvreach.core.rollout import DEFAULT_SETTLE
-from mvreach.dataset.motions import plan_motions
+from mvreach.dataset.motions import motion_problems, plan_motions
 from mvreach.dataset.spec_types import DatasetSpec, SpecError
 from mvreach.planning.preset import load_preset
+from mvreach.planning.problem import ReachProblem
 
 __all__ = [
     "BYTES_PER_VALUE",
@@ -44,16 +52,19 @@ BYTES_PER_VALUE = 16
 NOISE_BYTES_PER_VALUE = 80
 #: The reach() keyword (first word of its messages) -> the spec field it comes from, in [motion].
 _FIELDS = {"lag": "lag", "settle": "settle", "rate": "rate", "weights": "weights", "sigma": "sigma",
-           "duration": "duration"}  # fmt: skip
+           "duration": "duration", "max_velocity": "max_velocity", "max_acceleration": "max_acceleration",
+           "max_jerk": "max_jerk", "shape_duration": "shape_duration", "timing": "timing"}  # fmt: skip
 
 
 def _longest(spec: DatasetSpec) -> float:
     durations = spec.durations
+    assert durations is not None  # a spec without durations measures its probes (_probe_longest)
     return max(durations.values) if durations.values else durations.high
 
 
 def _shortest(spec: DatasetSpec) -> float:
     durations = spec.durations
+    assert durations is not None
     return min(durations.values) if durations.values else durations.low
 
 
@@ -67,44 +78,65 @@ def _settle(spec: DatasetSpec, duration: float) -> float:
     return DEFAULT_SETTLE
 
 
-def motion_bytes(spec: DatasetSpec, n_joints: int, hand_dim: int) -> float:
+def _movement_time(problem: ReachProblem) -> float:
+    """The movement time t_f [s] of a problem's motion without a duration: the stretched shape's
+    (:meth:`ReachProblem.time_scale` x its shape duration), or the upper end of the fixed-sigma search."""
+    timing = problem.timing
+    if timing.shape_duration is not None:
+        return problem.time_scale() * timing.shape_duration
+    assert timing.upper is not None  # the fixed-sigma search has its interval
+    return float(timing.upper)
+
+
+def _probe_times(problems: list[tuple[np.ndarray, ReachProblem]]) -> list[tuple[float, ReachProblem]]:
+    return [(_movement_time(problem), problem) for _, problem in problems]
+
+
+def motion_bytes(spec: DatasetSpec, n_joints: int, hand_dim: int, longest: tuple[float, float] | None = None) -> float:
     """Estimated memory [bytes] one motion of the longest duration takes while its shard is generated.
 
     Its ``(t_f + T_s) rate + 2`` samples of t, q, qd, qdd, qddd (n each) and the hand (d) at
     :data:`BYTES_PER_VALUE` each, and with ``[noise]`` K sample paths of ``t_f rate + 2`` samples of the joints
-    and the hand at :data:`NOISE_BYTES_PER_VALUE`.
+    and the hand at :data:`NOISE_BYTES_PER_VALUE`. ``longest`` = (t_f, T_s) [s] of the longest motion; default
+    the spec's longest duration and its settling time (given for a spec without durations: its probes').
     """
-    longest = _longest(spec)
-    samples = math.floor((longest + _settle(spec, longest)) * spec.rate) + 2
-    paths = spec.noise_samples * (math.floor(longest * spec.rate) + 2) * (n_joints + hand_dim)
+    t_f, settle = (_longest(spec), _settle(spec, _longest(spec))) if longest is None else longest
+    samples = math.floor((t_f + settle) * spec.rate) + 2
+    paths = spec.noise_samples * (math.floor(t_f * spec.rate) + 2) * (n_joints + hand_dim)
     return float(BYTES_PER_VALUE * samples * (4 * n_joints + hand_dim + 1) + NOISE_BYTES_PER_VALUE * paths)
 
 
-def check_shard_memory(spec: DatasetSpec, n_joints: int, hand_dim: int) -> None:
+def check_shard_memory(
+    spec: DatasetSpec, n_joints: int, hand_dim: int, longest: tuple[float, float] | None = None
+) -> None:
     """``SpecError`` naming ``shard_size`` (or ``motion.rate`` if one motion is too large) when a shard is
-    estimated (:func:`motion_bytes`) to need more than :data:`MAX_SHARD_BYTES` of memory."""
-    per_motion = motion_bytes(spec, n_joints, hand_dim)
+    estimated (:func:`motion_bytes`, ``longest`` as there) to need more than :data:`MAX_SHARD_BYTES` of
+    memory."""
+    per_motion = motion_bytes(spec, n_joints, hand_dim, longest)
     size = min(spec.shard_size, spec.count)
     if size * per_motion <= MAX_SHARD_BYTES:
         return
     bound = f"the {MAX_SHARD_BYTES / 2**30:g} GiB bound per worker"
+    t_f = _longest(spec) if longest is None else longest[0]
     if per_motion > MAX_SHARD_BYTES:
+        lower = "the durations" if longest is None else "raise the limits"
         raise SpecError(
-            f"motion.rate: one motion of up to {_longest(spec):g} s (and its settling phase) at {spec.rate:g} Hz "
-            f"needs about {per_motion / 2**30:.3g} GiB of memory, above {bound}: lower motion.rate or the durations"
+            f"motion.rate: one motion of up to {t_f:g} s (and its settling phase) at {spec.rate:g} Hz "
+            f"needs about {per_motion / 2**30:.3g} GiB of memory, above {bound}: lower motion.rate or {lower}"
             + (" or noise.samples" if spec.noise_samples else "")
         )
     raise SpecError(
         f"shard_size: a shard of {size:,} motions needs about {size * per_motion / 2**30:.3g} GiB of memory "
-        f"({per_motion / 2**20:.3g} MiB per motion of up to {_longest(spec):g} s at {spec.rate:g} Hz), above "
+        f"({per_motion / 2**20:.3g} MiB per motion of up to {t_f:g} s at {spec.rate:g} Hz), above "
         f"{bound}: give shard_size <= {int(MAX_SHARD_BYTES // per_motion):,}, or lower motion.rate"
     )
 
 
 def _probe_parameters(spec: DatasetSpec) -> dict[str, Any]:
     """Probe motions (the ``drawn`` parameters of :func:`mvreach.dataset.motions.plan_motions`): each extreme
-    duration with the smallest and the largest sigma, between opposite corners of the start and goal boxes."""
-    durations = sorted({_shortest(spec), _longest(spec)})
+    duration (or, without durations, none) with the smallest and the largest sigma, between opposite corners of
+    the start and goal boxes (the largest movement of every joint, in either direction)."""
+    durations = [0.0] if spec.durations is None else sorted({_shortest(spec), _longest(spec)})
     low_goal = spec.goal_low if spec.goal_low is not None else spec.start_low
     high_goal = spec.goal_high if spec.goal_high is not None else spec.start_high
     start = np.array([spec.start_low, spec.start_high] * len(durations))
@@ -114,7 +146,8 @@ def _probe_parameters(spec: DatasetSpec) -> dict[str, Any]:
         sigma = np.array([spec.sigma[0], spec.sigma[1]] * len(durations))
     elif isinstance(spec.sigma, np.ndarray | float):
         sigma = np.broadcast_to(spec.sigma, start.shape).copy()
-    return {"start": start, "goal": goal, "duration": np.repeat(durations, 2), "sigma": sigma}
+    duration = None if spec.durations is None else np.repeat(np.asarray(durations, dtype=float), 2)
+    return {"start": start, "goal": goal, "duration": duration, "sigma": sigma}
 
 
 def _spec_message(spec: DatasetSpec, message: str) -> str:
@@ -132,7 +165,8 @@ def _spec_message(spec: DatasetSpec, message: str) -> str:
         field = "motion.preset"
     else:
         field = "motion"
-    text = re.sub(r"\b(lag|settle)=(\d)", r"motion.\1 = \2", message)
+    text = re.sub(r"\b(lag|settle|shape_duration)=(\d)", r"motion.\1 = \2", message)
+    text = text.replace("duration=None", "leave out motion.duration")
     text = re.sub(r", ([^,;]+) or aim='paper'", r" or \1", text).replace(" or aim='paper'", "")
     return f"{field}: {text} (planning a probe motion at the spec's extreme durations and sigmas)"
 
@@ -141,8 +175,17 @@ def check_motion_rules(spec: DatasetSpec, arm: Arm) -> None:
     """Refuse, before any work, a spec whose shards would be too large (:func:`check_shard_memory`) or whose
     motions :func:`mvreach.reach` would refuse: probe motions at the spec's extremes (:func:`_probe_parameters`)
     are planned as a shard plans its motions; ``SpecError`` naming the spec field otherwise."""
-    check_shard_memory(spec, int(arm.n_joints), int(arm.hand_dim))
+    drawn = _probe_parameters(spec)
     try:
-        plan_motions(spec, arm, _probe_parameters(spec))
+        problems = None
+        longest = None
+        if spec.durations is None:  # the probes' own stretched durations bound the memory (see the module)
+            problems = motion_problems(spec, arm, drawn)
+            times = [(t_f, problem.settle.settle(t_f)) for t_f, problem in _probe_times(problems)]
+            longest = max(times, key=sum)
+        check_shard_memory(spec, int(arm.n_joints), int(arm.hand_dim), longest)
+        plan_motions(spec, arm, drawn, problems)
     except (ValueError, TypeError) as error:
+        if isinstance(error, SpecError):
+            raise
         raise SpecError(_spec_message(spec, str(error))) from None

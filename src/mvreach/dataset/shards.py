@@ -6,7 +6,9 @@ place: a reader never sees half a shard. The arrays of a shard (:class:`ShardArr
 (:mod:`mvreach.dataset.parquet`, one row per motion) or Zarr (:mod:`mvreach.dataset.zarr_store`, dense
 (motion, time, joint) arrays).
 
-What a shard holds, per motion: ``motion`` (global index), ``shard``, ``duration`` [s], ``settle`` [s];
+What a shard holds, per motion: ``motion`` (global index), ``shard``, ``duration`` [s], ``settle`` [s] (the
+motion's own: within limits without a duration, the stretched ones), ``time_scale`` (its
+:attr:`~mvreach.core.motion.Motion.time_scale` k, 1.0 with a duration);
 ``start``, ``goal``, ``target`` [rad] and ``sigma`` (n each); the metrics of
 :func:`mvreach.metrics.batch_path_metrics` of the hand path; the samples ``t`` [s], ``q`` [rad], ``qd`` [rad/s],
 ``qdd`` [rad/s^2] (N x n) and ``hand`` [m] (N x d); with ``[noise]``, ``noise_t`` [s] (M), ``noise_q`` [rad]
@@ -120,7 +122,7 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
     columns: dict[str, np.ndarray] = {
         "motion": np.arange(first, first + size, dtype=np.int64),
         "shard": np.full(size, k, dtype=np.int32),
-        **{name: np.empty(size) for name in ("duration", "settle", *METRICS)},
+        **{name: np.empty(size) for name in ("duration", "settle", "time_scale", *METRICS)},
         "start": drawn["start"],
         "goal": drawn["goal"],
         "target": np.empty((size, n)),
@@ -130,6 +132,7 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
         assert motion.hand is not None
         columns["target"][rows], columns["sigma"][rows] = motion.target, motion.sigma
         columns["duration"][rows], columns["settle"][rows] = motion.duration, motion.settle
+        columns["time_scale"][rows] = motion.time_scale
         for name, values in batch_path_metrics(motion.t, motion.hand, motion.duration).items():
             columns[name][rows] = values
     trajectories = _samples(planned, offsets, spec.dtype)

@@ -26,7 +26,17 @@ A spec (``mvreach dataset --template`` prints one)::
     [motion]
     duration = 1.0        # t_f [s]; or durations = [0.8, 1.0, 1.2] (one drawn per motion), or
                           # durations = {low = 0.6, high = 1.4} (uniform [s]; step = 0.01 draws on a grid,
-                          # and motions of one duration are planned as one batch: much faster)
+                          # and motions of one duration are planned as one batch: much faster); or, with
+                          # limits, no duration at all (below); without limits, absent is 1 s
+    max_velocity = 2.0    # optional limits on the continuous motion, settling included: a number or a list (n,)
+    max_acceleration = 10.0   # [rad/s, rad/s^2, rad/s^3] > 0, inf for none; one not given is the arm's own
+    max_jerk = 200.0      # (e.g. a URDF's velocity limits), as reach does; max_jerk needs lag > 0.
+                          # With a duration, a motion that breaks a limit is refused (reach's check); without
+                          # one, every motion is planned with duration=None on its own: the motion of
+                          # shape_duration stretched in time by its own smallest factor k that meets every
+                          # limit (stored per motion: duration, settle, time_scale = k)
+    shape_duration = 1.0  # optional, without a duration: reach's shape_duration [s] (default 1 s)
+    timing = "shape"      # optional, without a duration: reach's timing, "shape" or "fixed-sigma"
     sigma = "auto"        # a number, a list (n,), {low = .., high = ..} (uniform per joint), or "auto"
     preset = "human"      # optional, instead of sigma (its sigma, weights, lag and settle)
     rate = 100.0          # [Hz]
@@ -63,8 +73,10 @@ from mvreach.dataset.spec_fields import (
     fail,
     integer,
     parse_durations,
+    parse_limits,
     parse_noise,
     parse_sigma,
+    parse_timing,
     positive,
     table,
     vector,
@@ -74,6 +86,7 @@ from mvreach.dataset.spec_types import (
     DTYPES,
     FORMATS,
     IK_PROBES,
+    LIMIT_FIELDS,
     MAX_DURATION_STEPS,
     MAX_SHARDS,
     DatasetSpec,
@@ -81,6 +94,7 @@ from mvreach.dataset.spec_types import (
     SpecError,
 )
 from mvreach.dataset.storage import file_digest
+from mvreach.planning.limits import check_rate_limits
 from mvreach.planning.preset import load_preset
 from mvreach.planning.resolve import POSTURES
 
@@ -223,7 +237,16 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bo
     motion = table(data, "motion")
     if "duration" in motion and "durations" in motion:
         raise fail("motion.duration", "give duration or durations, not both")
-    durations = parse_durations(motion)
+    limits = parse_limits(motion, n)
+    limited = bool(limits) or "timing" in motion or "shape_duration" in motion
+    durations = parse_durations(motion, limited)
+    timing, shape_duration = parse_timing(motion, durations)
+    if durations is None and not limits and check_rate_limits(None, None, None, n, arm) is None:
+        raise fail(
+            "motion.duration",
+            "missing: give duration or durations [s], or max_velocity / max_acceleration / max_jerk to plan each "
+            "motion's shortest duration within them (this arm declares no limits of its own)",
+        )
     preset = motion.get("preset")
     if preset is not None and not isinstance(preset, str):
         raise fail("motion.preset", f"must be a name or a path, got {preset!r}")
@@ -241,7 +264,8 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bo
     weights = None if "weights" not in motion else vector(motion["weights"], "motion.weights", 2 * n)
     if weights is not None and np.any(weights < 0):
         raise fail("motion.weights", "must be >= 0")
-    unknown = set(motion) - {"duration", "durations", "preset", "sigma", "rate", "settle", "lag", "weights"}
+    accepted = {"duration", "durations", "preset", "sigma", "rate", "settle", "lag", "weights", "timing"}
+    unknown = set(motion) - accepted - {"shape_duration", *LIMIT_FIELDS}
     if unknown:
         raise fail(f"motion.{sorted(unknown)[0]}", "unknown field")
     spec = DatasetSpec(
@@ -268,6 +292,9 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bo
         source=dict(data),
         inputs=inputs,
         posture=posture,
+        limits=limits,
+        timing=timing,
+        shape_duration=shape_duration,
     )
     if check_ik and hand_low is not None:
         _probe_hand_targets(arm, spec)

@@ -8,16 +8,20 @@ from typing import Any
 
 import numpy as np
 
-from mvreach._checks import FloatArray
+from mvreach._checks import FloatArray, positive_limits
 from mvreach.arms.protocols import Arm
-from mvreach.dataset.spec_types import MAX_DURATION_STEPS, Durations, SpecError
+from mvreach.dataset.spec_types import LIMIT_FIELDS, MAX_DURATION_STEPS, Durations, SpecError
+from mvreach.planning.limits import UNITS
+from mvreach.planning.rules import TIMINGS
 
 __all__ = [
     "box",
     "fail",
     "integer",
     "parse_durations",
+    "parse_limits",
     "parse_noise",
+    "parse_timing",
     "parse_sigma",
     "positive",
     "table",
@@ -137,9 +141,55 @@ def _scalar(value: Mapping[str, Any], size: int) -> tuple[FloatArray, FloatArray
     return np.full(size, low), np.full(size, high)
 
 
-def parse_durations(motion: Mapping[str, Any]) -> Durations:
-    """The ``motion.duration`` / ``motion.durations`` field as a :class:`Durations`."""
+def parse_limits(motion: Mapping[str, Any], size: int) -> dict[str, FloatArray]:
+    """The rate limits ``motion.max_velocity`` / ``max_acceleration`` / ``max_jerk`` that are given, by field
+    name: each a number or a list of ``size`` numbers > 0 [rad/s, rad/s^2, rad/s^3] (``inf`` for none), as (n,),
+    by :func:`mvreach.planning.reach`'s own rule (:func:`mvreach._checks.positive_limits`)."""
+    limits = {}
+    for name in LIMIT_FIELDS:
+        if name not in motion:
+            continue
+        value, field = motion[name], f"motion.{name}"
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, int | float | list)
+            or (
+                isinstance(value, list)
+                and not all(isinstance(x, int | float) and not isinstance(x, bool) for x in value)
+            )
+        ):
+            raise fail(field, f"must be a number or a list of {size} numbers [{UNITS[name[4:]]}], got {value!r}")
+        try:
+            limits[name] = positive_limits(name, value, size, UNITS[name[4:]])
+        except (ValueError, TypeError) as error:
+            raise fail(field, str(error)) from None
+    return limits
+
+
+def parse_timing(motion: Mapping[str, Any], durations: Durations | None) -> tuple[str, float | None]:
+    """``motion.timing`` (``"shape"`` by default, or ``"fixed-sigma"``) and ``motion.shape_duration`` [s] (None:
+    reach's default), which only apply without a duration (``durations`` None)."""
+    for name in ("timing", "shape_duration"):
+        if name in motion and durations is not None:
+            raise fail(
+                f"motion.{name}",
+                "applies to motions planned within the limits without a duration: leave out motion.duration / "
+                f"motion.durations, or leave out motion.{name}",
+            )
+    timing = motion.get("timing", "shape")
+    if timing not in TIMINGS:
+        raise fail("motion.timing", f"must be one of {', '.join(TIMINGS)}, got {timing!r}")
+    shape = None if "shape_duration" not in motion else positive(motion["shape_duration"], "motion.shape_duration")
+    return str(timing), shape
+
+
+def parse_durations(motion: Mapping[str, Any], limited: bool = False) -> Durations | None:
+    """The ``motion.duration`` / ``motion.durations`` field as a :class:`Durations`; None when both are absent
+    and the motions are planned within limits (``limited``: the spec gives limits, a timing or a shape
+    duration), else 1 s when both are absent."""
     raw = motion.get("durations")
+    if raw is None and "duration" not in motion and limited:
+        return None
     if raw is None:
         return Durations(values=(positive(motion.get("duration", 1.0), "motion.duration"),))
     if isinstance(raw, list) and raw:

@@ -18,6 +18,7 @@ __all__ = [
     "FORMATS",
     "IK_DRAWS",
     "IK_PROBES",
+    "LIMIT_FIELDS",
     "MAX_DURATION_STEPS",
     "MAX_SHARDS",
     "DatasetSpec",
@@ -39,6 +40,8 @@ MAX_SHARDS = 100_000
 #: Most grid points of a duration range with a ``step`` (motions of one duration are planned as one batch, so
 #: a finer grid only makes every motion a batch of its own).
 MAX_DURATION_STEPS = 1_000_000
+#: The rate-limit fields of ``[motion]`` (and :func:`mvreach.reach`'s keywords of the same names).
+LIMIT_FIELDS = ("max_velocity", "max_acceleration", "max_jerk")
 
 
 class SpecError(ValueError):
@@ -97,8 +100,9 @@ class DatasetSpec:
         The goal posture of a hand-box target (``goal.posture``, :func:`mvreach.reach`'s ``posture``): None is
         reach's default, the human posture model with ``preset = "human"`` on the human arm, else the nearest
         inverse kinematics.
-    durations : Durations
-        The distribution of the movement time t_f [s].
+    durations : Durations or None
+        The distribution of the movement time t_f [s]; None when every motion is planned without a duration
+        within the limits (``duration=None``: each motion on its own, its t_f and settling time its own).
     sigma : float, ndarray (n,), "auto", tuple (low (n,), high (n,)), or None
         Sigma or its distribution; None with a preset.
     preset : str or None
@@ -117,6 +121,14 @@ class DatasetSpec:
         Monte Carlo sample paths per motion (0: none).
     source : dict
         The spec as parsed from TOML (written into the manifest).
+    limits : dict of str to ndarray (n,)
+        The rate limits given (``max_velocity`` [rad/s], ``max_acceleration`` [rad/s^2], ``max_jerk``
+        [rad/s^3], ``inf`` for none), by :func:`mvreach.reach` keyword; a limit not given is the arm's own, if
+        any (as reach does).
+    timing : {"shape", "fixed-sigma"}
+        reach's ``timing`` without a duration.
+    shape_duration : float or None
+        reach's ``shape_duration`` [s] without a duration; None for its default.
     inputs : dict of str to str
         sha256 of the content of the files the spec names, by field: ``arm.urdf`` (the file's bytes) and
         ``motion.preset`` (the preset's fitted values, :func:`preset_digest`). The manifest keeps them, and a
@@ -133,7 +145,7 @@ class DatasetSpec:
     goal_high: FloatArray | None
     hand_low: FloatArray | None
     hand_high: FloatArray | None
-    durations: Durations
+    durations: Durations | None
     sigma: float | FloatArray | str | tuple[FloatArray, FloatArray] | None
     preset: str | None
     rate: float
@@ -146,6 +158,9 @@ class DatasetSpec:
     source: Mapping[str, Any] = dataclasses.field(repr=False)
     inputs: Mapping[str, str] = dataclasses.field(default_factory=dict, repr=False)
     posture: str | None = None
+    limits: Mapping[str, FloatArray] = dataclasses.field(default_factory=dict)
+    timing: str = "shape"
+    shape_duration: float | None = None
 
     @property
     def n_shards(self) -> int:
