@@ -155,28 +155,12 @@ def part_two(count: int = 40, seed: int = 40) -> list[dict]:
     return rows
 
 
-def part_three(count: int = 20, seed: int = 7) -> tuple[list[float], list[float]]:
-    """(whole, movement-only) ratios over Ruckig's time-optimal duration, random 7-DOF problems."""
-    from ruckig import InputParameter, Ruckig, Trajectory
+def part_three(count: int = 20) -> tuple[list[float], list[float]]:
+    """(whole, movement-only) ratios over Ruckig's time-optimal duration, random 7-DOF problems: those of
+    ``make bench`` (benchmarks/run.py ``ruckig_ratios``)."""
+    from run import ruckig_ratios  # benchmarks/run.py, beside this script
 
-    rng = np.random.default_rng(seed)
-    whole, movement = [], []
-    for _ in range(count):
-        start = rng.uniform(-1.0, 1.0, 7)
-        goal = start + rng.uniform(-1.5, 1.5, 7)
-        limits = {
-            key: rng.uniform(*span, 7) for key, span in zip(LIMIT_KEYS, ((0.5, 3), (2, 20), (20, 400)), strict=True)
-        }
-        motion = mr.reach(start, goal, None, sigma=0.2, lag=0.05, **limits)
-        planner, parameters, trajectory = Ruckig(7), InputParameter(7), Trajectory(7)
-        parameters.current_position, parameters.target_position = start.tolist(), goal.tolist()
-        parameters.max_velocity = limits["max_velocity"].tolist()
-        parameters.max_acceleration = limits["max_acceleration"].tolist()
-        parameters.max_jerk = limits["max_jerk"].tolist()
-        planner.calculate(parameters, trajectory)
-        whole.append((motion.duration + motion.settle) / trajectory.duration)
-        movement.append(motion.duration / trajectory.duration)
-    return whole, movement
+    return ruckig_ratios(count)
 
 
 def _p50(function, repeats: int = 200) -> float:
