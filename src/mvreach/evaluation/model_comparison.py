@@ -46,7 +46,15 @@ from mvreach.evaluation.comparison_table import (
     losses,
     medians,
 )
-from mvreach.evaluation.model_set import default_models
+from mvreach.evaluation.limits_comparison import (
+    DEFAULT_LIMITS,
+    LimitedModel,
+    LimitedRow,
+    Limits,
+    limited_medians,
+    run_limited,
+)
+from mvreach.evaluation.model_set import default_models, missing_default_models
 from mvreach.evaluation.movement import Model, Movement, Trajectory
 from mvreach.evaluation.movement_sets import load_ue_adl, movement_sets
 from mvreach.evaluation.reference_models import RecordedHumanModel
@@ -87,6 +95,11 @@ class ComparisonResult:
         ``{set: {model: [Trajectory or None per movement]}}``.
     skipped : dict
         ``{set: ("<trial>: <reason>", ...)}``: recorded trials left out as not usable (the ``ue_adl`` set).
+    limited : tuple of LimitedRow
+        The limits table: every model of :mod:`mvreach.evaluation.limits_comparison` x movement (empty without
+        limits).
+    limited_medians : dict
+        ``{set: {model: {column: median or None}}}`` of the limits table.
     """
 
     rows: tuple[Row, ...]
@@ -95,6 +108,8 @@ class ComparisonResult:
     files: tuple[Path, ...]
     trajectories: dict[str, dict[str, list[Trajectory | None]]]
     skipped: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    limited: tuple[LimitedRow, ...] = ()
+    limited_medians: dict[str, dict[str, dict[str, float | None]]] = field(default_factory=dict)
 
 
 def plan_timed(model: Model, movement: Movement, repeats: int = 1) -> tuple[Trajectory, float]:
@@ -112,6 +127,8 @@ def run_comparison(
     progress: bool = True,
     figures: bool = True,
     ue_adl: str | Path | None = None,
+    limits: Limits | None = DEFAULT_LIMITS,
+    limited_models: Sequence[LimitedModel] | None = None,
 ) -> ComparisonResult:
     """Run every model on every movement and write ``compare.json``, ``compare.md`` and the figures into ``out``.
 
@@ -131,6 +148,12 @@ def run_comparison(
         Draw the PNG figures (needs matplotlib, the ``plot`` extra).
     ue_adl : str or Path, optional
         A UE-ADL folder: adds the ``"ue_adl"`` set, with the recorded human as a row (default sets only).
+    limits : Limits or None
+        The velocity, acceleration and jerk limits of the limits table, where mvreach's natural motion
+        (``duration=None``) and Ruckig's time-optimal one sit side by side, each taking the time it needs
+        (:mod:`mvreach.evaluation.limits_comparison`); None: no limits table.
+    limited_models : sequence of LimitedModel, optional
+        The rows of the limits table; default :func:`mvreach.evaluation.limits_comparison.limited_models`.
 
     Returns
     -------
@@ -175,10 +198,20 @@ def run_comparison(
                         rows.append(Row(set_name, movement.name, model.name, values))
                         kept.append(trajectory)
                     bar.update()
+    if models is None:  # a default model left out (Ruckig without the compare extra) is named, not dropped silently
+        for set_name in chosen_sets:
+            errors.setdefault(set_name, []).extend(missing_default_models())
+    limited = () if limits is None else run_limited(chosen_sets, limits, limited_models)
+    limited_table = limited_medians(limited)
     table = medians(rows)
     found = {set_name: losses(per_model) for set_name, per_model in table.items()}
-    files = [write_json(folder / "compare.json", rows, table, found, chosen_sets, chosen_models, skipped)]
-    files.append(write_markdown(folder / "compare.md", table, errors, skipped))
+    files = [
+        write_json(
+            folder / "compare.json", rows, table, found, chosen_sets, chosen_models, skipped,
+            limits=limits, limited=limited, limited_table=limited_table,
+        )
+    ]  # fmt: skip
+    files.append(write_markdown(folder / "compare.md", table, errors, skipped, limits, limited, limited_table))
     if figures:
         import matplotlib.pyplot as plt  # optional: the plot extra
 
@@ -190,4 +223,4 @@ def run_comparison(
             figure.savefig(path, dpi=110)
             plt.close(figure)
             files.append(path)
-    return ComparisonResult(tuple(rows), table, found, tuple(files), trajectories, skipped)
+    return ComparisonResult(tuple(rows), table, found, tuple(files), trajectories, skipped, limited, limited_table)

@@ -6,6 +6,7 @@ models ``mvreach_calibrated`` and ``mvreach_human_cv`` join them fold by fold, :
 
 from __future__ import annotations
 
+from mvreach._extras import missing_message, missing_module
 from mvreach.evaluation.harris_wolpert import HarrisWolpertModel
 from mvreach.evaluation.ilqg import IlqgModel
 from mvreach.evaluation.movement import Model
@@ -18,7 +19,7 @@ from mvreach.evaluation.reference_models import (
 )
 from mvreach.planning.preset import Preset
 
-__all__ = ["default_models", "validation_baselines", "validation_laws"]
+__all__ = ["default_models", "missing_default_models", "validation_baselines", "validation_laws"]
 
 
 def default_models(include_optional: bool = True) -> tuple[Model, ...]:
@@ -45,14 +46,21 @@ def default_models(include_optional: bool = True) -> tuple[Model, ...]:
     ]
     if not include_optional:
         return tuple(models)
-    try:
-        import ruckig  # noqa: F401  # optional: the compare extra
-    except ImportError:
-        pass
-    else:
+    if missing_module(["ruckig"]) is None:  # optional: the compare extra (run_comparison names it when missing)
         models.append(RuckigModel())
     models += [IlqgModel(), HarrisWolpertModel()]
     return tuple(models)
+
+
+def missing_default_models() -> list[str]:
+    """``"<model> on every movement: <why>"`` for each model :func:`default_models` leaves out because its extra is
+    not installed (Ruckig without the ``compare`` extra), so that the report names it."""
+    module = missing_module(["ruckig"])
+    if module is None:
+        return []
+    return [
+        f"{RuckigModel().name} on every movement: left out: {missing_message('the Ruckig model', module, 'compare')}"
+    ]
 
 
 def validation_laws(
