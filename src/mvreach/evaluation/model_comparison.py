@@ -17,6 +17,11 @@ Output in ``out``:
 * ``compare.md``: per set a table of the median of each measure per model, a column ``not best on`` naming, for
   each model, the measures on which another model is better, and a line ``mvreach loses on: ...`` naming the
   measures on which no mvreach model is the best (or closest to the reference) and which model is;
+* the limits table, in both files (``"limits"`` in ``compare.json``, a section per set in ``compare.md``):
+  mvreach's natural motion (``duration=None`` under the limits) and Ruckig's time-optimal one under the same
+  velocity / acceleration / jerk limits, each with its own whole duration and the shape measures
+  (:mod:`mvreach.evaluation.limits_comparison`); a default model left out for a missing extra (Ruckig without the
+  ``compare`` extra) is named under each set's table;
 * ``compare_<set>.png``: hand paths (top) and hand-speed profiles (bottom), one panel per model
   (:func:`mvreach.plotting.compare.plot_comparison`).
 
