@@ -18,6 +18,7 @@ from mvreach.evaluation.limits_comparison import (
     LimitedMvreach,
     Limits,
     TimeOptimalRuckig,
+    duration_ratios,
     limited_medians,
     run_limited,
 )
@@ -70,6 +71,12 @@ def test_rows_exist_in_the_report(tmp_path: Path) -> None:
         data["limits"]["medians"]["tiny"]["ruckig_time_optimal"]
         == result.limited_medians["tiny"]["ruckig_time_optimal"]
     )
+    # the ratio line: median over the movements of whole / Ruckig's, from the rows
+    rows = {(row.model, row.movement): row.values["whole_duration"] for row in result.limited}
+    expected = np.median([rows["mvreach_limits", m.name] / rows["ruckig_time_optimal", m.name] for m in sets["tiny"]])  # type: ignore[operator]
+    assert duration_ratios(result.limited)["tiny"]["mvreach_limits"] == pytest.approx(expected, rel=1e-12)
+    assert f"mvreach_limits {expected:.3g}" in section and expected > 1.0
+    assert data["limits"]["duration_ratios"]["tiny"]["mvreach_limits"] == pytest.approx(expected, rel=1e-12)
     # without limits, no table
     plain = run_comparison(tmp_path / "plain", models=[MinimumJerkJointModel()], sets=sets, repeats=1,
                            progress=False, figures=False, limits=None)  # fmt: skip

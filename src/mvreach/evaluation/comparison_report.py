@@ -5,7 +5,8 @@
 "medians": {set: {model: {measure: value or null}}}, "losses": {set: [{"measure", "best_model", "best",
 "best_mvreach_model", "best_mvreach"}, ...]}, "skipped": {set: ["<trial>: <reason>", ...]}, "limits": {"limits":
 {"velocity", "acceleration", "jerk"}, "columns": {column: unit}, "rows": [{"set", "movement", "model", "values":
-{column: value or null}, "error"}, ...], "medians": {set: {model: {column: value or null}}}}}`` (``"limits"`` only
+{column: value or null}, "error"}, ...], "medians": {set: {model: {column: value or null}}}, "duration_ratios": {set:
+{model: median whole duration / Ruckig's}}}}`` (``"limits"`` only
 with a limits table, :mod:`mvreach.evaluation.limits_comparison`).
 
 ``compare.md``: per set a table of the median of each measure per model, a column ``not best on`` naming, for
@@ -22,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from mvreach.evaluation.comparison_table import Loss, Row, losses, not_best
-from mvreach.evaluation.limits_comparison import LIMIT_COLUMNS, LimitedRow, Limits
+from mvreach.evaluation.limits_comparison import LIMIT_COLUMNS, TIME_OPTIMAL, LimitedRow, Limits, duration_ratios
 from mvreach.evaluation.movement import Model, Movement
 from mvreach.evaluation.scoring import MEASURES
 
@@ -67,6 +68,10 @@ def _limits_lines(
     lines.append("|" + "---|" * (len(LIMIT_COLUMNS) + 1))
     for model, values in per_model.items():
         lines.append(f"| {model} | " + " | ".join(_format(values.get(name)) for name in LIMIT_COLUMNS) + " |")
+    ratios = duration_ratios(limited).get(set_name, {})
+    if ratios:
+        parts = ", ".join(f"{model} {ratio:.3g}" for model, ratio in ratios.items())
+        lines += ["", f"Whole duration / {TIME_OPTIMAL}'s (median over the movements): {parts}."]
     messages = [row.error for row in limited if row.set_name == set_name and row.error is not None]
     for message, movements in _grouped(messages):
         lines.append(f"- not planned: {message}" if len(movements) == 1 else
@@ -172,6 +177,7 @@ def write_json(
                 for r in limited
             ],
             "medians": dict(limited_table or {}),
+            "duration_ratios": duration_ratios(limited),
         }
     path.write_text(json.dumps(data, indent=1, allow_nan=False) + "\n", encoding="utf-8")
     return path

@@ -53,11 +53,14 @@ __all__ = [
     "LimitedRow",
     "Limits",
     "TimeOptimalRuckig",
+    "duration_ratios",
     "limited_medians",
     "limited_models",
     "run_limited",
 ]
 
+#: The row every other model's whole duration is divided by (:func:`duration_ratios`).
+TIME_OPTIMAL = "ruckig_time_optimal"
 #: The shape measures of the main table that the limits table repeats (endpoint variance and runtime are left out).
 SHAPE_MEASURES = ("straightness", "peak_time_ratio", "peak_to_mean_speed", "squared_jerk", "endpoint_error")
 #: The columns of the limits table, in order: name -> unit.
@@ -206,7 +209,7 @@ class LimitedMvreach:
 class TimeOptimalRuckig:
     """Ruckig's time-optimal rest-to-rest trajectory under the limits (the ``compare`` extra)."""
 
-    name: str = "ruckig_time_optimal"
+    name: str = TIME_OPTIMAL
 
     def plan_limited(self, movement: Movement, limits: Limits) -> LimitedPlan:
         """Ruckig's time-optimal motion, sampled at the movement's rate from 0 to its duration
@@ -319,3 +322,19 @@ def limited_medians(rows: Sequence[LimitedRow]) -> dict[str, dict[str, dict[str,
         }
         for set_name, per_set in values.items()
     }
+
+
+def duration_ratios(rows: Sequence[LimitedRow]) -> dict[str, dict[str, float]]:
+    """``{set: {model: median over the movements of whole duration / Ruckig's time-optimal duration}}``.
+
+    Only movements that both the model and :data:`TIME_OPTIMAL` planned count; a set without Ruckig's row (the
+    ``compare`` extra missing) has none.
+    """
+    optimum = {(r.set_name, r.movement): r.values["whole_duration"] for r in rows if r.model == TIME_OPTIMAL}
+    found: dict[str, dict[str, list[float]]] = {}
+    for row in rows:
+        whole, best = row.values["whole_duration"], optimum.get((row.set_name, row.movement))
+        if row.model == TIME_OPTIMAL or whole is None or best is None or best <= 0.0:
+            continue
+        found.setdefault(row.set_name, {}).setdefault(row.model, []).append(whole / best)
+    return {name: {model: float(np.median(v)) for model, v in per.items()} for name, per in found.items()}
