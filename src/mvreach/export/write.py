@@ -81,7 +81,10 @@ def write_motion(
     if fmt == "npz":
         arrays = {"t": motion.t, "q": motion.q, "qd": motion.qd, "qdd": motion.qdd, "qddd": motion.qddd}
         arrays.update(
-            target=motion.target, sigma=motion.sigma, lag=motion.lag, time_scale=np.float64(motion.time_scale)
+            target=motion.target,
+            sigma=motion.sigma,
+            lag=motion.lag,
+            time_scale=np.asarray(motion.time_scale, dtype=np.float64),
         )
         if motion.hand is not None:
             arrays["hand"] = motion.hand
