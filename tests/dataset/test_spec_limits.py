@@ -204,3 +204,27 @@ def test_a_limited_spec_runs_end_to_end_and_reads_back(tmp_path: Path) -> None:
         assert (row.duration, row.settle, row.time_scale) == (alone.duration, alone.settle, alone.time_scale)
         assert np.array_equal(np.stack(row.q), alone.q)
         assert row.t[-1] == pytest.approx(alone.duration + alone.settle, abs=1e-12)
+
+
+def test_the_memory_estimate_without_durations_covers_a_shards_samples(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The probes' longest stretched motion, counted for every motion of a shard, is above the samples the shard
+    holds, and above nine in ten of its motions: with sigma = "auto", whose stretches range widely (a joint that
+    barely moves gets a tiny sigma), and with one sigma."""
+    from mvreach.dataset import probe
+
+    seen: dict[str, Any] = {}
+    check = probe.check_shard_memory
+
+    def spy(spec: ds.DatasetSpec, n: int, d: int, longest: Any = None) -> None:
+        seen["longest"] = longest
+        check(spec, n, d, longest)
+
+    monkeypatch.setattr(probe, "check_shard_memory", spy)
+    for sigma in ("auto", 0.3):
+        spec = ds.parse_spec(limited(count=200, shard_size=200, rate=50.0, sigma=sigma))
+        t_f, settle = seen["longest"]
+        arrays = shard_arrays(spec, 0)
+        assert t_f >= 0.8 and 200 * (np.floor((t_f + settle) * spec.rate) + 2) >= arrays.offsets[-1], sigma
+        # not a bound on the longest motion, but above nine in ten (the corners alone: 3.9 s against 5.3 s here)
+        whole = arrays.columns["duration"] + arrays.columns["settle"]
+        assert t_f + settle >= np.percentile(whole, 90), sigma

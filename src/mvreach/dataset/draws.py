@@ -17,7 +17,7 @@ from mvreach.dataset.spec_types import IK_DRAWS, DatasetSpec, SpecError
 from mvreach.planning.natural_posture import PostureModel, natural_posture
 from mvreach.planning.resolve import posture_model, resolve_preset
 
-__all__ = ["draw_hand_goal", "draw_parameters", "hand_goal_model"]
+__all__ = ["draw_hand_goal", "draw_motions", "draw_parameters", "hand_goal_model"]
 
 
 def hand_goal_model(spec: DatasetSpec, arm: Arm) -> PostureModel | None:
@@ -61,7 +61,12 @@ def draw_parameters(spec: DatasetSpec, arm: Arm, k: int) -> dict[str, Any]:
     generator (its later draws are the shard's noise). The duration is None (nothing drawn) when the spec plans
     its motions within limits without a duration."""
     rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(spec.n_shards)[k])
-    size = spec.shard_count(k)
+    return draw_motions(spec, arm, rng, spec.shard_count(k))
+
+
+def draw_motions(spec: DatasetSpec, arm: Arm, rng: np.random.Generator, size: int) -> dict[str, Any]:
+    """The parameters of ``size`` motions drawn from ``rng`` (:func:`draw_parameters`, whose shard generator it
+    is; the spec's probes draw from a generator of their own)."""
     n = int(arm.n_joints)
     start = rng.uniform(spec.start_low, spec.start_high, size=(size, n))
     if spec.goal_low is not None and spec.goal_high is not None:

@@ -9,11 +9,13 @@ high for sigma, zero weights, a duration too short to land, ...) is refused ther
 naming the spec field, instead of once per shard inside the workers.
 
 A spec planned within limits without a duration has no longest duration to bound a shard's memory with: its two
-probe motions (opposite corners of the boxes, the smallest and the largest sigma) are resolved first and their
-stretched movement times (:meth:`~mvreach.planning.problem.ReachProblem.time_scale`, computed without sampling
-the stretched motion) stand for it. The reference motion's peaks grow with each joint's movement, which the
-corners make largest; with a sigma range or a hand box (whose goals may lie outside the start box the probes
-use) this is an estimate, not a bound.
+corner probes (opposite corners of the boxes, the smallest and the largest sigma) and :data:`LIMIT_PROBE_DRAWS`
+motions drawn from the spec are resolved first, and the longest of their stretched movement times
+(:meth:`~mvreach.planning.problem.ReachProblem.time_scale`, computed without sampling the stretched motion) stands
+for every motion's. That is an estimate, not a bound: a shard may hold a longer motion than any probe (with
+``sigma = "auto"`` the largest stretch comes from a joint that barely moves, not from the largest movement). As
+the estimate counts every motion of a shard at the longest, a shard's total is overestimated wherever the
+stretches vary (their mean lies well below their maximum).
 """
 
 from __future__ import annotations
@@ -26,13 +28,15 @@ import numpy as np
 
 from mvreach.arms.protocols import Arm
 from mvreach.core.rollout import DEFAULT_SETTLE
+from mvreach.dataset.draws import draw_motions
 from mvreach.dataset.motions import motion_problems, plan_motions
-from mvreach.dataset.spec_types import DatasetSpec, SpecError
+from mvreach.dataset.spec_types import MAX_SHARDS, DatasetSpec, SpecError
 from mvreach.planning.preset import load_preset
 from mvreach.planning.problem import ReachProblem
 
 __all__ = [
     "BYTES_PER_VALUE",
+    "LIMIT_PROBE_DRAWS",
     "MAX_SHARD_BYTES",
     "NOISE_BYTES_PER_VALUE",
     "check_motion_rules",
@@ -50,6 +54,11 @@ BYTES_PER_VALUE = 16
 #: float64 and their hand computed by forward kinematics in one call, then kept in the stored dtype. Measured
 #: (warm, HumanArm, K = 20 or 100 paths, 100 or 400 Hz): 44 to 71 bytes per value.
 NOISE_BYTES_PER_VALUE = 80
+#: Motions drawn from the spec to estimate, without durations, the longest stretched motion (besides the
+#: corner probes): measured with sigma = "auto" on the human arm under velocity and acceleration limits, the
+#: time scale k of 400 motions had p50 1.14, p90 4.1, p99 11.3 and max 24.4, and the corners gave 3.0 (the
+#: largest k comes from a joint that barely moves, whose sigma "auto" makes tiny, not from the largest move).
+LIMIT_PROBE_DRAWS = 64
 #: The reach() keyword (first word of its messages) -> the spec field it comes from, in [motion].
 _FIELDS = {"lag": "lag", "settle": "settle", "rate": "rate", "weights": "weights", "sigma": "sigma",
            "duration": "duration", "max_velocity": "max_velocity", "max_acceleration": "max_acceleration",
@@ -150,6 +159,13 @@ def _probe_parameters(spec: DatasetSpec) -> dict[str, Any]:
     return {"start": start, "goal": goal, "duration": duration, "sigma": sigma}
 
 
+def _drawn_probes(spec: DatasetSpec, arm: Arm) -> dict[str, Any]:
+    """:data:`LIMIT_PROBE_DRAWS` motions drawn as a shard draws them (:func:`mvreach.dataset.draws.draw_motions`)
+    from a generator of the probes' own (the seed's spawn key past every shard's)."""
+    rng = np.random.default_rng(np.random.SeedSequence(spec.seed, spawn_key=(MAX_SHARDS,)))
+    return draw_motions(spec, arm, rng, min(LIMIT_PROBE_DRAWS, spec.count))
+
+
 def _spec_message(spec: DatasetSpec, message: str) -> str:
     """A reach() message in the spec's words: the field it comes from first (the one the message opens with, or
     else the first it names, that the spec sets), keyword forms as TOML values."""
@@ -181,7 +197,8 @@ def check_motion_rules(spec: DatasetSpec, arm: Arm) -> None:
         longest = None
         if spec.durations is None:  # the probes' own stretched durations bound the memory (see the module)
             problems = motion_problems(spec, arm, drawn)
-            times = [(t_f, problem.settle.settle(t_f)) for t_f, problem in _probe_times(problems)]
+            measured = problems + motion_problems(spec, arm, _drawn_probes(spec, arm))
+            times = [(t_f, problem.settle.settle(t_f)) for t_f, problem in _probe_times(measured)]
             longest = max(times, key=sum)
         check_shard_memory(spec, int(arm.n_joints), int(arm.hand_dim), longest)
         plan_motions(spec, arm, drawn, problems)

@@ -136,6 +136,8 @@ high = [0.0, 0.5, 0.3, 1.5, 0.5, 0.4, 0.1]
 duration = 1.0   # t_f [s]; or durations = [0.8, 1.0, 1.2], or {low = 0.6, high = 1.4, step = 0.01}
 sigma = "auto"   # a number, a list, {low = 0.5, high = 2.0}, or "auto"; or preset = "human" instead
 rate = 100.0     # [Hz]
+# max_velocity = 2.0       # optional limits [rad/s, rad/s^2, rad/s^3]: a number or a list; leave out duration
+# max_acceleration = 10.0  # to plan each motion as the shortest of its shape within them (duration=None)
 
 # [noise]        # Monte Carlo sample paths of the noisy law per motion, over [0, t_f]
 # samples = 20
