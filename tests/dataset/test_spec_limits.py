@@ -83,7 +83,10 @@ def test_no_duration_without_any_limit_names_the_duration() -> None:
     data["motion"]["timing"] = "shape"  # a timing asks for limits, but the human arm declares none
     with pytest.raises(ds.SpecError, match=r"^motion\.duration: missing: give duration or durations"):
         ds.parse_spec(data)
-    del data["motion"]["timing"]  # no duration and nothing else: 1 s, as before
+    data["motion"]["max_velocity"] = float("inf")  # no limit at all
+    with pytest.raises(ds.SpecError, match=r"^motion\.duration: missing: give duration or durations"):
+        ds.parse_spec(data)
+    del data["motion"]["timing"], data["motion"]["max_velocity"]  # no duration and nothing else: 1 s, as before
     assert ds.parse_spec(data).durations == ds.Durations(values=(1.0,))
 
 

@@ -243,11 +243,11 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bo
     limited = bool(limits) or "timing" in motion or "shape_duration" in motion
     durations = parse_durations(motion, limited)
     timing, shape_duration = parse_timing(motion, durations)
-    if durations is None and not limits and check_rate_limits(None, None, None, n, arm) is None:
+    if durations is None and check_rate_limits(*(limits.get(name) for name in LIMIT_FIELDS), n, arm) is None:
         raise fail(
             "motion.duration",
-            "missing: give duration or durations [s], or max_velocity / max_acceleration / max_jerk to plan each "
-            "motion's shortest duration within them (this arm declares no limits of its own)",
+            "missing: give duration or durations [s], or a finite max_velocity / max_acceleration / max_jerk to "
+            "plan each motion's shortest duration within them (this arm declares no limits of its own)",
         )
     preset = motion.get("preset")
     if preset is not None and not isinstance(preset, str):
