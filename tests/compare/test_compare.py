@@ -15,7 +15,7 @@ from mvreach.evaluation.model_comparison import losses, run_comparison
 from mvreach.evaluation.movement import Movement, Trajectory
 from mvreach.evaluation.movement_sets import RADIUS, centre_out, paper_planar
 from mvreach.evaluation.mvreach_models import MvreachModel
-from mvreach.evaluation.reference_models import MinimumJerkJointModel, RuckigModel
+from mvreach.evaluation.reference_models import MinimumJerkJointModel, RuckigModel, ruckig_rest_to_rest
 from mvreach.evaluation.scoring import MEASURES, measure_trajectory
 
 
@@ -130,7 +130,7 @@ def test_ruckig_time_optimal_equals_duration() -> None:
     movement = centre_out()[3]
     model = RuckigModel()
     velocity, acceleration, jerk = model.limits(movement)
-    optimum = model._solve(ruckig, movement, velocity, acceleration, jerk, None)
+    optimum = ruckig_rest_to_rest(ruckig, movement, velocity, acceleration, jerk, None)
     assert optimum.duration == pytest.approx(movement.total_time, rel=1e-9)
     trajectory = model.plan(movement)
     assert np.all(np.abs(np.gradient(trajectory.q, trajectory.t, axis=0)) <= velocity * (1 + 1e-2))

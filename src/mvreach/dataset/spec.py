@@ -243,7 +243,8 @@ def parse_spec(data: Mapping[str, Any], check_ik: bool = True, check_motions: bo
     limited = bool(limits) or "timing" in motion or "shape_duration" in motion
     durations = parse_durations(motion, limited)
     timing, shape_duration = parse_timing(motion, durations)
-    if durations is None and check_rate_limits(*(limits.get(name) for name in LIMIT_FIELDS), n, arm) is None:
+    velocity, acceleration, jerk = (limits.get(name) for name in LIMIT_FIELDS)
+    if durations is None and check_rate_limits(velocity, acceleration, jerk, n, arm) is None:
         raise fail(
             "motion.duration",
             "missing: give duration or durations [s], or a finite max_velocity / max_acceleration / max_jerk to "

@@ -40,6 +40,7 @@ import numpy as np
 from mvreach._checks import FloatArray
 from mvreach._extras import require
 from mvreach.evaluation.movement import Movement, Trajectory
+from mvreach.evaluation.reference_models import ruckig_rest_to_rest
 from mvreach.evaluation.scoring import measure_trajectory
 from mvreach.planning.reach import reach
 
@@ -215,20 +216,8 @@ class TimeOptimalRuckig:
         """Ruckig's time-optimal motion, sampled at the movement's rate from 0 to its duration
         (``MissingExtraError`` without the ``compare`` extra)."""
         ruckig = require("ruckig", "compare", "the Ruckig time-optimal row of the limits table")
-        n = movement.start.shape[0]
-        bound = limits.per_joint(n)
-        inp = ruckig.InputParameter(n)
-        inp.current_position = movement.start.tolist()
-        inp.current_velocity = [0.0] * n
-        inp.current_acceleration = [0.0] * n
-        inp.target_position = movement.goal.tolist()
-        inp.target_velocity = [0.0] * n
-        inp.target_acceleration = [0.0] * n
-        inp.max_velocity, inp.max_acceleration, inp.max_jerk = (row.tolist() for row in bound)
-        solved = ruckig.Trajectory(n)
-        result = ruckig.Ruckig(n).calculate(inp, solved)
-        if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-            raise ValueError(f"Ruckig failed on movement {movement.name!r}: {result}")
+        bound = limits.per_joint(movement.start.shape[0])
+        solved = ruckig_rest_to_rest(ruckig, movement, bound[0], bound[1], bound[2], None)
         duration = float(solved.duration)
         t = np.linspace(0.0, duration, max(int(round(duration * movement.sample_rate)), 3) + 1)
         states = [solved.at_time(float(time)) for time in t]

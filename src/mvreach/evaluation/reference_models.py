@@ -73,6 +73,37 @@ class MinimumJerkHandModel:
         return Trajectory(motion.t, motion.q, _hand(movement.arm, motion.q), None)
 
 
+def ruckig_rest_to_rest(
+    ruckig: Any,
+    movement: Movement,
+    velocity: FloatArray,
+    acceleration: FloatArray,
+    jerk: FloatArray,
+    minimum: float | None,
+) -> Any:
+    """Ruckig's trajectory (a ``ruckig.Trajectory``) from the movement's start to its goal, at rest at both ends,
+    under the per-joint limits (n,) [rad/s, rad/s^2, rad/s^3]: time-optimal, or lasting ``minimum`` [s] when given;
+    ``ValueError`` naming the movement if Ruckig fails. ``ruckig`` is the imported module."""
+    n = movement.start.shape[0]
+    inp = ruckig.InputParameter(n)
+    inp.current_position = movement.start.tolist()
+    inp.current_velocity = [0.0] * n
+    inp.current_acceleration = [0.0] * n
+    inp.target_position = movement.goal.tolist()
+    inp.target_velocity = [0.0] * n
+    inp.target_acceleration = [0.0] * n
+    inp.max_velocity = np.asarray(velocity, dtype=float).tolist()
+    inp.max_acceleration = np.asarray(acceleration, dtype=float).tolist()
+    inp.max_jerk = np.asarray(jerk, dtype=float).tolist()
+    if minimum is not None:
+        inp.minimum_duration = minimum
+    trajectory = ruckig.Trajectory(n)
+    result = ruckig.Ruckig(n).calculate(inp, trajectory)
+    if result not in (ruckig.Result.Working, ruckig.Result.Finished):
+        raise ValueError(f"Ruckig failed on movement {movement.name!r}: {result}")
+    return trajectory
+
+
 @dataclass(frozen=True)
 class RuckigModel:
     """Ruckig's time-optimal jerk-limited trajectory, time-scaled to the movement time (module docstring)."""
@@ -86,43 +117,15 @@ class RuckigModel:
         amplitude = np.maximum(amplitude, 1e-6 * max(float(amplitude.max()), 1e-9))
         period = movement.total_time
         velocity, acceleration, jerk = (peak * amplitude / period**k for k, peak in enumerate(_MINIMUM_JERK_PEAKS, 1))
-        optimum = self._solve(ruckig, movement, velocity, acceleration, jerk, None).duration
+        optimum = ruckig_rest_to_rest(ruckig, movement, velocity, acceleration, jerk, None).duration
         c = optimum / period
         return velocity * c, acceleration * c**2, jerk * c**3
-
-    @staticmethod
-    def _solve(
-        ruckig: Any,
-        movement: Movement,
-        velocity: FloatArray,
-        acceleration: FloatArray,
-        jerk: FloatArray,
-        minimum: float | None,
-    ) -> Any:
-        n = movement.start.shape[0]
-        inp = ruckig.InputParameter(n)
-        inp.current_position = movement.start.tolist()
-        inp.current_velocity = [0.0] * n
-        inp.current_acceleration = [0.0] * n
-        inp.target_position = movement.goal.tolist()
-        inp.target_velocity = [0.0] * n
-        inp.target_acceleration = [0.0] * n
-        inp.max_velocity = velocity.tolist()
-        inp.max_acceleration = acceleration.tolist()
-        inp.max_jerk = jerk.tolist()
-        if minimum is not None:
-            inp.minimum_duration = minimum
-        trajectory = ruckig.Trajectory(n)
-        result = ruckig.Ruckig(n).calculate(inp, trajectory)
-        if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-            raise ValueError(f"Ruckig failed on movement {movement.name!r}: {result}")
-        return trajectory
 
     def plan(self, movement: Movement) -> Trajectory:
         """Plan ``movement`` with Ruckig (``MissingExtraError`` without the ``compare`` extra)."""
         ruckig = require("ruckig", "compare", "the Ruckig comparison model")
         velocity, acceleration, jerk = self.limits(movement)
-        trajectory = self._solve(ruckig, movement, velocity, acceleration, jerk, movement.total_time)
+        trajectory = ruckig_rest_to_rest(ruckig, movement, velocity, acceleration, jerk, movement.total_time)
         total = max(float(trajectory.duration), movement.total_time)
         t = np.linspace(0.0, total, int(round(total * movement.sample_rate)) + 1)
         q = np.array([trajectory.at_time(float(time))[0] for time in t])
