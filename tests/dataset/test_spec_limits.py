@@ -144,7 +144,7 @@ def test_a_duration_with_limits_is_checked_as_reach_checks_it() -> None:
     with pytest.raises(ds.SpecError, match=r"^motion\.duration: duration = 0\.5 s breaks a limit") as error:
         ds.parse_spec(limited(duration=0.5))
     # its way out in the spec's words
-    assert "leave out motion.duration, motion.shape_duration = 0.5, motion.settle = 0.3" in str(error.value)
+    assert "leave out motion.duration and set motion.shape_duration = 0.5, motion.settle = 0.3" in str(error.value)
 
 
 def test_the_arms_own_limits_apply_as_in_reach() -> None:

@@ -182,6 +182,7 @@ def _spec_message(spec: DatasetSpec, message: str) -> str:
     else:
         field = "motion"
     text = re.sub(r"\b(lag|settle|shape_duration)=(\d)", r"motion.\1 = \2", message)
+    text = text.replace("plan it with duration=None, ", "leave out motion.duration and set ")
     text = text.replace("duration=None", "leave out motion.duration")
     text = re.sub(r", ([^,;]+) or aim='paper'", r" or \1", text).replace(" or aim='paper'", "")
     return f"{field}: {text} (planning a probe motion at the spec's extreme durations and sigmas)"
