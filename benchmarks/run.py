@@ -220,6 +220,7 @@ def ruckig_ratios(count: int = 20) -> tuple[list[float], list[float]]:
 TARGETS: dict[str, str] = {
     "solve_gains, 7 joints, t_f = 1 s": "p50 <= 20 us",
     "FeedbackLaw.step, 7 joints": "p50 <= 5 us",
+    "FeedbackLaw(t, q, qd) (checked), 7 joints": "p50 <= 5 us",
     "ReachController.step, 7 joints": "p50 <= 10 us",
     "reach, one 7-joint motion, 1 kHz, 1.3 s": "p50 <= 0.5 x Ruckig",
     "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": "(p50 <= 0.5 x Ruckig)",
