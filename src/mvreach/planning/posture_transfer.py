@@ -50,9 +50,8 @@ CLOSE_ENOUGH = math.radians(1.0)
 #: Largest hand error [per arm length] that counts as reached by the least squares (then landed exactly by the
 #: inverse kinematics).
 REACHED = 1e-3
-#: First damping of the least squares (Levenberg's, as a share of the normal matrix's largest diagonal entry), its
-#: step size [rad] and relative cost decrease at which it
-#: stops, and its most steps.
+#: First damping of the least squares (Levenberg's, as a share of the normal matrix's largest diagonal entry), the
+#: step [rad] and the relative decrease of the cost below which it stops, and its most steps.
 _FIRST_DAMPING, _STEP_TOLERANCE, _COST_TOLERANCE, _MAX_ITERATIONS = 1e-3, 1e-5, 1e-5, 30
 
 
