@@ -17,6 +17,7 @@ the model brings it closer.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -29,7 +30,15 @@ from mvreach.arms.ik import solve_ik
 from mvreach.arms.protocols import Arm
 from mvreach.human.recordings import Trial
 from mvreach.planning.natural_posture import PostureModel, natural_posture
-from mvreach.planning.posture_transfer import body_layout, elbow_offset, point_residuals, rotation_about, swivel_angle
+from mvreach.planning.posture_transfer import (
+    body_layout,
+    elbow_of,
+    elbow_offset,
+    point_residuals,
+    swivel_angle,
+    swivel_error,
+    turned_elbow,
+)
 
 
 @dataclass(frozen=True)
@@ -56,10 +65,9 @@ def _swivelled_exactly(arm: Arm, target: FloatArray, wanted: FloatArray) -> Floa
     nearest posture of the reference posture and from the reference posture, each landed by solve_ik."""
     layout = body_layout(arm)
     nearest = solve_ik(arm, target, reference_posture(arm))
-    points, _ = arm.joint_frames(nearest)  # type: ignore[attr-defined]
-    elbow = points[layout.elbow_joint] - layout.shoulder
+    elbow = elbow_of(arm, layout, nearest)
     axis = (target - layout.shoulder) / np.linalg.norm(target - layout.shoulder)
-    turned = layout.shoulder + rotation_about(axis, swivel_angle(elbow, wanted, axis)) @ elbow
+    turned = turned_elbow(layout, elbow, wanted, axis)
     pieces = point_residuals(arm, layout, target, turned, nearest, None)
     lower, upper = arm.limits[:, 0], arm.limits[:, 1]
     best, best_angle = nearest, abs(swivel_angle(elbow, wanted, axis))
@@ -71,8 +79,7 @@ def _swivelled_exactly(arm: Arm, target: FloatArray, wanted: FloatArray) -> Floa
             landed = solve_ik(arm, target, np.clip(found.x, lower, upper))
         except ValueError:
             continue
-        points, _ = arm.joint_frames(landed)  # type: ignore[attr-defined]
-        angle = abs(swivel_angle(points[layout.elbow_joint] - layout.shoulder, wanted, axis))
+        angle = swivel_error(arm, layout, landed, wanted, axis)
         if angle < best_angle:
             best, best_angle = landed, angle
     return best
@@ -116,11 +123,7 @@ def swivel_errors(
             skipped.append(f"{trial.id.name}: {error}")
             continue
         axis = (target - layout.shoulder) / np.linalg.norm(target - layout.shoulder)
-        errors = []
-        for q in ends:
-            points, _ = arm.joint_frames(q)  # type: ignore[attr-defined]
-            offset = elbow_offset(points[layout.elbow_joint], layout.shoulder, target)
-            errors.append(abs(np.degrees(swivel_angle(offset, wanted, axis))))
-        natural.append(errors[0])
-        nearest.append(errors[1])
+        natural_error, nearest_error = (math.degrees(swivel_error(arm, layout, q, wanted, axis)) for q in ends)
+        natural.append(natural_error)
+        nearest.append(nearest_error)
     return SwivelErrors(np.array(natural), np.array(nearest), tuple(skipped))

@@ -136,6 +136,23 @@ def swivel_angle(offset: FloatArray, wanted: FloatArray, axis: FloatArray) -> fl
     return float(np.arctan2(axis @ np.cross(offset, wanted), offset @ wanted - (offset @ axis) * (wanted @ axis)))
 
 
+def elbow_of(arm: Arm, layout: BodyLayout, q: FloatArray) -> FloatArray:
+    """The elbow joint's point of posture ``q`` relative to the shoulder centre [m] (3,)."""
+    points, _ = arm.joint_frames(q)  # type: ignore[attr-defined]
+    return np.asarray(points[layout.elbow_joint] - layout.shoulder)
+
+
+def swivel_error(arm: Arm, layout: BodyLayout, q: FloatArray, wanted: FloatArray, axis: FloatArray) -> float:
+    """How far [rad] the elbow of posture ``q`` is turned about the unit shoulder-hand ``axis`` from ``wanted``."""
+    return abs(swivel_angle(elbow_of(arm, layout, q), wanted, axis))
+
+
+def turned_elbow(layout: BodyLayout, elbow: FloatArray, wanted: FloatArray, axis: FloatArray) -> FloatArray:
+    """The point [m] (3,) of ``elbow`` (relative to the shoulder) turned about the unit ``axis`` through the
+    shoulder centre until it lies in the direction ``wanted``: the arm turned as a whole keeps its hand."""
+    return np.asarray(layout.shoulder + rotation_about(axis, swivel_angle(elbow, wanted, axis)) @ elbow)
+
+
 def swivelled_posture(
     arm: Arm,
     layout: BodyLayout,
@@ -160,15 +177,13 @@ def swivelled_posture(
     nearest ``wanted`` is returned, ``n`` if neither comes nearer.
     """
     nearest = solve_ik(arm, target, start, rotation, tolerance=tolerance, orientation_tolerance=tolerance)
-    points, _ = arm.joint_frames(nearest)  # type: ignore[attr-defined]
-    elbow = points[layout.elbow_joint] - layout.shoulder
+    elbow = elbow_of(arm, layout, nearest)
     axis = (target - layout.shoulder) / np.linalg.norm(target - layout.shoulder)
     across = np.eye(3) - np.outer(axis, axis)
     length = layout.human.reach
     if min(np.linalg.norm(across @ elbow), np.linalg.norm(across @ wanted)) < 1e-6 * length:
         return nearest  # a straight arm, or no wanted direction: no swivel to choose
-    turned = layout.shoulder + rotation_about(axis, swivel_angle(elbow, wanted, axis)) @ elbow
-    pieces = point_residuals(arm, layout, target, turned, nearest, rotation)
+    pieces = point_residuals(arm, layout, target, turned_elbow(layout, elbow, wanted, axis), nearest, rotation)
     best, best_angle = nearest, abs(swivel_angle(elbow, wanted, axis))
     for seed in (nearest, start):
         q = _bounded_least_squares(pieces, seed, arm.limits[:, 0], arm.limits[:, 1])
@@ -178,8 +193,7 @@ def swivelled_posture(
             landed = solve_ik(arm, target, q, rotation, tolerance=tolerance, orientation_tolerance=tolerance)
         except ValueError:
             continue
-        points, _ = arm.joint_frames(landed)  # type: ignore[attr-defined]
-        angle = abs(swivel_angle(points[layout.elbow_joint] - layout.shoulder, wanted, axis))
+        angle = swivel_error(arm, layout, landed, wanted, axis)
         if angle < best_angle:
             best, best_angle = landed, angle
         if best_angle <= CLOSE_ENOUGH:
