@@ -28,6 +28,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "sim": ("mujoco",),
     "view": ("viser", "trimesh"),
     "ros": ("rosbags",),
+    "ros2": ("rclpy",),  # and the message packages of ROS 2 that come with it
     "dataset": ("distributed", "pyarrow"),  # and zarr for format = "zarr" shards
 }
 #: Other top-level modules an extra installs that mvreach imports (for :func:`extra_for`).

@@ -25,6 +25,7 @@ from mvreach.cli.dataset import dataset_command
 from mvreach.cli.human import fit_preset_command, validate_human_command
 from mvreach.cli.plan import MAX_SAMPLES, plan_command
 from mvreach.cli.reproduce import reproduce_command
+from mvreach.cli.ros import ros_group
 from mvreach.cli.sigma_table import sigma_table_command
 from mvreach.cli.view import view_command
 
@@ -47,6 +48,7 @@ for _command in (plan_command, sigma_table_command, reproduce_command, validate_
 main.add_command(view_command)
 main.add_command(compare_command)
 main.add_command(dataset_command)
+main.add_command(ros_group)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,0 +1,265 @@
+"""The ROS 2 node of ``mvreach ros serve``: plans on goals, publishes trajectories or streams the feedback law.
+
+Importing this module imports rclpy (the ``ros2`` extra); :mod:`mvreach.ros` imports it on first use of
+:class:`ReachNode` or :func:`spin`.
+
+Topics (names relative to the node's namespace; ``~`` is the node's own name):
+
+=====================  ================================  ==========================================================
+``joint_states``       ``sensor_msgs/JointState`` (in)   the measured state; joints matched by name, others ignored
+``~/goal``             ``sensor_msgs/JointState`` (in)   a goal posture [rad], by joint name (every joint)
+``~/goal_hand``        ``geometry_msgs/PointStamped``     a hand goal [m] in the arm's base frame (the posture rule
+                       (in)                              of :func:`mvreach.reach`)
+``joint_trajectory``   ``trajectory_msgs/JointTrajectory`` the planned motion from the latest joint state (not with
+                       (out)                             ``stream``)
+``commands``           ``std_msgs/Float64MultiArray``     with ``stream``: the command at ``rate`` Hz, in the arm's
+                       (out)                             joint order
+=====================  ================================  ==========================================================
+"""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import rclpy
+from geometry_msgs.msg import PointStamped
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import try_shutdown
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory
+
+from mvreach._checks import FloatArray
+from mvreach.planning.controller import ReachController
+from mvreach.ros.environment import prepare_environment
+from mvreach.ros.messages import commands_message, joint_state_arrays, motion_message
+from mvreach.ros.planning import Planner, goal_by_name, joints_by_name, stream_controller
+
+__all__ = ["INTERFACES", "ReachNode", "spin"]
+
+#: Command interfaces of ``stream``: joint velocities [rad/s] or positions [rad].
+INTERFACES = ("velocity", "position")
+#: Default age [s] beyond which the latest joint state is stale (a goal is refused, streaming stops).
+STATE_TIMEOUT = 0.5
+
+
+class ReachNode(Node):
+    """A ROS 2 node that answers goals with natural motions (module docstring: the topics).
+
+    Parameters
+    ----------
+    planner : callable
+        ``planner(start, goal, goal_hand)`` -> :class:`mvreach.Motion` (:data:`mvreach.ros.planning.Planner`,
+        e.g. :class:`~mvreach.ros.planning.ReachPlanner`); with ``parameters``, a factory
+        ``planner(values)`` -> planner, called once with the parameters' values.
+    joint_names : sequence of str
+        The arm's joints, in its order (the trajectory's and the commands' order).
+    stream : bool
+        Run :class:`~mvreach.ReachController` closed around ``joint_states`` at ``rate`` Hz on ``commands``
+        instead of publishing one trajectory per goal.
+    rate : float
+        Control rate [Hz] of ``stream`` (> 0); a ``"rate"`` in ``parameters`` overrides it.
+    interface : {"velocity", "position"}
+        With ``stream``: the command is the measured velocity plus the law's acceleration times the period
+        (``qd + u dt``), or the position one period ahead (``q + qd dt + u dt^2 / 2``). After the motion
+        (t_f plus settling) it is zero velocity, or the goal posture.
+    aim : {"goal", "paper"}
+        The streamed law's aim (as in :func:`mvreach.reach`).
+    state_timeout : float
+        A joint state older than this [s] is stale: a goal is refused (one error line), streaming publishes a
+        zero velocity (or the last position) and one error line.
+    node_name : str
+        The node's name (``--ros-args -r __node:=NAME`` renames it).
+    parameters : mapping of str to object, optional
+        ROS parameters to declare (any type), with their defaults (None: not set). Their values, overridden
+        with ``--ros-args -p name:=value``, go once to the planner factory.
+    """
+
+    def __init__(
+        self,
+        planner: Planner | Callable[[dict[str, Any]], Planner],
+        joint_names: Sequence[str],
+        *,
+        stream: bool = False,
+        rate: float = 100.0,
+        interface: str = "velocity",
+        aim: str = "goal",
+        state_timeout: float = STATE_TIMEOUT,
+        node_name: str = "mvreach",
+        parameters: Mapping[str, Any] | None = None,
+    ) -> None:
+        if interface not in INTERFACES:
+            raise ValueError(f"interface must be one of {', '.join(INTERFACES)}, got {interface!r}")
+        if not np.isfinite(state_timeout) or state_timeout <= 0.0:
+            raise ValueError(f"state_timeout must be a finite number > 0 [s], got {state_timeout!r}")
+        names = [str(name) for name in joint_names]
+        if not names or len(set(names)) != len(names):
+            raise ValueError(f"joint_names must be distinct names, at least one, got {names}")
+        super().__init__(node_name)
+        if parameters is not None:
+            descriptor = ParameterDescriptor(dynamic_typing=True)
+            values = {}
+            for name, default in parameters.items():
+                value = self.declare_parameter(name, default, descriptor).value
+                values[name] = value
+            rate = float(values.get("rate") or rate)
+            planner = planner(values)  # type: ignore[call-arg, arg-type]
+        if not np.isfinite(rate) or rate <= 0.0:
+            raise ValueError(f"rate must be a finite number > 0 [Hz], got {rate!r}")
+        self.planner: Planner = planner  # type: ignore[assignment]
+        self.joint_names = names
+        self.stream, self.rate, self.interface, self.aim = stream, float(rate), interface, aim
+        self.state_timeout = float(state_timeout)
+        self.state: tuple[float, FloatArray, FloatArray] | None = None  # receive time, q, qd
+        self.controller: ReachController | None = None
+        self._started = 0.0
+        self._end = 0.0
+        self._goal: FloatArray | None = None
+        self._last_command: FloatArray | None = None
+        self._stale_logged = False
+        #: Monotonic times [s] at which the stream's commands were published (for jitter statistics).
+        self.command_times: list[float] = []
+        self.create_subscription(JointState, "joint_states", self._on_joint_state, 10)
+        self.create_subscription(JointState, "~/goal", self._on_goal, 10)
+        self.create_subscription(PointStamped, "~/goal_hand", self._on_goal_hand, 10)
+        self.trajectory_publisher = self.create_publisher(JointTrajectory, "joint_trajectory", 10)
+        self.command_publisher = self.create_publisher(Float64MultiArray, "commands", 10) if stream else None
+        if stream:
+            self.create_timer(1.0 / self.rate, self._on_tick)
+        mode = f"streaming {interface} commands at {self.rate:g} Hz" if stream else "publishing trajectories"
+        self.logger().info(f"ready: {len(names)} joints ({', '.join(names)}), {mode}")
+
+    def logger(self) -> Any:
+        """The node's rclpy logger."""
+        return self.get_logger()  # type: ignore[no-untyped-call]
+
+    # -- inputs ---------------------------------------------------------------------------------------------
+    def _on_joint_state(self, message: JointState) -> None:
+        names, positions, velocities = joint_state_arrays(message)
+        try:
+            q = joints_by_name(names, positions, self.joint_names, "joint_states")
+            qd = (
+                joints_by_name(names, velocities, self.joint_names, "joint_states velocity")
+                if velocities.size
+                else np.zeros(len(self.joint_names))
+            )
+        except ValueError:
+            return  # a joint state of other joints (another arm on the same topic): ignored
+        self.state = (time.monotonic(), q, qd)
+
+    def _on_goal(self, message: JointState) -> None:
+        names, positions, _ = joint_state_arrays(message)
+        self._answer(lambda: (goal_by_name(names, positions, self.joint_names), None))
+
+    def _on_goal_hand(self, message: PointStamped) -> None:
+        point = np.array([message.point.x, message.point.y, message.point.z])
+        self._answer(lambda: (None, point))
+
+    def _answer(self, goals: Callable[[], tuple[FloatArray | None, FloatArray | None]]) -> None:
+        """Plan from the latest joint state to the goal; on any refusal log one error line, publish nothing."""
+        try:
+            goal, goal_hand = goals()
+            if goal_hand is not None and not np.all(np.isfinite(goal_hand)):
+                raise ValueError("goal_hand: the point is not finite")
+            start = self.fresh_state()[0]
+            plan = self.planner(start, goal, goal_hand)
+            if not np.all(np.isfinite(plan.q)):
+                raise ValueError("the planned motion is not finite")
+            if self.stream:
+                controller = stream_controller(plan, start, goal, self.aim)
+            else:
+                stamp = self.get_clock().now().to_msg()
+                self.trajectory_publisher.publish(motion_message(plan, self.joint_names, stamp=stamp))
+        except Exception as error:  # a bad goal: one line, and the node keeps serving
+            self.logger().error("goal refused: " + " ".join(str(error).split()))
+            return
+        if self.stream:
+            self.controller, self._started = controller, time.monotonic()
+            self._end = controller.duration + controller.settle
+            self._goal = np.array(controller.goal, dtype=np.float64)
+
+    def fresh_state(self) -> tuple[FloatArray, FloatArray]:
+        """(q, qd) of the latest joint state, or ``ValueError`` if there is none or it is stale."""
+        if self.state is None:
+            raise ValueError(f"no joint_states received yet (for joints {', '.join(self.joint_names)})")
+        age = time.monotonic() - self.state[0]
+        if age > self.state_timeout:
+            raise ValueError(
+                f"the latest joint_states is stale: {age:.3g} s old (state_timeout {self.state_timeout:g} s)"
+            )
+        return self.state[1], self.state[2]
+
+    # -- streaming -------------------------------------------------------------------------------------------
+    def _on_tick(self) -> None:
+        if self.controller is None or self.command_publisher is None or self._goal is None:
+            return
+        dt = 1.0 / self.rate
+        try:
+            q, qd = self.fresh_state()
+        except ValueError as error:
+            if not self._stale_logged:
+                self.logger().error(f"streaming paused: {error}")
+                self._stale_logged = True
+            hold = np.zeros(len(self.joint_names)) if self.interface == "velocity" else self._last_command
+            if hold is not None:
+                self.command_publisher.publish(commands_message(hold))
+            return
+        self._stale_logged = False
+        t = time.monotonic() - self._started
+        if t >= self._end:
+            command = np.zeros_like(q) if self.interface == "velocity" else self._goal
+        else:
+            u = self.controller.step(t, q, qd)
+            command = qd + u * dt if self.interface == "velocity" else q + qd * dt + 0.5 * u * dt * dt
+        self._last_command = command
+        self.command_publisher.publish(commands_message(command))
+        self.command_times.append(time.monotonic())
+
+
+def spin(
+    make_node: Callable[[], Node], args: Sequence[str] | None = None, ready: Callable[[], None] | None = None
+) -> int:
+    """Run one node until SIGINT or SIGTERM, then shut down cleanly; returns 0.
+
+    Fills in the environment first (:func:`mvreach.ros.environment.prepare_environment`: loopback-only
+    discovery unless ``ROS_AUTOMATIC_DISCOVERY_RANGE`` is set), then ``rclpy.init(args=args)`` without rclpy's
+    own signal handlers, so that both signals end the loop within 0.1 s.
+
+    Parameters
+    ----------
+    make_node : callable
+        Builds the node (after ``rclpy.init``).
+    args : sequence of str, optional
+        ROS arguments, e.g. ``["--ros-args", "-r", "joint_trajectory:=/arm/joint_trajectory"]``.
+    ready : callable, optional
+        Called once the node is built (before spinning).
+    """
+    prepare_environment()
+    stop = threading.Event()
+    previous = {number: signal.signal(number, lambda *_: stop.set()) for number in (signal.SIGINT, signal.SIGTERM)}
+    rclpy.init(args=["mvreach", *(args or [])], signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = make_node()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        if ready is not None:
+            ready()
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+        executor.shutdown(timeout_sec=0.5)
+    finally:
+        if node is not None:
+            node.destroy_node()  # type: ignore[no-untyped-call]
+        try_shutdown()
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+    return 0
