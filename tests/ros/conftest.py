@@ -72,7 +72,7 @@ class Served:
         self._err = self.log.open("w")
         command = [sys.executable, "-m", "mvreach.cli", "ros", "serve", *arguments]
         self.process = subprocess.Popen(command, env=self.env, stdout=self._err, stderr=self._err, cwd=folder)
-        deadline = time.monotonic() + 30.0
+        deadline = time.monotonic() + 90.0  # a cold numba cache: the warm-up compiles
         while "ready:" not in self.text():
             if self.process.poll() is not None or time.monotonic() > deadline:
                 self.stop()

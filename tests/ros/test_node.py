@@ -73,6 +73,15 @@ def test_latency_median_of_20_at_100_hz(node, record_property):
     assert median <= 0.020
 
 
+def wait_error(served, before, timeout=5.0):
+    """The node's error lines after the first ``before``, once there is one (or after ``timeout`` s)."""
+    deadline = time.monotonic() + timeout
+    while len(served.errors()) <= before and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(0.05)  # a trajectory published despite the error would have arrived by now
+    return served.errors()[before:]
+
+
 @pytest.mark.parametrize(
     "bad",
     [
@@ -85,10 +94,12 @@ def test_latency_median_of_20_at_100_hz(node, record_property):
 )
 def test_a_bad_goal_logs_one_error_and_the_next_good_goal_is_answered(node, bad):
     served, client = node
-    before = len(served.errors())
-    message, _ = ask(client, goal=bad.get("goal", GOAL), names=bad.get("names", NAMES), timeout=1.0)
-    assert message is None
-    new = served.errors()[before:]
+    before, count = len(served.errors()), len(client.trajectories)
+    publish_state(client)
+    time.sleep(0.02)
+    client.publish_goal(bad.get("names", NAMES), bad.get("goal", GOAL))
+    new = wait_error(served, before)
+    assert len(client.trajectories) == count
     assert len(new) == 1 and "goal refused" in new[0] and bad["says"] in new[0], new
     assert served.process.poll() is None
     assert ask(client)[0] is not None
@@ -100,8 +111,8 @@ def test_hand_goals_reachable_and_not(node):
     time.sleep(0.02)
     before, count = len(served.errors()), len(client.trajectories)
     client.publish_hand_goal([5.0, 0.0, 0.0])  # 5 m away: unreachable
-    assert client.next_trajectory(count, timeout=1.5) is None
-    assert len(served.errors()) == before + 1, served.text()
+    new = wait_error(served, before)
+    assert len(new) == 1 and "beyond the reach" in new[0] and len(client.trajectories) == count, new
     hand = ARM.fk(GOAL)
     publish_state(client)  # fresh again (the wait above outlasts --state-timeout)
     time.sleep(0.02)
@@ -118,8 +129,9 @@ def test_a_stale_or_missing_state_is_refused(node):
     time.sleep(0.7)  # the default --state-timeout is 0.5 s
     before, count = len(served.errors()), len(client.trajectories)
     client.publish_goal(NAMES, GOAL)
-    assert client.next_trajectory(count, timeout=1.0) is None
-    assert "stale" in served.errors()[before]
+    new = wait_error(served, before)
+    assert len(new) == 1 and "stale" in new[0] and len(client.trajectories) == count, new
+    assert ask(client)[0] is not None  # fresh again: answered
 
 
 def test_a_1_khz_plan_latency_is_reported(serve, client_for, record_property):

@@ -141,6 +141,7 @@ def serve_command(
         return ReachNode(
             planner, names, stream=stream, rate=plan["rate"], interface=interface, aim=plan["aim"],
             state_timeout=state_timeout, node_name=node_name, parameters={name: None for name in MOTION_OPTIONS},
+            limits=None if arm is None else arm.limits,
         )  # fmt: skip
 
     spin(make_node, list(ros_args))

@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 import rclpy
 from geometry_msgs.msg import PointStamped
+from numpy.typing import ArrayLike
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -81,6 +82,8 @@ class ReachNode(Node):
     parameters : mapping of str to object, optional
         ROS parameters to declare (any type), with their defaults (None: not set). Their values, overridden
         with ``--ros-args -p name:=value``, go once to the planner factory.
+    limits : array_like, shape (n, 2), optional
+        The arm's joint limits [rad] (lower, upper), for the warm-up motion (:meth:`warm_up`) inside them.
     """
 
     def __init__(
@@ -95,6 +98,7 @@ class ReachNode(Node):
         state_timeout: float = STATE_TIMEOUT,
         node_name: str = "mvreach",
         parameters: Mapping[str, Any] | None = None,
+        limits: ArrayLike | None = None,
     ) -> None:
         if interface not in INTERFACES:
             raise ValueError(f"interface must be one of {', '.join(INTERFACES)}, got {interface!r}")
@@ -103,6 +107,9 @@ class ReachNode(Node):
         names = [str(name) for name in joint_names]
         if not names or len(set(names)) != len(names):
             raise ValueError(f"joint_names must be distinct names, at least one, got {names}")
+        planner_limits = None if limits is None else np.asarray(limits, dtype=np.float64)
+        if planner_limits is not None and planner_limits.shape != (len(names), 2):
+            raise ValueError(f"limits must have shape ({len(names)}, 2) (lower, upper per joint) [rad]")
         super().__init__(node_name)
         if parameters is not None:
             descriptor = ParameterDescriptor(dynamic_typing=True)
@@ -134,8 +141,24 @@ class ReachNode(Node):
         self.command_publisher = self.create_publisher(Float64MultiArray, "commands", 10) if stream else None
         if stream:
             self.create_timer(1.0 / self.rate, self._on_tick)
+        self.warm_up(planner_limits)
         mode = f"streaming {interface} commands at {self.rate:g} Hz" if stream else "publishing trajectories"
         self.logger().info(f"ready: {len(names)} joints ({', '.join(names)}), {mode}")
+
+    def warm_up(self, limits: FloatArray | None) -> None:
+        """Plan (and with ``stream`` build the controller of) one small motion, so that the first goal does not
+        wait for numba to compile (where its cache is cold, a few seconds); a failure here is only logged."""
+        n = len(self.joint_names)
+        bounded = np.zeros(n, dtype=bool) if limits is None else np.isfinite(limits).all(axis=1)
+        lower, upper = (np.zeros(n), np.ones(n)) if limits is None else (limits[:, 0], limits[:, 1])
+        start = np.where(bounded, 0.5 * (lower + upper), 0.0)
+        goal = start + np.where(bounded, 0.1 * (upper - lower), 0.1)
+        try:
+            plan = self.planner(start, goal, None)
+            if self.stream:
+                stream_controller(plan, start, goal, self.aim)
+        except Exception as error:  # pragma: no cover  (a planner that refuses the warm-up motion)
+            self.logger().warning("warm-up motion refused: " + " ".join(str(error).split()))
 
     def logger(self) -> Any:
         """The node's rclpy logger."""

@@ -122,9 +122,21 @@ def stream_controller(plan: Any, start: FloatArray, goal: FloatArray | None, aim
         Goal posture [rad]; None (a hand goal): the plan's final posture, the posture the planner solved.
     aim : {"goal", "paper"}
         As in :func:`mvreach.reach`.
+
+    Returns
+    -------
+    ReachController
+        Called once in each phase already (so compiled), and reset.
     """
     target = np.array(plan.q[-1], dtype=np.float64) if goal is None else goal
-    return ReachController(
+    controller = ReachController(
         start, target, plan.duration, sigma=plan.sigma, weights=plan.weights, settle=plan.settle, aim=aim,
         lag=plan.lag,
     )  # fmt: skip
+    # every phase once (compiled on a first call where numba's cache is cold: up to a second, which must not
+    # fall inside the motion), then forget the settling reference that latched
+    rest = np.zeros_like(start)
+    for t in (0.0, plan.duration, plan.duration + plan.settle):
+        controller.step(t, start.copy(), rest.copy())
+    controller.reset()
+    return controller
