@@ -1,0 +1,80 @@
+"""``mvreach ros serve --stream``: the closed-loop law at 200 Hz around a kinematic robot in the test, pushed."""
+
+from __future__ import annotations
+
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import mvreach as mr
+
+pytestmark = pytest.mark.dds
+
+NAMES = list(mr.HumanArm().joint_names)
+Q0 = np.array([0.0, -1.0, 0.0, 1.5, 0.0, 0.0, 0.0])
+GOAL = np.array([0.3, -0.4, 0.3, 0.8, 0.4, 0.3, -0.3])
+RATE, PUSH, PUSH_AT = 200.0, 0.05, 0.5
+
+
+class KinematicRobot:
+    """Joints that move at the last commanded velocity (held between commands); publishes its state on each."""
+
+    def __init__(self, client, q0):
+        self.client, self.q, self.v = client, np.array(q0, dtype=float), np.zeros(len(q0))
+        self.last = None
+        self.started = None
+        self.pushed = False
+        self.lock = threading.Lock()
+        self.history = []  # (time since the goal [s], q, v)
+
+    def command(self, now, message):
+        with self.lock:
+            if self.last is not None:
+                self.q = self.q + self.v * (now - self.last)
+            self.last = now
+            self.v = np.array(message.data, dtype=float)
+            if self.started is not None:
+                elapsed = now - self.started
+                if not self.pushed and elapsed >= PUSH_AT:
+                    self.q = self.q + PUSH
+                    self.pushed = True
+                self.history.append((elapsed, self.q.copy(), self.v.copy()))
+            self.client.publish_state(NAMES, self.q, self.v)
+
+
+def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, record_property):
+    served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE)])
+    client = client_for(served.domain)
+    client.wait_connected()
+    robot = KinematicRobot(client, Q0)
+    client.on_command = robot.command
+    for _ in range(5):
+        client.publish_state(NAMES, Q0, np.zeros(7))
+        time.sleep(0.02)
+    robot.started = client.publish_goal(NAMES, GOAL)
+    time.sleep(4.3)
+    client.on_command = None
+    with robot.lock:
+        history = list(robot.history)
+    assert robot.pushed, served.text()
+    times = np.array([row[0] for row in history])
+    error = np.array([np.abs(row[1] - GOAL).max() for row in history])
+    speed = np.array([np.abs(row[2]).max() for row in history])
+    inside = (error <= 2e-3) & (speed <= 1e-2)
+    outside = np.flatnonzero(~inside)
+    settled = times[outside[-1] + 1] if outside.size and outside[-1] + 1 < times.size else times[0]
+    assert inside[-1] and settled <= 4.0, (error[-1], speed[-1], settled)
+    period = np.diff([row[0] for row in client.commands[-int(3 * RATE) :]])
+    p50, p99 = np.percentile(period, [50, 99])
+    record_property("stream", {"settled_s": settled, "final_error": error[-1], "p50_ms": 1e3 * p50})
+    print(
+        f"--stream {RATE:g} Hz, pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and 1e-2 rad/s from {settled:.2f} s, "
+        f"final error {error[-1]:.2e} rad, speed {speed[-1]:.1e} rad/s; command period p50 {1e3 * p50:.2f} ms, "
+        f"p99 {1e3 * p99:.2f} ms (received)"
+    )
+    assert not served.errors(), served.errors()
+    code, seconds = served.stop(signal.SIGINT)
+    assert code == 0 and seconds < 2.0, (code, seconds)
