@@ -14,7 +14,8 @@ Run: python benchmarks/run.py        (or make bench)
 
 ``--only`` takes a comma-separated list of row groups (:data:`GROUPS`): ``gains`` (solve_gains, FeedbackLaw,
 ReachController), ``planning`` (the reach rows), ``ruckig`` (with the planning rows' motion), ``noise``
-(simulate), ``posture`` (natural_posture, :mod:`benchmarks.posture`). ``--no-load`` skips the measurement under
+(simulate), ``posture`` (natural_posture, :mod:`benchmarks.posture`), ``ros`` (ROS 2 messages,
+:mod:`benchmarks.ros_messages`; left out without the ``ros2`` extra). ``--no-load`` skips the measurement under
 load.
 """
 
@@ -47,7 +48,7 @@ def timings(function: Callable[[], object], repeats: int, seconds: float = 2.0) 
 
 
 #: Row groups of the table, for ``--only``.
-GROUPS = ("gains", "planning", "ruckig", "noise", "posture")
+GROUPS = ("gains", "planning", "ruckig", "noise", "posture", "ros")
 
 
 def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
@@ -103,6 +104,11 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
         from posture import posture_rows
 
         results.update(posture_rows(timings))
+    if "ros" in groups:
+        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+        from ros_messages import ros_rows
+
+        results.update(ros_rows(timings))
     return results
 
 
