@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 #: What counts as setting the variable: directly, or through mvreach.ros.environment or loopback_only below.
 SETS_IT = re.compile(r"ROS_AUTOMATIC_DISCOVERY_RANGE|local_environment\(|prepare_environment\(|loopback_only\(")
 #: In a page's code block or a Makefile target: a command line or code that starts a node.
-STARTS_A_NODE = re.compile(r"mvreach ros serve|rclpy\.init\(|launch_ros|ReachNode\(")
+STARTS_A_NODE = re.compile(r"mvreach ros serve|rclpy\.init\(|launch_ros|ReachNode\(|ros2 (?:topic|launch|run|bag play)")
 
 
 def starts_in_python(tree: ast.AST) -> list[ast.AST]:
