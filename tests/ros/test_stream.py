@@ -20,22 +20,39 @@ RATE, PUSH, PUSH_AT = 200.0, 0.05, 0.5
 
 
 class KinematicRobot:
-    """Joints that move at the last commanded velocity (held between commands); publishes its state on each."""
+    """Joints that move at the last commanded velocity (held between commands), or that are at the commanded
+    position (its velocity the difference over the period); publishes its state on each command."""
 
-    def __init__(self, client, q0):
+    def __init__(self, client, q0, interface="velocity"):
         self.client, self.q, self.v = client, np.array(q0, dtype=float), np.zeros(len(q0))
+        self.interface = interface
         self.last = None
         self.started = None
         self.pushed = False
         self.lock = threading.Lock()
         self.history = []  # (time since the goal [s], q, v)
 
+    def resting(self, goal, since, hold=0.5):
+        """True once it has been within 2e-3 rad of ``goal`` at under 1e-2 rad/s for ``hold`` s, after ``since``."""
+        with self.lock:
+            recent = [row for row in self.history if row[0] >= self.history[-1][0] - hold] if self.history else []
+        return bool(
+            recent and recent[0][0] >= since - hold and recent[-1][0] - recent[0][0] >= 0.9 * hold
+            and all(np.abs(q - goal).max() <= 2e-3 and np.abs(v).max() <= 1e-2 for _, q, v in recent)
+        )  # fmt: skip
+
     def command(self, now, message):
         with self.lock:
-            if self.last is not None:
-                self.q = self.q + self.v * (now - self.last)
+            command = np.array(message.data, dtype=float)
+            if self.interface == "position":
+                if self.last is not None and now > self.last:
+                    self.v = (command - self.q) / (now - self.last)
+                self.q = command
+            else:
+                if self.last is not None:
+                    self.q = self.q + self.v * (now - self.last)
+                self.v = command
             self.last = now
-            self.v = np.array(message.data, dtype=float)
             if self.started is not None:
                 elapsed = now - self.started
                 if not self.pushed and elapsed >= PUSH_AT:
@@ -45,17 +62,19 @@ class KinematicRobot:
             self.client.publish_state(NAMES, self.q, self.v)
 
 
-def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, record_property):
-    served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE)])
+@pytest.mark.parametrize("interface", ["velocity", "position"])
+def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, record_property, interface):
+    served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE), "--interface", interface])
     client = client_for(served.domain)
     client.wait_connected()
-    robot = KinematicRobot(client, Q0)
+    robot = KinematicRobot(client, Q0, interface)
     client.on_command = robot.command
     for _ in range(5):
         client.publish_state(NAMES, Q0, np.zeros(7))
         time.sleep(0.02)
     robot.started = client.publish_goal(NAMES, GOAL)
-    time.sleep(4.3)
+    while time.perf_counter() - robot.started < 4.3 and not robot.resting(GOAL, since=1.8):
+        time.sleep(0.1)
     client.on_command = None
     with robot.lock:
         history = list(robot.history)
@@ -71,7 +90,8 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, rec
     p50, p99 = np.percentile(period, [50, 99])
     record_property("stream", {"settled_s": settled, "final_error": error[-1], "p50_ms": 1e3 * p50})
     print(
-        f"--stream {RATE:g} Hz, pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and 1e-2 rad/s from {settled:.2f} s, "
+        f"--stream {RATE:g} Hz --interface {interface}, pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and "
+        f"1e-2 rad/s from {settled:.2f} s, "
         f"final error {error[-1]:.2e} rad, speed {speed[-1]:.1e} rad/s; command period p50 {1e3 * p50:.2f} ms, "
         f"p99 {1e3 * p99:.2f} ms (received)"
     )

@@ -48,6 +48,9 @@ __all__ = ["INTERFACES", "ReachNode", "spin"]
 
 #: Command interfaces of ``stream``: joint velocities [rad/s] or positions [rad].
 INTERFACES = ("velocity", "position")
+#: After the motion, within these of the goal [rad] and of rest [rad/s] the streamed command is exactly zero
+#: velocity (or the goal posture); farther, the controller's hold law brings the arm there.
+HOLD_POSITION, HOLD_SPEED = 1e-4, 1e-3
 #: Default age [s] beyond which the latest joint state is stale (a goal is refused, streaming stops).
 STATE_TIMEOUT = 0.5
 
@@ -71,7 +74,8 @@ class ReachNode(Node):
     interface : {"velocity", "position"}
         With ``stream``: the command is the measured velocity plus the law's acceleration times the period
         (``qd + u dt``), or the position one period ahead (``q + qd dt + u dt^2 / 2``). After the motion
-        (t_f plus settling) it is zero velocity, or the goal posture.
+        (t_f plus settling) it holds at the goal: zero velocity (or the goal posture) once within
+        :data:`HOLD_POSITION` and :data:`HOLD_SPEED` of rest there, the controller's hold law until then.
     aim : {"goal", "paper"}
         The streamed law's aim (as in :func:`mvreach.reach`).
     state_timeout : float
@@ -237,9 +241,10 @@ class ReachNode(Node):
             return
         self._stale_logged = False
         t = time.monotonic() - self._started
-        if t >= self._end:
+        at_goal = np.abs(q - self._goal).max() <= HOLD_POSITION and np.abs(qd).max() <= HOLD_SPEED
+        if t >= self._end and at_goal:
             command = np.zeros_like(q) if self.interface == "velocity" else self._goal
-        else:
+        else:  # the law; after t_f + T_s its hold law, until at rest at the goal (a late command, a push)
             u = self.controller.step(t, q, qd)
             command = qd + u * dt if self.interface == "velocity" else q + qd * dt + 0.5 * u * dt * dt
         self._last_command = command
