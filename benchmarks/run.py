@@ -75,6 +75,7 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
         return mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * k), settle=0.3)
 
     if "planning" in groups:
+        results.update(_human_arm_rows(rng))
         results["reach, one 7-joint motion, 1 kHz, 1.3 s"] = timings(replan, 2000)
         results["reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call"] = timings(cold, 2000)
         results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s, new sigma each call"] = timings(
@@ -95,6 +96,8 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
     for dtype in ("float64", "float32") if "planning" in groups else ():
         p50, p99 = timings(lambda d=dtype: mr.reach(starts, goals, 1.0, sigma=sigmas, dtype=d), 7, seconds=20.0)
         results[f"reach, batch of 1,000 7-joint motions, own sigma, {dtype} [motions/s]"] = (batch / p50, batch / p99)
+    if "planning" in groups:
+        results.update(_thread_rows())
     if "noise" in groups:
         results["simulate, 10,000 samples of one 7-joint motion, dt = 1 ms"] = timings(
             lambda: mr.simulate(start, goal, 1.0, sigma, n_samples=10_000, seed=1), 3, seconds=20.0
@@ -144,6 +147,63 @@ def _limits_rows(
     }
 
 
+#: Names of the rows of the paths users call (issue 27), compared with Ruckig in :func:`main`.
+PRESET_REACH = "reach(preset='human', arm=HumanArm()), new goal each call, 1 kHz"
+AUTO_REACH = "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each call, 1 kHz"
+BATCH_THREADS = "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, {} thread(s) [motions/s]"
+
+
+def _human_postures(rng: np.random.Generator, count: int = 64) -> tuple[object, np.ndarray]:
+    """A HumanArm and ``count`` (start, goal) pairs inside the middle of its joint ranges, (count, 2, 7)."""
+    import mvreach as mr
+
+    arm = mr.HumanArm()
+    low, high = arm.limits[:, 0], arm.limits[:, 1]
+    return arm, low + (high - low) * rng.uniform(0.3, 0.7, (count, 2, arm.n_joints))
+
+
+def _human_arm_rows(rng: np.random.Generator) -> dict[str, tuple[float, float]]:
+    """The human preset and sigma='auto' on the HumanArm, a new start and goal each call."""
+    import warnings
+
+    import mvreach as mr
+
+    arm, pairs = _human_postures(rng)
+    calls = iter(range(10**9))
+
+    def preset() -> object:
+        start, goal = pairs[next(calls) % len(pairs)]
+        return mr.reach(start, goal, preset="human", arm=arm)
+
+    def auto() -> object:
+        start, goal = pairs[next(calls) % len(pairs)]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the sigma table's range warning
+            return mr.reach(start, goal, 1.0, sigma="auto", arm=arm)
+
+    return {PRESET_REACH: timings(preset, 2000), AUTO_REACH: timings(auto, 2000)}
+
+
+def _thread_rows() -> dict[str, tuple[float, float]]:
+    """Batches of 1,000 human-preset motions (1 s, 100 Hz) on 1 and on 2 threads of mvreach's pool."""
+    import mvreach as mr
+    import mvreach.core.threads as threads
+
+    arm, pairs = _human_postures(np.random.default_rng(3), 1000)
+    rows = {}
+    saved = threads.THREADS
+    try:
+        for count in (1, 2):
+            threads.THREADS = count
+            p50, p99 = timings(
+                lambda: mr.reach(pairs[:, 0], pairs[:, 1], 1.0, preset="human", arm=arm, rate=100.0), 7, 20.0
+            )
+            rows[BATCH_THREADS.format(count)] = (1000 / p50, 1000 / p99)
+    finally:
+        threads.THREADS = saved
+    return rows
+
+
 def _gains_rows(start: np.ndarray, goal: np.ndarray, sigma: np.ndarray) -> dict[str, tuple[float, float]]:
     """The rows of solve_gains, FeedbackLaw and ReachController (group ``gains``)."""
     import mvreach as mr
@@ -154,6 +214,26 @@ def _gains_rows(start: np.ndarray, goal: np.ndarray, sigma: np.ndarray) -> dict[
     gains = mr.solve_gains(sigma, 1.0, goal)
     results["solve_gains + FeedbackLaw (gains read), 7 joints"] = timings(
         lambda: mr.FeedbackLaw(mr.solve_gains(sigma, 1.0, goal)), 1000
+    )
+    calls = iter(range(1, 10**9))
+    new = lambda: sigma * (1.0 + 1e-9 * next(calls))  # noqa: E731
+    results["solve_gains, 7 joints, t_f = 1 s, new sigma each call"] = timings(
+        lambda: mr.solve_gains(new(), 1.0, goal), 3000
+    )
+    results["FeedbackLaw(solve_gains(...)), 7 joints, new sigma each call"] = timings(
+        lambda: mr.FeedbackLaw(mr.solve_gains(new(), 1.0, goal)), 3000
+    )
+    results["ReachController, 7 joints, new sigma each call"] = timings(
+        lambda: mr.ReachController(start, goal, 1.0, sigma=new()), 1000
+    )
+    arm, pairs = _human_postures(np.random.default_rng(5))
+
+    def controller_for_a_new_goal() -> object:
+        start_posture, goal_posture = pairs[next(calls) % len(pairs)]
+        return mr.ReachController(start_posture, goal_posture, preset="human", arm=arm)
+
+    results["ReachController(preset='human', arm=HumanArm()), new goal each call"] = timings(
+        controller_for_a_new_goal, 1000
     )
     law = mr.FeedbackLaw(gains)
     q, qd, out = start.copy(), np.zeros(n), np.empty(n)
@@ -225,6 +305,11 @@ def ruckig_ratios(count: int = 20) -> tuple[list[float], list[float]]:
 
 TARGETS: dict[str, str] = {
     "solve_gains, 7 joints, t_f = 1 s": "p50 <= 20 us",
+    "FeedbackLaw(solve_gains(...)), 7 joints, new sigma each call": "p50 <= 20 us",
+    "ReachController(preset='human', arm=HumanArm()), new goal each call": "p50 <= 50 us",
+    PRESET_REACH: "p50 <= 0.25 x Ruckig",
+    AUTO_REACH: "p50 <= 0.25 x Ruckig",
+    BATCH_THREADS.format(2): ">= 1.7 x 1 thread",
     "FeedbackLaw.step, 7 joints": "p50 <= 5 us",
     "FeedbackLaw(t, q, qd) (checked), 7 joints": "p50 <= 5 us",
     "ReachController.step, 7 joints": "p50 <= 10 us",
@@ -293,8 +378,13 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
         "reach, one 7-joint motion, 1 kHz, 1.3 s",
         "Ruckig calculate + 1,301 at_time samples, 7 joints",
     )
+    one, two = BATCH_THREADS.format(1), BATCH_THREADS.format(2)
+    for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
+        if one in table and two in table:
+            ratio = table[two][0] / table[one][0]
+            print(f"batch of 1,000 human-preset motions, 2 threads / 1 thread, {label}: {ratio:.2f}")
     if ruckig_name in idle and reach_name in idle:
-        for name in (reach_name, f"{reach_name}, new sigma each call"):
+        for name in (reach_name, f"{reach_name}, new sigma each call", PRESET_REACH, AUTO_REACH):
             for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
                 ratio50 = table[name][0] / table[ruckig_name][0]
                 ratio99 = table[name][1] / table[ruckig_name][1]

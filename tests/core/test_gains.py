@@ -33,6 +33,7 @@ from scipy.integrate import solve_ivp
 
 import mvreach as mr
 import mvreach.core.gains
+import mvreach.core.p0_table
 import mvreach.core.universal
 
 
@@ -434,6 +435,12 @@ def test_banked_universal_curves_equal_the_direct_integration(monkeypatch, lag):
             assert (np.abs(a - b).max(axis=0) / scale).max() < tolerance, name
 
 
+@pytest.fixture
+def bank_only(monkeypatch):
+    """The bank path of solve_gains for every P0: the P0 table (mvreach.core.p0_table) covers no horizon."""
+    monkeypatch.setattr(mvreach.core.p0_table, "TAU_END", 0.0)
+
+
 def test_curves_too_long_to_bank_fall_back_to_direct_integration():
     """A velocity weight 2.5e4 times smaller than the position weight (P0 = 1e3) needs a small step: its curve
     does not settle within the bank's rows, so it is not banked, and the gains are still right."""
@@ -442,7 +449,7 @@ def test_curves_too_long_to_bank_fall_back_to_direct_integration():
     assert np.abs(gains.proposition1_residual()).max() < 1e-8
 
 
-def test_a_bank_emptied_by_its_memory_cap_still_gives_the_right_gains(monkeypatch):
+def test_a_bank_emptied_by_its_memory_cap_still_gives_the_right_gains(monkeypatch, bank_only):
     """With a cap so small that every new curve empties the bank, solve_gains falls back to direct integration
     whenever its curves went stale, and the gains stay right (the generation check of mvreach.core.gains)."""
     monkeypatch.setattr(mvreach.core.universal, "MAX_BANK_FLOATS", 1)
@@ -457,7 +464,7 @@ def test_a_bank_emptied_by_its_memory_cap_still_gives_the_right_gains(monkeypatc
     np.testing.assert_allclose(gains.feedback, direct.feedback, rtol=1e-9, atol=0)
 
 
-def test_gains_do_not_depend_on_what_the_bank_held_before(monkeypatch):
+def test_gains_do_not_depend_on_what_the_bank_held_before(monkeypatch, bank_only):
     """When the bank is emptied half-way through a parameter set (memory cap), the set is banked again in the
     fresh bank: the gains are bit-identical to those of a fresh process, whatever was solved before (what makes
     dataset shards byte-identical whatever ran before them on a worker)."""

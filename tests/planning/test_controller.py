@@ -102,3 +102,27 @@ def test_under_limits_the_controller_runs_the_stretched_motion():
     assert np.abs(q - motion.q[: q.shape[0]]).max() < 1e-3  # the integrator's O(dt) error
     assert np.abs(qd).max() <= 0.5 * (1 + 1e-3)
     assert np.abs(q[-1] - GOAL).max() < 1e-4
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"duration": 0.8, "sigma": [0.2, 0.3]},
+        {"duration": 0.8, "sigma": [0.2, 0.3], "lag": 0.05},
+        {"duration": 0.8, "sigma": 0.25, "aim": "paper"},
+        {"duration": 1.4, "sigma": [0.04, 0.05]},  # t_f / sigma beyond 20: the steady tails
+    ],
+)
+def test_the_controller_takes_the_plan_of_reach_without_sampling_it(options):
+    """law_settings() gives the law's target, durations and settings of reach()'s motion to the bit, without
+    sampling the motion."""
+    motion = mr.reach(START, GOAL, **options)
+    controller = mr.ReachController(START, GOAL, **options)
+    np.testing.assert_array_equal(controller.target, motion.target)
+    assert (controller.duration, controller.settle, controller.time_scale) == (
+        motion.duration,
+        motion.settle,
+        motion.time_scale,
+    )
+    np.testing.assert_array_equal(controller.law.gains.sigma, motion.sigma)
+    np.testing.assert_array_equal(controller.law.gains.weights, motion.weights)

@@ -335,7 +335,14 @@ def test_overflowing_moment_equations_are_reported(monkeypatch):
         tables["feedback"][:, 0, 0] = 1e300
         return dataclasses.replace(gains, tables=lambda: tables)
 
+    class HugeLaw(mr.FeedbackLaw):  # the law reads the curves, not the tables: the same K_e there
+        def _interpolate(self, t):
+            gains = super()._interpolate(t)
+            gains[..., 0, 0] = 1e300
+            return gains
+
     monkeypatch.setattr(moments_module, "solve_gains", huge)
+    monkeypatch.setattr(moments_module, "FeedbackLaw", HugeLaw)
     with pytest.raises(ValueError, match=r"could not be integrated .*overflow float64: gains up to 1e\+300"):
         mr.endpoint_moments([0.0], [1.0], 0.8, 0.2)
 

@@ -17,9 +17,10 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, positive_per_joint, positive_scalar
 from mvreach.core.gain_tables import fill_lagged, fill_paper
+from mvreach.core.p0_table import TABLE
 from mvreach.core.profile import check_p0, lag_breakdown_message, lag_tau_step, tau_step
 from mvreach.core.riccati import LAG_STATES
-from mvreach.core.universal import LAGGED, PAPER, integrate_curves
+from mvreach.core.universal import LAGGED, PAPER, Curves, integrate_curves
 from mvreach.core.weights import check_lag, check_lag_ratio, check_weights
 
 #: Fewest grid intervals solve_gains uses.
@@ -99,6 +100,9 @@ class Gains:
     tables : callable
         Returns the dict of the arrays above (:data:`TABLES`); called once, on first access to any of them, so
         that planning a law costs little until its gains are read (:func:`solve_gains`).
+    curves : Curves
+        The universal curves the gains are read from (:mod:`mvreach.core.universal`): :class:`mvreach.FeedbackLaw`
+        samples them at each call, so that it is built without reading the tables.
     """
 
     t: FloatArray
@@ -107,6 +111,7 @@ class Gains:
     goal: FloatArray
     lag: FloatArray
     tables: Callable[[], dict[str, FloatArray]] = field(repr=False)
+    curves: Curves = field(repr=False)
 
     @cached_property
     def _computed(self) -> dict[str, FloatArray]:
@@ -152,7 +157,7 @@ class Gains:
         """``1 / sigma_i`` [1/s], shape (n,): the constant velocity gain of the law."""
         return 1.0 / self.sigma
 
-    @property
+    @cached_property
     def has_lag(self) -> bool:
         """True for the smooth-onset law (lag > 0)."""
         return bool((self.lag > 0.0).any())
@@ -262,16 +267,21 @@ def solve_gains(
     if lagged and (target_velocity != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
     d = check_weights(weights, n, lag=lags)
+    # Table path (the paper's law, P0 in the table's range, t_f / sigma within it): the curves are Lagrange
+    # combinations of the P0 table's (mvreach.core.p0_table), so a new sigma integrates nothing.
     # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
     # state and reused by every duration and replan. Motions integrate the same ODE themselves (sampling.py:
     # one-off parameters, only t_f / sigma of it, on the sample nodes, without the GIL); tests/core/test_two_paths.py
     # checks that both agree to h^4.
-    curves = _banked_curves(s, d, lags)
+    p0 = s**2 * d[:n] / d[n : 2 * n]
+    curves = None if lagged else TABLE.curves(p0, t_f / float(s.min()))
+    tabled = curves is not None
+    if curves is None:
+        curves = _banked_curves(s, d, lags)
     if n_intervals is None:
-        if curves is not None:  # the banked curves were integrated with the accurate step
-            steps = curves[3]
+        if curves is not None and not tabled:  # the banked curves were integrated with the accurate step
+            steps = curves.steps
         else:
-            p0 = s**2 * d[:n] / d[n : 2 * n]
             steps = lag_tau_step(p0, lags / s) if lagged else tau_step(p0)
         intervals = max(MIN_INTERVALS, math.ceil(t_f / float((s * steps).min())))
     else:
@@ -306,14 +316,12 @@ def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[
     return p0, (d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n))
 
 
-#: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> (bank array, offsets, rows, steps).
-_RECENT_CURVES: dict[bytes, tuple[FloatArray, np.ndarray, np.ndarray, FloatArray]] = {}
+#: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> their curves.
+_RECENT_CURVES: dict[bytes, Curves] = {}
 
 
-def _banked_curves(
-    s: FloatArray, d: FloatArray, lags: FloatArray
-) -> tuple[FloatArray, np.ndarray, np.ndarray, FloatArray] | None:
-    """(bank array, offsets, rows, steps) of every joint's universal curve (:mod:`mvreach.core.universal`), or None
+def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray) -> Curves | None:
+    """Every joint's banked universal curve (:mod:`mvreach.core.universal`), or None
     where a curve cannot be banked; ValueError for weights beyond :func:`mvreach.core.profile.check_p0`.
     Remembered per parameter set, so a control loop that replans with the same
     sigma, weights and lag looks nothing up twice."""
@@ -321,7 +329,7 @@ def _banked_curves(
     found = _RECENT_CURVES.get(key)
     lagged = bool((lags > 0.0).any())
     bank = LAGGED if lagged else PAPER
-    if found is not None and found[0] is bank.bank:
+    if found is not None and found.array is bank.bank:
         return found
     p0, c0 = _dimensionless_weights(s, d, lagged)
     check_p0(p0, s, d)  # here, not per call: remembered parameter sets were checked when first seen
@@ -342,11 +350,11 @@ def _banked_curves(
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
     # entries of older bank arrays are stale (the bank grows by concatenation): drop them, or each would
     # keep its own copy of the bank alive
-    for stale in [k for k, value in _RECENT_CURVES.items() if value[0] is not table]:
+    for stale in [k for k, value in _RECENT_CURVES.items() if value.array is not table]:
         del _RECENT_CURVES[stale]
     if len(_RECENT_CURVES) > 256:
         _RECENT_CURVES.clear()
-    _RECENT_CURVES[key] = (table, offsets, rows, steps)
+    _RECENT_CURVES[key] = Curves.single(table, offsets, rows, steps)
     return _RECENT_CURVES[key]
 
 
@@ -357,15 +365,15 @@ def _banked_gains(
     target: FloatArray,
     target_velocity: FloatArray,
     lags: FloatArray,
-    curves: tuple[FloatArray, np.ndarray, np.ndarray, FloatArray],
+    curves: Curves,
 ) -> Gains:
-    """The gains from the banked universal curves (see :func:`_banked_curves`), computed on first read in one
-    compiled pass; the direct integration of :func:`solve_gains` gives the same gains to about 1e-9."""
+    """The gains from the universal curves (banked, tabled or integrated: see :func:`solve_gains`), computed on
+    first read in one compiled pass; the direct integration of :func:`solve_gains` gives the same gains to about
+    1e-9 (1e-8 from the P0 table)."""
     n = s.shape[0]
     lagged = bool((lags > 0.0).any())
-    table, offsets, rows, steps = curves
     size = t.shape[0]
-    table_args = (table, offsets, rows, steps, t, s)
+    table_args = (*curves, t, s)
 
     def tables() -> dict[str, FloatArray]:
         k0, feedback, rates = np.empty(size), np.empty((size, n, 3)), np.empty((size, n, 3))
@@ -382,4 +390,4 @@ def _banked_gains(
                 "ratio_m": ratios[3], "ratio_w": ratios[4], "feedback": feedback, "feedback_rate": rates,
                 "feedforward": ff[0], "feedforward_rate": ff[1], "riccati": np.empty((size, n, 0))}  # fmt: skip
 
-    return Gains(t, s, d, np.concatenate([target, target_velocity]), lags, tables)
+    return Gains(t, s, d, np.concatenate([target, target_velocity]), lags, tables, curves)

@@ -7,44 +7,81 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_positions, as_vector, positive_scalar
+from mvreach.core.gain_tables import law_gains
 from mvreach.core.gains import Gains
-from mvreach.core.hermite import cubic_hermite, cubic_hermite_kernel
+from mvreach.core.universal import sample
 
 #: Times this far outside [0, t_f] [s, relative to t_f] are clamped to the interval; beyond it, rejected.
 _TIME_SLACK = 1e-9
 
 
-@nb.njit(cache=True)
-def law_step(t, step, values, slopes, target, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """u of every joint at time ``t`` (clamped to the grid) into ``out`` (n,); see :meth:`FeedbackLaw.step`.
+@nb.njit(cache=True, inline="always")
+def _joint_gains(lag_law, array, ints, floats, j, tau, buf, scratch):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(K_e, K_v, K_a, f) of joint j at tau from the packed curves (see :func:`law_step`)."""
+    used = 6 if lag_law else 5
+    sample(lag_law, array, ints[j, 2:], floats[j, 5:], ints[j, 0], ints[j, 1], floats[j, 4], tau, buf, scratch, used)
+    return law_gains(lag_law, buf[0], floats[j, 0], floats[j, 1], floats[j, 3])
 
-    ``values`` and ``slopes`` (N, n, 4) hold (K_e, K_v, K_a, f) and their time derivatives on the uniform grid
-    of spacing ``step`` [s]; cubic Hermite interpolation between nodes, as in :meth:`FeedbackLaw.__call__`.
-    ``target`` (n,) is the law's q-bar.
+
+@nb.njit(cache=True)
+def law_step(t, t_f, lag_law, array, ints, floats, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """u of every joint at time ``t`` (clamped to [0, t_f]) into ``out`` (n,); see :meth:`FeedbackLaw.step`.
+
+    The gains' universal curves (:class:`mvreach.core.universal.Curves`) are sampled at tau = (t_f - t) / s.
+    ``array`` is their bank; per joint, ``ints`` (n, 2 + m) holds (count, rows, offsets) and ``floats``
+    (n, 5 + m) (variance scale s, lag [s], q-bar [rad], goal velocity [rad/s], tau step, weights): few arrays,
+    as each argument of a compiled call costs time.
     """
-    last = values.shape[0] - 1
-    position = min(max(t / step, 0.0), float(last))
-    index = min(int(position), last - 1)
-    x = position - index
+    buf, scratch = np.empty((2, array.shape[1])), np.empty((2, array.shape[1]))
+    remaining = t_f - min(max(t, 0.0), t_f)
     for j in range(q.shape[0]):
-        gain = np.empty(4)
-        for c in range(4):
-            gain[c] = cubic_hermite_kernel(
-                values[index, j, c], slopes[index, j, c], values[index + 1, j, c], slopes[index + 1, j, c], step, x
-            )
-        out[j] = -gain[0] * (q[j] - target[j]) - gain[1] * qd[j] - gain[2] * qdd[j] - gain[3]
+        k_e, k_v, k_a, f = _joint_gains(lag_law, array, ints, floats, j, remaining / floats[j, 0], buf, scratch)
+        out[j] = -k_e * (q[j] - floats[j, 2]) - k_v * qd[j] - k_a * qdd[j] - f
     return out
 
 
 @nb.njit(cache=True)
-def checked_law_step(t, step, values, slopes, target, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def checked_law_step(t, t_f, lag_law, array, ints, floats, q, qd, qdd, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`law_step` if every entry of ``q``, ``qd`` and ``qdd`` is finite (then True), else False and ``out``
     untouched: the finiteness check of the checked call, compiled with it."""
     for j in range(q.shape[0]):
         if not (np.isfinite(q[j]) and np.isfinite(qd[j]) and np.isfinite(qdd[j])):
             return False
-    law_step(t, step, values, slopes, target, q, qd, qdd, out)
+    law_step(t, t_f, lag_law, array, ints, floats, q, qd, qdd, out)
     return True
+
+
+@nb.njit(cache=True)
+def law_gains_at(times, t_f, lag_law, array, ints, floats, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(K_e, K_v, K_a, f) at every time of ``times`` (K,) in [0, t_f] into ``out`` (K, n, 4); the arguments are
+    those of :func:`law_step`."""
+    buf, scratch = np.empty((2, array.shape[1])), np.empty((2, array.shape[1]))
+    for i in range(times.shape[0]):
+        for j in range(floats.shape[0]):
+            gains = _joint_gains(lag_law, array, ints, floats, j, (t_f - times[i]) / floats[j, 0], buf, scratch)
+            out[i, j, 0], out[i, j, 1], out[i, j, 2], out[i, j, 3] = gains
+    return out
+
+
+@nb.njit(cache=True)
+def _packed(offsets, weights, counts, rows, steps, s, lag, goal):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The ``ints`` and ``floats`` of :func:`law_step` from a :class:`mvreach.core.universal.Curves` and the
+    gains' sigma, lag and goal (2n,)."""
+    n, m = offsets.shape
+    ints, floats = np.empty((n, 2 + m), dtype=np.int64), np.empty((n, 5 + m))
+    for j in range(n):
+        ints[j, 0], ints[j, 1] = counts[j], rows[j]
+        floats[j, 0], floats[j, 1], floats[j, 2], floats[j, 3], floats[j, 4] = (
+            s[j],
+            lag[j],
+            goal[j],
+            goal[n + j],
+            steps[j],
+        )
+        for k in range(m):
+            ints[j, 2 + k] = offsets[j, k]
+            floats[j, 5 + k] = weights[j, k]
+    return ints, floats
 
 
 class FeedbackLaw:
@@ -59,9 +96,10 @@ class FeedbackLaw:
 
         u_i = -K_e,i (q_i - qbar_i) - K_v,i qd_i - (lag_i / sigma_i) qdd_i,
 
-    and the state includes the acceleration qdd. The gains (:attr:`Gains.feedback`) are interpolated between
-    grid times by cubic Hermite polynomials with their exact derivatives, so the law is as accurate between
-    grid points as on them (error O(h^4)).
+    and the state includes the acceleration qdd. The law reads the gains' universal curves
+    (:attr:`Gains.curves`) at each call, by cubic Hermite interpolation between their rows with the exact
+    slopes of the ODE, so it is as accurate at any time as on the gains' grid (error O(h^4)) and is built
+    without reading the gain tables.
 
     Parameters
     ----------
@@ -83,16 +121,14 @@ class FeedbackLaw:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be a mvreach.Gains from solve_gains(), got {type(gains).__name__}")
         self.gains = gains
-        self._target = gains.goal[: gains.n_joints]
         n = gains.n_joints
-        # the time-dependent parts, interpolated together: K_e, K_v, K_a and f
-        self._values = np.concatenate([gains.feedback, gains.feedforward[..., None]], axis=-1).reshape(-1, 4 * n)
-        self._slopes = np.concatenate([gains.feedback_rate, gains.feedforward_rate[..., None]], axis=-1).reshape(
-            -1, 4 * n
-        )
-        self._grid_step = float(gains.t[1] - gains.t[0])
-        self._step_values = np.ascontiguousarray(self._values.reshape(-1, n, 4))
-        self._step_slopes = np.ascontiguousarray(self._slopes.reshape(-1, n, 4))
+        self._target = gains.goal[:n]
+        self._velocity = gains.goal[n:]
+        curves = gains.curves
+        ints, floats = _packed(*curves[1:], gains.sigma, gains.lag, gains.goal)
+        self._curve: tuple[FloatArray, np.ndarray, FloatArray] = (curves.array, ints, floats)
+        self._lag_law = gains.has_lag
+        self._duration = gains.duration
         self._state_shape = (n,)
         self._latest_time = gains.duration * (1.0 + _TIME_SLACK)
 
@@ -108,14 +144,10 @@ class FeedbackLaw:
 
     def _interpolate(self, t: float | FloatArray) -> FloatArray:
         """(K_e, K_v, K_a, f) at time(s) ``t``: shape (n, 4) for a scalar, (K, n, 4) for times of shape (K,)."""
-        grid = self.gains.t
-        index = np.clip(np.searchsorted(grid, t, side="right") - 1, 0, grid.shape[0] - 2)
-        h = grid[index + 1] - grid[index]
-        x = np.asarray((t - grid[index]) / h)[..., None]
-        step = np.asarray(h)[..., None]
-        values, slopes = self._values, self._slopes
-        mixed = cubic_hermite(values[index], slopes[index], values[index + 1], slopes[index + 1], step, x)
-        return np.asarray(mixed).reshape(*np.shape(t), self.n_joints, 4)
+        times = np.ascontiguousarray(np.atleast_1d(np.asarray(t, dtype=np.float64)))
+        out = np.empty((times.shape[0], self.n_joints, 4))
+        law_gains_at(times, self._duration, self._lag_law, *self._curve, out)
+        return out.reshape(*np.shape(t), self.n_joints, 4)
 
     def feedback(self, t: float | ArrayLike) -> FloatArray:
         """Gains (K_e [1/s^2], K_v [1/s], K_a) at ``t``: shape (n, 3) for a scalar time, (K, n, 3) for (K,)."""
@@ -135,14 +167,13 @@ class FeedbackLaw:
         Same value as ``law(t, q, qd, qdd)`` (to rounding), but ``q``, ``qd`` (and ``qdd`` with a lag) must be
         float64 arrays of shape (n,) and are not checked; ``t`` [s] is clamped to [0, t_f]. ``out`` (n,), if
         given, receives u and is returned, so a loop allocates nothing. Use ``law(...)`` for checked input.
-        Measured (``make bench``, 7 joints, 2 cores): 1.1 us p50 idle and with 3 busy-loop processes running.
+        ``make bench`` measures it (row ``FeedbackLaw.step, 7 joints``).
         """
         if out is None:
             out = np.empty(self.n_joints)
         command: FloatArray = law_step(
-            float(t), self._grid_step, self._step_values, self._step_slopes, self._target, q, qd,
-            qd if qdd is None else qdd, out,
-        )  # fmt: skip
+            float(t), self._duration, self._lag_law, *self._curve, q, qd, qd if qdd is None else qdd, out
+        )
         return command
 
     def _check_times(self, t: ArrayLike) -> FloatArray:
@@ -176,18 +207,19 @@ class FeedbackLaw:
             and isinstance(t, float)
             and 0.0 <= t <= self._latest_time
         ):
-            if qdd is None:
-                if not self.gains.has_lag:
-                    out = np.empty(self._state_shape)
-                    if checked_law_step(t, self._grid_step, self._step_values, self._step_slopes, self._target, q,
-                                        qd, qd, out):  # fmt: skip
-                        return out
-            elif type(qdd) is np.ndarray and qdd.shape == self._state_shape and qdd.dtype == np.float64:
-                if self.gains.has_lag:
-                    out = np.empty(self._state_shape)
-                    if checked_law_step(t, self._grid_step, self._step_values, self._step_slopes, self._target, q,
-                                        qd, qdd, out):  # fmt: skip
-                        return out
+            fast = (
+                not self._lag_law
+                if qdd is None
+                else self._lag_law
+                and type(qdd) is np.ndarray
+                and qdd.shape == self._state_shape
+                and qdd.dtype == np.float64
+            )
+            if fast:
+                out = np.empty(self._state_shape)
+                if checked_law_step(t, self._duration, self._lag_law, *self._curve, q, qd, qd if qdd is None else qdd,
+                                    out):  # fmt: skip
+                    return out
         time = self._check_time(t)
         q_array, qd_array, qdd_array = self.check_state(q, qd, qdd)
         k_e, k_v, k_a, offset = np.moveaxis(self._interpolate(time), -1, 0)

@@ -29,7 +29,7 @@ from mvreach._checks import (
     settling_time,
 )
 from mvreach.core.motion import Motion
-from mvreach.core.sampling import sample_motion
+from mvreach.core.sampling import landing_target, sample_motion
 from mvreach.core.weights import check_lag, check_lag_ratio, check_weights
 
 __all__ = ["DEFAULT_RATE", "DEFAULT_SETTLE", "DEFAULT_SIGMA", "Rollout", "rollout"]
@@ -125,6 +125,16 @@ class Rollout:
         else:  # the same checks passed before for these numbers: their results, each problem owning its own
             sigma_b, lag_b, weights_b = (_owned(values) for values in checked)
         return cls(start, goal, sigma_b, lag_b, weights_b, rate_hz, land, out_type, batched, joint_names)
+
+    def landing_target(self, duration: float, settle: float) -> FloatArray:
+        """The law's target q-bar (n,) of :meth:`sample`'s motion for a single problem, to the bit, without
+        sampling it (:func:`mvreach.core.sampling.landing_target`)."""
+        if self.start.shape[0] != 1:
+            raise ValueError(f"landing_target takes a single motion, got a batch of {self.start.shape[0]}")
+        settling_time(settle, duration)
+        return landing_target(
+            self.start, self.goal, duration, settle, self.rate, self.sigma, self.weights, self.lag, self.land
+        )
 
     def sample(self, duration: float, settle: float) -> Motion:
         """The batch of motions with movement time ``duration`` [s] and settling time ``settle`` [s], (B, N, n)."""

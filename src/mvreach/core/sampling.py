@@ -83,7 +83,7 @@ def _aim(kappa, start, goal, land):  # type: ignore[no-untyped-def]  # pragma: n
     the paper aims at the goal itself (offset 0)."""
     if land:
         travel = 1.0 - kappa
-        return ((start - goal) / travel if travel > 0.0 else 0.0), kappa  # no travel: refused by _finish
+        return ((start - goal) / travel if travel > 0.0 else 0.0), kappa  # no travel: refused by _check_landing
     return start - goal, 0.0
 
 
@@ -206,16 +206,23 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
 
 
 @nb.njit(cache=True)
+def _aim_joints(kappa, b, start, goal, land, target, residual, amplitude, offset):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The law's target and the residuals of batch entry b ((B, n) arrays), and the joints' amplitude and offset
+    (n,) (:func:`_aim`), from their residuals kappa (n,)."""
+    for j in range(start.shape[1]):
+        amplitude[j], offset[j] = _aim(kappa[j], start[b, j], goal[b, j], land)
+        residual[b, j] = kappa[j]
+        target[b, j] = goal[b, j] - offset[j] * amplitude[j]
+
+
+@nb.njit(cache=True)
 def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
     which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit.
     Returns False when a value overflowed (inf or NaN)."""
     n_joints = start.shape[1]
     amplitude, offset = np.empty(n_joints), np.empty(n_joints)
-    for j in range(n_joints):
-        amplitude[j], offset[j] = _aim(kappa[j], start[b, j], goal[b, j], land)
-        residual[b, j] = kappa[j]
-        target[b, j] = goal[b, j] - offset[j] * amplitude[j]
+    _aim_joints(kappa, b, start, goal, land, target, residual, amplitude, offset)
     check = 0.0  # stays 0 unless a value is inf or NaN (0 x inf is NaN)
     for k in range(units.shape[2]):  # rows of the time-major outputs are contiguous
         for j in range(n_joints):
@@ -343,19 +350,7 @@ def sample_motion(
     kappa = np.empty((batch, n_joints))
     finite = np.empty(batch, dtype=np.bool_)
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
-        key = b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
-        profiles = _RECENT_PROFILES.get(key)
-        if profiles is None:
-            p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
-            tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
-            substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
-            units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
-            parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times)
-            _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
-            if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
-                _RECENT_PROFILES.clear()
-            profiles = _RECENT_PROFILES[key] = (units, kappas, t_out)
-        units, kappas, t_out = profiles
+        units, kappas, t_out = _single_profiles(start, duration, settle, rate, sigma, weights, lag)
         outputs: list[FloatArray] = [np.empty((1, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         q, qd, qdd, qddd = outputs
         finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, target, kappa)
@@ -369,29 +364,69 @@ def sample_motion(
                 np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
                 settle, land, *outputs, target, kappa, finite)  # fmt: skip
         share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
-    return _finish(
-        start, goal, duration, settle, sigma, weights, lag, land, joint_names, t_out, outputs, target, kappa,
-        finite,
-    )  # fmt: skip
+    _check_landing(start, goal, duration, sigma, lag, land, kappa, finite)
+    q, qd, qdd, qddd = outputs
+    return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
 
 
-def _finish(
+def _single_profiles(
+    start: FloatArray,
+    duration: float,
+    settle: float,
+    rate: float,
+    sigma: FloatArray,
+    weights: FloatArray,
+    lag: FloatArray,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,)) of one motion (parameters (1, n)),
+    remembered by every parameter but start and goal."""
+    key = b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
+    profiles = _RECENT_PROFILES.get(key)
+    if profiles is None:
+        p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
+        tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
+        substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
+        units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
+        parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times)
+        _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
+        if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
+            _RECENT_PROFILES.clear()
+        profiles = _RECENT_PROFILES[key] = (units, kappas, t_out)
+    return profiles
+
+
+def landing_target(
     start: FloatArray,
     goal: FloatArray,
     duration: float,
     settle: float,
+    rate: float,
     sigma: FloatArray,
     weights: FloatArray,
     lag: FloatArray,
     land: bool,
-    joint_names: tuple[str, ...] | None,
-    t_out: FloatArray,
-    outputs: list[FloatArray],
-    target: FloatArray,
+) -> FloatArray:
+    """The law's target q-bar (n,) of :func:`sample_motion`'s motion for one start and goal ((1, n), checked
+    arguments as there), to the bit, without writing the motion: what a controller needs of the plan."""
+    _, kappas, _ = _single_profiles(start, duration, settle, rate, sigma, weights, lag)
+    target, kappa, n = np.empty(start.shape), np.empty(start.shape), start.shape[1]
+    _aim_joints(kappas, 0, start, goal, land, target, kappa, np.empty(n), np.empty(n))
+    _check_landing(start, goal, duration, sigma, lag, land, kappa, np.ones(1, dtype=np.bool_))
+    result: FloatArray = target[0]
+    return result
+
+
+def _check_landing(
+    start: FloatArray,
+    goal: FloatArray,
+    duration: float,
+    sigma: FloatArray,
+    lag: FloatArray,
+    land: bool,
     kappa: FloatArray,
     finite: np.ndarray,
-) -> Motion:
-    """The Motion, after the check that landing is possible."""
+) -> None:
+    """ValueError where the lag states broke down, landing is impossible, or the motion overflowed."""
     if not math.isfinite(float(kappa.sum())):  # the lag states broke down (riccati.lag_breaks_down)
         b, j = (int(i[0]) for i in np.nonzero(~np.isfinite(kappa)))
         raise ValueError(lag_breakdown_message(float(sigma[b, j]), float(lag[b, j]), duration))
@@ -412,5 +447,3 @@ def _finish(
             f"and jerks (the amplitude |start - goal| = {np.abs(start[b] - goal[b]).max():g} times about "
             "1 / sigma^3) overflow float64; use smaller positions or a larger sigma"
         )
-    q, qd, qdd, qddd = outputs
-    return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)

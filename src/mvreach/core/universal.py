@@ -9,7 +9,9 @@ of :mod:`mvreach.core.rk4`, and kept in a bank. A gain at any tau is then a cubi
 between two bank rows, with the exact slopes from the ODEs; past the steady state the states continue along
 their last slope (constant for the ratios; linear for log P33 and for the goal-velocity parts M, W, whose
 linearised flow is nilpotent there). Curves that would need more than :data:`MAX_ROWS` rows (extreme weight
-ratios or lags far below sigma) are not banked: callers integrate them directly.
+ratios or lags far below sigma) are not banked: callers integrate them directly. The paper's law has a faster
+source still, for P0 in its range: the P0 table (:mod:`mvreach.core.p0_table`), whose curves :func:`sample`
+combines from their neighbours in ln P0 (:class:`Curves` says which curves, with which weights).
 
 Columns of the paper's bank: R, Pn, L + tau/2, M, W and the integrals I_RR, I_RM, I_MM of
 ``exp(L) R R``, ``exp(L) R M``, ``exp(L) M M`` over tau, which give k0 (eq. 50) for any goal (see
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import math
 import threading
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -86,6 +89,13 @@ def _integrate(lag_law, p0, c0, inv_lag, h, out):  # type: ignore[no-untyped-def
     return _integrate_curve(paper_rhs, False, inv_lag, _paper_terminal(p0), earliest, h, out)
 
 
+@nb.njit(cache=True)
+def integrate_paper_curve(p0, h, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Fill every row of ``out`` (rows, 8) with the paper's curve for P0 from tau = 0 with step h (no steady stop:
+    the rows of the P0 table, :mod:`mvreach.core.p0_table`, align across P0)."""
+    _integrate_curve(paper_rhs, False, 0.0, _paper_terminal(p0), math.inf, h, out)
+
+
 @nb.njit(cache=True, inline="always")
 def _integrate_curve(rhs, lag_law, inv_lag, y, earliest, h, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`_integrate` from the states ``y`` at tau = 0, with the right-hand side ``rhs``."""
@@ -132,35 +142,59 @@ def steady_point(lag_law, p0, c0, inv_lag, h, max_steps, y):  # type: ignore[no-
 
 
 @nb.njit(cache=True)
-def sample(lag_law, bank, offset, rows, h, tau, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """States and their tau-slopes at ``tau`` from one banked curve: ``out`` (2, k) = (values, slopes)."""
+def sample(lag_law, bank, offsets, weights, count, rows, h, tau, out, scratch, used=-1):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """States and their tau-slopes at ``tau`` from one curve: ``out`` (2, k) = (values, slopes).
+
+    The curve is the weighted sum of the ``count`` curves of ``bank`` at ``offsets[:count]`` with ``weights``
+    (rows aligned: one step h, ``rows`` rows each). A banked curve is one offset with weight 1; a curve of the
+    P0 table (:mod:`mvreach.core.p0_table`) is the Lagrange combination of its neighbours in log P0. The slopes
+    are the ODE's at the combined rows, the values the cubic Hermite interpolant between them. ``scratch``
+    (2, k) holds the combined rows (so that nothing is allocated per call). Only the first ``used`` columns
+    (all by default) are combined and written: their slopes must need no other column (the law takes 5 of the
+    paper's 8, :func:`mvreach.core.gain_tables.law_gains`)."""
+    columns = bank.shape[1] if used < 0 else used
     if lag_law:
-        _sample_curve(lag_rhs, True, bank_inv_lag(bank, offset), bank, offset, rows, h, tau, out)
+        inv_lag = bank_inv_lag(bank, offsets[0])
+        _sample_curve(lag_rhs, True, inv_lag, bank, offsets, weights, count, rows, h, tau, out, scratch, columns)
     else:
-        _sample_curve(paper_rhs, False, 0.0, bank, offset, rows, h, tau, out)
+        _sample_curve(paper_rhs, False, 0.0, bank, offsets, weights, count, rows, h, tau, out, scratch, columns)
 
 
 @nb.njit(cache=True, inline="always")
-def _sample_curve(rhs, lag_law, inv_lag, bank, offset, rows, h, tau, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def _row(bank, offsets, weights, count, index, into, columns):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Row ``index`` of the combined curve, its first ``columns`` written to ``into`` (k,) (the bank's own row for a
+    single curve of weight 1)."""
+    if count == 1:
+        return bank[offsets[0] + index]
+    for c in range(columns):
+        value = 0.0
+        for m in range(count):
+            value += weights[m] * bank[offsets[m] + index, c]
+        into[c] = value
+    return into
+
+
+@nb.njit(cache=True, inline="always")
+def _sample_curve(rhs, lag_law, inv_lag, bank, offsets, weights, count, rows, h, tau, out, scratch, columns):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`sample` with the right-hand side ``rhs`` of the curve's law: the cubic Hermite interpolant
     between two rows, with the exact slopes from the ODE."""
-    k = bank.shape[1]
     position = tau / h
     index = int(position)
     if index >= rows - 1:  # steady: continue along the last slope
-        last = bank[offset + rows - 1]
+        last = _row(bank, offsets, weights, count, rows - 1, scratch[0], columns)
         tau_last = (rows - 1) * h
         d_last = rhs(last, tau_last, inv_lag)
         beyond = tau > tau_last * (1.0 + 1e-12)  # past a steady curve's end (not at the end of a grid curve)
-        for c in range(k):
+        for c in range(columns):
             slope = 0.0 if beyond and _settles(lag_law, c) else d_last[c]
             out[0, c] = last[c] + (tau - tau_last) * slope
             out[1, c] = slope
         return
-    y0, y1 = bank[offset + index], bank[offset + index + 1]
+    y0 = _row(bank, offsets, weights, count, index, scratch[0], columns)
+    y1 = _row(bank, offsets, weights, count, index + 1, scratch[1], columns)
     d0, d1 = rhs(y0, index * h, inv_lag), rhs(y1, (index + 1) * h, inv_lag)
     x = position - index
-    for c in range(k):
+    for c in range(columns):
         out[0, c] = cubic_hermite_kernel(y0[c], d0[c], y1[c], d1[c], h, x)
         out[1, c] = cubic_hermite_slope_kernel(y0[c], d0[c], y1[c], d1[c], h, x)
 
@@ -254,11 +288,30 @@ def _header_and_curve(
     return block[: used + 1], used, status
 
 
+class Curves(NamedTuple):
+    """Every joint's universal curve as :func:`sample` reads it: joint j's curve is the sum over m < ``counts[j]``
+    of ``weights[j, m]`` times the curve at ``offsets[j, m]`` of ``array`` (``rows[j]`` rows, tau step
+    ``steps[j]``). A banked or integrated curve has one offset of weight 1."""
+
+    array: FloatArray
+    offsets: np.ndarray
+    weights: FloatArray
+    counts: np.ndarray
+    rows: np.ndarray
+    steps: FloatArray
+
+    @classmethod
+    def single(cls, array: FloatArray, offsets: np.ndarray, rows: np.ndarray, steps: FloatArray) -> Curves:
+        """One curve per joint (offsets (n,)), each of weight 1."""
+        n = offsets.shape[0]
+        return cls(array, offsets.reshape(n, 1), np.ones((n, 1)), np.ones(n, dtype=np.int64), rows, steps)
+
+
 def integrate_curves(
     lag_law: bool, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, steps: FloatArray, rows: int
-) -> tuple[tuple[FloatArray, np.ndarray, np.ndarray, FloatArray], FloatArray]:
+) -> tuple[Curves, FloatArray]:
     """Curves of several joints integrated with the given tau steps (n,) over ``rows`` rows (or until steady),
-    laid out like a bank but not kept: ((array, offsets, rows, steps), breakdown tau (n,), inf where none),
+    laid out like a bank but not kept: (curves, breakdown tau (n,), inf where none),
     as :func:`mvreach.core.gains` samples them. For curves too long to bank, integrated on the time grid of the
     gains instead."""
     blocks = [np.zeros((1, LAG_STATES if lag_law else PAPER_STATES))]
@@ -271,5 +324,6 @@ def integrate_curves(
         used_rows.append(used)
         breakdowns.append(used * float(steps[j]) if status == BROKE_DOWN else math.inf)
         blocks.append(block)
-    curves = (np.concatenate(blocks), np.array(offsets), np.array(used_rows), np.asarray(steps, dtype=float))
+    array = np.concatenate(blocks)
+    curves = Curves.single(array, np.array(offsets), np.array(used_rows), np.asarray(steps, dtype=float))
     return curves, np.array(breakdowns)

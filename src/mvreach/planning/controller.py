@@ -189,9 +189,7 @@ class ReachController:
             max_velocity=max_velocity, max_acceleration=max_acceleration, max_jerk=max_jerk, timing=timing,
             shape_duration=shape_duration,
         )  # fmt: skip
-        if problem.batch_size is not None:
-            raise ValueError("start and goal must be single postures of shape (n,)")
-        plan = problem.sample()  # the law's aim (Motion.target) is the landing's, found by sampling
+        plan = problem.law_settings()  # the law's aim is the landing's, as reach() plans it
         self.goal = problem.goal
         self.duration = plan.duration
         self.settle = plan.settle
@@ -214,8 +212,7 @@ class ReachController:
         Same value as ``controller(t, q, qd, qdd)``, but ``q``, ``qd`` (and ``qdd`` with a lag) must be float64
         arrays of shape (n,) and are not checked; ``out`` (n,), if given, receives the output and is returned.
         Calls must come in increasing time, as for ``__call__`` (the two share the latched settling reference).
-        Measured (``make bench``, 7 joints, 2 cores): 1.1 us p50 idle, 1.2 us with 3 busy-loop processes
-        running; after t_f (settling, re-planned each call) 1.3 us idle, 1.4 us busy.
+        ``make bench`` measures it (rows ``ReachController.step``).
         """
         if out is None:
             out = np.empty(self.law.n_joints)

@@ -56,6 +56,33 @@ def _in_motion_shape(name: str, doc: str) -> Any:
 
 
 @dataclass(frozen=True, eq=False)
+class LawSettings:
+    """What the feedback law of one motion needs of it (:meth:`ReachProblem.law_settings`).
+
+    Attributes
+    ----------
+    duration, settle : float
+        Movement time t_f [s] and settling time T_s [s].
+    target : ndarray, shape (n,)
+        The law's target q-bar [rad] (beyond the goal for exact landing, :mod:`mvreach.core.rollout`).
+    sigma, lag : ndarray, shape (n,)
+        Variance scale factors and lags [s].
+    weights : ndarray, shape (2n,) or (3n,)
+        ``diag(D)``.
+    time_scale : float
+        The motion's time scale k (:attr:`mvreach.Motion.time_scale`).
+    """
+
+    duration: float
+    settle: float
+    target: FloatArray
+    sigma: FloatArray
+    weights: FloatArray
+    lag: FloatArray
+    time_scale: float
+
+
+@dataclass(frozen=True, eq=False)
 class ReachProblem:
     """A reach, resolved: the postures, the law's per-joint settings and the rules of t_f, T_s and the goal.
 
@@ -286,6 +313,25 @@ class ReachProblem:
             motion = replace(motion, hand=_hand_path(self.arm, motion.q))
             _warn_limit_violations(self.arm, motion.q)
         return motion if rollout.batched else motion.first()
+
+    def law_settings(self) -> LawSettings:
+        """What the feedback law of this single-motion problem needs of its motion (:class:`LawSettings`): the
+        numbers of :meth:`sample`'s motion, to the bit. Without limits they come without sampling the motion
+        (the landing needs the residuals of the unit profiles only), so that a controller is built quickly; with
+        limits the motion is planned (the time scale needs its peaks)."""
+        if self.batch_size is not None:
+            raise ValueError("start and goal must be single postures of shape (n,)")
+        rollout, timing = self.rollout, self.timing
+        if self.limits is None:
+            duration = timing.duration
+            assert duration is not None  # a timing rule without limits has its duration
+            settle = self.settle.settle(duration)
+            target = rollout.landing_target(duration, settle)
+            return LawSettings(duration, settle, target, rollout.sigma[0], rollout.weights[0], rollout.lag[0], 1.0)
+        plan = self.sample()
+        return LawSettings(
+            plan.duration, plan.settle, plan.target, plan.sigma, plan.weights, plan.lag, plan.time_scale
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ describing
     def describe(self) -> str:
