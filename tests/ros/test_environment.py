@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+import mvreach as mr
 from mvreach.cli import main
 from mvreach.ros import ReachPlanner, goal_by_name, joints_by_name, local_environment, prepare_environment
 
@@ -157,3 +158,28 @@ def test_the_check_catches_a_node_started_without_the_variable(tmp_path):
     page.write_text("Run\n\n```bash\nmvreach ros serve --arm panda\n```\n")
     units = starting_units(script) + starting_units(page)
     assert [name for name, source in units if not SETS_IT.search(source)] == ["start.py:run", "page.md block 0"]
+
+
+def test_ros_parameters_are_read_as_their_plan_options():
+    """``-p duration:=1`` (an integer), ``-p sigma:=[0.1, 0.2]`` (a list), ``-p aim:=paper``: the option's value,
+    validated by the option's own type."""
+    import click
+
+    from mvreach.cli.ros import OptionPlanner, parameter_option
+
+    assert parameter_option("duration", 1) == 1.0 and parameter_option("rate", 200) == 200.0
+    assert parameter_option("sigma", [0.1, 0.2]) == "0.1,0.2" and parameter_option("sigma", 0.25) == "0.25"
+    assert parameter_option("aim", "paper") == "paper" and parameter_option("max_velocity", "inf") == "inf"
+    with pytest.raises(click.BadParameter, match="not in the range x>0.0"):
+        parameter_option("duration", -1.0)
+    with pytest.raises(click.BadParameter):
+        parameter_option("aim", "sideways")
+    from mvreach.cli.ros import MOTION_OPTIONS
+
+    options = {"--" + name.replace("_", "-"): None for name in MOTION_OPTIONS}
+    planner = OptionPlanner({**options, "--duration": 0.8, "--sigma": "0.2", "--rate": 100.0, "--aim": "goal"}, None)
+    motion = planner(np.array([0.0, 1.5]), np.array([0.4, 1.0]), None)
+    expected = mr.reach([0.0, 1.5], [0.4, 1.0], 0.8, sigma=0.2, rate=100.0)
+    assert np.array_equal(motion.q, expected.q)
+    with pytest.raises(ValueError, match="--goal"):
+        planner(np.array([0.0, 1.5]), np.array([0.4, 2e4]), None)

@@ -20,8 +20,9 @@ RATE, PUSH, PUSH_AT = 200.0, 0.05, 0.5
 
 
 class KinematicRobot:
-    """Joints that move at the last commanded velocity (held between commands), or that are at the commanded
-    position (its velocity the difference over the period); publishes its state on each command."""
+    """Joints that move at the last commanded velocity (held between commands), or that reach the commanded
+    position within the control period (their velocity the step over the period); publishes its state on each
+    command."""
 
     def __init__(self, client, q0, interface="velocity"):
         self.client, self.q, self.v = client, np.array(q0, dtype=float), np.zeros(len(q0))
@@ -44,9 +45,8 @@ class KinematicRobot:
     def command(self, now, message):
         with self.lock:
             command = np.array(message.data, dtype=float)
-            if self.interface == "position":
-                if self.last is not None and now > self.last:
-                    self.v = (command - self.q) / (now - self.last)
+            if self.interface == "position":  # at the command within its period, as a position loop is
+                self.v = (command - self.q) * RATE
                 self.q = command
             else:
                 if self.last is not None:

@@ -11,9 +11,9 @@ import copy
 from typing import Any
 
 import click
-import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.arms.planar import PlanarArm
 from mvreach.arms.protocols import Arm
 from mvreach.cli.errors import library_errors
 from mvreach.cli.options import FiniteFloat, build_arm
@@ -59,15 +59,11 @@ class OptionPlanner:
 
     def __init__(self, options: dict[str, Any], arm: Arm | None) -> None:
         self.options, self.arm = options, arm
+        self.aim = str(options.get("--aim") or "goal")  # the streamed law's aim (the node reads it)
 
     def __call__(self, start: FloatArray, goal: FloatArray | None, goal_hand: FloatArray | None) -> Any:
-        if (
-            goal_hand is not None
-            and self.arm is not None
-            and np.ndim(self.arm.fk(start))
-            and self.arm.fk(start).shape[-1] == 2
-        ):
-            goal_hand = goal_hand[:2]  # a planar arm: the point's x, y
+        if goal_hand is not None and isinstance(self.arm, PlanarArm):
+            goal_hand = goal_hand[:2]  # a planar arm: the point's x, y (its plane's)
         options = {**self.options, "--start": numbers_text(start), "--goal": numbers_text(goal),
                    "--goal-hand": numbers_text(goal_hand)}  # fmt: skip
         try:

@@ -73,11 +73,13 @@ class ReachNode(Node):
         Control rate [Hz] of ``stream`` (> 0); a ``"rate"`` in ``parameters`` overrides it.
     interface : {"velocity", "position"}
         With ``stream``: the command is the measured velocity plus the law's acceleration times the period
-        (``qd + u dt``), or the position one period ahead (``q + qd dt + u dt^2 / 2``). After the motion
+        (``qd + u dt``), or the last position command moved on by the measured velocity and the law's
+        acceleration over the period (``p + qd dt + u dt^2 / 2``, from the measured posture at the goal's start:
+        the state's delay does not feed back into the position command). After the motion
         (t_f plus settling) it holds at the goal: zero velocity (or the goal posture) once within
         :data:`HOLD_POSITION` and :data:`HOLD_SPEED` of rest there, the controller's hold law until then.
     aim : {"goal", "paper"}
-        The streamed law's aim (as in :func:`mvreach.reach`).
+        The streamed law's aim (as in :func:`mvreach.reach`), unless the planner has an ``aim`` attribute.
     state_timeout : float
         A joint state older than this [s] is stale: a goal is refused (one error line), streaming publishes a
         zero velocity (or the last position) and one error line.
@@ -127,7 +129,8 @@ class ReachNode(Node):
             raise ValueError(f"rate must be a finite number > 0 [Hz], got {rate!r}")
         self.planner: Planner = planner  # type: ignore[assignment]
         self.joint_names = names
-        self.stream, self.rate, self.interface, self.aim = stream, float(rate), interface, aim
+        self.stream, self.rate, self.interface = stream, float(rate), interface
+        self.aim = str(getattr(planner, "aim", aim))  # a planner that knows its aim (from a parameter) decides
         self.state_timeout = float(state_timeout)
         self.state: tuple[float, FloatArray, FloatArray] | None = None  # receive time, q, qd
         self.controller: ReachController | None = None
@@ -212,6 +215,7 @@ class ReachNode(Node):
             self.controller, self._started = controller, time.monotonic()
             self._end = controller.duration + controller.settle
             self._goal = np.array(controller.goal, dtype=np.float64)
+            self._last_command = None  # a position stream starts from the measured posture
 
     def fresh_state(self) -> tuple[FloatArray, FloatArray]:
         """(q, qd) of the latest joint state, or ``ValueError`` if there is none or it is stale."""
@@ -246,7 +250,11 @@ class ReachNode(Node):
             command = np.zeros_like(q) if self.interface == "velocity" else self._goal
         else:  # the law; after t_f + T_s its hold law, until at rest at the goal (a late command, a push)
             u = self.controller.step(t, q, qd)
-            command = qd + u * dt if self.interface == "velocity" else q + qd * dt + 0.5 * u * dt * dt
+            if self.interface == "velocity":
+                command = qd + u * dt
+            else:  # the last position command moved on (from the measured posture at the goal's start)
+                previous = q if self._last_command is None else self._last_command
+                command = previous + (qd + 0.5 * u * dt) * dt
         self._last_command = command
         self.command_publisher.publish(commands_message(command))
         self.command_times.append(time.monotonic())

@@ -54,6 +54,11 @@ class ReachPlanner:
         if taken:
             raise ValueError(f"options must not hold {', '.join(taken)}: the node gives them")
 
+    @property
+    def aim(self) -> str:
+        """The aim of the motions, ``options["aim"]`` (default ``"goal"``): the streamed law's too."""
+        return str(self.options.get("aim", "goal"))
+
     def __call__(self, start: FloatArray, goal: FloatArray | None, goal_hand: FloatArray | None) -> Any:
         problem = ReachProblem.resolve(start, goal, goal_hand=goal_hand, arm=self.arm, **self.options)
         return problem.sample()
