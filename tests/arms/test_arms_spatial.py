@@ -366,3 +366,16 @@ def test_wrong_joint_count_is_a_clear_error(arms: dict[str, Arm]) -> None:
             arm.fk("zero")
         with pytest.raises(ValueError, match="q must be finite"):
             arm.fk(np.full(arm.n_joints, np.nan))
+
+
+def test_human_fk_of_many_postures_is_shared_over_threads_with_the_same_bits():
+    """Above the threshold HumanArm.fk runs on mvreach's threads: the same hand points as posture by posture."""
+    import mvreach.arms.human
+
+    arm = HumanArm()
+    q = np.random.default_rng(4).uniform(-1.0, 1.0, (3, 9_000, 7))  # 27,000 postures
+    assert q[..., 0].size > mvreach.arms.human._PARALLEL_POSTURES
+    together = arm.fk(q)
+    one_by_one = np.array([[arm.fk(posture) for posture in motion] for motion in q[:, ::97]])
+    np.testing.assert_array_equal(together[:, ::97], one_by_one)
+    np.testing.assert_array_equal(together, np.concatenate([arm.fk(part) for part in np.split(q, 3)]))

@@ -81,3 +81,27 @@ def test_cached_unit_profiles_give_the_batch_kernel_motion():
             for name in ("q", "qd", "qdd", "qddd"):
                 np.testing.assert_array_equal(getattr(single, name), getattr(batch, name)[k])
             np.testing.assert_array_equal(single.target, batch.target[k])
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_a_batch_integrates_each_distinct_setting_once_and_gives_every_motion_to_the_bit(monkeypatch, lag):
+    """Motions of a batch with equal settings share their unit profiles (integrated once per distinct setting):
+    bit for bit the motions planned one by one, with tails (t_f / sigma > 20) and both aims, also when the work
+    is shared out over threads."""
+    rng = np.random.default_rng(9)
+    settings = np.array([[0.2, 0.3, 0.04], [0.25, 0.35, 0.05]])  # sigma 0.04: t_f / sigma = 30, a steady tail
+    sigma = settings[[0, 1, 0, 0, 1, 0]]
+    pairs = rng.uniform(-1, 1, (6, 2, 3))
+    calls = []
+    kernel = mvreach.core.sampling._profiles_kernel
+    monkeypatch.setattr(mvreach.core.sampling, "_profiles_kernel", lambda *a: calls.append(a[1] - a[0]) or kernel(*a))
+    for aim in ("goal", "paper"):
+        for parallel_work in (1, 10**15):
+            monkeypatch.setattr(mvreach.core.sampling, "PARALLEL_WORK", parallel_work)
+            calls.clear()
+            batch = mr.reach(pairs[:, 0], pairs[:, 1], 1.2, sigma=sigma, lag=lag, rate=200.0, aim=aim)
+            assert sum(calls) == 2  # two distinct settings
+            for k in range(6):
+                single = mr.reach(pairs[k, 0], pairs[k, 1], 1.2, sigma=sigma[k], lag=lag, rate=200.0, aim=aim)
+                for name in ("q", "qd", "qdd", "qddd", "target"):
+                    np.testing.assert_array_equal(getattr(batch, name)[k], getattr(single, name), err_msg=name)

@@ -66,6 +66,7 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, choice, positive_scalar
 from mvreach.arms.base import check_joint_limits, check_joint_positions
+from mvreach.core.threads import share_out
 
 #: Segment-length ratios of body height (Winter 2009, fig. 4.1): upper arm, forearm, hand (to fingertip).
 WINTER_LENGTH_RATIOS: tuple[float, float, float] = (0.186, 0.146, 0.108)
@@ -230,7 +231,8 @@ class HumanArm:
         """Hand point (fingertip) position relative to the shoulder, shape ``(..., 3)`` [m].
 
         The product of exponentials of :meth:`fk_pose`, compiled, posture by posture (about 0.4 us a posture
-        instead of 2.4-3.5 us vectorized); the same numbers as :meth:`fk_pose` to rounding.
+        instead of 2.4-3.5 us vectorized), on mvreach's threads for many postures (a batch's hand paths); the
+        same numbers as :meth:`fk_pose` to rounding.
 
         Parameters
         ----------
@@ -240,7 +242,8 @@ class HumanArm:
         angles = check_joint_positions(self, "q", q)
         flat = np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64)
         hand = np.empty((flat.shape[0], 3))
-        _hand_points(flat, self._axis_index, self._axis_sign, self._lengths, hand)
+        many = flat.shape[0] > _PARALLEL_POSTURES
+        share_out(_hand_points_of, flat.shape[0], many, flat, self._axis_index, self._axis_sign, self._lengths, hand)
         return hand.reshape(*angles.shape[:-1], 3)
 
     def fk_pose(self, q: ArrayLike) -> FloatArray:
@@ -295,6 +298,16 @@ class HumanArm:
         """Unit vector from the shoulder to the elbow in the base frame, shape ``(..., 3)``."""
         _, points, _, _ = self._chain(q)
         return points[..., 3, :] / self.upper_arm
+
+
+#: Postures above which :meth:`HumanArm.fk` shares the work out over threads.
+_PARALLEL_POSTURES = 20_000
+
+
+@nb.njit(cache=True, nogil=True)
+def _hand_points_of(first, last, q, axis, sign, lengths, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`_hand_points` of the postures first ... last - 1, without the GIL."""
+    _hand_points(q[first:last], axis, sign, lengths, out[first:last])
 
 
 @nb.njit(cache=True, nogil=True)

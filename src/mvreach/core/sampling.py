@@ -279,6 +279,24 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
         finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual)
 
 
+@nb.njit(cache=True, nogil=True)
+def _profiles_kernel(first, last, rows, s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out, dt, t_f, settle, units, kappas):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
+    """The unit profiles of the batch entries ``rows[first:last]`` into ``units[first:last]`` and their residuals,
+    without the GIL (one per distinct setting of a batch, see :func:`sample_motion`)."""
+    for u in range(first, last):
+        b = rows[u]
+        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, t_out, dt, t_f,
+                       settle, units[u], kappas[u])  # fmt: skip
+
+
+@nb.njit(cache=True, nogil=True)
+def _write_kernel(first, last, which, units, kappas, start, goal, land, q, qd, qdd, qddd, target, residual, finite):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
+    """Batch entries first ... last - 1 from the unit profiles ``units[which[b]]``, without the GIL."""
+    for b in range(first, last):
+        u = which[b]
+        finite[b] = _write_motion(units[u], kappas[u], b, start, goal, land, q, qd, qdd, qddd, target, residual)
+
+
 def substeps_per_sample(
     sigma: FloatArray, p0: FloatArray, rate: float, lag: FloatArray | None = None, tails: np.ndarray | None = None
 ) -> np.ndarray:
@@ -360,10 +378,25 @@ def sample_motion(
         substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
         # computed in float64 anyway, stored in dtype
         outputs = [np.empty((batch, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
-        args = (np.ascontiguousarray(start), np.ascontiguousarray(goal), sigma, np.ascontiguousarray(p0),
-                np.ascontiguousarray(c0), lag, substeps, tails, tail_mats, tail_times, t_out, 1.0 / rate, duration,
-                settle, land, *outputs, target, kappa, finite)  # fmt: skip
-        share_out(_reach_kernel, batch, int(substeps.sum()) * t_out.shape[0] > PARALLEL_WORK, *args)
+        postures = (np.ascontiguousarray(start), np.ascontiguousarray(goal))
+        parameters = (sigma, np.ascontiguousarray(p0), np.ascontiguousarray(c0), lag, substeps, tails, tail_mats,
+                      tail_times, t_out, 1.0 / rate, duration, settle)  # fmt: skip
+        work = int(substeps.sum()) * t_out.shape[0]
+        # motions with the same settings (a preset's batch) have the same unit profiles: integrated once each
+        keys = np.concatenate([sigma, weights, lag], axis=1)
+        distinct, first, which = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+        if distinct.shape[0] <= batch // 2:
+            units = np.empty((distinct.shape[0], n_joints, 4, t_out.shape[0]))
+            kappas = np.empty((distinct.shape[0], n_joints))
+            rows = first.astype(np.int64)
+            share_out(_profiles_kernel, rows.shape[0], work * rows.shape[0] > PARALLEL_WORK * batch, rows,
+                      *parameters, units, kappas)  # fmt: skip
+            share_out(_write_kernel, batch, batch * n_joints * t_out.shape[0] > PARALLEL_WORK,
+                      np.ravel(which).astype(np.int64), units, kappas, *postures, land, *outputs, target, kappa,
+                      finite)  # fmt: skip
+        else:
+            share_out(_reach_kernel, batch, work > PARALLEL_WORK, *postures, *parameters, land, *outputs, target,
+                      kappa, finite)  # fmt: skip
     _check_landing(start, goal, duration, sigma, lag, land, kappa, finite)
     q, qd, qdd, qddd = outputs
     return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
