@@ -481,3 +481,28 @@ def test_gains_do_not_depend_on_what_the_bank_held_before(monkeypatch, bank_only
     assert bank.generation >= 1
     again = mr.solve_gains(first, 0.8, [0.5, 1.0, -0.2])
     np.testing.assert_array_equal(again.feedback, fresh.feedback)
+
+
+def test_a_curve_is_banked_only_as_far_as_the_motion_needs_until_a_longer_one_asks(monkeypatch, bank_only):
+    """A lag curve that settles slowly (its step shrinks with lag / sigma) is integrated only up to t_f / sigma
+    for a short motion; a longer motion integrates it further. Its rows are the full curve's, bit for bit, so
+    the gains do not depend on which motion came first."""
+    bank = mvreach.core.universal.ProfileBank(lag_law=True)
+    monkeypatch.setattr(mvreach.core.gains, "LAGGED", bank)
+    monkeypatch.setattr(mvreach.core.gains, "_RECENT_CURVES", {})
+    sigma, lag = np.array([0.2]), 0.05
+    short = mr.solve_gains(sigma, 0.6, [1.0], lag=lag)
+    rows_short = int(short.curves.rows[0])
+    assert rows_short * float(short.curves.steps[0]) < 0.6 / 0.2 + 0.01  # up to t_f / sigma = 3, not to steady
+    long = mr.solve_gains(sigma, 3.0, [1.0], lag=lag)
+    assert long.curves.rows[0] > rows_short
+    full = mvreach.core.universal.ProfileBank(lag_law=True)
+    p0, c0 = mvreach.core.gains._dimensionless_weights(short.sigma, short.weights, True)
+    offset, rows, _ = full.entry(float(p0[0]), float(c0[0]), float(lag / sigma[0]))  # the key solve_gains uses
+    assert rows > long.curves.rows[0]  # steady much later
+    np.testing.assert_array_equal(
+        short.curves.array[short.curves.offsets[0, 0] : short.curves.offsets[0, 0] + rows_short],
+        full.bank[offset : offset + rows_short],
+    )
+    again = mr.solve_gains(sigma, 0.6, [1.0], lag=lag)  # now read from the longer curve
+    np.testing.assert_array_equal(again.feedback, short.feedback)

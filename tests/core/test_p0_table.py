@@ -30,6 +30,13 @@ def _banked(p0: float) -> tuple[np.ndarray, int, float]:
     return block, used, step
 
 
+def _table_curves(p0, duration: float = 1.0) -> universal.Curves | None:
+    """The table's curves for joints of sigma 1 with these P0 (position weights P0, velocity weights 1)."""
+    p0 = np.atleast_1d(np.asarray(p0, dtype=float))
+    found = p0_table.TABLE.curves(np.ones(p0.shape[0]), np.concatenate([p0, np.ones(p0.shape[0])]), duration)
+    return None if found is None else found[0]
+
+
 def _states(curves: universal.Curves, joint: int, taus: np.ndarray) -> np.ndarray:
     out, scratch = np.empty((2, 8)), np.empty((2, 8))
     values = []
@@ -50,7 +57,7 @@ P0S = [p0_table.MIN_P0, 3.3e-4, 0.01, math.exp(-16 * p0_table.LOG_STEP), 0.1234,
 def test_tabled_curves_equal_the_curves_integrated_for_their_p0():
     """All eight columns (values and tau-slopes) over the table's whole tau range, within 1e-8 relative."""
     taus = np.linspace(0.0, p0_table.TAU_END, 1201)
-    curves = p0_table.TABLE.curves(np.array(P0S), p0_table.TAU_END)
+    curves = _table_curves(P0S, p0_table.TAU_END)
     assert curves is not None and (curves.counts == p0_table.STENCIL).all()
     for joint, p0 in enumerate(P0S):
         block, rows, step = _banked(p0)
@@ -65,7 +72,7 @@ def test_tabled_curves_equal_the_curves_integrated_for_their_p0():
 
 def test_a_node_p0_reads_its_own_curve():
     """At a node the Lagrange weights are one and zeros: the stored rows themselves."""
-    curves = p0_table.TABLE.curves(np.array([math.exp(-20 * p0_table.LOG_STEP)]), 1.0)
+    curves = _table_curves(math.exp(-20 * p0_table.LOG_STEP))
     assert curves is not None
     weights = curves.weights[0]
     assert np.count_nonzero(weights) == 1 and weights.max() == 1.0
@@ -73,10 +80,10 @@ def test_a_node_p0_reads_its_own_curve():
 
 def test_outside_the_table_solve_gains_takes_the_bank():
     """P0 beyond the table (or t_f / sigma beyond TAU_END, or a lag) is not tabled."""
-    table = p0_table.TABLE
-    assert table.curves(np.array([p0_table.MIN_P0 * 0.99]), 1.0) is None
-    assert table.curves(np.array([p0_table.MAX_P0 * 1.01]), 1.0) is None
-    assert table.curves(np.array([0.1]), p0_table.TAU_END * 1.01) is None
+    assert _table_curves(p0_table.MIN_P0 * 0.99) is None
+    assert _table_curves(p0_table.MAX_P0 * 1.01) is None
+    assert _table_curves([0.1, 0.2], p0_table.TAU_END * 1.01) is None
+    assert _table_curves([0.1, 0.2], p0_table.TAU_END) is not None
     assert mr.solve_gains([0.2], 0.5, [1.0]).curves.counts[0] == p0_table.STENCIL
     assert mr.solve_gains([0.2], 0.5, [1.0], lag=0.05).curves.counts[0] == 1
     assert mr.solve_gains([0.01], 0.8, [1.0]).curves.counts[0] == 1  # t_f / sigma = 80

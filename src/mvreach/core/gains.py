@@ -21,7 +21,7 @@ from mvreach.core.p0_table import TABLE
 from mvreach.core.profile import check_p0, lag_breakdown_message, lag_tau_step, tau_step
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import LAGGED, PAPER, Curves, integrate_curves
-from mvreach.core.weights import check_lag, check_lag_ratio, check_weights
+from mvreach.core.weights import check_lag, check_lag_ratio, check_weights, shared_default_weights
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
@@ -258,34 +258,39 @@ def solve_gains(
     n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
     target, target_velocity = check_goal(goal, n_joints)
     n = target.shape[0]
-    s = positive_per_joint("sigma", sigma_array, n)
+    if sigma_array.shape == (n,) and sigma_array.flags.c_contiguous and min(sigma_array.tolist()) > 0.0:
+        s = sigma_array  # checked finite by as_float_array
+    else:
+        s = positive_per_joint("sigma", sigma_array, n)
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
-    lagged = bool((lags > 0.0).any())
+    lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
     if lagged:
         check_lag_ratio(lags, s)
     if lagged and (target_velocity != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
-    d = check_weights(weights, n, lag=lags)
+    d = shared_default_weights(n) if weights is None and not lagged else check_weights(weights, n, lag=lags)
     # Table path (the paper's law, P0 in the table's range, t_f / sigma within it): the curves are Lagrange
     # combinations of the P0 table's (mvreach.core.p0_table), so a new sigma integrates nothing.
     # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
     # state and reused by every duration and replan. Motions integrate the same ODE themselves (sampling.py:
     # one-off parameters, only t_f / sigma of it, on the sample nodes, without the GIL); tests/core/test_two_paths.py
     # checks that both agree to h^4.
-    p0 = s**2 * d[:n] / d[n : 2 * n]
-    curves = None if lagged else TABLE.curves(p0, t_f / float(s.min()))
-    tabled = curves is not None
+    tabled = None if lagged else TABLE.curves(s, d, t_f)
+    curves = None if tabled is None else tabled[0]
     if curves is None:
-        curves = _banked_curves(s, d, lags)
-    if n_intervals is None:
-        if curves is not None and not tabled:  # the banked curves were integrated with the accurate step
+        curves = _banked_curves(s, d, lags, t_f)
+    if n_intervals is not None:
+        intervals = count("n_intervals", n_intervals, minimum=1)
+    elif tabled is not None:
+        intervals = max(MIN_INTERVALS, math.ceil(t_f / tabled[1]))
+    else:
+        if curves is not None:  # the banked curves were integrated with the accurate step
             steps = curves.steps
         else:
+            p0 = s**2 * d[:n] / d[n : 2 * n]
             steps = lag_tau_step(p0, lags / s) if lagged else tau_step(p0)
         intervals = max(MIN_INTERVALS, math.ceil(t_f / float((s * steps).min())))
-    else:
-        intervals = count("n_intervals", n_intervals, minimum=1)
     if intervals * n > MAX_GRID_VALUES:
         raise ValueError(
             f"duration / sigma = {t_f / s.min():.3g} needs {intervals:,} grid intervals for accurate gains, "
@@ -306,7 +311,7 @@ def solve_gains(
         j = int(np.argmax(t_f / s - breakdowns))
         broken_at = t_f / float(s[j]) - float(breakdowns[j])
         raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
-    return _banked_gains(t, s, d, target, target_velocity, lags, curves)
+    return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
 
 
 def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[FloatArray, FloatArray]:
@@ -316,24 +321,24 @@ def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[
     return p0, (d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n))
 
 
-#: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> their curves.
-_RECENT_CURVES: dict[bytes, Curves] = {}
+#: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> (their curves, the t_f they cover [s]).
+_RECENT_CURVES: dict[bytes, tuple[Curves, float]] = {}
 
 
-def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray) -> Curves | None:
-    """Every joint's banked universal curve (:mod:`mvreach.core.universal`), or None
-    where a curve cannot be banked; ValueError for weights beyond :func:`mvreach.core.profile.check_p0`.
-    Remembered per parameter set, so a control loop that replans with the same
-    sigma, weights and lag looks nothing up twice."""
+def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray, duration: float = math.inf) -> Curves | None:
+    """Every joint's banked universal curve (:mod:`mvreach.core.universal`) for motions up to ``duration`` [s]
+    long (a curve that is not steady by t_f / sigma is banked only that far), or None where a curve cannot be
+    banked; ValueError for weights beyond :func:`mvreach.core.profile.check_p0`. Remembered per parameter set, so
+    a control loop that replans with the same sigma, weights and lag looks nothing up twice."""
     key = s.tobytes() + d.tobytes() + lags.tobytes()
     found = _RECENT_CURVES.get(key)
     lagged = bool((lags > 0.0).any())
     bank = LAGGED if lagged else PAPER
-    if found is not None and found.array is bank.bank:
-        return found
+    if found is not None and found[0].array is bank.bank and duration <= found[1]:
+        return found[0]
     p0, c0 = _dimensionless_weights(s, d, lagged)
     check_p0(p0, s, d)  # here, not per call: remembered parameter sets were checked when first seen
-    keys = list(zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True))
+    keys = list(zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), (duration / s).tolist(), strict=True))
     # the bank is emptied when full (memory cap), which makes offsets taken before stale: then every curve of
     # this parameter set is banked again in the fresh bank, so the gains never depend on what was banked before
     # (a dataset's shards are byte-identical whatever ran before them in the process)
@@ -350,12 +355,13 @@ def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray) -> Curves | N
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
     # entries of older bank arrays are stale (the bank grows by concatenation): drop them, or each would
     # keep its own copy of the bank alive
-    for stale in [k for k, value in _RECENT_CURVES.items() if value.array is not table]:
+    for stale in [k for k, value in _RECENT_CURVES.items() if value[0].array is not table]:
         del _RECENT_CURVES[stale]
     if len(_RECENT_CURVES) > 256:
         _RECENT_CURVES.clear()
-    _RECENT_CURVES[key] = Curves.single(table, offsets, rows, steps)
-    return _RECENT_CURVES[key]
+    curves = Curves.single(table, offsets, rows, steps)
+    _RECENT_CURVES[key] = (curves, duration)
+    return curves
 
 
 def _banked_gains(
@@ -366,12 +372,12 @@ def _banked_gains(
     target_velocity: FloatArray,
     lags: FloatArray,
     curves: Curves,
+    lagged: bool,
 ) -> Gains:
     """The gains from the universal curves (banked, tabled or integrated: see :func:`solve_gains`), computed on
     first read in one compiled pass; the direct integration of :func:`solve_gains` gives the same gains to about
     1e-9 (1e-8 from the P0 table)."""
     n = s.shape[0]
-    lagged = bool((lags > 0.0).any())
     size = t.shape[0]
     table_args = (*curves, t, s)
 
@@ -390,4 +396,8 @@ def _banked_gains(
                 "ratio_m": ratios[3], "ratio_w": ratios[4], "feedback": feedback, "feedback_rate": rates,
                 "feedforward": ff[0], "feedforward_rate": ff[1], "riccati": np.empty((size, n, 0))}  # fmt: skip
 
-    return Gains(t, s, d, np.concatenate([target, target_velocity]), lags, tables, curves)
+    # the fields set at once (the frozen __init__ sets each through object.__setattr__), has_lag known already
+    gains = object.__new__(Gains)
+    goal = np.concatenate([target, target_velocity])
+    gains.__dict__.update(t=t, sigma=s, weights=d, goal=goal, lag=lags, tables=tables, curves=curves, has_lag=lagged)
+    return gains

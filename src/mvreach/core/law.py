@@ -121,16 +121,16 @@ class FeedbackLaw:
         if not isinstance(gains, Gains):
             raise TypeError(f"gains must be a mvreach.Gains from solve_gains(), got {type(gains).__name__}")
         self.gains = gains
-        n = gains.n_joints
+        n = gains.sigma.shape[0]
         self._target = gains.goal[:n]
         self._velocity = gains.goal[n:]
         curves = gains.curves
         ints, floats = _packed(*curves[1:], gains.sigma, gains.lag, gains.goal)
         self._curve: tuple[FloatArray, np.ndarray, FloatArray] = (curves.array, ints, floats)
         self._lag_law = gains.has_lag
-        self._duration = gains.duration
+        self._duration = duration = float(gains.t[-1])
         self._state_shape = (n,)
-        self._latest_time = gains.duration * (1.0 + _TIME_SLACK)
+        self._latest_time = duration * (1.0 + _TIME_SLACK)
 
     @property
     def n_joints(self) -> int:

@@ -33,7 +33,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.core.profile import tau_step
+from mvreach.core.profile import tau_step, tau_step_of
 from mvreach.core.universal import PAPER_STATES, Curves, integrate_paper_curve
 
 #: Version of the table's layout and contents: bump it when the integration or the layout changes.
@@ -79,6 +79,8 @@ class _Layout:
         self.starts = np.array(starts, dtype=np.int64)
         self.total_rows = start
         self.log_bounds = np.log(np.array(SEGMENTS))
+        #: Per segment: first node index, rows per curve, first row, stored step, node count (for the kernel).
+        self.segments = np.stack([self.first, self.rows, self.starts, self.steps, self.nodes], axis=1).astype(float)
 
     def key(self) -> str:
         """Names the table's contents (its parameters and version)."""
@@ -166,35 +168,41 @@ class P0Table:
                     self._table = table
         return self._table
 
-    def curves(self, p0: FloatArray, tau_end: float) -> Curves | None:
-        """Every joint's curve for ``p0`` (n,) from the table, or None if a P0 lies outside
-        [:data:`MIN_P0`, :data:`MAX_P0`] or ``tau_end`` (the longest t_f / sigma) beyond :data:`TAU_END`."""
+    def curves(self, sigma: FloatArray, weights: FloatArray, duration: float) -> tuple[Curves, float] | None:
+        """Every joint's curve from the table, for variance scales ``sigma`` (n,), ``weights`` = diag(D) (2n,)
+        and movement time ``duration`` [s], with the smallest accurate Runge-Kutta step in t [s] of the joints
+        (sigma times :func:`mvreach.core.profile.tau_step`, for the gains' grid); None if a P0 = sigma^2 a / b
+        lies outside [:data:`MIN_P0`, :data:`MAX_P0`] or t_f / sigma beyond :data:`TAU_END`."""
         layout = self._layout
-        n = p0.shape[0]
-        offsets, weights = np.empty((n, STENCIL), dtype=np.int64), np.empty((n, STENCIL))
-        rows, steps = np.empty(n, dtype=np.int64), np.empty(n)
-        bounds = (MIN_P0, MAX_P0, TAU_END)
-        if not _stencils(p0, tau_end, bounds, layout.log_bounds, layout.first, layout.rows, layout.steps,
-                         layout.starts, offsets, weights, rows, steps):  # fmt: skip
+        found = _stencils(sigma, weights, duration, MIN_P0, MAX_P0, TAU_END, layout.log_bounds, layout.segments)
+        if found[0] <= 0.0:
             return None
-        return Curves(self.array, offsets, weights, np.full(n, STENCIL, dtype=np.int64), rows, steps)
+        grid_step, offsets, lagrange, counts, rows, steps = found
+        return Curves(self.array, offsets, lagrange, counts, rows, steps), grid_step
 
 
 @nb.njit(cache=True)
-def _stencils(p0, tau_end, bounds, log_bounds, first, rows, steps, starts, offsets, weights, joint_rows, joint_steps):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
-    """False if a P0 lies outside ``bounds`` = (MIN_P0, MAX_P0, TAU_END) or ``tau_end`` beyond TAU_END; else, per
-    joint, the offsets of its STENCIL nodes, their Lagrange weights at ln P0, and its segment's rows and step."""
-    if not tau_end <= bounds[2]:
-        return False
-    for j in range(p0.shape[0]):
-        if not bounds[0] <= p0[j] <= bounds[1]:
-            return False
+def _stencils(sigma, weights, duration, min_p0, max_p0, tau_end, log_bounds, segments):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(0.0, ...) if a P0 lies outside [min_p0, max_p0] or t_f / sigma beyond tau_end; else (the smallest
+    sigma tau_step(P0) of the joints, and per joint the offsets of its STENCIL nodes, their Lagrange weights at
+    ln P0, the node count, its segment's rows and tau step). ``segments`` (k, 5) holds every segment's first node
+    index, rows, first row, step and node count (:class:`_Layout`)."""
+    n = sigma.shape[0]
+    offsets, lagrange = np.zeros((n, STENCIL), dtype=np.int64), np.zeros((n, STENCIL))
+    counts, rows, steps = np.full(n, STENCIL, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(n)
+    grid_step = math.inf
+    for j in range(n):
+        p0 = sigma[j] * sigma[j] * weights[j] / weights[n + j]
+        if not (min_p0 <= p0 <= max_p0 and duration / sigma[j] <= tau_end):
+            return 0.0, offsets, lagrange, counts, rows, steps
+        grid_step = min(grid_step, sigma[j] * tau_step_of(p0))
     half = STENCIL // 2
-    for j in range(p0.shape[0]):
-        log_p0 = math.log(p0[j])
+    for j in range(n):
+        log_p0 = math.log(sigma[j] * sigma[j] * weights[j] / weights[n + j])
         segment = 0
         while log_p0 > log_bounds[segment, 1] and segment < log_bounds.shape[0] - 1:
             segment += 1
+        first, segment_rows, start = int(segments[segment, 0]), int(segments[segment, 1]), int(segments[segment, 2])
         x = log_p0 / LOG_STEP
         base = int(math.floor(x)) - (half - 1)
         u = x - base  # the node positions are 0, ..., STENCIL - 1
@@ -203,10 +211,10 @@ def _stencils(p0, tau_end, bounds, log_bounds, first, rows, steps, starts, offse
             for other in range(STENCIL):
                 if other != m:
                     w *= (u - other) / (m - other)
-            weights[j, m] = w
-            offsets[j, m] = starts[segment] + (base + m - first[segment]) * rows[segment]
-        joint_rows[j], joint_steps[j] = rows[segment], steps[segment]
-    return True
+            lagrange[j, m] = w
+            offsets[j, m] = start + (base + m - first) * segment_rows
+        rows[j], steps[j] = segment_rows, segments[segment, 3]
+    return grid_step, offsets, lagrange, counts, rows, steps
 
 
 #: The table of this process.

@@ -32,6 +32,8 @@ forward motion takes R at interval midpoints from the cubic Hermite interpolant 
 
 from __future__ import annotations
 
+import math
+
 import numba as nb
 import numpy as np
 
@@ -53,13 +55,19 @@ from mvreach.core.rk4 import rk4_step
 MAX_TAU_STEP = 0.01
 
 
+@nb.vectorize(["float64(float64)"], cache=True)
+def tau_step_of(p0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`tau_step` as a numpy ufunc, also callable on a float inside compiled kernels."""
+    return MAX_TAU_STEP / max(1.0, 2.0 * math.sqrt(p0))
+
+
 def tau_step(p0: FloatArray | float) -> FloatArray:
     """Largest accurate Runge-Kutta step in dimensionless time for ``P0 = s^2 a / b``.
 
     The Riccati system is stiff near the end of the motion when P0 is large: R rises to about
     2 sqrt(P0) and its Jacobian has eigenvalues near -R and -2R, so the step shrinks like 1/sqrt(P0).
     """
-    step: FloatArray = MAX_TAU_STEP / np.maximum(1.0, 2.0 * np.sqrt(np.asarray(p0, dtype=float)))
+    step: FloatArray = np.asarray(tau_step_of(np.asarray(p0, dtype=float)))
     return step
 
 

@@ -4,7 +4,8 @@ docs/method.md: in reverse dimensionless time tau = (t_f - t) / sigma the gains 
 and on the dimensionless weights only (P0 = sigma^2 a / b for the paper's law; also C0 and the lag ratio for
 the lag law, docs/lag_law.md), not on t_f. A movement of any duration uses the first t_f / sigma of one
 curve. So each curve is integrated once, from tau = 0 until it reaches its steady state (the Riccati fixed
-point, where the states change by less than 1e-13 relative per unit tau), with the one RK4 step
+point, where the states change by less than 1e-13 relative per unit tau; or only up to the t_f / sigma the
+motions so far need, if that comes first: :meth:`ProfileBank.entry`), with the one RK4 step
 of :mod:`mvreach.core.rk4`, and kept in a bank. A gain at any tau is then a cubic Hermite interpolation
 between two bank rows, with the exact slopes from the ODEs; past the steady state the states continue along
 their last slope (constant for the ratios; linear for log P33 and for the goal-velocity parts M, W, whose
@@ -205,6 +206,9 @@ def bank_inv_lag(bank, offset):  # type: ignore[no-untyped-def]  # pragma: no co
     return bank[offset - 1, 0]
 
 
+_MISSING = (0, 0, 0.0, -math.inf)  # an entry that covers no horizon
+
+
 class ProfileBank:
     """Banked universal curves of one law (the paper's, or the lag law), keyed by their dimensionless weights.
 
@@ -217,30 +221,41 @@ class ProfileBank:
         self.columns = LAG_STATES if lag_law else PAPER_STATES
         self.bank = _empty_bank(self.columns)  # rows up to self._used are filled
         self._used = 1  # row 0 stays zero
-        self._entries: dict[tuple[float, ...], tuple[int, int, float] | None] = {}
+        #: key -> (offset, rows, step, largest tau it may be read at), None where not bankable.
+        self._entries: dict[tuple[float, ...], tuple[int, int, float, float] | None] = {}
         self._breakdowns: dict[tuple[float, ...], float] = {}
         self._lock = threading.Lock()
         #: Counts the times the bank was emptied: offsets taken before a change of generation are stale.
         self.generation = 0
 
-    def entry(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> tuple[int, int, float] | None:
+    def entry(
+        self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0, horizon: float = math.inf
+    ) -> tuple[int, int, float] | None:
         """(offset, rows, step) of the curve for P0 (and C0, lag / s), integrating it first if needed; None if
         it would not fit in :data:`MAX_ROWS` rows. A lag curve that breaks down is banked up to its last
-        valid row; :meth:`breakdown` says where."""
+        valid row; :meth:`breakdown` says where.
+
+        With a finite ``horizon`` (the largest tau the caller reads: t_f / sigma) a curve not banked yet is
+        integrated only that far if it is not steady by then, a fraction of the cost for short motions of a
+        slow-settling curve (a lag law's: its step shrinks with lag / sigma); a later call that needs more
+        integrates it again, further."""
         key = (p0, c0, lag_ratio)
-        if key in self._entries:
-            return self._entries[key]
+        found = self._entries.get(key, _MISSING)
+        if found is None or found is not _MISSING and found[3] >= horizon:
+            return None if found is None else found[:3]
         with self._lock:
-            if key in self._entries:  # added by another thread meanwhile
-                return self._entries[key]
+            found = self._entries.get(key, _MISSING)  # added by another thread meanwhile
+            if found is None or found is not _MISSING and found[3] >= horizon:
+                return None if found is None else found[:3]
             step = float(lag_tau_step(p0, lag_ratio) if self.lag_law else tau_step(p0))
-            rows = 4096
+            wanted = math.ceil(horizon / step) + 2 if horizon < math.inf else MAX_ROWS
+            rows = min(4096, wanted)
             while True:
                 block, used, status = _header_and_curve(self.lag_law, p0, c0, lag_ratio, step, rows)
-                if status != NOT_STEADY or rows >= MAX_ROWS:
+                if status != NOT_STEADY or rows >= min(wanted, MAX_ROWS):
                     break
-                rows = min(4 * rows, MAX_ROWS)
-            if status == NOT_STEADY:
+                rows = min(4 * rows, wanted, MAX_ROWS)
+            if status == NOT_STEADY and rows >= MAX_ROWS:
                 self._entries[key] = None
                 return None
             needed = self._used + block.shape[0]
@@ -255,8 +270,9 @@ class ProfileBank:
             self._used = needed
             if status == BROKE_DOWN:
                 self._breakdowns[key] = used * step
-            self._entries[key] = (offset, used, step)
-            return self._entries[key]
+            covered = (used - 1) * step if status == NOT_STEADY else math.inf  # a partial curve: read up to here
+            self._entries[key] = (offset, used, step, covered)
+            return offset, used, step
 
     def breakdown(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> float:
         """The tau at which a banked lag curve breaks down (:func:`mvreach.core.riccati.lag_breaks_down`), or inf."""

@@ -25,7 +25,7 @@ def default_weights(n_joints: int) -> FloatArray:
 
 
 @functools.lru_cache(maxsize=64)
-def _shared_default_weights(n_joints: int) -> FloatArray:
+def shared_default_weights(n_joints: int) -> FloatArray:
     """:func:`default_weights`, one read-only array per joint count (check_weights hands it out)."""
     values = default_weights(n_joints)
     values.flags.writeable = False
@@ -47,7 +47,7 @@ def check_weights(
     lagged = lag is not None and bool((lag > 0.0).any())
     sizes = (2 * n_joints, 3 * n_joints) if lagged else (2 * n_joints,)
     if weights is None:
-        values = _shared_default_weights(n_joints)
+        values = shared_default_weights(n_joints)
     else:
         values = as_float_array("weights", weights)
         if values.shape[-1:] not in [(size,) for size in sizes] or values.ndim > (1 if batch is None else 2):
