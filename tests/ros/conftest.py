@@ -32,7 +32,7 @@ ROS_REASON = (
 HAVE_ROS = platform.machine() == "x86_64" and sys.platform == "linux" and importlib.util.find_spec("rclpy") is not None
 #: Domain ids of this run: a block of 8 chosen by the process id, so that two test runs at once rarely meet.
 _DOMAIN_BASE = 8 * (os.getpid() % 12) + 2
-_next_domain = iter(range(_DOMAIN_BASE, _DOMAIN_BASE + 8))
+_next_domain = iter(range(_DOMAIN_BASE, _DOMAIN_BASE + 8))  # 2..97: within 0..101
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
@@ -47,6 +47,12 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 def new_domain() -> int:
     """A ROS_DOMAIN_ID no other node of this run uses."""
     return next(_next_domain)
+
+
+@pytest.fixture
+def domain_id() -> int:
+    """A ROS_DOMAIN_ID of this test's own."""
+    return new_domain()
 
 
 @pytest.fixture(scope="session")

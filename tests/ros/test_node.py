@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import signal
 import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
 import pytest
 
 import mvreach as mr
+from mvreach.ros import local_environment
 
 pytestmark = pytest.mark.dds
 
@@ -145,6 +148,24 @@ def test_a_1_khz_plan_latency_is_reported(serve, client_for, record_property):
     print(f"goal -> trajectory, 1 s + settling at 1 kHz (1301 points), 7 joints: median {1e3 * median:.1f} ms")
     code, seconds = served.stop(signal.SIGINT)
     assert code == 0 and seconds < 2.0, (code, seconds)
+
+
+@pytest.mark.parametrize(
+    "arguments, code, says",
+    [
+        (["-p", "duration:=-1"], 2, "Error: Invalid value for ROS parameter duration: -1.0 is not in the range x>0.0."),
+        (
+            ["--bogus"],
+            1,
+            "error: args: unknown ROS arguments ['--bogus'] (after --ros-args: -r FROM:=TO, -p NAME:=VALUE)",
+        ),
+    ],
+)
+def test_a_bad_ros_parameter_or_argument_ends_the_command_with_one_line(arguments, code, says, domain_id, tmp_path):
+    env = local_environment(domain_id, tmp_path)
+    command = [sys.executable, "-m", "mvreach.cli", "ros", "serve", "--arm", "human", "--ros-args", *arguments]
+    result = subprocess.run(command, env=env, capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    assert result.returncode == code and result.stderr.strip().splitlines()[-1] == says, result.stderr
 
 
 def test_sigterm_ends_the_node_with_0_within_2_s(node):

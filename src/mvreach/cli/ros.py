@@ -125,8 +125,13 @@ def serve_command(
     defaults = {name: plan[name] for name in MOTION_OPTIONS}
 
     def planner(values: dict[str, Any]) -> OptionPlanner:
-        given = {name: parameter_option(name, value) if value is not None else defaults[name]
-                 for name, value in values.items()}  # fmt: skip
+        given = dict(defaults)
+        for name, value in values.items():
+            if value is not None:
+                try:
+                    given[name] = parameter_option(name, value)
+                except click.BadParameter as error:
+                    raise click.BadParameter(error.message, param_hint=f"ROS parameter {name}") from None
         if given["lag"] and stream:
             raise ValueError("parameter lag: streaming with a lag is not supported yet")
         return OptionPlanner({"--" + name.replace("_", "-"): value for name, value in given.items()}, arm)

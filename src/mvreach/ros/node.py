@@ -277,13 +277,24 @@ def spin(
         ROS arguments, e.g. ``["--ros-args", "-r", "joint_trajectory:=/arm/joint_trajectory"]``.
     ready : callable, optional
         Called once the node is built (before spinning).
+
+    Raises
+    ------
+    ValueError
+        ``args`` holds arguments ROS does not know (nothing is started then).
     """
     prepare_environment()
     stop = threading.Event()
     previous = {number: signal.signal(number, lambda *_: stop.set()) for number in (signal.SIGINT, signal.SIGTERM)}
-    rclpy.init(args=["mvreach", *(args or [])], signal_handler_options=SignalHandlerOptions.NO)
     node = None
     try:
+        try:
+            rclpy.init(args=["mvreach", *(args or [])], signal_handler_options=SignalHandlerOptions.NO)
+        except RuntimeError as error:  # rclpy's UnknownROSArgsError, a RuntimeError
+            if type(error).__name__ != "UnknownROSArgsError":
+                raise
+            message = f"args: unknown ROS arguments {error} (after --ros-args: -r FROM:=TO, -p NAME:=VALUE)"
+            raise ValueError(message) from None
         node = make_node()
         executor = SingleThreadedExecutor()
         executor.add_node(node)
