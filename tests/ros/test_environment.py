@@ -109,6 +109,9 @@ def test_without_rclpy_the_library_and_the_command_say_which_extra_in_one_line(t
         "import sys; sys.modules['rclpy'] = None\n"
         "import mvreach.ros\n"
         "try:\n    mvreach.ros.ReachNode\nexcept ImportError as error:\n    print(error)\n"
+        "from mvreach.ros import node\n"  # the module imports (doctests, the API page); a node does not
+        "for build in (lambda: node.ReachNode(print, ['a']), lambda: node.spin(print)):\n"
+        "    try:\n        build()\n    except ImportError as error:\n        print(error)\n"
         "from click.testing import CliRunner\nfrom mvreach.cli import main\n"
         "result = CliRunner().invoke(main, ['ros', 'serve', '--arm', 'human'])\n"
         "print(result.exit_code, result.output.strip())\n"
@@ -117,7 +120,11 @@ def test_without_rclpy_the_library_and_the_command_say_which_extra_in_one_line(t
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True, env=env)
     lines = out.stdout.strip().splitlines()
     assert lines[0].endswith("needs rclpy, which is not installed: pip install 'mvreach[ros2]'"), out
-    assert lines[1].startswith("1 error: mvreach ros serve needs rclpy") and len(lines) == 2, out
+    assert (
+        lines[1] == lines[2] == "mvreach.ros.node (a ROS 2 node) needs rclpy, which is not installed: pip install "
+        "'mvreach[ros2]'"
+    ), out
+    assert lines[3].startswith("1 error: mvreach ros serve needs rclpy") and len(lines) == 4, out
 
 
 def loopback_only(monkeypatch: pytest.MonkeyPatch, folder: Path) -> None:

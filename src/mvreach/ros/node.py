@@ -1,7 +1,8 @@
 """The ROS 2 node of ``mvreach ros serve``: plans on goals, publishes trajectories or streams the feedback law.
 
-Importing this module imports rclpy (the ``ros2`` extra); :mod:`mvreach.ros` imports it on first use of
-:class:`ReachNode` or :func:`spin`.
+rclpy and the message packages come with the ``ros2`` extra. Without it this module still imports, and
+building a :class:`ReachNode` or calling :func:`spin` raises the one-line
+:class:`~mvreach._extras.MissingExtraError` naming ``mvreach[ros2]``.
 
 Topics (names relative to the node's namespace; ``~`` is the node's own name):
 
@@ -23,28 +24,39 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import rclpy
-from geometry_msgs.msg import PointStamped
 from numpy.typing import ArrayLike
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
-from rclpy.utilities import try_shutdown
-from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
-from trajectory_msgs.msg import JointTrajectory
 
 from mvreach._checks import FloatArray
+from mvreach._extras import MissingExtraError, missing_message, require
 from mvreach.planning.controller import ReachController
 from mvreach.ros.environment import prepare_environment
 from mvreach.ros.messages import commands_message, joint_state_arrays, motion_message
 from mvreach.ros.planning import Planner, goal_by_name, joints_by_name, stream_controller
 
 __all__ = ["INTERFACES", "ReachNode", "spin"]
+
+PURPOSE = "mvreach.ros.node (a ROS 2 node)"
+
+if TYPE_CHECKING:
+    from geometry_msgs.msg import PointStamped
+    from rclpy.node import Node
+    from sensor_msgs.msg import JointState
+else:
+    try:
+        from rclpy.node import Node
+    except ModuleNotFoundError as error:  # no ros2 extra: the module imports (doctests, the API page) ...
+        if error.name is None or error.name.partition(".")[0] != "rclpy":
+            raise
+
+        class Node:
+            """... and building a node raises the one line naming the extra."""
+
+            def __init__(self, *arguments: Any, **keywords: Any) -> None:
+                raise MissingExtraError(missing_message(PURPOSE, "rclpy", "ros2"), name="rclpy")
+
 
 #: Command interfaces of ``stream``: joint velocities [rad/s] or positions [rad].
 INTERFACES = ("velocity", "position")
@@ -117,6 +129,12 @@ class ReachNode(Node):
         if planner_limits is not None and planner_limits.shape != (len(names), 2):
             raise ValueError(f"limits must have shape ({len(names)}, 2) (lower, upper per joint) [rad]")
         super().__init__(node_name)
+        from geometry_msgs.msg import PointStamped  # optional: the ros2 extra (with rclpy)
+        from rcl_interfaces.msg import ParameterDescriptor  # optional: the ros2 extra
+        from sensor_msgs.msg import JointState  # optional: the ros2 extra
+        from std_msgs.msg import Float64MultiArray  # optional: the ros2 extra
+        from trajectory_msgs.msg import JointTrajectory  # optional: the ros2 extra
+
         if parameters is not None:
             descriptor = ParameterDescriptor(dynamic_typing=True)
             values = {}
@@ -283,6 +301,12 @@ def spin(
     ValueError
         ``args`` holds arguments ROS does not know (nothing is started then).
     """
+    require("rclpy", "ros2", PURPOSE)  # the one line naming the extra, if missing
+    import rclpy  # optional: the ros2 extra
+    from rclpy.executors import SingleThreadedExecutor  # optional: the ros2 extra
+    from rclpy.signals import SignalHandlerOptions  # optional: the ros2 extra
+    from rclpy.utilities import try_shutdown  # optional: the ros2 extra
+
     prepare_environment()
     stop = threading.Event()
     previous = {number: signal.signal(number, lambda *_: stop.set()) for number in (signal.SIGINT, signal.SIGTERM)}
