@@ -153,8 +153,9 @@ AUTO_REACH = "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each cal
 BATCH_THREADS = "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, {} thread(s) [motions/s]"
 
 
-def _human_postures(rng: np.random.Generator, count: int = 64) -> tuple[object, np.ndarray]:
-    """A HumanArm and ``count`` (start, goal) pairs inside the middle of its joint ranges, (count, 2, 7)."""
+def _human_postures(rng: np.random.Generator, count: int = 4096) -> tuple[object, np.ndarray]:
+    """A HumanArm and ``count`` (start, goal) pairs inside the middle of its joint ranges, (count, 2, 7): more
+    than the 64 unit profiles reach() remembers, so that every call plans a new motion."""
     import mvreach as mr
 
     arm = mr.HumanArm()

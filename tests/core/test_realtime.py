@@ -105,3 +105,16 @@ def test_a_batch_integrates_each_distinct_setting_once_and_gives_every_motion_to
                 single = mr.reach(pairs[k, 0], pairs[k, 1], 1.2, sigma=sigma[k], lag=lag, rate=200.0, aim=aim)
                 for name in ("q", "qd", "qdd", "qddd", "target"):
                     np.testing.assert_array_equal(getattr(batch, name)[k], getattr(single, name), err_msg=name)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_joints_with_equal_settings_share_a_profile_and_keep_their_own_motion(lag):
+    """A joint whose settings equal an earlier joint's (a preset's group) takes its unit profile: every joint's
+    motion is bit for bit the one it has planned alone."""
+    sigma = np.array([0.2, 0.3, 0.2, 0.2, 0.3])
+    start, goal = np.array([0.1, -0.4, 0.7, -0.2, 0.3]), np.array([0.5, 0.2, -0.1, 0.4, -0.6])
+    motion = mr.reach(start, goal, 0.9, sigma=sigma, lag=lag, rate=300.0)
+    for j in range(5):
+        alone = mr.reach(start[j : j + 1], goal[j : j + 1], 0.9, sigma=sigma[j : j + 1], lag=lag, rate=300.0)
+        for name in ("q", "qd", "qdd", "qddd"):
+            np.testing.assert_array_equal(getattr(motion, name)[:, j], getattr(alone, name)[:, 0], err_msg=name)

@@ -136,13 +136,24 @@ def _steady_samples(mats, times, s, profile):  # type: ignore[no-untyped-def]  #
     return x
 
 
+@nb.njit(cache=True, inline="always")
+def _twin(j, done, s, p0, c0, lag, substeps, tails):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """An earlier joint already integrated whose settings equal joint j's, or -1."""
+    for i in range(j):
+        if done[i] and s[i] == s[j] and p0[i] == p0[j] and c0[i] == c0[j] and lag[i] == lag[j]:
+            if substeps[i] == substeps[j] and tails[i] == tails[j]:
+                return i
+    return -1
+
+
 @nb.njit(cache=True)
 def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out, dt, t_f, settle, units, kappa):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
     """The unit profiles ``units`` (n, 4, N) (e and its first three time derivatives at the sample times,
     settling included) and their residuals ``kappa`` (n,) = e(t_f + settle) of one motion's joints, from the
     parameters (n,) of its joints. e(0) = 1 at rest, law aimed at 0: every motion is ``goal + amplitude (e -
-    offset)`` (:func:`_aim`). Joints of the paper's law with the same substep count are integrated side by side
-    (:func:`unit_motions`); lagged joints one by one. Joints with ``tails[j] >= 0`` have a steady-state
+    offset)`` (:func:`_aim`). A joint whose settings equal an earlier joint's copies its profile; joints of the
+    paper's law with the same substep count are integrated side by side (:func:`unit_motions`); lagged joints
+    one by one. Joints with ``tails[j] >= 0`` have a steady-state
     tail (:func:`steady_tails`, row ``tails[j]`` of ``tail_mats``, ``tail_times``): exact propagation up to
     their switch time, Runge-Kutta only after it.
 
@@ -161,6 +172,11 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
     done = np.zeros(n_joints, dtype=np.bool_)
     for j in range(n_joints):
         if done[j]:
+            continue
+        twin = _twin(j, done, s, p0, c0, lag, substeps, tails)
+        if twin >= 0:  # a joint with the same settings (a preset's group): the same profile
+            move[j] = move[twin]
+            done[j] = True
             continue
         t_start, first, h_max = 0.0, 0, dt / substeps[j]
         if tails[j] >= 0:

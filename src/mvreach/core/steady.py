@@ -69,6 +69,8 @@ def steady_tails(
     times: list[list[float]] = []
     dt = 1.0 / rate
     wanted = (span > TAIL_MIN_TAU) | (steps_needed > MAX_STEPS)
+    if not wanted.any():  # short motions (the usual case): no tails
+        return index, np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
     # a tail depends on (sigma, P0, C0, lag) alone (duration and rate are shared): one per distinct joint, so a
     # batch of motions with one preset's settings computes its n tails once, not B n times
     keys = np.stack([sigma[wanted], p0[wanted], c0[wanted], lag[wanted]], axis=-1)
