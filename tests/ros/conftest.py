@@ -8,7 +8,6 @@ where the ROS 2 wheels cannot be imported (they are x86_64 Linux only).
 
 from __future__ import annotations
 
-import importlib.util
 import os
 import platform
 import signal
@@ -22,6 +21,7 @@ from typing import Any
 
 import pytest
 
+from mvreach._extras import missing_module
 from mvreach.ros.environment import local_environment
 
 ROS_REASON = (
@@ -29,7 +29,7 @@ ROS_REASON = (
     if platform.machine() != "x86_64" or sys.platform != "linux"
     else "the ros2 extra (rclpy) is not installed"
 )
-HAVE_ROS = platform.machine() == "x86_64" and sys.platform == "linux" and importlib.util.find_spec("rclpy") is not None
+HAVE_ROS = platform.machine() == "x86_64" and sys.platform == "linux" and missing_module(["rclpy"]) is None
 #: Domain ids of this run: a block of 8 chosen by the process id, so that two test runs at once rarely meet.
 _DOMAIN_BASE = 8 * (os.getpid() % 12) + 2
 _next_domain = iter(range(_DOMAIN_BASE, _DOMAIN_BASE + 8))  # 2..97: within 0..101

@@ -136,10 +136,12 @@ def loopback_only(monkeypatch: pytest.MonkeyPatch, folder: Path) -> None:
 @pytest.mark.parametrize(
     "arguments, says",
     [
-        (["--duration", "1"], "give --joint-names"),
+        pytest.param(["--duration", "1"], "give --joint-names", marks=pytest.mark.dds),  # after the extra's check
         (["--arm", "human", "--stream", "--lag", "0.05"], "--stream with a lag is not supported"),
         (["--arm", "human", "stray"], "ROS arguments follow --ros-args"),
-        (["--arm", "human", "--joint-names", "a,b"], "2 names for an arm of 7 joints"),
+        pytest.param(
+            ["--arm", "human", "--joint-names", "a,b"], "2 names for an arm of 7 joints", marks=pytest.mark.dds
+        ),
         (["--arm", "human", "--duration", "-1"], "--duration"),
     ],
 )
