@@ -277,12 +277,13 @@ def bench_value(name: str, value: float) -> str:
     return f"{value * 1e6:,.1f} us" if value < 1e-3 else f"{value * 1e3:,.2f} ms"
 
 
-def conditions(measured: dict[str, Any]) -> str:
-    """Where and when, and how busy the machine was (1-minute load averages at the start and at the end)."""
-    meta = measured["meta"]
+def conditions(measured: dict[str, Any], part: str | None = None) -> str:
+    """Where and when, and how busy the machine was (1-minute load averages at the start and at the end); for
+    ``part`` = "bench" the benchmark's own when it was measured alone (``--bench-only``)."""
+    meta = {**measured["meta"], **measured.get(part or "", {}).get("meta", {})}
     note = f" {meta['conditions']}" if meta.get("conditions") else ""
     return (
-        f"*Measured by `make measured` on {meta['date']} ({meta['machine']}, Python {meta['python']}, mvreach "
+        f"*Measured by `{meta.get('command', 'make measured')}` on {meta['date']} ({meta['machine']}, Python {meta['python']}, mvreach "
         f"{meta['mvreach']}; load average {meta['load_average_before'][0]:.1f} at the start, "
         f"{meta['load_average_after'][0]:.1f} at the end).{note}*"
     )
@@ -328,6 +329,10 @@ def render_sizes(measured: dict[str, Any]) -> str:
 
 
 BENCH_ROWS = {
+    "reach(preset='human', arm=HumanArm()), new goal each call, 1 kHz": '`reach(start, goal, preset="human", '
+    "arm=mr.HumanArm())`, a new goal every call",
+    "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each call, 1 kHz": "`reach(..., 1.0, "
+    'sigma="auto", arm=mr.HumanArm())`, a new goal every call',
     "reach, one 7-joint motion, 1 kHz, 1.3 s": "one 7-joint reach, 1 kHz, 1.3 s, replanned with the same settings "
     "(new start and goal)",
     "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": "the same with a new sigma every call (nothing "
@@ -336,7 +341,13 @@ BENCH_ROWS = {
     "reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s, new sigma each call": "the same reach with lag 0.05 "
     "s, new sigma every call",
     "solve_gains, 7 joints, t_f = 1 s": "`solve_gains`, 7 joints (arrays computed on first read)",
+    "FeedbackLaw(solve_gains(...)), 7 joints, new sigma each call": "`FeedbackLaw(solve_gains(...))`, 7 joints, a "
+    "new sigma every call",
+    "ReachController, 7 joints, new sigma each call": "`ReachController`, 7 joints, a new sigma every call",
+    "ReachController(preset='human', arm=HumanArm()), new goal each call": "`ReachController(..., "
+    'preset="human", arm=mr.HumanArm())`, a new goal every call',
     "FeedbackLaw.step, 7 joints": "`FeedbackLaw.step`, 7 joints",
+    "FeedbackLaw(t, q, qd) (checked), 7 joints": "`law(t, q, qd)` (checked), 7 joints",
     "ReachController.step, 7 joints": "`ReachController.step`, 7 joints",
     "ReachController.step after t_f (settling, re-planned each call), 7 joints": "`ReachController.step` after "
     "t_f (settling re-planned from the measured state)",
@@ -344,6 +355,9 @@ BENCH_ROWS = {
     "reach, batch of 1,000 7-joint motions, own sigma, float64 [motions/s]": "batch of 1,000 7-joint motions (own "
     "sigma), float64",
     "reach, batch of 1,000 7-joint motions, own sigma, float32 [motions/s]": "the same, float32",
+    "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, 1 thread(s) [motions/s]": "batch of 1,000 "
+    "human-preset motions, 1 s at 100 Hz, on 1 thread",
+    "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, 2 thread(s) [motions/s]": "the same on 2 threads",
     "simulate, 10,000 samples of one 7-joint motion, dt = 1 ms": "`simulate`, 10,000 noisy paths of one 7-joint "
     "motion, dt = 1 ms",
 }
@@ -373,8 +387,35 @@ def render_bench(measured: dict[str, Any]) -> str:
         f"{ratio['high']:.2f}){moving}.\n\n"
         f"*`benchmarks/run.py` (`make bench`): p50 in a fresh process, then again with {found['busy_loops']} busy-loop "
         "processes in sessions of their own; Ruckig in the same process. Batch rows are rates (the p99 one: the rate "
-        "of the 99th-percentile call).* " + conditions(measured) + "\n"
+        "of the 99th-percentile call).* " + conditions(measured, "bench") + "\n"
     )
+
+
+#: The README's speed rows: the calls users make, over Ruckig's plan + sample of the same run.
+SPEED_ROWS = {
+    "reach(preset='human', arm=HumanArm()), new goal each call, 1 kHz": "the human preset, a new goal",
+    "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each call, 1 kHz": '`sigma="auto"`, a new goal',
+    "reach, one 7-joint motion, 1 kHz, 1.3 s": "one sigma, replanned (new start and goal)",
+    "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": "a new sigma every call",
+}
+RUCKIG_ROW = "Ruckig calculate + 1,301 at_time samples, 7 joints"
+
+
+def render_speed(measured: dict[str, Any]) -> str:
+    """The README's speed table: the reach calls users make over Ruckig's plan + sample, idle and busy."""
+    found = measured["bench"]
+    idle, busy = found["idle"], found["busy"]
+    lines = ["| one 7-joint motion at 1 kHz | p50 | over Ruckig, p50 (busy) | p99 over Ruckig's p99, busy |",
+             "|---|---|---|---|"]  # fmt: skip
+    for key, label in SPEED_ROWS.items():
+        if key in idle and RUCKIG_ROW in idle:
+            ratio, loaded = idle[key][0] / idle[RUCKIG_ROW][0], busy[key][0] / busy[RUCKIG_ROW][0]
+            tail = busy[key][1] / busy[RUCKIG_ROW][1]
+            lines.append(f"| {label} | {bench_value(key, idle[key][0])} | {ratio:.2f} ({loaded:.2f}) | {tail:.2f} |")
+    lines.append(
+        f"| Ruckig calculate + sampling, the same move | {bench_value(RUCKIG_ROW, idle[RUCKIG_ROW][0])} | 1 | 1 |"
+    )
+    return "\n".join(lines) + "\n\n" + conditions(measured, "bench") + "\n"
 
 
 def render_ruckig(measured: dict[str, Any]) -> str:
@@ -406,6 +447,7 @@ RENDERERS: dict[str, Callable[[dict[str, Any]], str]] = {
     "bench": render_bench,
     "compare": render_compare,
     "ruckig": render_ruckig,
+    "speed": render_speed,
 }
 
 
@@ -438,8 +480,25 @@ def main() -> None:
     parser.add_argument("--render", action="store_true", help="only render the pages from docs/measured.json")
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the UE-ADL folder")
     parser.add_argument("--conditions", default="", help="a note on the machine's state, stored in meta")
+    parser.add_argument("--bench-only", action="store_true", help="re-measure only the benchmark table (make bench)")
     args = parser.parse_args()
-    if not args.render:
+    if args.bench_only:
+        measured = json.loads(MEASURED.read_text())
+        started, load_before = datetime.datetime.now(datetime.UTC), load()
+        measured["bench"] = bench()
+        measured["bench"]["meta"] = {
+            "date": started.strftime("%Y-%m-%d %H:%M UTC"),
+            "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                                     text=True).stdout.strip(),
+            "mvreach": importlib.metadata.version("mvreach"),
+            "load_average_before": [round(x, 2) for x in load_before],
+            "load_average_after": [round(x, 2) for x in load()],
+            "conditions": args.conditions,
+            "command": "python benchmarks/measure_docs.py --bench-only",
+        }  # fmt: skip
+        MEASURED.write_text(json.dumps(measured, indent=1) + "\n")
+        print(f"wrote the bench part of {MEASURED.relative_to(ROOT)}")
+    elif not args.render:
         data = args.data.resolve() if args.data.is_dir() else None
         measured = measure(data)
         measured["meta"]["conditions"] = args.conditions
