@@ -24,9 +24,9 @@ class KinematicRobot:
     position within the control period (their velocity the step over the period); publishes its state on each
     command."""
 
-    def __init__(self, client, q0, interface="velocity"):
+    def __init__(self, client, q0, interface="velocity", velocities=True):
         self.client, self.q, self.v = client, np.array(q0, dtype=float), np.zeros(len(q0))
-        self.interface = interface
+        self.interface, self.velocities = interface, velocities
         self.last = None
         self.started = None
         self.pushed = False
@@ -59,15 +59,19 @@ class KinematicRobot:
                     self.q = self.q + PUSH
                     self.pushed = True
                 self.history.append((elapsed, self.q.copy(), self.v.copy()))
-            self.client.publish_state(NAMES, self.q, self.v)
+            self.client.publish_state(NAMES, self.q, self.v if self.velocities else None)
 
 
-@pytest.mark.parametrize("interface", ["velocity", "position"])
-def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, record_property, interface):
+@pytest.mark.parametrize(
+    "interface, velocities",
+    [("velocity", True), ("position", True), ("velocity", False)],
+    ids=["velocity", "position", "velocity-from-positions-only"],
+)
+def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, record_property, interface, velocities):
     served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE), "--interface", interface])
     client = client_for(served.domain)
     client.wait_connected()
-    robot = KinematicRobot(client, Q0, interface)
+    robot = KinematicRobot(client, Q0, interface, velocities)
     client.on_command = robot.command
     for _ in range(5):
         client.publish_state(NAMES, Q0, np.zeros(7))
@@ -90,7 +94,8 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, rec
     p50, p99 = np.percentile(period, [50, 99])
     record_property("stream", {"settled_s": settled, "final_error": error[-1], "p50_ms": 1e3 * p50})
     print(
-        f"--stream {RATE:g} Hz --interface {interface}, pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and "
+        f"--stream {RATE:g} Hz --interface {interface}{'' if velocities else ', positions only'}, "
+        f"pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and "
         f"1e-2 rad/s from {settled:.2f} s, "
         f"final error {error[-1]:.2e} rad, speed {speed[-1]:.1e} rad/s; command period p50 {1e3 * p50:.2f} ms, "
         f"p99 {1e3 * p99:.2f} ms (received)"

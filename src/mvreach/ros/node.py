@@ -23,6 +23,7 @@ from __future__ import annotations
 import signal
 import threading
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -157,6 +158,7 @@ class ReachNode(Node):
         self._goal: FloatArray | None = None
         self._last_command: FloatArray | None = None
         self._stale_logged = False
+        self._previous_position: tuple[float, FloatArray] | None = None  # stamp [s], q of the last state
         #: Monotonic times [s] at which the stream's commands were published (for jitter statistics).
         self.command_times: list[float] = []
         self.create_subscription(JointState, "joint_states", self._on_joint_state, 10)
@@ -179,9 +181,11 @@ class ReachNode(Node):
         start = np.where(bounded, 0.5 * (lower + upper), 0.0)
         goal = start + np.where(bounded, 0.1 * (upper - lower), 0.1)
         try:
-            plan = self.planner(start, goal, None)
-            if self.stream:
-                stream_controller(plan, start, goal, self.aim)
+            with warnings.catch_warnings():  # its sigma or limit warnings are not the user's
+                warnings.simplefilter("ignore")
+                plan = self.planner(start, goal, None)
+                if self.stream:
+                    stream_controller(plan, start, goal, self.aim)
         except Exception as error:  # pragma: no cover  (a planner that refuses the warm-up motion)
             self.logger().warning("warm-up motion refused: " + " ".join(str(error).split()))
 
@@ -192,16 +196,24 @@ class ReachNode(Node):
     # -- inputs ---------------------------------------------------------------------------------------------
     def _on_joint_state(self, message: JointState) -> None:
         names, positions, velocities = joint_state_arrays(message)
+        received = time.monotonic()
+        stamp = message.header.stamp.sec + 1e-9 * message.header.stamp.nanosec
         try:
             q = joints_by_name(names, positions, self.joint_names, "joint_states")
-            qd = (
-                joints_by_name(names, velocities, self.joint_names, "joint_states velocity")
-                if velocities.size
-                else np.zeros(len(self.joint_names))
-            )
+            if velocities.size:
+                qd = joints_by_name(names, velocities, self.joint_names, "joint_states velocity")
+            else:  # no velocities: the positions' difference over the stamps (or over the arrival times)
+                qd = self._difference(q, stamp if stamp > 0.0 else received)
         except ValueError:
             return  # a joint state of other joints (another arm on the same topic): ignored
-        self.state = (time.monotonic(), q, qd)
+        self.state = (received, q, qd)
+
+    def _difference(self, q: FloatArray, at: float) -> FloatArray:
+        """Velocity [rad/s] (n,) from the previous position-only joint state, zero for the first or a repeat."""
+        previous, self._previous_position = self._previous_position, (at, q)
+        if previous is None or not at > previous[0] or at - previous[0] > self.state_timeout:
+            return np.zeros_like(q)
+        return np.asarray((q - previous[1]) / (at - previous[0]), dtype=np.float64)
 
     def _on_goal(self, message: JointState) -> None:
         names, positions, _ = joint_state_arrays(message)
