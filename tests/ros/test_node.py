@@ -147,6 +147,7 @@ def test_a_1_khz_plan_latency_is_reported(serve, client_for, record_property):
     record_property("latency_1khz_ms", 1e3 * median)
     print(f"goal -> trajectory, 1 s + settling at 1 kHz (1301 points), 7 joints: median {1e3 * median:.1f} ms")
     code, seconds = served.stop(signal.SIGINT)
+    print(f"SIGINT: exit code {code} after {seconds:.2f} s")
     assert code == 0 and seconds < 2.0, (code, seconds)
 
 
@@ -171,4 +172,5 @@ def test_a_bad_ros_parameter_or_argument_ends_the_command_with_one_line(argument
 def test_sigterm_ends_the_node_with_0_within_2_s(node):
     served, _ = node
     code, seconds = served.stop(signal.SIGTERM)
+    print(f"SIGTERM: exit code {code} after {seconds:.2f} s")
     assert code == 0 and seconds < 2.0, (code, seconds, served.text()[-2000:])

@@ -102,4 +102,5 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, rec
     )
     assert not served.errors(), served.errors()
     code, seconds = served.stop(signal.SIGINT)
+    print(f"SIGINT: exit code {code} after {seconds:.2f} s")
     assert code == 0 and seconds < 2.0, (code, seconds)
