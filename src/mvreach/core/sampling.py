@@ -400,10 +400,13 @@ def sample_motion(
         work = int(substeps.sum()) * t_out.shape[0]
         # motions with the same settings (a preset's batch) have the same unit profiles: integrated once each
         keys = np.concatenate([sigma, weights, lag], axis=1)
-        distinct, first, which = np.unique(keys, axis=0, return_index=True, return_inverse=True)
-        if distinct.shape[0] <= batch // 2:
-            units = np.empty((distinct.shape[0], n_joints, 4, t_out.shape[0]))
-            kappas = np.empty((distinct.shape[0], n_joints))
+        if (keys == keys[:1]).all():  # one setting for the whole batch (a preset's), without sorting
+            first, which = np.zeros(1, dtype=np.int64), np.zeros(batch, dtype=np.int64)
+        else:
+            first, which = np.unique(keys, axis=0, return_index=True, return_inverse=True)[1:]
+        if first.shape[0] <= batch // 2:
+            units = np.empty((first.shape[0], n_joints, 4, t_out.shape[0]))
+            kappas = np.empty((first.shape[0], n_joints))
             rows = first.astype(np.int64)
             share_out(_profiles_kernel, rows.shape[0], work * rows.shape[0] > PARALLEL_WORK * batch, rows,
                       *parameters, units, kappas)  # fmt: skip
