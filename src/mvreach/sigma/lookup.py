@@ -151,25 +151,48 @@ def _heading_lookup(
     """sigma of ``joint`` (B,), interpolated within its half circle of headings, never across a static one."""
     values = table.sigma1 if joint == 0 else table.sigma2
     # joint 0 is static at theta = pi/2, 3 pi/2 and joint 1 at 0, pi: turn so that they are at +-pi/2
-    phi_grid = table.heading - joint * np.pi / 2.0
     phi = heading - joint * np.pi / 2.0
     result = np.empty(len(heading))
     in_far_half = np.cos(phi) < 0.0  # half circle centred on 0 (False) or on pi (True)
-    for far_half, centre in ((False, 0.0), (True, np.pi)):
-        relative_grid = np.angle(np.exp(1j * (phi_grid - centre)))  # in (-pi, pi]
-        inside = np.flatnonzero(np.cos(relative_grid) > 1e-12)  # strictly inside the half circle
-        if inside.size == 0:
-            raise ValueError("the sigma table has no heading strictly inside a half circle")
-        columns = inside[np.argsort(relative_grid[inside])]
+    for (far_half, centre), (columns, column_headings) in zip(
+        ((False, 0.0), (True, np.pi)), _half_circles(table, joint), strict=True
+    ):
         selected = in_far_half == far_half
+        if not selected.any():
+            continue
         relative = np.angle(np.exp(1j * (phi[selected] - centre)))
-        left, weight = _bracket(relative_grid[columns], relative)  # constant beyond the outer columns
+        left, weight = _bracket(column_headings, relative)  # constant beyond the outer columns
         right = np.minimum(left + 1, len(columns) - 1)
         r0 = row[selected]
         r1 = np.minimum(r0 + 1, values.shape[0] - 1)
         at = [(1.0 - weight) * values[r, columns[left]] + weight * values[r, columns[right]] for r in (r0, r1)]
         result[selected] = (1.0 - row_weight[selected]) * at[0] + row_weight[selected] * at[1]
     return result
+
+
+#: Per table (by identity) and joint: the columns of each half circle, sorted, and their headings there.
+_HALF_CIRCLES: dict[tuple[int, int], tuple[SigmaTable, list[tuple[np.ndarray, FloatArray]]]] = {}
+
+
+def _half_circles(table: SigmaTable, joint: int) -> list[tuple[np.ndarray, FloatArray]]:
+    """For the half circles centred on 0 and on pi (turned so that ``joint`` is static at +-pi/2): the table's
+    columns strictly inside, in increasing heading, and those headings relative to the centre, in (-pi, pi]."""
+    found = _HALF_CIRCLES.get((id(table), joint))
+    if found is not None and found[0] is table:
+        return found[1]
+    phi_grid = table.heading - joint * np.pi / 2.0
+    halves = []
+    for centre in (0.0, np.pi):
+        relative_grid = np.angle(np.exp(1j * (phi_grid - centre)))  # in (-pi, pi]
+        inside = np.flatnonzero(np.cos(relative_grid) > 1e-12)  # strictly inside the half circle
+        if inside.size == 0:
+            raise ValueError("the sigma table has no heading strictly inside a half circle")
+        columns = inside[np.argsort(relative_grid[inside])]
+        halves.append((columns, relative_grid[columns]))
+    if len(_HALF_CIRCLES) > 64:
+        _HALF_CIRCLES.clear()
+    _HALF_CIRCLES[(id(table), joint)] = (table, halves)
+    return halves
 
 
 @dataclass(frozen=True)
@@ -230,8 +253,8 @@ def shoulder_elbow_motion(
     shoulder, elbow, n_joints = _spatial_joints(arm)
     start, goal = _pair(q_start, q_goal, n_joints)
     mode = choice("rotation", rotation, ("link", "direction"))
-    origins_0, axes_0 = _frames(arm, start)
-    origins_1, axes_1 = _frames(arm, goal)
+    origins, axes = _frames(arm, np.concatenate([start, goal]))  # one call for both postures
+    (origins_0, origins_1), (axes_0, axes_1) = np.split(origins, 2), np.split(axes, 2)
     upper_0 = _unit(origins_0[:, elbow] - origins_0[:, shoulder[-1]], "the upper arm (shoulder to elbow)")
     upper_1 = _unit(origins_1[:, elbow] - origins_1[:, shoulder[-1]], "the upper arm (shoulder to elbow)")
     elbow_axis = _unit(axes_0[:, elbow], "the elbow axis")
