@@ -137,7 +137,6 @@ def loopback_only(monkeypatch: pytest.MonkeyPatch, folder: Path) -> None:
     "arguments, says",
     [
         pytest.param(["--duration", "1"], "give --joint-names", marks=pytest.mark.dds),  # after the extra's check
-        (["--arm", "human", "--stream", "--lag", "0.05"], "--stream with a lag is not supported"),
         (["--arm", "human", "stray"], "ROS arguments follow --ros-args"),
         pytest.param(
             ["--arm", "human", "--joint-names", "a,b"], "2 names for an arm of 7 joints", marks=pytest.mark.dds

@@ -63,12 +63,20 @@ class KinematicRobot:
 
 
 @pytest.mark.parametrize(
-    "interface, velocities",
-    [("velocity", True), ("position", True), ("velocity", False)],
-    ids=["velocity", "position", "velocity-from-positions-only"],
+    "interface, velocities, options",
+    [
+        ("velocity", True, []),
+        ("position", True, []),
+        ("velocity", False, []),
+        ("velocity", True, ["--preset", "human"]),
+    ],
+    ids=["velocity", "position", "velocity-from-positions-only", "velocity-human-preset-with-its-lag"],
 )
-def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, record_property, interface, velocities):
-    served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE), "--interface", interface])
+def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
+    serve, client_for, record_property, interface, velocities, options
+):
+    duration = [] if options else ["--duration", "1"]  # the preset's natural duration
+    served = serve(["--arm", "human", *duration, *options, "--stream", "--rate", str(RATE), "--interface", interface])
     client = client_for(served.domain)
     client.wait_connected()
     robot = KinematicRobot(client, Q0, interface, velocities)
@@ -94,7 +102,7 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(serve, client_for, rec
     p50, p99 = np.percentile(period, [50, 99])
     record_property("stream", {"settled_s": settled, "final_error": error[-1], "p50_ms": 1e3 * p50})
     print(
-        f"--stream {RATE:g} Hz --interface {interface}{'' if velocities else ', positions only'}, "
+        f"--stream {RATE:g} Hz --interface {interface}{'' if velocities else ', positions only'}{''.join(' ' + o for o in options)}, "
         f"pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and "
         f"1e-2 rad/s from {settled:.2f} s, "
         f"final error {error[-1]:.2e} rad, speed {speed[-1]:.1e} rad/s; command period p50 {1e3 * p50:.2f} ms, "

@@ -108,9 +108,6 @@ def serve_command(
     """
     if ros_args and ros_args[0] != "--ros-args":
         raise click.UsageError(f"unexpected argument {ros_args[0]!r}: ROS arguments follow --ros-args")
-    if plan["lag"] and stream:
-        raise click.BadParameter("--stream with a lag is not supported yet (JointState carries no acceleration)",
-                                 param_hint="--lag")  # fmt: skip
     check_extras(ROS2, arm_need(plan["arm_name"], plan["urdf"]))
     arm = build_arm(plan["lengths"], plan["arm_name"], plan["urdf"], plan["tip"])
     if joint_names is not None:
@@ -132,8 +129,6 @@ def serve_command(
                     given[name] = parameter_option(name, value)
                 except click.BadParameter as error:
                     raise click.BadParameter(error.message, param_hint=f"ROS parameter {name}") from None
-        if given["lag"] and stream:
-            raise ValueError("parameter lag: streaming with a lag is not supported yet")
         return OptionPlanner({"--" + name.replace("_", "-"): value for name, value in given.items()}, arm)
 
     from mvreach.ros.node import ReachNode, spin  # optional: the ros2 extra (rclpy)

@@ -86,6 +86,8 @@ class ReachNode(Node):
         Control rate [Hz] of ``stream`` (> 0); a ``"rate"`` in ``parameters`` overrides it.
     interface : {"velocity", "position"}
         With ``stream``: the command is the measured velocity plus the law's acceleration times the period
+        (with a lag, the acceleration of the lagged plant ``d(qdd)/dt = (u - qdd) / lag`` driven by the law's
+        command u, which the node integrates itself: JointState carries no acceleration)
         (``qd + u dt``), or the last position command moved on by the measured velocity and the law's
         acceleration over the period (``p + qd dt + u dt^2 / 2``, from the measured posture at the goal's start:
         the state's delay does not feed back into the position command). After the motion
@@ -159,6 +161,9 @@ class ReachNode(Node):
         self._last_command: FloatArray | None = None
         self._stale_logged = False
         self._previous_position: tuple[float, FloatArray] | None = None  # stamp [s], q of the last state
+        self._lagged = False
+        self._keep = np.zeros(len(names))  # exp(-dt / lag) per joint, 0 without a lag
+        self._acceleration = np.zeros(len(names))  # [rad/s^2], the lagged plant's (stream)
         #: Monotonic times [s] at which the stream's commands were published (for jitter statistics).
         self.command_times: list[float] = []
         self.create_subscription(JointState, "joint_states", self._on_joint_state, 10)
@@ -246,6 +251,12 @@ class ReachNode(Node):
             self._end = controller.duration + controller.settle
             self._goal = np.array(controller.goal, dtype=np.float64)
             self._last_command = None  # a position stream starts from the measured posture
+            # with a lag, the law commands u of d(qdd)/dt = (u - qdd) / lag: the node keeps that acceleration
+            # (JointState has none), exactly discretized over the period; without, the acceleration is u
+            lag = np.broadcast_to(np.asarray(controller.lag, dtype=np.float64), self._goal.shape)
+            self._lagged = bool(np.any(lag > 0.0))
+            self._keep = np.where(lag > 0.0, np.exp(-1.0 / (self.rate * np.where(lag > 0.0, lag, 1.0))), 0.0)
+            self._acceleration = np.zeros_like(self._goal)
 
     def fresh_state(self) -> tuple[FloatArray, FloatArray]:
         """(q, qd) of the latest joint state, or ``ValueError`` if there is none or it is stale."""
@@ -278,13 +289,16 @@ class ReachNode(Node):
         at_goal = np.abs(q - self._goal).max() <= HOLD_POSITION and np.abs(qd).max() <= HOLD_SPEED
         if t >= self._end and at_goal:
             command = np.zeros_like(q) if self.interface == "velocity" else self._goal
+            self._acceleration = np.zeros_like(q)
         else:  # the law; after t_f + T_s its hold law, until at rest at the goal (a late command, a push)
-            u = self.controller.step(t, q, qd)
+            u = self.controller.step(t, q, qd, self._acceleration if self._lagged else None)
+            acceleration = u + (self._acceleration - u) * self._keep  # = u where there is no lag
+            self._acceleration = acceleration
             if self.interface == "velocity":
-                command = qd + u * dt
+                command = qd + acceleration * dt
             else:  # the last position command moved on (from the measured posture at the goal's start)
                 previous = q if self._last_command is None else self._last_command
-                command = previous + (qd + 0.5 * u * dt) * dt
+                command = previous + (qd + 0.5 * acceleration * dt) * dt
         self._last_command = command
         self.command_publisher.publish(commands_message(command))
         self.command_times.append(time.monotonic())
