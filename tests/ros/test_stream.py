@@ -101,8 +101,9 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
     period = np.diff([row[0] for row in client.commands[-int(3 * RATE) :]])
     p50, p99 = np.percentile(period, [50, 99])
     record_property("stream", {"settled_s": settled, "final_error": error[-1], "p50_ms": 1e3 * p50})
+    variant = ("" if velocities else ", positions only") + "".join(" " + option for option in options)
     print(
-        f"--stream {RATE:g} Hz --interface {interface}{'' if velocities else ', positions only'}{''.join(' ' + o for o in options)}, "
+        f"--stream {RATE:g} Hz --interface {interface}{variant}, "
         f"pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and "
         f"1e-2 rad/s from {settled:.2f} s, "
         f"final error {error[-1]:.2e} rad, speed {speed[-1]:.1e} rad/s; command period p50 {1e3 * p50:.2f} ms, "
