@@ -116,12 +116,14 @@ class Client:
         from geometry_msgs.msg import PointStamped
         from rclpy.context import Context
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray
         from trajectory_msgs.msg import JointTrajectory
 
         self.context = Context()
-        rclpy.init(context=self.context, domain_id=domain)
+        # rclpy's own SIGINT / SIGTERM handlers would outlive this client in the pytest process: none
+        rclpy.init(context=self.context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
         self.node = rclpy.create_node("mvreach_test_client", context=self.context)
         self.states = self.node.create_publisher(JointState, "joint_states", 10)
         self.goals = self.node.create_publisher(JointState, "/mvreach/goal", 10)
