@@ -124,13 +124,20 @@ class FeedbackLaw:
         n = gains.sigma.shape[0]
         self._target = gains.goal[:n]
         self._velocity = gains.goal[n:]
-        curves = gains.curves
-        ints, floats = _packed(*curves[1:], gains.sigma, gains.lag, gains.goal)
-        self._curve: tuple[FloatArray, np.ndarray, FloatArray] = (curves.array, ints, floats)
+        self._packed_curve: tuple[FloatArray, np.ndarray, FloatArray] | None = None  # on first use (_curve)
         self._lag_law = gains.has_lag
         self._duration = duration = float(gains.t[-1])
         self._state_shape = (n,)
         self._latest_time = duration * (1.0 + _TIME_SLACK)
+
+    @property
+    def _curve(self) -> tuple[FloatArray, np.ndarray, FloatArray]:
+        """The gains' curves packed for the kernels (:func:`law_step`), made at the first call."""
+        if self._packed_curve is None:
+            gains, curves = self.gains, self.gains.curves
+            ints, floats = _packed(*curves[1:], gains.sigma, gains.lag, gains.goal)
+            self._packed_curve = (curves.array, ints, floats)
+        return self._packed_curve
 
     @property
     def n_joints(self) -> int:
