@@ -71,7 +71,7 @@ def test_settings_given_as_plain_numbers_are_checked_once_and_owned_by_each_roll
     bit, and every Rollout its own arrays: changing one problem's in place leaves the next problem as it was."""
     start, goal = np.zeros((1, 3)), np.full((1, 3), 0.4)
     given_lag = None if lag is None else np.full(3, lag)
-    reference = Rollout.from_postures(start, goal, False, np.full(3, float(sigma)), None, given_lag)  # no cache key
+    reference = Rollout.from_postures(start, goal, False, np.full(3, float(sigma)), None, given_lag)  # another key
     rollout_module._RECENT_SETTINGS.clear()
     first = Rollout.from_postures(start, goal, False, sigma, None, lag)  # checked, and its results kept
     checked = {name: getattr(first, name).copy() for name in ("sigma", "lag", "weights")}
@@ -91,3 +91,25 @@ def test_settings_given_as_plain_numbers_are_checked_once_and_owned_by_each_roll
     assert other_batch.sigma.shape == other_batch.lag.shape == (2, 4)
     with pytest.raises(ValueError, match="sigma must be > 0"):
         Rollout.from_postures(start, goal, False, -float(sigma), None, lag)  # another number: checked again
+
+
+def test_settings_given_as_small_arrays_are_checked_once_and_every_value_is_in_the_key() -> None:
+    """A preset's per-joint sigma, weights and lag (small float64 arrays) are cached by their bytes: the same
+    results as the first checks, owned by each Rollout; an array differing in one value is checked again."""
+    start, goal = np.zeros((1, 3)), np.full((1, 3), 0.4)
+    sigma, lag, weights = np.array([0.2, 0.3, 0.4]), np.full(3, 0.05), np.array([1.0, 1, 1, 0.1, 0.1, 0.1, 0, 0, 1e-3])
+    rollout_module._RECENT_SETTINGS.clear()
+    first = Rollout.from_postures(start, goal, False, sigma, weights, lag)
+    assert len(rollout_module._RECENT_SETTINGS) == 1
+    second = Rollout.from_postures(start, goal, False, sigma.copy(), weights.copy(), lag.copy())  # the same values
+    assert len(rollout_module._RECENT_SETTINGS) == 1
+    for name in ("sigma", "lag", "weights"):
+        assert getattr(second, name).tobytes() == getattr(first, name).tobytes(), name
+        assert not np.shares_memory(getattr(second, name), getattr(first, name)), name
+    sigma[1] = 0.35  # the caller changes its array afterwards: the cache kept its own copy
+    again = Rollout.from_postures(start, goal, False, np.array([0.2, 0.3, 0.4]), weights, lag)
+    np.testing.assert_array_equal(again.sigma, [[0.2, 0.3, 0.4]])
+    with pytest.raises(ValueError, match="sigma must be > 0"):
+        Rollout.from_postures(start, goal, False, np.array([0.2, -0.3, 0.4]), weights, lag)
+    with pytest.raises(ValueError, match="lag must be 0 or at least"):
+        Rollout.from_postures(start, goal, False, sigma, weights, np.array([0.05, 1e-9, 0.05]))

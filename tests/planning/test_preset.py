@@ -125,3 +125,21 @@ def test_shipped_human_preset() -> None:
     assert preset.provenance["objective"]["value"] < preset.provenance["objective"]["start_value"]
     assert preset.lag > 0.0  # fitted with the smooth-onset law
     assert preset.sigma(7).shape == (7,) and preset.weights(7).shape == (21,)
+
+
+def test_the_presets_own_part_is_made_once_per_layout_and_cannot_be_changed():
+    """problem_part without overrides is remembered per preset and arm layout: the same arrays as made afresh
+    (read-only, so no problem can change another's), a new layout or an override made anew."""
+    preset = load_preset("human")
+    first = preset.problem_part(7)
+    assert preset.problem_part(7) is first
+    np.testing.assert_array_equal(first.sigma, preset.sigma(7))
+    np.testing.assert_array_equal(first.weights, preset.weights(7))
+    with pytest.raises(ValueError, match="read-only"):
+        first.sigma[0] = 1.0
+    other = preset.problem_part(5, shoulder_joints=(0, 1), elbow_joint=2)
+    assert other is not first and other.sigma.shape == (5,)
+    overridden = preset.problem_part(7, lag=0.0)
+    assert overridden is not first and overridden.weights.shape == (14,)
+    changed = replace(preset, shoulder_sigma=0.3)  # another preset: its own part
+    assert changed.problem_part(7).sigma[0] == 0.3

@@ -48,8 +48,9 @@ PAPER_SETTLE_SHARE = DEFAULT_SETTLE / PAPER_DURATION
 #: duration given to settling, as :attr:`mvreach.planning.preset.Preset.settle_fraction`).
 PAPER_SETTLE_FRACTION = DEFAULT_SETTLE / (PAPER_DURATION + DEFAULT_SETTLE)
 
-#: The checked (sigma, lag, weights) of recent settings given as plain numbers, by :func:`_plain_settings_key`: a
-#: control loop replans with the same ones, and their checks cost a quarter of a small replan.
+#: The checked (sigma, lag, weights) of recent settings given as plain numbers or small arrays (a preset's), by
+#: :func:`_plain_settings_key`: a control loop replans with the same ones, and their checks cost a quarter of a
+#: small replan.
 _RECENT_SETTINGS: dict[tuple[object, ...], tuple[FloatArray, FloatArray, FloatArray]] = {}
 _MAX_RECENT_SETTINGS = 64
 
@@ -121,7 +122,7 @@ class Rollout:
             if key is not None:
                 if len(_RECENT_SETTINGS) >= _MAX_RECENT_SETTINGS:
                     _RECENT_SETTINGS.clear()
-                _RECENT_SETTINGS[key] = (_owned(sigma_b), _owned(lag_b), _owned(weights_b))
+                _RECENT_SETTINGS[key] = (_private(sigma_b), _private(lag_b), _private(weights_b))
         else:  # the same checks passed before for these numbers: their results, each problem owning its own
             sigma_b, lag_b, weights_b = (_owned(values) for values in checked)
         return cls(start, goal, sigma_b, lag_b, weights_b, rate_hz, land, out_type, batched, joint_names)
@@ -148,12 +149,28 @@ class Rollout:
 def _plain_settings_key(
     sigma: object, lag: object, weights: object, n_joints: int, batch: int
 ) -> tuple[object, ...] | None:
-    """The cache key of settings given as one plain number each (sigma, lag or None) and default weights, with the
-    exact bits of each number (``float.hex``: -0.0 is not 0.0); None for any other settings (arrays are checked
-    every time)."""
-    if weights is not None or type(sigma) not in (float, int) or (lag is not None and type(lag) not in (float, int)):
-        return None
-    return (float(sigma).hex(), None if lag is None else float(lag).hex(), n_joints, batch)  # type: ignore[arg-type]
+    """The cache key of settings given as plain numbers or small float64 arrays (sigma, lag, weights; lag and
+    weights may be None), with the exact bits of each number (``float.hex``: -0.0 is not 0.0; an array's bytes
+    and shape); None for any other settings (those are checked every time)."""
+    key: list[object] = [n_joints, batch]
+    for value in (sigma, lag, weights):
+        if value is None:
+            key.append(None)
+        elif type(value) in (float, int):
+            key.append(float(value).hex())  # type: ignore[arg-type]
+        elif type(value) is np.ndarray and value.dtype == np.float64 and value.size <= 64:
+            key.append((value.shape, value.tobytes()))
+        else:
+            return None
+    return tuple(key)
+
+
+def _private(values: FloatArray) -> FloatArray:
+    """A copy for the settings cache, as writable as ``values``: a read-only result may be a view of the caller's
+    array (a broadcast), which the caller could change later."""
+    copy = np.array(values)
+    copy.flags.writeable = values.flags.writeable
+    return copy
 
 
 def _owned(values: FloatArray) -> FloatArray:

@@ -87,6 +87,10 @@ def _joint_index(name: str, value: object) -> int:
     return count(name, value, minimum=0)
 
 
+#: The preset's own part of a problem (nothing overridden), per preset (by identity) and arm layout.
+_OWN_PARTS: dict[tuple[int, tuple[Any, ...]], tuple[Any, PresetPart]] = {}
+
+
 @dataclass(frozen=True)
 class Preset:
     """Parameters of :func:`mvreach.reach` fitted to human reaches (see the module docstring).
@@ -261,6 +265,13 @@ class Preset:
         ``elbow_joint``: :meth:`groups`) only when ``sigma`` is not given. The preset's weights follow the lag:
         with a lag of 0 given over a lagged preset they are the 2n position and velocity weights only.
         """
+        if sigma is None and weights is None and lag is None:  # the preset's own settings: the same every call
+            layout = (n_joints, None if shoulder_joints is None else tuple(shoulder_joints), elbow_joint)
+            found = _OWN_PARTS.get((id(self), layout))
+            if found is not None and found[0] is self:
+                return found[1]
+        else:
+            layout = None
         if sigma is None:
             sigma = self.sigma(n_joints, shoulder_joints, elbow_joint)
         lag = self.lag if lag is None else lag
@@ -268,7 +279,13 @@ class Preset:
             weights = self.weights(n_joints)
             if not np.any(np.asarray(lag) > 0.0):  # a lag of 0 given over a lagged preset: no acceleration weights
                 weights = weights[: 2 * n_joints]
-        return PresetPart(sigma, weights, lag, self.settle_rule)
+        part = PresetPart(sigma, weights, lag, self.settle_rule)
+        if layout is not None:  # read-only: every problem shares them
+            sigma.flags.writeable = weights.flags.writeable = False
+            if len(_OWN_PARTS) > 64:
+                _OWN_PARTS.clear()
+            _OWN_PARTS[(id(self), layout)] = (self, part)
+        return part
 
     def reach_kwargs(self, arm: Arm | int, total_time: float) -> dict[str, Any]:
         """Keyword arguments of :func:`mvreach.reach` spanning a total time T = ``total_time`` [s] (e.g. a trial's
