@@ -30,9 +30,11 @@ ROS_REASON = (
     else "the ros2 extra (rclpy) is not installed"
 )
 HAVE_ROS = platform.machine() == "x86_64" and sys.platform == "linux" and missing_module(["rclpy"]) is None
-#: Domain ids of this run: a block of 8 chosen by the process id, so that two test runs at once rarely meet.
-_DOMAIN_BASE = 8 * (os.getpid() % 12) + 2
-_next_domain = iter(range(_DOMAIN_BASE, _DOMAIN_BASE + 8))  # 2..97: within 0..101
+#: Domain ids of this run: a block of 16 chosen by the process id (2-17, 18-33, ..., 82-97, within ROS's
+#: 0-101), so that two test runs at once rarely meet.
+DOMAINS = 16
+_DOMAIN_BASE = DOMAINS * (os.getpid() % 6) + 2
+_next_domain = iter(range(_DOMAIN_BASE, _DOMAIN_BASE + DOMAINS))
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
@@ -46,7 +48,10 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 def new_domain() -> int:
     """A ROS_DOMAIN_ID no other node of this run uses."""
-    return next(_next_domain)
+    domain = next(_next_domain, None)
+    if domain is None:
+        raise RuntimeError(f"tests/ros use more than {DOMAINS} ROS domains: raise DOMAINS in tests/ros/conftest.py")
+    return domain
 
 
 @pytest.fixture

@@ -88,9 +88,8 @@ class ReachNode(Node):
         With ``stream``: the command is the measured velocity plus the law's acceleration times the period
         (with a lag, the acceleration of the lagged plant ``d(qdd)/dt = (u - qdd) / lag`` driven by the law's
         command u, which the node integrates itself: JointState carries no acceleration)
-        (``qd + u dt``), or the last position command moved on by the measured velocity and the law's
-        acceleration over the period (``p + qd dt + u dt^2 / 2``, from the measured posture at the goal's start:
-        the state's delay does not feed back into the position command). After the motion
+        (``qd + u dt``), or the measured posture one period ahead at that acceleration
+        (``q + qd dt + u dt^2 / 2``). After the motion
         (t_f plus settling) it holds at the goal: zero velocity (or the goal posture) once within
         :data:`HOLD_POSITION` and :data:`HOLD_SPEED` of rest there, the controller's hold law until then.
     aim : {"goal", "paper"}
@@ -296,9 +295,8 @@ class ReachNode(Node):
             self._acceleration = acceleration
             if self.interface == "velocity":
                 command = qd + acceleration * dt
-            else:  # the last position command moved on (from the measured posture at the goal's start)
-                previous = q if self._last_command is None else self._last_command
-                command = previous + (qd + 0.5 * acceleration * dt) * dt
+            else:  # the measured posture one period ahead, at that acceleration
+                command = q + (qd + 0.5 * acceleration * dt) * dt
         self._last_command = command
         self.command_publisher.publish(commands_message(command))
         self.command_times.append(time.monotonic())
