@@ -283,8 +283,8 @@ def conditions(measured: dict[str, Any], part: str | None = None) -> str:
     meta = {**measured["meta"], **measured.get(part or "", {}).get("meta", {})}
     note = f" {meta['conditions']}" if meta.get("conditions") else ""
     return (
-        f"*Measured by `{meta.get('command', 'make measured')}` on {meta['date']} ({meta['machine']}, Python {meta['python']}, mvreach "
-        f"{meta['mvreach']}; load average {meta['load_average_before'][0]:.1f} at the start, "
+        f"*Measured by `{meta.get('command', 'make measured')}` on {meta['date']} ({meta['machine']}, Python "
+        f"{meta['python']}, mvreach {meta['mvreach']}; load average {meta['load_average_before'][0]:.1f} at the start, "
         f"{meta['load_average_after'][0]:.1f} at the end).{note}*"
     )
 

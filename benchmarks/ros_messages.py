@@ -11,7 +11,6 @@ Run alone: python benchmarks/ros_messages.py
 from __future__ import annotations
 
 import importlib.util
-import time
 from collections.abc import Callable
 
 import numpy as np
@@ -48,17 +47,8 @@ def ros_rows(timings: Timings) -> dict[str, tuple[float, float]]:
     return rows
 
 
-def _timings(function: Callable[[], object], repeats: int, seconds: float = 2.0) -> tuple[float, float]:
-    function()
-    samples = []
-    deadline = time.perf_counter() + seconds
-    while len(samples) < repeats and time.perf_counter() < deadline:
-        begin = time.perf_counter()
-        function()
-        samples.append(time.perf_counter() - begin)
-    return float(np.percentile(samples, 50)), float(np.percentile(samples, 99))
-
-
 if __name__ == "__main__":
-    for name, (p50, p99) in ros_rows(_timings).items():
+    from run import timings  # benchmarks/run.py, beside this file
+
+    for name, (p50, p99) in ros_rows(timings).items():
         print(f"{name:<80} p50 {p50 * 1e3:8.3f} ms   p99 {p99 * 1e3:8.3f} ms")

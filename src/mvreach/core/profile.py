@@ -55,7 +55,7 @@ from mvreach.core.rk4 import rk4_step
 MAX_TAU_STEP = 0.01
 
 
-@nb.vectorize(["float64(float64)"], cache=True)
+@nb.vectorize(["float64(float64)"], cache=True)  # type: ignore[no-untyped-call]
 def tau_step_of(p0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`tau_step` as a numpy ufunc, also callable on a float inside compiled kernels."""
     return MAX_TAU_STEP / max(1.0, 2.0 * math.sqrt(p0))
