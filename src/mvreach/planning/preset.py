@@ -91,6 +91,19 @@ def _joint_index(name: str, value: object) -> int:
 _OWN_PARTS: dict[tuple[int, tuple[Any, ...]], tuple[Any, PresetPart]] = {}
 
 
+def _plain_layout(n_joints: object, shoulder_joints: object, elbow_joint: object) -> tuple[Any, ...] | None:
+    """The cache key of an arm layout given as plain ints (a tuple or list of them for the shoulder), or None for
+    anything else: such arguments are checked every time (and the first check of plain ones ran before they were
+    remembered)."""
+    if type(n_joints) is not int or not (elbow_joint is None or type(elbow_joint) is int):  # not bool, float, numpy
+        return None
+    if shoulder_joints is None:
+        return (n_joints, None, elbow_joint)
+    if not isinstance(shoulder_joints, tuple | list) or not all(type(j) is int for j in shoulder_joints):
+        return None
+    return (n_joints, tuple(shoulder_joints), elbow_joint)
+
+
 @dataclass(frozen=True)
 class Preset:
     """Parameters of :func:`mvreach.reach` fitted to human reaches (see the module docstring).
@@ -265,8 +278,8 @@ class Preset:
         ``elbow_joint``: :meth:`groups`) only when ``sigma`` is not given. The preset's weights follow the lag:
         with a lag of 0 given over a lagged preset they are the 2n position and velocity weights only.
         """
-        if sigma is None and weights is None and lag is None:  # the preset's own settings: the same every call
-            layout = (n_joints, None if shoulder_joints is None else tuple(shoulder_joints), elbow_joint)
+        layout = _plain_layout(n_joints, shoulder_joints, elbow_joint)
+        if sigma is None and weights is None and lag is None and layout is not None:  # the same every call
             found = _OWN_PARTS.get((id(self), layout))
             if found is not None and found[0] is self:
                 return found[1]
