@@ -1,4 +1,5 @@
-"""The message builders (no DDS): the fast build is byte for byte the public setters' build; errors name the input."""
+"""The message builders (no DDS): the fast build equals the public setters' build field by field; errors name the
+input."""
 
 from __future__ import annotations
 
@@ -25,7 +26,10 @@ def test_the_fast_trajectory_is_the_public_setters_trajectory_byte_for_byte():
     stamp = stamp_message(12.5)
     fast = motion_message(motion, names, stamp=stamp)
     slow = motion_message(motion, names, stamp=stamp, fast=False)
-    assert serialized(fast) == serialized(slow)
+    # field by field (the messages' own ==), and their serialised forms as long: the CDR serialiser leaves its
+    # alignment padding (after the header's frame_id) uninitialised, so whole bytes differ from call to call
+    assert fast == slow and fast.points == slow.points
+    assert len(serialized(fast)) == len(serialized(slow))
     assert len(fast.points) == motion.t.size and list(fast.joint_names) == names
     assert np.array_equal(np.array(fast.points[400].positions), motion.q[400])
     assert fast.points[-1].time_from_start.sec == 1 and fast.points[-1].time_from_start.nanosec == 300_000_000
@@ -36,9 +40,7 @@ def test_positions_only_and_errors():
     from mvreach.ros import trajectory_message
 
     message = trajectory_message([0.0, 0.5], [[0.0, 1.0], [0.5, 1.5]], joint_names=["a", "b"])
-    assert serialized(message) == serialized(
-        trajectory_message([0.0, 0.5], [[0.0, 1.0], [0.5, 1.5]], joint_names=["a", "b"], fast=False)
-    )
+    assert message == trajectory_message([0.0, 0.5], [[0.0, 1.0], [0.5, 1.5]], joint_names=["a", "b"], fast=False)
     assert len(message.points[1].velocities) == 0 and list(message.points[1].positions) == [0.5, 1.5]
     with pytest.raises(ValueError, match=r"q must have shape \(2, 3\)"):
         trajectory_message([0.0, 0.5], [[0.0, 1.0], [0.5, 1.5]], joint_names=["a", "b", "c"])
