@@ -275,6 +275,11 @@ def positive_per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | 
 
     Returns an array broadcast to ``(n,)`` or ``(B, n)``.
     """
+    if batch is None and type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n_joints,):
+        # the common case (one value per joint, already an array), without the broadcasting below
+        _check_finite(name, value, False)
+        if value.flags.c_contiguous and min(value.tolist()) > 0.0:
+            return value
     array = per_joint(name, value, n_joints, batch)
     if (array <= 0.0).any():
         raise ValueError(f"{name} must be > 0 for every joint, got {array}")

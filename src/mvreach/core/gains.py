@@ -21,7 +21,7 @@ from mvreach.core.p0_table import TABLE
 from mvreach.core.profile import check_p0, lag_breakdown_message, lag_tau_step, tau_step
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import LAGGED, PAPER, Curves, integrate_curves
-from mvreach.core.weights import check_lag, check_lag_ratio, check_weights, shared_default_weights
+from mvreach.core.weights import check_lag, check_lag_ratio, check_weights
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
@@ -258,10 +258,7 @@ def solve_gains(
     n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
     target, target_velocity = check_goal(goal, n_joints)
     n = target.shape[0]
-    if sigma_array.shape == (n,) and sigma_array.flags.c_contiguous and min(sigma_array.tolist()) > 0.0:
-        s = sigma_array  # checked finite by as_float_array
-    else:
-        s = positive_per_joint("sigma", sigma_array, n)
+    s = positive_per_joint("sigma", sigma_array, n)
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
     lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
@@ -269,7 +266,7 @@ def solve_gains(
         check_lag_ratio(lags, s)
     if lagged and (target_velocity != 0.0).any():
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
-    d = shared_default_weights(n) if weights is None and not lagged else check_weights(weights, n, lag=lags)
+    d = check_weights(weights, n, lag=lags)
     # Table path (the paper's law, P0 in the table's range, t_f / sigma within it): the curves are Lagrange
     # combinations of the P0 table's (mvreach.core.p0_table), so a new sigma integrates nothing.
     # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady

@@ -240,13 +240,13 @@ class ProfileBank:
         slow-settling curve (a lag law's: its step shrinks with lag / sigma); a later call that needs more
         integrates it again, further."""
         key = (p0, c0, lag_ratio)
-        found = self._entries.get(key, _MISSING)
-        if found is None or found is not _MISSING and found[3] >= horizon:
-            return None if found is None else found[:3]
+        known, found = self._serves(key, horizon)
+        if known:
+            return found
         with self._lock:
-            found = self._entries.get(key, _MISSING)  # added by another thread meanwhile
-            if found is None or found is not _MISSING and found[3] >= horizon:
-                return None if found is None else found[:3]
+            known, found = self._serves(key, horizon)  # added by another thread meanwhile
+            if known:
+                return found
             step = float(lag_tau_step(p0, lag_ratio) if self.lag_law else tau_step(p0))
             wanted = math.ceil(horizon / step) + 2 if horizon < math.inf else MAX_ROWS
             rows = min(4096, wanted)
@@ -273,6 +273,14 @@ class ProfileBank:
             covered = (used - 1) * step if status == NOT_STEADY else math.inf  # a partial curve: read up to here
             self._entries[key] = (offset, used, step, covered)
             return offset, used, step
+
+    def _serves(self, key: tuple[float, ...], horizon: float) -> tuple[bool, tuple[int, int, float] | None]:
+        """(True, the entry or None where not bankable) if what is known of ``key`` serves tau up to ``horizon``;
+        (False, None) if the curve must be integrated (further)."""
+        found = self._entries.get(key, _MISSING)
+        if found is None:
+            return True, None
+        return (True, found[:3]) if found[3] >= horizon else (False, None)
 
     def breakdown(self, p0: float, c0: float = 0.0, lag_ratio: float = 0.0) -> float:
         """The tau at which a banked lag curve breaks down (:func:`mvreach.core.riccati.lag_breaks_down`), or inf."""

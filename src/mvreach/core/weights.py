@@ -44,6 +44,8 @@ def check_weights(
     the acceleration weights are 0: the cost is then the paper's in the limit lag -> 0, with no boundary
     layer at t_f.
     """
+    if weights is None and batch is None and (lag is None or lag.size <= 64 and max(lag.ravel().tolist()) <= 0.0):
+        return shared_default_weights(n_joints)  # the common case (a single motion, no lag), at once
     lagged = lag is not None and bool((lag > 0.0).any())
     sizes = (2 * n_joints, 3 * n_joints) if lagged else (2 * n_joints,)
     if weights is None:
