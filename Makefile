@@ -41,7 +41,7 @@ $(VENV)/.chromium:
 endif
 
 test: $(BIN)/.installed $(VENV)/.chromium
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n 2  # two workers (pytest-xdist): the two cores of CI
 
 lint: $(BIN)/.installed
 	$(BIN)/ruff check src tests benchmarks examples

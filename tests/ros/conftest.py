@@ -30,10 +30,13 @@ ROS_REASON = (
     else "the ros2 extra (rclpy) is not installed"
 )
 HAVE_ROS = platform.machine() == "x86_64" and sys.platform == "linux" and missing_module(["rclpy"]) is None
-#: Domain ids of this run: a block of 16 chosen by the process id (2-17, 18-33, ..., 82-97, within ROS's
-#: 0-101), so that two test runs at once rarely meet.
+#: Domain ids of this process: one of six blocks of 16 (2-17, 18-33, ..., 82-97, within ROS's 0-101). Under
+#: pytest-xdist (``make test`` runs two workers) worker k takes block k, so the workers of one run never meet;
+#: a plain run takes the block of its process id, so that two runs at once rarely meet.
 DOMAINS = 16
-_DOMAIN_BASE = DOMAINS * (os.getpid() % 6) + 2
+_WORKER = os.environ.get("PYTEST_XDIST_WORKER", "")
+_DOMAIN_BLOCK = int(_WORKER[2:]) % 6 if _WORKER.startswith("gw") and _WORKER[2:].isdigit() else os.getpid() % 6
+_DOMAIN_BASE = DOMAINS * _DOMAIN_BLOCK + 2
 _next_domain = iter(range(_DOMAIN_BASE, _DOMAIN_BASE + DOMAINS))
 
 

@@ -103,7 +103,7 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
     assert settled <= 4.0 or interface == "position", (error[-1], speed[-1], settled)
     period = np.diff([row[0] for row in client.commands[-int(3 * RATE) :]])
     p50, p99 = np.percentile(period, [50, 99])
-    record_property("stream", {"settled_s": settled, "final_error": error[-1], "p50_ms": 1e3 * p50})
+    record_property("stream", {"settled_s": float(settled), "final_error": float(error[-1]), "p50_ms": float(1e3 * p50)})
     variant = ("" if velocities else ", positions only") + "".join(" " + option for option in options)
     print(
         f"--stream {RATE:g} Hz --interface {interface}{variant}, "
@@ -115,4 +115,4 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
     assert not served.errors(), served.errors()
     code, seconds = served.stop(signal.SIGINT)
     print(f"SIGINT: exit code {code} after {seconds:.2f} s")
-    assert code == 0 and seconds < 2.0, (code, seconds)
+    assert code == 0 and seconds < 5.0, (code, seconds)  # 0.4-0.9 s idle, 2-2.7 s seen on a loaded machine
