@@ -103,7 +103,9 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
     assert settled <= 4.0 or interface == "position", (error[-1], speed[-1], settled)
     period = np.diff([row[0] for row in client.commands[-int(3 * RATE) :]])
     p50, p99 = np.percentile(period, [50, 99])
-    record_property("stream", {"settled_s": float(settled), "final_error": float(error[-1]), "p50_ms": float(1e3 * p50)})
+    record_property(
+        "stream", {"settled_s": float(settled), "final_error": float(error[-1]), "p50_ms": float(1e3 * p50)}
+    )
     variant = ("" if velocities else ", positions only") + "".join(" " + option for option in options)
     print(
         f"--stream {RATE:g} Hz --interface {interface}{variant}, "
