@@ -39,6 +39,34 @@ def cubic_hermite_slope(y0: Value, d0: Value, y1: Value, d1: Value, h: Value, x:
     return g00 * y0 + g10 * d0 + g01 * y1 + g11 * d1
 
 
+def cubic_hermite_weights(h: float, x: float) -> tuple[float, float, float, float]:
+    """The weights (h00, h10 h, h01, h11 h) of :func:`cubic_hermite` at ``x``, for several quantities
+    interpolated at one point: y(x) = w0 y0 + w1 d0 + w2 y1 + w3 d1."""
+    return (1.0 + 2.0 * x) * (1.0 - x) ** 2, x * (1.0 - x) ** 2 * h, x * x * (3.0 - 2.0 * x), x * x * (x - 1.0) * h
+
+
+def quintic_hermite_weights(h: float, x: float) -> tuple[float, float, float, float, float, float]:
+    """The weights of the quintic Hermite interpolant at the fraction ``x`` of an interval of length ``h``, from the
+    values, slopes and second derivatives at both nodes: y(x) = w0 y0 + w1 d0 + w2 dd0 + w3 y1 + w4 d1 + w5 dd1,
+    accurate to O(h^6) for a smooth function."""
+    x2 = x * x
+    x3 = x2 * x
+    h0 = 1.0 - x3 * (10.0 - x * (15.0 - 6.0 * x))
+    h1 = x - x3 * (6.0 - x * (8.0 - 3.0 * x))
+    h2 = 0.5 * x2 * (1.0 - x) ** 3
+    h4 = -x3 * (4.0 - x * (7.0 - 3.0 * x))
+    h5 = 0.5 * x3 * (1.0 - x) ** 2
+    return h0, h1 * h, h2 * h * h, 1.0 - h0, h4 * h, h5 * h * h
+
+
+#: :func:`quintic_hermite_weights` compiled for the numba kernels.
+quintic_hermite_weights_kernel: Callable[..., tuple[float, float, float, float, float, float]] = nb.njit(
+    cache=True, inline="always"
+)(quintic_hermite_weights)
+#: :func:`cubic_hermite_weights` compiled for the numba kernels.
+cubic_hermite_weights_kernel: Callable[..., tuple[float, float, float, float]] = nb.njit(cache=True, inline="always")(
+    cubic_hermite_weights
+)
 #: :func:`cubic_hermite` compiled for the numba kernels (floats).
 cubic_hermite_kernel: Callable[..., float] = nb.njit(cache=True, inline="always")(cubic_hermite)
 #: :func:`cubic_hermite_slope` compiled for the numba kernels (floats).

@@ -14,9 +14,9 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, lag_unit_profile
 from mvreach.core.motion import Motion, motion_of
-from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motion_lag, unit_motions
-from mvreach.core.riccati import LAG_STATES
+from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
 from mvreach.core.steady import MAX_STEPS, integration_steps, steady_tails
 from mvreach.core.threads import share_out
@@ -147,13 +147,17 @@ def _twin(j, done, s, p0, c0, lag, substeps, tails):  # type: ignore[no-untyped-
 
 
 @nb.njit(cache=True)
-def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out, dt, t_f, settle, units, kappa):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
+def _unit_profiles(
+    s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curves, t_out, dt, t_f, settle, units, kappa
+):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
     """The unit profiles ``units`` (n, 4, N) (e and its first three time derivatives at the sample times,
     settling included) and their residuals ``kappa`` (n,) = e(t_f + settle) of one motion's joints, from the
     parameters (n,) of its joints. e(0) = 1 at rest, law aimed at 0: every motion is ``goal + amplitude (e -
     offset)`` (:func:`_aim`). A joint whose settings equal an earlier joint's copies its profile; joints of the
     paper's law with the same substep count are integrated side by side (:func:`unit_motions`); lagged joints
-    one by one. Joints with ``tails[j] >= 0`` have a steady-state
+    one by one on their universal curves (:func:`mvreach.core.lag_curves.lag_unit_profile`; ``curves`` = (gains,
+    mats, at) of :meth:`mvreach.core.lag_curves.KeptCurves.offsets`, ``at[j, 0]`` -1 where joint j's curve is
+    built here). Paper's-law joints with ``tails[j] >= 0`` have a steady-state
     tail (:func:`steady_tails`, row ``tails[j]`` of ``tail_mats``, ``tail_times``): exact propagation up to
     their switch time, Runge-Kutta only after it.
 
@@ -170,6 +174,10 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
     state = np.zeros((n_joints, 3))  # (e, de/dT, d2e/dT2) where each joint's integration starts
     state[:, 0] = 1.0  # at rest at t = 0; joints with a tail start from their switch state instead
     done = np.zeros(n_joints, dtype=np.bool_)
+    t_move = np.empty(n_move)  # the times of move's columns: the samples up to t_f, and t_f
+    for k in range(n_move):
+        t_move[k] = k * dt
+    t_move[n_move - 1] = t_f
     for j in range(n_joints):
         if done[j]:
             continue
@@ -183,12 +191,12 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
             times = tail_times[tails[j]]
             state[j] = _steady_samples(tail_mats[tails[j]], times, s[j], move[j])
             t_start, first, h_max = times[0], int(times[2]) + 1, times[1]
-        node_t, outputs = _movement_nodes(t_start, first, h_max, dt, t_f)
         if lag[j] > 0.0:
-            buf = np.empty((node_t.shape[0], LAG_STATES))
-            unit_motion_lag(node_t, s[j], p0[j], c0[j], s[j] / lag[j], state[j], buf, move[j], outputs, first)
+            start = (state[j, 0], state[j, 1], state[j, 2])
+            lag_unit_profile(s[j], p0[j], c0[j], lag[j], t_start, start, t_move, move[j], first, curves, j)
             done[j] = True
             continue
+        node_t, outputs = _movement_nodes(t_start, first, h_max, dt, t_f)
         group = np.empty(n_joints, dtype=np.int64)
         k = 0
         for jj in range(j, n_joints):
@@ -200,6 +208,11 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out
         scratch = np.empty((2, node_t.shape[0], k))
         unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, first)
     for j in range(n_joints):
+        twin = _twin(j, done, s, p0, c0, lag, substeps, tails)
+        if twin >= 0:  # the same settings: the same unit profile, settling included
+            kappa[j] = kappa[twin]
+            units[j] = units[twin]
+            continue
         e_f, v_f, a_f, j_f = (
             move[j, 0, n_move - 1],
             move[j, 1, n_move - 1],
@@ -273,6 +286,7 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
     tails,
     tail_mats,
     tail_times,
+    curves,
     t_out,
     dt,
     t_f,
@@ -290,19 +304,19 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
     batch)."""
     units, kappa = np.empty((start.shape[1], 4, t_out.shape[0])), np.empty(start.shape[1])
     for b in range(first, last):
-        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, t_out, dt, t_f,
-                       settle, units, kappa)  # fmt: skip
+        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, curves, t_out, dt,
+                       t_f, settle, units, kappa)  # fmt: skip
         finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual)
 
 
 @nb.njit(cache=True, nogil=True)
-def _profiles_kernel(first, last, rows, s, p0, c0, lag, substeps, tails, tail_mats, tail_times, t_out, dt, t_f, settle, units, kappas):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
+def _profiles_kernel(first, last, rows, s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curves, t_out, dt, t_f, settle, units, kappas):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
     """The unit profiles of the batch entries ``rows[first:last]`` into ``units[first:last]`` and their residuals,
     without the GIL (one per distinct setting of a batch, see :func:`sample_motion`)."""
     for u in range(first, last):
         b = rows[u]
-        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, t_out, dt, t_f,
-                       settle, units[u], kappas[u])  # fmt: skip
+        _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, curves, t_out, dt,
+                       t_f, settle, units[u], kappas[u])  # fmt: skip
 
 
 @nb.njit(cache=True, nogil=True)
@@ -311,6 +325,23 @@ def _write_kernel(first, last, which, units, kappas, start, goal, land, q, qd, q
     for b in range(first, last):
         u = which[b]
         finite[b] = _write_motion(units[u], kappas[u], b, start, goal, land, q, qd, qdd, qddd, target, residual)
+
+
+def _horizons(duration: float, sigma: FloatArray, tails: np.ndarray, tail_times: FloatArray) -> FloatArray:
+    """The tau up to which the joints of one motion (parameters (1, n)) read their curves: t_f / sigma, or from
+    a steady tail's switch time t_sw on, (t_f - t_sw) / sigma."""
+    switch = tail_times[np.maximum(tails[0], 0), 0] if tail_times.size else np.zeros(tails.shape[1])
+    horizon: FloatArray = (duration - np.where(tails[0] >= 0, switch, 0.0)) / sigma[0]
+    return horizon
+
+
+def _built_here(n_joints: int) -> tuple[FloatArray, FloatArray, np.ndarray]:
+    """The ``curves`` argument of :func:`_unit_profiles` where every lag joint's curve is built in the kernel (a
+    batch's: its threads do not share the kept curves)."""
+    return _NO_GAINS, _NO_MATS, np.full((n_joints, 2), -1, dtype=np.int64)
+
+
+_NO_GAINS, _NO_MATS = np.empty((0, GAIN_COLUMNS)), np.empty((0, 3, 3))
 
 
 def substeps_per_sample(
@@ -396,7 +427,7 @@ def sample_motion(
         outputs = [np.empty((batch, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         postures = (np.ascontiguousarray(start), np.ascontiguousarray(goal))
         parameters = (sigma, np.ascontiguousarray(p0), np.ascontiguousarray(c0), lag, substeps, tails, tail_mats,
-                      tail_times, t_out, 1.0 / rate, duration, settle)  # fmt: skip
+                      tail_times, _built_here(n_joints), t_out, 1.0 / rate, duration, settle)  # fmt: skip
         work = int(substeps.sum()) * t_out.shape[0]
         # motions with the same settings (a preset's batch) have the same unit profiles: integrated once each
         keys = np.concatenate([sigma, weights, lag], axis=1)
@@ -439,7 +470,11 @@ def _single_profiles(
         tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
         substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
         units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
-        parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times)
+        if lag.any():
+            curves = CURVES.offsets(p0[0], c0[0], lag[0] / sigma[0], _horizons(duration, sigma, tails, tail_times))
+        else:
+            curves = _built_here(sigma.shape[1])
+        parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
         _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
         if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
             _RECENT_PROFILES.clear()

@@ -1,0 +1,279 @@
+"""The lag law's motion from its universal curve: gains and closed-loop transition matrices on a fixed tau grid.
+
+A joint of the lag law moves along one universal curve of (P0, C0, lag / sigma) (docs/lag_law.md, eq. L14): the
+closed loop is linear, ``x' = A(tau) x`` with ``x = (e, s qd, s^2 qdd)`` in forward dimensionless time, and its
+coefficients depend on the time to go tau = (t_f - t) / sigma only. So its curve is integrated once on the grid
+``tau_i = i h`` from tau = 0, with the step of the bank (:func:`mvreach.core.profile.lag_tau_step`), and what a
+motion needs of it is kept per row (:func:`build_curve`):
+
+- the gains ``Q13``, ``Q23`` and their tau-slopes (``gains``, (R, 4)), read by cubic Hermite interpolation;
+- the RK4 step of the closed loop over each interval as a 3 x 3 matrix (``mats``, (R, 3, 3)): ``mats[i]`` takes
+  the state at ``tau_{i+1}`` to the state at ``tau_i`` (one step forward in time). The last one has the gains of
+  the last row at all stages: past a steady curve's end the loop has constant coefficients.
+
+A motion of any duration then costs one RK4 step from tau_f to the grid, one 3 x 3 product per grid row, and a
+cubic Hermite interpolation per sample (:func:`lag_profile`): no Riccati integration. The same functions run
+inside the batch kernels, which build a joint's curve on the spot (:func:`lag_unit_profile`), and on curves kept
+by :data:`CURVES` for single motions; a kept curve and one built on the spot hold the same bits, so a motion does
+not depend on what was planned before it.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+
+import numba as nb
+import numpy as np
+
+from mvreach._checks import FloatArray
+from mvreach.core.hermite import (
+    cubic_hermite_kernel,
+    cubic_hermite_slope_kernel,
+    cubic_hermite_weights_kernel,
+    quintic_hermite_weights_kernel,
+)
+from mvreach.core.profile import BROKE_DOWN, tau_step_of
+from mvreach.core.riccati import LAG_STATES, lag_motion_rhs
+from mvreach.core.rk4 import rk4_step
+from mvreach.core.universal import NOT_STEADY, sample
+from mvreach.core.universal import _integrate as integrate_curve
+
+#: Columns of ``gains``: Q13, Q23 and their slopes d/dtau.
+GAIN_COLUMNS = 4
+
+
+@nb.njit(cache=True, inline="always")
+def curve_step(p0, lag_ratio):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The tau step of a lag curve: :func:`mvreach.core.profile.lag_tau_step` (the bank's), bit for bit."""
+    return tau_step_of(p0) * min(1.0, lag_ratio / (1.0 + lag_ratio))
+
+
+@nb.njit(cache=True)
+def build_curve(p0, c0, lag_ratio, wanted, gains, mats):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Integrate the lag curve of (P0, C0, lag / sigma) for at most ``wanted`` rows and fill ``gains`` (wanted, 4)
+    and ``mats`` (wanted, 3, 3) (module docstring). Returns (rows filled, status) with the status of
+    :func:`mvreach.core.universal._integrate`: steady, not steady (full) or broken down."""
+    h = curve_step(p0, lag_ratio)
+    inv_lag = 1.0 / lag_ratio
+    block = np.empty((wanted + 1, LAG_STATES))  # a bank block: header row (s / lag first), then the rows
+    block[0, :] = 0.0
+    block[0, 0] = inv_lag
+    used, status = integrate_curve(True, p0, c0, inv_lag, h, block[1:])
+    if used < 1:
+        return used, status
+    offsets, weights = np.ones(1, dtype=np.int64), np.ones(1)
+    out, scratch = np.empty((2, LAG_STATES)), np.empty((2, LAG_STATES))
+    for i in range(used):  # the rows and their slopes from the ODE (x = 0 of the bank's Hermite sampler)
+        sample(True, block, offsets, weights, 1, used, h, i * h, out, scratch)
+        gains[i, 0], gains[i, 1], gains[i, 2], gains[i, 3] = out[0, 2], out[0, 4], out[1, 2], out[1, 4]
+    relax = 1.0 + inv_lag
+    for i in range(used):  # forward in time: from tau_{i+1} (the step's start) to tau_i (its end)
+        at_end = (gains[i, 0], gains[i, 1])
+        at_start, middle = at_end, at_end  # the last row: steady, constant gains
+        if i < used - 1:
+            at_start, middle = (gains[i + 1, 0], gains[i + 1, 1]), _hermite_gains(gains, i, 0.5, h)
+        for c in range(3):
+            unit = (1.0 if c == 0 else 0.0, 1.0 if c == 1 else 0.0, 1.0 if c == 2 else 0.0)
+            column = rk4_step(lag_motion_rhs, unit, h, at_start, middle, at_end, relax)
+            mats[i, 0, c], mats[i, 1, c], mats[i, 2, c] = column[0], column[1], column[2]
+    return used, status
+
+
+@nb.njit(cache=True, inline="always")
+def _hermite_gains(gains, i, x, h):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(Q13, Q23) at tau = (i + x) h from rows i and i + 1."""
+    return (
+        cubic_hermite_kernel(gains[i, 0], gains[i, 2], gains[i + 1, 0], gains[i + 1, 2], h, x),
+        cubic_hermite_kernel(gains[i, 1], gains[i, 3], gains[i + 1, 1], gains[i + 1, 3], h, x),
+    )
+
+
+@nb.njit(cache=True, inline="always")
+def _gains_at(gains, rows, h, tau):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(Q13, Q23, dQ13/dtau, dQ23/dtau) at ``tau``: Hermite between rows, constant past the last row."""
+    i = int(tau / h)
+    if i >= rows - 1:
+        return gains[rows - 1, 0], gains[rows - 1, 1], 0.0, 0.0
+    x = tau / h - i
+    q13, q23 = _hermite_gains(gains, i, x, h)
+    d13 = cubic_hermite_slope_kernel(gains[i, 0], gains[i, 2], gains[i + 1, 0], gains[i + 1, 2], h, x)
+    d23 = cubic_hermite_slope_kernel(gains[i, 1], gains[i, 3], gains[i + 1, 1], gains[i + 1, 3], h, x)
+    return q13, q23, d13, d23
+
+
+@nb.njit(cache=True, inline="always")
+def _node(x, q13, q23, d13, d23, relax):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(e, v, a, j, j') of the state x: the jerk j = a' and its slope (forward dimensionless time, dQ/dT =
+    -dQ/dtau)."""
+    e, v, a = x[0], x[1], x[2]
+    jerk = -q13 * e - q23 * v - relax * a
+    return e, v, a, jerk, d13 * e - q13 * v + d23 * v - q23 * a - relax * jerk
+
+
+@nb.njit(cache=True, inline="always")
+def _emit(early, late, tau_early, tau_late, final, tau_f, s, t_out, o, profile, first):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Write the outputs from ``o`` on that lie between the nodes ``early`` and ``late`` (at tau_early > tau_late;
+    all that remain at the ``final`` node, t_f); returns the next output: the quintic Hermite interpolants of e, v
+    and a (from e, v, a, j, j' at the nodes) and the cubic one of the jerk j. Fractions come from tau itself, not
+    from a sum of steps, so that they carry no rounding of their own."""
+    inv_s, last, width = 1.0 / s, t_out.shape[0] - 1, tau_early - tau_late
+    while o <= last:
+        tau = 0.0 if o == last else tau_f - t_out[o] / s
+        if tau < tau_late and not final:
+            break
+        frac = 1.0 if width <= 0.0 or final and o == last else min(1.0, max(0.0, (tau_early - tau) / width))
+        q0, q1, q2, q3, q4, q5 = quintic_hermite_weights_kernel(width, frac)
+        scale = 1.0
+        for c in range(3):  # e, v, a: quintic, smooth to rounding between nodes (a high rate's samples too)
+            value = q0 * early[c] + q1 * early[c + 1] + q2 * early[c + 2] + q3 * late[c] + q4 * late[c + 1]
+            profile[c, first + o] = (value + q5 * late[c + 2]) * scale
+            scale *= inv_s
+        w0, w1, w2, w3 = cubic_hermite_weights_kernel(width, frac)  # the jerk: cubic (from j and j')
+        profile[3, first + o] = (w0 * early[3] + w1 * early[4] + w2 * late[3] + w3 * late[4]) * scale
+        o += 1
+    return o
+
+
+@nb.njit(cache=True)
+def lag_profile(gains, mats, rows, h, inv_lag, s, tau_f, tau_start, start, t_out, profile, first):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
+    """The noise-free motion of a lag joint on a curve of :func:`build_curve` (``rows`` rows of step ``h``; at least
+    floor(tau_start / h) + 2 unless steady) from the dimensionless state ``start`` = (e, de/dT, d2e/dT2) at
+    tau_start (tau_f = t_f / s for the unit motion from rest, e = 1), at the times ``t_out`` (M,) [s] ascending
+    from the start whose last is t_f: position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] into
+    ``profile[0:4, first + o]``. Forward in time, node by node: nothing is stored but the last node.
+    """
+    relax = 1.0 + inv_lag
+    n = int(tau_start / h)
+    if n * h > tau_start:
+        n -= 1
+    delta = tau_start - n * h  # the first, partial step: from tau_start down to node n
+    g0 = _gains_at(gains, rows, h, tau_start)
+    x = start
+    if delta > 0.0:
+        gm = _gains_at(gains, rows, h, tau_start - 0.5 * delta)
+        at_n = (gains[min(n, rows - 1), 0], gains[min(n, rows - 1), 1])
+        x = rk4_step(lag_motion_rhs, start, delta, (g0[0], g0[1]), (gm[0], gm[1]), at_n, relax)
+    last = rows - 1
+    early = _node(start, g0[0], g0[1], g0[2], g0[3], relax)
+    tau_early, o = tau_start, 0
+    for i in range(n, -1, -1):
+        r = min(i, last)
+        if i < n:
+            x = (
+                mats[r, 0, 0] * x[0] + mats[r, 0, 1] * x[1] + mats[r, 0, 2] * x[2],
+                mats[r, 1, 0] * x[0] + mats[r, 1, 1] * x[1] + mats[r, 1, 2] * x[2],
+                mats[r, 2, 0] * x[0] + mats[r, 2, 1] * x[1] + mats[r, 2, 2] * x[2],
+            )
+        beyond = i > last
+        late = _node(x, gains[r, 0], gains[r, 1], 0.0 if beyond else gains[r, 2], 0.0 if beyond else gains[r, 3], relax)
+        o = _emit(early, late, tau_early, i * h, i == 0, tau_f, s, t_out, o, profile, first)
+        early, tau_early = late, i * h
+
+
+@nb.njit(cache=True)
+def lag_unit_profile(s, p0, c0, lag, t_start, start, t_out, profile, first, curves, j):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
+    """:func:`lag_profile` of joint j (sigma ``s``, P0, C0, ``lag`` [s]) from ``start`` at ``t_start`` [s] (0 and (1,
+    0, 0) for the unit motion from rest; a steady tail's switch, :mod:`mvreach.core.steady`) into ``profile``
+    (4, M) at the times ``t_out[first:]``, whose last is t_f. On its kept curve (``curves`` = (gains, mats, at) of
+    :meth:`KeptCurves.offsets`, ``at[j]`` its offset and rows) or, where ``at[j, 0]`` is -1, on one built here (a
+    batch kernel's joint): the same bits either way. Returns False where the curve broke down before t_start
+    (``profile`` is then NaN)."""
+    kept_gains, kept_mats, at = curves
+    offset, rows = at[j, 0], at[j, 1]
+    lag_ratio = lag / s
+    h = curve_step(p0, lag_ratio)
+    t_f = t_out[t_out.shape[0] - 1]
+    tau_f, tau_start = t_f / s, (t_f - t_start) / s
+    if offset >= 0:
+        gains, mats = kept_gains[offset : offset + rows], kept_mats[offset : offset + rows]
+    else:
+        wanted = rows_for(tau_start, h)
+        gains, mats = np.empty((wanted, GAIN_COLUMNS)), np.empty((wanted, 3, 3))
+        rows, status = build_curve(p0, c0, lag_ratio, wanted, gains, mats)
+        if status == BROKE_DOWN and rows < wanted:
+            profile[:, :] = np.nan
+            return False
+    lag_profile(gains, mats, rows, h, 1.0 / lag_ratio, s, tau_f, tau_start, start, t_out[first:], profile, first)
+    return True
+
+
+@nb.njit(cache=True, inline="always")
+def rows_for(tau_f, h):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Rows a motion of tau_f reads of a curve of step h: nodes 0 ... floor(tau_f / h) + 1."""
+    return int(tau_f / h) + 3
+
+
+class KeptCurves:
+    """Lag curves of single motions, kept by (P0, C0, lag / sigma) in two growing buffers (``gains``, ``mats``).
+
+    Thread-safe: one lock guards additions; a buffer that grows is copied (offsets stay valid), one that would
+    pass :data:`MAX_ROWS` starts afresh. :meth:`offsets` hands out the buffers with the offsets into them.
+    """
+
+    #: Rows kept at most (about 100 bytes each).
+    MAX_ROWS = 400_000
+
+    def __init__(self) -> None:
+        self.gains = np.empty((4096, GAIN_COLUMNS))
+        self.mats = np.empty((4096, 3, 3))
+        self._used = 0
+        #: key -> (offset, rows, tau up to which the curve may be read: inf for a steady one)
+        self._entries: dict[tuple[float, float, float], tuple[int, int, float]] = {}
+        self._lock = threading.Lock()
+
+    def offsets(
+        self, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, horizon: FloatArray
+    ) -> tuple[FloatArray, FloatArray, np.ndarray]:
+        """(gains, mats, at) for joints (n,) with their curves' (offset, rows) in ``at`` (n, 2), read up to tau =
+        ``horizon`` (n,) (t_f / sigma, or a steady tail's start); -1 offsets for joints without a lag, whose curve
+        broke down before that or would take more than :data:`MAX_ROWS` rows (built on the spot by the
+        kernel)."""
+        at = np.full((p0.shape[0], 2), -1, dtype=np.int64)
+        with self._lock:
+            for _ in range(3):  # again if the buffers started afresh during a pass (its earlier offsets are stale)
+                fresh = False
+                for j in range(p0.shape[0]):
+                    if lag_ratio[j] > 0.0:
+                        found, emptied = self._entry(float(p0[j]), float(c0[j]), float(lag_ratio[j]), float(horizon[j]))
+                        fresh = fresh or emptied
+                        at[j] = found
+                if not fresh:
+                    return self.gains, self.mats, at
+            at[:] = -1  # more than the buffers hold for one motion: every curve built in the kernel
+            return self.gains, self.mats, at
+
+    def _entry(self, p0: float, c0: float, lag_ratio: float, horizon: float) -> tuple[tuple[int, int], bool]:
+        """((offset, rows) of the curve, or (-1, -1)), and whether the buffers started afresh."""
+        key = (p0, c0, lag_ratio)
+        found = self._entries.get(key)
+        if found is not None and found[2] >= horizon:
+            return (found[0], found[1]), False
+        h = float(curve_step(p0, lag_ratio))
+        needed = math.ceil(horizon / h) + 4  # so that (rows - 3) h >= horizon
+        if not needed <= self.MAX_ROWS:
+            return (-1, -1), False
+        wanted = min(max(needed, 2 * found[1] if found is not None else 0, 256), self.MAX_ROWS)
+        gains, mats = np.empty((wanted, GAIN_COLUMNS)), np.empty((wanted, 3, 3))
+        used, status = build_curve(p0, c0, lag_ratio, wanted, gains, mats)
+        if status == BROKE_DOWN or used > self.MAX_ROWS:
+            return (-1, -1), False
+        fresh = self._used + used > self.MAX_ROWS
+        if fresh:
+            self.gains, self.mats = np.empty_like(self.gains), np.empty_like(self.mats)
+            self._used, self._entries = 0, {}
+        if self._used + used > self.gains.shape[0]:
+            size = max(2 * self.gains.shape[0], self._used + used)
+            grown_gains, grown_mats = np.empty((size, GAIN_COLUMNS)), np.empty((size, 3, 3))
+            grown_gains[: self._used], grown_mats[: self._used] = self.gains[: self._used], self.mats[: self._used]
+            self.gains, self.mats = grown_gains, grown_mats
+        offset = self._used
+        self.gains[offset : offset + used], self.mats[offset : offset + used] = gains[:used], mats[:used]
+        self._used += used
+        covered = math.inf if status != NOT_STEADY else (used - 3) * h
+        self._entries[key] = (offset, used, covered)
+        return (offset, used), fresh
+
+
+#: The curves of single motions (:func:`mvreach.core.sampling.sample_motion`).
+CURVES = KeptCurves()

@@ -1,0 +1,142 @@
+"""The lag law's motion from its universal curve (mvreach.core.lag_curves): against the direct integration of the
+Riccati states and the closed loop over the motion's own nodes, kept curves against curves built on the spot (bit
+for bit), and the buffers' bookkeeping."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import mvreach as mr
+from mvreach.core import lag_curves
+from mvreach.core.profile import lag_tau_step
+from mvreach.core.sampling import _movement_nodes
+
+NONE = (np.empty((0, lag_curves.GAIN_COLUMNS)), np.empty((0, 3, 3)), np.full((1, 2), -1, dtype=np.int64))
+#: (sigma, P0, C0, lag [s], t_f [s]): the human preset's three groups, a stiff P0, C0 > 0, a long lag
+CASES = [
+    (0.1336, 0.0416, 0.0794, 0.168, 0.976),
+    (0.2819, 0.1852, 0.0040, 0.168, 0.976),
+    (0.5094, 0.6048, 0.0004, 0.168, 0.976),
+    (0.2, 0.4, 0.0, 0.05, 0.8),
+    (0.05, 40.0, 0.0, 0.01, 0.31),
+    (0.2, 0.4, 2.5, 0.05, 1.3),
+    (0.3, 0.1, 0.0, 0.6, 2.0),
+]
+
+
+def _times(duration: float, rate: float) -> np.ndarray:
+    """The sample times up to t_f and t_f itself, as sampling._unit_profiles lays out its columns."""
+    count = int(np.floor(duration * rate + 1e-9)) + 1
+    times = np.arange(count) / rate
+    if duration - times[-1] > 1e-12 * max(1.0, duration):
+        times = np.append(times, duration)
+    times[-1] = duration
+    return times
+
+
+def _profile(sigma: float, p0: float, c0: float, lag: float, times: np.ndarray, curves=NONE) -> np.ndarray:
+    out = np.empty((4, times.shape[0]))
+    assert lag_curves.lag_unit_profile(sigma, p0, c0, lag, 0.0, (1.0, 0.0, 0.0), times, out, 0, curves, 0)
+    return out
+
+
+def _kept(sigma: float, p0: float, c0: float, lag: float, duration: float):
+    return lag_curves.CURVES.offsets(
+        np.array([p0]), np.array([c0]), np.array([lag / sigma]), np.array([duration / sigma])
+    )
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_the_profile_is_the_direct_integration_over_the_motion_nodes(case):
+    """Against the direct RK4 integration of (L10) and (L14) on nodes 4x finer than the curve's step (profile.
+    unit_motion_lag): both are fourth order, so they agree to the coarser one's error, h^4 of the curve's step
+    (about 1e-10 of the amplitude in position, and per derivative the fast rate 1 + sigma / lag more)."""
+    from mvreach.core.profile import unit_motion_lag
+
+    sigma, p0, c0, lag, duration = case
+    times = _times(duration, 1000.0)
+    new = _profile(sigma, p0, c0, lag, times)
+    h = float(lag_tau_step(p0, lag / sigma)) * sigma
+    node_t, outputs = _movement_nodes(0.0, 0, min(h / 4.0, 1e-3), 1e-3, duration)
+    direct = np.empty((4, outputs.shape[0]))
+    buf = np.empty((node_t.shape[0], 6))
+    unit_motion_lag(node_t, sigma, p0, c0, sigma / lag, np.array([1.0, 0.0, 0.0]), buf, direct, outputs, 0)
+    rate = (1.0 + sigma / lag) / sigma  # the fast closed-loop rate [1/s]
+    for c in range(4):
+        np.testing.assert_allclose(new[c], direct[c], rtol=0.0, atol=2e-9 * rate**c)
+
+
+def test_the_profile_against_a_tight_solve_ivp_of_the_closed_loop():
+    """An independent reference: the raw Riccati (L6) and the closed loop (L2) with u = -K x integrated together
+    backward then forward by DOP853 at rtol 1e-12, for a case where (L6) is well conditioned (lag / sigma 0.25)."""
+    sigma, p0, c0, lag, duration = 0.2, 0.4, 0.0, 0.05, 0.8
+    a, b = 1.0, sigma**2 / p0
+    big_a = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0 / lag]])
+    big_b = np.array([0.0, 0.0, 1.0 / lag])
+
+    def riccati(t_rev, flat):
+        p = flat.reshape(3, 3)
+        pb = p @ big_b
+        return (big_a.T @ p + p @ big_a - np.outer(pb, pb) / (sigma * big_b @ pb)).ravel()
+
+    terminal = np.array([[a, 0.0, 0.0], [0.0, b, b * lag], [0.0, b * lag, b * lag**2]])
+    backward = solve_ivp(riccati, (0.0, duration), terminal.ravel(), method="DOP853", rtol=1e-12, atol=1e-14,
+                         dense_output=True)  # fmt: skip
+
+    def loop(t, x):
+        p = backward.sol(duration - t).reshape(3, 3)
+        pb = p @ big_b
+        u = -(pb @ x) / (sigma * big_b @ pb)
+        return big_a @ x + big_b * u
+
+    times = _times(duration, 1000.0)
+    forward = solve_ivp(loop, (0.0, duration), [1.0, 0.0, 0.0], method="DOP853", rtol=1e-12, atol=1e-14, t_eval=times)
+    new = _profile(sigma, p0, c0, lag, times)
+    np.testing.assert_allclose(new[0], forward.y[0], rtol=0.0, atol=1e-9)
+    np.testing.assert_allclose(new[1], forward.y[1], rtol=0.0, atol=1e-8)
+    np.testing.assert_allclose(new[2], forward.y[2], rtol=0.0, atol=1e-7)
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_a_kept_curve_gives_the_bits_of_one_built_on_the_spot(case):
+    sigma, p0, c0, lag, duration = case
+    times = _times(duration, 1000.0)
+    np.testing.assert_array_equal(_profile(sigma, p0, c0, lag, times, _kept(sigma, p0, c0, lag, duration)),
+                                  _profile(sigma, p0, c0, lag, times))  # fmt: skip
+
+
+def test_the_motion_does_not_depend_on_the_rate_at_t_f_nor_on_what_was_planned_before(monkeypatch):
+    """The curve's grid is fixed in tau, so the state at t_f is the same bits at any rate; and with buffers so
+    small that they start afresh within one motion (every curve then built in the kernel) the motion is the
+    same bits as with room to keep them."""
+    start, goal = [0.0, 0.4, -0.2], [0.6, -0.3, 0.5]
+    settings = {"sigma": [0.2, 0.13, 0.3], "lag": [0.05, 0.05, 0.1], "settle": 0.0}
+    ends = [mr.reach(start, goal, 0.9, rate=rate, **settings) for rate in (100.0, 1000.0, 7919.0)]
+    for motion in ends[1:]:
+        np.testing.assert_array_equal(motion.qdd[-1], ends[0].qdd[-1])
+        np.testing.assert_array_equal(motion.target, ends[0].target)
+    roomy = mr.reach(start, goal, 1.1, **settings)
+    monkeypatch.setattr(lag_curves, "CURVES", lag_curves.KeptCurves())
+    monkeypatch.setattr(lag_curves.KeptCurves, "MAX_ROWS", 300)
+    import mvreach.core.sampling as sampling
+
+    monkeypatch.setattr(sampling, "CURVES", lag_curves.CURVES)
+    monkeypatch.setattr(sampling, "_RECENT_PROFILES", {})
+    tight = mr.reach(start, goal, 1.1, **settings)
+    assert lag_curves.CURVES._used <= 300
+    np.testing.assert_array_equal(tight.q, roomy.q)
+    np.testing.assert_array_equal(tight.qddd, roomy.qddd)
+
+
+def test_kept_curves_grow_and_are_read_further_when_a_longer_motion_needs_it():
+    curves = lag_curves.KeptCurves()
+    p0, c0, ratio = np.array([0.3]), np.array([0.0]), np.array([0.4])
+    _, _, first = curves.offsets(p0, c0, ratio, np.array([2.0]))
+    _, _, again = curves.offsets(p0, c0, ratio, np.array([1.5]))
+    np.testing.assert_array_equal(again, first)  # served by the curve already kept
+    gains, mats, longer = curves.offsets(p0, c0, ratio, np.array([40.0]))
+    assert longer[0, 1] > first[0, 1] and gains.shape[0] >= longer[0].sum() and mats.shape[0] == gains.shape[0]
+    _, _, none = curves.offsets(p0, c0, np.array([0.0]), np.array([2.0]))
+    assert (none == -1).all()  # no lag: no curve
