@@ -140,3 +140,23 @@ def test_kept_curves_grow_and_are_read_further_when_a_longer_motion_needs_it():
     assert longer[0, 1] > first[0, 1] and gains.shape[0] >= longer[0].sum() and mats.shape[0] == gains.shape[0]
     _, _, none = curves.offsets(p0, c0, np.array([0.0]), np.array([2.0]))
     assert (none == -1).all()  # no lag: no curve
+
+
+@pytest.mark.parametrize("settle", [0.0, None])
+def test_a_controllers_target_walks_the_curves_to_t_f_only_and_is_the_motions_to_the_bit(monkeypatch, settle):
+    """ReachProblem.law_settings of a lagged motion: the residuals from each joint's state at t_f alone
+    (sampling._lag_residuals, no profile written), the same bits as the sampled motion's target."""
+    import mvreach.core.sampling as sampling
+
+    monkeypatch.setattr(sampling, "_RECENT_PROFILES", {})
+    calls = []
+    residuals = sampling._lag_residuals
+    monkeypatch.setattr(sampling, "_lag_residuals", lambda *a: calls.append(1) or residuals(*a))
+    arm = mr.HumanArm()
+    low, high = arm.limits[:, 0], arm.limits[:, 1]
+    rng = np.random.default_rng(4)
+    for start, goal in low + (high - low) * rng.uniform(0.3, 0.7, (3, 2, 7)):
+        problem = mr.ReachProblem.resolve(start, goal, preset="human", arm=arm, settle=settle)
+        settings = problem.law_settings()
+        np.testing.assert_array_equal(settings.target, problem.sample().target)
+    assert len(calls) == 3

@@ -135,6 +135,45 @@ def _emit(early, late, tau_early, tau_late, final, tau_f, s, t_out, o, profile, 
     return o
 
 
+@nb.njit(cache=True, inline="always")
+def _first_step(gains, rows, h, relax, tau_start, start):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(n, the gains at tau_start, the state at node n): the partial RK4 step from tau_start down to the node n
+    = floor(tau_start / h) of the grid."""
+    n = int(tau_start / h)
+    if n * h > tau_start:
+        n -= 1
+    delta = tau_start - n * h
+    g0 = _gains_at(gains, rows, h, tau_start)
+    x = start
+    if delta > 0.0:
+        gm = _gains_at(gains, rows, h, tau_start - 0.5 * delta)
+        at_n = (gains[min(n, rows - 1), 0], gains[min(n, rows - 1), 1])
+        x = rk4_step(lag_motion_rhs, start, delta, (g0[0], g0[1]), (gm[0], gm[1]), at_n, relax)
+    return n, g0, x
+
+
+@nb.njit(cache=True, inline="always")
+def _step(mats, r, x):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The state one row on (forward in time): ``mats[r] x``."""
+    return (
+        mats[r, 0, 0] * x[0] + mats[r, 0, 1] * x[1] + mats[r, 0, 2] * x[2],
+        mats[r, 1, 0] * x[0] + mats[r, 1, 1] * x[1] + mats[r, 1, 2] * x[2],
+        mats[r, 2, 0] * x[0] + mats[r, 2, 1] * x[1] + mats[r, 2, 2] * x[2],
+    )
+
+
+@nb.njit(cache=True)
+def lag_final_state(gains, mats, rows, h, inv_lag, s, tau_start, start):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Position, velocity [1/s] and acceleration [1/s^2] at t_f of :func:`lag_profile`'s motion, the same bits as
+    its last sample, without the samples (what a landing target needs)."""
+    n, _, x = _first_step(gains, rows, h, 1.0 + inv_lag, tau_start, start)
+    last = rows - 1
+    for i in range(n - 1, -1, -1):
+        x = _step(mats, min(i, last), x)
+    inv_s = 1.0 / s
+    return x[0] * 1.0, x[1] * inv_s, x[2] * (inv_s * inv_s)
+
+
 @nb.njit(cache=True)
 def lag_profile(gains, mats, rows, h, inv_lag, s, tau_f, tau_start, start, t_out, profile, first):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
     """The noise-free motion of a lag joint on a curve of :func:`build_curve` (``rows`` rows of step ``h``; at least
@@ -144,58 +183,62 @@ def lag_profile(gains, mats, rows, h, inv_lag, s, tau_f, tau_start, start, t_out
     ``profile[0:4, first + o]``. Forward in time, node by node: nothing is stored but the last node.
     """
     relax = 1.0 + inv_lag
-    n = int(tau_start / h)
-    if n * h > tau_start:
-        n -= 1
-    delta = tau_start - n * h  # the first, partial step: from tau_start down to node n
-    g0 = _gains_at(gains, rows, h, tau_start)
-    x = start
-    if delta > 0.0:
-        gm = _gains_at(gains, rows, h, tau_start - 0.5 * delta)
-        at_n = (gains[min(n, rows - 1), 0], gains[min(n, rows - 1), 1])
-        x = rk4_step(lag_motion_rhs, start, delta, (g0[0], g0[1]), (gm[0], gm[1]), at_n, relax)
+    n, g0, x = _first_step(gains, rows, h, relax, tau_start, start)
     last = rows - 1
     early = _node(start, g0[0], g0[1], g0[2], g0[3], relax)
     tau_early, o = tau_start, 0
     for i in range(n, -1, -1):
         r = min(i, last)
         if i < n:
-            x = (
-                mats[r, 0, 0] * x[0] + mats[r, 0, 1] * x[1] + mats[r, 0, 2] * x[2],
-                mats[r, 1, 0] * x[0] + mats[r, 1, 1] * x[1] + mats[r, 1, 2] * x[2],
-                mats[r, 2, 0] * x[0] + mats[r, 2, 1] * x[1] + mats[r, 2, 2] * x[2],
-            )
+            x = _step(mats, r, x)
         beyond = i > last
         late = _node(x, gains[r, 0], gains[r, 1], 0.0 if beyond else gains[r, 2], 0.0 if beyond else gains[r, 3], relax)
         o = _emit(early, late, tau_early, i * h, i == 0, tau_f, s, t_out, o, profile, first)
         early, tau_early = late, i * h
 
 
-@nb.njit(cache=True)
-def lag_unit_profile(s, p0, c0, lag, t_start, start, t_out, profile, first, curves, j):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
-    """:func:`lag_profile` of joint j (sigma ``s``, P0, C0, ``lag`` [s]) from ``start`` at ``t_start`` [s] (0 and (1,
-    0, 0) for the unit motion from rest; a steady tail's switch, :mod:`mvreach.core.steady`) into ``profile``
-    (4, M) at the times ``t_out[first:]``, whose last is t_f. On its kept curve (``curves`` = (gains, mats, at) of
-    :meth:`KeptCurves.offsets`, ``at[j]`` its offset and rows) or, where ``at[j, 0]`` is -1, on one built here (a
-    batch kernel's joint): the same bits either way. Returns False where the curve broke down before t_start
-    (``profile`` is then NaN)."""
+@nb.njit(cache=True, inline="always")
+def _curve_of(s, p0, c0, lag, tau_start, curves, j):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(gains, mats, rows, h, usable) of joint j's curve to tau_start: its kept one (``curves`` = (gains, mats, at)
+    of :meth:`KeptCurves.offsets`, ``at[j]`` its offset and rows) or, where ``at[j, 0]`` is -1, one built here (a
+    batch kernel's joint), the same bits either way; not usable where it broke down before tau_start."""
     kept_gains, kept_mats, at = curves
     offset, rows = at[j, 0], at[j, 1]
     lag_ratio = lag / s
     h = curve_step(p0, lag_ratio)
+    if offset >= 0:
+        return kept_gains[offset : offset + rows], kept_mats[offset : offset + rows], rows, h, True
+    wanted = rows_for(tau_start, h)
+    gains, mats = np.empty((wanted, GAIN_COLUMNS)), np.empty((wanted, 3, 3))
+    rows, status = build_curve(p0, c0, lag_ratio, wanted, gains, mats)
+    return gains, mats, rows, h, not (status == BROKE_DOWN and rows < wanted)
+
+
+@nb.njit(cache=True)
+def lag_unit_profile(s, p0, c0, lag, t_start, start, t_out, profile, first, curves, j):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
+    """:func:`lag_profile` of joint j (sigma ``s``, P0, C0, ``lag`` [s]) from ``start`` at ``t_start`` [s] (0 and (1,
+    0, 0) for the unit motion from rest; a steady tail's switch, :mod:`mvreach.core.steady`) into ``profile``
+    (4, M) at the times ``t_out[first:]``, whose last is t_f, on its curve (:func:`_curve_of`). Returns False where
+    the curve broke down before t_start (``profile`` is then NaN)."""
     t_f = t_out[t_out.shape[0] - 1]
     tau_f, tau_start = t_f / s, (t_f - t_start) / s
-    if offset >= 0:
-        gains, mats = kept_gains[offset : offset + rows], kept_mats[offset : offset + rows]
-    else:
-        wanted = rows_for(tau_start, h)
-        gains, mats = np.empty((wanted, GAIN_COLUMNS)), np.empty((wanted, 3, 3))
-        rows, status = build_curve(p0, c0, lag_ratio, wanted, gains, mats)
-        if status == BROKE_DOWN and rows < wanted:
-            profile[:, :] = np.nan
-            return False
-    lag_profile(gains, mats, rows, h, 1.0 / lag_ratio, s, tau_f, tau_start, start, t_out[first:], profile, first)
+    gains, mats, rows, h, usable = _curve_of(s, p0, c0, lag, tau_start, curves, j)
+    if not usable:
+        profile[:, :] = np.nan
+        return False
+    lag_profile(gains, mats, rows, h, 1.0 / (lag / s), s, tau_f, tau_start, start, t_out[first:], profile, first)
     return True
+
+
+@nb.njit(cache=True)
+def lag_unit_final_state(s, p0, c0, lag, t_f, curves, j):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`lag_final_state` of joint j's unit motion from rest (:func:`lag_unit_profile`'s last sample, to the
+    bit); NaN where its curve broke down."""
+    tau_f = t_f / s
+    gains, mats, rows, h, usable = _curve_of(s, p0, c0, lag, tau_f, curves, j)
+    if not usable:
+        return math.nan, math.nan, math.nan
+    return lag_final_state(gains, mats, rows, h, 1.0 / (lag / s), s, tau_f, (1.0, 0.0, 0.0))
 
 
 @nb.njit(cache=True, inline="always")
@@ -230,14 +273,16 @@ class KeptCurves:
         broke down before that or would take more than :data:`MAX_ROWS` rows (built on the spot by the
         kernel)."""
         at = np.full((p0.shape[0], 2), -1, dtype=np.int64)
+        keys = list(zip(p0.tolist(), c0.tolist(), lag_ratio.tolist(), horizon.tolist(), strict=True))
         with self._lock:
             for _ in range(3):  # again if the buffers started afresh during a pass (its earlier offsets are stale)
-                fresh = False
-                for j in range(p0.shape[0]):
-                    if lag_ratio[j] > 0.0:
-                        found, emptied = self._entry(float(p0[j]), float(c0[j]), float(lag_ratio[j]), float(horizon[j]))
-                        fresh = fresh or emptied
-                        at[j] = found
+                fresh, found = False, {}
+                for j, key in enumerate(keys):
+                    if key[2] > 0.0:
+                        if key not in found:  # joints with one setting (a preset's group) share a curve
+                            found[key], emptied = self._entry(*key)
+                            fresh = fresh or emptied
+                        at[j] = found[key]
                 if not fresh:
                     return self.gains, self.mats, at
             at[:] = -1  # more than the buffers hold for one motion: every curve built in the kernel

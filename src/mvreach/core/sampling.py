@@ -14,7 +14,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, lag_unit_profile
+from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, lag_unit_final_state, lag_unit_profile
 from mvreach.core.motion import Motion, motion_of
 from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
@@ -482,6 +482,49 @@ def _single_profiles(
     return profiles
 
 
+def _single_residuals(
+    start: FloatArray,
+    duration: float,
+    settle: float,
+    rate: float,
+    sigma: FloatArray,
+    weights: FloatArray,
+    lag: FloatArray,
+) -> FloatArray:
+    """The residuals kappa (n,) of :func:`_single_profiles`, to the bit. Where every joint has a lag and none a
+    steady tail, without the profiles: a lag joint's state at t_f does not depend on the sample times
+    (:mod:`mvreach.core.lag_curves`), so the kernel walks its curve to t_f and writes nothing else."""
+    key = b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
+    profiles = _RECENT_PROFILES.get(key)
+    if profiles is not None:
+        return profiles[1]
+    if (lag > 0.0).all():
+        p0, c0, _ = _prepare(start, duration, settle, rate, sigma, weights)  # the checks of sample_motion
+        tails, _, _ = steady_tails(sigma, p0, c0, lag, duration, rate)
+        if (tails < 0).all():
+            kappas = np.empty(sigma.shape[1])
+            curves = CURVES.offsets(p0[0], c0[0], lag[0] / sigma[0], duration / sigma[0])
+            _lag_residuals(sigma[0], p0[0], c0[0], lag[0], curves, duration, settle, kappas)
+            return kappas
+    return _single_profiles(start, duration, settle, rate, sigma, weights, lag)[1]
+
+
+@nb.njit(cache=True)
+def _lag_residuals(s, p0, c0, lag, curves, t_f, settle, kappa):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The residuals kappa (n,) of :func:`_unit_profiles` for lagged joints without steady tails, from each joint's
+    state at t_f alone (:func:`mvreach.core.lag_curves.lag_unit_final_state`: the same walk along its curve, the
+    same bits)."""
+    done = np.ones(s.shape[0], dtype=np.bool_)
+    no_tails = np.full(s.shape[0], -1, dtype=np.int64)
+    for j in range(s.shape[0]):
+        twin = _twin(j, done, s, p0, c0, lag, no_tails, no_tails)
+        if twin >= 0:
+            kappa[j] = kappa[twin]
+            continue
+        e_f, v_f, a_f = lag_unit_final_state(s[j], p0[j], c0[j], lag[j], t_f, curves, j)
+        kappa[j] = e_f + settle_travel(v_f, a_f, settle, settle_order(v_f, a_f, settle))
+
+
 def landing_target(
     start: FloatArray,
     goal: FloatArray,
@@ -495,7 +538,7 @@ def landing_target(
 ) -> FloatArray:
     """The law's target q-bar (n,) of :func:`sample_motion`'s motion for one start and goal ((1, n), checked
     arguments as there), to the bit, without writing the motion: what a controller needs of the plan."""
-    _, kappas, _ = _single_profiles(start, duration, settle, rate, sigma, weights, lag)
+    kappas = _single_residuals(start, duration, settle, rate, sigma, weights, lag)
     target, kappa, n = np.empty(start.shape), np.empty(start.shape), start.shape[1]
     _aim_joints(kappas, 0, start, goal, land, target, kappa, np.empty(n), np.empty(n))
     _check_landing(start, goal, duration, sigma, lag, land, kappa, np.ones(1, dtype=np.bool_))
