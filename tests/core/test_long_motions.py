@@ -126,22 +126,6 @@ def test_library_reproducers_of_the_cli_fuzz_are_clear_errors(kwargs, message):
         mr.reach(**kwargs)
 
 
-@pytest.mark.parametrize(("lag_ratio", "sigma"), [(100.0, 0.01), (10.0, 0.01)])
-def test_lag_law_breakdown_is_refused_not_returned_as_nan(lag_ratio, sigma):
-    """With lag >> sigma over long horizons the normalised lag Riccati states leave the positive definite
-    cone (rounding, amplified) and blow up; reach, solve_gains and the controller gave NaN."""
-    lag = lag_ratio * sigma
-    pattern = r"lose positive definiteness .* at t = [\d.e+-]+ s"
-    with pytest.raises(ValueError, match=pattern):
-        mr.reach([0.0], [1.0], 1.0, sigma=sigma, lag=lag)
-    with pytest.raises(ValueError, match=pattern):
-        mr.solve_gains([sigma], 1.0, [1.0], lag=lag)
-    with pytest.raises(ValueError, match=pattern):
-        mr.ReachController([0.0], [1.0], 1.0, sigma=sigma, lag=lag)
-    shorter = mr.reach([0.0], [1.0], 0.2, sigma=sigma, lag=lag)  # within the horizon the states hold
-    assert np.isfinite(shorter.qddd).all()
-
-
 @pytest.mark.parametrize("lag", [0.0, 0.3])
 def test_a_sub_picosecond_tail_after_the_last_sample_is_sampled_right(lag):
     """t_f one rounding step past a sample time: the tail segment has no node, so two outputs share the last

@@ -299,15 +299,16 @@ def test_lag_riccati_matches_the_raw_riccati_equation(lag_n, p0, c0, tau_f):
 
 
 def test_lag_riccati_reports_the_breakdown_and_the_motion_is_nan_there():
-    """lag >> sigma over a long horizon: the normalised states break down; unit_motion_lag writes NaN."""
-    s, lag_n, p0 = 0.02, 10.0, 0.25
-    node_t = np.linspace(0.0, 400 * s, 40001)
+    """The safeguard (riccati.lag_breaks_down): states that stop being finite are reported at the first node where
+    they do, and unit_motion_lag writes NaN. No real case gets there any more (lag / sigma = 10 over tau = 400, which
+    used to, is accurate now: tests/core/test_lag_long.py), so a NaN acceleration weight stands in for one."""
+    s, lag_n, p0, c0 = 0.02, 10.0, 0.25, float("nan")
+    node_t = np.linspace(0.0, 4 * s, 401)
     buf = np.empty((node_t.shape[0], profile.LAG_STATES))
-    broken = profile.lag_riccati(node_t, s, p0, 0.0, 1.0 / lag_n, buf)
-    assert broken >= 0
+    broken = profile.lag_riccati(node_t, s, p0, c0, 1.0 / lag_n, buf)
+    assert broken == node_t.shape[0] - 2  # the first step
     assert profile.lag_breaks_down(buf[broken])
-    assert not any(profile.lag_breaks_down(buf[i]) for i in range(broken + 1, node_t.shape[0]))
     out = np.zeros((4, node_t.shape[0]))
     state = np.array([1.0, 0.0, 0.0])
-    profile.unit_motion_lag(node_t, s, p0, 0.0, 1.0 / lag_n, state, buf, out, np.arange(node_t.shape[0]), 0)
+    profile.unit_motion_lag(node_t, s, p0, c0, 1.0 / lag_n, state, buf, out, np.arange(node_t.shape[0]), 0)
     assert np.isnan(out).all()

@@ -43,6 +43,7 @@ from mvreach.core.riccati import (
     LAG_STATES,
     lag_breaks_down,
     lag_motion_rhs,
+    lag_on_invariant,
     lag_rhs,
     lag_terminal,
     motion_rhs,
@@ -167,8 +168,8 @@ def lag_tau_step(p0: FloatArray | float, lag_ratio: FloatArray | float) -> Float
     return tau_step(p0) * np.minimum(1.0, ratio / (1.0 + ratio))
 
 
-#: Status of a lag-law integration whose normalised Riccati states lost positive definiteness (see
-#: :func:`mvreach.core.riccati.lag_breaks_down`).
+#: Status of a lag-law integration whose normalised Riccati states stopped being finite and positive (see
+#: :func:`mvreach.core.riccati.lag_breaks_down`, a safeguard that no known case reaches).
 BROKE_DOWN = 2
 
 
@@ -191,7 +192,8 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # type: ignore[no-untyped-def
 
     ``s`` is sigma, ``p0 = s^2 a / b``, ``c0 = c / (a s^4) >= 0`` and ``inv_lag = s / lag``; ``buf`` (N, 6)
     receives (Q11, Q12, Q13, Q22, Q23, log P33) at every node, from P(t_f) of eq. L11
-    (:func:`mvreach.core.riccati.lag_terminal`). Returns the largest node index where the states broke down
+    (:func:`mvreach.core.riccati.lag_terminal`), each step put back on the invariant of eq. L12
+    (:func:`mvreach.core.riccati.lag_on_invariant`). Returns the largest node index where the states broke down
     (:func:`mvreach.core.riccati.lag_breaks_down`), or -1.
     """
     n_nodes = node_t.shape[0]
@@ -201,6 +203,7 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # type: ignore[no-untyped-def
     broken = -1
     for i in range(n_nodes - 2, -1, -1):
         y = rk4_step(lag_rhs, y, (node_t[i + 1] - node_t[i]) / s, 0.0, 0.0, 0.0, inv_lag)
+        y = lag_on_invariant(y, (node_t[n_nodes - 1] - node_t[i]) / s, c0 / p0, inv_lag)
         for c in range(LAG_STATES):
             buf[i, c] = y[c]
         if broken < 0 and lag_breaks_down(y):

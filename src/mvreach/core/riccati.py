@@ -23,6 +23,8 @@ forward time T = t / s, lag L = lag / s; the Riccati matrix P of V = a x' P x, n
 from P(0) = [[1, 0, 0], [0, 1/P0, L/P0], [0, L/P0, L^2/P0 + C0]] (eq. L11: terminal cost on the position, on the
 velocity the joint keeps once the lag has passed, qd + lag qdd, and C0 = c / (a s^4) >= 0 on the acceleration
 itself). The law is u s^2 = -L (Q13 e + Q23 x2 + x3) (eq. L8), so x3' = -Q13 e - Q23 x2 - (1 + 1/L) x3.
+Every integrator of (L10) puts the states back on the invariant of eq. L12 after each step
+(:func:`lag_on_invariant`): for L > 4 the system is unstable off it.
 """
 
 from __future__ import annotations
@@ -85,12 +87,37 @@ def lag_terminal(p0, c0, inv_lag):  # type: ignore[no-untyped-def]  # pragma: no
 
 
 @nb.njit(cache=True, inline="always")
+def lag_on_invariant(y, tau, det0, inv_lag):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The lag states ``y`` at ``tau`` moved onto the invariant det P = a b c exp(-(1/s + 2/lag)(t_f - t)) (eq. L12).
+
+    In normalised units det P(0) = ``det0`` = C0 / P0, so det Q = det P / P33^3 must equal
+    ``det0 exp(-(1 + 2/L) tau - 3 log P33)`` (0 for C0 = 0: P has rank 2). The normalised system (L10) does not
+    keep it by itself: for L > 4 its direction off the invariant grows at up to 1/2 - 2/L per unit tau (at the
+    rank-2 fixed point), so the integrator's truncation and rounding errors would grow with it. One Newton
+    step along the gradient of det Q over (Q11, Q12, Q13, Q22, Q23) (the cofactors; Q33 = 1) puts it back: the
+    residual it leaves is of the order of the square of the error it removes. ``y`` is unchanged where the
+    gradient vanishes or is not finite."""
+    q11, q12, q13, q22, q23 = y[0], y[1], y[2], y[3], y[4]
+    c11, c22 = q22 - q23 * q23, q11 - q13 * q13  # cofactors of the symmetric Q with Q33 = 1
+    c12, c13, c23 = q13 * q23 - q12, q12 * q23 - q22 * q13, q12 * q13 - q11 * q23
+    det = q11 * c11 + q12 * c12 + q13 * c13
+    target = 0.0
+    if det0 > 0.0:
+        target = math.exp(math.log(det0) - (1.0 + 2.0 * inv_lag) * tau - 3.0 * y[5])
+    norm = c11 * c11 + c22 * c22 + 4.0 * (c12 * c12 + c13 * c13 + c23 * c23)
+    if not (norm > 0.0 and math.isfinite(norm) and math.isfinite(target)):
+        return y[0], y[1], y[2], y[3], y[4], y[5]
+    k = (target - det) / norm
+    return q11 + k * c11, q12 + 2.0 * k * c12, q13 + 2.0 * k * c13, q22 + k * c22, q23 + 2.0 * k * c23, y[5]
+
+
+@nb.njit(cache=True, inline="always")
 def lag_breaks_down(y):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """True when the normalised lag states (Q11, ..., log P33) are no longer finite with Q11, Q22 > 0.
 
-    The exact P is positive definite, but the normalised system is unstable to rounding when lag >> sigma
-    over long horizons (lag / sigma of 5 and more beyond tau of about 10-250): the computed Q leaves the
-    positive definite cone and then blows up within a few units of tau. Callers refuse such motions."""
+    A safeguard: callers refuse such motions. Without :func:`lag_on_invariant` the computed Q left the
+    positive semidefinite cone for lag / sigma of 5 and more beyond tau of about 10-250 and then blew up; with
+    it no case is known that gets here (docs/lag_law.md, section 10)."""
     for c in range(len(y)):
         if not math.isfinite(y[c]):
             return True
