@@ -34,9 +34,9 @@ from mvreach.core.hermite import (
     quintic_hermite_weights_kernel,
 )
 from mvreach.core.profile import BROKE_DOWN, tau_step_of
-from mvreach.core.riccati import LAG_STATES, lag_motion_rhs
+from mvreach.core.riccati import LAG_STATES, lag_motion_rhs, lag_rhs
 from mvreach.core.rk4 import rk4_step
-from mvreach.core.universal import NOT_STEADY, sample
+from mvreach.core.universal import NOT_STEADY
 from mvreach.core.universal import _integrate as integrate_curve
 
 #: Columns of ``gains``: Q13, Q23 and their slopes d/dtau.
@@ -62,11 +62,10 @@ def build_curve(p0, c0, lag_ratio, wanted, gains, mats):  # type: ignore[no-unty
     used, status = integrate_curve(True, p0, c0, inv_lag, h, block[1:])
     if used < 1:
         return used, status
-    offsets, weights = np.ones(1, dtype=np.int64), np.ones(1)
-    out, scratch = np.empty((2, LAG_STATES)), np.empty((2, LAG_STATES))
-    for i in range(used):  # the rows and their slopes from the ODE (x = 0 of the bank's Hermite sampler)
-        sample(True, block, offsets, weights, 1, used, h, i * h, out, scratch)
-        gains[i, 0], gains[i, 1], gains[i, 2], gains[i, 3] = out[0, 2], out[0, 4], out[1, 2], out[1, 4]
+    for i in range(used):  # the rows and their slopes from the ODE, as the bank's sampler reads them at a row
+        row = block[1 + i]
+        slope = lag_rhs(row, i * h, inv_lag)
+        gains[i, 0], gains[i, 1], gains[i, 2], gains[i, 3] = row[2], row[4], slope[2], slope[4]
     relax = 1.0 + inv_lag
     for i in range(used):  # forward in time: from tau_{i+1} (the step's start) to tau_i (its end)
         at_end = (gains[i, 0], gains[i, 1])
@@ -250,9 +249,14 @@ def rows_for(tau_f, h):  # type: ignore[no-untyped-def]  # pragma: no cover - nu
 class KeptCurves:
     """Lag curves of single motions, kept by (P0, C0, lag / sigma) in two growing buffers (``gains``, ``mats``).
 
-    Thread-safe: one lock guards additions; a buffer that grows is copied (offsets stay valid), one that would
-    pass :data:`MAX_ROWS` starts afresh. :meth:`offsets` hands out the buffers with the offsets into them.
+    A curve is kept from its second motion on: a one-off setting (a new sigma each call) is built in the kernel
+    like a batch's, without the copy into the buffers. Thread-safe: one lock guards additions; a buffer that grows
+    is copied (offsets stay valid), one that would pass :data:`MAX_ROWS` starts afresh. :meth:`offsets` hands out
+    the buffers with the offsets into them.
     """
+
+    #: Settings seen once, remembered at most (then forgotten all at once).
+    MAX_SEEN = 4096
 
     #: Rows kept at most (about 100 bytes each).
     MAX_ROWS = 400_000
@@ -263,6 +267,7 @@ class KeptCurves:
         self._used = 0
         #: key -> (offset, rows, tau up to which the curve may be read: inf for a steady one)
         self._entries: dict[tuple[float, float, float], tuple[int, int, float]] = {}
+        self._seen: set[tuple[float, float, float]] = set()
         self._lock = threading.Lock()
 
     def offsets(
@@ -294,6 +299,11 @@ class KeptCurves:
         found = self._entries.get(key)
         if found is not None and found[2] >= horizon:
             return (found[0], found[1]), False
+        if found is None and key not in self._seen:  # the first motion of this setting: built in the kernel
+            if len(self._seen) >= self.MAX_SEEN:
+                self._seen.clear()
+            self._seen.add(key)
+            return (-1, -1), False
         h = float(curve_step(p0, lag_ratio))
         needed = math.ceil(horizon / h) + 4  # so that (rows - 3) h >= horizon
         if not needed <= self.MAX_ROWS:

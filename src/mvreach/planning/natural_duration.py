@@ -109,7 +109,8 @@ class DurationModel:
         d, arm = real_scalar("distance", distance), real_scalar("length", length)
         if d < 0.0 or arm < 0.0:
             raise ValueError(f"distance and length must be >= 0 [m], got {distance!r} and {length!r}")
-        d, arm = float(np.clip(d, *self.distance_range)), float(np.clip(arm, *self.arm_length_range))
+        (d_low, d_high), (arm_low, arm_high) = self.distance_range, self.arm_length_range
+        d, arm = min(max(float(d), d_low), d_high), min(max(float(arm), arm_low), arm_high)  # np.clip, for floats
         return math.exp(
             self.intercept + self.distance_exponent * math.log(d) + self.arm_length_exponent * math.log(arm)
         )
@@ -144,11 +145,11 @@ def arm_length(arm: Arm) -> float | None:
 def hand_distance(arm: Arm, start: ArrayLike, goal: ArrayLike | None, hand_target: ArrayLike | None = None) -> float:
     """Distance D [m] from the hand at ``start`` to ``hand_target`` (if given) or to the hand at ``goal``."""
     n = arm.n_joints
-    begin = np.asarray(arm.fk(as_vector("start", start, n)), dtype=float)
-    if hand_target is not None:
+    if hand_target is None and goal is not None:  # both hands in one forward-kinematics call
+        begin, end = np.asarray(arm.fk(np.stack([as_vector("start", start, n), as_vector("goal", goal, n)])), float)
+    elif hand_target is not None:
+        begin = np.asarray(arm.fk(as_vector("start", start, n)), dtype=float)
         end = as_vector("hand_target", hand_target, arm.hand_dim)
-    elif goal is not None:
-        end = np.asarray(arm.fk(as_vector("goal", goal, n)), dtype=float)
     else:
         raise ValueError("goal and hand_target are both None: give the goal posture or the hand target")
     return float(np.linalg.norm(end - begin))
