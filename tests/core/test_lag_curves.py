@@ -122,7 +122,7 @@ def test_the_motion_does_not_depend_on_the_rate_at_t_f_nor_on_what_was_planned_b
         np.testing.assert_array_equal(motion.target, ends[0].target)
     roomy = mr.reach(start, goal, 1.1, **settings)
     monkeypatch.setattr(lag_curves, "CURVES", lag_curves.KeptCurves())
-    monkeypatch.setattr(lag_curves.KeptCurves, "MAX_ROWS", 300)
+    monkeypatch.setattr(lag_curves.KeptCurves, "MAX_ROWS", 4000)  # one curve fits, not all three
     import mvreach.core.sampling as sampling
 
     monkeypatch.setattr(sampling, "CURVES", lag_curves.CURVES)
@@ -130,7 +130,7 @@ def test_the_motion_does_not_depend_on_the_rate_at_t_f_nor_on_what_was_planned_b
     mr.reach(start, goal, 1.1, **settings)  # the settings' first motion: nothing kept yet
     monkeypatch.setattr(sampling, "_RECENT_PROFILES", {})
     tight = mr.reach(start, goal, 1.1, **settings)
-    assert 0 < lag_curves.CURVES._used <= 300
+    assert 0 < lag_curves.CURVES._used <= 4000
     np.testing.assert_array_equal(tight.q, roomy.q)
     np.testing.assert_array_equal(tight.qddd, roomy.qddd)
 
