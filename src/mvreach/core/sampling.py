@@ -468,7 +468,9 @@ def _single_profiles(
     if profiles is None:
         p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
         tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
-        substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
+        # lag joints walk their curves whatever the rate: substeps only for the paper's law
+        lagged = (lag > 0.0).all()
+        substeps = np.ones(sigma.shape, np.int64) if lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
         units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
         if lag.any():
             curves = CURVES.offsets(p0[0], c0[0], lag[0] / sigma[0], _horizons(duration, sigma, tails, tail_times))
