@@ -173,28 +173,30 @@ class P0Table:
         and movement time ``duration`` [s], with the smallest accurate Runge-Kutta step in t [s] of the joints
         (sigma times :func:`mvreach.core.profile.tau_step`, for the gains' grid); None if a P0 = sigma^2 a / b
         lies outside [:data:`MIN_P0`, :data:`MAX_P0`] or t_f / sigma beyond :data:`TAU_END`."""
-        layout = self._layout
-        found = _stencils(sigma, weights, duration, MIN_P0, MAX_P0, TAU_END, layout.log_bounds, layout.segments)
-        if found[0] <= 0.0:
+        layout, n = self._layout, sigma.shape[0]
+        # allocated here: arrays a compiled function returns cost a few microseconds each to box
+        offsets, lagrange = np.empty((n, STENCIL), dtype=np.int64), np.empty((n, STENCIL))
+        counts, rows, steps = np.full(n, STENCIL, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n)
+        grid_step = _stencils(sigma, weights, duration, MIN_P0, MAX_P0, TAU_END, layout.log_bounds, layout.segments,
+                              offsets, lagrange, rows, steps)  # fmt: skip
+        if grid_step <= 0.0:
             return None
-        grid_step, offsets, lagrange, counts, rows, steps = found
         return Curves(self.array, offsets, lagrange, counts, rows, steps), grid_step
 
 
 @nb.njit(cache=True)
-def _stencils(sigma, weights, duration, min_p0, max_p0, tau_end, log_bounds, segments):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """(0.0, ...) if a P0 lies outside [min_p0, max_p0] or t_f / sigma beyond tau_end; else (the smallest
-    sigma tau_step(P0) of the joints, and per joint the offsets of its STENCIL nodes, their Lagrange weights at
-    ln P0, the node count, its segment's rows and tau step). ``segments`` (k, 5) holds every segment's first node
-    index, rows, first row, step and node count (:class:`_Layout`)."""
+def _stencils(sigma, weights, duration, min_p0, max_p0, tau_end, log_bounds, segments, offsets, lagrange, rows, steps):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
+    """0.0 if a P0 lies outside [min_p0, max_p0] or t_f / sigma beyond tau_end; else the smallest sigma
+    tau_step(P0) of the joints, with per joint the offsets of its STENCIL nodes and their Lagrange weights at ln
+    P0 written to ``offsets``, ``lagrange`` (n, STENCIL), its segment's rows and tau step to ``rows``, ``steps``
+    (n,). ``segments`` (k, 5) holds every segment's first node index, rows, first row, step and node count
+    (:class:`_Layout`)."""
     n = sigma.shape[0]
-    offsets, lagrange = np.zeros((n, STENCIL), dtype=np.int64), np.zeros((n, STENCIL))
-    counts, rows, steps = np.full(n, STENCIL, dtype=np.int64), np.zeros(n, dtype=np.int64), np.zeros(n)
     grid_step = math.inf
     for j in range(n):
         p0 = sigma[j] * sigma[j] * weights[j] / weights[n + j]
         if not (min_p0 <= p0 <= max_p0 and duration / sigma[j] <= tau_end):
-            return 0.0, offsets, lagrange, counts, rows, steps
+            return 0.0
         grid_step = min(grid_step, sigma[j] * tau_step_of(p0))
     half = STENCIL // 2
     for j in range(n):
@@ -214,7 +216,7 @@ def _stencils(sigma, weights, duration, min_p0, max_p0, tau_end, log_bounds, seg
             lagrange[j, m] = w
             offsets[j, m] = start + (base + m - first) * segment_rows
         rows[j], steps[j] = segment_rows, segments[segment, 3]
-    return grid_step, offsets, lagrange, counts, rows, steps
+    return grid_step
 
 
 #: The table of this process.
