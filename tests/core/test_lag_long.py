@@ -82,6 +82,8 @@ def test_lag_on_invariant_keeps_exact_states_and_restores_det_q(c0):
     sigma, lag, duration, a, b = 0.1, 2.0, 6.0, 1.0, 0.1
     c = c0 * a * sigma**4
     p0, inv_lag = sigma**2 * a / b, sigma / lag
+    log_det0 = np.log(c0 / p0) if c0 > 0.0 else -np.inf
+    assert riccati.lag_log_det0(p0, c0) == log_det0
     t = np.array([4.0, 5.0, 5.9])
     q, log_p33 = normalised_states(sigma, lag, duration, a, b, c, t)
     tau = (duration - t) / sigma
@@ -89,13 +91,13 @@ def test_lag_on_invariant_keeps_exact_states_and_restores_det_q(c0):
         y = (*q[:, k], log_p33[k])
         target = c0 / p0 * np.exp(-(1.0 + 2.0 * inv_lag) * tau[k] - 3.0 * log_p33[k])
         assert abs(det_q(y) - target) < 1e-9 * max(q[:, k].max() ** 2, target)  # the reference is on it
-        kept = np.array(riccati.lag_on_invariant(y, tau[k], c0 / p0, inv_lag))
+        kept = np.array(riccati.lag_on_invariant(y, tau[k], log_det0, inv_lag))
         np.testing.assert_allclose(kept[:5], q[:, k], rtol=1e-9, atol=1e-9 * np.abs(q[:, k]).max())
         assert kept[5] == log_p33[k]
         residuals = []
         for push in (1e-3, 1e-4):
             pushed = np.array(y) + push * np.array([0.3, -0.2, 0.5, 0.7, -0.4, 0.0]) * np.abs(q[:, k]).max()
-            back = np.array(riccati.lag_on_invariant(tuple(pushed), tau[k], c0 / p0, inv_lag))
+            back = np.array(riccati.lag_on_invariant(tuple(pushed), tau[k], log_det0, inv_lag))
             assert abs(det_q(pushed) - target) > 1e-6 * abs(q[:, k]).max() ** 2  # it was off
             residuals.append(abs(det_q(back) - target))
         assert residuals[1] < 0.02 * residuals[0] + 1e-15  # Newton: the residual falls with the square
@@ -103,7 +105,7 @@ def test_lag_on_invariant_keeps_exact_states_and_restores_det_q(c0):
 
 def test_lag_on_invariant_leaves_states_it_cannot_measure():
     for y in ((np.nan, 0.1, 0.2, 0.3, 0.1, -4.0), (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)):
-        back = riccati.lag_on_invariant(y, 1.0, 0.0, 0.5)
+        back = riccati.lag_on_invariant(y, 1.0, -np.inf, 0.5)
         np.testing.assert_array_equal(back, y)
 
 

@@ -87,28 +87,33 @@ def lag_terminal(p0, c0, inv_lag):  # type: ignore[no-untyped-def]  # pragma: no
 
 
 @nb.njit(cache=True, inline="always")
-def lag_on_invariant(y, tau, det0, inv_lag):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def lag_on_invariant(y, tau, log_det0, inv_lag):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """The lag states ``y`` at ``tau`` moved onto the invariant det P = a b c exp(-(1/s + 2/lag)(t_f - t)) (eq. L12).
 
-    In normalised units det P(0) = ``det0`` = C0 / P0, so det Q = det P / P33^3 must equal
-    ``det0 exp(-(1 + 2/L) tau - 3 log P33)`` (0 for C0 = 0: P has rank 2). The normalised system (L10) does not
-    keep it by itself: for L > 4 its direction off the invariant grows at up to 1/2 - 2/L per unit tau (at the
-    rank-2 fixed point), so the integrator's truncation and rounding errors would grow with it. One Newton
-    step along the gradient of det Q over (Q11, Q12, Q13, Q22, Q23) (the cofactors; Q33 = 1) puts it back: the
-    residual it leaves is of the order of the square of the error it removes. ``y`` is unchanged where the
-    gradient vanishes or is not finite."""
+    In normalised units det P(0) = C0 / P0 (``log_det0`` = ln(C0 / P0), -inf for C0 = 0: P has rank 2), so
+    det Q = det P / P33^3 must equal ``exp(log_det0 - (1 + 2/L) tau - 3 log P33)``. The normalised system (L10)
+    does not keep it by itself: for L > 4 its direction off the invariant grows at up to 1/2 - 2/L per unit
+    tau (at the rank-2 fixed point, docs/lag_law.md section 5), so the integrator's truncation and rounding
+    errors would grow with it. One Newton step along the gradient of det Q over (Q11, Q12, Q13, Q22, Q23) (the
+    cofactors; Q33 = 1) puts it back: the residual it leaves is of the order of the square of the error it
+    removes. ``y`` is unchanged where the gradient vanishes or the step is not finite."""
     q11, q12, q13, q22, q23 = y[0], y[1], y[2], y[3], y[4]
     c11, c22 = q22 - q23 * q23, q11 - q13 * q13  # cofactors of the symmetric Q with Q33 = 1
     c12, c13, c23 = q13 * q23 - q12, q12 * q23 - q22 * q13, q12 * q13 - q11 * q23
     det = q11 * c11 + q12 * c12 + q13 * c13
-    target = 0.0
-    if det0 > 0.0:
-        target = math.exp(math.log(det0) - (1.0 + 2.0 * inv_lag) * tau - 3.0 * y[5])
+    target = math.exp(log_det0 - (1.0 + 2.0 * inv_lag) * tau - 3.0 * y[5])  # 0 for log_det0 = -inf
     norm = c11 * c11 + c22 * c22 + 4.0 * (c12 * c12 + c13 * c13 + c23 * c23)
-    if not (norm > 0.0 and math.isfinite(norm) and math.isfinite(target)):
+    k = (target - det) / norm if norm > 0.0 else math.nan
+    if not math.isfinite(k):
         return y[0], y[1], y[2], y[3], y[4], y[5]
-    k = (target - det) / norm
     return q11 + k * c11, q12 + 2.0 * k * c12, q13 + 2.0 * k * c13, q22 + k * c22, q23 + 2.0 * k * c23, y[5]
+
+
+@nb.njit(cache=True, inline="always")
+def lag_log_det0(p0, c0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """ln(C0 / P0), the log of det P at t_f in normalised units (eq. L12), -inf for C0 = 0: what
+    :func:`lag_on_invariant` takes."""
+    return math.log(c0 / p0) if c0 > 0.0 else -math.inf
 
 
 @nb.njit(cache=True, inline="always")

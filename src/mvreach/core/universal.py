@@ -34,6 +34,7 @@ from mvreach.core.profile import BROKE_DOWN, lag_tau_step, tau_step
 from mvreach.core.riccati import (
     LAG_STATES,
     lag_breaks_down,
+    lag_log_det0,
     lag_on_invariant,
     lag_rhs,
     lag_terminal,
@@ -62,13 +63,13 @@ def _settles(lag_law, column):  # type: ignore[no-untyped-def]  # pragma: no cov
 
 
 @nb.njit(cache=True, inline="always")
-def _advance(rhs, lag_law, inv_lag, det0, y, tau, h):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def _advance(rhs, lag_law, inv_lag, log_det0, y, tau, h):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """One RK4 step of length h from tau: (the new states, the largest relative change per unit tau of the
     columns that settle: the steady test). Lag states are put back on their invariant after the step
-    (:func:`mvreach.core.riccati.lag_on_invariant`, ``det0`` = C0 / P0)."""
+    (:func:`mvreach.core.riccati.lag_on_invariant`, ``log_det0`` = ln(C0 / P0))."""
     new = rk4_step(rhs, y, h, tau, tau + 0.5 * h, tau + h, inv_lag)
     if lag_law:
-        new = lag_on_invariant(new, tau + h, det0, inv_lag)
+        new = lag_on_invariant(new, tau + h, log_det0, inv_lag)
     change = 0.0
     for c in range(len(y)):
         if _settles(lag_law, c):  # the change actually made (the ODE's rounding floor is ~1e-13)
@@ -97,7 +98,8 @@ def _integrate(lag_law, p0, c0, inv_lag, h, out):  # type: ignore[no-untyped-def
     :func:`mvreach.core.riccati.lag_breaks_down`); returns (rows filled, status)."""
     earliest = _earliest_steady(lag_law, p0, inv_lag)
     if lag_law:
-        return _integrate_curve(lag_rhs, True, inv_lag, c0 / p0, lag_terminal(p0, c0, inv_lag), earliest, h, out)
+        log_det0 = lag_log_det0(p0, c0)
+        return _integrate_curve(lag_rhs, True, inv_lag, log_det0, lag_terminal(p0, c0, inv_lag), earliest, h, out)
     return _integrate_curve(paper_rhs, False, inv_lag, 0.0, _paper_terminal(p0), earliest, h, out)
 
 
@@ -109,12 +111,12 @@ def integrate_paper_curve(p0, h, out):  # type: ignore[no-untyped-def]  # pragma
 
 
 @nb.njit(cache=True, inline="always")
-def _integrate_curve(rhs, lag_law, inv_lag, det0, y, earliest, h, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def _integrate_curve(rhs, lag_law, inv_lag, log_det0, y, earliest, h, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`_integrate` from the states ``y`` at tau = 0, with the right-hand side ``rhs``."""
     for c in range(len(y)):
         out[0, c] = y[c]
     for i in range(1, out.shape[0]):
-        y, change = _advance(rhs, lag_law, inv_lag, det0, y, (i - 1) * h, h)
+        y, change = _advance(rhs, lag_law, inv_lag, log_det0, y, (i - 1) * h, h)
         if lag_law and lag_breaks_down(y):
             return i, BROKE_DOWN
         for c in range(len(y)):
@@ -141,9 +143,9 @@ def steady_point(lag_law, p0, c0, inv_lag, h, max_steps, y):  # type: ignore[no-
                 y[0], y[1] = r, p
                 return i * h
         return -1.0
-    state = lag_terminal(p0, c0, inv_lag)
+    state, log_det0 = lag_terminal(p0, c0, inv_lag), lag_log_det0(p0, c0)
     for i in range(1, max_steps + 1):
-        state, change = _advance(lag_rhs, True, inv_lag, c0 / p0, state, (i - 1) * h, h)
+        state, change = _advance(lag_rhs, True, inv_lag, log_det0, state, (i - 1) * h, h)
         if lag_breaks_down(state):
             return -i * h - 1.0
         if change < _STEADY and i > 10 and i * h > earliest:
