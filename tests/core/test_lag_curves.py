@@ -43,9 +43,8 @@ def _profile(sigma: float, p0: float, c0: float, lag: float, times: np.ndarray, 
 
 
 def _kept(sigma: float, p0: float, c0: float, lag: float, duration: float):
-    """The curve as kept for a single motion (asked twice: the first motion of a setting does not keep it)."""
+    """The curve as kept for a single motion."""
     keys = (np.array([p0]), np.array([c0]), np.array([lag / sigma]), np.array([duration / sigma]))
-    lag_curves.CURVES.offsets(*keys)
     curves = lag_curves.CURVES.offsets(*keys)
     assert curves[2][0, 0] >= 0
     return curves
@@ -127,21 +126,17 @@ def test_the_motion_does_not_depend_on_the_rate_at_t_f_nor_on_what_was_planned_b
 
     monkeypatch.setattr(sampling, "CURVES", lag_curves.CURVES)
     monkeypatch.setattr(sampling, "_RECENT_PROFILES", {})
-    mr.reach(start, goal, 1.1, **settings)  # the settings' first motion: nothing kept yet
-    monkeypatch.setattr(sampling, "_RECENT_PROFILES", {})
     tight = mr.reach(start, goal, 1.1, **settings)
     assert 0 < lag_curves.CURVES._used <= 4000
     np.testing.assert_array_equal(tight.q, roomy.q)
     np.testing.assert_array_equal(tight.qddd, roomy.qddd)
 
 
-def test_kept_curves_are_kept_from_the_second_motion_and_read_further_when_a_longer_one_needs_it():
+def test_kept_curves_are_read_further_when_a_longer_motion_needs_it():
     curves = lag_curves.KeptCurves()
     p0, c0, ratio = np.array([0.3]), np.array([0.0]), np.array([0.4])
-    _, _, once = curves.offsets(p0, c0, ratio, np.array([2.0]))
-    assert (once == -1).all()  # a setting's first motion builds its curve in the kernel
     _, _, first = curves.offsets(p0, c0, ratio, np.array([2.0]))
-    assert first[0, 0] >= 0
+    assert first[0, 0] == 0 and first[0, 1] >= 256
     _, _, again = curves.offsets(p0, c0, ratio, np.array([1.5]))
     np.testing.assert_array_equal(again, first)  # served by the curve already kept
     gains, mats, longer = curves.offsets(p0, c0, ratio, np.array([40.0]))

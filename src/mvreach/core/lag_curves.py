@@ -247,28 +247,28 @@ def rows_for(tau_f, h):  # type: ignore[no-untyped-def]  # pragma: no cover - nu
 
 
 class KeptCurves:
-    """Lag curves of single motions, kept by (P0, C0, lag / sigma) in two growing buffers (``gains``, ``mats``).
+    """Lag curves of single motions, kept by (P0, C0, lag / sigma) in two buffers (``gains``, ``mats``).
 
-    A curve is kept from its second motion on: a one-off setting (a new sigma each call) is built in the kernel
-    like a batch's, without the copy into the buffers. Thread-safe: one lock guards additions; a buffer that grows
-    is copied (offsets stay valid), one that would pass :data:`MAX_ROWS` starts afresh. :meth:`offsets` hands out
-    the buffers with the offsets into them.
+    The buffers have room for :data:`MAX_ROWS` rows from the start (``np.empty`` takes address space, not memory:
+    pages are used as curves fill them), and a curve is built straight into them, so keeping one costs nothing
+    over building it. Thread-safe: one lock guards additions, and buffers that would overflow are replaced by new
+    ones (a kernel still reading the old ones keeps them alive). :meth:`offsets` hands out the buffers with the
+    offsets into them.
     """
 
-    #: Settings seen once, remembered at most (then forgotten all at once).
-    MAX_SEEN = 4096
-
-    #: Rows kept at most (about 100 bytes each).
+    #: Rows kept at most (104 bytes each).
     MAX_ROWS = 400_000
 
     def __init__(self) -> None:
-        self.gains = np.empty((4096, GAIN_COLUMNS))
-        self.mats = np.empty((4096, 3, 3))
+        self._start_afresh()
+        self._lock = threading.Lock()
+
+    def _start_afresh(self) -> None:
+        self.gains = np.empty((self.MAX_ROWS, GAIN_COLUMNS))
+        self.mats = np.empty((self.MAX_ROWS, 3, 3))
         self._used = 0
         #: key -> (offset, rows, tau up to which the curve may be read: inf for a steady one)
         self._entries: dict[tuple[float, float, float], tuple[int, int, float]] = {}
-        self._seen: set[tuple[float, float, float]] = set()
-        self._lock = threading.Lock()
 
     def offsets(
         self, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, horizon: FloatArray
@@ -299,31 +299,20 @@ class KeptCurves:
         found = self._entries.get(key)
         if found is not None and found[2] >= horizon:
             return (found[0], found[1]), False
-        if found is None and key not in self._seen:  # the first motion of this setting: built in the kernel
-            if len(self._seen) >= self.MAX_SEEN:
-                self._seen.clear()
-            self._seen.add(key)
-            return (-1, -1), False
         h = float(curve_step(p0, lag_ratio))
         needed = math.ceil(horizon / h) + 4  # so that (rows - 3) h >= horizon
         if not needed <= self.MAX_ROWS:
             return (-1, -1), False
+        # a partial curve read further is integrated again, further (its old rows stay unused until afresh)
         wanted = min(max(needed, 2 * found[1] if found is not None else 0, 256), self.MAX_ROWS)
-        gains, mats = np.empty((wanted, GAIN_COLUMNS)), np.empty((wanted, 3, 3))
-        used, status = build_curve(p0, c0, lag_ratio, wanted, gains, mats)
-        if status == BROKE_DOWN or used > self.MAX_ROWS:
-            return (-1, -1), False
-        fresh = self._used + used > self.MAX_ROWS
+        fresh = self._used + wanted > self.MAX_ROWS
         if fresh:
-            self.gains, self.mats = np.empty_like(self.gains), np.empty_like(self.mats)
-            self._used, self._entries = 0, {}
-        if self._used + used > self.gains.shape[0]:
-            size = max(2 * self.gains.shape[0], self._used + used)
-            grown_gains, grown_mats = np.empty((size, GAIN_COLUMNS)), np.empty((size, 3, 3))
-            grown_gains[: self._used], grown_mats[: self._used] = self.gains[: self._used], self.mats[: self._used]
-            self.gains, self.mats = grown_gains, grown_mats
+            self._start_afresh()
         offset = self._used
-        self.gains[offset : offset + used], self.mats[offset : offset + used] = gains[:used], mats[:used]
+        end = offset + wanted
+        used, status = build_curve(p0, c0, lag_ratio, wanted, self.gains[offset:end], self.mats[offset:end])
+        if status == BROKE_DOWN:
+            return (-1, -1), fresh
         self._used += used
         covered = math.inf if status != NOT_STEADY else (used - 3) * h
         self._entries[key] = (offset, used, covered)
