@@ -452,6 +452,13 @@ def sample_motion(
     return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
 
 
+def _recent_key(
+    duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray, lag: FloatArray
+) -> bytes:
+    """The key of :data:`_RECENT_PROFILES`: every parameter of a single motion but start and goal."""
+    return b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
+
+
 def _single_profiles(
     start: FloatArray,
     duration: float,
@@ -463,7 +470,7 @@ def _single_profiles(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,)) of one motion (parameters (1, n)),
     remembered by every parameter but start and goal."""
-    key = b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
+    key = _recent_key(duration, settle, rate, sigma, weights, lag)
     profiles = _RECENT_PROFILES.get(key)
     if profiles is None:
         p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
@@ -496,7 +503,7 @@ def _single_residuals(
     """The residuals kappa (n,) of :func:`_single_profiles`, to the bit. Where every joint has a lag and none a
     steady tail, without the profiles: a lag joint's state at t_f does not depend on the sample times
     (:mod:`mvreach.core.lag_curves`), so the kernel walks its curve to t_f and writes nothing else."""
-    key = b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
+    key = _recent_key(duration, settle, rate, sigma, weights, lag)
     profiles = _RECENT_PROFILES.get(key)
     if profiles is not None:
         return profiles[1]
