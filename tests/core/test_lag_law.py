@@ -6,7 +6,9 @@ terminal cost of eq. L4, and the motion against a forward DOP853 solve of the cl
 reference gains. Tolerances: the issue's 1e-7 of each gain's largest magnitude and 1e-6 rad for trajectories.
 RK4 at the documented step is about 1e-9 accurate. The raw P is badly scaled (its entries span many decades
 when the lag is short and P0 large), so the gains taken from it lose digits: the reference runs at rtol 1e-13,
-where it agrees with itself at 1e-14 to about 5e-9 (at 1e-12 only to 1e-7).
+where it agrees with itself at 1e-14 to about 5e-9 (at 1e-12 only to 1e-7). The raw (L6) is a reference only for
+lag / sigma below about 4 or short horizons (these cases: lag / sigma up to 6, t_f / sigma up to 40); longer lags
+over longer horizons are in tests/core/test_lag_long.py, against a square-root reference.
 """
 
 from __future__ import annotations
