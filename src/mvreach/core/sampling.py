@@ -147,9 +147,7 @@ def _twin(j, done, s, p0, c0, lag, substeps, tails):  # type: ignore[no-untyped-
 
 
 @nb.njit(cache=True)
-def _unit_profiles(
-    s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curves, t_out, dt, t_f, settle, units, kappa
-):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover
+def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curves, t_out, dt, t_f, settle, units, kappa):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
     """The unit profiles ``units`` (n, 4, N) (e and its first three time derivatives at the sample times,
     settling included) and their residuals ``kappa`` (n,) = e(t_f + settle) of one motion's joints, from the
     parameters (n,) of its joints. e(0) = 1 at rest, law aimed at 0: every motion is ``goal + amplitude (e -
