@@ -33,8 +33,9 @@ def problems(draw: st.DrawFn, n: int | None = None, lagged: bool | None = None) 
     joints = st.lists(st.floats(-3.0, 3.0), min_size=n, max_size=n)
     sigma = np.array(draw(st.lists(_positive(0.01, 2.0), min_size=n, max_size=n)))
     lagged = draw(st.booleans()) if lagged is None else lagged
-    # lag / sigma up to 3: beyond it, near the lag law's numerical instability (README, Failure modes), its
-    # motions lose accuracy (make fuzz found 1.2e-6 rad at lag / sigma = 4.8, t_f / sigma = 245) before they break
+    # lag / sigma up to 3: beyond 4 the raw (L6) that direct_motion integrates has the saddle mvreach projects
+    # away (docs/lag_law.md, section 5), so the reference, not mvreach, would lose accuracy (tests/core/test_lag_long
+    # covers long lags against a square-root reference)
     ratio = draw(_positive(0.02, 3.0)) if lagged else 0.0
     velocity_weight = draw(_positive(1e-3, 1e3))
     weights = [1.0] * n + [velocity_weight] * n + ([draw(st.sampled_from([0.0, 1e-3, 1.0]))] * n if lagged else [])
