@@ -12,10 +12,12 @@ motion needs of it is kept per row (:func:`build_curve`):
   the last row at all stages: past a steady curve's end the loop has constant coefficients.
 
 A motion of any duration then costs one RK4 step from tau_f to the grid, one 3 x 3 product per grid row, and a
-cubic Hermite interpolation per sample (:func:`lag_profile`): no Riccati integration. The same functions run
+quintic Hermite interpolation per sample (:func:`lag_profile`): no Riccati integration. The same functions run
 inside the batch kernels, which build a joint's curve on the spot (:func:`lag_unit_profile`), and on curves kept
 by :data:`CURVES` for single motions; a kept curve and one built on the spot hold the same bits, so a motion does
-not depend on what was planned before it.
+not depend on what was planned before it. A new setting costs the curve's integration once (its Riccati system,
+with the invariant of :func:`mvreach.core.riccati.lag_on_invariant`, plus the gains and matrices: about 1.4 x the
+integration alone).
 """
 
 from __future__ import annotations
