@@ -42,6 +42,7 @@ from mvreach.core.hermite import cubic_hermite_kernel
 from mvreach.core.riccati import (
     LAG_STATES,
     lag_breaks_down,
+    lag_kept_on_invariant,
     lag_log_det0,
     lag_motion_rhs,
     lag_on_invariant,
@@ -204,7 +205,8 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # type: ignore[no-untyped-def
     broken = -1
     for i in range(n_nodes - 2, -1, -1):
         y = rk4_step(lag_rhs, y, (node_t[i + 1] - node_t[i]) / s, 0.0, 0.0, 0.0, inv_lag)
-        y = lag_on_invariant(y, (node_t[n_nodes - 1] - node_t[i]) / s, log_det0, inv_lag)
+        if lag_kept_on_invariant(inv_lag):
+            y = lag_on_invariant(y, (node_t[n_nodes - 1] - node_t[i]) / s, log_det0, inv_lag)
         for c in range(LAG_STATES):
             buf[i, c] = y[c]
         if broken < 0 and lag_breaks_down(y):

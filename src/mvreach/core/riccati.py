@@ -109,6 +109,18 @@ def lag_on_invariant(y, tau, log_det0, inv_lag):  # type: ignore[no-untyped-def]
     return q11 + k * c11, q12 + 2.0 * k * c12, q13 + 2.0 * k * c13, q22 + k * c22, q23 + 2.0 * k * c23, y[5]
 
 
+#: lag / sigma above which the integrators keep the lag states on their invariant (:func:`lag_on_invariant`): the
+#: direction off it grows for L > 4 (at up to 1/2 - 2/L per unit tau) and decays below (at 2/L - 1/2, 1/6 or
+#: more for L < 3, where the projection would only cost time: the old, unprojected integration was accurate there).
+INVARIANT_LAG_RATIO = 3.0
+
+
+@nb.njit(cache=True, inline="always")
+def lag_kept_on_invariant(inv_lag):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """True where lag / sigma = 1 / ``inv_lag`` exceeds :data:`INVARIANT_LAG_RATIO`: the states are projected."""
+    return inv_lag * INVARIANT_LAG_RATIO < 1.0
+
+
 @nb.njit(cache=True, inline="always")
 def lag_log_det0(p0, c0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """ln(C0 / P0), the log of det P at t_f in normalised units (eq. L12), -inf for C0 = 0: what

@@ -34,6 +34,7 @@ from mvreach.core.profile import BROKE_DOWN, lag_tau_step, tau_step
 from mvreach.core.riccati import (
     LAG_STATES,
     lag_breaks_down,
+    lag_kept_on_invariant,
     lag_log_det0,
     lag_on_invariant,
     lag_rhs,
@@ -65,10 +66,10 @@ def _settles(lag_law, column):  # type: ignore[no-untyped-def]  # pragma: no cov
 @nb.njit(cache=True, inline="always")
 def _advance(rhs, lag_law, inv_lag, log_det0, y, tau, h):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """One RK4 step of length h from tau: (the new states, the largest relative change per unit tau of the
-    columns that settle: the steady test). Lag states are put back on their invariant after the step
-    (:func:`mvreach.core.riccati.lag_on_invariant`, ``log_det0`` = ln(C0 / P0))."""
+    columns that settle: the steady test). Lag states are put back on their invariant after the step where lag /
+    sigma needs it (:func:`mvreach.core.riccati.lag_on_invariant`, ``log_det0`` = ln(C0 / P0))."""
     new = rk4_step(rhs, y, h, tau, tau + 0.5 * h, tau + h, inv_lag)
-    if lag_law:
+    if lag_law and lag_kept_on_invariant(inv_lag):
         new = lag_on_invariant(new, tau + h, log_det0, inv_lag)
     change = 0.0
     for c in range(len(y)):
