@@ -262,6 +262,10 @@ class KeptCurves:
     #: Rows kept at most (104 bytes each).
     MAX_ROWS = 400_000
 
+    #: The kept curves' gains (MAX_ROWS, 4) and closed-loop steps (MAX_ROWS, 3, 3), filled up to ``_used``.
+    gains: FloatArray
+    mats: FloatArray
+
     def __init__(self) -> None:
         self._start_afresh()
         self._lock = threading.Lock()
