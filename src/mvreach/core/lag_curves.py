@@ -23,7 +23,6 @@ integration alone).
 from __future__ import annotations
 
 import math
-import sys
 import threading
 
 import numba as nb
@@ -271,12 +270,9 @@ class KeptCurves:
         self._lock = threading.Lock()
 
     def _start_afresh(self) -> None:
-        # the same buffers again where nothing else holds them (no kernel is reading them: a caller keeps the
-        # arrays offsets() gave it until its kernel returns), whose pages are in memory already; else new ones
-        held = getattr(self, "gains", None) is None or sys.getrefcount(self.gains) > 2 or sys.getrefcount(self.mats) > 2
-        if held or self.gains.shape[0] != self.MAX_ROWS:
-            self.gains = np.empty((self.MAX_ROWS, GAIN_COLUMNS))
-            self.mats = np.empty((self.MAX_ROWS, 3, 3))
+        # new buffers: a kernel still reading the old ones (from an earlier offsets()) keeps them alive
+        self.gains = np.empty((self.MAX_ROWS, GAIN_COLUMNS))
+        self.mats = np.empty((self.MAX_ROWS, 3, 3))
         self._used = 0
         #: key -> (offset, rows, tau up to which the curve may be read: inf for a steady one)
         self._entries: dict[tuple[float, float, float], tuple[int, int, float]] = {}
