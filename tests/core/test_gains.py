@@ -35,6 +35,7 @@ import mvreach as mr
 import mvreach.core.gains
 import mvreach.core.p0_table
 import mvreach.core.universal
+from mvreach.core.profile import LAG_STEP_FACTOR
 
 
 def reference_eq20(sigma, duration, goal, weights):
@@ -432,6 +433,7 @@ def test_banked_universal_curves_equal_the_direct_integration(monkeypatch, lag):
                 continue
             scale = np.maximum(np.abs(b).max(axis=0), 1e-300)
             tolerance = 1e-7 if name.endswith("rate") else 1e-9  # Hermite slopes are one order less accurate
+            tolerance *= LAG_STEP_FACTOR**4 if lag > 0.0 else 1.0  # h^4, and the lag law's step is longer
             assert (np.abs(a - b).max(axis=0) / scale).max() < tolerance, name
 
 

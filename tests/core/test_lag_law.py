@@ -18,6 +18,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import mvreach as mr
+from mvreach.core.profile import LAG_STEP_FACTOR
 
 REF_RTOL = 1e-13
 GAIN_TOL = 1e-7
@@ -94,7 +95,8 @@ def test_determinant_invariant(case):
     gains = mr.solve_gains([sigma], duration, [1.0], weights=[a, b, c], lag=lag)
     exponent = (1.0 / sigma + 2.0 / lag) * (duration - gains.t)
     residual = gains.proposition1_residual()[exponent < 10.0]
-    assert np.abs(residual).max() < 1e-8
+    # RK4's global error, h^4: 1e-8 at the paper's step, LAG_STEP_FACTOR^4 times that at the lag law's
+    assert np.abs(residual).max() < 1e-8 * LAG_STEP_FACTOR**4
 
 
 def closed_loop_reference(start, goal, duration, sigma, lag, weights, times):

@@ -188,9 +188,9 @@ def test_tau_step_shrinks_like_one_over_sqrt_p0_above_a_quarter():
 
 def test_lag_tau_step_shrinks_with_the_lag_ratio_below_one():
     np.testing.assert_allclose(
-        profile.lag_tau_step(0.25, [1e-3, 1.0, 1e3]), 0.01 * np.array([1e-3 / 1.001, 0.5, 1e3 / 1001])
+        profile.lag_tau_step(0.25, [1e-3, 1.0, 1e3]), 0.02 * np.array([1e-3 / 1.001, 0.5, 1e3 / 1001])
     )
-    np.testing.assert_allclose(profile.lag_tau_step(100.0, 1.0), 0.0005 * 0.5)
+    np.testing.assert_allclose(profile.lag_tau_step(100.0, 1.0), 0.02 / 20.0 * 0.5)  # tau_step(100) = 0.01 / 20
 
 
 def test_check_p0_accepts_the_range_and_names_the_joint_and_weights():

@@ -35,7 +35,7 @@ from mvreach.core.hermite import (
     cubic_hermite_weights_kernel,
     quintic_hermite_weights_kernel,
 )
-from mvreach.core.profile import BROKE_DOWN, tau_step_of
+from mvreach.core.profile import BROKE_DOWN, LAG_STEP_FACTOR, tau_step_of
 from mvreach.core.riccati import LAG_STATES, lag_motion_rhs, lag_rhs
 from mvreach.core.rk4 import rk4_step
 from mvreach.core.universal import NOT_STEADY
@@ -48,7 +48,7 @@ GAIN_COLUMNS = 4
 @nb.njit(cache=True, inline="always")
 def curve_step(p0, lag_ratio):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """The tau step of a lag curve: :func:`mvreach.core.profile.lag_tau_step` (the bank's), bit for bit."""
-    return tau_step_of(p0) * min(1.0, lag_ratio / (1.0 + lag_ratio))
+    return LAG_STEP_FACTOR * tau_step_of(p0) * min(1.0, lag_ratio / (1.0 + lag_ratio))
 
 
 @nb.njit(cache=True)

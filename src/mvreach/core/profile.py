@@ -160,6 +160,12 @@ def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 
 # ---------------------------------------------------------------------------------------------------------
 
 
+#: The lag law's step over :func:`tau_step` (before the lag's own shrinking, :func:`lag_tau_step`). Its
+#: gains are smooth (the lag filters the command), so twice the paper's step keeps them within 1e-8 of a
+#: tight solve (tests/core/test_lag_long.py) at half the cost of every curve built and walked.
+LAG_STEP_FACTOR = 2.0
+
+
 def lag_tau_step(p0: FloatArray | float, lag_ratio: FloatArray | float) -> FloatArray:
     """Largest accurate Runge-Kutta step in dimensionless time for the lag law (``lag_ratio = lag / s``).
 
@@ -167,7 +173,7 @@ def lag_tau_step(p0: FloatArray | float, lag_ratio: FloatArray | float) -> Float
     ``lag / s`` once that is below one.
     """
     ratio = np.asarray(lag_ratio, dtype=float)
-    return tau_step(p0) * np.minimum(1.0, ratio / (1.0 + ratio))
+    return LAG_STEP_FACTOR * tau_step(p0) * np.minimum(1.0, ratio / (1.0 + ratio))
 
 
 #: Status of a lag-law integration whose normalised Riccati states stopped being finite and positive (see
