@@ -11,6 +11,7 @@ import pytest
 
 import mvreach as mr
 import mvreach.core.adapters
+import mvreach.core.motion
 
 START, GOAL = [0.0, 1.0], [0.5, 1.4]
 
@@ -155,3 +156,54 @@ def test_motion_of_is_the_dataclass_and_time_scale_defaults_to_one() -> None:
         motion_of(*values[:-2])
     batch = mr.reach([[0.0, 1.0], [0.2, 1.0]], [0.5, 1.4], duration=0.8, sigma=0.2, rate=100.0)
     assert replace(batch, time_scale=1.7).first().time_scale == 1.7
+
+
+# ------------------------------------------------------------------------------ the hand path, computed when read
+def _deferred(motion: mr.Motion) -> bool:
+    return isinstance(motion.__dict__["_hand"], mvreach.core.motion.DeferredHand)
+
+
+@pytest.mark.parametrize("arm", [mr.HumanArm(), mr.PlanarArm([0.3, 0.33])], ids=["human", "planar"])
+def test_the_hand_path_is_computed_when_first_read_and_equals_the_arms_fk(arm) -> None:
+    low, high = np.clip(arm.limits[:, 0], -2.0, 2.0), np.clip(arm.limits[:, 1], -2.0, 2.0)  # planar: unlimited
+    start, goal = low + (high - low) * np.random.default_rng(4).uniform(0.3, 0.7, (2, arm.n_joints))
+    motion = mr.reach(start, goal, 0.7, sigma=0.3, arm=arm, rate=200.0)
+    assert _deferred(motion)  # planning ran no forward kinematics
+    hand = motion.hand
+    assert not _deferred(motion) and motion.hand is hand  # computed once, then kept
+    np.testing.assert_array_equal(hand, arm.fk(motion.q))
+    assert hand.shape == (motion.t.shape[0], 3 if arm.n_joints == 7 else 2)
+
+
+def test_a_batch_keeps_its_hand_path_deferred_through_first_and_pickling() -> None:
+    import copy
+    import pickle
+
+    arm = mr.HumanArm()
+    low, high = arm.limits[:, 0], arm.limits[:, 1]
+    pairs = low + (high - low) * np.random.default_rng(5).uniform(0.3, 0.7, (3, 2, 7))
+    batch = mr.reach(pairs[:, 0], pairs[:, 1], 0.8, sigma=0.3, arm=arm, rate=100.0)
+    first = batch.first()
+    assert _deferred(batch) and _deferred(first)
+    np.testing.assert_array_equal(first.hand, arm.fk(batch.q[0]))
+    restored = pickle.loads(pickle.dumps(batch))  # the state holds the computed path, not the arm
+    assert not isinstance(restored.__dict__["_hand"], mvreach.core.motion.DeferredHand)
+    np.testing.assert_array_equal(restored.hand, arm.fk(batch.q))
+    np.testing.assert_array_equal(copy.deepcopy(first).hand, first.hand)
+    no_hand = mr.reach(pairs[0, 0], pairs[0, 1], 0.8, sigma=0.3, rate=100.0)
+    assert no_hand.hand is None and pickle.loads(pickle.dumps(no_hand)).hand is None
+
+
+def test_motions_with_a_deferred_hand_path_compare_and_replace_as_computed_ones() -> None:
+    import dataclasses
+
+    arm = mr.PlanarArm([0.3, 0.33])
+    one = mr.reach([0.1, 1.0], [0.5, 1.4], 0.8, sigma=0.2, arm=arm, rate=100.0)
+    two = mr.reach([0.1, 1.0], [0.5, 1.4], 0.8, sigma=0.2, arm=arm, rate=100.0)
+    assert _deferred(one) and _deferred(two)
+    for name in ("q", "qd", "target"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(two, name))
+    np.testing.assert_array_equal(dataclasses.replace(one, settle=1.0).hand, two.hand)
+    assert dataclasses.replace(one, hand=None).hand is None
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        one.hand = None  # type: ignore[misc]

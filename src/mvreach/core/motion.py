@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import TYPE_CHECKING, Any
 
@@ -13,6 +14,43 @@ from mvreach.core import adapters
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+
+
+class DeferredHand:
+    """A hand path not computed yet: the forward kinematics ``fk`` of the joint path ``q`` (..., N, n), run when
+    :attr:`Motion.hand` is first read (:class:`_HandPath`)."""
+
+    __slots__ = ("fk", "q")
+
+    def __init__(self, fk: Callable[[FloatArray], Any], q: FloatArray) -> None:
+        self.fk, self.q = fk, q
+
+    def compute(self) -> FloatArray:
+        """The hand path, shape (..., N, d) [m]."""
+        return np.asarray(self.fk(self.q))
+
+    def first(self) -> DeferredHand:
+        """The hand path of the first motion of a batch, still deferred."""
+        return DeferredHand(self.fk, self.q[0])
+
+
+class _HandPath:
+    """The data descriptor behind :attr:`Motion.hand`: the value is kept in the instance's ``_hand`` entry, and a
+    :class:`DeferredHand` there is computed at the first read and replaced by its result, so that planning pays
+    no forward kinematics for a hand path nobody reads. Reading, ``==``, ``repr``, ``dataclasses.replace`` and
+    pickling see the computed path (:meth:`Motion.__getstate__`)."""
+
+    def __get__(self, motion: Motion | None, owner: type | None = None) -> FloatArray | None:
+        if motion is None:  # the class attribute: the field's default
+            return None
+        value = motion.__dict__.get("_hand")
+        if isinstance(value, DeferredHand):
+            value = value.compute()
+            motion.__dict__["_hand"] = value
+        return value
+
+    def __set__(self, motion: Motion, value: FloatArray | DeferredHand | None) -> None:
+        motion.__dict__["_hand"] = value
 
 
 @dataclass(frozen=True)
@@ -43,7 +81,9 @@ class Motion:
     weights : ndarray, shape (2n,) / (3n,), or (B, 2n) / (B, 3n)
         ``diag(D)`` used (with a lag: position, velocity and acceleration weights).
     hand : ndarray, shape (N, d) or (B, N, d), or None
-        Hand positions [m] (d = 2 planar, 3 spatial) when an arm was given.
+        Hand positions [m] (d = 2 planar, 3 spatial) when an arm was given: the arm's forward kinematics of
+        ``q``, computed when first read (a planner passes a :class:`DeferredHand`), so a motion whose hand path
+        is never read costs none.
     joint_names : tuple of str, or None
         The arm's joint names when an arm was given.
     time_scale : float
@@ -65,7 +105,7 @@ class Motion:
     settle: float
     lag: FloatArray
     weights: FloatArray
-    hand: FloatArray | None = None
+    hand: FloatArray | None = _HandPath()  # type: ignore[assignment]  # a descriptor-typed field, default None
     joint_names: tuple[str, ...] | None = None
     time_scale: float = 1.0
 
@@ -79,11 +119,18 @@ class Motion:
         """True when the motion holds a batch (B, N, n)."""
         return self.q.ndim == 3
 
+    def __getstate__(self) -> dict[str, Any]:
+        """The instance's entries with the hand path computed (a deferred one holds the arm's FK)."""
+        state = dict(self.__dict__)
+        state["_hand"] = self.hand
+        return state
+
     def first(self) -> Motion:
         """The first motion of a batch as a single motion (N, n)."""
         if not self.is_batch:
             raise ValueError("first() takes a batch (B, N, n); this motion is a single one")
-        hand = None if self.hand is None else self.hand[0]
+        kept = self.__dict__.get("_hand")
+        hand = kept.first() if isinstance(kept, DeferredHand) else None if kept is None else kept[0]
         return motion_of(
             self.t, self.q[0], self.qd[0], self.qdd[0], self.qddd[0], self.target[0], self.sigma[0], self.duration,
             self.settle, self.lag[0], self.weights[0], hand, self.joint_names, self.time_scale,
@@ -152,6 +199,7 @@ def motion_of(*values: Any) -> Motion:
     motion = object.__new__(Motion)
     motion.__dict__["time_scale"] = 1.0
     motion.__dict__.update(zip(_MOTION_FIELDS, values, strict=False))
+    motion.__dict__["_hand"] = motion.__dict__.pop("hand")  # where the descriptor of hand keeps it
     return motion
 
 

@@ -20,7 +20,7 @@ from mvreach._checks import FloatArray
 from mvreach._warn import warn
 from mvreach.arms.ik import leaves_limits, limit_violations
 from mvreach.arms.protocols import Arm
-from mvreach.core.motion import Motion
+from mvreach.core.motion import DeferredHand, Motion
 from mvreach.core.rollout import DEFAULT_RATE, Rollout
 from mvreach.core.sampling import sample_count
 from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
@@ -310,7 +310,7 @@ class ReachProblem:
             peaks = lambda motion: continuous_peaks(rollout, motion)  # noqa: E731
             motion = plan_within_limits(plan, peaks, self.timing, self.limits, rollout.joint_names)
         if self.arm is not None:
-            motion = replace(motion, hand=_hand_path(self.arm, motion.q))
+            motion = replace(motion, hand=_hand_path(self.arm, motion.q))  # type: ignore[arg-type]  # deferred
             _warn_limit_violations(self.arm, motion.q)
         return motion if rollout.batched else motion.first()
 
@@ -388,8 +388,9 @@ def _numbers(values: FloatArray) -> str:
     return np.array2string(np.asarray(values), precision=4, separator=", ", threshold=16, max_line_width=10**6)
 
 
-def _hand_path(arm: object, q: FloatArray) -> FloatArray:
-    """The hand path (..., d) [m] of the joint path ``q`` (..., n), in one forward-kinematics call.
+def _hand_path(arm: object, q: FloatArray) -> DeferredHand:
+    """The hand path (..., d) [m] of the joint path ``q`` (..., n), in one forward-kinematics call when
+    :attr:`Motion.hand` is first read (:class:`~mvreach.core.motion.DeferredHand`); the arm is checked now.
 
     One call, not blocks of postures: measured over 262,000 postures (200 motions of 1.31 s at 1 kHz, CPU
     time), blocks of 4,096 were no faster for any arm (HumanArm 91 ms in one call, 97 ms in blocks; the Panda
@@ -401,7 +402,7 @@ def _hand_path(arm: object, q: FloatArray) -> FloatArray:
             f"arm must be an Arm with fk() and n_joints = {q.shape[-1]} (PlanarArm, HumanArm, UrdfArm), "
             f"got {type(arm).__name__}"
         )
-    return np.asarray(fk(q))
+    return DeferredHand(fk, q)
 
 
 def _warn_limit_violations(arm: Arm, q: FloatArray) -> None:
