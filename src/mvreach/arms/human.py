@@ -285,9 +285,17 @@ class HumanArm:
 
         The points are the shoulder centre (joints 0-2), the elbow (3, 4) and the wrist (5, 6); the axes are
         those of :meth:`joint_axes`. This is the interface of :func:`mvreach.sigma.spatial`.
+
+        Compiled, posture by posture (about 1 us for the start and goal of a motion instead of about 100 us
+        vectorized); the same numbers as :meth:`_chain` (:meth:`joint_axes`) to rounding.
         """
-        axes, points, _, _ = self._chain(q)
-        return points, axes
+        angles = check_joint_positions(self, "q", q)
+        flat = np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64)
+        points = np.empty((flat.shape[0], 7, 3))
+        axes = np.empty((flat.shape[0], 7, 3))
+        _joint_frames(flat, self._axis_index, self._axis_sign, self._lengths, points, axes)
+        shape = (*angles.shape[:-1], 7, 3)
+        return points.reshape(shape), axes.reshape(shape)
 
     def segment_points(self, q: ArrayLike) -> FloatArray:
         """Shoulder, elbow, wrist and hand point positions [m], shape ``(..., 4, 3)`` (for drawing)."""
@@ -332,3 +340,34 @@ def _hand_points(q, axis, sign, lengths, out):  # type: ignore[no-untyped-def]  
             v[a] = cos * first - sin * second
             v[b] = sin * first + cos * second
         out[m, 0], out[m, 1], out[m, 2] = v[0], v[1], v[2]
+
+
+@nb.njit(cache=True, nogil=True)
+def _joint_frames(q, axis, sign, lengths, points, axes):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Joint points and unit axes (M, 7, 3) of postures q (M, 7), posture by posture, as :meth:`HumanArm._chain`:
+    the world rotation R_i of joint i is the product of the plane rotations of joints 0 ... i - 1 (``axis`` (7,)
+    the index of each joint's coordinate axis, ``sign`` (7,) its sign), so its axis is ``sign[i]`` times column
+    ``axis[i]`` of R_i; the shoulder joints sit at the origin, the elbow joints at ``u R_3 e_y`` and the wrist
+    joints ``f R_5 e_y`` further on, for the lengths (u, f)."""
+    rotation = np.empty((3, 3))
+    point = np.empty(3)
+    for m in range(q.shape[0]):
+        rotation[:] = 0.0
+        rotation[0, 0] = rotation[1, 1] = rotation[2, 2] = 1.0
+        point[:] = 0.0
+        for i in range(7):
+            if i == 3 or i == 5:  # the elbow, the wrist: one segment (along e_y at the zero posture) further
+                length = lengths[0] if i == 3 else lengths[1]
+                for k in range(3):
+                    point[k] += length * rotation[k, 1]
+            for k in range(3):
+                points[m, i, k] = point[k]
+                axes[m, i, k] = sign[i] * rotation[k, axis[i]]
+            angle = sign[i] * q[m, i]
+            sin, cos = math.sin(angle), math.cos(angle)
+            a = (axis[i] + 1) % 3  # the plane (a, b) the rotation about axis[i] turns: x -> (y, z), y -> (z, x), ...
+            b = (axis[i] + 2) % 3
+            for k in range(3):  # R <- R exp([sign e_axis] q): columns a and b turn
+                first, second = rotation[k, a], rotation[k, b]
+                rotation[k, a] = cos * first + sin * second
+                rotation[k, b] = cos * second - sin * first

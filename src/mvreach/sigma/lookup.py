@@ -30,20 +30,33 @@ counts as positive), else -alpha; the planar motion q1: 0 -> q_s, q2: elbow star
 and sigma_e by :func:`planar`; sigma_s goes to the shoulder joint whose world axis at the start is closest to
 omega_s (largest ``|cos|``, the first on a tie), sigma_e to every other joint. For alpha <= 1e-9 rad (pure
 elbow or wrist motion) there is no axis and every joint gets sigma_e, which the tie-break makes equal to sigma_s.
+
+Both are computed motion by motion by the compiled kernels of :mod:`mvreach.sigma.spatial_kernel`, the one
+implementation of these rules (a few microseconds a motion); this module checks the arguments and gives the
+warnings and errors.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.spatial.transform import Rotation
 
 from mvreach._checks import FloatArray, as_positions, choice, count, has_attributes
 from mvreach._warn import warn
 from mvreach.arms.protocols import AnatomicalArm, Arm, JointFramedArm, anatomical_layout
+from mvreach.sigma.spatial_kernel import (
+    AMPLITUDE_OUTSIDE,
+    PARALLEL_ELBOW_AXIS,
+    Q2_OUTSIDE,
+    ZERO_ELBOW_AXIS,
+    ZERO_UPPER_ARM,
+    planar_rows,
+    spatial_rows,
+    table_arrays,
+)
 from mvreach.sigma.table import SigmaTable, active_table
 
 if TYPE_CHECKING:
@@ -89,8 +102,11 @@ def _pair(
     q_start: ArrayLike, q_goal: ArrayLike, n_joints: int, names: tuple[str, str] = ("q_start", "q_goal")
 ) -> tuple[FloatArray, FloatArray]:
     """Start and goal as arrays of shape (B, n), broadcast against each other; errors use ``names``."""
-    start = np.atleast_2d(as_positions(names[0], q_start, n_joints=n_joints))
-    goal = np.atleast_2d(as_positions(names[1], q_goal, n_joints=n_joints))
+    start = as_positions(names[0], q_start, n_joints=n_joints)
+    goal = as_positions(names[1], q_goal, n_joints=n_joints)
+    if start.shape == goal.shape:  # nothing to broadcast: copies of shape (B, n)
+        return np.array(start, ndmin=2), np.array(goal, ndmin=2)
+    start, goal = np.atleast_2d(start), np.atleast_2d(goal)
     try:
         start, goal = np.broadcast_arrays(start, goal)
     except ValueError as error:
@@ -102,97 +118,41 @@ def _pair(
 
 def _planar_lookup(table: SigmaTable, q2: FloatArray, delta: FloatArray, mode: str) -> FloatArray:
     """Rows (sigma_1, sigma_2), shape (B, 2), for elbow angles q2 (B,) and displacements delta (B, 2)."""
-    q2 = np.pi - np.mod(np.pi - q2, 2.0 * np.pi)  # wrapped to (-pi, pi]
-    delta = np.where(q2[:, None] < 0.0, -delta, delta)  # mirror image: (q1, q2) -> (-q1, -q2)
-    q2 = np.abs(q2)
-    low, high = table.q2_start[0], table.q2_start[-1]
-    amplitude = np.hypot(delta[:, 0], delta[:, 1])
-    moving = amplitude > STATIC_TOLERANCE
-    outside = (q2 < low - 1e-9) | (q2 > high + 1e-9)
-    far = moving & ((amplitude < AMPLITUDE_RANGE[0]) | (amplitude > AMPLITUDE_RANGE[1]))
-    problems = []
-    if np.any(outside):
-        problems.append(
-            f"{int(outside.sum())} start(s) with |q2(0)| outside the fitted [{low}, {high}] rad (the "
-            "nearest row is used)"
-        )
-    if np.any(far):
-        problems.append(
-            f"{int(far.sum())} motion(s) with amplitudes outside {AMPLITUDE_RANGE} rad (the table was "
-            f"fitted at {table.metadata.get('amplitude', 0.5)} rad; its values are used as they are)"
-        )
-    if problems and mode == "raise":
-        raise ValueError("sigma table out of range: " + "; ".join(problems))
-    if problems and mode == "warn":
-        warn("sigma table: " + "; ".join(problems), SigmaRangeWarning)
-    row, row_weight = _bracket(table.q2_start, np.clip(q2, low, high))
-    heading = np.mod(np.arctan2(delta[:, 1], delta[:, 0]), 2.0 * np.pi)
-    sigma = np.column_stack([_heading_lookup(table, joint, row, row_weight, heading) for joint in (0, 1)])
-    static = np.abs(delta) <= STATIC_TOLERANCE  # tie-break: a static joint takes the moving joint's sigma
-    sigma[:, 0] = np.where(static[:, 0], sigma[:, 1], sigma[:, 0])
-    sigma[:, 1] = np.where(static[:, 1], sigma[:, 0], sigma[:, 1])
-    if not np.all(moving):  # no motion at all: sigma_1 of a pure shoulder motion on both joints
-        alone = _heading_lookup(table, 0, row, row_weight, np.zeros(len(q2)))
-        sigma[~moving] = alone[~moving, None]
+    arrays, problem = table_arrays(table)
+    sigma = np.empty((len(q2), 2))
+    flags = np.empty(len(q2), dtype=np.int64)
+    every = planar_rows(np.ascontiguousarray(q2), np.ascontiguousarray(delta), arrays, _limits(), sigma, flags)
+    _check_range(table, flags, every, mode, problem)
     return sigma
 
 
-def _bracket(grid: FloatArray, x: FloatArray) -> tuple[np.ndarray, FloatArray]:
-    """Left indices (B,) and weights (B,) of linear interpolation on ``grid`` of x, clamped to the grid."""
-    if len(grid) == 1:
-        return np.zeros(len(x), dtype=np.int64), np.zeros(len(x))
-    left = np.clip(np.searchsorted(grid, x, side="right") - 1, 0, len(grid) - 2)
-    return left, np.clip((x - grid[left]) / (grid[left + 1] - grid[left]), 0.0, 1.0)
+def _limits() -> tuple[float, float, float]:
+    """The kernels' ``limits``: the static tolerance and the amplitude range [rad]."""
+    return (STATIC_TOLERANCE, float(AMPLITUDE_RANGE[0]), float(AMPLITUDE_RANGE[1]))
 
 
-def _heading_lookup(
-    table: SigmaTable, joint: int, row: np.ndarray, row_weight: FloatArray, heading: FloatArray
-) -> FloatArray:
-    """sigma of ``joint`` (B,), interpolated within its half circle of headings, never across a static one."""
-    values = table.sigma1 if joint == 0 else table.sigma2
-    # joint 0 is static at theta = pi/2, 3 pi/2 and joint 1 at 0, pi: turn so that they are at +-pi/2
-    phi = heading - joint * np.pi / 2.0
-    result = np.empty(len(heading))
-    in_far_half = np.cos(phi) < 0.0  # half circle centred on 0 (False) or on pi (True)
-    for (far_half, centre), (columns, column_headings) in zip(
-        ((False, 0.0), (True, np.pi)), _half_circles(table, joint), strict=True
-    ):
-        selected = in_far_half == far_half
-        if not selected.any():
-            continue
-        relative = np.angle(np.exp(1j * (phi[selected] - centre)))
-        left, weight = _bracket(column_headings, relative)  # constant beyond the outer columns
-        right = np.minimum(left + 1, len(columns) - 1)
-        r0 = row[selected]
-        r1 = np.minimum(r0 + 1, values.shape[0] - 1)
-        at = [(1.0 - weight) * values[r, columns[left]] + weight * values[r, columns[right]] for r in (r0, r1)]
-        result[selected] = (1.0 - row_weight[selected]) * at[0] + row_weight[selected] * at[1]
-    return result
-
-
-#: Per table (by identity) and joint: the columns of each half circle, sorted, and their headings there.
-_HALF_CIRCLES: dict[tuple[int, int], tuple[SigmaTable, list[tuple[np.ndarray, FloatArray]]]] = {}
-
-
-def _half_circles(table: SigmaTable, joint: int) -> list[tuple[np.ndarray, FloatArray]]:
-    """For the half circles centred on 0 and on pi (turned so that ``joint`` is static at +-pi/2): the table's
-    columns strictly inside, in increasing heading, and those headings relative to the centre, in (-pi, pi]."""
-    found = _HALF_CIRCLES.get((id(table), joint))
-    if found is not None and found[0] is table:
-        return found[1]
-    phi_grid = table.heading - joint * np.pi / 2.0
-    halves = []
-    for centre in (0.0, np.pi):
-        relative_grid = np.angle(np.exp(1j * (phi_grid - centre)))  # in (-pi, pi]
-        inside = np.flatnonzero(np.cos(relative_grid) > 1e-12)  # strictly inside the half circle
-        if inside.size == 0:
-            raise ValueError("the sigma table has no heading strictly inside a half circle")
-        columns = inside[np.argsort(relative_grid[inside])]
-        halves.append((columns, relative_grid[columns]))
-    if len(_HALF_CIRCLES) > 64:
-        _HALF_CIRCLES.clear()
-    _HALF_CIRCLES[(id(table), joint)] = (table, halves)
-    return halves
+def _check_range(table: SigmaTable, flags: np.ndarray, every: int, mode: str, problem: str | None) -> None:
+    """Warn or raise (``mode``) for the motions the kernel flagged out of range (``flags`` (B,), or-ed in
+    ``every``); then raise the table's ``problem`` (:func:`~mvreach.sigma.spatial_kernel.table_arrays`), if any."""
+    if every & (Q2_OUTSIDE | AMPLITUDE_OUTSIDE) and mode != "ignore":
+        problems = []
+        if every & Q2_OUTSIDE:
+            low, high = table.q2_start[0], table.q2_start[-1]
+            problems.append(
+                f"{np.count_nonzero(flags & Q2_OUTSIDE)} start(s) with |q2(0)| outside the fitted [{low}, {high}] "
+                "rad (the nearest row is used)"
+            )
+        if every & AMPLITUDE_OUTSIDE:
+            problems.append(
+                f"{np.count_nonzero(flags & AMPLITUDE_OUTSIDE)} motion(s) with amplitudes outside {AMPLITUDE_RANGE} "
+                f"rad (the table was fitted at {table.metadata.get('amplitude', 0.5)} rad; its values are used as "
+                "they are)"
+            )
+        if mode == "raise":
+            raise ValueError("sigma table out of range: " + "; ".join(problems))
+        warn("sigma table: " + "; ".join(problems), SigmaRangeWarning)
+    if problem is not None:
+        raise ValueError(problem)
 
 
 @dataclass(frozen=True)
@@ -252,44 +212,74 @@ def shoulder_elbow_motion(
     """
     shoulder, elbow, n_joints = _spatial_joints(arm)
     start, goal = _pair(q_start, q_goal, n_joints)
-    mode = choice("rotation", rotation, ("link", "direction"))
-    origins, axes = _frames(arm, np.concatenate([start, goal]))  # one call for both postures
-    (origins_0, origins_1), (axes_0, axes_1) = np.split(origins, 2), np.split(axes, 2)
-    upper_0 = _unit(origins_0[:, elbow] - origins_0[:, shoulder[-1]], "the upper arm (shoulder to elbow)")
-    upper_1 = _unit(origins_1[:, elbow] - origins_1[:, shoulder[-1]], "the upper arm (shoulder to elbow)")
-    elbow_axis = _unit(axes_0[:, elbow], "the elbow axis")
-    if mode == "link":
-        relative = _link_frame(upper_1, axes_1[:, elbow]) @ np.swapaxes(_link_frame(upper_0, elbow_axis), -1, -2)
-        rotvec = Rotation.from_matrix(relative).as_rotvec()
-        alpha = np.linalg.norm(rotvec, axis=-1)
-        omega = rotvec / np.maximum(alpha, 1e-300)[:, None]
-    else:
-        cross = np.cross(upper_0, upper_1)
-        alpha = np.arctan2(np.linalg.norm(cross, axis=-1), np.sum(upper_0 * upper_1, axis=-1))
-        # a reversed direction has no unique axis: take the elbow axis made perpendicular to u
-        fallback = elbow_axis - np.sum(elbow_axis * upper_0, axis=-1, keepdims=True) * upper_0
-        use_cross = np.linalg.norm(cross, axis=-1) > 1e-12
-        omega = np.where(use_cross[:, None], cross, fallback)
-        omega = omega / np.maximum(np.linalg.norm(omega, axis=-1, keepdims=True), 1e-300)
-    rotates = alpha > STATIC_TOLERANCE
-    alpha = np.where(rotates, alpha, 0.0)
-    omega = np.where(rotates[:, None], omega, 0.0)
-    q_s = np.where(np.sum(omega * elbow_axis, axis=-1) >= 0.0, alpha, -alpha)
-    elbow_start, elbow_goal = start[:, elbow], goal[:, elbow]
-    planar_sigma = planar(
-        np.stack([np.zeros_like(q_s), elbow_start], axis=-1),
-        np.stack([q_s, elbow_goal], axis=-1),
-        table=table,
-        out_of_range=out_of_range,
-    )
-    alignment = np.abs(np.einsum("bjk,bk->bj", axes_0[:, list(shoulder)], omega))
-    joint_m = np.where(rotates, np.asarray(shoulder)[np.argmax(alignment, axis=-1)], -1)
-    sigma = np.repeat(planar_sigma[:, 1:2], n_joints, axis=1)
-    rows = np.flatnonzero(rotates)
-    sigma[rows, joint_m[rows]] = planar_sigma[rows, 0]
+    link = choice("rotation", rotation, ("link", "direction")) == "link"
+    mapped = _mapping(arm, shoulder, elbow, start, goal, link, table, out_of_range)
     return ShoulderElbowMotion(
-        omega, alpha, q_s, elbow_start, elbow_goal, planar_sigma[:, 0], planar_sigma[:, 1], joint_m, sigma
+        mapped.omega_s,
+        mapped.alpha,
+        mapped.q_s,
+        start[:, elbow],
+        goal[:, elbow],
+        mapped.planar[:, 0],
+        mapped.planar[:, 1],
+        mapped.shoulder_joint,
+        mapped.sigma,
     )
+
+
+class _Mapped(NamedTuple):
+    """The outputs of :func:`~mvreach.sigma.spatial_kernel.spatial_rows` (see :class:`ShoulderElbowMotion`)."""
+
+    omega_s: FloatArray
+    alpha: FloatArray
+    q_s: FloatArray
+    planar: FloatArray  # (B, 2): sigma_s, sigma_e
+    shoulder_joint: np.ndarray
+    sigma: FloatArray
+
+
+def _mapping(
+    arm: SpatialLayoutArm,
+    shoulder: tuple[int, ...],
+    elbow: int,
+    start: FloatArray,
+    goal: FloatArray,
+    link: bool,
+    table: SigmaTable | None,
+    out_of_range: str,
+) -> _Mapped:
+    """The 7-DOF mapping of the checked postures start, goal (B, n) by the compiled kernel; the errors and
+    warnings in the order of the definitions: joint frames, upper arm, elbow axis, ``out_of_range``, range."""
+    origins, axes = _frames(arm, np.concatenate([start, goal]))  # one call for both postures
+    chosen = table if table is not None else active_table()
+    arrays, problem = table_arrays(chosen)
+    n_motions, n_joints = start.shape
+    mapped = _Mapped(
+        np.empty((n_motions, 3)),
+        np.empty(n_motions),
+        np.empty(n_motions),
+        np.empty((n_motions, 2)),
+        np.empty(n_motions, dtype=np.int64),
+        np.empty((n_motions, n_joints)),
+    )
+    flags = np.empty(n_motions, dtype=np.int64)
+    every = spatial_rows(
+        np.ascontiguousarray(origins), np.ascontiguousarray(axes), start, goal, np.array(shoulder, dtype=np.int64),
+        elbow, link, arrays, _limits(), *mapped, flags,
+    )  # fmt: skip
+    if every & ZERO_UPPER_ARM:
+        raise ValueError(
+            "the upper arm (shoulder to elbow) has zero length: the arm's joint frames cannot define the mapping"
+        )
+    if every & ZERO_ELBOW_AXIS:
+        raise ValueError("the elbow axis has zero length: the arm's joint frames cannot define the mapping")
+    if every & PARALLEL_ELBOW_AXIS:
+        raise ValueError(
+            "the elbow axis made perpendicular to the upper arm (it is parallel to it) has zero length: the arm's "
+            "joint frames cannot define the mapping"
+        )
+    _check_range(chosen, flags, every, choice("out_of_range", out_of_range, ("warn", "ignore", "raise")), problem)
+    return mapped
 
 
 def spatial(
@@ -362,7 +352,8 @@ def for_arm(arm: Arm, start: ArrayLike, goal: ArrayLike) -> FloatArray:
         )
     start_b, goal_b = _pair(start, goal, n_joints, ("start", "goal"))
     if mapping == "spatial" and isinstance(arm, AnatomicalArm) and isinstance(arm, JointFramedArm):
-        return spatial(arm, start_b, goal_b)
+        shoulder, elbow, _ = _spatial_joints(arm)  # spatial(arm, start_b, goal_b) without checking them again
+        return _mapping(arm, shoulder, elbow, start_b, goal_b, True, None, "warn").sigma
     return planar(start_b, goal_b)
 
 
@@ -392,17 +383,3 @@ def _frames(arm: SpatialLayoutArm, q: FloatArray) -> tuple[FloatArray, FloatArra
             f"{q.shape}, got {origins.shape} and {axes.shape}"
         )
     return origins, axes
-
-
-def _unit(vector: FloatArray, what: str) -> FloatArray:
-    norm = np.linalg.norm(vector, axis=-1, keepdims=True)
-    if np.any(norm < 1e-12):
-        raise ValueError(f"{what} has zero length: the arm's joint frames cannot define the mapping")
-    return np.asarray(vector / norm)
-
-
-def _link_frame(upper: FloatArray, elbow_axis: FloatArray) -> FloatArray:
-    """Rotation matrices (B, 3, 3) of the upper-arm link: columns u, elbow axis made perpendicular, u x it."""
-    side = elbow_axis - np.sum(elbow_axis * upper, axis=-1, keepdims=True) * upper
-    side = _unit(side, "the elbow axis made perpendicular to the upper arm (it is parallel to it)")
-    return np.stack([upper, side, np.cross(upper, side)], axis=-1)
