@@ -508,3 +508,16 @@ def test_a_curve_is_banked_only_as_far_as_the_motion_needs_until_a_longer_one_as
     )
     again = mr.solve_gains(sigma, 0.6, [1.0], lag=lag)  # now read from the longer curve
     np.testing.assert_array_equal(again.feedback, short.feedback)
+
+
+def test_the_time_grid_is_uniform_ends_at_the_duration_and_is_read_only():
+    """solve_gains shares one grid between gains of the same (intervals, t_f): it must not be writable."""
+    first = mr.solve_gains([0.2, 0.3], 0.7, [0.5, 1.0])
+    second = mr.solve_gains([0.21, 0.31], 0.7, [0.1, -1.0])
+    intervals = first.t.shape[0] - 1
+    assert first.t[-1] == 0.7 and first.t[0] == 0.0
+    np.testing.assert_allclose(np.diff(first.t), 0.7 / intervals, rtol=1e-12)
+    if second.t.shape == first.t.shape:
+        np.testing.assert_array_equal(second.t, first.t)
+    with pytest.raises(ValueError, match="read-only"):
+        first.t[0] = 1.0

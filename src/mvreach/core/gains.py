@@ -252,7 +252,10 @@ def solve_gains(
     >>> gains.k.shape[1:], bool(abs(gains.proposition1_residual()).max() < 1e-8)
     ((2, 5), True)
     """
-    sigma_array = as_float_array("sigma", sigma)
+    if isinstance(sigma, np.ndarray) and sigma.dtype == np.float64 and sigma.ndim == 1:
+        sigma_array: FloatArray = sigma  # checked by positive_per_joint below (once, not twice)
+    else:
+        sigma_array = as_float_array("sigma", sigma)
     if sigma_array.ndim > 1 or sigma_array.shape == (0,):
         raise ValueError(f"sigma must be a scalar or shape (n,) with n >= 1, got shape {sigma_array.shape}")
     n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
@@ -295,8 +298,7 @@ def solve_gains(
             f"{MAX_GRID_VALUES * 160 / 2**30:.2g} GiB of gain tables); use a shorter duration, a larger sigma, or "
             "n_intervals for a coarser grid"
         )
-    t: FloatArray = np.arange(intervals + 1, dtype=np.float64) * (t_f / intervals)  # linspace, cheaper
-    t[-1] = t_f
+    t = _time_grid(intervals, t_f)
     if curves is None:  # not bankable (extreme weights or lags): integrate the same curves on this grid
         p0, c0 = _dimensionless_weights(s, d, lagged)
         curves, breakdowns = integrate_curves(lagged, p0, c0, lags / s, (t_f / intervals) / s, intervals + 1)
@@ -309,6 +311,26 @@ def solve_gains(
         broken_at = t_f / float(s[j]) - float(breakdowns[j])
         raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
     return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
+
+
+#: Recent time grids of the gains, read-only, by (intervals, t_f): a loop that replans at one duration (with a new
+#: sigma each time) builds its grid once.
+_RECENT_GRIDS: dict[tuple[int, float], FloatArray] = {}
+
+
+def _time_grid(intervals: int, duration: float) -> FloatArray:
+    """The gains' uniform grid ``k duration / intervals``, k = 0 ... intervals, ending at ``duration`` exactly
+    (read-only, shared by the gains of that grid)."""
+    key = (intervals, duration)
+    grid = _RECENT_GRIDS.get(key)
+    if grid is None:
+        grid = np.arange(intervals + 1, dtype=np.float64) * (duration / intervals)  # linspace, cheaper
+        grid[-1] = duration
+        grid.flags.writeable = False
+        if len(_RECENT_GRIDS) >= 64:
+            _RECENT_GRIDS.clear()
+        _RECENT_GRIDS[key] = grid
+    return grid
 
 
 def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[FloatArray, FloatArray]:
@@ -395,6 +417,7 @@ def _banked_gains(
 
     # the fields set at once (the frozen __init__ sets each through object.__setattr__), has_lag known already
     gains = object.__new__(Gains)
-    goal = np.concatenate([target, target_velocity])
+    goal = np.empty(2 * n)
+    goal[:n], goal[n:] = target, target_velocity
     gains.__dict__.update(t=t, sigma=s, weights=d, goal=goal, lag=lags, tables=tables, curves=curves, has_lag=lagged)
     return gains

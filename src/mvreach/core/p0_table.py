@@ -22,6 +22,7 @@ repository.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import math
 import os
@@ -176,12 +177,20 @@ class P0Table:
         layout, n = self._layout, sigma.shape[0]
         # allocated here: arrays a compiled function returns cost a few microseconds each to box
         offsets, lagrange = np.empty((n, STENCIL), dtype=np.int64), np.empty((n, STENCIL))
-        counts, rows, steps = np.full(n, STENCIL, dtype=np.int64), np.empty(n, dtype=np.int64), np.empty(n)
+        counts, rows, steps = _stencil_counts(n), np.empty(n, dtype=np.int64), np.empty(n)
         grid_step = _stencils(sigma, weights, duration, MIN_P0, MAX_P0, TAU_END, layout.log_bounds, layout.segments,
                               offsets, lagrange, rows, steps)  # fmt: skip
         if grid_step <= 0.0:
             return None
         return Curves(self.array, offsets, lagrange, counts, rows, steps), grid_step
+
+
+@functools.lru_cache(maxsize=64)
+def _stencil_counts(n_joints: int) -> np.ndarray:
+    """(n,) of STENCIL, read-only: the curves' count of nodes per joint, the same for every table lookup."""
+    counts = np.full(n_joints, STENCIL, dtype=np.int64)
+    counts.flags.writeable = False
+    return counts
 
 
 @nb.njit(cache=True)
