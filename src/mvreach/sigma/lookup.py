@@ -120,9 +120,8 @@ def _planar_lookup(table: SigmaTable, q2: FloatArray, delta: FloatArray, mode: s
     """Rows (sigma_1, sigma_2), shape (B, 2), for elbow angles q2 (B,) and displacements delta (B, 2)."""
     arrays, problem = table_arrays(table)
     sigma = np.empty((len(q2), 2))
-    flags = np.empty(len(q2), dtype=np.int64)
-    every = planar_rows(np.ascontiguousarray(q2), np.ascontiguousarray(delta), arrays, _limits(), sigma, flags)
-    _check_range(table, flags, every, mode, problem)
+    flags = planar_rows(np.ascontiguousarray(q2), np.ascontiguousarray(delta), arrays, _limits(), sigma)
+    _check_range(table, flags, mode, problem)
     return sigma
 
 
@@ -131,20 +130,21 @@ def _limits() -> tuple[float, float, float]:
     return (STATIC_TOLERANCE, float(AMPLITUDE_RANGE[0]), float(AMPLITUDE_RANGE[1]))
 
 
-def _check_range(table: SigmaTable, flags: np.ndarray, every: int, mode: str, problem: str | None) -> None:
-    """Warn or raise (``mode``) for the motions the kernel flagged out of range (``flags`` (B,), or-ed in
-    ``every``); then raise the table's ``problem`` (:func:`~mvreach.sigma.spatial_kernel.table_arrays`), if any."""
+def _check_range(table: SigmaTable, flags: tuple[int, int, int], mode: str, problem: str | None) -> None:
+    """Warn or raise (``mode``) for the motions the kernel flagged out of range (``flags``: the flags or-ed, the
+    counts of q2(0) and of amplitudes outside); then raise the table's ``problem``
+    (:func:`~mvreach.sigma.spatial_kernel.table_arrays`), if any."""
+    every, q2_outside, amplitude_outside = flags
     if every & (Q2_OUTSIDE | AMPLITUDE_OUTSIDE) and mode != "ignore":
         problems = []
         if every & Q2_OUTSIDE:
             low, high = table.q2_start[0], table.q2_start[-1]
             problems.append(
-                f"{np.count_nonzero(flags & Q2_OUTSIDE)} start(s) with |q2(0)| outside the fitted [{low}, {high}] "
-                "rad (the nearest row is used)"
+                f"{q2_outside} start(s) with |q2(0)| outside the fitted [{low}, {high}] rad (the nearest row is used)"
             )
         if every & AMPLITUDE_OUTSIDE:
             problems.append(
-                f"{np.count_nonzero(flags & AMPLITUDE_OUTSIDE)} motion(s) with amplitudes outside {AMPLITUDE_RANGE} "
+                f"{amplitude_outside} motion(s) with amplitudes outside {AMPLITUDE_RANGE} "
                 f"rad (the table was fitted at {table.metadata.get('amplitude', 0.5)} rad; its values are used as "
                 "they are)"
             )
@@ -262,11 +262,11 @@ def _mapping(
         np.empty(n_motions, dtype=np.int64),
         np.empty((n_motions, n_joints)),
     )
-    flags = np.empty(n_motions, dtype=np.int64)
-    every = spatial_rows(
+    flags = spatial_rows(
         np.ascontiguousarray(origins), np.ascontiguousarray(axes), start, goal, np.array(shoulder, dtype=np.int64),
-        elbow, link, arrays, _limits(), *mapped, flags,
+        elbow, link, arrays, _limits(), *mapped,
     )  # fmt: skip
+    every = flags[0]
     if every & ZERO_UPPER_ARM:
         raise ValueError(
             "the upper arm (shoulder to elbow) has zero length: the arm's joint frames cannot define the mapping"
@@ -278,7 +278,7 @@ def _mapping(
             "the elbow axis made perpendicular to the upper arm (it is parallel to it) has zero length: the arm's "
             "joint frames cannot define the mapping"
         )
-    _check_range(chosen, flags, every, choice("out_of_range", out_of_range, ("warn", "ignore", "raise")), problem)
+    _check_range(chosen, flags, choice("out_of_range", out_of_range, ("warn", "ignore", "raise")), problem)
     return mapped
 
 

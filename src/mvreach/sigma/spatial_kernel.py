@@ -3,7 +3,7 @@
 The one implementation of the rules in the module docstring of :mod:`mvreach.sigma.lookup` (wrapping, mirror
 image, clamping of q2(0), half circles of headings never interpolated across a static heading, the tie-break
 and no-motion rules; the upper-arm rotation, its sign and the joint that gets sigma_s). :mod:`mvreach.sigma.lookup`
-checks the arguments, calls :func:`planar_rows` or :func:`spatial_rows` and turns their flags into the
+checks the arguments, calls :func:`planar_rows` or :func:`spatial_rows` and turns the flags they return into the
 :class:`~mvreach.sigma.lookup.SigmaRangeWarning` or ``ValueError`` the user sees; one motion costs a few
 microseconds instead of about a millisecond for the numpy version (kept as the tests' reference,
 ``tests/references/sigma_mapping.py``).
@@ -35,7 +35,7 @@ __all__ = [
     "table_arrays",
 ]
 
-#: Flag bits of a motion (the kernels' ``flags`` and return value): q2(0) outside the table's rows ...
+#: Flag bits of a motion (or-ed over the motions in the kernels' return value): q2(0) outside the table's rows ...
 Q2_OUTSIDE = 1
 #: ... an amplitude outside the range given to the kernel ...
 AMPLITUDE_OUTSIDE = 2
@@ -172,7 +172,7 @@ def _planar_row(q2, dq1, dq2, table, limits):  # type: ignore[no-untyped-def]  #
 
 
 @nb.njit(cache=True, nogil=True)
-def planar_rows(q2, delta, table, limits, sigma, flags):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def planar_rows(q2, delta, table, limits, sigma):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Table lookup of B planar two-link motions.
 
     Parameters
@@ -189,19 +189,21 @@ def planar_rows(q2, delta, table, limits, sigma, flags):  # type: ignore[no-unty
         (:data:`mvreach.sigma.lookup.AMPLITUDE_RANGE`).
     sigma : ndarray, shape (B, 2)
         Out: (sigma_1, sigma_2), dimensionless.
-    flags : ndarray of int64, shape (B,)
-        Out: :data:`Q2_OUTSIDE` | :data:`AMPLITUDE_OUTSIDE` per motion.
 
     Returns
     -------
-    int
-        The flags of all motions or-ed together (0: every motion inside the table's range).
+    flags : int
+        :data:`Q2_OUTSIDE` | :data:`AMPLITUDE_OUTSIDE` of all motions or-ed together (0: all inside the range).
+    q2_outside, amplitude_outside : int
+        How many motions have q2(0), their amplitude, outside the range.
     """
-    every = 0
+    every, q2_outside, amplitude_outside = 0, 0, 0
     for b in range(q2.shape[0]):
-        sigma[b, 0], sigma[b, 1], flags[b] = _planar_row(q2[b], delta[b, 0], delta[b, 1], table, limits)
-        every |= flags[b]
-    return every
+        sigma[b, 0], sigma[b, 1], flags = _planar_row(q2[b], delta[b, 0], delta[b, 1], table, limits)
+        every |= flags
+        q2_outside += (flags & Q2_OUTSIDE) != 0
+        amplitude_outside += (flags & AMPLITUDE_OUTSIDE) != 0
+    return every, q2_outside, amplitude_outside
 
 
 @nb.njit(cache=True, nogil=True)
@@ -311,7 +313,7 @@ def _upper_arm_rotation(origins, axes, start, goal, shoulder, elbow, link):  # t
 
 @nb.njit(cache=True, nogil=True)
 def spatial_rows(  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    origins, axes, start, goal, shoulder, elbow, link, table, limits, omega, alpha, q_s, planar, joint, sigma, flags
+    origins, axes, start, goal, shoulder, elbow, link, table, limits, omega, alpha, q_s, planar, joint, sigma
 ):
     """The 7-DOF mapping (paper section 3, Fig. 4) of B motions of an arm with n joints.
 
@@ -340,21 +342,21 @@ def spatial_rows(  # type: ignore[no-untyped-def]  # pragma: no cover - numba
         Out: the joint that gets sigma_s (the shoulder joint whose axis is closest to omega_s; -1 where alpha = 0).
     sigma : ndarray, shape (B, n)
         Out: sigma_s on that joint, sigma_e on every other.
-    flags : ndarray of int64, shape (B,)
-        Out: the planar lookup's flags, or :data:`ZERO_UPPER_ARM` | :data:`ZERO_ELBOW_AXIS` |
-        :data:`PARALLEL_ELBOW_AXIS` for a motion that has no mapping (its outputs are then meaningless).
 
     Returns
     -------
-    int
-        The flags of all motions or-ed together.
+    flags : int
+        The flags of the planar lookup (:func:`planar_rows`) and :data:`ZERO_UPPER_ARM` |
+        :data:`ZERO_ELBOW_AXIS` | :data:`PARALLEL_ELBOW_AXIS` of the motions without a mapping (whose outputs are
+        meaningless), or-ed together.
+    q2_outside, amplitude_outside : int
+        As in :func:`planar_rows`.
     """
     n_motions = start.shape[0]
-    every = 0
+    every, q2_outside, amplitude_outside = 0, 0, 0
     for b in range(n_motions):
         axis, angle, elbow_axis, problems = _upper_arm_rotation(origins, axes, b, n_motions + b, shoulder, elbow, link)
         if problems != 0:
-            flags[b] = problems
             every |= problems
             continue
         if not angle > limits[0]:  # no upper-arm rotation: no axis
@@ -364,10 +366,10 @@ def spatial_rows(  # type: ignore[no-untyped-def]  # pragma: no cover - numba
         if axis[0] * elbow_axis[0] + axis[1] * elbow_axis[1] + axis[2] * elbow_axis[2] < 0.0:
             shoulder_angle = -angle
         elbow_start = start[b, elbow]
-        sigma_s, sigma_e, flags[b] = _planar_row(
-            elbow_start, shoulder_angle, goal[b, elbow] - elbow_start, table, limits
-        )
-        every |= flags[b]
+        sigma_s, sigma_e, flags = _planar_row(elbow_start, shoulder_angle, goal[b, elbow] - elbow_start, table, limits)
+        every |= flags
+        q2_outside += (flags & Q2_OUTSIDE) != 0
+        amplitude_outside += (flags & AMPLITUDE_OUTSIDE) != 0
         chosen = -1
         if angle > limits[0]:
             best = -1.0
@@ -383,4 +385,4 @@ def spatial_rows(  # type: ignore[no-untyped-def]  # pragma: no cover - numba
         sigma[b, :] = sigma_e
         if chosen >= 0:
             sigma[b, chosen] = sigma_s
-    return every
+    return every, q2_outside, amplitude_outside
