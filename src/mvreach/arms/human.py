@@ -286,8 +286,8 @@ class HumanArm:
         The points are the shoulder centre (joints 0-2), the elbow (3, 4) and the wrist (5, 6); the axes are
         those of :meth:`joint_axes`. This is the interface of :func:`mvreach.sigma.spatial`.
 
-        Compiled, posture by posture (about 1 us for the start and goal of a motion instead of about 100 us
-        vectorized); the same numbers as :meth:`_chain` (:meth:`joint_axes`) to rounding.
+        Compiled, posture by posture (about 5 us for the start and goal of a motion, checks included, instead of
+        about 100 us vectorized); the same numbers as :meth:`joint_axes` and the other methods to rounding.
         """
         angles = check_joint_positions(self, "q", q)
         flat = np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64)

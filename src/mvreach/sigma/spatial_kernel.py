@@ -4,9 +4,11 @@ The one implementation of the rules in the module docstring of :mod:`mvreach.sig
 image, clamping of q2(0), half circles of headings never interpolated across a static heading, the tie-break
 and no-motion rules; the upper-arm rotation, its sign and the joint that gets sigma_s). :mod:`mvreach.sigma.lookup`
 checks the arguments, calls :func:`planar_rows` or :func:`spatial_rows` and turns the flags they return into the
-:class:`~mvreach.sigma.lookup.SigmaRangeWarning` or ``ValueError`` the user sees; one motion costs a few
-microseconds instead of about a millisecond for the numpy version (kept as the tests' reference,
-``tests/references/sigma_mapping.py``).
+:class:`~mvreach.sigma.lookup.SigmaRangeWarning` or ``ValueError`` the user sees. One motion costs a few
+microseconds in the kernel and about 30-50 us in :func:`~mvreach.sigma.lookup.for_arm` with its checks and
+warnings, against about 1 ms for the numpy version, which the tests keep as their reference
+(``tests/references/sigma_mapping.py``). The kernels compile on their first call (a few seconds, once: numba's
+on-disk cache keeps them).
 
 The rotation vector of the relative upper-arm rotation follows scipy's ``Rotation.from_matrix(...).as_rotvec()``
 step by step: the quaternion from the largest of the diagonal and the trace (robust at every angle, also near
