@@ -113,3 +113,16 @@ def test_settings_given_as_small_arrays_are_checked_once_and_every_value_is_in_t
         Rollout.from_postures(start, goal, False, np.array([0.2, -0.3, 0.4]), weights, lag)
     with pytest.raises(ValueError, match="lag must be 0 or at least"):
         Rollout.from_postures(start, goal, False, sigma, weights, np.array([0.05, 1e-9, 0.05]))
+
+
+@pytest.mark.parametrize("dtype", ["float64", "float32"])
+def test_a_motion_that_overflows_its_float_type_is_refused(dtype):
+    """Jerks of about amplitude / sigma^3 (times a few): 1e37 rad at sigma 0.1 overflows float32 but not float64,
+    1e306 overflows both. Refused with a ValueError, never returned holding inf."""
+    for amplitude, refused in ((1e37, dtype == "float32"), (1e306, True)):
+        if refused:
+            with pytest.raises(ValueError, match="too large for sigma"):
+                mr.reach([0.0], [amplitude], 1.0, sigma=0.1, dtype=dtype)
+        else:
+            motion = mr.reach([0.0], [amplitude], 1.0, sigma=0.1, dtype=dtype)
+            assert all(np.isfinite(getattr(motion, name)).all() for name in ("q", "qd", "qdd", "qddd"))

@@ -242,6 +242,10 @@ def _aim_joints(kappa, b, start, goal, land, target, residual, amplitude, offset
         target[b, j] = goal[b, j] - offset[j] * amplitude[j]
 
 
+#: Largest finite float32: float32 outputs beyond it would hold inf.
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
 @nb.njit(cache=True)
 def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
@@ -251,16 +255,23 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
     amplitude, offset = np.empty(n_joints), np.empty(n_joints)
     _aim_joints(kappa, b, start, goal, land, target, residual, amplitude, offset)
     check = 0.0  # stays 0 unless a value is inf or NaN (0 x inf is NaN)
+    # float32 outputs: the largest magnitude too, as a finite float64 may overflow float32 (the loop is
+    # unswitched on this flag, so float64 outputs pay nothing for it)
+    narrow, peak = q.itemsize < 8, 0.0
+    q_b, qd_b, qdd_b, qddd_b, goal_b = q[b], qd[b], qdd[b], qddd[b], goal[b]
     for k in range(units.shape[2]):  # rows of the time-major outputs are contiguous
         for j in range(n_joints):
-            q[b, k, j] = goal[b, j] + amplitude[j] * (units[j, 0, k] - offset[j])
-            qd[b, k, j] = amplitude[j] * units[j, 1, k]
-            qdd[b, k, j] = amplitude[j] * units[j, 2, k]
-            qddd[b, k, j] = amplitude[j] * units[j, 3, k]
-            check += 0.0 * (q[b, k, j] + qd[b, k, j] + qdd[b, k, j] + qddd[b, k, j])
+            # locals, not reads of what was just stored: the check then waits on no store (a third faster)
+            a = amplitude[j]
+            x0 = goal_b[j] + a * (units[j, 0, k] - offset[j])
+            x1, x2, x3 = a * units[j, 1, k], a * units[j, 2, k], a * units[j, 3, k]
+            q_b[k, j], qd_b[k, j], qdd_b[k, j], qddd_b[k, j] = x0, x1, x2, x3
+            check += 0.0 * (x0 + x1 + x2 + x3)
+            if narrow:
+                peak = max(peak, max(abs(x0), abs(x1), abs(x2), abs(x3)))
     for j in range(n_joints):  # e(0) = 1 exactly: the start as given, not within rounding of it
-        q[b, 0, j] = start[b, j]
-    return check == 0.0
+        q_b[0, j] = start[b, j]
+    return check == 0.0 and peak <= _FLOAT32_MAX
 
 
 #: Unit profiles, residuals and sample times of recent single motions, keyed by every parameter but start and
@@ -582,5 +593,5 @@ def _check_landing(
         raise ValueError(
             f"start and goal are too large for sigma = {sigma[b].min():g}: the motion's velocities, accelerations "
             f"and jerks (the amplitude |start - goal| = {np.abs(start[b] - goal[b]).max():g} times about "
-            "1 / sigma^3) overflow float64; use smaller positions or a larger sigma"
+            "1 / sigma^3) overflow the output's float type; use smaller positions or a larger sigma"
         )
