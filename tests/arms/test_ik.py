@@ -195,3 +195,32 @@ def test_limit_checks_reject_bad_input() -> None:
     with pytest.raises(ValueError, match="goal breaks the limits of joint 'shoulder_flexion'"):
         require_within_limits(arm, "goal", goal)
     np.testing.assert_array_equal(require_within_limits(arm, "start", np.zeros(7)), np.zeros(7))
+
+
+def test_check_within_limits_names_the_first_joint_that_breaks_them() -> None:
+    """The compiled check names the joint of lowest index with any posture outside [lower - tol, upper + tol],
+    as a numpy reference finds it, for single postures and batches, at one ulp either side of the bounds."""
+    from mvreach.arms.base import check_within_limits
+
+    arm = PlanarArm([0.3, 0.3, 0.2, 0.1], limits=[[-1.0, 1.0], [0.0, 2.0], [-np.inf, np.inf], [-0.5, 0.5]])
+    tolerance = 1e-9
+    lower, upper = arm.limits[:, 0], arm.limits[:, 1]
+    edges = np.concatenate([lower - tolerance, upper + tolerance])[np.isfinite(np.r_[lower, upper])]
+    close = np.concatenate([edges, np.nextafter(edges, np.inf), np.nextafter(edges, -np.inf)])
+    rng = np.random.default_rng(11)
+    named = set()
+    for _ in range(300):
+        postures = rng.uniform(-0.4, 0.4, (rng.integers(1, 5), 4)) + [0.0, 1.0, 0.0, 0.0]
+        picks = rng.random(postures.shape) < 0.15
+        postures[picks] = rng.choice(close, picks.sum())
+        outside = (postures < lower - tolerance) | (postures > upper + tolerance)
+        for q in (postures, postures[0]):
+            breaking = np.flatnonzero(outside.reshape(-1, 4).any(axis=0) if q.ndim == 2 else outside[0])
+            if breaking.size == 0:
+                check_within_limits(arm, "goal", q)
+                continue
+            name = arm.joint_names[breaking[0]]
+            with pytest.raises(ValueError, match=f"goal breaks the limits of joint '{name}'"):
+                check_within_limits(arm, "goal", q)
+            named.add(name)
+    assert len(named) >= 3  # the case mix reached several joints

@@ -3,13 +3,14 @@ and is re-exported here, its import path of old."""
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, has_attributes
 from mvreach.arms.protocols import Arm
 
-__all__ = ["Arm", "check_joint_limits", "check_joint_positions", "check_within_limits"]
+__all__ = ["Arm", "check_joint_limits", "check_joint_positions", "check_within_limits", "float_limits"]
 
 
 def check_joint_positions(arm: Arm, name: str, q: ArrayLike) -> FloatArray:
@@ -46,13 +47,29 @@ def check_joint_limits(limits: ArrayLike, n_joints: int) -> FloatArray:
     return np.array(array)
 
 
+def float_limits(arm: Arm) -> FloatArray:
+    """``arm.limits`` (n, 2) as float64 (the array itself when it is one), for the compiled checks."""
+    return np.asarray(arm.limits, dtype=np.float64)
+
+
+@nb.njit(cache=True, nogil=True)
+def _first_outside(q, limits, tolerance):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The first joint j with a row of ``q`` (rows, n) below ``limits[j, 0] - tolerance`` or above ``limits[j, 1] +
+    tolerance``, or -1 (NaN is outside nothing)."""
+    worst = q.shape[1]
+    for i in range(q.shape[0]):
+        for j in range(min(worst, q.shape[1])):
+            if q[i, j] < limits[j, 0] - tolerance or q[i, j] > limits[j, 1] + tolerance:
+                worst = j
+                break
+    return worst if worst < q.shape[1] else -1
+
+
 def check_within_limits(arm: Arm, name: str, q: FloatArray, tolerance: float = 1e-9) -> None:
     """Raise ``ValueError`` if any posture in ``q`` (..., n) breaks the arm's joint limits."""
-    lower, upper = arm.limits[:, 0], arm.limits[:, 1]
-    below = q < lower - tolerance
-    above = q > upper + tolerance
-    if np.any(below | above):
-        joint = int(np.argwhere(np.any((below | above).reshape(-1, arm.n_joints), axis=0))[0, 0])
+    joint = _first_outside(np.ascontiguousarray(q).reshape(-1, arm.n_joints), float_limits(arm), tolerance)
+    if joint >= 0:
+        lower, upper = arm.limits[:, 0], arm.limits[:, 1]
         values = q.reshape(-1, arm.n_joints)[:, joint]
         low, high = f"{values.min():.4g}", f"{values.max():.4g}"
         got = f"{low} rad" if low == high else f"values from {low} to {high} rad"

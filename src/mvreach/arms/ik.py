@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.spatial.transform import Rotation
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, has_attributes, positive_scalar
-from mvreach.arms.base import check_joint_positions, check_within_limits
+from mvreach.arms.base import check_joint_positions, check_within_limits, float_limits
 from mvreach.arms.protocols import ARM_MEMBERS, Arm, BoundedReachArm, PosedArm
 
 #: What limit_violations uses of an arm; solve_ik uses all of :class:`Arm` (and, with an orientation, a
@@ -119,24 +119,24 @@ def leaves_limits(arm: Arm, q_path: FloatArray, tolerance: float = 0.0) -> bool:
     (the upper limit likewise). NaN positions count nowhere, as there. For 2,000 motions of 131 samples of 7
     joints: 1.8 against 39-50 ms.
     """
-    lowest, highest = _joint_bounds(np.ascontiguousarray(q_path).reshape(-1, arm.n_joints))
-    lower, upper = arm.limits[:, 0], arm.limits[:, 1]
-    return bool(np.any(lower - lowest > tolerance) or np.any(highest - upper > tolerance))
+    return bool(_leaves(np.ascontiguousarray(q_path).reshape(-1, arm.n_joints), float_limits(arm), tolerance))
 
 
 @nb.njit(cache=True, nogil=True)
-def _joint_bounds(q):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """Smallest and largest value of each column of ``q`` (rows, n), NaN skipped (+inf / -inf for none)."""
+def _leaves(q, limits, tolerance):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`leaves_limits` of ``q`` (rows, n) against ``limits`` (n, 2): from the smallest and largest value of
+    each column, NaN skipped (a comparison with NaN is False)."""
     n = q.shape[1]
     lowest, highest = np.full(n, np.inf), np.full(n, -np.inf)
     for i in range(q.shape[0]):
         for j in range(n):
             value = q[i, j]
-            if value < lowest[j]:
-                lowest[j] = value
-            if value > highest[j]:
-                highest[j] = value
-    return lowest, highest
+            lowest[j] = value if value < lowest[j] else lowest[j]
+            highest[j] = value if value > highest[j] else highest[j]
+    for j in range(n):
+        if limits[j, 0] - lowest[j] > tolerance or highest[j] - limits[j, 1] > tolerance:
+            return True
+    return False
 
 
 def _rotation_matrix(value: ArrayLike) -> FloatArray:

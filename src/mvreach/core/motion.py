@@ -203,6 +203,15 @@ def motion_of(*values: Any) -> Motion:
     return motion
 
 
+def with_hand(motion: Motion, hand: FloatArray | DeferredHand | None) -> Motion:
+    """``dataclasses.replace(motion, hand=hand)`` without the frozen ``__init__`` (a copy of its entries: 1 us
+    instead of 10-20), for planners attaching a hand path to a motion they made."""
+    copy = object.__new__(Motion)
+    copy.__dict__.update(motion.__dict__)
+    copy.__dict__["_hand"] = hand
+    return copy
+
+
 @dataclass(frozen=True)
 class MotionState:
     """The state of a motion at given times (:meth:`Motion.at`).

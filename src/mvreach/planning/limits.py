@@ -82,8 +82,9 @@ def check_rate_limits(
     scalar or shape (n,)); a bad one raises ``ValueError`` / ``TypeError`` naming ``max_<kind>`` (or
     ``arm.max_<kind>`` for the arm's own) and its unit.
     """
-    if max_velocity is None and max_acceleration is None and max_jerk is None and arm is None:
-        return None
+    if max_velocity is None and max_acceleration is None and max_jerk is None:
+        if arm is None or all(getattr(arm, f"max_{kind}", None) is None for kind in KINDS):
+            return None  # no limit given and none of the arm's own: nothing to check (the common case, at once)
     given = {"velocity": max_velocity, "acceleration": max_acceleration, "jerk": max_jerk}
     rows = []
     for kind, value in given.items():

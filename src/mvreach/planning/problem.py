@@ -10,7 +10,7 @@ and where each of its numbers comes from (:meth:`ReachProblem.describe`). ``reac
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -20,7 +20,7 @@ from mvreach._checks import FloatArray
 from mvreach._warn import warn
 from mvreach.arms.ik import leaves_limits, limit_violations
 from mvreach.arms.protocols import Arm
-from mvreach.core.motion import DeferredHand, Motion
+from mvreach.core.motion import DeferredHand, Motion, with_hand
 from mvreach.core.rollout import DEFAULT_RATE, Rollout
 from mvreach.core.sampling import sample_count
 from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
@@ -310,7 +310,7 @@ class ReachProblem:
             peaks = lambda motion: continuous_peaks(rollout, motion)  # noqa: E731
             motion = plan_within_limits(plan, peaks, self.timing, self.limits, rollout.joint_names)
         if self.arm is not None:
-            motion = replace(motion, hand=_hand_path(self.arm, motion.q))  # type: ignore[arg-type]  # deferred
+            motion = with_hand(motion, _hand_path(self.arm, motion.q))
             _warn_limit_violations(self.arm, motion.q)
         return motion if rollout.batched else motion.first()
 
