@@ -7,6 +7,7 @@ then the library's, which reads as an error in mvreach. :func:`warn` counts the 
 
 from __future__ import annotations
 
+import functools
 import os
 import sys
 import warnings
@@ -17,7 +18,10 @@ __all__ = ["warn"]
 PACKAGE_FOLDER = os.path.dirname(os.path.abspath(__file__)) + os.sep
 
 
+@functools.lru_cache(maxsize=1024)
 def _is_mvreach(filename: str) -> bool:
+    """Whether the code file ``filename`` (a frame's ``co_filename``) lies in the package; remembered per name, as
+    ``os.path.abspath`` of every frame was most of a warning's cost (a frame's file name does not change)."""
     return os.path.abspath(filename).startswith(PACKAGE_FOLDER)
 
 
