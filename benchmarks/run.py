@@ -151,6 +151,8 @@ def _limits_rows(
 PRESET_REACH = "reach(preset='human', arm=HumanArm()), new goal each call, 1 kHz"
 AUTO_REACH = "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each call, 1 kHz"
 BATCH_THREADS = "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, {} thread(s) [motions/s]"
+#: The machine's ceiling for that row: only writing the batch's four output arrays into fresh memory.
+BATCH_CEILING = "  its output alone (q, qd, qdd, qddd) written to fresh memory, {} thread(s) [motions/s]"
 
 
 def _human_postures(rng: np.random.Generator, count: int = 4096) -> tuple[object, np.ndarray]:
@@ -200,9 +202,43 @@ def _thread_rows() -> dict[str, tuple[float, float]]:
                 lambda: mr.reach(pairs[:, 0], pairs[:, 1], 1.0, preset="human", arm=arm, rate=100.0), 7, 20.0
             )
             rows[BATCH_THREADS.format(count)] = (1000 / p50, 1000 / p99)
+            shape = mr.reach(pairs[:, 0], pairs[:, 1], 1.0, preset="human", arm=arm, rate=100.0).q.shape
+            p50, p99 = timings(lambda shape=shape: _fresh_outputs(shape), 7, 20.0)
+            rows[BATCH_CEILING.format(count)] = (1000 / p50, 1000 / p99)
     finally:
         threads.THREADS = saved
     return rows
+
+
+def _fresh_outputs(shape: tuple[int, ...]) -> list[np.ndarray]:
+    """Four new float64 arrays of ``shape`` (B, N, n), every value written, on mvreach's threads as the batch
+    kernels share them (:func:`mvreach.core.threads.share_out`): the memory traffic and page faults of a batch's
+    output without any of its computation."""
+    from mvreach.core.threads import share_out
+
+    outputs = [np.empty(shape) for _ in range(4)]
+    share_out(_fill_kernel(), shape[0], True, *outputs)
+    return outputs
+
+
+def _fill_kernel() -> Callable[..., None]:
+    import numba as nb
+
+    global _FILL
+    if _FILL is None:
+
+        @nb.njit(nogil=True)
+        def fill(first: int, last: int, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, qddd: np.ndarray) -> None:
+            for b in range(first, last):
+                for k in range(q.shape[1]):
+                    for j in range(q.shape[2]):
+                        q[b, k, j], qd[b, k, j], qdd[b, k, j], qddd[b, k, j] = 1.0, 2.0, 3.0, 4.0
+
+        _FILL = fill
+    return _FILL
+
+
+_FILL: Callable[..., None] | None = None
 
 
 def _gains_rows(start: np.ndarray, goal: np.ndarray, sigma: np.ndarray) -> dict[str, tuple[float, float]]:
@@ -379,11 +415,12 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
         "reach, one 7-joint motion, 1 kHz, 1.3 s",
         "Ruckig calculate + 1,301 at_time samples, 7 joints",
     )
-    one, two = BATCH_THREADS.format(1), BATCH_THREADS.format(2)
-    for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
-        if one in table and two in table:
-            ratio = table[two][0] / table[one][0]
-            print(f"batch of 1,000 human-preset motions, 2 threads / 1 thread, {label}: {ratio:.2f}")
+    for what, row in (("batch of 1,000 human-preset motions", BATCH_THREADS), ("its output alone", BATCH_CEILING)):
+        one, two = row.format(1), row.format(2)
+        for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
+            if one in table and two in table:
+                ratio = table[two][0] / table[one][0]
+                print(f"{what}, 2 threads / 1 thread, {label}: {ratio:.2f}")
     if ruckig_name in idle and reach_name in idle:
         for name in (reach_name, f"{reach_name}, new sigma each call", PRESET_REACH, AUTO_REACH):
             for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
