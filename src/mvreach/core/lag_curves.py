@@ -119,11 +119,12 @@ def _emit(early, late, tau_early, tau_late, final, tau_f, s, t_out, o, profile, 
     and a (from e, v, a, j, j' at the nodes) and the cubic one of the jerk j. Fractions come from tau itself, not
     from a sum of steps, so that they carry no rounding of their own."""
     inv_s, last, width = 1.0 / s, t_out.shape[0] - 1, tau_early - tau_late
+    inv_width = 1.0 / width if width > 0.0 else 0.0
     while o <= last:
-        tau = 0.0 if o == last else tau_f - t_out[o] / s
+        tau = 0.0 if o == last else tau_f - t_out[o] * inv_s
         if tau < tau_late and not final:
             break
-        frac = 1.0 if width <= 0.0 or final and o == last else min(1.0, max(0.0, (tau_early - tau) / width))
+        frac = 1.0 if width <= 0.0 or final and o == last else min(1.0, max(0.0, (tau_early - tau) * inv_width))
         q0, q1, q2, q3, q4, q5 = quintic_hermite_weights_kernel(width, frac)
         scale = 1.0
         for c in range(3):  # e, v, a: quintic, smooth to rounding between nodes (a high rate's samples too)
