@@ -3,6 +3,8 @@
 - :mod:`mvreach.sigma.table`: the table of the planar two-link arm (Fig. 3), the shipped copy, the table in use;
 - :mod:`mvreach.sigma.lookup`: :func:`planar`, :func:`spatial` (the 7-DOF mapping), :func:`for_arm`, which
   ``reach(sigma="auto")`` calls, and :func:`auto_sigma_mapping`, the one check of which arms can use it;
+- :mod:`mvreach.sigma.spatial_kernel`: the lookup's and the 7-DOF mapping's rules, compiled (numba), motion by
+  motion;
 - the fit that regenerates the table (``mvreach sigma-table``) runs ``reach``, so it sits above the library:
   :mod:`mvreach.experiments.sigma_table_fit`.
 """
