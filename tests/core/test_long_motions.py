@@ -152,3 +152,21 @@ def test_a_batch_shares_the_tails_of_equal_joints_and_keeps_the_others_apart():
         alone = mr.reach(start[b], goal[b], 5.0, sigma=sigma[b], weights=[1.0] * 3 + [0.1] * 3, rate=200.0)
         np.testing.assert_array_equal(batch.q[b], alone.q)
         np.testing.assert_array_equal(batch.qddd[b], alone.qddd)
+
+
+def test_the_quick_test_for_tails_is_the_full_ones():
+    """steady_tails' early exit (no joint looks for a tail) decides as its numpy test of every joint does,
+    also at t_f / sigma = TAIL_MIN_TAU exactly and one ulp either side, with and without a lag."""
+    rng = np.random.default_rng(21)
+    decided = set()
+    for _ in range(2000):
+        sigma = rng.uniform(0.01, 1.0, (int(rng.integers(1, 4)), 3))
+        p0 = 10.0 ** rng.uniform(-4.0, 4.0, sigma.shape)
+        lag = np.where(rng.random((sigma.shape[0], 1)) < 0.5, 0.0, sigma * 10.0 ** rng.uniform(-3.0, 3.0, sigma.shape))
+        edge = steady.TAIL_MIN_TAU * float(sigma[0, 0])
+        duration = float(rng.choice([rng.uniform(0.1, 30.0), edge, np.nextafter(edge, 0.0), np.nextafter(edge, 1e9)]))
+        span = duration / sigma
+        wanted = (span > steady.TAIL_MIN_TAU) | (span / steady.integration_steps(sigma, p0, lag) > steady.MAX_STEPS)
+        assert steady._any_tail_wanted(sigma, p0, lag, duration) == bool(wanted.any())
+        decided.add(bool(wanted.any()))
+    assert decided == {False, True}

@@ -575,6 +575,11 @@ def _check_landing(
     finite: np.ndarray,
 ) -> None:
     """ValueError where the lag states broke down, landing is impossible, or the motion overflowed."""
+    if kappa.size <= 64:  # a single motion's few joints: the usual all-clear in Python floats, at once
+        values = kappa.ravel().tolist()
+        landable = not land or 1.0 - max(values) >= _MIN_TRAVEL_FRACTION  # (1 - k, rounded, falls with k)
+        if all(map(math.isfinite, values)) and landable and all(finite.tolist()):
+            return
     if not math.isfinite(float(kappa.sum())):  # the lag states broke down (riccati.lag_breaks_down)
         b, j = (int(i[0]) for i in np.nonzero(~np.isfinite(kappa)))
         raise ValueError(lag_breakdown_message(float(sigma[b, j]), float(lag[b, j]), duration))

@@ -16,11 +16,13 @@ from __future__ import annotations
 
 import math
 
+import numba as nb
 import numpy as np
 import scipy.linalg
 
 from mvreach._checks import FloatArray
-from mvreach.core.profile import lag_breakdown_message, lag_tau_step, tau_step
+from mvreach.core.lag_curves import curve_step
+from mvreach.core.profile import lag_breakdown_message, lag_tau_step, tau_step, tau_step_of
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import steady_point
 
@@ -37,6 +39,20 @@ def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> Flo
     if (lag > 0.0).any():
         step = np.where(lag > 0.0, lag_tau_step(p0, lag / sigma), step)
     return step
+
+
+@nb.njit(cache=True)
+def _any_tail_wanted(sigma, p0, lag, duration):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Whether some joint of parameters (B, n) looks for a tail in :func:`steady_tails` (t_f / sigma above
+    :data:`TAIL_MIN_TAU`, or more than :data:`MAX_STEPS` steps): its test, joint by joint, with the same steps
+    (:func:`integration_steps`; for a lag, ``curve_step`` is ``lag_tau_step`` to the bit)."""
+    for b in range(sigma.shape[0]):
+        for j in range(sigma.shape[1]):
+            span = duration / sigma[b, j]
+            step = curve_step(p0[b, j], lag[b, j] / sigma[b, j]) if lag[b, j] > 0.0 else tau_step_of(p0[b, j])
+            if span > TAIL_MIN_TAU or span / step > MAX_STEPS:
+                return True
+    return False
 
 
 def steady_tails(
@@ -61,6 +77,8 @@ def steady_tails(
         When a joint would need more than :data:`MAX_STEPS` Runge-Kutta steps, or its lag states break down
         before t = 0 (:func:`mvreach.core.riccati.lag_breaks_down`).
     """
+    if not _any_tail_wanted(sigma, p0, lag, duration):  # short motions (the usual case): no tails, at once
+        return np.full(sigma.shape, -1, dtype=np.int64), np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
     step = integration_steps(sigma, p0, lag)
     span = duration / sigma
     steps_needed = span / step

@@ -146,13 +146,14 @@ def hand_distance(arm: Arm, start: ArrayLike, goal: ArrayLike | None, hand_targe
     """Distance D [m] from the hand at ``start`` to ``hand_target`` (if given) or to the hand at ``goal``."""
     n = arm.n_joints
     if hand_target is None and goal is not None:  # both hands in one forward-kinematics call
-        begin, end = np.asarray(arm.fk(np.stack([as_vector("start", start, n), as_vector("goal", goal, n)])), float)
+        # np.array of the two checked vectors, not np.stack (5 us of a 20 us call)
+        begin, end = np.asarray(arm.fk(np.array([as_vector("start", start, n), as_vector("goal", goal, n)])), float)
     elif hand_target is not None:
         begin = np.asarray(arm.fk(as_vector("start", start, n)), dtype=float)
         end = as_vector("hand_target", hand_target, arm.hand_dim)
     else:
         raise ValueError("goal and hand_target are both None: give the goal posture or the hand target")
-    return float(np.linalg.norm(end - begin))
+    return math.dist(begin.tolist(), end.tolist())
 
 
 def natural_duration(
