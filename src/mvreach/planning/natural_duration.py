@@ -153,7 +153,7 @@ def hand_distance(arm: Arm, start: ArrayLike, goal: ArrayLike | None, hand_targe
         end = as_vector("hand_target", hand_target, arm.hand_dim)
     else:
         raise ValueError("goal and hand_target are both None: give the goal posture or the hand target")
-    return math.dist(begin.tolist(), end.tolist())
+    return float(np.linalg.norm(end - begin))  # not math.dist: the fitted duration models used this rounding
 
 
 def natural_duration(
