@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import functools
+import math
+from typing import TypeGuard
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -46,6 +48,12 @@ def check_weights(
     """
     if weights is None and batch is None and (lag is None or lag.size <= 64 and max(lag.ravel().tolist()) <= 0.0):
         return shared_default_weights(n_joints)  # the common case (a single motion, no lag), at once
+    if batch is None and lag is not None and lag.size <= 64 and _plain_vector(weights, (3 * n_joints,)):
+        # all 3n weights of one lagged motion (a preset's, a controller's): the checks below in floats
+        values = weights.tolist()
+        if min(values[: 2 * n_joints]) > 0.0 and min(values) >= 0.0 and all(map(math.isfinite, values)):
+            if min(lag.ravel().tolist()) > 0.0:
+                return weights
     lagged = lag is not None and bool((lag > 0.0).any())
     sizes = (2 * n_joints, 3 * n_joints) if lagged else (2 * n_joints,)
     if weights is None:
@@ -75,6 +83,17 @@ def check_weights(
     return np.ascontiguousarray(values)
 
 
+def _plain_vector(value: object, shape: tuple[int, ...]) -> TypeGuard[FloatArray]:
+    """Whether ``value`` is a C-contiguous float64 array of ``shape`` with at most 64 values (the fast paths)."""
+    return (
+        type(value) is np.ndarray
+        and value.dtype == np.float64
+        and value.shape == shape
+        and value.size <= 64
+        and value.flags.c_contiguous
+    )
+
+
 def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatArray:
     """Lag [s] of the smooth-onset law as (n,) or, with ``batch``, (B, n).
 
@@ -84,6 +103,10 @@ def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatA
     shape = (n_joints,) if batch is None else (batch, n_joints)
     if isinstance(lag, float | int) and lag == 0 and not isinstance(lag, bool):  # the paper's law, fast
         return np.zeros(shape)
+    if _plain_vector(lag, shape):  # one checked motion's lags, e.g. a controller's: the rules below in floats
+        values = lag.ravel().tolist()
+        if all(map(math.isfinite, values)) and (min(values) > 0.0 or max(values) == 0.0 == min(values)):
+            return lag
     array = per_joint("lag", lag, n_joints, batch)
     if (array < 0.0).any():
         raise ValueError(f"lag must be >= 0 [s] for every joint, got {array}")
@@ -104,6 +127,12 @@ MAX_LAG_RATIO = 1e4
 def check_lag_ratio(lag: FloatArray, sigma: FloatArray) -> None:
     """ValueError naming ``lag`` where ``0 < lag < MIN_LAG_RATIO * sigma`` or ``lag > MAX_LAG_RATIO * sigma``
     (arrays of one shape)."""
+    if lag.size <= 64:  # a motion's few joints: the usual all-clear in floats
+        pairs = zip(lag.ravel().tolist(), sigma.ravel().tolist(), strict=True)
+        if all(
+            lag_j == 0.0 or lag_j <= MAX_LAG_RATIO * s_j and not lag_j < MIN_LAG_RATIO * s_j for lag_j, s_j in pairs
+        ):
+            return
     positive = lag > 0.0
     if not positive.any():
         return
