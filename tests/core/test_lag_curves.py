@@ -145,6 +145,27 @@ def test_kept_curves_are_read_further_when_a_longer_motion_needs_it():
     assert (none == -1).all()  # no lag: no curve
 
 
+def test_remembered_offsets_are_dropped_when_the_buffers_start_afresh(monkeypatch):
+    """offsets() remembers a motion's joints' offsets; new buffers (too little room left) must not be read at the
+    old offsets: the same joints again get their curve's rows, the same bits as when first built."""
+    monkeypatch.setattr(lag_curves.KeptCurves, "MAX_ROWS", 3000)
+    curves = lag_curves.KeptCurves()
+    first, second = (
+        (np.array([0.3]), np.array([0.0]), np.array([0.4])),
+        (np.array([0.2]), np.array([0.0]), np.array([0.7])),
+    )
+    gains, _, at = curves.offsets(*first, np.array([10.0]))
+    rows = gains[at[0, 0] : at[0, 0] + at[0, 1]].copy()
+    _, _, served = curves.offsets(*first, np.array([9.0]))
+    np.testing.assert_array_equal(served, at)  # remembered
+    old_buffers = curves.gains
+    curves.offsets(*second, np.array([12.0]))  # more rows than the room left: new buffers
+    assert curves.gains is not old_buffers
+    gains, _, again = curves.offsets(*first, np.array([10.0]))
+    assert gains is curves.gains
+    np.testing.assert_array_equal(gains[again[0, 0] : again[0, 0] + again[0, 1]], rows)
+
+
 @pytest.mark.parametrize("settle", [0.0, None])
 def test_a_controllers_target_walks_the_curves_to_t_f_only_and_is_the_motions_to_the_bit(monkeypatch, settle):
     """ReachProblem.law_settings of a lagged motion: the residuals from each joint's state at t_f alone

@@ -126,3 +126,22 @@ def test_a_motion_that_overflows_its_float_type_is_refused(dtype):
         else:
             motion = mr.reach([0.0], [amplitude], 1.0, sigma=0.1, dtype=dtype)
             assert all(np.isfinite(getattr(motion, name)).all() for name in ("q", "qd", "qdd", "qddd"))
+
+
+def test_remembered_dimensionless_weights_are_per_shape_and_handed_out_as_copies():
+    """sampling._checked_weights remembers (P0, C0) by the bytes of (sigma, weights): arrays of other shapes with
+    the same bytes are other parameters, and what a caller does with its copy changes nothing."""
+    from mvreach.core import sampling
+
+    values = np.array([0.1, 0.2, 0.3, 0.4])
+    weights = np.array([1.0, 2.0, 3.0, 4.0, 0.5, 0.6, 0.7, 0.8])
+    one = sampling._checked_weights(np.zeros((1, 4)), 1.0, 0.3, 100.0, values[None], weights[None])
+    two = sampling._checked_weights(np.zeros((2, 2)), 1.0, 0.3, 100.0, values.reshape(2, 2), weights.reshape(2, 4))
+    np.testing.assert_array_equal(one[0], sampling.dimensionless_weights(values[None], weights[None])[0])
+    np.testing.assert_array_equal(
+        two[0], sampling.dimensionless_weights(values.reshape(2, 2), weights.reshape(2, 4))[0]
+    )
+    assert one[0].shape == (1, 4) and two[0].shape == (2, 2)
+    one[0][...] = -1.0
+    again = sampling._checked_weights(np.zeros((1, 4)), 1.0, 0.3, 100.0, values[None], weights[None])
+    assert (again[0] > 0.0).all()

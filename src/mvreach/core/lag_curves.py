@@ -277,6 +277,8 @@ class KeptCurves:
         self._used = 0
         #: key -> (offset, rows, tau up to which the curve may be read: inf for a steady one)
         self._entries: dict[tuple[float, float, float], tuple[int, int, float]] = {}
+        #: the P0, C0 and lag / sigma bytes of a motion's joints -> (their ``at``, the tau each may be read to)
+        self._recent: dict[bytes, tuple[np.ndarray, list[float]]] = {}
 
     def offsets(
         self, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, horizon: FloatArray
@@ -285,8 +287,14 @@ class KeptCurves:
         ``horizon`` (n,) (t_f / sigma, or a steady tail's start); -1 offsets for joints without a lag, whose curve
         broke down before that or would take more than :data:`MAX_ROWS` rows (built on the spot by the
         kernel)."""
+        recent_key = p0.tobytes() + c0.tobytes() + lag_ratio.tobytes()
+        reach = horizon.tolist()
+        with self._lock:
+            recent = self._recent.get(recent_key)  # the same joints again (a preset's, a control loop's)
+            if recent is not None and all(h <= covered for h, covered in zip(reach, recent[1], strict=True)):
+                return self.gains, self.mats, recent[0].copy()
         at = np.full((p0.shape[0], 2), -1, dtype=np.int64)
-        keys = list(zip(p0.tolist(), c0.tolist(), lag_ratio.tolist(), horizon.tolist(), strict=True))
+        keys = list(zip(p0.tolist(), c0.tolist(), lag_ratio.tolist(), reach, strict=True))
         with self._lock:
             for _ in range(3):  # again if the buffers started afresh during a pass (its earlier offsets are stale)
                 fresh, found = False, {}
@@ -297,9 +305,21 @@ class KeptCurves:
                             fresh = fresh or emptied
                         at[j] = found[key]
                 if not fresh:
+                    self._remember(recent_key, keys, at)
                     return self.gains, self.mats, at
             at[:] = -1  # more than the buffers hold for one motion: every curve built in the kernel
             return self.gains, self.mats, at
+
+    def _remember(self, recent_key: bytes, keys: list[tuple[float, float, float, float]], at: np.ndarray) -> None:
+        """Keep ``at`` of these joints with the tau up to which each may be read (inf without a lag or a kept
+        curve: nothing to read there), for :meth:`offsets` of the same joints again. Under the lock."""
+        covered = []
+        for (p0, c0, lag_ratio, _), (offset, _) in zip(keys, at.tolist(), strict=True):
+            entry = self._entries.get((p0, c0, lag_ratio)) if offset >= 0 else None
+            covered.append(math.inf if entry is None else entry[2])
+        if len(self._recent) >= 256:
+            self._recent.clear()
+        self._recent[recent_key] = (at.copy(), covered)
 
     def _entry(self, p0: float, c0: float, lag_ratio: float, horizon: float) -> tuple[tuple[int, int], bool]:
         """((offset, rows) of the curve, or (-1, -1)), and whether the buffers started afresh."""

@@ -377,10 +377,31 @@ def _prepare(
     start: FloatArray, duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(P0, C0, sample times) of a batch, after the checks of :func:`check_p0` and :func:`check_output_size`."""
-    p0, c0 = dimensionless_weights(sigma, weights)
-    check_p0(p0, sigma, weights)
-    check_output_size(duration + settle, rate, start.shape[0], start.shape[1])
+    p0, c0 = _checked_weights(start, duration, settle, rate, sigma, weights)
     return p0, c0, sample_times(duration, settle, rate)
+
+
+def _checked_weights(
+    start: FloatArray, duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray
+) -> tuple[FloatArray, FloatArray]:
+    """(P0, C0) of a batch after the checks of :func:`_prepare`, without the sample times; remembered for a few
+    joints' (sigma, weights) (a preset's, a control loop's), copies handed out."""
+    small = sigma.size <= 64
+    key = struct.pack("3q", *sigma.shape, weights.shape[-1]) + sigma.tobytes() + weights.tobytes() if small else b""
+    found = _RECENT_WEIGHTS.get(key) if small else None
+    if found is None:
+        found = dimensionless_weights(sigma, weights)
+        check_p0(found[0], sigma, weights)
+        if small:
+            if len(_RECENT_WEIGHTS) >= _MAX_RECENT_PROFILES:
+                _RECENT_WEIGHTS.clear()
+            _RECENT_WEIGHTS[key] = found
+    check_output_size(duration + settle, rate, start.shape[0], start.shape[1])
+    return found[0].copy(), found[1].copy()
+
+
+#: (P0, C0) of recent (sigma, weights) of a few joints, checked (see _checked_weights).
+_RECENT_WEIGHTS: dict[bytes, tuple[FloatArray, FloatArray]] = {}
 
 
 def dimensionless_weights(sigma: FloatArray, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -517,7 +538,7 @@ def _single_residuals(
     if profiles is not None:
         return profiles[1]
     if (lag > 0.0).all():
-        p0, c0, _ = _prepare(start, duration, settle, rate, sigma, weights)  # the checks of sample_motion
+        p0, c0 = _checked_weights(start, duration, settle, rate, sigma, weights)  # the checks of sample_motion
         tails, _, _ = steady_tails(sigma, p0, c0, lag, duration, rate)
         if (tails < 0).all():
             kappas = np.empty(sigma.shape[1])
