@@ -180,8 +180,7 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
         if done[j]:
             continue
         twin = _twin(j, done, s, p0, c0, lag, substeps, tails)
-        if twin >= 0:  # a joint with the same settings (a preset's group): the same profile
-            move[j] = move[twin]
+        if twin >= 0:  # a joint with the same settings (a preset's group): its twin's units, copied below
             done[j] = True
             continue
         t_start, first, h_max = 0.0, 0, dt / substeps[j]
