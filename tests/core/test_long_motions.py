@@ -155,7 +155,7 @@ def test_a_batch_shares_the_tails_of_equal_joints_and_keeps_the_others_apart():
 
 
 def test_the_quick_test_for_tails_is_the_full_ones():
-    """steady_tails' early exit (no joint looks for a tail) decides as its numpy test of every joint does,
+    """steady_tails' compiled test of which joints look for a tail marks them as a numpy test of every joint does,
     also at t_f / sigma = TAIL_MIN_TAU exactly and one ulp either side, with and without a lag."""
     rng = np.random.default_rng(21)
     decided = set()
@@ -167,6 +167,8 @@ def test_the_quick_test_for_tails_is_the_full_ones():
         duration = float(rng.choice([rng.uniform(0.1, 30.0), edge, np.nextafter(edge, 0.0), np.nextafter(edge, 1e9)]))
         span = duration / sigma
         wanted = (span > steady.TAIL_MIN_TAU) | (span / steady.integration_steps(sigma, p0, lag) > steady.MAX_STEPS)
-        assert steady._any_tail_wanted(sigma, p0, lag, duration) == bool(wanted.any())
+        marked = np.empty(sigma.shape, dtype=np.bool_)
+        assert steady._tails_wanted(sigma, p0, lag, duration, marked) == bool(wanted.any())
+        np.testing.assert_array_equal(marked, wanted)
         decided.add(bool(wanted.any()))
     assert decided == {False, True}

@@ -35,7 +35,7 @@ from mvreach.core.hermite import (
     cubic_hermite_weights_kernel,
     quintic_hermite_weights_kernel,
 )
-from mvreach.core.profile import BROKE_DOWN, LAG_STEP_FACTOR, tau_step_of
+from mvreach.core.profile import BROKE_DOWN, lag_tau_step_of
 from mvreach.core.riccati import LAG_STATES, lag_motion_rhs, lag_rhs
 from mvreach.core.rk4 import rk4_step
 from mvreach.core.universal import NOT_STEADY
@@ -45,18 +45,12 @@ from mvreach.core.universal import _integrate as integrate_curve
 GAIN_COLUMNS = 4
 
 
-@nb.njit(cache=True, inline="always")
-def curve_step(p0, lag_ratio):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """The tau step of a lag curve: :func:`mvreach.core.profile.lag_tau_step` (the bank's), bit for bit."""
-    return LAG_STEP_FACTOR * tau_step_of(p0) * min(1.0, lag_ratio / (1.0 + lag_ratio))
-
-
 @nb.njit(cache=True)
 def build_curve(p0, c0, lag_ratio, wanted, gains, mats):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """Integrate the lag curve of (P0, C0, lag / sigma) for at most ``wanted`` rows and fill ``gains`` (wanted, 4)
     and ``mats`` (wanted, 3, 3) (module docstring). Returns (rows filled, status) with the status of
     :func:`mvreach.core.universal._integrate`: steady, not steady (full) or broken down."""
-    h = curve_step(p0, lag_ratio)
+    h = lag_tau_step_of(p0, lag_ratio)
     inv_lag = 1.0 / lag_ratio
     block = np.empty((wanted + 1, LAG_STATES))  # a bank block: header row (s / lag first), then the rows
     block[0, :] = 0.0
@@ -207,7 +201,7 @@ def _curve_of(s, p0, c0, lag, tau_start, curves, j):  # type: ignore[no-untyped-
     kept_gains, kept_mats, at = curves
     offset, rows = at[j, 0], at[j, 1]
     lag_ratio = lag / s
-    h = curve_step(p0, lag_ratio)
+    h = lag_tau_step_of(p0, lag_ratio)
     if offset >= 0:
         return kept_gains[offset : offset + rows], kept_mats[offset : offset + rows], rows, h, True
     wanted = rows_for(tau_start, h)
@@ -327,7 +321,7 @@ class KeptCurves:
         found = self._entries.get(key)
         if found is not None and found[2] >= horizon:
             return (found[0], found[1]), False
-        h = float(curve_step(p0, lag_ratio))
+        h = float(lag_tau_step_of(p0, lag_ratio))
         needed = math.ceil(horizon / h) + 4  # so that (rows - 3) h >= horizon
         if not needed <= self.MAX_ROWS:
             return (-1, -1), False

@@ -42,10 +42,9 @@ from mvreach.core.hermite import cubic_hermite_kernel
 from mvreach.core.riccati import (
     LAG_STATES,
     lag_breaks_down,
-    lag_kept_on_invariant,
     lag_log_det0,
     lag_motion_rhs,
-    lag_on_invariant,
+    lag_projected,
     lag_rhs,
     lag_terminal,
     motion_rhs,
@@ -166,14 +165,20 @@ def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 
 LAG_STEP_FACTOR = 2.0
 
 
+@nb.vectorize(["float64(float64, float64)"], cache=True)  # type: ignore[no-untyped-call]
+def lag_tau_step_of(p0, lag_ratio):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`lag_tau_step` as a numpy ufunc, also callable on floats inside compiled kernels (the one rule)."""
+    return LAG_STEP_FACTOR * tau_step_of(p0) * min(1.0, lag_ratio / (1.0 + lag_ratio))
+
+
 def lag_tau_step(p0: FloatArray | float, lag_ratio: FloatArray | float) -> FloatArray:
     """Largest accurate Runge-Kutta step in dimensionless time for the lag law (``lag_ratio = lag / s``).
 
     The lagged acceleration relaxes at rate ``1 + s / lag``, so the step of :func:`tau_step` shrinks with
     ``lag / s`` once that is below one.
     """
-    ratio = np.asarray(lag_ratio, dtype=float)
-    return LAG_STEP_FACTOR * tau_step(p0) * np.minimum(1.0, ratio / (1.0 + ratio))
+    step: FloatArray = np.asarray(lag_tau_step_of(np.asarray(p0, dtype=float), np.asarray(lag_ratio, dtype=float)))
+    return step
 
 
 #: Status of a lag-law integration whose normalised Riccati states stopped being finite and positive (see
@@ -211,8 +216,7 @@ def lag_riccati(node_t, s, p0, c0, inv_lag, buf):  # type: ignore[no-untyped-def
     broken = -1
     for i in range(n_nodes - 2, -1, -1):
         y = rk4_step(lag_rhs, y, (node_t[i + 1] - node_t[i]) / s, 0.0, 0.0, 0.0, inv_lag)
-        if lag_kept_on_invariant(inv_lag):
-            y = lag_on_invariant(y, (node_t[n_nodes - 1] - node_t[i]) / s, log_det0, inv_lag)
+        y = lag_projected(y, (node_t[n_nodes - 1] - node_t[i]) / s, log_det0, inv_lag)
         for c in range(LAG_STATES):
             buf[i, c] = y[c]
         if broken < 0 and lag_breaks_down(y):

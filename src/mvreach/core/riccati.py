@@ -122,6 +122,15 @@ def lag_kept_on_invariant(inv_lag):  # type: ignore[no-untyped-def]  # pragma: n
 
 
 @nb.njit(cache=True, inline="always")
+def lag_projected(y, tau, log_det0, inv_lag):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """What every integrator of (L10) does after an RK4 step: ``y`` put on the invariant (:func:`lag_on_invariant`)
+    where lag / sigma needs it (:func:`lag_kept_on_invariant`), else ``y`` as it is."""
+    if lag_kept_on_invariant(inv_lag):
+        return lag_on_invariant(y, tau, log_det0, inv_lag)
+    return y
+
+
+@nb.njit(cache=True, inline="always")
 def lag_log_det0(p0, c0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """ln(C0 / P0), the log of det P at t_f in normalised units (eq. L12), -inf for C0 = 0: what
     :func:`lag_on_invariant` takes."""

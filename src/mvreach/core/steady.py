@@ -21,8 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from mvreach._checks import FloatArray
-from mvreach.core.lag_curves import curve_step
-from mvreach.core.profile import lag_breakdown_message, lag_tau_step, tau_step, tau_step_of
+from mvreach.core.profile import lag_breakdown_message, lag_tau_step, lag_tau_step_of, tau_step, tau_step_of
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import steady_point
 
@@ -42,17 +41,18 @@ def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> Flo
 
 
 @nb.njit(cache=True)
-def _any_tail_wanted(sigma, p0, lag, duration):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """Whether some joint of parameters (B, n) looks for a tail in :func:`steady_tails` (t_f / sigma above
-    :data:`TAIL_MIN_TAU`, or more than :data:`MAX_STEPS` steps): its test, joint by joint, with the same steps
-    (:func:`integration_steps`; for a lag, ``curve_step`` is ``lag_tau_step`` to the bit)."""
+def _tails_wanted(sigma, p0, lag, duration, wanted):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Mark in ``wanted`` (B, n) the joints of parameters (B, n) that look for a tail in :func:`steady_tails`:
+    t_f / sigma above :data:`TAIL_MIN_TAU`, or more than :data:`MAX_STEPS` steps of their accurate step
+    (:func:`integration_steps`: ``tau_step_of``, ``lag_tau_step_of``). Returns whether any does."""
+    some = False
     for b in range(sigma.shape[0]):
         for j in range(sigma.shape[1]):
             span = duration / sigma[b, j]
-            step = curve_step(p0[b, j], lag[b, j] / sigma[b, j]) if lag[b, j] > 0.0 else tau_step_of(p0[b, j])
-            if span > TAIL_MIN_TAU or span / step > MAX_STEPS:
-                return True
-    return False
+            step = lag_tau_step_of(p0[b, j], lag[b, j] / sigma[b, j]) if lag[b, j] > 0.0 else tau_step_of(p0[b, j])
+            wanted[b, j] = span > TAIL_MIN_TAU or span / step > MAX_STEPS
+            some = some or wanted[b, j]
+    return some
 
 
 def steady_tails(
@@ -77,7 +77,8 @@ def steady_tails(
         When a joint would need more than :data:`MAX_STEPS` Runge-Kutta steps, or its lag states break down
         before t = 0 (:func:`mvreach.core.riccati.lag_breaks_down`).
     """
-    if not _any_tail_wanted(sigma, p0, lag, duration):  # short motions (the usual case): no tails, at once
+    wanted = np.empty(sigma.shape, dtype=np.bool_)
+    if not _tails_wanted(sigma, p0, lag, duration, wanted):  # short motions (the usual case): no tails, at once
         return np.full(sigma.shape, -1, dtype=np.int64), np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
     step = integration_steps(sigma, p0, lag)
     span = duration / sigma
@@ -86,9 +87,6 @@ def steady_tails(
     mats: list[FloatArray] = []
     times: list[list[float]] = []
     dt = 1.0 / rate
-    wanted = (span > TAIL_MIN_TAU) | (steps_needed > MAX_STEPS)
-    if not wanted.any():  # short motions (the usual case): no tails
-        return index, np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
     # a tail depends on (sigma, P0, C0, lag) alone (duration and rate are shared): one per distinct joint, so a
     # batch of motions with one preset's settings computes its n tails once, not B n times
     keys = np.stack([sigma[wanted], p0[wanted], c0[wanted], lag[wanted]], axis=-1)

@@ -34,9 +34,8 @@ from mvreach.core.profile import BROKE_DOWN, lag_tau_step, tau_step
 from mvreach.core.riccati import (
     LAG_STATES,
     lag_breaks_down,
-    lag_kept_on_invariant,
     lag_log_det0,
-    lag_on_invariant,
+    lag_projected,
     lag_rhs,
     lag_terminal,
     paper_rhs,
@@ -69,8 +68,8 @@ def _advance(rhs, lag_law, inv_lag, log_det0, y, tau, h):  # type: ignore[no-unt
     columns that settle: the steady test). Lag states are put back on their invariant after the step where lag /
     sigma needs it (:func:`mvreach.core.riccati.lag_on_invariant`, ``log_det0`` = ln(C0 / P0))."""
     new = rk4_step(rhs, y, h, tau, tau + 0.5 * h, tau + h, inv_lag)
-    if lag_law and lag_kept_on_invariant(inv_lag):
-        new = lag_on_invariant(new, tau + h, log_det0, inv_lag)
+    if lag_law:
+        new = lag_projected(new, tau + h, log_det0, inv_lag)
     change = 0.0
     for c in range(len(y)):
         if _settles(lag_law, c):  # the change actually made (the ODE's rounding floor is ~1e-13)
