@@ -82,7 +82,7 @@ def test_contracts_hold(graph: Any, monkeypatch: pytest.MonkeyPatch) -> None:
         ("mvreach.sigma.lookup", "mvreach.viewer.api", "layers"),  # the library imports an application
         ("mvreach.dataset.spec", "mvreach.sim.track", "layers"),  # I/O imports an application
         ("mvreach.core.gains", "mvreach.metrics", "core"),  # same layer, but core imports only core
-        ("mvreach.core.rollout", "mvreach._extras", "core"),  # a private helper other than _checks, _warn
+        ("mvreach.core.rollout", "mvreach._extras", "core"),  # a private helper other than _checks, _recent, _warn
         ("mvreach.arms.base", "mvreach.planning.reach", "acyclic"),  # planning imports arms: a cycle
         ("mvreach.dataset.spec", "mvreach.dataset.run", "acyclic"),  # run imports spec: a cycle in dataset
         ("mvreach.viewer.tracks", "mvreach.viewer.api", "acyclic"),  # api imports tracks: a cycle in viewer

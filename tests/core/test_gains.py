@@ -35,6 +35,7 @@ import mvreach as mr
 import mvreach.core.gains
 import mvreach.core.p0_table
 import mvreach.core.universal
+from mvreach._recent import Recent
 from mvreach.core.profile import LAG_STEP_FACTOR
 
 
@@ -473,7 +474,7 @@ def test_gains_do_not_depend_on_what_the_bank_held_before(monkeypatch, bank_only
     bank = mvreach.core.universal.ProfileBank(lag_law=False)
     monkeypatch.setattr(mvreach.core.universal, "PAPER", bank)
     monkeypatch.setattr(mvreach.core.gains, "PAPER", bank)
-    monkeypatch.setattr(mvreach.core.gains, "_RECENT_CURVES", {})
+    monkeypatch.setattr(mvreach.core.gains, "_RECENT_CURVES", Recent(256))
     first, second = np.array([0.2, 0.3, 0.25]), np.array([0.21, 0.31, 0.26])
     fresh = mr.solve_gains(first, 0.8, [0.5, 1.0, -0.2])
     # room for one parameter set and a half: the second set empties the bank while it is being banked
@@ -491,7 +492,7 @@ def test_a_curve_is_banked_only_as_far_as_the_motion_needs_until_a_longer_one_as
     the gains do not depend on which motion came first."""
     bank = mvreach.core.universal.ProfileBank(lag_law=True)
     monkeypatch.setattr(mvreach.core.gains, "LAGGED", bank)
-    monkeypatch.setattr(mvreach.core.gains, "_RECENT_CURVES", {})
+    monkeypatch.setattr(mvreach.core.gains, "_RECENT_CURVES", Recent(256))
     sigma, lag = np.array([0.2]), 0.05
     short = mr.solve_gains(sigma, 0.6, [1.0], lag=lag)
     rows_short = int(short.curves.rows[0])

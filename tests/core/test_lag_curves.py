@@ -9,6 +9,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import mvreach as mr
+from mvreach._recent import Recent
 from mvreach.core import lag_curves
 from mvreach.core.profile import lag_tau_step
 from mvreach.core.sampling import _movement_nodes
@@ -125,7 +126,7 @@ def test_the_motion_does_not_depend_on_the_rate_at_t_f_nor_on_what_was_planned_b
     import mvreach.core.sampling as sampling
 
     monkeypatch.setattr(sampling, "CURVES", lag_curves.CURVES)
-    monkeypatch.setattr(sampling, "_RECENT_PROFILES", {})
+    monkeypatch.setattr(sampling, "_RECENT_PROFILES", Recent(64))
     tight = mr.reach(start, goal, 1.1, **settings)
     assert 0 < lag_curves.CURVES._used <= 4000
     np.testing.assert_array_equal(tight.q, roomy.q)
@@ -172,7 +173,7 @@ def test_a_controllers_target_walks_the_curves_to_t_f_only_and_is_the_motions_to
     (sampling._lag_residuals, no profile written), the same bits as the sampled motion's target."""
     import mvreach.core.sampling as sampling
 
-    monkeypatch.setattr(sampling, "_RECENT_PROFILES", {})
+    monkeypatch.setattr(sampling, "_RECENT_PROFILES", Recent(64))
     calls = []
     residuals = sampling._lag_residuals
     monkeypatch.setattr(sampling, "_lag_residuals", lambda *a: calls.append(1) or residuals(*a))

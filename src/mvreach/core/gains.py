@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, as_float_array, as_vector, count, positive_per_joint, positive_scalar
+from mvreach._recent import Recent
 from mvreach.core.gain_tables import fill_lagged, fill_paper
 from mvreach.core.p0_table import TABLE
 from mvreach.core.profile import check_p0, lag_breakdown_message, lag_tau_step, tau_step
@@ -315,7 +316,7 @@ def solve_gains(
 
 #: Recent time grids of the gains, read-only, by (intervals, t_f): a loop that replans at one duration (with a new
 #: sigma each time) builds its grid once.
-_RECENT_GRIDS: dict[tuple[int, float], FloatArray] = {}
+_RECENT_GRIDS: Recent[tuple[int, float], FloatArray] = Recent(64)
 
 
 def _time_grid(intervals: int, duration: float) -> FloatArray:
@@ -327,9 +328,7 @@ def _time_grid(intervals: int, duration: float) -> FloatArray:
         grid = np.arange(intervals + 1, dtype=np.float64) * (duration / intervals)  # linspace, cheaper
         grid[-1] = duration
         grid.flags.writeable = False
-        if len(_RECENT_GRIDS) >= 64:
-            _RECENT_GRIDS.clear()
-        _RECENT_GRIDS[key] = grid
+        _RECENT_GRIDS.keep(key, grid)
     return grid
 
 
@@ -341,7 +340,7 @@ def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[
 
 
 #: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> (their curves, the t_f they cover [s]).
-_RECENT_CURVES: dict[bytes, tuple[Curves, float]] = {}
+_RECENT_CURVES: Recent[bytes, tuple[Curves, float]] = Recent(256)
 
 
 def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray, duration: float = math.inf) -> Curves | None:
@@ -374,12 +373,9 @@ def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray, duration: flo
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
     # entries of older bank arrays are stale (the bank grows by concatenation): drop them, or each would
     # keep its own copy of the bank alive
-    for stale in [k for k, value in _RECENT_CURVES.items() if value[0].array is not table]:
-        del _RECENT_CURVES[stale]
-    if len(_RECENT_CURVES) > 256:
-        _RECENT_CURVES.clear()
+    _RECENT_CURVES.drop_where(lambda value: value[0].array is not table)
     curves = Curves.single(table, offsets, rows, steps)
-    _RECENT_CURVES[key] = (curves, duration)
+    _RECENT_CURVES.keep(key, (curves, duration))
     return curves
 
 

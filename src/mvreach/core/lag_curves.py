@@ -29,6 +29,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach._recent import Recent
 from mvreach.core.hermite import (
     cubic_hermite_kernel,
     cubic_hermite_slope_kernel,
@@ -272,7 +273,7 @@ class KeptCurves:
         #: key -> (offset, rows, tau up to which the curve may be read: inf for a steady one)
         self._entries: dict[tuple[float, float, float], tuple[int, int, float]] = {}
         #: the P0, C0 and lag / sigma bytes of a motion's joints -> (their ``at``, the tau each may be read to)
-        self._recent: dict[bytes, tuple[np.ndarray, list[float]]] = {}
+        self._recent: Recent[bytes, tuple[np.ndarray, list[float]]] = Recent(256)
 
     def offsets(
         self, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, horizon: FloatArray
@@ -311,9 +312,7 @@ class KeptCurves:
         for (p0, c0, lag_ratio, _), (offset, _) in zip(keys, at.tolist(), strict=True):
             entry = self._entries.get((p0, c0, lag_ratio)) if offset >= 0 else None
             covered.append(math.inf if entry is None else entry[2])
-        if len(self._recent) >= 256:
-            self._recent.clear()
-        self._recent[recent_key] = (at.copy(), covered)
+        self._recent.keep(recent_key, (at.copy(), covered))
 
     def _entry(self, p0: float, c0: float, lag_ratio: float, horizon: float) -> tuple[tuple[int, int], bool]:
         """((offset, rows) of the curve, or (-1, -1)), and whether the buffers started afresh."""

@@ -28,6 +28,7 @@ from mvreach._checks import (
     positive_scalar,
     settling_time,
 )
+from mvreach._recent import Recent
 from mvreach.core.motion import Motion
 from mvreach.core.sampling import landing_target, sample_motion
 from mvreach.core.weights import check_lag, check_lag_ratio, check_weights
@@ -51,8 +52,7 @@ PAPER_SETTLE_FRACTION = DEFAULT_SETTLE / (PAPER_DURATION + DEFAULT_SETTLE)
 #: The checked (sigma, lag, weights) of recent settings given as plain numbers or small arrays (a preset's), by
 #: :func:`_plain_settings_key`: a control loop replans with the same ones, and their checks cost a quarter of a
 #: small replan.
-_RECENT_SETTINGS: dict[tuple[object, ...], tuple[FloatArray, FloatArray, FloatArray]] = {}
-_MAX_RECENT_SETTINGS = 64
+_RECENT_SETTINGS: Recent[tuple[object, ...], tuple[FloatArray, FloatArray, FloatArray]] = Recent(64)
 
 
 @dataclass(frozen=True)
@@ -120,9 +120,7 @@ class Rollout:
             check_lag_ratio(lag_b, sigma_b)
             weights_b = check_weights(weights, n_joints, batch=batch, lag=lag_b)
             if key is not None:
-                if len(_RECENT_SETTINGS) >= _MAX_RECENT_SETTINGS:
-                    _RECENT_SETTINGS.clear()
-                _RECENT_SETTINGS[key] = (_private(sigma_b), _private(lag_b), _private(weights_b))
+                _RECENT_SETTINGS.keep(key, (_private(sigma_b), _private(lag_b), _private(weights_b)))
         else:  # the same checks passed before for these numbers: their results, each problem owning its own
             sigma_b, lag_b, weights_b = (_owned(values) for values in checked)
         return cls(start, goal, sigma_b, lag_b, weights_b, rate_hz, land, out_type, batched, joint_names)

@@ -14,6 +14,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach._recent import Recent
 from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, lag_unit_final_state, lag_unit_profile
 from mvreach.core.motion import Motion, motion_of
 from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
@@ -275,9 +276,8 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
 
 #: Unit profiles, residuals and sample times of recent single motions, keyed by every parameter but start and
 #: goal (see sample_motion).
-_RECENT_PROFILES: dict[bytes, tuple[FloatArray, FloatArray, FloatArray]] = {}
-#: Profiles kept at most (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB).
-_MAX_RECENT_PROFILES = 64
+#: At most 64 (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB).
+_RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(64)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -392,15 +392,13 @@ def _checked_weights(
         found = dimensionless_weights(sigma, weights)
         check_p0(found[0], sigma, weights)
         if small:
-            if len(_RECENT_WEIGHTS) >= _MAX_RECENT_PROFILES:
-                _RECENT_WEIGHTS.clear()
-            _RECENT_WEIGHTS[key] = found
+            _RECENT_WEIGHTS.keep(key, found)
     check_output_size(duration + settle, rate, start.shape[0], start.shape[1])
     return found[0].copy(), found[1].copy()
 
 
 #: (P0, C0) of recent (sigma, weights) of a few joints, checked (see _checked_weights).
-_RECENT_WEIGHTS: dict[bytes, tuple[FloatArray, FloatArray]] = {}
+_RECENT_WEIGHTS: Recent[bytes, tuple[FloatArray, FloatArray]] = Recent(64)
 
 
 def dimensionless_weights(sigma: FloatArray, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -514,9 +512,7 @@ def _single_profiles(
             curves = _built_here(sigma.shape[1])
         parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
         _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
-        if len(_RECENT_PROFILES) >= _MAX_RECENT_PROFILES:
-            _RECENT_PROFILES.clear()
-        profiles = _RECENT_PROFILES[key] = (units, kappas, t_out)
+        profiles = _RECENT_PROFILES.keep(key, (units, kappas, t_out))
     return profiles
 
 

@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 
 from mvreach._checks import MIN_SETTLE_RATIO, FloatArray, count, file_path, real_scalar
+from mvreach._recent import Recent
 from mvreach.arms.protocols import Arm, anatomical_layout
 from mvreach.core.rollout import PAPER_SETTLE_FRACTION
 from mvreach.core.weights import check_weights
@@ -88,7 +89,7 @@ def _joint_index(name: str, value: object) -> int:
 
 
 #: The preset's own part of a problem (nothing overridden), per preset (by identity) and arm layout.
-_OWN_PARTS: dict[tuple[int, tuple[Any, ...]], tuple[Any, PresetPart]] = {}
+_OWN_PARTS: Recent[tuple[int, tuple[Any, ...]], tuple[Any, PresetPart]] = Recent(64)
 
 
 def _plain_layout(n_joints: object, shoulder_joints: object, elbow_joint: object) -> tuple[Any, ...] | None:
@@ -295,9 +296,7 @@ class Preset:
         part = PresetPart(sigma, weights, lag, self.settle_rule)
         if layout is not None:  # read-only: every problem shares them
             sigma.flags.writeable = weights.flags.writeable = False
-            if len(_OWN_PARTS) > 64:
-                _OWN_PARTS.clear()
-            _OWN_PARTS[(id(self), layout)] = (self, part)
+            _OWN_PARTS.keep((id(self), layout), (self, part))
         return part
 
     def reach_kwargs(self, arm: Arm | int, total_time: float) -> dict[str, Any]:

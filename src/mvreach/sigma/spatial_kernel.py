@@ -23,6 +23,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
+from mvreach._recent import Recent
 from mvreach.sigma.table import SigmaTable
 
 __all__ = [
@@ -58,7 +59,7 @@ TableArrays = tuple[FloatArray, FloatArray, np.ndarray, FloatArray]
 
 
 #: Per table (by identity): the table, its :data:`TableArrays` and what makes it unusable.
-_TABLE_ARRAYS: dict[int, tuple[SigmaTable, TableArrays, str | None]] = {}
+_TABLE_ARRAYS: Recent[int, tuple[SigmaTable, TableArrays, str | None]] = Recent(64)
 
 
 def table_arrays(table: SigmaTable) -> tuple[TableArrays, str | None]:
@@ -98,9 +99,7 @@ def table_arrays(table: SigmaTable) -> tuple[TableArrays, str | None]:
     if np.any(half_counts == 0):
         problem = "the sigma table has no heading strictly inside a half circle"
     arrays = (np.array(table.q2_start, dtype=np.float64), half_headings, half_counts, half_values)
-    if len(_TABLE_ARRAYS) > 64:
-        _TABLE_ARRAYS.clear()
-    _TABLE_ARRAYS[id(table)] = (table, arrays, problem)
+    _TABLE_ARRAYS.keep(id(table), (table, arrays, problem))
     return arrays, problem
 
 
