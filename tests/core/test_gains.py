@@ -522,3 +522,36 @@ def test_the_time_grid_is_uniform_ends_at_the_duration_and_is_read_only():
         np.testing.assert_array_equal(second.t, first.t)
     with pytest.raises(ValueError, match="read-only"):
         first.t[0] = 1.0
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_remembered_settings_give_the_gains_of_checked_ones(lag):
+    """Settings given as float64 arrays (a controller's) are checked once and remembered: the gains of a second call
+    with them equal, to the bit, those of the same numbers given as lists (checked every call), and the copies handed
+    out are the caller's own (changing one does not change the next gains)."""
+    sigma, lag_array = np.array([0.2, 0.3, 0.25]), np.full(3, lag)
+    weights = np.array([1.0, 2.0, 1.5, 0.1, 0.2, 0.3] + ([1e-4, 2e-4, 3e-4] if lag else []))
+    goal = [0.5, 1.0, -0.2]
+    mvreach.core.gains._RECENT_GAIN_SETTINGS.clear()
+    mr.solve_gains(sigma, 0.8, goal, weights, lag=lag_array)
+    assert len(mvreach.core.gains._RECENT_GAIN_SETTINGS) == 1
+    mr.solve_gains(sigma, 0.9, goal, weights, lag=lag_array).weights[:] = 9.0  # remembered: a new duration only
+    again = mr.solve_gains(sigma, 0.9, goal, weights, lag=lag_array)
+    checked = mr.solve_gains(sigma.tolist(), 0.9, goal, weights.tolist(), lag=lag_array.tolist())
+    for name in ("sigma", "weights", "lag", "goal", "t", "feedback", "feedback_rate", "k", "k0"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(checked, name), err_msg=name)
+
+
+def test_remembered_settings_still_check_the_goal_and_duration():
+    """Only the settings are remembered: every call checks its goal and duration, and a lag still refuses goal
+    velocities."""
+    sigma, lag = np.array([0.2, 0.3]), np.array([0.05, 0.05])
+    mr.solve_gains(sigma, 0.8, [0.5, 1.0], lag=lag)  # remembered from here on
+    with pytest.raises(ValueError, match="duration"):
+        mr.solve_gains(sigma, -0.8, [0.5, 1.0], lag=lag)
+    with pytest.raises(ValueError, match="goal"):
+        mr.solve_gains(sigma, 0.8, [0.5, np.nan], lag=lag)
+    with pytest.raises(ValueError, match="goal"):
+        mr.solve_gains(sigma, 0.8, [0.5, 1.0, 0.1], lag=lag)
+    with pytest.raises(ValueError, match="goal velocities need lag = 0"):
+        mr.solve_gains(sigma, 0.8, [0.5, 1.0, 0.1, 0.0], lag=lag)

@@ -253,6 +253,63 @@ def solve_gains(
     >>> gains.k.shape[1:], bool(abs(gains.proposition1_residual()).max() < 1e-8)
     ((2, 5), True)
     """
+    key = _settings_key(sigma, weights, lag)
+    known = _RECENT_GAIN_SETTINGS.get(key) if key is not None else None
+    if known is None:
+        s, d, lags, target, target_velocity, t_f = _checked_arguments(sigma, duration, goal, weights, lag)
+        if key is not None:
+            _RECENT_GAIN_SETTINGS.keep(key, (s.copy(), d.copy(), lags.copy()))
+    else:  # these settings passed the checks before (a controller's, replanning): the goal and duration only
+        s, d, lags = (values.copy() for values in known)
+        target, target_velocity = check_goal(goal, s.shape[0])
+        t_f = positive_scalar("duration", duration)
+        _check_goal_velocity(lags, target_velocity)
+    n = target.shape[0]
+    lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
+    # Table path (the paper's law, P0 in the table's range, t_f / sigma within it): the curves are Lagrange
+    # combinations of the P0 table's (mvreach.core.p0_table), so a new sigma integrates nothing.
+    # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
+    # state and reused by every duration and replan. Motions integrate the same ODE themselves (sampling.py:
+    # one-off parameters, only t_f / sigma of it, on the sample nodes, without the GIL); tests/core/test_two_paths.py
+    # checks that both agree to h^4.
+    tabled = None if lagged else TABLE.curves(s, d, t_f)
+    curves: Curves | None = None if tabled is None else tabled[0]
+    breakdowns: FloatArray | None = None  # the tau where each lag curve breaks down, if any does
+    banked = None if curves is not None else _banked_curves(s, d, lags, t_f)
+    if banked is not None:
+        curves, breakdowns, shortest_step = banked
+    if n_intervals is not None:
+        intervals = count("n_intervals", n_intervals, minimum=1)
+    elif tabled is not None:
+        intervals = max(MIN_INTERVALS, math.ceil(t_f / tabled[1]))
+    else:
+        if banked is None:  # integrated below with the accurate step (the banked curves were integrated with it)
+            p0 = s**2 * d[:n] / d[n : 2 * n]
+            shortest_step = float((s * (lag_tau_step(p0, lags / s) if lagged else tau_step(p0))).min())
+        intervals = max(MIN_INTERVALS, math.ceil(t_f / shortest_step))
+    if intervals * n > MAX_GRID_VALUES:
+        raise ValueError(
+            f"duration / sigma = {t_f / s.min():.3g} needs {intervals:,} grid intervals for accurate gains, "
+            f"{intervals * n:,} values per table for {n} joint(s), more than {MAX_GRID_VALUES:,} (about "
+            f"{MAX_GRID_VALUES * 160 / 2**30:.2g} GiB of gain tables); use a shorter duration, a larger sigma, or "
+            "n_intervals for a coarser grid"
+        )
+    t = _time_grid(intervals, t_f)
+    if curves is None:  # not bankable (extreme weights or lags): integrate the same curves on this grid
+        p0, c0 = _dimensionless_weights(s, d, lagged)
+        curves, breakdowns = integrate_curves(lagged, p0, c0, lags / s, (t_f / intervals) / s, intervals + 1)
+    if lagged and breakdowns is not None and (t_f / s >= breakdowns * (1.0 - 1e-12)).any():
+        j = int(np.argmax(t_f / s - breakdowns))
+        broken_at = t_f / float(s[j]) - float(breakdowns[j])
+        raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
+    return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
+
+
+def _checked_arguments(
+    sigma: ArrayLike, duration: float, goal: ArrayLike, weights: ArrayLike | None, lag: ArrayLike
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, float]:
+    """(sigma, weights, lag, target, target velocity, t_f) of :func:`solve_gains`'s arguments, checked in the order
+    of its messages (sigma, goal, duration, lag, weights)."""
     if isinstance(sigma, np.ndarray) and sigma.dtype == np.float64 and sigma.ndim == 1:
         sigma_array: FloatArray = sigma  # checked by positive_per_joint below (once, not twice)
     else:
@@ -265,53 +322,34 @@ def solve_gains(
     s = positive_per_joint("sigma", sigma_array, n)
     t_f = positive_scalar("duration", duration)
     lags = check_lag(lag, n)
-    lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
-    if lagged:
+    if max(lags.tolist()) > 0.0:
         check_lag_ratio(lags, s)
-    if lagged and (target_velocity != 0.0).any():
+    _check_goal_velocity(lags, target_velocity)
+    return s, check_weights(weights, n, lag=lags), lags, target, target_velocity, t_f
+
+
+def _check_goal_velocity(lags: FloatArray, target_velocity: FloatArray) -> None:
+    if max(lags.tolist()) > 0.0 and any(target_velocity.tolist()):
         raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
-    d = check_weights(weights, n, lag=lags)
-    # Table path (the paper's law, P0 in the table's range, t_f / sigma within it): the curves are Lagrange
-    # combinations of the P0 table's (mvreach.core.p0_table), so a new sigma integrates nothing.
-    # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
-    # state and reused by every duration and replan. Motions integrate the same ODE themselves (sampling.py:
-    # one-off parameters, only t_f / sigma of it, on the sample nodes, without the GIL); tests/core/test_two_paths.py
-    # checks that both agree to h^4.
-    tabled = None if lagged else TABLE.curves(s, d, t_f)
-    curves = None if tabled is None else tabled[0]
-    if curves is None:
-        curves = _banked_curves(s, d, lags, t_f)
-    if n_intervals is not None:
-        intervals = count("n_intervals", n_intervals, minimum=1)
-    elif tabled is not None:
-        intervals = max(MIN_INTERVALS, math.ceil(t_f / tabled[1]))
-    else:
-        if curves is not None:  # the banked curves were integrated with the accurate step
-            steps = curves.steps
-        else:
-            p0 = s**2 * d[:n] / d[n : 2 * n]
-            steps = lag_tau_step(p0, lags / s) if lagged else tau_step(p0)
-        intervals = max(MIN_INTERVALS, math.ceil(t_f / float((s * steps).min())))
-    if intervals * n > MAX_GRID_VALUES:
-        raise ValueError(
-            f"duration / sigma = {t_f / s.min():.3g} needs {intervals:,} grid intervals for accurate gains, "
-            f"{intervals * n:,} values per table for {n} joint(s), more than {MAX_GRID_VALUES:,} (about "
-            f"{MAX_GRID_VALUES * 160 / 2**30:.2g} GiB of gain tables); use a shorter duration, a larger sigma, or "
-            "n_intervals for a coarser grid"
-        )
-    t = _time_grid(intervals, t_f)
-    if curves is None:  # not bankable (extreme weights or lags): integrate the same curves on this grid
-        p0, c0 = _dimensionless_weights(s, d, lagged)
-        curves, breakdowns = integrate_curves(lagged, p0, c0, lags / s, (t_f / intervals) / s, intervals + 1)
-    elif lagged:
-        p0, c0 = _dimensionless_weights(s, d, lagged)
-        keys = zip(p0.tolist(), c0.tolist(), (lags / s).tolist(), strict=True)
-        breakdowns = np.array([LAGGED.breakdown(*key) for key in keys])
-    if lagged and (t_f / s >= breakdowns * (1.0 - 1e-12)).any():
-        j = int(np.argmax(t_f / s - breakdowns))
-        broken_at = t_f / float(s[j]) - float(breakdowns[j])
-        raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
-    return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
+
+
+def _settings_key(sigma: object, weights: object, lag: object) -> bytes | None:
+    """The key of :data:`_RECENT_GAIN_SETTINGS` for sigma and lag given as float64 arrays (n,) and weights as None or
+    one (a controller's, a problem's checked settings), None for any other arguments (checked every call)."""
+    if not (type(sigma) is np.ndarray and type(lag) is np.ndarray and sigma.dtype == lag.dtype == np.float64):
+        return None
+    if not (sigma.ndim == 1 and lag.shape == sigma.shape and sigma.size <= 64):
+        return None
+    if weights is None:
+        return sigma.tobytes() + lag.tobytes()
+    if type(weights) is np.ndarray and weights.dtype == np.float64 and weights.ndim == 1:
+        return sigma.tobytes() + lag.tobytes() + weights.size.to_bytes(2, "little") + weights.tobytes()
+    return None
+
+
+#: The checked (sigma, weights, lag) of recent settings given as arrays (:func:`_settings_key`): a controller for a
+#: new goal has its problem's checked settings, and their checks cost a third of solve_gains.
+_RECENT_GAIN_SETTINGS: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(64)
 
 
 #: Recent time grids of the gains, read-only, by (intervals, t_f): a loop that replans at one duration (with a new
@@ -339,20 +377,24 @@ def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[
     return p0, (d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n))
 
 
-#: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> (their curves, the t_f they cover [s]).
-_RECENT_CURVES: Recent[bytes, tuple[Curves, float]] = Recent(256)
+#: The banked curves of a parameter set (:func:`_banked_curves`): the curves, the tau (n,) where each lag curve
+#: breaks down (None where none does) and the shortest of their steps [s] (sigma times the tau step).
+BankedCurves = tuple[Curves, FloatArray | None, float]
+#: Banked curves of recent parameter sets: (sigma, D, lag) bytes -> (their :data:`BankedCurves`, the t_f [s] they
+#: cover).
+_RECENT_CURVES: Recent[bytes, tuple[BankedCurves, float]] = Recent(256)
 
 
-def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray, duration: float = math.inf) -> Curves | None:
+def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray, duration: float = math.inf) -> BankedCurves | None:
     """Every joint's banked universal curve (:mod:`mvreach.core.universal`) for motions up to ``duration`` [s]
-    long (a curve that is not steady by t_f / sigma is banked only that far), or None where a curve cannot be
-    banked; ValueError for weights beyond :func:`mvreach.core.profile.check_p0`. Remembered per parameter set, so
-    a control loop that replans with the same sigma, weights and lag looks nothing up twice."""
+    long (a curve that is not steady by t_f / sigma is banked only that far), as :data:`BankedCurves`; None where
+    a curve cannot be banked; ValueError for weights beyond :func:`mvreach.core.profile.check_p0`. Remembered per
+    parameter set, so a control loop that replans with the same sigma, weights and lag looks nothing up twice."""
     key = s.tobytes() + d.tobytes() + lags.tobytes()
     found = _RECENT_CURVES.get(key)
-    lagged = bool((lags > 0.0).any())
+    lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
     bank = LAGGED if lagged else PAPER
-    if found is not None and found[0].array is bank.bank and duration <= found[1]:
+    if found is not None and found[0][0].array is bank.bank and duration <= found[1]:
         return found[0]
     p0, c0 = _dimensionless_weights(s, d, lagged)
     check_p0(p0, s, d)  # here, not per call: remembered parameter sets were checked when first seen
@@ -373,10 +415,12 @@ def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray, duration: flo
     offsets, rows, steps = (np.array(column) for column in zip(*entries, strict=True))
     # entries of older bank arrays are stale (the bank grows by concatenation): drop them, or each would
     # keep its own copy of the bank alive
-    _RECENT_CURVES.drop_where(lambda value: value[0].array is not table)
-    curves = Curves.single(table, offsets, rows, steps)
-    _RECENT_CURVES.keep(key, (curves, duration))
-    return curves
+    _RECENT_CURVES.drop_where(lambda value: value[0][0].array is not table)
+    breakdowns = np.array([bank.breakdown(*key[:3]) for key in keys])
+    banked = (Curves.single(table, offsets, rows, steps), breakdowns if np.isfinite(breakdowns).any() else None,
+              float((s * steps).min()))  # fmt: skip
+    _RECENT_CURVES.keep(key, (banked, duration))
+    return banked
 
 
 def _banked_gains(
