@@ -123,7 +123,11 @@ class Rollout:
                 _RECENT_SETTINGS.keep(key, (_private(sigma_b), _private(lag_b), _private(weights_b)))
         else:  # the same checks passed before for these numbers: their results, each problem owning its own
             sigma_b, lag_b, weights_b = (_owned(values) for values in checked)
-        return cls(start, goal, sigma_b, lag_b, weights_b, rate_hz, land, out_type, batched, joint_names)
+        # the fields set at once: the frozen __init__'s ten object.__setattr__ cost 2 us of a replan
+        made = object.__new__(cls)
+        made.__dict__.update(start=start, goal=goal, sigma=sigma_b, lag=lag_b, weights=weights_b, rate=rate_hz,
+                             land=land, dtype=out_type, batched=batched, joint_names=joint_names)  # fmt: skip
+        return made
 
     def landing_target(self, duration: float, settle: float) -> FloatArray:
         """The law's target q-bar (n,) of :meth:`sample`'s motion for a single problem, to the bit, without

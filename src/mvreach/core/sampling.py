@@ -338,8 +338,11 @@ def _write_kernel(first, last, which, units, kappas, start, goal, land, q, qd, q
 def _horizons(duration: float, sigma: FloatArray, tails: np.ndarray, tail_times: FloatArray) -> FloatArray:
     """The tau up to which the joints of one motion (parameters (1, n)) read their curves: t_f / sigma, or from
     a steady tail's switch time t_sw on, (t_f - t_sw) / sigma."""
-    switch = tail_times[np.maximum(tails[0], 0), 0] if tail_times.size else np.zeros(tails.shape[1])
-    horizon: FloatArray = (duration - np.where(tails[0] >= 0, switch, 0.0)) / sigma[0]
+    if not tail_times.size:  # no tails (the usual case)
+        horizon: FloatArray = duration / sigma[0]
+        return horizon
+    switch = tail_times[np.maximum(tails[0], 0), 0]
+    horizon = (duration - np.where(tails[0] >= 0, switch, 0.0)) / sigma[0]
     return horizon
 
 
@@ -503,7 +506,7 @@ def _single_profiles(
         p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
         tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
         # lag joints walk their curves whatever the rate: substeps only for the paper's law
-        lagged = (lag > 0.0).all()
+        lagged = min(lag.ravel().tolist()) > 0.0
         substeps = np.ones(sigma.shape, np.int64) if lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
         units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
         if lag.any():
@@ -532,10 +535,10 @@ def _single_residuals(
     profiles = _RECENT_PROFILES.get(key)
     if profiles is not None:
         return profiles[1]
-    if (lag > 0.0).all():
+    if min(lag.ravel().tolist()) > 0.0:
         p0, c0 = _checked_weights(start, duration, settle, rate, sigma, weights)  # the checks of sample_motion
         tails, _, _ = steady_tails(sigma, p0, c0, lag, duration, rate)
-        if (tails < 0).all():
+        if max(tails.ravel().tolist()) < 0:
             kappas = np.empty(sigma.shape[1])
             curves = CURVES.offsets(p0[0], c0[0], lag[0] / sigma[0], duration / sigma[0])
             _lag_residuals(sigma[0], p0[0], c0[0], lag[0], curves, duration, settle, kappas)

@@ -55,6 +55,10 @@ def _tails_wanted(sigma, p0, lag, duration, wanted):  # type: ignore[no-untyped-
     return some
 
 
+#: The ``mats`` and ``times`` of :func:`steady_tails` without tails (empty, so shared).
+_NO_TAIL_MATS, _NO_TAIL_TIMES = np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
+
+
 def steady_tails(
     sigma: FloatArray, p0: FloatArray, c0: FloatArray, lag: FloatArray, duration: float, rate: float
 ) -> tuple[np.ndarray, FloatArray, FloatArray]:
@@ -79,7 +83,7 @@ def steady_tails(
     """
     wanted = np.empty(sigma.shape, dtype=np.bool_)
     if not _tails_wanted(sigma, p0, lag, duration, wanted):  # short motions (the usual case): no tails, at once
-        return np.full(sigma.shape, -1, dtype=np.int64), np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
+        return np.full(sigma.shape, -1, dtype=np.int64), _NO_TAIL_MATS, _NO_TAIL_TIMES
     step = integration_steps(sigma, p0, lag)
     span = duration / sigma
     steps_needed = span / step
@@ -102,7 +106,7 @@ def steady_tails(
             times.append(tail[1])
     index[rows, columns] = tail_of[np.ravel(which)]
     if not mats:
-        return index, np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
+        return index, _NO_TAIL_MATS, _NO_TAIL_TIMES
     return index, np.array(mats), np.array(times)
 
 

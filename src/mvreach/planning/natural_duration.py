@@ -153,7 +153,9 @@ def hand_distance(arm: Arm, start: ArrayLike, goal: ArrayLike | None, hand_targe
         end = as_vector("hand_target", hand_target, arm.hand_dim)
     else:
         raise ValueError("goal and hand_target are both None: give the goal posture or the hand target")
-    return float(np.linalg.norm(end - begin))  # not math.dist: the fitted duration models used this rounding
+    difference = end - begin
+    # np.linalg.norm's own sum and root (the fitted duration models used this rounding; not math.dist), 3 us less
+    return math.sqrt(float(difference.dot(difference)))
 
 
 def natural_duration(
