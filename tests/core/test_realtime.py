@@ -118,3 +118,19 @@ def test_joints_with_equal_settings_share_a_profile_and_keep_their_own_motion(la
         alone = mr.reach(start[j : j + 1], goal[j : j + 1], 0.9, sigma=sigma[j : j + 1], lag=lag, rate=300.0)
         for name in ("q", "qd", "qdd", "qddd"):
             np.testing.assert_array_equal(getattr(motion, name)[:, j], getattr(alone, name)[:, 0], err_msg=name)
+
+
+def test_twins_of_the_paper_s_law_are_integrated_once():
+    """Paper's-law joints with one substep count are integrated side by side, and a joint whose settings equal one
+    already integrated (sigma="auto"'s shoulder and distal joints) is not integrated again: it is marked done and
+    left out of the group (its units are copied from its twin's). A joint with other settings joins the group."""
+    side_by_side = mvreach.core.sampling._side_by_side
+    sigma = np.array([0.08, 0.08, 0.5, 0.08, 0.5, 0.2])
+    p0, c0, lag = sigma**2, np.zeros(6), np.zeros(6)
+    substeps, tails = np.ones(6, dtype=np.int64), np.full(6, -1, dtype=np.int64)
+    done, group = np.zeros(6, dtype=np.bool_), np.empty(6, dtype=np.int64)
+    count = side_by_side(0, done, sigma, p0, c0, lag, substeps, tails, group)
+    assert group[:count].tolist() == [0, 2, 5] and done.all()
+    substeps[5], done[:] = 2, False  # another substep count: integrated in a group of its own
+    count = side_by_side(0, done, sigma, p0, c0, lag, substeps, tails, group)
+    assert group[:count].tolist() == [0, 2] and done.tolist() == [True] * 5 + [False]

@@ -148,6 +148,23 @@ def _twin(j, done, s, p0, c0, lag, substeps, tails):  # type: ignore[no-untyped-
 
 
 @nb.njit(cache=True)
+def _side_by_side(j, done, s, p0, c0, lag, substeps, tails, group):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The paper's-law joints integrated side by side with joint j (j itself, then the joints after it not yet done
+    with its substep count and no tail) into ``group``, marked done; returns how many. A twin of a joint integrated
+    here or before (:func:`_twin`: sigma="auto"'s shoulder and distal joints share one sigma) is marked done but not
+    integrated again: its units are its twin's, copied afterwards."""
+    k = 0
+    for jj in range(j, s.shape[0]):
+        same = lag[jj] == 0.0 and substeps[jj] == substeps[j] and tails[jj] < 0 and tails[j] < 0
+        if jj == j or not done[jj] and same:
+            done[jj] = True
+            if jj == j or _twin(jj, done, s, p0, c0, lag, substeps, tails) < 0:
+                group[k] = jj
+                k += 1
+    return k
+
+
+@nb.njit(cache=True)
 def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curves, t_out, dt, t_f, settle, units, kappa):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
     """The unit profiles ``units`` (n, 4, N) (e and its first three time derivatives at the sample times,
     settling included) and their residuals ``kappa`` (n,) = e(t_f + settle) of one motion's joints, from the
@@ -196,13 +213,7 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
             continue
         node_t, outputs = _movement_nodes(t_start, first, h_max, dt, t_f)
         group = np.empty(n_joints, dtype=np.int64)
-        k = 0
-        for jj in range(j, n_joints):
-            same = lag[jj] == 0.0 and substeps[jj] == substeps[j] and tails[jj] < 0 and tails[j] < 0
-            if jj == j or not done[jj] and same:
-                group[k] = jj
-                done[jj] = True
-                k += 1
+        k = _side_by_side(j, done, s, p0, c0, lag, substeps, tails, group)
         scratch = np.empty((2, node_t.shape[0], k))
         unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, first)
     for j in range(n_joints):
