@@ -358,6 +358,12 @@ BENCH_ROWS = {
     "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, 1 thread(s) [motions/s]": "batch of 1,000 "
     "human-preset motions, 1 s at 100 Hz, on 1 thread",
     "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, 2 thread(s) [motions/s]": "the same on 2 threads",
+    "reach, the same batch in a fresh process, default heap, 1 thread(s) [motions/s]": "the same batch first thing "
+    "in a fresh process, glibc's default heap, 1 thread",
+    "reach, the same batch in a fresh process, default heap, 2 thread(s) [motions/s]": "the same on 2 threads",
+    "reach, the same batch in a fresh process, after mr.tune_heap(), 1 thread(s) [motions/s]": "the same after "
+    "`mr.tune_heap()`, 1 thread",
+    "reach, the same batch in a fresh process, after mr.tune_heap(), 2 thread(s) [motions/s]": "the same on 2 threads",
     "simulate, 10,000 samples of one 7-joint motion, dt = 1 ms": "`simulate`, 10,000 noisy paths of one 7-joint "
     "motion, dt = 1 ms",
 }

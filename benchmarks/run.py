@@ -98,6 +98,8 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
         results[f"reach, batch of 1,000 7-joint motions, own sigma, {dtype} [motions/s]"] = (batch / p50, batch / p99)
     if "planning" in groups:
         results.update(_thread_rows())
+        for heap in HEAPS:
+            results.update(_fresh_batch_rows(heap))
     if "noise" in groups:
         results["simulate, 10,000 samples of one 7-joint motion, dt = 1 ms"] = timings(
             lambda: mr.simulate(start, goal, 1.0, sigma, n_samples=10_000, seed=1), 3, seconds=20.0
@@ -153,6 +155,10 @@ AUTO_REACH = "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each cal
 BATCH_THREADS = "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, {} thread(s) [motions/s]"
 #: The machine's ceiling for that row: only writing the batch's four output arrays into fresh memory.
 BATCH_CEILING = "  its output alone (q, qd, qdd, qddd) written to fresh memory, {} thread(s) [motions/s]"
+#: The same batch in a fresh process of its own, with glibc's default heap or after mr.tune_heap() (as the
+#: dataset's workers do: the outputs reuse earlier calls' memory instead of being faulted in afresh).
+BATCH_FRESH = "reach, the same batch in a fresh process, {heap}, {} thread(s) [motions/s]"
+HEAPS = ("default heap", "after mr.tune_heap()")
 
 
 def _human_postures(rng: np.random.Generator, count: int = 4096) -> tuple[object, np.ndarray]:
@@ -188,26 +194,60 @@ def _human_arm_rows(rng: np.random.Generator) -> dict[str, tuple[float, float]]:
 
 
 def _thread_rows() -> dict[str, tuple[float, float]]:
-    """Batches of 1,000 human-preset motions (1 s, 100 Hz) on 1 and on 2 threads of mvreach's pool."""
+    """Batches of 1,000 human-preset motions (1 s, 100 Hz) on 1 and on 2 threads of mvreach's pool, and their
+    output alone written to fresh memory: each timed call on 1 thread followed by one on 2 (alternating, so
+    that what changes during the run, glibc's own heap thresholds among it, weighs on both alike)."""
     import mvreach as mr
     import mvreach.core.threads as threads
 
     arm, pairs = _human_postures(np.random.default_rng(3), 1000)
+
+    def batch() -> object:
+        return mr.reach(pairs[:, 0], pairs[:, 1], 1.0, preset="human", arm=arm, rate=100.0)
+
+    shape = mr.reach(pairs[:, 0], pairs[:, 1], 1.0, preset="human", arm=arm, rate=100.0).q.shape
     rows = {}
     saved = threads.THREADS
     try:
-        for count in (1, 2):
-            threads.THREADS = count
-            p50, p99 = timings(
-                lambda: mr.reach(pairs[:, 0], pairs[:, 1], 1.0, preset="human", arm=arm, rate=100.0), 7, 20.0
-            )
-            rows[BATCH_THREADS.format(count)] = (1000 / p50, 1000 / p99)
-            shape = mr.reach(pairs[:, 0], pairs[:, 1], 1.0, preset="human", arm=arm, rate=100.0).q.shape
-            p50, p99 = timings(lambda shape=shape: _fresh_outputs(shape), 7, 20.0)
-            rows[BATCH_CEILING.format(count)] = (1000 / p50, 1000 / p99)
+        for name, call in ((BATCH_THREADS, batch), (BATCH_CEILING, lambda: _fresh_outputs(shape))):
+            samples: dict[int, list[float]] = {1: [], 2: []}
+            deadline = time.perf_counter() + 40.0
+            for repeat in range(2 + 9):  # two warm-up rounds
+                for count in (1, 2):
+                    threads.THREADS = count
+                    started = time.perf_counter()
+                    call()
+                    if repeat >= 2:
+                        samples[count].append(time.perf_counter() - started)
+                if time.perf_counter() > deadline:
+                    break
+            for count, times in samples.items():
+                rows[name.format(count)] = (
+                    1000 / float(np.percentile(times, 50)),
+                    1000 / float(np.percentile(times, 99)),
+                )
     finally:
         threads.THREADS = saved
     return rows
+
+
+def _fresh_batch_rows(heap: str) -> dict[str, tuple[float, float]]:
+    """:func:`_thread_rows`' batch first thing in a fresh process, with the ``heap`` of :data:`HEAPS` (in the
+    measuring process earlier rows have already raised glibc's own thresholds; ``mr.tune_heap()`` holds for a
+    whole process and cannot be undone)."""
+    command = [sys.executable, __file__, "--fresh-batch", heap]
+    output = subprocess.run(command, check=True, capture_output=True, text=True).stdout
+    return {key: tuple(value) for key, value in json.loads(output.splitlines()[-1]).items()}  # type: ignore[misc]
+
+
+def _fresh_batch(heap: str) -> dict[str, tuple[float, float]]:
+    """The rows of :func:`_fresh_batch_rows`, measured in this process."""
+    import mvreach as mr
+
+    if heap == HEAPS[1]:
+        mr.tune_heap()
+    rows = _thread_rows()
+    return {BATCH_FRESH.format(count, heap=heap): rows[BATCH_THREADS.format(count)] for count in (1, 2)}
 
 
 def _fresh_outputs(shape: tuple[int, ...]) -> list[np.ndarray]:
@@ -415,7 +455,9 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
         "reach, one 7-joint motion, 1 kHz, 1.3 s",
         "Ruckig calculate + 1,301 at_time samples, 7 joints",
     )
-    for what, row in (("batch of 1,000 human-preset motions", BATCH_THREADS), ("its output alone", BATCH_CEILING)):
+    rows = [("batch of 1,000 human-preset motions", BATCH_THREADS), ("its output alone", BATCH_CEILING)]
+    rows += [(f"the batch in a fresh process, {heap}", BATCH_FRESH.replace("{heap}", heap)) for heap in HEAPS]
+    for what, row in rows:
         one, two = row.format(1), row.format(2)
         for label, table in (("idle", idle), ("busy", busy)) if load else (("idle", idle),):
             if one in table and two in table:
@@ -446,5 +488,7 @@ if __name__ == "__main__":
     selected, under_load = _options(sys.argv)
     if "--measure" in sys.argv:
         print(json.dumps(measure(selected)))
+    elif "--fresh-batch" in sys.argv:
+        print(json.dumps(_fresh_batch(sys.argv[sys.argv.index("--fresh-batch") + 1])))
     else:
         main(selected, under_load)

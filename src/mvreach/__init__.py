@@ -71,6 +71,7 @@ _EXPORTS = {
     "solve_ik": "mvreach.arms.ik",
     "solve_gains": "mvreach.core.gains",
     "state_moments": "mvreach.stochastic.moments",
+    "tune_heap": "mvreach.core.heap",
     "view": "mvreach.viewer",
 }
 
@@ -111,6 +112,7 @@ __all__ = [
     "solve_gains",
     "solve_ik",
     "state_moments",
+    "tune_heap",
     "view",
 ]
 
@@ -140,6 +142,7 @@ if TYPE_CHECKING:  # the names for type checkers and IDEs
     from mvreach.arms.robots import load_arm
     from mvreach.arms.urdf import UrdfArm
     from mvreach.core.gains import Gains, solve_gains
+    from mvreach.core.heap import tune_heap
     from mvreach.core.law import FeedbackLaw
     from mvreach.core.motion import Motion
     from mvreach.core.rollout import DEFAULT_SIGMA, rollout

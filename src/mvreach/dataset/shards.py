@@ -18,8 +18,6 @@ are in the spec's ``dtype``, the per-motion values in float64.
 
 from __future__ import annotations
 
-import ctypes
-import functools
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +25,7 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach.arms.protocols import Arm
+from mvreach.core.heap import HEAP_SETTINGS, tune_heap
 from mvreach.core.threads import serial
 from mvreach.dataset.arrays import METRICS, NOISE, TRAJECTORIES, ShardArrays
 from mvreach.dataset.draws import draw_parameters
@@ -144,25 +143,6 @@ def shard_arrays(spec: DatasetSpec, k: int) -> ShardArrays:
                 for row, path in zip(rows, paths, strict=True):
                     noise[name][row] = path
     return ShardArrays(columns, offsets, trajectories, noise)
-
-
-#: glibc heap settings of a process that generates shards: allocations up to 32 MiB from the heap, trimmed past
-#: 256 MiB. Dask's nannies start workers with MALLOC_TRIM_THRESHOLD_ = 65536, which also fixes the mmap threshold
-#: at 128 KiB: every temporary array of a batch is then mapped and faulted in afresh, and a worker planned 35 %
-#: fewer motions per second (756 against 1,168 per second, one thread, 2,000 HumanArm motions at 100 Hz; 1,156
-#: with these settings).
-HEAP_SETTINGS = {"M_MMAP_THRESHOLD": (-3, 32 * 2**20), "M_TRIM_THRESHOLD": (-1, 256 * 2**20)}
-
-
-@functools.cache
-def tune_heap() -> bool:
-    """Apply :data:`HEAP_SETTINGS` to this process through glibc's ``mallopt`` (once); False where there is no
-    glibc (macOS, musl): nothing is changed there."""
-    try:
-        libc = ctypes.CDLL("libc.so.6")
-    except OSError:
-        return False
-    return all(libc.mallopt(option, value) == 1 for option, value in HEAP_SETTINGS.values())
 
 
 def generate_shard(spec: DatasetSpec, k: int, folder: str) -> tuple[int, str]:
