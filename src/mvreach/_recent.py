@@ -33,17 +33,15 @@ class Recent(Generic[K, V]):
     (1, None, 3)
     """
 
-    __slots__ = ("_size", "_values")
+    __slots__ = ("_size", "_values", "get")
 
     def __init__(self, size: int) -> None:
         if size < 1:
             raise ValueError(f"size must be >= 1, got {size}")
         self._size = size
         self._values: dict[K, V] = {}
-
-    def get(self, key: K) -> V | None:
-        """The value kept for ``key``, or None."""
-        return self._values.get(key)
+        #: The value kept for a key, or None: the dict's own ``get`` (no call of Python code on the hot paths).
+        self.get: Callable[[K], V | None] = self._values.get
 
     def keep(self, key: K, value: V) -> V:
         """Remember ``value`` for ``key`` (emptying the memo first when it is full) and return it."""

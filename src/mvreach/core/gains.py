@@ -253,19 +253,35 @@ def solve_gains(
     >>> gains.k.shape[1:], bool(abs(gains.proposition1_residual()).max() < 1e-8)
     ((2, 5), True)
     """
-    key = _settings_key(sigma, weights, lag)
+    key = _settings_key(sigma, weights, lag) if type(lag) is np.ndarray else None  # a plain lag: nothing remembered
     known = _RECENT_GAIN_SETTINGS.get(key) if key is not None else None
-    if known is None:
-        s, d, lags, target, target_velocity, t_f = _checked_arguments(sigma, duration, goal, weights, lag)
-        if key is not None:
-            _RECENT_GAIN_SETTINGS.keep(key, (s.copy(), d.copy(), lags.copy()))
-    else:  # these settings passed the checks before (a controller's, replanning): the goal and duration only
-        s, d, lags = (values.copy() for values in known)
+    if known is not None:  # these settings passed the checks before (a controller's): the goal and duration only
+        s, d, lags, lagged = known[0].copy(), known[1].copy(), known[2].copy(), known[3]
         target, target_velocity = check_goal(goal, s.shape[0])
         t_f = positive_scalar("duration", duration)
-        _check_goal_velocity(lags, target_velocity)
+        if lagged and (target_velocity != 0.0).any():
+            raise ValueError(_GOAL_VELOCITIES_NEED_NO_LAG)
+    else:
+        if isinstance(sigma, np.ndarray) and sigma.dtype == np.float64 and sigma.ndim == 1:
+            sigma_array: FloatArray = sigma  # checked by positive_per_joint below (once, not twice)
+        else:
+            sigma_array = as_float_array("sigma", sigma)
+        if sigma_array.ndim > 1 or sigma_array.shape == (0,):
+            raise ValueError(f"sigma must be a scalar or shape (n,) with n >= 1, got shape {sigma_array.shape}")
+        n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
+        target, target_velocity = check_goal(goal, n_joints)
+        s = positive_per_joint("sigma", sigma_array, target.shape[0])
+        t_f = positive_scalar("duration", duration)
+        lags = check_lag(lag, target.shape[0])
+        lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
+        if lagged:
+            check_lag_ratio(lags, s)
+        if lagged and (target_velocity != 0.0).any():
+            raise ValueError(_GOAL_VELOCITIES_NEED_NO_LAG)
+        d = check_weights(weights, target.shape[0], lag=lags)
+        if key is not None:
+            _RECENT_GAIN_SETTINGS.keep(key, (s.copy(), d.copy(), lags.copy(), lagged))
     n = target.shape[0]
-    lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
     # Table path (the paper's law, P0 in the table's range, t_f / sigma within it): the curves are Lagrange
     # combinations of the P0 table's (mvreach.core.p0_table), so a new sigma integrates nothing.
     # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
@@ -305,38 +321,14 @@ def solve_gains(
     return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
 
 
-def _checked_arguments(
-    sigma: ArrayLike, duration: float, goal: ArrayLike, weights: ArrayLike | None, lag: ArrayLike
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, float]:
-    """(sigma, weights, lag, target, target velocity, t_f) of :func:`solve_gains`'s arguments, checked in the order
-    of its messages (sigma, goal, duration, lag, weights)."""
-    if isinstance(sigma, np.ndarray) and sigma.dtype == np.float64 and sigma.ndim == 1:
-        sigma_array: FloatArray = sigma  # checked by positive_per_joint below (once, not twice)
-    else:
-        sigma_array = as_float_array("sigma", sigma)
-    if sigma_array.ndim > 1 or sigma_array.shape == (0,):
-        raise ValueError(f"sigma must be a scalar or shape (n,) with n >= 1, got shape {sigma_array.shape}")
-    n_joints = int(sigma_array.shape[0]) if sigma_array.ndim == 1 else None
-    target, target_velocity = check_goal(goal, n_joints)
-    n = target.shape[0]
-    s = positive_per_joint("sigma", sigma_array, n)
-    t_f = positive_scalar("duration", duration)
-    lags = check_lag(lag, n)
-    if max(lags.tolist()) > 0.0:
-        check_lag_ratio(lags, s)
-    _check_goal_velocity(lags, target_velocity)
-    return s, check_weights(weights, n, lag=lags), lags, target, target_velocity, t_f
-
-
-def _check_goal_velocity(lags: FloatArray, target_velocity: FloatArray) -> None:
-    if max(lags.tolist()) > 0.0 and any(target_velocity.tolist()):
-        raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
+#: The message of goal velocities given with a lag.
+_GOAL_VELOCITIES_NEED_NO_LAG = "goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest"
 
 
 def _settings_key(sigma: object, weights: object, lag: object) -> bytes | None:
     """The key of :data:`_RECENT_GAIN_SETTINGS` for sigma and lag given as float64 arrays (n,) and weights as None or
     one (a controller's, a problem's checked settings), None for any other arguments (checked every call)."""
-    if not (type(sigma) is np.ndarray and type(lag) is np.ndarray and sigma.dtype == lag.dtype == np.float64):
+    if not (type(sigma) is np.ndarray and type(lag) is np.ndarray and sigma.dtype == np.float64 == lag.dtype):
         return None
     if not (sigma.ndim == 1 and lag.shape == sigma.shape and sigma.size <= 64):
         return None
@@ -349,7 +341,7 @@ def _settings_key(sigma: object, weights: object, lag: object) -> bytes | None:
 
 #: The checked (sigma, weights, lag) of recent settings given as arrays (:func:`_settings_key`): a controller for a
 #: new goal has its problem's checked settings, and their checks cost a third of solve_gains.
-_RECENT_GAIN_SETTINGS: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(64)
+_RECENT_GAIN_SETTINGS: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray, bool]] = Recent(64)
 
 
 #: Recent time grids of the gains, read-only, by (intervals, t_f): a loop that replans at one duration (with a new
