@@ -555,3 +555,15 @@ def test_remembered_settings_still_check_the_goal_and_duration():
         mr.solve_gains(sigma, 0.8, [0.5, 1.0, 0.1], lag=lag)
     with pytest.raises(ValueError, match="goal velocities need lag = 0"):
         mr.solve_gains(sigma, 0.8, [0.5, 1.0, 0.1, 0.0], lag=lag)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_gains_do_not_change_with_the_callers_arrays_after_the_call(lag):
+    """The gain tables are computed on first read: changing the sigma, goal or lag arrays given to solve_gains after
+    the call (a loop that scales its sigma in place) does not change them."""
+    sigma, goal, lags = np.array([0.2, 0.3]), np.array([0.5, 1.0]), np.full(2, lag)
+    reference = mr.solve_gains(sigma.copy(), 0.8, goal.copy(), lag=lags.copy() if lag else 0.0)
+    gains = mr.solve_gains(sigma, 0.8, goal, lag=lags if lag else 0.0)
+    sigma[:], goal[:], lags[:] = 0.5, 9.0, 0.07
+    for name in ("sigma", "goal", "lag", "k", "k0", "feedback", "feedback_rate"):
+        np.testing.assert_array_equal(getattr(gains, name), getattr(reference, name), err_msg=name)

@@ -318,6 +318,14 @@ def solve_gains(
         j = int(np.argmax(t_f / s - breakdowns))
         broken_at = t_f / float(s[j]) - float(breakdowns[j])
         raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
+    # the gains' tables are computed on first read, from these: copies where they are the caller's own arrays
+    # (changing one after the call would otherwise change gains computed later; the target is copied into goal)
+    if s is sigma:
+        s = s.copy()
+    if lags is lag:
+        lags = lags.copy()
+    if d is weights and d.flags.writeable:
+        d = d.copy()
     return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
 
 
@@ -431,8 +439,11 @@ def _banked_gains(
     n = s.shape[0]
     size = t.shape[0]
     table_args = (*curves, t, s)
+    goal = np.empty(2 * n)  # the tables read the target from here: the caller's goal may change after the call
+    goal[:n], goal[n:] = target, target_velocity
 
     def tables() -> dict[str, FloatArray]:
+        target, target_velocity = goal[:n], goal[n:]
         k0, feedback, rates = np.empty(size), np.empty((size, n, 3)), np.empty((size, n, 3))
         zeros = np.zeros((size, n))
         if lagged:
@@ -449,7 +460,5 @@ def _banked_gains(
 
     # the fields set at once (the frozen __init__ sets each through object.__setattr__), has_lag known already
     gains = object.__new__(Gains)
-    goal = np.empty(2 * n)
-    goal[:n], goal[n:] = target, target_velocity
     gains.__dict__.update(t=t, sigma=s, weights=d, goal=goal, lag=lags, tables=tables, curves=curves, has_lag=lagged)
     return gains
