@@ -193,10 +193,11 @@ def _human_arm_rows(rng: np.random.Generator) -> dict[str, tuple[float, float]]:
     return {PRESET_REACH: timings(preset, 2000), AUTO_REACH: timings(auto, 2000)}
 
 
-def _thread_rows() -> dict[str, tuple[float, float]]:
-    """Batches of 1,000 human-preset motions (1 s, 100 Hz) on 1 and on 2 threads of mvreach's pool, and their
-    output alone written to fresh memory: each timed call on 1 thread followed by one on 2 (alternating, so
-    that what changes during the run, glibc's own heap thresholds among it, weighs on both alike)."""
+def _thread_rows(ceiling: bool = True) -> dict[str, tuple[float, float]]:
+    """Batches of 1,000 human-preset motions (1 s, 100 Hz) on 1 and on 2 threads of mvreach's pool, and (with
+    ``ceiling``) their output alone written to fresh memory: each timed call on 1 thread followed by one on 2
+    (alternating, so that what changes during the run, glibc's own heap thresholds among it, weighs on both
+    alike)."""
     import mvreach as mr
     import mvreach.core.threads as threads
 
@@ -209,7 +210,8 @@ def _thread_rows() -> dict[str, tuple[float, float]]:
     rows = {}
     saved = threads.THREADS
     try:
-        for name, call in ((BATCH_THREADS, batch), (BATCH_CEILING, lambda: _fresh_outputs(shape))):
+        calls = [(BATCH_THREADS, batch)] + ([(BATCH_CEILING, lambda: _fresh_outputs(shape))] if ceiling else [])
+        for name, call in calls:
             samples: dict[int, list[float]] = {1: [], 2: []}
             deadline = time.perf_counter() + 40.0
             for repeat in range(2 + 9):  # two warm-up rounds
@@ -246,7 +248,7 @@ def _fresh_batch(heap: str) -> dict[str, tuple[float, float]]:
 
     if heap == HEAPS[1]:
         mr.tune_heap()
-    rows = _thread_rows()
+    rows = _thread_rows(ceiling=False)
     return {BATCH_FRESH.format(count, heap=heap): rows[BATCH_THREADS.format(count)] for count in (1, 2)}
 
 

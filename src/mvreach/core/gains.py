@@ -22,7 +22,7 @@ from mvreach.core.p0_table import TABLE
 from mvreach.core.profile import check_p0, lag_breakdown_message, lag_tau_step, tau_step
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import LAGGED, PAPER, Curves, integrate_curves
-from mvreach.core.weights import check_lag, check_lag_ratio, check_weights
+from mvreach.core.weights import check_lag, check_lag_ratio, check_weights, plain_vector
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
@@ -291,7 +291,7 @@ def solve_gains(
     tabled = None if lagged else TABLE.curves(s, d, t_f)
     curves: Curves | None = None if tabled is None else tabled[0]
     breakdowns: FloatArray | None = None  # the tau where each lag curve breaks down, if any does
-    banked = None if curves is not None else _banked_curves(s, d, lags, t_f)
+    banked = None if curves is not None else _banked_curves(s, d, lags, lagged, t_f)
     if banked is not None:
         curves, breakdowns, shortest_step = banked
     if n_intervals is not None:
@@ -335,14 +335,15 @@ _GOAL_VELOCITIES_NEED_NO_LAG = "goal velocities need lag = 0: the lag law of doc
 
 def _settings_key(sigma: object, weights: object, lag: object) -> bytes | None:
     """The key of :data:`_RECENT_GAIN_SETTINGS` for sigma and lag given as float64 arrays (n,) and weights as None or
-    one (a controller's, a problem's checked settings), None for any other arguments (checked every call)."""
-    if not (type(sigma) is np.ndarray and type(lag) is np.ndarray and sigma.dtype == np.float64 == lag.dtype):
-        return None
-    if not (sigma.ndim == 1 and lag.shape == sigma.shape and sigma.size <= 64):
+    one (:func:`mvreach.core.weights.plain_vector`: a controller's, a problem's checked settings), None for any
+    other arguments (checked every call)."""
+    shape: tuple[int, ...] = getattr(sigma, "shape", ())
+    if len(shape) != 1 or not (plain_vector(sigma, shape) and plain_vector(lag, shape)):
         return None
     if weights is None:
         return sigma.tobytes() + lag.tobytes()
-    if type(weights) is np.ndarray and weights.dtype == np.float64 and weights.ndim == 1:
+    n = shape[0]
+    if plain_vector(weights, (2 * n,)) or plain_vector(weights, (3 * n,)):
         return sigma.tobytes() + lag.tobytes() + weights.size.to_bytes(2, "little") + weights.tobytes()
     return None
 
@@ -385,14 +386,15 @@ BankedCurves = tuple[Curves, FloatArray | None, float]
 _RECENT_CURVES: Recent[bytes, tuple[BankedCurves, float]] = Recent(256)
 
 
-def _banked_curves(s: FloatArray, d: FloatArray, lags: FloatArray, duration: float = math.inf) -> BankedCurves | None:
+def _banked_curves(
+    s: FloatArray, d: FloatArray, lags: FloatArray, lagged: bool, duration: float = math.inf
+) -> BankedCurves | None:
     """Every joint's banked universal curve (:mod:`mvreach.core.universal`) for motions up to ``duration`` [s]
     long (a curve that is not steady by t_f / sigma is banked only that far), as :data:`BankedCurves`; None where
     a curve cannot be banked; ValueError for weights beyond :func:`mvreach.core.profile.check_p0`. Remembered per
     parameter set, so a control loop that replans with the same sigma, weights and lag looks nothing up twice."""
     key = s.tobytes() + d.tobytes() + lags.tobytes()
     found = _RECENT_CURVES.get(key)
-    lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
     bank = LAGGED if lagged else PAPER
     if found is not None and found[0][0].array is bank.bank and duration <= found[1]:
         return found[0]

@@ -48,7 +48,7 @@ def check_weights(
     """
     if weights is None and batch is None and (lag is None or lag.size <= 64 and max(lag.ravel().tolist()) <= 0.0):
         return shared_default_weights(n_joints)  # the common case (a single motion, no lag), at once
-    if batch is None and lag is not None and lag.size <= 64 and _plain_vector(weights, (3 * n_joints,)):
+    if batch is None and lag is not None and lag.size <= 64 and plain_vector(weights, (3 * n_joints,)):
         # all 3n weights of one lagged motion (a preset's, a controller's): the checks below in floats
         values = weights.tolist()
         if min(values[: 2 * n_joints]) > 0.0 and min(values) >= 0.0 and all(map(math.isfinite, values)):
@@ -83,8 +83,9 @@ def check_weights(
     return np.ascontiguousarray(values)
 
 
-def _plain_vector(value: object, shape: tuple[int, ...]) -> TypeGuard[FloatArray]:
-    """Whether ``value`` is a C-contiguous float64 array of ``shape`` with at most 64 values (the fast paths)."""
+def plain_vector(value: object, shape: tuple[int, ...]) -> TypeGuard[FloatArray]:
+    """Whether ``value`` is a C-contiguous float64 array of ``shape`` with at most 64 values: the one test of the
+    fast paths that take one motion's (or a controller's) settings as they are."""
     return (
         type(value) is np.ndarray
         and value.dtype == np.float64
@@ -103,7 +104,7 @@ def check_lag(lag: ArrayLike, n_joints: int, batch: int | None = None) -> FloatA
     shape = (n_joints,) if batch is None else (batch, n_joints)
     if isinstance(lag, float | int) and lag == 0 and not isinstance(lag, bool):  # the paper's law, fast
         return np.zeros(shape)
-    if _plain_vector(lag, shape):  # one checked motion's lags, e.g. a controller's: the rules below in floats
+    if plain_vector(lag, shape):  # one checked motion's lags, e.g. a controller's: the rules below in floats
         values = lag.ravel().tolist()
         if all(map(math.isfinite, values)) and (min(values) > 0.0 or max(values) == 0.0 == min(values)):
             return lag
