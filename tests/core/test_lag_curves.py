@@ -185,3 +185,44 @@ def test_a_controllers_target_walks_the_curves_to_t_f_only_and_is_the_motions_to
         settings = problem.law_settings()
         np.testing.assert_array_equal(settings.target, problem.sample().target)
     assert len(calls) == 3
+
+
+def _walk_rule(n: int, h: float, tau_start: float, taus: list[float]) -> list[tuple[int, float, float]]:
+    """(interval, width, fraction) of each sample by the rule of a walk down the nodes n ... 0 (Python floats): a
+    sample belongs to the first interval (i, i + 1) whose later node i h it does not precede, the last to 0."""
+    found, o = [], 0
+    for i in range(n, -1, -1):
+        tau_early = tau_start if i == n else (i + 1) * h
+        width = tau_early - i * h
+        while o < len(taus) and (taus[o] >= i * h or i == 0):
+            last = o == len(taus) - 1
+            fraction = 1.0 if width <= 0.0 or i == 0 and last else min(1.0, max(0.0, (tau_early - taus[o]) / width))
+            found.append((i, width, fraction))
+            o += 1
+    return found
+
+
+@pytest.mark.parametrize("h", [0.00849884, 0.0037, 0.1, 1.0 / 3.0])
+def test_each_sample_lies_in_the_interval_of_the_walk_down_the_nodes(h):
+    """lag_curves._locate (vectorized, in floats) against the walk's own rule, with samples exactly on nodes, one
+    rounding either side of them, and tau_start itself on a node; the fractions to rounding (the reference divides
+    by the width, the kernel multiplies by its inverse)."""
+    rng = np.random.default_rng(7)
+    for tau_start in (rng.uniform(1.0, 9.0), 40 * h, rng.uniform(1.0, 9.0)):
+        n = int(tau_start / h)
+        n -= 1 if n * h > tau_start else 0
+        nodes = np.arange(n + 1) * h
+        taus = np.concatenate([[tau_start], rng.uniform(0.0, tau_start, 400), nodes,
+                               np.nextafter(nodes, np.inf), np.nextafter(nodes, -np.inf)])  # fmt: skip
+        taus = np.sort(taus[(taus >= 0.0) & (taus <= tau_start)])[::-1]
+        taus[-1] = 0.0  # the last sample is t_f: tau = 0
+        s = 0.37  # any sigma: the samples' times are tau_f - tau = s t
+        t_out = (tau_start - taus) * s
+        t_out[0], t_out[-1] = 0.0, tau_start * s
+        taus = [0.0 if o == len(t_out) - 1 else tau_start - t * (1.0 / s) for o, t in enumerate(t_out)]
+        fraction, width, interval = np.empty(len(taus)), np.empty(len(taus)), np.empty(len(taus), dtype=np.int32)
+        lag_curves._locate(n, h, tau_start, tau_start, 1.0 / s, t_out, fraction, width, interval)
+        expected = np.array(_walk_rule(n, h, tau_start, taus))
+        np.testing.assert_array_equal(interval, expected[:, 0])
+        np.testing.assert_array_equal(width, expected[:, 1])
+        np.testing.assert_allclose(fraction, expected[:, 2], rtol=0, atol=1e-12)

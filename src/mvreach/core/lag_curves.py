@@ -12,12 +12,12 @@ motion needs of it is kept per row (:func:`build_curve`):
   the last row at all stages: past a steady curve's end the loop has constant coefficients.
 
 A motion of any duration then costs one RK4 step from tau_f to the grid, one 3 x 3 product per grid row, and a
-quintic Hermite interpolation per sample (:func:`lag_profile`): no Riccati integration. The same functions run
-inside the batch kernels, which build a joint's curve on the spot (:func:`lag_unit_profile`), and on curves kept
-by :data:`CURVES` for single motions; a kept curve and one built on the spot hold the same bits, so a motion does
-not depend on what was planned before it. A new setting costs the curve's integration once (its Riccati system,
-with the invariant of :func:`mvreach.core.riccati.lag_on_invariant`, plus the gains and matrices: about 1.4 x the
-integration alone).
+quintic Hermite interpolation per sample, vectorized over the samples (:func:`lag_profile`): no Riccati
+integration. The same functions run inside the batch kernels, which build a joint's curve on the spot
+(:func:`lag_unit_profile`), and on curves kept by :data:`CURVES` for single motions; a kept curve and one built on
+the spot hold the same bits, so a motion does not depend on what was planned before it. A new setting costs the
+curve's integration once (its Riccati system, with the invariant of :func:`mvreach.core.riccati.lag_on_invariant`,
+plus the gains and matrices: about 1.4 x the integration alone).
 """
 
 from __future__ import annotations
@@ -108,31 +108,6 @@ def _node(x, q13, q23, d13, d23, relax):  # type: ignore[no-untyped-def]  # prag
 
 
 @nb.njit(cache=True, inline="always")
-def _emit(early, late, tau_early, tau_late, final, tau_f, s, t_out, o, profile, first):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """Write the outputs from ``o`` on that lie between the nodes ``early`` and ``late`` (at tau_early > tau_late;
-    all that remain at the ``final`` node, t_f); returns the next output: the quintic Hermite interpolants of e, v
-    and a (from e, v, a, j, j' at the nodes) and the cubic one of the jerk j. Fractions come from tau itself, not
-    from a sum of steps, so that they carry no rounding of their own."""
-    inv_s, last, width = 1.0 / s, t_out.shape[0] - 1, tau_early - tau_late
-    inv_width = 1.0 / width if width > 0.0 else 0.0
-    while o <= last:
-        tau = 0.0 if o == last else tau_f - t_out[o] * inv_s
-        if tau < tau_late and not final:
-            break
-        frac = 1.0 if width <= 0.0 or final and o == last else min(1.0, max(0.0, (tau_early - tau) * inv_width))
-        q0, q1, q2, q3, q4, q5 = quintic_hermite_weights_kernel(width, frac)
-        scale = 1.0
-        for c in range(3):  # e, v, a: quintic, smooth to rounding between nodes (a high rate's samples too)
-            value = q0 * early[c] + q1 * early[c + 1] + q2 * early[c + 2] + q3 * late[c] + q4 * late[c + 1]
-            profile[c, first + o] = (value + q5 * late[c + 2]) * scale
-            scale *= inv_s
-        w0, w1, w2, w3 = cubic_hermite_weights_kernel(width, frac)  # the jerk: cubic (from j and j')
-        profile[3, first + o] = (w0 * early[3] + w1 * early[4] + w2 * late[3] + w3 * late[4]) * scale
-        o += 1
-    return o
-
-
-@nb.njit(cache=True, inline="always")
 def _first_step(gains, rows, h, relax, tau_start, start):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """(n, the gains at tau_start, the state at node n): the partial RK4 step from tau_start down to the node n
     = floor(tau_start / h) of the grid."""
@@ -177,21 +152,97 @@ def lag_profile(gains, mats, rows, h, inv_lag, s, tau_f, tau_start, start, t_out
     floor(tau_start / h) + 2 unless steady) from the dimensionless state ``start`` = (e, de/dT, d2e/dT2) at
     tau_start (tau_f = t_f / s for the unit motion from rest, e = 1), at the times ``t_out`` (M,) [s] ascending
     from the start whose last is t_f: position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] into
-    ``profile[0:4, first + o]``. Forward in time, node by node: nothing is stored but the last node.
+    ``profile[0:4, first + o]``.
+
+    Three passes: the nodes, forward in time along the curve (:func:`_walk`); each sample's interval between two
+    nodes and its fraction of it (:func:`_locate`); the samples from the two nodes of their interval
+    (:func:`_spread`, :func:`_interpolate`). The last passes are loops over samples without branches, which the
+    compiler vectorizes (about half the time of one loop walking nodes and samples together, the same bits).
     """
-    relax = 1.0 + inv_lag
+    nodes = np.empty((5, int(tau_start / h) + 3))
+    n = _walk(gains, mats, rows, h, 1.0 + inv_lag, tau_start, start, nodes)
+    m = t_out.shape[0]
+    fraction, width, interval = np.empty(m), np.empty(m), np.empty(m, dtype=np.int32)
+    _locate(n, h, tau_f, tau_start, 1.0 / s, t_out, fraction, width, interval)
+    ends = np.empty((10, m))
+    _spread(nodes, interval, ends)
+    _interpolate(fraction, width, ends, 1.0 / s, profile, first)
+
+
+@nb.njit(cache=True)
+def _walk(gains, mats, rows, h, relax, tau_start, start, nodes):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The nodes (e, v, a, j, j') of :func:`lag_profile`'s motion into ``nodes`` (5, >= n + 2): column i the node at
+    tau = i h (i = n ... 0, one RK4 step of the closed loop each, :func:`_step`), column n + 1 the start at
+    tau_start; returns n = floor(tau_start / h)."""
     n, g0, x = _first_step(gains, rows, h, relax, tau_start, start)
     last = rows - 1
-    early = _node(start, g0[0], g0[1], g0[2], g0[3], relax)
-    tau_early, o = tau_start, 0
+    node = _node(start, g0[0], g0[1], g0[2], g0[3], relax)
+    for c in range(5):
+        nodes[c, n + 1] = node[c]
     for i in range(n, -1, -1):
         r = min(i, last)
         if i < n:
             x = _step(mats, r, x)
         beyond = i > last
-        late = _node(x, gains[r, 0], gains[r, 1], 0.0 if beyond else gains[r, 2], 0.0 if beyond else gains[r, 3], relax)
-        o = _emit(early, late, tau_early, i * h, i == 0, tau_f, s, t_out, o, profile, first)
-        early, tau_early = late, i * h
+        node = _node(x, gains[r, 0], gains[r, 1], 0.0 if beyond else gains[r, 2], 0.0 if beyond else gains[r, 3], relax)
+        for c in range(5):
+            nodes[c, i] = node[c]
+    return n
+
+
+@nb.njit(cache=True)
+def _locate(n, h, tau_f, tau_start, inv_s, t_out, fraction, width, interval):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Each sample's interval (between the nodes i and i + 1 of :func:`_walk`: the largest i <= n with i h <= tau,
+    the interval n ending at tau_start), its ``width`` in tau and the sample's ``fraction`` of it from the earlier
+    node. In floats (the index too: AVX2 has no vector int64 conversions), so that the loop vectorizes. The
+    fractions come from tau itself, not from a sum of steps, so they carry no rounding of their own; the last
+    sample is t_f exactly (tau = 0, fraction 1)."""
+    last, top = t_out.shape[0] - 1, float(n)
+    for o in range(t_out.shape[0]):
+        tau = 0.0 if o == last else tau_f - t_out[o] * inv_s
+        below = np.floor(tau / h)  # i h <= tau rounded as the product i h itself: the quotient corrected by one
+        below = below + 1.0 if (below + 1.0) * h <= tau else below
+        below = below - 1.0 if below * h > tau else below
+        i = min(max(below, 0.0), top)
+        tau_early = tau_start if i == top else (i + 1.0) * h
+        span = tau_early - i * h
+        inv_span = 1.0 / span if span > 0.0 else 0.0
+        end = span <= 0.0 or i == 0.0 and o == last
+        fraction[o] = 1.0 if end else min(1.0, max(0.0, (tau_early - tau) * inv_span))
+        width[o] = span
+        interval[o] = np.int32(i)
+
+
+@nb.njit(cache=True)
+def _spread(nodes, interval, ends):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The nodes of each sample's interval side by side: ``ends`` (10, M) rows 0-4 the earlier node (i + 1), rows
+    5-9 the later one (i), so that :func:`_interpolate` reads them contiguously."""
+    for o in range(interval.shape[0]):
+        i = interval[o]
+        for c in range(5):
+            ends[c, o] = nodes[c, i + 1]
+            ends[5 + c, o] = nodes[c, i]
+
+
+@nb.njit(cache=True)
+def _interpolate(fraction, width, ends, inv_s, profile, first):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The samples into ``profile[0:4, first:]``: the quintic Hermite interpolants of e, v and a (from e, v, a, j,
+    j' at the two nodes), smooth to rounding between nodes (a high rate's samples too), and the cubic one of the
+    jerk j (from j and j'), scaled from dimensionless time to seconds."""
+    scale_v = 1.0 * inv_s
+    scale_a = scale_v * inv_s
+    scale_j = scale_a * inv_s
+    e0, e1, e2, e3, e4 = ends[0], ends[1], ends[2], ends[3], ends[4]
+    l0, l1, l2, l3, l4 = ends[5], ends[6], ends[7], ends[8], ends[9]
+    position, velocity = profile[0, first:], profile[1, first:]
+    acceleration, jerk = profile[2, first:], profile[3, first:]
+    for o in range(fraction.shape[0]):
+        q0, q1, q2, q3, q4, q5 = quintic_hermite_weights_kernel(width[o], fraction[o])
+        position[o] = (q0 * e0[o] + q1 * e1[o] + q2 * e2[o] + q3 * l0[o] + q4 * l1[o] + q5 * l2[o]) * 1.0
+        velocity[o] = (q0 * e1[o] + q1 * e2[o] + q2 * e3[o] + q3 * l1[o] + q4 * l2[o] + q5 * l3[o]) * scale_v
+        acceleration[o] = (q0 * e2[o] + q1 * e3[o] + q2 * e4[o] + q3 * l2[o] + q4 * l3[o] + q5 * l4[o]) * scale_a
+        w0, w1, w2, w3 = cubic_hermite_weights_kernel(width[o], fraction[o])
+        jerk[o] = (w0 * e3[o] + w1 * e4[o] + w2 * l3[o] + w3 * l4[o]) * scale_j
 
 
 @nb.njit(cache=True, inline="always")
