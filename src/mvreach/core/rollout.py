@@ -129,6 +129,20 @@ class Rollout:
                              land=land, dtype=out_type, batched=batched, joint_names=joint_names)  # fmt: skip
         return made
 
+    def with_postures(self, start: FloatArray, goal: FloatArray) -> Rollout:
+        """This problem for other postures of the same shape (B, n), checked and broadcast as for
+        :meth:`from_postures`: the same checked settings, each problem owning its own (copies of writable arrays, as
+        there)."""
+        if start.shape != self.start.shape or goal.shape != self.goal.shape:
+            raise ValueError(
+                f"with_postures takes postures of shape {self.start.shape}, got {start.shape}, {goal.shape}"
+            )
+        made = object.__new__(Rollout)
+        made.__dict__.update(self.__dict__)
+        made.__dict__.update(start=start, goal=goal, sigma=_owned(self.sigma), lag=_owned(self.lag),
+                             weights=_owned(self.weights))  # fmt: skip
+        return made
+
     def landing_target(self, duration: float, settle: float) -> FloatArray:
         """The law's target q-bar (n,) of :meth:`sample`'s motion for a single problem, to the bit, without
         sampling it (:func:`mvreach.core.sampling.landing_target`)."""

@@ -35,6 +35,7 @@ from mvreach.planning.resolve import (
     shape_settle,
 )
 from mvreach.planning.rules import PostureRule, SettleRule, TimingRule
+from mvreach.planning.template import RECENT_TEMPLATES, ProblemTemplate, template_key
 from mvreach.planning.time_scaling import plan_shape, scale_reference
 
 __all__ = ["JointLimitWarning", "ReachProblem"]
@@ -169,8 +170,16 @@ class ReachProblem:
         by the rules of :mod:`mvreach.planning.resolve`. Nothing is sampled. Bad input raises ``ValueError`` /
         ``TypeError`` naming the argument, with the messages of :func:`mvreach.reach`.
         """
-        chosen = resolve_preset(preset)
         hand_goal = (goal_hand, goal_orientation, posture)
+        plain = (duration, sigma, weights, settle, lag, rate, aim, max_velocity, max_acceleration, max_jerk, dtype,
+                 posture, timing, shape_duration)  # fmt: skip
+        key = template_key(plain, arm, preset)
+        template = RECENT_TEMPLATES.get(key) if key is not None else None
+        if template is not None:  # the same arguments but the postures: only the rules that read them
+            start_b, goal_b, batched, posture_rule = resolve_postures(start, goal, arm, hand_goal, template.preset)
+            if template.serves(arm, preset, start_b.shape, batched):
+                return cls._from_template(template, (start_b, goal_b), posture_rule, plain)
+        chosen = resolve_preset(preset)
         start_b, goal_b, batched, posture_rule = resolve_postures(start, goal, arm, hand_goal, chosen)
         given_limits = max_velocity is not None or max_acceleration is not None or max_jerk is not None
         limits_asked = given_limits or shape_duration is not None or timing != "shape"
@@ -188,16 +197,61 @@ class ReachProblem:
         rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
         timing_rule = resolve_timing(t_f, limits, rollout, settle_rule, source, timing, shape_duration)
         settle_rule = shape_settle(settle_rule, timing_rule)
-        # the fields set at once: the frozen __init__'s seven object.__setattr__ cost 1 us of a 25 us replan
+        if key is not None and limits is None:  # nothing but the postures' shape read the postures
+            auto = origins["sigma"] == "auto"
+            RECENT_TEMPLATES.keep(key, ProblemTemplate(
+                arm, preset, chosen, start_b.shape, batched, t_f if source == "given" else None,
+                None if auto else settings, settle_rule, None if auto else rollout.with_postures(start_b, goal_b),
+            ))  # fmt: skip
+        return cls._of(rollout, settle_rule, timing_rule, posture_rule, limits, arm, origins)
+
+    @classmethod
+    def _from_template(
+        cls,
+        template: ProblemTemplate,
+        postures: tuple[FloatArray, FloatArray],
+        posture_rule: PostureRule,
+        plain: tuple[Any, ...],
+    ) -> ReachProblem:
+        """The problem of :meth:`resolve` from a template of its arguments (:mod:`mvreach.planning.template`) and
+        the resolved postures: the natural duration, ``sigma="auto"`` and the timing rule, the rest as kept."""
+        duration, sigma, weights, settle, lag, rate, aim, _, _, _, dtype, _, timing, shape_duration = plain
+        arm, batched = template.arm, template.batched
+        t_f, source = template.duration, "given"
+        if t_f is None:
+            assert template.preset is not None  # a template without a duration has a natural one
+            t_f, source = natural_movement_time(template.preset, arm, postures, batched, posture_rule), "natural"
+        if template.rollout is not None:
+            assert template.settings is not None  # kept with the rollout
+            rollout, settle_rule, origins = (
+                template.rollout.with_postures(*postures),
+                template.settle,
+                template.settings[4],
+            )
+        else:  # sigma="auto": from the postures
+            settings = resolve_settings(postures, False, (sigma, weights, lag), settle, template.preset, arm)
+            sigma, weights, lag, settle_rule, origins = settings
+            rollout = Rollout.from_postures(*postures, batched, sigma, weights, lag, rate, aim, dtype, joint_names(arm))
+        timing_rule = resolve_timing(t_f, None, rollout, settle_rule, source, timing, shape_duration)
+        return cls._of(rollout, shape_settle(settle_rule, timing_rule), timing_rule, posture_rule, None, arm,
+                       dict(origins))  # fmt: skip
+
+    @classmethod
+    def _of(
+        cls,
+        rollout: Rollout,
+        settle: SettleRule,
+        timing: TimingRule,
+        posture: PostureRule,
+        limits: RateLimits | None,
+        arm: Arm | None,
+        origins: Mapping[str, str],
+    ) -> ReachProblem:
+        """The problem of these fields, set at once: the frozen __init__'s seven object.__setattr__ cost 1 us of a
+        25 us replan."""
         problem = object.__new__(cls)
         problem.__dict__.update(
-            rollout=rollout,
-            settle=settle_rule,
-            timing=timing_rule,
-            posture=posture_rule,
-            limits=limits,
-            arm=arm,
-            origins=origins,
+            rollout=rollout, settle=settle, timing=timing, posture=posture, limits=limits, arm=arm, origins=origins
         )
         return problem
 
