@@ -172,3 +172,24 @@ def test_the_quick_test_for_tails_is_the_full_ones():
         np.testing.assert_array_equal(marked, wanted)
         decided.add(bool(wanted.any()))
     assert decided == {False, True}
+
+
+def test_no_joint_looks_for_a_tail_up_to_the_tail_free_duration():
+    """steady.tail_free_duration against the rule it solves (steady._tails_wanted): no joint looks for a tail at
+    that duration, and one does just past it (a relative 1e-8 on, beyond its margin of 1e-9), with the joint
+    that sets it found by either of the rule's tests: t_f / sigma above TAIL_MIN_TAU, or more than MAX_STEPS
+    steps (a stiff P0 of 1e14, whose step is about 1e-7)."""
+    rng = np.random.default_rng(11)
+    for stiff in (False, True):
+        for _ in range(200):
+            sigma = rng.uniform(0.01, 0.5, (2, 4))
+            p0 = np.exp(rng.uniform(np.log(1e-4), np.log(4.0), (2, 4)))
+            lag = np.where(rng.uniform(size=(2, 4)) < 0.5, 0.0, rng.uniform(0.01, 0.5, (2, 4)))
+            if stiff:
+                p0[1, 2], lag[1, 2] = 1e14, 0.0
+            duration = steady.tail_free_duration(sigma, p0, lag)
+            wanted = np.empty(sigma.shape, dtype=np.bool_)
+            assert not steady._tails_wanted(sigma, p0, lag, duration, wanted)
+            assert steady._tails_wanted(sigma, p0, lag, duration * (1.0 + 1e-8), wanted)
+            if stiff:  # the steps' test sets it, far below TAIL_MIN_TAU x sigma
+                assert wanted[1, 2] and duration < 1e-3 * steady.TAIL_MIN_TAU * sigma[1, 2]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import struct
+from typing import NamedTuple
 
 import numba as nb
 import numpy as np
@@ -19,7 +20,7 @@ from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, lag_unit_final_state, 
 from mvreach.core.motion import Motion, motion_of
 from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
-from mvreach.core.steady import MAX_STEPS, integration_steps, steady_tails
+from mvreach.core.steady import MAX_STEPS, integration_steps, no_tails, steady_tails, tail_free_duration
 from mvreach.core.threads import share_out
 
 #: Smallest accepted ``1 - kappa``: below it the motion barely moves and landing is ill-posed.
@@ -493,11 +494,49 @@ def sample_motion(
     return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
 
 
-def _recent_key(
-    duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray, lag: FloatArray
-) -> bytes:
-    """The key of :data:`_RECENT_PROFILES`: every parameter of a single motion but start and goal."""
-    return b"".join(v.tobytes() for v in (sigma, weights, lag)) + struct.pack("3d", duration, settle, rate)
+def _settings_key(sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> bytes:
+    """The key of :data:`_RECENT_JOINTS`: a single motion's settings (1, n), with their lengths (the bytes of
+    settings of other joint counts may run alike)."""
+    return struct.pack("2q", sigma.shape[-1], weights.shape[-1]) + sigma.tobytes() + weights.tobytes() + lag.tobytes()
+
+
+class _Joints(NamedTuple):
+    """What a single motion's settings give at any duration, checked (:func:`_single_joints`)."""
+
+    #: P0 and C0 (1, n) (:func:`dimensionless_weights`; :func:`mvreach.core.profile.check_p0` passed).
+    p0: FloatArray
+    c0: FloatArray
+    #: lag / sigma (n,).
+    lag_ratio: FloatArray
+    #: Every joint has a lag (its curve is walked whatever the rate: no substeps).
+    lagged: bool
+    #: t_f [s] up to which no joint has a steady tail (:func:`mvreach.core.steady.tail_free_duration`).
+    tail_free: float
+
+
+def _single_joints(key: bytes, sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> _Joints:
+    """:class:`_Joints` of one motion's settings (1, n), remembered by their :func:`_settings_key` ``key``: a
+    replanning loop's settings, planned for new durations and goals."""
+    found = _RECENT_JOINTS.get(key)
+    if found is None:
+        p0, c0 = dimensionless_weights(sigma, weights)
+        check_p0(p0, sigma, weights)
+        lagged = min(lag.ravel().tolist()) > 0.0
+        found = _RECENT_JOINTS.keep(key, _Joints(p0, c0, lag[0] / sigma[0], lagged, tail_free_duration(sigma, p0, lag)))
+    return found
+
+
+#: :class:`_Joints` of recent single motions' settings.
+_RECENT_JOINTS: Recent[bytes, _Joints] = Recent(64)
+
+
+def _single_tails(
+    joints: _Joints, sigma: FloatArray, lag: FloatArray, duration: float, rate: float
+) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    """:func:`mvreach.core.steady.steady_tails` of one motion, at once where its duration is tail-free."""
+    if duration <= joints.tail_free:
+        return no_tails(sigma.shape)
+    return steady_tails(sigma, joints.p0, joints.c0, lag, duration, rate)
 
 
 def _single_profiles(
@@ -511,17 +550,20 @@ def _single_profiles(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,)) of one motion (parameters (1, n)),
     remembered by every parameter but start and goal."""
-    key = _recent_key(duration, settle, rate, sigma, weights, lag)
+    settings = _settings_key(sigma, weights, lag)
+    key = settings + struct.pack("3d", duration, settle, rate)
     profiles = _RECENT_PROFILES.get(key)
     if profiles is None:
-        p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
-        tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
+        joints = _single_joints(settings, sigma, weights, lag)  # the checks of _prepare, in its order
+        check_output_size(duration + settle, rate, 1, sigma.shape[1])
+        t_out = sample_times(duration, settle, rate)
+        p0, c0 = joints.p0, joints.c0
+        tails, tail_mats, tail_times = _single_tails(joints, sigma, lag, duration, rate)
         # lag joints walk their curves whatever the rate: substeps only for the paper's law
-        lagged = min(lag.ravel().tolist()) > 0.0
-        substeps = np.ones(sigma.shape, np.int64) if lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
+        substeps = np.ones(sigma.shape, np.int64) if joints.lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
         units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
         if lag.any():
-            curves = CURVES.offsets(p0[0], c0[0], lag[0] / sigma[0], _horizons(duration, sigma, tails, tail_times))
+            curves = CURVES.offsets(p0[0], c0[0], joints.lag_ratio, _horizons(duration, sigma, tails, tail_times))
         else:
             curves = _built_here(sigma.shape[1])
         parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
@@ -542,17 +584,17 @@ def _single_residuals(
     """The residuals kappa (n,) of :func:`_single_profiles`, to the bit. Where every joint has a lag and none a
     steady tail, without the profiles: a lag joint's state at t_f does not depend on the sample times
     (:mod:`mvreach.core.lag_curves`), so the kernel walks its curve to t_f and writes nothing else."""
-    key = _recent_key(duration, settle, rate, sigma, weights, lag)
-    profiles = _RECENT_PROFILES.get(key)
+    settings = _settings_key(sigma, weights, lag)
+    profiles = _RECENT_PROFILES.get(settings + struct.pack("3d", duration, settle, rate))
     if profiles is not None:
         return profiles[1]
-    if min(lag.ravel().tolist()) > 0.0:
-        p0, c0 = _checked_weights(start, duration, settle, rate, sigma, weights)  # the checks of sample_motion
-        tails, _, _ = steady_tails(sigma, p0, c0, lag, duration, rate)
-        if max(tails.ravel().tolist()) < 0:
+    joints = _single_joints(settings, sigma, weights, lag)  # the checks of sample_motion, in its order
+    if joints.lagged:
+        check_output_size(duration + settle, rate, 1, sigma.shape[1])
+        if max(_single_tails(joints, sigma, lag, duration, rate)[0].ravel().tolist()) < 0:
             kappas = np.empty(sigma.shape[1])
-            curves = CURVES.offsets(p0[0], c0[0], lag[0] / sigma[0], duration / sigma[0])
-            _lag_residuals(sigma[0], p0[0], c0[0], lag[0], curves, duration, settle, kappas)
+            curves = CURVES.offsets(joints.p0[0], joints.c0[0], joints.lag_ratio, duration / sigma[0])
+            _lag_residuals(sigma[0], joints.p0[0], joints.c0[0], lag[0], curves, duration, settle, kappas)
             return kappas
     return _single_profiles(start, duration, settle, rate, sigma, weights, lag)[1]
 

@@ -55,8 +55,22 @@ def _tails_wanted(sigma, p0, lag, duration, wanted):  # type: ignore[no-untyped-
     return some
 
 
+def tail_free_duration(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> float:
+    """A movement time t_f [s] up to which no joint of parameters (B, n) looks for a steady tail (:func:`steady_tails`
+    then has none, and raises nothing): the rule of :func:`_tails_wanted` solved for t_f, the smallest over the
+    joints of sigma min(:data:`TAIL_MIN_TAU`, :data:`MAX_STEPS` x step), less a relative 1e-9 for the rounding of
+    that rule's quotients. For a replanning loop with one setting and new durations (a preset's natural one)."""
+    limit = sigma * np.minimum(TAIL_MIN_TAU, MAX_STEPS * integration_steps(sigma, p0, lag))
+    return float(limit.min()) * (1.0 - 1e-9)
+
+
 #: The ``mats`` and ``times`` of :func:`steady_tails` without tails (empty, so shared).
 _NO_TAIL_MATS, _NO_TAIL_TIMES = np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
+
+
+def no_tails(shape: tuple[int, ...]) -> tuple[np.ndarray, FloatArray, FloatArray]:
+    """What :func:`steady_tails` returns for parameters of ``shape`` (B, n) where no joint has a tail."""
+    return np.full(shape, -1, dtype=np.int64), _NO_TAIL_MATS, _NO_TAIL_TIMES
 
 
 def steady_tails(
@@ -83,7 +97,7 @@ def steady_tails(
     """
     wanted = np.empty(sigma.shape, dtype=np.bool_)
     if not _tails_wanted(sigma, p0, lag, duration, wanted):  # short motions (the usual case): no tails, at once
-        return np.full(sigma.shape, -1, dtype=np.int64), _NO_TAIL_MATS, _NO_TAIL_TIMES
+        return no_tails(sigma.shape)
     step = integration_steps(sigma, p0, lag)
     span = duration / sigma
     steps_needed = span / step
