@@ -510,8 +510,9 @@ class _Joints(NamedTuple):
     lag_ratio: FloatArray
     #: Every joint has a lag (its curve is walked whatever the rate: no substeps).
     lagged: bool
-    #: t_f [s] up to which no joint has a steady tail (:func:`mvreach.core.steady.tail_free_duration`).
-    tail_free: float
+    #: t_f [s] up to which no joint has a steady tail (:func:`mvreach.core.steady.tail_free_duration`); None
+    #: until the settings come again (a stream of new settings, sigma="auto"'s, does not pay for it).
+    tail_free: float | None
 
 
 def _single_joints(key: bytes, sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> _Joints:
@@ -521,8 +522,9 @@ def _single_joints(key: bytes, sigma: FloatArray, weights: FloatArray, lag: Floa
     if found is None:
         p0, c0 = dimensionless_weights(sigma, weights)
         check_p0(p0, sigma, weights)
-        lagged = min(lag.ravel().tolist()) > 0.0
-        found = _RECENT_JOINTS.keep(key, _Joints(p0, c0, lag[0] / sigma[0], lagged, tail_free_duration(sigma, p0, lag)))
+        found = _RECENT_JOINTS.keep(key, _Joints(p0, c0, lag[0] / sigma[0], min(lag.ravel().tolist()) > 0.0, None))
+    elif found.tail_free is None:  # the settings again: now their tail-free duration pays
+        found = _RECENT_JOINTS.keep(key, found._replace(tail_free=tail_free_duration(sigma, found.p0, lag)))
     return found
 
 
@@ -534,7 +536,7 @@ def _single_tails(
     joints: _Joints, sigma: FloatArray, lag: FloatArray, duration: float, rate: float
 ) -> tuple[np.ndarray, FloatArray, FloatArray]:
     """:func:`mvreach.core.steady.steady_tails` of one motion, at once where its duration is tail-free."""
-    if duration <= joints.tail_free:
+    if joints.tail_free is not None and duration <= joints.tail_free:
         return no_tails(sigma.shape)
     return steady_tails(sigma, joints.p0, joints.c0, lag, duration, rate)
 
