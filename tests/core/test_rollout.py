@@ -145,3 +145,19 @@ def test_remembered_dimensionless_weights_are_per_shape_and_handed_out_as_copies
     one[0][...] = -1.0
     again = sampling._checked_weights(np.zeros((1, 4)), 1.0, 0.3, 100.0, values[None], weights[None])
     assert (again[0] > 0.0).all()
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_a_single_motion_is_the_first_of_its_batch(lag):
+    """Rollout.sample(single=True) makes the one motion of a single problem as Motion.first() of the batch gives
+    it: every field, to the bit; a batch is refused."""
+    start, goal = np.array([[0.1, -0.4, 0.3]]), np.array([[0.6, 0.2, -0.1]])
+    rollout = Rollout.from_postures(start, goal, False, [0.15, 0.2, 0.3], lag=lag)
+    single, first = rollout.sample(0.9, 0.3, single=True), rollout.sample(0.9, 0.3).first()
+    assert single.q.shape == first.q.shape == (1201, 3)
+    for name, value in first.__getstate__().items():
+        mine = single.__getstate__()[name]
+        assert np.array_equal(mine, value) if isinstance(value, np.ndarray) else mine == value, name
+    batch = Rollout.from_postures(np.vstack([start, goal]), np.vstack([goal, start]), True, 0.2)
+    with pytest.raises(ValueError, match="single takes a single motion, got a batch of 2"):
+        batch.sample(0.9, 0.3, single=True)

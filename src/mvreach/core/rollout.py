@@ -153,12 +153,15 @@ class Rollout:
             self.start, self.goal, duration, settle, self.rate, self.sigma, self.weights, self.lag, self.land
         )
 
-    def sample(self, duration: float, settle: float) -> Motion:
-        """The batch of motions with movement time ``duration`` [s] and settling time ``settle`` [s], (B, N, n)."""
+    def sample(self, duration: float, settle: float, single: bool = False) -> Motion:
+        """The batch of motions with movement time ``duration`` [s] and settling time ``settle`` [s], (B, N, n);
+        with ``single``, for a single problem (B = 1), its one motion (N, n) (``first()`` of the batch)."""
         settling_time(settle, duration)  # 0 or at least MIN_SETTLE_RATIO x duration
+        if single and self.start.shape[0] != 1:
+            raise ValueError(f"single takes a single motion, got a batch of {self.start.shape[0]}")
         return sample_motion(
             self.start, self.goal, duration, settle, self.rate, self.sigma, self.weights, self.lag, self.land,
-            self.dtype, self.joint_names,
+            self.dtype, self.joint_names, single,
         )  # fmt: skip
 
 

@@ -446,8 +446,10 @@ def sample_motion(
     land: bool,
     dtype: type = np.float64,
     joint_names: tuple[str, ...] | None = None,
+    single: bool = False,
 ) -> Motion:
-    """Batched motion (B, N, n) for checked arguments: start, goal, sigma, lag (B, n), weights (B, 2n | 3n).
+    """Batched motion (B, N, n) for checked arguments: start, goal, sigma, lag (B, n), weights (B, 2n | 3n); with
+    ``single`` (B = 1) the one motion (N, n), ``Motion.first()`` of it without the batch made first.
 
     Raises ``ValueError`` when landing is asked for (``land``) and the law would move a joint less than
     :data:`_MIN_TRAVEL_FRACTION` of the way (too short a duration for its sigma).
@@ -491,6 +493,9 @@ def sample_motion(
                       kappa, finite)  # fmt: skip
     _check_landing(start, goal, duration, sigma, lag, land, kappa, finite)
     q, qd, qdd, qddd = outputs
+    if single:
+        return motion_of(t_out, q[0], qd[0], qdd[0], qddd[0], target[0], sigma[0], duration, settle, lag[0],
+                         weights[0], None, joint_names)  # fmt: skip
     return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
 
 

@@ -350,10 +350,12 @@ class ReachProblem:
                 rollout.joint_names,
             )  # fmt: skip
         settle, timing = self.settle.settle, self.timing
+        single = False  # a single problem's motion made as one, not as the first of a batch
         if self.limits is None:
             duration = timing.duration
             assert duration is not None  # a timing rule without limits has its duration
-            motion = rollout.sample(duration, settle(duration))
+            single = not rollout.batched
+            motion = rollout.sample(duration, settle(duration), single)
         elif timing.duration is None and timing.shape_duration is not None:  # the shape, stretched in time
             motion = plan_shape(rollout, timing.shape_duration, settle(timing.shape_duration), self.limits)
         else:
@@ -366,7 +368,7 @@ class ReachProblem:
         if self.arm is not None:
             motion = with_hand(motion, _hand_path(self.arm, motion.q))
             _warn_limit_violations(self.arm, motion.q)
-        return motion if rollout.batched else motion.first()
+        return motion if rollout.batched or single else motion.first()
 
     def law_settings(self) -> LawSettings:
         """What the feedback law of this single-motion problem needs of its motion (:class:`LawSettings`): the
