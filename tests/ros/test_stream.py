@@ -22,11 +22,11 @@ RATE, PUSH, PUSH_AT = 200.0, 0.05, 0.5
 class KinematicRobot:
     """Joints that move at the last commanded velocity (held between commands), or that reach the commanded
     position within the control period (their velocity the step over the period); publishes its state on each
-    command."""
+    command (with ``late``, the state before that command: a driver whose joint states come a period late)."""
 
-    def __init__(self, client, q0, interface="velocity", velocities=True):
+    def __init__(self, client, q0, interface="velocity", velocities=True, late=False):
         self.client, self.q, self.v = client, np.array(q0, dtype=float), np.zeros(len(q0))
-        self.interface, self.velocities = interface, velocities
+        self.interface, self.velocities, self.late = interface, velocities, late
         self.last = None
         self.started = None
         self.pushed = False
@@ -45,6 +45,7 @@ class KinematicRobot:
     def command(self, now, message):
         with self.lock:
             command = np.array(message.data, dtype=float)
+            before = (self.q.copy(), self.v.copy())
             if self.interface == "position":  # at the command within its period, as a position loop is
                 self.v = (command - self.q) * RATE
                 self.q = command
@@ -59,27 +60,31 @@ class KinematicRobot:
                     self.q = self.q + PUSH
                     self.pushed = True
                 self.history.append((elapsed, self.q.copy(), self.v.copy()))
-            self.client.publish_state(NAMES, self.q, self.v if self.velocities else None)
+            q, v = before if self.late else (self.q, self.v)
+            self.client.publish_state(NAMES, q, v if self.velocities else None)
 
 
 @pytest.mark.parametrize(
-    "interface, velocities, options",
+    "interface, velocities, options, late",
     [
-        ("velocity", True, []),
-        ("position", True, []),
-        ("velocity", False, []),
-        ("velocity", True, ["--preset", "human"]),
+        ("velocity", True, [], False),
+        ("position", True, [], False),
+        ("velocity", False, [], False),
+        ("velocity", True, ["--preset", "human"], False),
+        ("position", True, [], True),
+        ("velocity", True, [], True),
     ],
-    ids=["velocity", "position", "velocity-from-positions-only", "velocity-human-preset-with-its-lag"],
-)
+    ids=["velocity", "position", "velocity-from-positions-only", "velocity-human-preset-with-its-lag",
+         "position-states-a-period-late", "velocity-states-a-period-late"],
+)  # fmt: skip
 def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
-    serve, client_for, record_property, interface, velocities, options
+    serve, client_for, record_property, interface, velocities, options, late
 ):
     duration = [] if options else ["--duration", "1"]  # the preset's natural duration
     served = serve(["--arm", "human", *duration, *options, "--stream", "--rate", str(RATE), "--interface", interface])
     client = client_for(served.domain)
     client.wait_connected()
-    robot = KinematicRobot(client, Q0, interface, velocities)
+    robot = KinematicRobot(client, Q0, interface, velocities, late)
     client.on_command = robot.command
     for _ in range(5):
         client.publish_state(NAMES, Q0, np.zeros(7))
@@ -98,15 +103,16 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
     outside = np.flatnonzero(~inside)
     settled = times[outside[-1] + 1] if outside.size and outside[-1] + 1 < times.size else times[0]
     assert inside[-1], (error[-1], speed[-1], settled)
-    # the issue's bound, for velocity commands; with positions this robot's velocity (the step over the period)
-    # slows the hold at the goal: 2.8-4.1 s measured, so only the landing is checked there
-    assert settled <= 4.0 or interface == "position", (error[-1], speed[-1], settled)
+    # the issue's bound (with positions too, since the position stream commands its own reference: 1.3 s measured;
+    # commanding the measured posture ahead, this robot's step velocity had slowed the hold to 2.8-4.1 s)
+    assert settled <= 4.0, (error[-1], speed[-1], settled)
     period = np.diff([row[0] for row in client.commands[-int(3 * RATE) :]])
     p50, p99 = np.percentile(period, [50, 99])
     record_property(
         "stream", {"settled_s": float(settled), "final_error": float(error[-1]), "p50_ms": float(1e3 * p50)}
     )
     variant = ("" if velocities else ", positions only") + "".join(" " + option for option in options)
+    variant += ", joint states a period late" if late else ""
     print(
         f"--stream {RATE:g} Hz --interface {interface}{variant}, "
         f"pushed {PUSH} rad at {PUSH_AT} s: within 2e-3 rad and "
