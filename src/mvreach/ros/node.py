@@ -64,6 +64,11 @@ INTERFACES = ("velocity", "position")
 #: After the motion, within these of the goal [rad] and of rest [rad/s] the streamed command is exactly zero
 #: velocity (or the goal posture); farther, the controller's hold law brings the arm there.
 HOLD_POSITION, HOLD_SPEED = 1e-4, 1e-3
+#: How far the position stream's last command may lead the measured posture: REFERENCE_LEAD [rad] plus
+#: REFERENCE_LEAD_PERIODS periods of the measured speed (what a state a few periods late explains). Beyond it on
+#: some joint (the arm does not follow: blocked, saturated, pushed hard) the command starts again from the measured
+#: posture, so that the commands stay near the arm.
+REFERENCE_LEAD, REFERENCE_LEAD_PERIODS = 0.1, 4.0
 #: Default age [s] beyond which the latest joint state is stale (a goal is refused, streaming stops).
 STATE_TIMEOUT = 0.5
 
@@ -88,10 +93,12 @@ class ReachNode(Node):
         With ``stream``: the command is the measured velocity plus the law's acceleration times the period
         (with a lag, the acceleration of the lagged plant ``d(qdd)/dt = (u - qdd) / lag`` driven by the law's
         command u, which the node integrates itself: JointState carries no acceleration)
-        (``qd + u dt``), or the position of the node's own reference one period ahead at that acceleration
-        (``r + v dt + u dt^2 / 2``; the reference (r, v) starts at the measured state and then integrates the
-        acceleration: commanding the measured posture one period ahead diverges where the joint states come a
-        period late, a double root of the loop outside the unit circle). After the motion
+        (``qd + u dt``), or the last commanded posture moved on at that velocity command's mean over the period
+        (``c + (qd + u dt / 2) dt``, from the measured posture at first: the velocity command integrated by the
+        node. Commanding the measured posture one period ahead, ``q + (qd + u dt / 2) dt``, diverged where the
+        joint states come a period late, a root of the loop outside the unit circle. Where the last command leads
+        the measured posture by more than :data:`REFERENCE_LEAD`, the arm does not follow, and the command starts
+        again from the measured posture). After the motion
         (t_f plus settling) it holds at the goal: zero velocity (or the goal posture) once within
         :data:`HOLD_POSITION` and :data:`HOLD_SPEED` of rest there, the controller's hold law until then.
     aim : {"goal", "paper"}
@@ -160,8 +167,6 @@ class ReachNode(Node):
         self._end = 0.0
         self._goal: FloatArray | None = None
         self._last_command: FloatArray | None = None
-        #: Position [rad] and velocity [rad/s] of the position stream's reference (None: the measured state next).
-        self._reference: tuple[FloatArray, FloatArray] | None = None
         self._stale_logged = False
         self._previous_position: tuple[float, FloatArray] | None = None  # stamp [s], q of the last state
         self._lagged = False
@@ -253,7 +258,7 @@ class ReachNode(Node):
             self.controller, self._started = controller, time.monotonic()
             self._end = controller.duration + controller.settle
             self._goal = np.array(controller.goal, dtype=np.float64)
-            self._last_command = self._reference = None  # a position stream starts from the measured state
+            self._last_command = None  # a position stream starts from the measured posture
             # with a lag, the law commands u of d(qdd)/dt = (u - qdd) / lag: the node keeps that acceleration
             # (JointState has none), exactly discretized over the period; without, the acceleration is u
             lag = np.broadcast_to(np.asarray(controller.lag, dtype=np.float64), self._goal.shape)
@@ -293,17 +298,18 @@ class ReachNode(Node):
         if t >= self._end and at_goal:
             command = np.zeros_like(q) if self.interface == "velocity" else self._goal
             self._acceleration = np.zeros_like(q)
-            self._reference = (self._goal, np.zeros_like(q))
         else:  # the law; after t_f + T_s its hold law, until at rest at the goal (a late command, a push)
             u = self.controller.step(t, q, qd, self._acceleration if self._lagged else None)
             acceleration = u + (self._acceleration - u) * self._keep  # = u where there is no lag
             self._acceleration = acceleration
             if self.interface == "velocity":
                 command = qd + acceleration * dt
-            else:  # the reference one period ahead, at that acceleration (from the measured state at first)
-                position, velocity = (q, qd) if self._reference is None else self._reference
-                command = position + (velocity + 0.5 * acceleration * dt) * dt
-                self._reference = (command, velocity + acceleration * dt)
+            else:  # the last command moved on at the velocity command's mean (the measured posture at first)
+                position = q if self._last_command is None else self._last_command
+                lead = REFERENCE_LEAD + REFERENCE_LEAD_PERIODS * dt * np.abs(qd)
+                if np.any(np.abs(position - q) > lead):  # the arm does not follow: from where it is
+                    position = q
+                command = position + (qd + 0.5 * acceleration * dt) * dt
         self._last_command = command
         self.command_publisher.publish(commands_message(command))
         self.command_times.append(time.monotonic())
