@@ -71,6 +71,20 @@ class KinematicRobot:
             self.client.publish_state(NAMES, q, v if self.velocities else None)
 
 
+def _reach_the_goal(client, robot, within, since):
+    """Connect, publish the robot at Q0, send GOAL and run the robot on the node's commands until it rests at the
+    goal (after ``since`` s) or ``within`` s have passed."""
+    client.wait_connected()
+    client.on_command = robot.command
+    for _ in range(5):
+        client.publish_state(NAMES, Q0, np.zeros(7))
+        time.sleep(0.02)
+    robot.started = client.publish_goal(NAMES, GOAL)
+    while time.perf_counter() - robot.started < within and not robot.resting(GOAL, since=since):
+        time.sleep(0.1)
+    client.on_command = None
+
+
 @pytest.mark.parametrize(
     "interface, velocities, options, late",
     [
@@ -90,16 +104,8 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
     duration = [] if options else ["--duration", "1"]  # the preset's natural duration
     served = serve(["--arm", "human", *duration, *options, "--stream", "--rate", str(RATE), "--interface", interface])
     client = client_for(served.domain)
-    client.wait_connected()
     robot = KinematicRobot(client, Q0, interface, velocities, late)
-    client.on_command = robot.command
-    for _ in range(5):
-        client.publish_state(NAMES, Q0, np.zeros(7))
-        time.sleep(0.02)
-    robot.started = client.publish_goal(NAMES, GOAL)
-    while time.perf_counter() - robot.started < 4.3 and not robot.resting(GOAL, since=1.8):
-        time.sleep(0.1)
-    client.on_command = None
+    _reach_the_goal(client, robot, within=4.3, since=1.8)
     with robot.lock:
         history = list(robot.history)
     assert robot.pushed, served.text()
@@ -143,16 +149,8 @@ def test_a_position_stream_stays_near_an_arm_that_does_not_follow(serve, client_
 
     served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE), "--interface", "position"])
     client = client_for(served.domain)
-    client.wait_connected()
     robot = KinematicRobot(client, Q0, "position", True, late=True, blocked=(0.3, 2.3))
-    client.on_command = robot.command
-    for _ in range(5):
-        client.publish_state(NAMES, Q0, np.zeros(7))
-        time.sleep(0.02)
-    robot.started = client.publish_goal(NAMES, GOAL)
-    while time.perf_counter() - robot.started < 6.0 and not robot.resting(GOAL, since=3.0):
-        time.sleep(0.1)
-    client.on_command = None
+    _reach_the_goal(client, robot, within=6.0, since=3.0)
     with robot.lock:
         leads, history = list(robot.leads), list(robot.history)
     during = [lead for at, lead in leads if 0.3 <= at < 2.3]
