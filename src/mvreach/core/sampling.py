@@ -505,6 +505,11 @@ def _settings_key(sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> by
     return struct.pack("2q", sigma.shape[-1], weights.shape[-1]) + sigma.tobytes() + weights.tobytes() + lag.tobytes()
 
 
+def _profiles_key(settings: bytes, duration: float, settle: float, rate: float) -> bytes:
+    """The key of :data:`_RECENT_PROFILES`: a single motion's :func:`_settings_key` and its timing."""
+    return settings + struct.pack("3d", duration, settle, rate)
+
+
 class _Joints(NamedTuple):
     """What a single motion's settings give at any duration, checked (:func:`_single_joints`)."""
 
@@ -558,7 +563,7 @@ def _single_profiles(
     """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,)) of one motion (parameters (1, n)),
     remembered by every parameter but start and goal."""
     settings = _settings_key(sigma, weights, lag)
-    key = settings + struct.pack("3d", duration, settle, rate)
+    key = _profiles_key(settings, duration, settle, rate)
     profiles = _RECENT_PROFILES.get(key)
     if profiles is None:
         joints = _single_joints(settings, sigma, weights, lag)  # the checks of _prepare, in its order
@@ -592,7 +597,7 @@ def _single_residuals(
     steady tail, without the profiles: a lag joint's state at t_f does not depend on the sample times
     (:mod:`mvreach.core.lag_curves`), so the kernel walks its curve to t_f and writes nothing else."""
     settings = _settings_key(sigma, weights, lag)
-    profiles = _RECENT_PROFILES.get(settings + struct.pack("3d", duration, settle, rate))
+    profiles = _RECENT_PROFILES.get(_profiles_key(settings, duration, settle, rate))
     if profiles is not None:
         return profiles[1]
     joints = _single_joints(settings, sigma, weights, lag)  # the checks of sample_motion, in its order

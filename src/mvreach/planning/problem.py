@@ -201,7 +201,7 @@ class ReachProblem:
             auto = origins["sigma"] == "auto"
             RECENT_TEMPLATES.keep(key, ProblemTemplate(
                 arm, preset, chosen, start_b.shape, batched, t_f if source == "given" else None,
-                None if auto else settings, settle_rule, None if auto else rollout.with_postures(start_b, goal_b),
+                None if auto else dict(origins), settle_rule, None if auto else rollout.with_postures(start_b, goal_b),
             ))  # fmt: skip
         return cls._of(rollout, settle_rule, timing_rule, posture_rule, limits, arm, origins)
 
@@ -221,13 +221,8 @@ class ReachProblem:
         if t_f is None:
             assert template.preset is not None  # a template without a duration has a natural one
             t_f, source = natural_movement_time(template.preset, arm, postures, batched, posture_rule), "natural"
-        if template.rollout is not None:
-            assert template.settings is not None  # kept with the rollout
-            rollout, settle_rule, origins = (
-                template.rollout.with_postures(*postures),
-                template.settle,
-                template.settings[4],
-            )
+        if template.rollout is not None and template.origins is not None:  # both kept unless sigma="auto"
+            rollout, settle_rule, origins = template.rollout.with_postures(*postures), template.settle, template.origins
         else:  # sigma="auto": from the postures
             settings = resolve_settings(postures, False, (sigma, weights, lag), settle, template.preset, arm)
             sigma, weights, lag, settle_rule, origins = settings

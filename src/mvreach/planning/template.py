@@ -49,9 +49,9 @@ class ProblemTemplate:
         Whether the caller gave a batch.
     duration : float or None
         The checked fixed movement time t_f [s]; None where it is the preset's natural duration (per posture).
-    settings : tuple or None
-        (sigma, weights, lag, settle rule, origins) of :func:`~mvreach.planning.resolve.resolve_settings`; None for
-        ``sigma="auto"``, which reads the postures.
+    origins : dict of str to str, or None
+        Where sigma, weights and lag come from (:func:`~mvreach.planning.resolve.resolve_settings`); None for
+        ``sigma="auto"``, whose settings read the postures.
     settle : SettleRule
         The settling rule of the problem (with ``sigma="auto"`` the settings' own, as there).
     rollout : Rollout or None
@@ -65,7 +65,7 @@ class ProblemTemplate:
     shape: tuple[int, ...]
     batched: bool
     duration: float | None
-    settings: tuple[Any, Any, Any, SettleRule, Mapping[str, str]] | None
+    origins: Mapping[str, str] | None
     settle: SettleRule
     rollout: Rollout | None
 
