@@ -163,7 +163,8 @@ HEAPS = ("default heap", "after mr.tune_heap()")
 
 def _human_postures(rng: np.random.Generator, count: int = 4096) -> tuple[object, np.ndarray]:
     """A HumanArm and ``count`` (start, goal) pairs inside the middle of its joint ranges, (count, 2, 7): more
-    than the 64 unit profiles reach() remembers, so that every call plans a new motion."""
+    than the unit profiles reach() remembers, so that every call has new postures and most a new natural duration
+    (hand distances clipped to the duration model's range share one)."""
     import mvreach as mr
 
     arm = mr.HumanArm()

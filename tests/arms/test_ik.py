@@ -147,7 +147,8 @@ def test_limit_violations_of_one_path() -> None:
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])
 def test_leaves_limits_is_the_any_of_limit_violations(tolerance: float, dtype: type) -> None:
     """The one-pass check agrees with the full report exactly, also for samples one ulp either side of a limit
-    plus or minus the tolerance, NaN samples and an unlimited joint."""
+    plus or minus the tolerance, NaN samples and an unlimited joint, on paths of 1-20 samples (the one-pass check
+    takes blocks of rows and then the rows left over)."""
     arm = PlanarArm([0.3, 0.3, 0.2], limits=[[-1.0, 1.0], [0.0, 2.0], [-np.inf, np.inf]])
     lower, upper = arm.limits[:2, 0], arm.limits[:2, 1]
     edges = np.concatenate([lower - tolerance, upper + tolerance])
@@ -155,7 +156,7 @@ def test_leaves_limits_is_the_any_of_limit_violations(tolerance: float, dtype: t
     rng = np.random.default_rng(7)
     outcomes = set()
     for _ in range(400):
-        paths = rng.uniform(-0.9, 0.9, (3, 6, 3)) + [0.0, 1.0, 0.0]
+        paths = rng.uniform(-0.9, 0.9, (3, int(rng.integers(1, 21)), 3)) + [0.0, 1.0, 0.0]
         picks = rng.random(paths.shape) < 0.1
         paths[picks] = rng.choice(close, picks.sum())
         paths[..., 2] = rng.choice([-1e9, 0.0, 1e9, np.nan], paths.shape[:2])

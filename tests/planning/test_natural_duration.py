@@ -1,4 +1,5 @@
-"""The natural duration model: its formula, clipping, arms without a reach, JSON round trip, bad input."""
+"""The natural duration model: its formula, clipping, arms without a reach, the resolver's checked path, JSON round
+trip, bad input."""
 
 from __future__ import annotations
 
@@ -10,7 +11,9 @@ import pytest
 
 from mvreach.arms.human import HumanArm
 from mvreach.arms.planar import PlanarArm
-from mvreach.planning.natural_duration import DurationModel, hand_distance, natural_duration
+from mvreach.planning.natural_duration import DurationModel, checked_natural_duration, hand_distance, natural_duration
+from mvreach.planning.problem import ReachProblem
+from mvreach.planning.resolve import resolve_preset
 
 
 def _model(**changes: object) -> DurationModel:
@@ -56,6 +59,31 @@ def test_arm_without_reach_and_no_arm() -> None:
     d = hand_distance(planar, start, goal)
     assert natural_duration(_model(), planar, start, goal) == pytest.approx(math.exp(0.5) * d**0.2 * 0.7, rel=1e-12)
     assert natural_duration(_model(), None, start, goal) == pytest.approx(math.exp(0.5) * 0.3**0.2 * 0.7, rel=1e-12)
+
+
+def test_the_resolvers_checked_path_gives_the_same_number() -> None:
+    """checked_natural_duration (postures the resolver checked) is natural_duration to the bit, for a HumanArm
+    (its two hands in one call), a PlanarArm (no reach: the reference length), a hand target and no arm, across
+    the clipped range; and reach's natural t_f is the preset's split of it."""
+    rng = np.random.default_rng(11)
+    human, planar = HumanArm(0.3, 0.25, 0.2), PlanarArm(np.array([0.3, 0.3]))
+    model = _model(distance_range=(0.1, 0.4))  # some draws clip
+    for arm in (human, planar, None):
+        n = 2 if arm is planar else 7
+        for _ in range(100):
+            start, goal = rng.uniform(-1.0, 1.0, n), rng.uniform(-1.0, 1.0, n)
+            assert checked_natural_duration(model, arm, start, goal, None) == natural_duration(model, arm, start, goal)
+            if arm is not None:
+                target = rng.uniform(-0.5, 0.5, 3 if arm is human else 2)
+                got = checked_natural_duration(model, arm, start, goal, target)
+                assert got == natural_duration(model, arm, start, None, target)
+    preset, arm = resolve_preset("human"), HumanArm()
+    low, high = arm.limits[:, 0], arm.limits[:, 1]
+    assert preset is not None and preset.duration is not None
+    for _ in range(50):
+        start, goal = low + (high - low) * rng.uniform(0.2, 0.8, (2, 7))
+        t_f = ReachProblem.resolve(start, goal, preset="human", arm=arm).timing.duration
+        assert t_f == preset.split(natural_duration(preset.duration, arm, start, goal))[0]
 
 
 def test_json_round_trip() -> None:

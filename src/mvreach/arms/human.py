@@ -64,7 +64,7 @@ import numba as nb
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import FloatArray, choice, positive_scalar
+from mvreach._checks import FloatArray, as_float_array, choice, positive_scalar
 from mvreach.arms.base import check_joint_limits, check_joint_positions
 from mvreach.core.threads import share_out
 
@@ -239,11 +239,16 @@ class HumanArm:
         q : array_like, shape (..., 7)
             Joint angles [rad] in the order of :attr:`joint_names`.
         """
-        angles = check_joint_positions(self, "q", q)
+        angles = as_float_array("q", q)
+        if angles.ndim == 0 or angles.shape[-1] != 7:
+            check_joint_positions(self, "q", angles)  # raises, with the message of every arm
         flat = np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64)
         hand = np.empty((flat.shape[0], 3))
-        many = flat.shape[0] > _PARALLEL_POSTURES
-        share_out(_hand_points_of, flat.shape[0], many, flat, self._axis_index, self._axis_sign, self._lengths, hand)
+        chain = (self._axis_index, self._axis_sign, self._lengths)
+        if flat.shape[0] > _PARALLEL_POSTURES:
+            share_out(_hand_points_of, flat.shape[0], True, flat, *chain, hand)
+        else:  # the calling thread, as share_out would run it, without its dispatch (a controller's two postures)
+            _hand_points(flat, *chain, hand)
         return hand.reshape(*angles.shape[:-1], 3)
 
     def fk_pose(self, q: ArrayLike) -> FloatArray:

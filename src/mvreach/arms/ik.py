@@ -10,6 +10,7 @@ them (:func:`require_within_limits`) and *reports* overshoot along the path; it 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numba as nb
@@ -122,19 +123,41 @@ def leaves_limits(arm: Arm, q_path: FloatArray, tolerance: float = 0.0) -> bool:
     return bool(_leaves(np.ascontiguousarray(q_path).reshape(-1, arm.n_joints), float_limits(arm), tolerance))
 
 
+#: Rows of a block of :func:`_leaves`.
+_BLOCK_ROWS = 8
+
+
 @nb.njit(cache=True, nogil=True)
 def _leaves(q, limits, tolerance):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`leaves_limits` of ``q`` (rows, n) against ``limits`` (n, 2): from the smallest and largest value of
-    each column, NaN skipped (a comparison with NaN is False)."""
-    n = q.shape[1]
-    lowest, highest = np.full(n, np.inf), np.full(n, -np.inf)
-    for i in range(q.shape[0]):
-        for j in range(n):
-            value = q[i, j]
-            lowest[j] = value if value < lowest[j] else lowest[j]
-            highest[j] = value if value > highest[j] else highest[j]
+    each column, NaN skipped (a comparison with NaN is False).
+
+    The extremes are taken over blocks of :data:`_BLOCK_ROWS` rows at once, one running extreme per value of a
+    block (a loop of fixed length without a carried dependence, which the compiler vectorizes: a third of the
+    time of a running extreme per column), then per column over the block's rows and the rows left over. Minimum
+    and maximum are exact, so the order does not change them."""
+    rows, n = q.shape
+    flat = q.reshape(rows * n)
+    width = _BLOCK_ROWS * n
+    low, high = np.full(width, np.inf), np.full(width, -np.inf)
+    blocks = rows // _BLOCK_ROWS
+    for b in range(blocks):
+        block = flat[b * width : (b + 1) * width]
+        for i in range(width):
+            value = block[i]
+            low[i] = value if value < low[i] else low[i]
+            high[i] = value if value > high[i] else high[i]
+    for i in range(blocks * width, rows * n):  # the rows after the last whole block
+        value = flat[i]
+        k = i - blocks * width
+        low[k] = value if value < low[k] else low[k]
+        high[k] = value if value > high[k] else high[k]
     for j in range(n):
-        if limits[j, 0] - lowest[j] > tolerance or highest[j] - limits[j, 1] > tolerance:
+        lowest, highest = math.inf, -math.inf
+        for r in range(_BLOCK_ROWS):
+            lowest = min(lowest, low[r * n + j])
+            highest = max(highest, high[r * n + j])
+        if limits[j, 0] - lowest > tolerance or highest - limits[j, 1] > tolerance:
             return True
     return False
 

@@ -288,8 +288,10 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
 
 #: Unit profiles, residuals and sample times of recent single motions, keyed by every parameter but start and
 #: goal (see sample_motion).
-#: At most 64 (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB).
-_RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(64)
+#: At most 8 (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB): a control loop's or an evaluation's few durations. More
+#: keep megabytes alive, and the motion of a new duration is then written into memory that left the caches long
+#: ago (64 made the human preset's p50 for a new goal about 5 % slower, its unit profiles' kernel 15 %).
+_RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(8)
 
 
 @nb.njit(cache=True, nogil=True)

@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from mvreach._checks import as_vector, real_scalar
+from mvreach._checks import FloatArray, as_vector, real_scalar
 from mvreach.arms.protocols import Arm, BoundedReachArm
 from mvreach.planning.fitted_model import model_from_dict
 
@@ -109,8 +109,12 @@ class DurationModel:
         d, arm = real_scalar("distance", distance), real_scalar("length", length)
         if d < 0.0 or arm < 0.0:
             raise ValueError(f"distance and length must be >= 0 [m], got {distance!r} and {length!r}")
+        return self._time(float(d), float(arm))
+
+    def _time(self, distance: float, length: float) -> float:
+        """:meth:`total_time` of checked floats D, L >= 0 [m]."""
         (d_low, d_high), (arm_low, arm_high) = self.distance_range, self.arm_length_range
-        d, arm = min(max(float(d), d_low), d_high), min(max(float(arm), arm_low), arm_high)  # np.clip, for floats
+        d, arm = min(max(distance, d_low), d_high), min(max(length, arm_low), arm_high)  # np.clip, for floats
         return math.exp(
             self.intercept + self.distance_exponent * math.log(d) + self.arm_length_exponent * math.log(arm)
         )
@@ -145,14 +149,25 @@ def arm_length(arm: Arm) -> float | None:
 def hand_distance(arm: Arm, start: ArrayLike, goal: ArrayLike | None, hand_target: ArrayLike | None = None) -> float:
     """Distance D [m] from the hand at ``start`` to ``hand_target`` (if given) or to the hand at ``goal``."""
     n = arm.n_joints
-    if hand_target is None and goal is not None:  # both hands in one forward-kinematics call
-        # np.array of the two checked vectors, not np.stack (5 us of a 20 us call)
-        begin, end = np.asarray(arm.fk(np.array([as_vector("start", start, n), as_vector("goal", goal, n)])), float)
-    elif hand_target is not None:
-        begin = np.asarray(arm.fk(as_vector("start", start, n)), dtype=float)
-        end = as_vector("hand_target", hand_target, arm.hand_dim)
-    else:
+    if hand_target is not None:
+        hand_target = as_vector("hand_target", hand_target, arm.hand_dim)
+    elif goal is None:
         raise ValueError("goal and hand_target are both None: give the goal posture or the hand target")
+    else:
+        goal = as_vector("goal", goal, n)
+    return _checked_hand_distance(arm, as_vector("start", start, n), goal, hand_target)
+
+
+def _checked_hand_distance(
+    arm: Arm, start: FloatArray, goal: FloatArray | None, hand_target: FloatArray | None
+) -> float:
+    """:func:`hand_distance` of checked float64 vectors: ``start`` (n,), and ``hand_target`` (hand_dim,) or else
+    ``goal`` (n,)."""
+    if hand_target is None:  # both hands in one forward-kinematics call
+        # np.array of the two vectors, not np.stack (5 us of a 20 us call)
+        begin, end = np.asarray(arm.fk(np.array([start, goal])), float)
+    else:
+        begin, end = np.asarray(arm.fk(start), dtype=float), hand_target
     difference = end - begin
     # np.linalg.norm's own sum and root (the fitted duration models used this rounding; not math.dist), 3 us less
     return math.sqrt(float(difference.dot(difference)))
@@ -192,3 +207,16 @@ def natural_duration(
     distance = hand_distance(arm, start, goal, hand_target)
     length = arm_length(arm)
     return model.total_time(distance, model.reference_arm_length if length is None else length)
+
+
+def checked_natural_duration(
+    model: DurationModel, arm: Arm | None, start: FloatArray, goal: FloatArray, hand_target: FloatArray | None
+) -> float:
+    """:func:`natural_duration` of postures the resolver checked against the arm (float64 (n,) each; the checked
+    ``hand_target`` or None), without checking them again: the same number."""
+    if arm is None:
+        return model.total_time(model.reference_distance, model.reference_arm_length)
+    length = arm_length(arm)
+    target = None if hand_target is None else np.asarray(hand_target, dtype=np.float64)
+    distance = _checked_hand_distance(arm, start, None if target is not None else goal, target)
+    return model._time(distance, model.reference_arm_length if length is None else length)

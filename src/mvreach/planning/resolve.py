@@ -50,7 +50,7 @@ from mvreach.core.rollout import (
     broadcast_postures,
 )
 from mvreach.planning.limits import RateLimits, check_rate_limits, search_interval
-from mvreach.planning.natural_duration import natural_duration
+from mvreach.planning.natural_duration import checked_natural_duration
 from mvreach.planning.natural_posture import PostureModel, knows_arm, natural_posture
 from mvreach.planning.preset import Preset, PresetPart, load_preset
 from mvreach.planning.rules import TIMINGS, PostureRule, SettleRule, TimingRule
@@ -151,7 +151,7 @@ def natural_movement_time(preset: Preset, arm: Arm | None, postures: tuple[Float
         )
     assert preset.duration is not None  # resolve_limits: natural only with a duration model
     start, goal = postures
-    total = natural_duration(preset.duration, arm, start[0], goal[0], posture.goal_hand)
+    total = checked_natural_duration(preset.duration, arm, start[0], goal[0], posture.goal_hand)  # checked: rule 1
     return preset.split(total)[0]
 
 
