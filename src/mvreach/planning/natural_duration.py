@@ -149,13 +149,12 @@ def arm_length(arm: Arm) -> float | None:
 def hand_distance(arm: Arm, start: ArrayLike, goal: ArrayLike | None, hand_target: ArrayLike | None = None) -> float:
     """Distance D [m] from the hand at ``start`` to ``hand_target`` (if given) or to the hand at ``goal``."""
     n = arm.n_joints
+    begin = as_vector("start", start, n)
     if hand_target is not None:
-        hand_target = as_vector("hand_target", hand_target, arm.hand_dim)
-    elif goal is None:
+        return _checked_hand_distance(arm, begin, None, as_vector("hand_target", hand_target, arm.hand_dim))
+    if goal is None:
         raise ValueError("goal and hand_target are both None: give the goal posture or the hand target")
-    else:
-        goal = as_vector("goal", goal, n)
-    return _checked_hand_distance(arm, as_vector("start", start, n), goal, hand_target)
+    return _checked_hand_distance(arm, begin, as_vector("goal", goal, n), None)
 
 
 def _checked_hand_distance(
