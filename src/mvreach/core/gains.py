@@ -259,8 +259,7 @@ def solve_gains(
         s, d, lags, lagged = known[0].copy(), known[1].copy(), known[2].copy(), known[3]
         target, target_velocity = check_goal(goal, s.shape[0])
         t_f = positive_scalar("duration", duration)
-        if lagged and (target_velocity != 0.0).any():
-            raise ValueError(_GOAL_VELOCITIES_NEED_NO_LAG)
+        _check_goal_velocities(lagged, target_velocity)
     else:
         if isinstance(sigma, np.ndarray) and sigma.dtype == np.float64 and sigma.ndim == 1:
             sigma_array: FloatArray = sigma  # checked by positive_per_joint below (once, not twice)
@@ -276,8 +275,7 @@ def solve_gains(
         lagged = max(lags.tolist()) > 0.0  # check_lag: every lag >= 0
         if lagged:
             check_lag_ratio(lags, s)
-        if lagged and (target_velocity != 0.0).any():
-            raise ValueError(_GOAL_VELOCITIES_NEED_NO_LAG)
+        _check_goal_velocities(lagged, target_velocity)
         d = check_weights(weights, target.shape[0], lag=lags)
         if key is not None:
             _RECENT_GAIN_SETTINGS.keep(key, (s.copy(), d.copy(), lags.copy(), lagged))
@@ -329,8 +327,11 @@ def solve_gains(
     return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
 
 
-#: The message of goal velocities given with a lag.
-_GOAL_VELOCITIES_NEED_NO_LAG = "goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest"
+def _check_goal_velocities(lagged: bool, target_velocity: FloatArray) -> None:
+    """``ValueError`` for goal velocities (n,) other than zero with a lag: the lag law of docs/lag_law.md ends at
+    rest. (In Python floats: a numpy reduction took 1.5 us of a 15 us solve.)"""
+    if lagged and any(target_velocity.tolist()):
+        raise ValueError("goal velocities need lag = 0: the lag law of docs/lag_law.md ends at rest")
 
 
 def _settings_key(sigma: object, weights: object, lag: object) -> bytes | None:

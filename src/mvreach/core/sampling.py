@@ -576,7 +576,7 @@ def _single_profiles(
         # lag joints walk their curves whatever the rate: substeps only for the paper's law
         substeps = np.ones(sigma.shape, np.int64) if joints.lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
         units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
-        if lag.any():
+        if joints.lagged or any(lag.ravel().tolist()):  # some joint has a lag (in Python floats: 1.5 us less)
             curves = CURVES.offsets(p0[0], c0[0], joints.lag_ratio, _horizons(duration, sigma, tails, tail_times))
         else:
             curves = _built_here(sigma.shape[1])

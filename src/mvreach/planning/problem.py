@@ -176,7 +176,8 @@ class ReachProblem:
         key = template_key(plain, arm, preset)
         template = RECENT_TEMPLATES.get(key) if key is not None else None
         if template is not None:  # the same arguments but the postures: only the rules that read them
-            start_b, goal_b, batched, posture_rule = resolve_postures(start, goal, arm, hand_goal, template.preset)
+            start_b, goal_b, batched, posture_rule = resolve_postures(start, goal, arm, hand_goal, template.preset,
+                                                                      template.arm)  # fmt: skip
             if template.serves(arm, preset, start_b.shape, batched):
                 return cls._from_template(template, (start_b, goal_b), posture_rule, plain)
         chosen = resolve_preset(preset)

@@ -98,14 +98,16 @@ def resolve_postures(
     arm: Arm | None,
     hand_goal: tuple[ArrayLike | None, ArrayLike | None, str | None],
     preset: Preset | None,
+    known_arm: Arm | None = None,
 ) -> tuple[FloatArray, FloatArray, bool, PostureRule]:
     """Rule 1: (start, goal) as (B, n) copies, whether the caller gave a batch, and the posture rule.
 
     ``hand_goal`` is (goal_hand, goal_orientation, posture) as given to :func:`mvreach.reach`. With an arm, start
-    and goal must lie within its joint limits, one position per joint of it.
+    and goal must lie within its joint limits, one position per joint of it. ``known_arm``: an arm that passed
+    the arm's check before (a template's), not checked again when ``arm`` is it.
     """
     start_array = as_positions("start", start)
-    if arm is not None:
+    if arm is not None and arm is not known_arm:
         has_attributes("arm", arm, ("n_joints", "joint_names", "limits", "fk"), "an Arm (PlanarArm, HumanArm, UrdfArm)")
     goal, posture = _resolve_goal(arm, start_array, goal, hand_goal, preset)
     goal_array = as_positions("goal", goal, n_joints=start_array.shape[-1])
