@@ -126,3 +126,38 @@ def test_the_controller_takes_the_plan_of_reach_without_sampling_it(options):
     )
     np.testing.assert_array_equal(controller.law.gains.sigma, motion.sigma)
     np.testing.assert_array_equal(controller.law.gains.weights, motion.weights)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"duration": 0.8, "sigma": [0.2, 0.3]},
+        {"duration": 0.8, "sigma": [0.2, 0.3], "lag": 0.05},
+        {"duration": None, "sigma": 0.2, "lag": 0.05, "max_velocity": 0.5, "max_acceleration": 3.0},  # stretched
+        {"duration": 1.4, "sigma": [0.04, 0.05]},
+    ],
+)
+def test_the_controllers_gains_are_those_of_solve_gains(options):
+    """The controller builds its gains from the problem's checked settings without checking them again
+    (gains_of_checked): every table equals solve_gains' of the same settings, to the bit."""
+    controller = mr.ReachController(START, GOAL, **options)
+    gains = controller.law.gains
+    again = mr.solve_gains(gains.sigma.copy(), controller.duration, controller.target, gains.weights.copy(),
+                           lag=gains.lag.copy())  # fmt: skip
+    for name in ("t", "sigma", "weights", "lag", "goal", "k", "k0", "feedback", "feedback_rate", "riccati"):
+        np.testing.assert_array_equal(getattr(gains, name), getattr(again, name), err_msg=name)
+    assert gains.has_lag == again.has_lag
+
+
+def test_the_human_preset_controllers_gains_are_those_of_solve_gains():
+    """The same for the human preset's controller on a HumanArm (a template's settings, a natural duration)."""
+    arm = mr.HumanArm()
+    low, high = arm.limits[:, 0], arm.limits[:, 1]
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        start, goal = low + (high - low) * rng.uniform(0.3, 0.7, (2, arm.n_joints))
+        gains = mr.ReachController(start, goal, preset="human", arm=arm).law.gains
+        again = mr.solve_gains(gains.sigma.copy(), float(gains.t[-1]), gains.goal[: arm.n_joints].copy(),
+                               gains.weights.copy(), lag=gains.lag.copy())  # fmt: skip
+        for name in ("t", "k", "k0", "feedback", "feedback_rate", "riccati"):
+            np.testing.assert_array_equal(getattr(gains, name), getattr(again, name), err_msg=name)

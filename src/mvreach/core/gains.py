@@ -279,7 +279,38 @@ def solve_gains(
         d = check_weights(weights, target.shape[0], lag=lags)
         if key is not None:
             _RECENT_GAIN_SETTINGS.keep(key, (s.copy(), d.copy(), lags.copy(), lagged))
+    # the gains' tables are computed on first read, from these: copies where they are the caller's own arrays
+    # (changing one after the call would otherwise change gains computed later; the target is copied into goal)
+    if s is sigma:
+        s = s.copy()
+    if lags is lag:
+        lags = lags.copy()
+    if d is weights and d.flags.writeable:
+        d = d.copy()
+    return gains_of_checked(s, d, lags, t_f, target, target_velocity, n_intervals, lagged)
+
+
+def gains_of_checked(
+    s: FloatArray,
+    d: FloatArray,
+    lags: FloatArray,
+    t_f: float,
+    target: FloatArray,
+    target_velocity: FloatArray | None = None,
+    n_intervals: int | None = None,
+    lagged: bool | None = None,
+) -> Gains:
+    """:func:`solve_gains` of settings that passed its checks: sigma ``s`` (n,), ``d`` = diag(D) (2n,) or (3n,),
+    ``lags`` (n,) [s] (with lags, goal velocities zero), as :func:`mvreach.core.rollout.Rollout` checks them too,
+    and the duration ``t_f`` [s] > 0 and ``target`` (n,) [rad] (``target_velocity`` (n,) [rad/s], default zero).
+    What a controller of a checked problem calls, without checking its settings again. The gains keep ``s``,
+    ``d`` and ``lags`` (not copied: the caller hands over arrays nothing else changes); ``lagged`` is whether
+    some lag is > 0 (worked out if None)."""
     n = target.shape[0]
+    if target_velocity is None:
+        target_velocity = np.zeros(n)
+    if lagged is None:
+        lagged = max(lags.tolist()) > 0.0
     # Table path (the paper's law, P0 in the table's range, t_f / sigma within it): the curves are Lagrange
     # combinations of the P0 table's (mvreach.core.p0_table), so a new sigma integrates nothing.
     # Bank path: gains read the banked universal curves, one per (P0, C0, lag / sigma), integrated once to steady
@@ -316,14 +347,6 @@ def solve_gains(
         j = int(np.argmax(t_f / s - breakdowns))
         broken_at = t_f / float(s[j]) - float(breakdowns[j])
         raise ValueError(lag_breakdown_message(float(s[j]), float(lags[j]), t_f, broken_at))
-    # the gains' tables are computed on first read, from these: copies where they are the caller's own arrays
-    # (changing one after the call would otherwise change gains computed later; the target is copied into goal)
-    if s is sigma:
-        s = s.copy()
-    if lags is lag:
-        lags = lags.copy()
-    if d is weights and d.flags.writeable:
-        d = d.copy()
     return _banked_gains(t, s, d, target, target_velocity, lags, curves, lagged)
 
 

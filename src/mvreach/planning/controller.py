@@ -60,7 +60,7 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray, positive_scalar
 from mvreach.arms.protocols import Arm
-from mvreach.core.gains import solve_gains
+from mvreach.core.gains import gains_of_checked
 from mvreach.core.law import FeedbackLaw
 from mvreach.core.rollout import DEFAULT_RATE
 from mvreach.core.settle import landing_state
@@ -196,7 +196,8 @@ class ReachController:
         self.target = plan.target
         self.lag = plan.lag
         self.time_scale = plan.time_scale
-        self.law = FeedbackLaw(solve_gains(plan.sigma, self.duration, plan.target, plan.weights, lag=plan.lag))
+        # the problem's checked settings (solve_gains' checks): the gains of them, without checking them again
+        self.law = FeedbackLaw(gains_of_checked(plan.sigma, plan.weights, plan.lag, self.duration, plan.target))
         self.hold_time = min(max(HOLD_SHARE * self.settle, MIN_HOLD_TIME), MAX_HOLD_TIME)
         self.horizon_floor = 3.0 * self.hold_time
         self._end = self.duration + self.settle

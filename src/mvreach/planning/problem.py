@@ -72,6 +72,11 @@ class LawSettings:
         ``diag(D)``.
     time_scale : float
         The motion's time scale k (:attr:`mvreach.Motion.time_scale`).
+
+    The settings are checked, as :func:`~mvreach.core.gains.solve_gains` checks them: the rollout's (its checks
+    are solve_gains'), or those of the stretched motion (:func:`~mvreach.planning.time_scaling.scaled_rollout`:
+    sigma and lag scaled by k > 0, the velocity and acceleration weights by k^2 and k^4: still positive, with the
+    same lag / sigma, P0 and C0).
     """
 
     duration: float
