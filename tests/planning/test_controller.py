@@ -115,9 +115,9 @@ def test_under_limits_the_controller_runs_the_stretched_motion():
 )
 def test_the_controller_takes_the_plan_of_reach_without_sampling_it(options):
     """law_settings() gives the law's target, durations and settings of reach()'s motion to the bit, without
-    sampling the motion."""
-    motion = mr.reach(START, GOAL, **options)
+    sampling the motion (the controller first: reach's motion would leave its residuals in the motion memo)."""
     controller = mr.ReachController(START, GOAL, **options)
+    motion = mr.reach(START, GOAL, **options)
     np.testing.assert_array_equal(controller.target, motion.target)
     assert (controller.duration, controller.settle, controller.time_scale) == (
         motion.duration,

@@ -544,11 +544,16 @@ def _single_joints(key: bytes, sigma: FloatArray, weights: FloatArray, lag: Floa
 _RECENT_JOINTS: Recent[bytes, _Joints] = Recent(64)
 
 
+def _known_tail_free(joints: _Joints, duration: float) -> bool:
+    """Whether the record of the settings says that no joint has a steady tail at ``duration`` [s] (no search)."""
+    return joints.tail_free is not None and duration <= joints.tail_free
+
+
 def _single_tails(
     joints: _Joints, sigma: FloatArray, lag: FloatArray, duration: float, rate: float
 ) -> tuple[np.ndarray, FloatArray, FloatArray]:
     """:func:`mvreach.core.steady.steady_tails` of one motion, at once where its duration is tail-free."""
-    if joints.tail_free is not None and duration <= joints.tail_free:
+    if _known_tail_free(joints, duration):
         return no_tails(sigma.shape)
     return steady_tails(sigma, joints.p0, joints.c0, lag, duration, rate)
 
@@ -605,7 +610,8 @@ def _single_residuals(
     joints = _single_joints(settings, sigma, weights, lag)  # the checks of sample_motion, in its order
     if joints.lagged:
         check_output_size(duration + settle, rate, 1, sigma.shape[1])
-        if max(_single_tails(joints, sigma, lag, duration, rate)[0].ravel().tolist()) < 0:
+        tail_free = _known_tail_free(joints, duration)  # else the search of the tails
+        if tail_free or max(_single_tails(joints, sigma, lag, duration, rate)[0].ravel().tolist()) < 0:
             kappas = np.empty(sigma.shape[1])
             curves = CURVES.offsets(joints.p0[0], joints.c0[0], joints.lag_ratio, duration / sigma[0])
             _lag_residuals(sigma[0], joints.p0[0], joints.c0[0], lag[0], curves, duration, settle, kappas)
@@ -645,9 +651,14 @@ def landing_target(
     kappas = _single_residuals(start, duration, settle, rate, sigma, weights, lag)
     target, kappa, n = np.empty(start.shape), np.empty(start.shape), start.shape[1]
     _aim_joints(kappas, 0, start, goal, land, target, kappa, np.empty(n), np.empty(n))
-    _check_landing(start, goal, duration, sigma, lag, land, kappa, np.ones(1, dtype=np.bool_))
+    _check_landing(start, goal, duration, sigma, lag, land, kappa, _ONE_FINITE)
     result: FloatArray = target[0]
     return result
+
+
+#: The finite flags of one motion whose values were not written (:func:`landing_target`), read-only.
+_ONE_FINITE = np.ones(1, dtype=np.bool_)
+_ONE_FINITE.flags.writeable = False
 
 
 def _check_landing(
