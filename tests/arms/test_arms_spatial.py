@@ -199,6 +199,8 @@ def test_compiled_hand_points_equal_the_vectorized_chain(side: str) -> None:
     q = random_postures(arm, 2_000, seed=11)
     np.testing.assert_allclose(arm.fk(q), arm.fk_pose(q)[:, :3, 3], rtol=0, atol=2e-15)
     assert arm.fk(np.zeros((0, 7))).shape == (0, 3)
+    np.testing.assert_allclose(arm.fk_unchecked(q[:2]), arm.fk_pose(q[:2])[:, :3, 3], rtol=0, atol=2e-15)
+    np.testing.assert_array_equal(arm.fk_unchecked(q), arm.fk(q))  # the checked call is the unchecked one
 
 
 def test_human_batches_equal_single_postures() -> None:

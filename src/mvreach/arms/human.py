@@ -243,13 +243,19 @@ class HumanArm:
         if angles.ndim == 0 or angles.shape[-1] != 7:
             check_joint_positions(self, "q", angles)  # raises, with the message of every arm
         flat = np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64)
-        hand = np.empty((flat.shape[0], 3))
+        return self.fk_unchecked(flat).reshape(*angles.shape[:-1], 3)
+
+    def fk_unchecked(self, q: FloatArray) -> FloatArray:
+        """:meth:`fk` of postures already checked: ``q`` a C-contiguous float64 array (M, 7) of finite angles
+        [rad]; the hand points (M, 3) [m]. For callers that checked the postures (the natural duration of
+        :func:`mvreach.reach`), as ``FeedbackLaw.step`` is the law's unchecked call."""
+        hand = np.empty((q.shape[0], 3))
         chain = (self._axis_index, self._axis_sign, self._lengths)
-        if flat.shape[0] > _PARALLEL_POSTURES:
-            share_out(_hand_points_of, flat.shape[0], True, flat, *chain, hand)
+        if q.shape[0] > _PARALLEL_POSTURES:
+            share_out(_hand_points_of, q.shape[0], True, q, *chain, hand)
         else:  # the calling thread, as share_out would run it, without its dispatch (a controller's two postures)
-            _hand_points(flat, *chain, hand)
-        return hand.reshape(*angles.shape[:-1], 3)
+            _hand_points(q, *chain, hand)
+        return hand
 
     def fk_pose(self, q: ArrayLike) -> FloatArray:
         """Pose of the hand frame, shape ``(..., 4, 4)`` (rotation; position [m]).

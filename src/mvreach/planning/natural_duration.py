@@ -162,9 +162,9 @@ def _checked_hand_distance(
 ) -> float:
     """:func:`hand_distance` of checked float64 vectors: ``start`` (n,), and ``hand_target`` (hand_dim,) or else
     ``goal`` (n,)."""
-    if hand_target is None:  # both hands in one forward-kinematics call
+    if hand_target is None:  # both hands in one forward-kinematics call, unchecked where the arm has one
         # np.array of the two vectors, not np.stack (5 us of a 20 us call)
-        begin, end = np.asarray(arm.fk(np.array([start, goal])), float)
+        begin, end = np.asarray(getattr(arm, "fk_unchecked", arm.fk)(np.array([start, goal])), float)
     else:
         begin, end = np.asarray(arm.fk(start), dtype=float), hand_target
     difference = end - begin

@@ -73,14 +73,18 @@ _FIELDS = ("sigma", "velocity_weight", "acceleration_factor", "lag", "settle_fra
 def _number(name: str, value: object, low: float, high: float = math.inf, low_open: bool = True) -> float:
     """A finite real number in (low, high) (or [low, high) with ``low_open=False``): ``TypeError`` naming it for
     a non-number (bools included), ``ValueError`` out of range (:func:`mvreach._checks.real_scalar`)."""
-    accepted = f"{'(' if low_open else '['}{low:g}, {high:g})"
     try:
         number = real_scalar(name, value)
     except ValueError:
-        raise ValueError(f"{name} must be a number in {accepted}, got {value!r}") from None
+        raise ValueError(f"{name} must be a number in {_interval(low, high, low_open)}, got {value!r}") from None
     if number < low or (low_open and number == low) or number >= high:
-        raise ValueError(f"{name} must be a number in {accepted}, got {number!r}")
+        raise ValueError(f"{name} must be a number in {_interval(low, high, low_open)}, got {number!r}")
     return number
+
+
+def _interval(low: float, high: float, low_open: bool) -> str:
+    """The accepted interval of :func:`_number`, for its messages (written only for them: 0.5 us a call)."""
+    return f"{'(' if low_open else '['}{low:g}, {high:g})"
 
 
 def _joint_index(name: str, value: object) -> int:
