@@ -295,6 +295,12 @@ def rows_for(tau_f, h):  # type: ignore[no-untyped-def]  # pragma: no cover - nu
     return int(tau_f / h) + 3
 
 
+def joints_key(p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray) -> bytes:
+    """The key by which :meth:`KeptCurves.offsets` remembers the joints (n,) of a motion: their P0, C0 and lag /
+    sigma bytes."""
+    return p0.tobytes() + c0.tobytes() + lag_ratio.tobytes()
+
+
 class KeptCurves:
     """Lag curves of single motions, kept by (P0, C0, lag / sigma) in two buffers (``gains``, ``mats``).
 
@@ -327,13 +333,13 @@ class KeptCurves:
         self._recent: Recent[bytes, tuple[np.ndarray, list[float]]] = Recent(256)
 
     def offsets(
-        self, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, horizon: FloatArray
+        self, p0: FloatArray, c0: FloatArray, lag_ratio: FloatArray, horizon: FloatArray, known_key: bytes | None = None
     ) -> tuple[FloatArray, FloatArray, np.ndarray]:
         """(gains, mats, at) for joints (n,) with their curves' (offset, rows) in ``at`` (n, 2), read up to tau =
         ``horizon`` (n,) (t_f / sigma, or a steady tail's start); -1 offsets for joints without a lag, whose curve
         broke down before that or would take more than :data:`MAX_ROWS` rows (built on the spot by the
-        kernel)."""
-        recent_key = p0.tobytes() + c0.tobytes() + lag_ratio.tobytes()
+        kernel). ``known_key``: :func:`joints_key` of these joints, if the caller keeps it."""
+        recent_key = joints_key(p0, c0, lag_ratio) if known_key is None else known_key
         reach = horizon.tolist()
         with self._lock:
             recent = self._recent.get(recent_key)  # the same joints again (a preset's, a control loop's)

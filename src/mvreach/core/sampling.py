@@ -16,7 +16,7 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach._recent import Recent
-from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, lag_unit_final_state, lag_unit_profile
+from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, joints_key, lag_unit_final_state, lag_unit_profile
 from mvreach.core.motion import Motion, motion_of
 from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
@@ -525,6 +525,8 @@ class _Joints(NamedTuple):
     #: t_f [s] up to which no joint has a steady tail (:func:`mvreach.core.steady.tail_free_duration`); None
     #: until the settings come again (a stream of new settings, sigma="auto"'s, does not pay for it).
     tail_free: float | None
+    #: :func:`mvreach.core.lag_curves.joints_key` of the joints (their kept curves' key), None without a lag.
+    curves_key: bytes | None
 
 
 def _single_joints(key: bytes, sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> _Joints:
@@ -534,7 +536,9 @@ def _single_joints(key: bytes, sigma: FloatArray, weights: FloatArray, lag: Floa
     if found is None:
         p0, c0 = dimensionless_weights(sigma, weights)
         check_p0(p0, sigma, weights)
-        found = _RECENT_JOINTS.keep(key, _Joints(p0, c0, lag[0] / sigma[0], min(lag.ravel().tolist()) > 0.0, None))
+        lag_ratio, lags = lag[0] / sigma[0], lag.ravel().tolist()
+        curves_key = joints_key(p0[0], c0[0], lag_ratio) if any(lags) else None
+        found = _RECENT_JOINTS.keep(key, _Joints(p0, c0, lag_ratio, min(lags) > 0.0, None, curves_key))
     elif found.tail_free is None:  # the settings again: now their tail-free duration pays
         found = _RECENT_JOINTS.keep(key, found._replace(tail_free=tail_free_duration(sigma, found.p0, lag)))
     return found
@@ -581,8 +585,9 @@ def _single_profiles(
         # lag joints walk their curves whatever the rate: substeps only for the paper's law
         substeps = np.ones(sigma.shape, np.int64) if joints.lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
         units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
-        if joints.lagged or any(lag.ravel().tolist()):  # some joint has a lag (in Python floats: 1.5 us less)
-            curves = CURVES.offsets(p0[0], c0[0], joints.lag_ratio, _horizons(duration, sigma, tails, tail_times))
+        if joints.curves_key is not None:  # some joint has a lag
+            horizons = _horizons(duration, sigma, tails, tail_times)
+            curves = CURVES.offsets(p0[0], c0[0], joints.lag_ratio, horizons, joints.curves_key)
         else:
             curves = _built_here(sigma.shape[1])
         parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
@@ -613,7 +618,9 @@ def _single_residuals(
         tail_free = _known_tail_free(joints, duration)  # else the search of the tails
         if tail_free or max(_single_tails(joints, sigma, lag, duration, rate)[0].ravel().tolist()) < 0:
             kappas = np.empty(sigma.shape[1])
-            curves = CURVES.offsets(joints.p0[0], joints.c0[0], joints.lag_ratio, duration / sigma[0])
+            curves = CURVES.offsets(
+                joints.p0[0], joints.c0[0], joints.lag_ratio, duration / sigma[0], joints.curves_key
+            )
             _lag_residuals(sigma[0], joints.p0[0], joints.c0[0], lag[0], curves, duration, settle, kappas)
             return kappas
     return _single_profiles(start, duration, settle, rate, sigma, weights, lag)[1]
