@@ -23,6 +23,7 @@ plus the gains and matrices: about 1.4 x the integration alone).
 from __future__ import annotations
 
 import math
+import operator
 import threading
 
 import numba as nb
@@ -343,7 +344,8 @@ class KeptCurves:
         reach = horizon.tolist()
         with self._lock:
             recent = self._recent.get(recent_key)  # the same joints again (a preset's, a control loop's)
-            if recent is not None and all(h <= covered for h, covered in zip(reach, recent[1], strict=True)):
+            # each joint read no further than its curve covers (the key's bytes fix the joint count: equal lengths)
+            if recent is not None and all(map(operator.le, reach, recent[1])):
                 return self.gains, self.mats, recent[0].copy()
         at = np.full((p0.shape[0], 2), -1, dtype=np.int64)
         keys = list(zip(p0.tolist(), c0.tolist(), lag_ratio.tolist(), reach, strict=True))
