@@ -656,11 +656,20 @@ def landing_target(
     """The law's target q-bar (n,) of :func:`sample_motion`'s motion for one start and goal ((1, n), checked
     arguments as there), to the bit, without writing the motion: what a controller needs of the plan."""
     kappas = _single_residuals(start, duration, settle, rate, sigma, weights, lag)
-    target, kappa, n = np.empty(start.shape), np.empty(start.shape), start.shape[1]
-    _aim_joints(kappas, 0, start, goal, land, target, kappa, np.empty(n), np.empty(n))
+    target, kappa = _aimed(kappas, start, goal, land)
     _check_landing(start, goal, duration, sigma, lag, land, kappa, _ONE_FINITE)
     result: FloatArray = target[0]
     return result
+
+
+@nb.njit(cache=True)
+def _aimed(kappas, start, goal, land):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """(target, residuals) (1, n) of one motion ((1, n) postures) from its residuals kappa (n,):
+    :func:`_aim_joints`, its arrays made here (four numpy allocations less in Python)."""
+    n = start.shape[1]
+    target, residual = np.empty((1, n)), np.empty((1, n))
+    _aim_joints(kappas, 0, start, goal, land, target, residual, np.empty(n), np.empty(n))
+    return target, residual
 
 
 #: The finite flags of one motion whose values were not written (:func:`landing_target`), read-only.
