@@ -174,3 +174,18 @@ def test_run_comparison_names_a_missing_default_model(tmp_path: Path, monkeypatc
     monkeypatch.setattr(runner, "missing_default_models", lambda: ["ruckig on every movement: left out: because"])
     run_comparison(tmp_path, sets={"one": MOVEMENTS[:1]}, repeats=1, progress=False, figures=False, limits=None)
     assert "- not planned: ruckig on every movement: left out: because" in (tmp_path / "compare.md").read_text()
+
+
+def test_a_movement_that_stays_put_is_an_error_row_without_a_numpy_warning():
+    """start == goal: Ruckig's duration is 0, its samples all at t = 0 (no jerk between them, not 0 / 0); the row
+    then carries the shape measures' error, as the other models' rows do."""
+    import warnings
+
+    movement = MOVEMENTS[0]
+    still = Movement("still", movement.arm, movement.start.copy(), movement.start.copy(), 0.8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        plan = TimeOptimalRuckig().plan_limited(still, DEFAULT_LIMITS)
+        (row,) = run_limited({"s": [still]}, DEFAULT_LIMITS, [TimeOptimalRuckig()])
+    assert plan.movement_time == 0.0 and np.all(plan.use == 0.0)
+    assert row.error is not None and "still" in row.error

@@ -222,7 +222,9 @@ class TimeOptimalRuckig:
         t = np.linspace(0.0, duration, max(int(round(duration * movement.sample_rate)), 3) + 1)
         states = [solved.at_time(float(time)) for time in t]
         q, qd, qdd = (np.array([state[i] for state in states], dtype=float) for i in range(3))
-        qddd = np.diff(qdd, axis=0) / np.diff(t)[:, None]  # the mean of the piecewise-constant jerk over each step
+        steps = np.diff(t)[:, None]  # all 0 for a movement that stays put (Ruckig's duration 0): no jerk then
+        # the mean of the piecewise-constant jerk over each step
+        qddd = np.divide(np.diff(qdd, axis=0), steps, out=np.zeros((steps.shape[0], q.shape[1])), where=steps > 0.0)
         peaks = np.stack([np.abs(x).max(axis=0) for x in (qd, qdd, qddd)])
         trajectory = Trajectory(t, q, np.asarray(movement.arm.fk(q), dtype=float), None)
         return LimitedPlan(trajectory, duration, peaks / bound)
