@@ -156,8 +156,10 @@ def test_the_human_preset_controllers_gains_are_those_of_solve_gains():
     rng = np.random.default_rng(3)
     for _ in range(3):
         start, goal = low + (high - low) * rng.uniform(0.3, 0.7, (2, arm.n_joints))
-        gains = mr.ReachController(start, goal, preset="human", arm=arm).law.gains
+        controller = mr.ReachController(start, goal, preset="human", arm=arm)
+        gains = controller.law.gains
         again = mr.solve_gains(gains.sigma.copy(), float(gains.t[-1]), gains.goal[: arm.n_joints].copy(),
                                gains.weights.copy(), lag=gains.lag.copy())  # fmt: skip
-        for name in ("t", "k", "k0", "feedback", "feedback_rate", "riccati"):
+        controller.lag[:] = 1.0  # the controller's own lag, not the gains' (which read theirs on first use)
+        for name in ("t", "lag", "k", "k0", "feedback", "feedback_rate", "riccati"):
             np.testing.assert_array_equal(getattr(gains, name), getattr(again, name), err_msg=name)

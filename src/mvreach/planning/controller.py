@@ -196,8 +196,9 @@ class ReachController:
         self.target = plan.target
         self.lag = plan.lag
         self.time_scale = plan.time_scale
-        # the problem's checked settings (solve_gains' checks): the gains of them, without checking them again
-        self.law = FeedbackLaw(gains_of_checked(plan.sigma, plan.weights, plan.lag, self.duration, plan.target))
+        # the problem's checked settings (solve_gains' checks): the gains of them, without checking them again; the
+        # gains keep their arrays, so not the lag the controller shows (self.lag) but a copy
+        self.law = FeedbackLaw(gains_of_checked(plan.sigma, plan.weights, plan.lag.copy(), self.duration, plan.target))
         self.hold_time = min(max(HOLD_SHARE * self.settle, MIN_HOLD_TIME), MAX_HOLD_TIME)
         self.horizon_floor = 3.0 * self.hold_time
         self._end = self.duration + self.settle
