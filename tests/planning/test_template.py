@@ -130,3 +130,20 @@ def test_keys_tell_floats_by_their_bits_and_type():
     """-0.0 and 0.0, 1 and 1.0 and True give other keys (each is checked as what it is)."""
     keys = {templates.template_key((value,), None, None) for value in (0.0, -0.0, 1, 1.0, True, np.float64(1.0))}
     assert len(keys) == 6
+
+
+def test_the_last_key_serves_only_the_same_objects():
+    """template_key gives the last call's key again for the same objects only: another arm, preset or value makes
+    its own key, the key made from the values (equal values that are other objects: the test above)."""
+    plain = (None, 0.5, "goal")
+    first = templates.template_key(plain, HUMAN, "human")
+    assert templates.template_key(plain, HUMAN, "human") is first  # the same objects: the last key
+    other_arm, preset = mr.HumanArm(), mr.load_preset("human")
+    for arm, chosen, values in (
+        (other_arm, "human", plain),
+        (HUMAN, preset, plain),
+        (HUMAN, "human", (None, 1.0, "goal")),
+    ):
+        key = templates.template_key(values, arm, chosen)
+        assert key != first and key == templates._key_of(values, arm, chosen)
+    assert templates.template_key(plain, HUMAN, "human") == first

@@ -17,6 +17,7 @@ number for number, the problem resolved afresh (tests/planning/test_template.py)
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -80,7 +81,25 @@ def template_key(plain: tuple[Any, ...], arm: Any, preset: Any) -> tuple[Any, ..
     is kept: ``plain`` each None, a bool, an int, a float or a string (an array or a list of numbers: its values
     are not a key), ``preset`` None, a shipped preset's name or a Preset (not a file, which may change), ``arm``
     any. Floats by their exact bits (``float.hex``: -0.0 is not 0.0), the arm and a Preset by identity (the
-    template holds them, :meth:`ProblemTemplate.serves`)."""
+    template holds them, :meth:`ProblemTemplate.serves`).
+
+    The same objects as the last call's (a loop's arguments, reach's defaults) give the last call's key at once:
+    ``plain``'s values are immutable where a key is made (an array gives None whatever it holds)."""
+    last = _LAST_KEY[0]
+    if last is not None and last[1] is arm and last[2] is preset and len(plain) == len(last[0]):
+        if all(map(operator.is_, plain, last[0])):
+            return last[3]
+    key = _key_of(plain, arm, preset)
+    _LAST_KEY[0] = (plain, arm, preset, key)
+    return key
+
+
+#: The last call of :func:`template_key`: (plain, arm, preset, its key), replaced whole (safe across threads).
+_LAST_KEY: list[tuple[tuple[Any, ...], Any, Any, tuple[Any, ...] | None] | None] = [None]
+
+
+def _key_of(plain: tuple[Any, ...], arm: Any, preset: Any) -> tuple[Any, ...] | None:
+    """:func:`template_key`, made from the values."""
     key: list[Any] = []
     for value in plain:
         kind = type(value)
