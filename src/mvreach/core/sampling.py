@@ -615,8 +615,9 @@ def _single_residuals(
     joints = _single_joints(settings, sigma, weights, lag)  # the checks of sample_motion, in its order
     if joints.lagged:
         check_output_size(duration + settle, rate, 1, sigma.shape[1])
-        tail_free = _known_tail_free(joints, duration)  # else the search of the tails
-        if tail_free or max(_single_tails(joints, sigma, lag, duration, rate)[0].ravel().tolist()) < 0:
+        # tail-free as the record knows it, else by the search of the tails (what _single_tails does, as a yes/no)
+        tail_free = _known_tail_free(joints, duration)
+        if tail_free or max(steady_tails(sigma, joints.p0, joints.c0, lag, duration, rate)[0].ravel().tolist()) < 0:
             kappas = np.empty(sigma.shape[1])
             curves = CURVES.offsets(
                 joints.p0[0], joints.c0[0], joints.lag_ratio, duration / sigma[0], joints.curves_key

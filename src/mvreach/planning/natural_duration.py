@@ -201,21 +201,22 @@ def natural_duration(
     """
     if not isinstance(model, DurationModel):
         raise TypeError(f"model must be a DurationModel, got {type(model).__name__}")
-    if arm is None:
-        return model.total_time(model.reference_distance, model.reference_arm_length)
-    distance = hand_distance(arm, start, goal, hand_target)
-    length = arm_length(arm)
-    return model.total_time(distance, model.reference_arm_length if length is None else length)
+    return _total_time(model, arm, None if arm is None else hand_distance(arm, start, goal, hand_target))
 
 
 def checked_natural_duration(
     model: DurationModel, arm: Arm | None, start: FloatArray, goal: FloatArray, hand_target: FloatArray | None
 ) -> float:
     """:func:`natural_duration` of postures the resolver checked against the arm (float64 (n,) each; the checked
-    ``hand_target`` or None), without checking them again: the same number."""
-    if arm is None:
+    ``hand_target`` (hand_dim,) or None), without checking them again: the same number."""
+    distance = None if arm is None else _checked_hand_distance(arm, start, goal, hand_target)
+    return _total_time(model, arm, distance)
+
+
+def _total_time(model: DurationModel, arm: Arm | None, distance: float | None) -> float:
+    """T [s] of the hand distance D [m] >= 0 on the arm's length L (the model's reference L for an arm without a
+    reach); the model's reference D and L without an arm (``distance`` None)."""
+    if arm is None or distance is None:
         return model.total_time(model.reference_distance, model.reference_arm_length)
     length = arm_length(arm)
-    target = None if hand_target is None else np.asarray(hand_target, dtype=np.float64)
-    distance = _checked_hand_distance(arm, start, None if target is not None else goal, target)
     return model._time(distance, model.reference_arm_length if length is None else length)
