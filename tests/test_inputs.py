@@ -153,3 +153,23 @@ def test_reach_rejects(overrides, error, name):
 def test_reach_good_input_is_accepted():
     motion = mr.reach(**GOOD_REACH)
     assert motion.q.shape == (motion.t.shape[0], 2)
+
+
+def test_a_positive_per_joint_array_of_a_batch_is_checked_as_any_other():
+    """positive_per_joint's path for a float64 array of exactly the asked shape ((n,), or (B, n) with a batch:
+    sigma="auto"'s) gives what the general path gives and refuses what it refuses, naming the argument."""
+    from mvreach._checks import per_joint, positive_per_joint
+
+    rng = np.random.default_rng(4)
+    for shape, batch in (((3,), None), ((1, 3), 1), ((4, 3), 4)):
+        value = rng.uniform(0.01, 1.0, shape)
+        np.testing.assert_array_equal(positive_per_joint("sigma", value, 3, batch), per_joint("sigma", value, 3, batch))
+        for bad in (0.0, -1e-300, NAN, INF, -INF):
+            broken = value.copy()
+            broken.flat[-1] = bad
+            with pytest.raises(ValueError, match=r"^sigma"):
+                positive_per_joint("sigma", broken, 3, batch)
+    tall = rng.uniform(0.01, 1.0, (30, 3))  # beyond the floats' path: numpy's checks
+    tall[29, 2] = -0.5
+    with pytest.raises(ValueError, match=r"^sigma must be > 0"):
+        positive_per_joint("sigma", tall, 3, 30)

@@ -275,10 +275,12 @@ def positive_per_joint(name: str, value: ArrayLike, n_joints: int, batch: int | 
 
     Returns an array broadcast to ``(n,)`` or ``(B, n)``.
     """
-    if batch is None and type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (n_joints,):
-        # the common case (one value per joint, already an array), without the broadcasting below
+    shape = (n_joints,) if batch is None else (batch, n_joints)
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape and value.size <= 64:
+        # the common case (one value per joint of one or a few motions, already an array: sigma="auto"'s),
+        # without the broadcasting below; what it returns for that shape, the array itself
         _check_finite(name, value, False)
-        if value.flags.c_contiguous and min(value.tolist()) > 0.0:
+        if value.flags.c_contiguous and min(value.ravel().tolist()) > 0.0:
             return value
     array = per_joint(name, value, n_joints, batch)
     if (array <= 0.0).any():

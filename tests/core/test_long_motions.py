@@ -8,11 +8,14 @@ import pytest
 import mvreach as mr
 import mvreach.core.sampling
 from mvreach.core import steady
+from mvreach.core.profile import MAX_P0, tau_step
+from mvreach.core.universal import steady_point
 
 
 def _whole_and_tail(monkeypatch, **kwargs):
     tail = mr.reach(**kwargs)
     monkeypatch.setattr(steady, "TAIL_MIN_TAU", np.inf)  # integrate the whole motion
+    monkeypatch.setattr(steady, "PAPER_TAIL_MIN_TAU", np.inf)
     mvreach.core.sampling._RECENT_PROFILES.clear()
     whole = mr.reach(**kwargs)
     return tail, whole
@@ -156,28 +159,44 @@ def test_a_batch_shares_the_tails_of_equal_joints_and_keeps_the_others_apart():
 
 def test_the_quick_test_for_tails_is_the_full_ones():
     """steady_tails' compiled test of which joints look for a tail marks them as a numpy test of every joint does,
-    also at t_f / sigma = TAIL_MIN_TAU exactly and one ulp either side, with and without a lag."""
+    also at t_f / sigma = its threshold (PAPER_TAIL_MIN_TAU, TAIL_MIN_TAU with a lag) exactly and one ulp either
+    side, with and without a lag."""
     rng = np.random.default_rng(21)
     decided = set()
     for _ in range(2000):
         sigma = rng.uniform(0.01, 1.0, (int(rng.integers(1, 4)), 3))
         p0 = 10.0 ** rng.uniform(-4.0, 4.0, sigma.shape)
         lag = np.where(rng.random((sigma.shape[0], 1)) < 0.5, 0.0, sigma * 10.0 ** rng.uniform(-3.0, 3.0, sigma.shape))
-        edge = steady.TAIL_MIN_TAU * float(sigma[0, 0])
-        duration = float(rng.choice([rng.uniform(0.1, 30.0), edge, np.nextafter(edge, 0.0), np.nextafter(edge, 1e9)]))
+        threshold = np.where(lag > 0.0, steady.TAIL_MIN_TAU, steady.PAPER_TAIL_MIN_TAU)
+        edge = float(threshold[0, 0] * sigma[0, 0])
+        duration = float(rng.choice([rng.uniform(0.1, 120.0), edge, np.nextafter(edge, 0.0), np.nextafter(edge, 1e9)]))
         span = duration / sigma
-        wanted = (span > steady.TAIL_MIN_TAU) | (span / steady.integration_steps(sigma, p0, lag) > steady.MAX_STEPS)
+        wanted = (span > threshold) | (span / steady.integration_steps(sigma, p0, lag) > steady.MAX_STEPS)
         marked = np.empty(sigma.shape, dtype=np.bool_)
-        assert steady._tails_wanted(sigma, p0, lag, duration, marked) == bool(wanted.any())
+        assert steady.tails_wanted(sigma, p0, lag, duration, marked) == bool(wanted.any())
         np.testing.assert_array_equal(marked, wanted)
         decided.add(bool(wanted.any()))
     assert decided == {False, True}
 
 
+def test_no_paper_joint_is_steady_before_its_tail_threshold():
+    """PAPER_TAIL_MIN_TAU skips the search for a tail where none can be found: the paper's gains are steady (the
+    search's own test, universal.steady_point, at the step the search takes) later than tau = PAPER_TAIL_MIN_TAU - 1
+    for every P0 from 1e-14 to MAX_P0 (a tail needs tau_s + 1 < t_f / sigma). 2,000 P0 a factor 1.02 apart:
+    tau_s jumps by up to about 5 between neighbours where the approach to the fixed point oscillates, and its
+    smallest value, about 109.6, keeps a margin of about 5 above the threshold."""
+    steady_taus = []
+    for p0 in np.geomspace(1e-14, MAX_P0, 2000):
+        states = np.empty(2)
+        steady_taus.append(steady_point(False, float(p0), 0.0, 0.0, float(tau_step(p0)), 10**8, states))
+        assert abs(states[0] - 0.5) < 1e-9 and abs(states[1] - 0.0625) < 1e-9  # the fixed point: it settled
+    assert min(steady_taus) > steady.PAPER_TAIL_MIN_TAU + 3.0, min(steady_taus)
+
+
 def test_no_joint_looks_for_a_tail_up_to_the_tail_free_duration():
-    """steady.tail_free_duration against the rule it solves (steady._tails_wanted): no joint looks for a tail at
+    """steady.tail_free_duration against the rule it solves (steady.tails_wanted): no joint looks for a tail at
     that duration, and one does just past it (a relative 1e-8 on, beyond its margin of 1e-9), with the joint
-    that sets it found by either of the rule's tests: t_f / sigma above TAIL_MIN_TAU, or more than MAX_STEPS
+    that sets it found by either of the rule's tests: t_f / sigma above its threshold, or more than MAX_STEPS
     steps (a stiff P0 of 1e14, whose step is about 1e-7)."""
     rng = np.random.default_rng(11)
     for stiff in (False, True):
@@ -189,7 +208,34 @@ def test_no_joint_looks_for_a_tail_up_to_the_tail_free_duration():
                 p0[1, 2], lag[1, 2] = 1e14, 0.0
             duration = steady.tail_free_duration(sigma, p0, lag)
             wanted = np.empty(sigma.shape, dtype=np.bool_)
-            assert not steady._tails_wanted(sigma, p0, lag, duration, wanted)
-            assert steady._tails_wanted(sigma, p0, lag, duration * (1.0 + 1e-8), wanted)
+            assert not steady.tails_wanted(sigma, p0, lag, duration, wanted)
+            assert steady.tails_wanted(sigma, p0, lag, duration * (1.0 + 1e-8), wanted)
             if stiff:  # the steps' test sets it, far below TAIL_MIN_TAU x sigma
                 assert wanted[1, 2] and duration < 1e-3 * steady.TAIL_MIN_TAU * sigma[1, 2]
+
+
+def test_substeps_per_sample_is_its_rule():
+    """The compiled count of Runge-Kutta steps per sample interval against the rule written in numpy: the sample
+    period over the accurate step, ceil(1 / rate / (sigma step) - 1e-9), at least 1, 1 for a joint with a tail;
+    more than MAX_STEPS is a ValueError naming rate."""
+    rng = np.random.default_rng(8)
+    refused = 0
+    for _ in range(3000):
+        shape = (int(rng.integers(1, 4)), int(rng.integers(1, 8)))
+        sigma, p0 = 10.0 ** rng.uniform(-3.0, 0.0, shape), 10.0 ** rng.uniform(-4.0, 4.0, shape)
+        lag = np.where(rng.random(shape) < 0.5, 0.0, 10.0 ** rng.uniform(-3.0, -1.0, shape))
+        tails = np.where(rng.random(shape) < 0.3, 0, -1)
+        rate = 10.0 ** rng.uniform(-3.0, 4.0)
+        for given_lag, given_tails in ((None, None), (lag, None), (lag, tails)):
+            step = steady.integration_steps(sigma, p0, np.zeros(shape) if given_lag is None else given_lag)
+            counts = np.ceil((1.0 / rate) / (sigma * step) - 1e-9)
+            counts = counts if given_tails is None else np.where(given_tails >= 0, 1.0, counts)
+            if counts.max() > steady.MAX_STEPS:
+                refused += 1
+                with pytest.raises(ValueError, match=r"^rate = .* Hz is too low"):
+                    mvreach.core.sampling.substeps_per_sample(sigma, p0, rate, given_lag, given_tails)
+                continue
+            found = mvreach.core.sampling.substeps_per_sample(sigma, p0, rate, given_lag, given_tails)
+            assert found.dtype == np.int64
+            np.testing.assert_array_equal(found, np.maximum(counts, 1.0))
+    assert 0 < refused < 9000

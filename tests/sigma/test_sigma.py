@@ -14,6 +14,7 @@ from mvreach import metrics
 from mvreach import sigma as sg
 from mvreach.experiments import sigma_table_fit as sigma_fit
 from mvreach.sigma import SigmaRangeWarning
+from mvreach.sigma.lookup import checked_for_arm
 
 TABLE = sg.shipped_table()
 ARM2 = mr.PlanarArm([0.35, 0.35])
@@ -472,7 +473,40 @@ def test_auto_sigma_mapping_is_the_one_check_for_arm_follows(kind: str) -> None:
         warnings.simplefilter("ignore", SigmaRangeWarning)
         sigma = sg.for_arm(arm, start, goal)
         reference = sg.planar(start, goal) if expected == "planar" else sg.spatial(arm, start, goal)
+        checked = checked_for_arm(arm, start[None], goal[None])  # reach's path: postures checked by rule 1
     np.testing.assert_array_equal(sigma, np.atleast_2d(reference))
+    np.testing.assert_array_equal(checked, sigma)
+
+
+class _OtherShoulder(SevenDofArm):
+    """ARM7 with the first wrist joint declared as its third shoulder joint: the same frames, another layout."""
+
+    shoulder_joints = (0, 1, 4)
+
+
+def test_the_checked_mapping_reads_each_arms_own_layout():
+    """checked_for_arm keeps the last arm's layout; the next arm asked, of another layout, gets its own sigma (the
+    shoulder's sigma on another joint), the HumanArm's unchecked joint frames give its checked ones' sigma, and
+    refusals stay for_arm's."""
+    rng = np.random.default_rng(3)
+    human, other_arm = mr.HumanArm(), _OtherShoulder()
+    moved = 0
+    for k in range(12):
+        arm = (ARM7, other_arm, human)[k % 3]
+        start = rng.uniform(-0.4, 0.4, (2, 7)) + np.array([0.0, 0.5, 0.0, 1.0, 0.0, 0.0, 0.0])
+        goal = start + rng.uniform(-0.5, 0.5, (2, 7))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", SigmaRangeWarning)
+            np.testing.assert_array_equal(checked_for_arm(arm, start, goal), sg.for_arm(arm, start, goal))
+            if arm is other_arm:
+                moved += int((sg.for_arm(arm, start, goal) != sg.for_arm(ARM7, start, goal)).any())
+    assert moved  # the layouts do give other sigma
+    human_points, human_axes = human.joint_frames(start)
+    unchecked = human.joint_frames_unchecked(np.ascontiguousarray(start))
+    np.testing.assert_array_equal(unchecked[0], human_points)
+    np.testing.assert_array_equal(unchecked[1], human_axes)
+    with pytest.raises(ValueError, match=r"^arm must be a two-link planar arm"):
+        checked_for_arm(mr.PlanarArm([0.3, 0.3, 0.2]), np.zeros((1, 3)), np.ones((1, 3)))
 
 
 def test_auto_sigma_mapping_of_no_arm_is_none() -> None:

@@ -301,12 +301,17 @@ class HumanArm:
         about 100 us vectorized); the same numbers as :meth:`joint_axes` and the other methods to rounding.
         """
         angles = check_joint_positions(self, "q", q)
-        flat = np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64)
-        points = np.empty((flat.shape[0], 7, 3))
-        axes = np.empty((flat.shape[0], 7, 3))
-        _joint_frames(flat, self._axis_index, self._axis_sign, self._lengths, points, axes)
+        points, axes = self.joint_frames_unchecked(np.ascontiguousarray(angles.reshape(-1, 7), dtype=np.float64))
         shape = (*angles.shape[:-1], 7, 3)
         return points.reshape(shape), axes.reshape(shape)
+
+    def joint_frames_unchecked(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """:meth:`joint_frames` of postures already checked: ``q`` a C-contiguous float64 array (M, 7) of finite
+        angles [rad]; the points and axes (M, 7, 3). For callers that checked the postures (``sigma="auto"`` of
+        :func:`mvreach.reach`), as :meth:`fk_unchecked` is :meth:`fk`'s."""
+        points, axes = np.empty((q.shape[0], 7, 3)), np.empty((q.shape[0], 7, 3))
+        _joint_frames(q, self._axis_index, self._axis_sign, self._lengths, points, axes)
+        return points, axes
 
     def segment_points(self, q: ArrayLike) -> FloatArray:
         """Shoulder, elbow, wrist and hand point positions [m], shape ``(..., 4, 3)`` (for drawing)."""

@@ -86,7 +86,8 @@ def check_p0(p0: FloatArray, sigma: FloatArray, weights: FloatArray) -> None:
     grow from it exponentially in tau and settle within about ln(1 / P0) + 150. ``p0`` and ``sigma`` are
     (..., n), ``weights`` (..., 2n or 3n).
     """
-    if p0.min() > 0.0 and p0.max() <= MAX_P0:
+    values = p0.ravel().tolist() if p0.size <= 64 else (p0.min(), p0.max())  # a motion's few joints: in floats
+    if all(0.0 < value <= MAX_P0 for value in values):  # NaN fails too
         return
     bad = ~((p0 > 0.0) & (p0 <= MAX_P0))
     if bad.any():

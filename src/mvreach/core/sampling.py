@@ -20,7 +20,14 @@ from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, joints_key, lag_unit_f
 from mvreach.core.motion import Motion, motion_of
 from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
-from mvreach.core.steady import MAX_STEPS, integration_steps, no_tails, steady_tails, tail_free_duration
+from mvreach.core.steady import (
+    MAX_STEPS,
+    integration_step_of,
+    integration_steps,
+    no_tails,
+    steady_tails,
+    tail_free_duration,
+)
 from mvreach.core.threads import share_out
 
 #: Smallest accepted ``1 - kappa``: below it the motion barely moves and landing is ill-posed.
@@ -376,17 +383,36 @@ def substeps_per_sample(
     (:func:`mvreach.core.steady.integration_steps`). Joints with a steady-state tail (``tails >= 0``) choose their
     steps after the switch themselves (1 here); a sample interval that would need more than
     :data:`mvreach.core.steady.MAX_STEPS` steps is a ValueError naming ``rate``."""
-    step = integration_steps(sigma, p0, np.zeros_like(sigma) if lag is None else lag)
-    substeps = np.ceil((1.0 / rate) / (sigma * step) - 1e-9)
-    if tails is not None:
-        substeps = np.where(tails >= 0, 1.0, substeps)
-    if not substeps.max() <= MAX_STEPS:
+    substeps = np.empty(sigma.shape, dtype=np.int64)
+    most = _substeps(sigma, p0, _NONE if lag is None else lag, _NO_INDEX if tails is None else tails, 1.0 / rate,
+                     substeps)  # fmt: skip
+    if not most <= MAX_STEPS:
         raise ValueError(
             f"rate = {rate:g} Hz is too low for sigma = {sigma.min():g}: one sample interval would need "
-            f"{substeps.max():.3g} Runge-Kutta steps (more than {MAX_STEPS:,}); sample faster and keep every "
-            "k-th sample"
+            f"{most:.3g} Runge-Kutta steps (more than {MAX_STEPS:,}); sample faster and keep every k-th sample"
         )
-    return np.maximum(substeps, 1.0).astype(np.int64)
+    return substeps
+
+
+#: The ``lag`` and ``tails`` of :func:`_substeps` when there are none.
+_NONE, _NO_INDEX = np.zeros((0, 0)), np.zeros((0, 0), dtype=np.int64)
+
+
+@nb.njit(cache=True)
+def _substeps(sigma, p0, lag, tails, period, substeps):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`substeps_per_sample` of parameters (B, n) into ``substeps`` (B, n), each at least 1; returns the
+    most steps any joint's sample interval needs (NaN if some count is NaN). ``lag`` and ``tails`` of shape (0, 0)
+    are none (zero lag, no tail); ``period`` = 1 / rate [s]."""
+    most = -math.inf
+    for b in range(sigma.shape[0]):
+        for j in range(sigma.shape[1]):
+            lag_j = lag[b, j] if lag.shape[0] else 0.0
+            count = math.ceil(period / (sigma[b, j] * integration_step_of(sigma[b, j], p0[b, j], lag_j)) - 1e-9)
+            if tails.shape[0] and tails[b, j] >= 0:
+                count = 1.0
+            most = count if math.isnan(count) or math.isnan(most) else max(most, count)
+            substeps[b, j] = max(count, 1.0) if count <= MAX_STEPS else 1
+    return most
 
 
 def _prepare(

@@ -25,10 +25,23 @@ from mvreach.core.profile import lag_breakdown_message, lag_tau_step, lag_tau_st
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import steady_point
 
-#: Joints with t_f / sigma above this look for a steady-state tail; shorter motions are integrated whole.
+#: Lagged joints with t_f / sigma above this look for a steady-state tail; shorter motions are integrated whole.
 TAIL_MIN_TAU = 20.0
+#: The same for joints of the paper's law. Their gains are steady (the test of
+#: :func:`mvreach.core.universal.steady_point`) no earlier than tau = 109.6 for any P0: the states start at
+#: R = 0 and approach the fixed point R = 1/2, Pn = 1/16, where the linearised system decays at rate 1/4, so
+#: a relative change of 1e-13 takes about ln(1e13) / (1/4) = 120 (tests/core/test_long_motions.py scans P0
+#: from 1e-14 to :data:`~mvreach.core.profile.MAX_P0`). Below this a search would find no tail, and cost as
+#: much as integrating the motion (``sigma="auto"``'s distal joints, t_f / sigma of about 100).
+PAPER_TAIL_MIN_TAU = 105.0
 #: Most Runge-Kutta steps one joint's motion may take.
 MAX_STEPS = 4_000_000
+
+
+@nb.njit(cache=True, inline="always")
+def integration_step_of(sigma, p0, lag):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`integration_steps` of one joint (floats), inside compiled kernels: the one rule."""
+    return lag_tau_step_of(p0, lag / sigma) if lag > 0.0 else tau_step_of(p0)
 
 
 def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> FloatArray:
@@ -40,27 +53,34 @@ def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> Flo
     return step
 
 
-@nb.njit(cache=True)
-def _tails_wanted(sigma, p0, lag, duration, wanted):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def tails_wanted(sigma: FloatArray, p0: FloatArray, lag: FloatArray, duration: float, wanted: np.ndarray) -> bool:
     """Mark in ``wanted`` (B, n) the joints of parameters (B, n) that look for a tail in :func:`steady_tails`:
-    t_f / sigma above :data:`TAIL_MIN_TAU`, or more than :data:`MAX_STEPS` steps of their accurate step
-    (:func:`integration_steps`: ``tau_step_of``, ``lag_tau_step_of``). Returns whether any does."""
+    t_f / sigma above :data:`PAPER_TAIL_MIN_TAU` (:data:`TAIL_MIN_TAU` for lagged joints), or more than
+    :data:`MAX_STEPS` steps of their accurate step (:func:`integration_steps`: ``tau_step_of``,
+    ``lag_tau_step_of``). Returns whether any does. The thresholds are read here, at each call."""
+    return bool(_tails_wanted(sigma, p0, lag, duration, wanted, PAPER_TAIL_MIN_TAU, TAIL_MIN_TAU))
+
+
+@nb.njit(cache=True)
+def _tails_wanted(sigma, p0, lag, duration, wanted, paper_min_tau, lag_min_tau):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
+    """:func:`tails_wanted`, compiled, with its two thresholds."""
     some = False
     for b in range(sigma.shape[0]):
         for j in range(sigma.shape[1]):
             span = duration / sigma[b, j]
-            step = lag_tau_step_of(p0[b, j], lag[b, j] / sigma[b, j]) if lag[b, j] > 0.0 else tau_step_of(p0[b, j])
-            wanted[b, j] = span > TAIL_MIN_TAU or span / step > MAX_STEPS
+            step = integration_step_of(sigma[b, j], p0[b, j], lag[b, j])
+            wanted[b, j] = span > (lag_min_tau if lag[b, j] > 0.0 else paper_min_tau) or span / step > MAX_STEPS
             some = some or wanted[b, j]
     return some
 
 
 def tail_free_duration(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> float:
     """A movement time t_f [s] up to which no joint of parameters (B, n) looks for a steady tail (:func:`steady_tails`
-    then has none, and raises nothing): the rule of :func:`_tails_wanted` solved for t_f, the smallest over the
-    joints of sigma min(:data:`TAIL_MIN_TAU`, :data:`MAX_STEPS` x step), less a relative 1e-9 for the rounding of
-    that rule's quotients. For a replanning loop with one setting and new durations (a preset's natural one)."""
-    limit = sigma * np.minimum(TAIL_MIN_TAU, MAX_STEPS * integration_steps(sigma, p0, lag))
+    then has none, and raises nothing): the rule of :func:`tails_wanted` solved for t_f, the smallest over the
+    joints of sigma min(its threshold, :data:`MAX_STEPS` x step), less a relative 1e-9 for the rounding of that
+    rule's quotients. For a replanning loop with one setting and new durations (a preset's natural one)."""
+    threshold = np.where(lag > 0.0, TAIL_MIN_TAU, PAPER_TAIL_MIN_TAU)
+    limit = sigma * np.minimum(threshold, MAX_STEPS * integration_steps(sigma, p0, lag))
     return float(limit.min()) * (1.0 - 1e-9)
 
 
@@ -96,7 +116,7 @@ def steady_tails(
         before t = 0 (:func:`mvreach.core.riccati.lag_breaks_down`).
     """
     wanted = np.empty(sigma.shape, dtype=np.bool_)
-    if not _tails_wanted(sigma, p0, lag, duration, wanted):  # short motions (the usual case): no tails, at once
+    if not tails_wanted(sigma, p0, lag, duration, wanted):  # short motions (the usual case): no tails, at once
         return no_tails(sigma.shape)
     step = integration_steps(sigma, p0, lag)
     span = duration / sigma

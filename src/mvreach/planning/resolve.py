@@ -55,7 +55,7 @@ from mvreach.planning.natural_posture import PostureModel, knows_arm, natural_po
 from mvreach.planning.preset import Preset, PresetPart, load_preset
 from mvreach.planning.rules import TIMINGS, PostureRule, SettleRule, TimingRule
 from mvreach.planning.time_scaling import DEFAULT_SHAPE_DURATION
-from mvreach.sigma.lookup import for_arm
+from mvreach.sigma.lookup import checked_for_arm
 
 __all__ = [
     "DEFAULT_SETTLE_RULE",
@@ -363,4 +363,4 @@ def _auto_sigma(sigma: str, arm: Arm | None, start: FloatArray, goal: FloatArray
         raise ValueError(f"sigma must be a positive number, an array of them, or 'auto'; got {sigma!r}")
     if arm is None:
         raise ValueError("sigma='auto' needs arm= (a PlanarArm with 2 links or a 7-DOF arm)")
-    return for_arm(arm, start, goal)
+    return checked_for_arm(arm, start, goal)  # rule 1 checked the postures for the arm

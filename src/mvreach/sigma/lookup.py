@@ -247,10 +247,12 @@ def _mapping(
     link: bool,
     table: SigmaTable | None,
     out_of_range: str,
+    checked: bool = False,
 ) -> _Mapped:
     """The 7-DOF mapping of the checked postures start, goal (B, n) by the compiled kernel; the errors and
-    warnings in the order of the definitions: joint frames, upper arm, elbow axis, ``out_of_range``, range."""
-    origins, axes = _frames(arm, np.concatenate([start, goal]))  # one call for both postures
+    warnings in the order of the definitions: joint frames, upper arm, elbow axis, ``out_of_range``, range.
+    ``checked``: the postures were checked for the arm (:func:`checked_for_arm`)."""
+    origins, axes = _frames(arm, np.concatenate([start, goal]), checked)  # one call for both postures
     chosen = table if table is not None else active_table()
     arrays, problem = table_arrays(chosen)
     n_motions, n_joints = start.shape
@@ -339,6 +341,41 @@ def for_arm(arm: Arm, start: ArrayLike, goal: ArrayLike) -> FloatArray:
     ``start`` and ``goal``: ``TypeError`` for an ``arm`` without ``n_joints``, ``ValueError`` for any other arm
     than these two kinds and for bad postures.
     """
+    layout = _auto_layout(arm)
+    start_b, goal_b = _pair(start, goal, layout.n_joints, ("start", "goal"))
+    return _mapped_sigma(arm, layout, start_b, goal_b, False)
+
+
+def checked_for_arm(arm: Arm, start: FloatArray, goal: FloatArray) -> FloatArray:
+    """:func:`for_arm` of postures already checked for ``arm``: float64 arrays (B, n) of finite angles [rad], one
+    per joint of the arm, as rule 1 of :func:`mvreach.reach` leaves them. The arm's layout is read once for the
+    last arm asked (:func:`_auto_layout`'s errors then), and its joint frames come unchecked where it has them
+    (``joint_frames_unchecked``): ``sigma="auto"`` of a replanning loop."""
+    kept = _LAST_LAYOUT[0]
+    if kept is not None and kept[0] is arm:
+        layout = kept[1]
+    else:
+        layout = _auto_layout(arm)
+        _LAST_LAYOUT[0] = (arm, layout)
+    return _mapped_sigma(arm, layout, start, goal, True)
+
+
+class _AutoLayout(NamedTuple):
+    """What :func:`for_arm` reads of an arm: its mapping (:func:`auto_sigma_mapping`), joint count and the joints
+    of the spatial mapping (:func:`_spatial_joints`; for the planar one (0,) and 1)."""
+
+    mapping: str
+    n_joints: int
+    shoulder: tuple[int, ...]
+    elbow: int
+
+
+#: The last arm of :func:`checked_for_arm` and its layout (the arm itself, so identity is safe).
+_LAST_LAYOUT: list[tuple[object, _AutoLayout] | None] = [None]
+
+
+def _auto_layout(arm: Arm) -> _AutoLayout:
+    """The arm's :class:`_AutoLayout`, with the errors of :func:`for_arm` for an arm without a mapping."""
     has_attributes("arm", arm, ("n_joints",), "an Arm")
     n_joints = count("arm.n_joints", arm.n_joints, minimum=1)
     mapping = auto_sigma_mapping(arm)
@@ -350,11 +387,18 @@ def for_arm(arm: Arm, start: ArrayLike, goal: ArrayLike) -> FloatArray:
             f"{type(arm).__name__} with n_joints={n_joints}, shoulder_joints={shoulder or None}, "
             f"elbow_joint={elbow}. Pass sigma explicitly."
         )
-    start_b, goal_b = _pair(start, goal, n_joints, ("start", "goal"))
     if mapping == "spatial" and isinstance(arm, AnatomicalArm) and isinstance(arm, JointFramedArm):
-        shoulder, elbow, _ = _spatial_joints(arm)  # spatial(arm, start_b, goal_b) without checking them again
-        return _mapping(arm, shoulder, elbow, start_b, goal_b, True, None, "warn").sigma
-    return planar(start_b, goal_b)
+        shoulder_joints, elbow_joint, _ = _spatial_joints(arm)
+        return _AutoLayout(mapping, n_joints, shoulder_joints, elbow_joint)
+    return _AutoLayout(mapping, n_joints, (0,), 1)
+
+
+def _mapped_sigma(arm: Arm, layout: _AutoLayout, start: FloatArray, goal: FloatArray, checked: bool) -> FloatArray:
+    """sigma (B, n) of checked postures (B, n) by the arm's mapping; ``checked``: the postures were checked for
+    the arm (its unchecked joint frames may be read)."""
+    if layout.mapping == "spatial" and isinstance(arm, AnatomicalArm) and isinstance(arm, JointFramedArm):
+        return _mapping(arm, layout.shoulder, layout.elbow, start, goal, True, None, "warn", checked).sigma
+    return planar(start, goal)
 
 
 def _spatial_joints(arm: SpatialLayoutArm) -> tuple[tuple[int, ...], int, int]:
@@ -374,8 +418,11 @@ def _spatial_joints(arm: SpatialLayoutArm) -> tuple[tuple[int, ...], int, int]:
     return shoulder, int(elbow), n_joints
 
 
-def _frames(arm: SpatialLayoutArm, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-    origins, axes = (np.asarray(a, dtype=float) for a in arm.joint_frames(q))
+def _frames(arm: SpatialLayoutArm, q: FloatArray, checked: bool = False) -> tuple[FloatArray, FloatArray]:
+    """The arm's joint frames at postures ``q`` (M, n), checked for their shapes; where ``checked`` (the postures
+    were checked for the arm) from its ``joint_frames_unchecked`` if it has one."""
+    frames = getattr(arm, "joint_frames_unchecked", None) if checked else None
+    origins, axes = (np.asarray(a, dtype=float) for a in (frames or arm.joint_frames)(q))
     expected = (*q.shape, 3)
     if origins.shape != expected or axes.shape != expected:
         raise ValueError(
