@@ -24,6 +24,8 @@ CASES = [
     {"preset": "human", "arm": HUMAN},
     {"preset": "human", "arm": HUMAN, "duration": 0.9, "settle": 0.25},
     {"sigma": "auto", "arm": HUMAN, "duration": 1.0},
+    {"sigma": "auto", "arm": HUMAN, "duration": 0.9, "lag": 0.03, "settle": 0.2},
+    {"preset": "human", "sigma": "auto", "arm": HUMAN, "duration": 0.9},
     {"sigma": 0.2, "lag": 0.05, "duration": 0.8, "arm": HUMAN},
     {"preset": PRESET, "arm": HUMAN, "rate": 250.0, "dtype": "float32"},
     {"sigma": 0.3, "duration": 1.2, "aim": "paper"},
@@ -58,6 +60,23 @@ def test_a_problem_from_a_template_is_the_problem_resolved_afresh(arguments):
             a, b = served.sample(), fresh.sample()
             for name in ("t", "q", "qd", "qdd", "qddd", "target"):
                 np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+def test_sigma_auto_from_a_template_checks_its_sigma_against_the_lag():
+    """sigma="auto" reads the postures, so a template's lag is checked against each new sigma: a lag of 1.7e-4 s
+    is at least MIN_LAG_RATIO x sigma for the sigma of the third postures (at most 0.166), not for the second's
+    (up to 0.172); served from the template, the second are refused as afresh, naming lag."""
+    templates.RECENT_TEMPLATES.clear()
+    arguments = {"sigma": "auto", "arm": HUMAN, "duration": 1.0, "lag": 1.7e-4}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ReachProblem.resolve(*POSTURES[2], **arguments)
+        assert len(templates.RECENT_TEMPLATES) == 1
+        with pytest.raises(ValueError, match=r"^lag must be 0 or at least 0.001 x sigma") as served:
+            ReachProblem.resolve(*POSTURES[1], **arguments)
+        with pytest.raises(ValueError, match=r"^lag must be 0 or at least") as fresh:
+            _afresh(*POSTURES[1], **arguments)
+    assert str(served.value) == str(fresh.value)
 
 
 def test_problems_from_one_template_own_their_arrays():

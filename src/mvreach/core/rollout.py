@@ -143,6 +143,16 @@ class Rollout:
                              weights=_owned(self.weights))  # fmt: skip
         return made
 
+    def with_sigma(self, start: FloatArray, goal: FloatArray, sigma: ArrayLike) -> Rollout:
+        """:meth:`with_postures` with another ``sigma`` (as :meth:`from_postures` takes it), checked as there (> 0
+        per joint, and against the lag: :func:`~mvreach.core.weights.check_lag_ratio`); the lag and weights
+        are this problem's, whose checks do not read sigma. For ``sigma="auto"``, whose sigma reads the postures."""
+        made = self.with_postures(start, goal)
+        sigma_b = positive_per_joint("sigma", sigma, self.sigma.shape[1], batch=self.sigma.shape[0])
+        check_lag_ratio(made.lag, sigma_b)
+        made.__dict__["sigma"] = sigma_b
+        return made
+
     def landing_target(self, duration: float, settle: float) -> FloatArray:
         """The law's target q-bar (n,) of :meth:`sample`'s motion for a single problem, to the bit, without
         sampling it (:func:`mvreach.core.sampling.landing_target`)."""

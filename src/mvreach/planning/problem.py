@@ -25,6 +25,7 @@ from mvreach.core.rollout import DEFAULT_RATE, Rollout
 from mvreach.core.sampling import sample_count
 from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
 from mvreach.planning.resolve import (
+    auto_sigma,
     joint_names,
     natural_movement_time,
     resolve_limits,
@@ -203,11 +204,10 @@ class ReachProblem:
         rollout = Rollout.from_postures(start_b, goal_b, batched, sigma, weights, lag, rate, aim, dtype, names)
         timing_rule = resolve_timing(t_f, limits, rollout, settle_rule, source, timing, shape_duration)
         settle_rule = shape_settle(settle_rule, timing_rule)
-        if key is not None and limits is None:  # nothing but the postures' shape read the postures
-            auto = origins["sigma"] == "auto"
+        if key is not None and limits is None:  # nothing but the postures' shape (and sigma="auto") read them
             RECENT_TEMPLATES.keep(key, ProblemTemplate(
-                arm, preset, chosen, start_b.shape, batched, t_f if source == "given" else None,
-                None if auto else dict(origins), settle_rule, None if auto else rollout.with_postures(start_b, goal_b),
+                arm, preset, chosen, start_b.shape, batched, t_f if source == "given" else None, dict(origins),
+                settle_rule, rollout.with_postures(start_b, goal_b),
             ))  # fmt: skip
         return cls._of(rollout, settle_rule, timing_rule, posture_rule, limits, arm, origins)
 
@@ -221,21 +221,19 @@ class ReachProblem:
     ) -> ReachProblem:
         """The problem of :meth:`resolve` from a template of its arguments (:mod:`mvreach.planning.template`) and
         the resolved postures: the natural duration, ``sigma="auto"`` and the timing rule, the rest as kept."""
-        duration, sigma, weights, settle, lag, rate, aim, _, _, _, dtype, _, timing, shape_duration = plain
+        _, sigma, _, _, _, _, _, _, _, _, _, _, timing, shape_duration = plain  # the rest is in the template
         arm, batched = template.arm, template.batched
         t_f, source = template.duration, "given"
         if t_f is None:
             assert template.preset is not None  # a template without a duration has a natural one
             t_f, source = natural_movement_time(template.preset, arm, postures, batched, posture_rule), "natural"
-        if template.rollout is not None and template.origins is not None:  # both kept unless sigma="auto"
-            rollout, settle_rule, origins = template.rollout.with_postures(*postures), template.settle, template.origins
-        else:  # sigma="auto": from the postures
-            settings = resolve_settings(postures, False, (sigma, weights, lag), settle, template.preset, arm)
-            sigma, weights, lag, settle_rule, origins = settings
-            rollout = Rollout.from_postures(*postures, batched, sigma, weights, lag, rate, aim, dtype, joint_names(arm))
-        timing_rule = resolve_timing(t_f, None, rollout, settle_rule, source, timing, shape_duration)
-        return cls._of(rollout, shape_settle(settle_rule, timing_rule), timing_rule, posture_rule, None, arm,
-                       dict(origins))  # fmt: skip
+        if template.origins["sigma"] == "auto":  # sigma="auto" reads the postures; the other settings as kept
+            rollout = template.rollout.with_sigma(*postures, auto_sigma(sigma, arm, *postures))
+        else:
+            rollout = template.rollout.with_postures(*postures)
+        timing_rule = resolve_timing(t_f, None, rollout, template.settle, source, timing, shape_duration)
+        return cls._of(rollout, shape_settle(template.settle, timing_rule), timing_rule, posture_rule, None, arm,
+                       dict(template.origins))  # fmt: skip
 
     @classmethod
     def _of(

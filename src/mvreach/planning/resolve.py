@@ -193,7 +193,7 @@ def resolve_settings(
     else:
         settle_rule = PAPER_SETTLE_RULE if searched else DEFAULT_SETTLE_RULE
     if isinstance(sigma, str):
-        sigma, origins["sigma"] = _auto_sigma(sigma, arm, start, goal), "auto"
+        sigma, origins["sigma"] = auto_sigma(sigma, arm, start, goal), "auto"
     return sigma, weights, lag, settle_rule, origins
 
 
@@ -358,7 +358,9 @@ def _check_arm_postures(arm: Arm, start: FloatArray, goal: FloatArray) -> None:
     check_within_limits(arm, "goal", goal)
 
 
-def _auto_sigma(sigma: str, arm: Arm | None, start: FloatArray, goal: FloatArray) -> FloatArray:
+def auto_sigma(sigma: str, arm: Arm | None, start: FloatArray, goal: FloatArray) -> FloatArray:
+    """Rule 4's ``sigma="auto"`` (any other string refused, naming sigma) for the postures (B, n) that rule 1
+    checked for ``arm``: :func:`mvreach.sigma.lookup.checked_for_arm`."""
     if sigma != "auto":
         raise ValueError(f"sigma must be a positive number, an array of them, or 'auto'; got {sigma!r}")
     if arm is None:

@@ -50,14 +50,15 @@ class ProblemTemplate:
         Whether the caller gave a batch.
     duration : float or None
         The checked fixed movement time t_f [s]; None where it is the preset's natural duration (per posture).
-    origins : dict of str to str, or None
-        Where sigma, weights and lag come from (:func:`~mvreach.planning.resolve.resolve_settings`); None for
-        ``sigma="auto"``, whose settings read the postures.
+    origins : dict of str to str
+        Where sigma, weights and lag come from (:func:`~mvreach.planning.resolve.resolve_settings`); sigma from
+        ``"auto"`` reads the postures (:func:`~mvreach.planning.resolve.auto_sigma`), the rest does not.
     settle : SettleRule
-        The settling rule of the problem (with ``sigma="auto"`` the settings' own, as there).
-    rollout : Rollout or None
+        The settling rule of the problem.
+    rollout : Rollout
         A problem's core part with the checked settings (:meth:`~mvreach.core.rollout.Rollout.with_postures`
-        serves other postures from it); None for ``sigma="auto"``.
+        serves other postures from it, :meth:`~mvreach.core.rollout.Rollout.with_sigma` other postures with
+        their own sigma).
     """
 
     arm: Arm | None
@@ -66,9 +67,9 @@ class ProblemTemplate:
     shape: tuple[int, ...]
     batched: bool
     duration: float | None
-    origins: Mapping[str, str] | None
+    origins: Mapping[str, str]
     settle: SettleRule
-    rollout: Rollout | None
+    rollout: Rollout
 
     def serves(self, arm: Any, preset: Any, shape: tuple[int, ...], batched: bool) -> bool:
         """True for this arm and preset (the same objects) and postures of this shape."""
