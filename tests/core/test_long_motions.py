@@ -217,7 +217,7 @@ def test_no_joint_looks_for_a_tail_up_to_the_tail_free_duration():
 def test_substeps_per_sample_is_its_rule():
     """The compiled count of Runge-Kutta steps per sample interval against the rule written in numpy: the sample
     period over the accurate step, ceil(1 / rate / (sigma step) - 1e-9), at least 1, 1 for a joint with a tail;
-    more than MAX_STEPS is a ValueError naming rate."""
+    more than MAX_STEPS is a ValueError naming rate, also where the count exceeds every integer."""
     rng = np.random.default_rng(8)
     refused = 0
     for _ in range(3000):
@@ -225,7 +225,7 @@ def test_substeps_per_sample_is_its_rule():
         sigma, p0 = 10.0 ** rng.uniform(-3.0, 0.0, shape), 10.0 ** rng.uniform(-4.0, 4.0, shape)
         lag = np.where(rng.random(shape) < 0.5, 0.0, 10.0 ** rng.uniform(-3.0, -1.0, shape))
         tails = np.where(rng.random(shape) < 0.3, 0, -1)
-        rate = 10.0 ** rng.uniform(-3.0, 4.0)
+        rate = 10.0 ** rng.uniform(-3.0, 4.0) if _ % 100 else 1e-300  # counts beyond any integer too
         for given_lag, given_tails in ((None, None), (lag, None), (lag, tails)):
             step = steady.integration_steps(sigma, p0, np.zeros(shape) if given_lag is None else given_lag)
             counts = np.ceil((1.0 / rate) / (sigma * step) - 1e-9)

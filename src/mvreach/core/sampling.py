@@ -407,7 +407,8 @@ def _substeps(sigma, p0, lag, tails, period, substeps):  # type: ignore[no-untyp
     for b in range(sigma.shape[0]):
         for j in range(sigma.shape[1]):
             lag_j = lag[b, j] if lag.shape[0] else 0.0
-            count = math.ceil(period / (sigma[b, j] * integration_step_of(sigma[b, j], p0[b, j], lag_j)) - 1e-9)
+            step = integration_step_of(sigma[b, j], p0[b, j], lag_j)
+            count = np.ceil(period / (sigma[b, j] * step) - 1e-9)  # a float: math.ceil's int64 would overflow
             if tails.shape[0] and tails[b, j] >= 0:
                 count = 1.0
             most = count if math.isnan(count) or math.isnan(most) else max(most, count)
