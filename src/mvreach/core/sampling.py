@@ -384,8 +384,8 @@ def substeps_per_sample(
     steps after the switch themselves (1 here); a sample interval that would need more than
     :data:`mvreach.core.steady.MAX_STEPS` steps is a ValueError naming ``rate``."""
     substeps = np.empty(sigma.shape, dtype=np.int64)
-    most = _substeps(sigma, p0, _NONE if lag is None else lag, _NO_INDEX if tails is None else tails, 1.0 / rate,
-                     substeps)  # fmt: skip
+    most = _substeps(sigma, p0, _NO_LAG if lag is None else lag, _NO_TAIL_ROWS if tails is None else tails,
+                     1.0 / rate, substeps)  # fmt: skip
     if not most <= MAX_STEPS:
         raise ValueError(
             f"rate = {rate:g} Hz is too low for sigma = {sigma.min():g}: one sample interval would need "
@@ -395,7 +395,7 @@ def substeps_per_sample(
 
 
 #: The ``lag`` and ``tails`` of :func:`_substeps` when there are none.
-_NONE, _NO_INDEX = np.zeros((0, 0)), np.zeros((0, 0), dtype=np.int64)
+_NO_LAG, _NO_TAIL_ROWS = np.zeros((0, 0)), np.zeros((0, 0), dtype=np.int64)
 
 
 @nb.njit(cache=True)
@@ -411,7 +411,7 @@ def _substeps(sigma, p0, lag, tails, period, substeps):  # type: ignore[no-untyp
             count = np.ceil(period / (sigma[b, j] * step) - 1e-9)  # a float: math.ceil's int64 would overflow
             if tails.shape[0] and tails[b, j] >= 0:
                 count = 1.0
-            most = count if math.isnan(count) or math.isnan(most) else max(most, count)
+            most = math.nan if math.isnan(count) or math.isnan(most) else max(most, count)
             substeps[b, j] = max(count, 1.0) if count <= MAX_STEPS else 1
     return most
 
