@@ -21,7 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from mvreach._checks import FloatArray
-from mvreach.core.profile import lag_breakdown_message, lag_tau_step, lag_tau_step_of, tau_step, tau_step_of
+from mvreach.core.profile import lag_breakdown_message, lag_tau_step_of, tau_step_of
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import steady_point
 
@@ -44,13 +44,21 @@ def integration_step_of(sigma, p0, lag):  # type: ignore[no-untyped-def]  # prag
     return lag_tau_step_of(p0, lag / sigma) if lag > 0.0 else tau_step_of(p0)
 
 
+@nb.njit(cache=True)
+def _integration_steps(sigma, p0, lag, steps):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`integration_step_of` of every joint of C-contiguous arrays of one shape into ``steps``."""
+    flat_sigma, flat_p0, flat_lag, flat_steps = sigma.ravel(), p0.ravel(), lag.ravel(), steps.ravel()
+    for i in range(flat_sigma.shape[0]):
+        flat_steps[i] = integration_step_of(flat_sigma[i], flat_p0[i], flat_lag[i])
+
+
 def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> FloatArray:
     """The accurate Runge-Kutta step in dimensionless time of every joint (:func:`mvreach.core.profile.tau_step`,
     :func:`mvreach.core.profile.lag_tau_step` for lagged joints); arrays of one shape."""
-    step = tau_step(p0)
-    if (lag > 0.0).any():
-        step = np.where(lag > 0.0, lag_tau_step(p0, lag / sigma), step)
-    return step
+    sigma_c, p0_c, lag_c = (np.ascontiguousarray(a, dtype=np.float64) for a in (sigma, p0, lag))
+    steps = np.empty(sigma_c.shape)
+    _integration_steps(sigma_c, p0_c, lag_c, steps)
+    return steps
 
 
 def tails_wanted(sigma: FloatArray, p0: FloatArray, lag: FloatArray, duration: float, wanted: np.ndarray) -> bool:

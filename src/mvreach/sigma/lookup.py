@@ -39,7 +39,7 @@ warnings and errors.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -396,8 +396,9 @@ def _auto_layout(arm: Arm) -> _AutoLayout:
 def _mapped_sigma(arm: Arm, layout: _AutoLayout, start: FloatArray, goal: FloatArray, checked: bool) -> FloatArray:
     """sigma (B, n) of checked postures (B, n) by the arm's mapping; ``checked``: the postures were checked for
     the arm (its unchecked joint frames may be read)."""
-    if layout.mapping == "spatial" and isinstance(arm, AnatomicalArm) and isinstance(arm, JointFramedArm):
-        return _mapping(arm, layout.shoulder, layout.elbow, start, goal, True, None, "warn", checked).sigma
+    if layout.mapping == "spatial":  # _auto_layout checked that the arm has the spatial layout and joint frames
+        spatial_arm = cast("SpatialLayoutArm", arm)
+        return _mapping(spatial_arm, layout.shoulder, layout.elbow, start, goal, True, None, "warn", checked).sigma
     return planar(start, goal)
 
 
