@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from threadpoolctl import ThreadpoolController
 
 import mvreach as mr
 import mvreach.core.sampling
@@ -155,6 +156,23 @@ def test_a_batch_shares_the_tails_of_equal_joints_and_keeps_the_others_apart():
         alone = mr.reach(start[b], goal[b], 5.0, sigma=sigma[b], weights=[1.0] * 3 + [0.1] * 3, rate=200.0)
         np.testing.assert_array_equal(batch.q[b], alone.q)
         np.testing.assert_array_equal(batch.qddd[b], alone.qddd)
+
+
+def test_the_tails_propagators_wake_no_blas_threads(monkeypatch):
+    """scipy's expm of the tails runs with one BLAS thread: with more, OpenBLAS's woken workers busy-wait after it
+    and take CPU time from the planner on a loaded machine (threads.one_blas_thread)."""
+    seen, expm = [], steady.scipy.linalg.expm
+
+    def recording_expm(a):
+        seen.append([lib["num_threads"] for lib in ThreadpoolController().info() if lib["user_api"] == "blas"])
+        return expm(a)
+
+    monkeypatch.setattr(steady.scipy.linalg, "expm", recording_expm)
+    with ThreadpoolController().limit(limits=2, user_api="blas"):
+        sigma = np.array([[0.01, 0.012], [0.01, 0.014]])
+        index, _, _ = steady.steady_tails(sigma, sigma**2 / 0.1, 0 * sigma, 0 * sigma, 2.0, 100.0)
+    assert (index >= 0).sum() == 4 and len(seen) == 6  # 3 distinct tails, 2 propagators each
+    assert all(counts and set(counts) == {1} for counts in seen)
 
 
 def test_the_quick_test_for_tails_is_the_full_ones():

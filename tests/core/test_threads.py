@@ -5,6 +5,7 @@ from __future__ import annotations
 import threading
 
 import pytest
+from threadpoolctl import ThreadpoolController
 
 from mvreach.core import threads
 
@@ -74,3 +75,21 @@ def test_serial_is_per_thread() -> None:
         done.set()
         holder.join()
     assert len(calls) == 2 * threads._CHUNKS_PER_THREAD
+
+
+def blas_threads() -> list[int]:
+    return [library["num_threads"] for library in ThreadpoolController().info() if library["user_api"] == "blas"]
+
+
+def test_one_blas_thread_limits_blas_and_restores_it(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Within the block every BLAS library runs one thread; after it (also after an error) they run as before."""
+    monkeypatch.setattr(threads, "_blas", None)
+    with ThreadpoolController().limit(limits=2, user_api="blas"):
+        before = blas_threads()
+        assert before and all(count == 2 for count in before)
+        with threads.one_blas_thread():
+            assert all(count == 1 for count in blas_threads())
+        assert blas_threads() == before
+        with pytest.raises(RuntimeError), threads.one_blas_thread():
+            raise RuntimeError
+        assert blas_threads() == before

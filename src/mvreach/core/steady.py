@@ -23,6 +23,7 @@ import scipy.linalg
 from mvreach._checks import FloatArray
 from mvreach.core.profile import lag_breakdown_message, lag_tau_step_of, tau_step_of
 from mvreach.core.riccati import LAG_STATES
+from mvreach.core.threads import one_blas_thread
 from mvreach.core.universal import steady_point
 
 #: Lagged joints with t_f / sigma above this look for a steady-state tail; shorter motions are integrated whole.
@@ -139,13 +140,14 @@ def steady_tails(
     distinct, first, which = np.unique(keys, axis=0, return_index=True, return_inverse=True)
     rows, columns = np.nonzero(wanted)
     tail_of = np.full(distinct.shape[0], -1, dtype=np.int64)
-    for u in range(distinct.shape[0]):
-        b, j = int(rows[first[u]]), int(columns[first[u]])
-        tail = _tail(b, j, sigma, p0, c0, lag, step, span, steps_needed, duration, rate, dt)
-        if tail is not None:
-            tail_of[u] = len(mats)
-            mats.append(tail[0])
-            times.append(tail[1])
+    with one_blas_thread():  # the propagators' expm, without waking BLAS threads that would busy-wait after it
+        for u in range(distinct.shape[0]):
+            b, j = int(rows[first[u]]), int(columns[first[u]])
+            tail = _tail(b, j, sigma, p0, c0, lag, step, span, steps_needed, duration, rate, dt)
+            if tail is not None:
+                tail_of[u] = len(mats)
+                mats.append(tail[0])
+                times.append(tail[1])
     index[rows, columns] = tail_of[np.ravel(which)]
     if not mats:
         return index, _NO_TAIL_MATS, _NO_TAIL_TIMES

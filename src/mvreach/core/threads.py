@@ -15,6 +15,7 @@ from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 
 import numpy as np
+from threadpoolctl import ThreadpoolController
 
 #: Threads of the pool: the CPUs this process may run on, or the environment variable ``MVREACH_NUM_THREADS``.
 THREADS = int(os.environ.get("MVREACH_NUM_THREADS", "0") or 0) or len(os.sched_getaffinity(0))
@@ -26,10 +27,16 @@ _pool_lock = threading.Lock()
 _calling_thread_only = threading.local()
 
 
+#: The BLAS libraries loaded in this process (numpy's and scipy's OpenBLAS), found at the first
+#: :func:`one_blas_thread`.
+_blas: ThreadpoolController | None = None
+_blas_lock = threading.Lock()
+
+
 def _forget_pool() -> None:
     """After fork the child has none of the parent's threads: it starts a pool of its own when it needs one."""
-    global _pool, _pool_lock
-    _pool, _pool_lock = None, threading.Lock()
+    global _pool, _pool_lock, _blas_lock
+    _pool, _pool_lock, _blas_lock = None, threading.Lock(), threading.Lock()
 
 
 os.register_at_fork(after_in_child=_forget_pool)
@@ -56,6 +63,24 @@ def serial() -> Iterator[None]:
         yield
     finally:
         _calling_thread_only.active = previous
+
+
+@contextmanager
+def one_blas_thread() -> Iterator[None]:
+    """Within this block the process's BLAS libraries run every call on the calling thread.
+
+    A BLAS call with more than one thread (scipy's ``expm``, even of a 3x3 matrix) wakes OpenBLAS's worker
+    threads, which then busy-wait for the next call for a while. On a loaded machine they take CPU time from
+    this process's own threads: the planner's p99 under load doubled (``benchmarks/run.py``). The limit is
+    threadpoolctl's and is undone when the block ends; blocks from several threads take turns, so that each
+    restores what it found. Libraries loaded after the first block are not limited.
+    """
+    global _blas
+    with _blas_lock:
+        if _blas is None:
+            _blas = ThreadpoolController()
+        with _blas.limit(limits=1, user_api="blas"):
+            yield
 
 
 def share_out(kernel: Callable[..., None], n_items: int, parallel: bool, *args: object) -> None:
