@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from references.arms import PLANAR_URDF, all_arms, random_postures
@@ -9,7 +11,14 @@ from scipy.spatial.transform import Rotation
 
 from mvreach.arms.base import Arm
 from mvreach.arms.human import HumanArm
-from mvreach.arms.ik import LimitViolations, leaves_limits, limit_violations, require_within_limits, solve_ik
+from mvreach.arms.ik import (
+    LimitViolations,
+    leaves_limits,
+    limit_violations,
+    range_leaves_limits,
+    require_within_limits,
+    solve_ik,
+)
 from mvreach.arms.planar import PlanarArm
 from mvreach.arms.urdf import UrdfArm
 
@@ -166,6 +175,12 @@ def test_leaves_limits_is_the_any_of_limit_violations(tolerance: float, dtype: t
         assert leaves_limits(arm, paths, tolerance) is expected  # NaN counts nowhere
         one_path = limit_violations(arm, np.nan_to_num(paths[0], nan=0.5), tolerance).any
         assert leaves_limits(arm, paths[0], tolerance) is one_path
+        # from the paths' extremes (NaN skipped, as a sampler's range would never hold one)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # an all-NaN column: NaN extremes
+            extremes = np.stack([np.nanmin(paths, axis=1), np.nanmax(paths, axis=1)], axis=-1)
+        assert range_leaves_limits(arm, extremes, tolerance) is expected
+        assert range_leaves_limits(arm, extremes[0], tolerance) is one_path
         outcomes.add(expected)
     assert outcomes == {False, True}
 

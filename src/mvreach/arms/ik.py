@@ -123,6 +123,29 @@ def leaves_limits(arm: Arm, q_path: FloatArray, tolerance: float = 0.0) -> bool:
     return bool(_leaves(np.ascontiguousarray(q_path).reshape(-1, arm.n_joints), float_limits(arm), tolerance))
 
 
+def range_leaves_limits(arm: Arm, q_range: FloatArray, tolerance: float = 0.0) -> bool:
+    """:func:`leaves_limits` of a path from each joint's smallest and largest position along it, ``q_range``
+    (..., n, 2) (what the sampler records as it writes a motion: :func:`mvreach.core.motion.recorded_position_range`):
+    the same answer exactly, by the same comparison, in time independent of the path's length."""
+    return bool(_range_leaves(np.ascontiguousarray(q_range).reshape(-1, arm.n_joints, 2), float_limits(arm), tolerance))
+
+
+@nb.njit(cache=True, inline="always")
+def _outside(limits, j, lowest, highest, tolerance):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Whether joint j with these extreme positions leaves ``limits`` (n, 2) by more than ``tolerance`` (NaN: no)."""
+    return limits[j, 0] - lowest > tolerance or highest - limits[j, 1] > tolerance
+
+
+@nb.njit(cache=True, nogil=True)
+def _range_leaves(q_range, limits, tolerance):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """:func:`range_leaves_limits` of ``q_range`` (rows, n, 2)."""
+    for r in range(q_range.shape[0]):
+        for j in range(q_range.shape[1]):
+            if _outside(limits, j, q_range[r, j, 0], q_range[r, j, 1], tolerance):
+                return True
+    return False
+
+
 #: Rows of a block of :func:`_leaves`.
 _BLOCK_ROWS = 8
 
@@ -157,7 +180,7 @@ def _leaves(q, limits, tolerance):  # type: ignore[no-untyped-def]  # pragma: no
         for r in range(_BLOCK_ROWS):
             lowest = min(lowest, low[r * n + j])
             highest = max(highest, high[r * n + j])
-        if limits[j, 0] - lowest > tolerance or highest - limits[j, 1] > tolerance:
+        if _outside(limits, j, lowest, highest, tolerance):
             return True
     return False
 

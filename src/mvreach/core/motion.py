@@ -203,6 +203,24 @@ def motion_of(*values: Any) -> Motion:
     return motion
 
 
+def with_position_range(motion: Motion, q_range: FloatArray) -> Motion:
+    """``motion`` (the sampler's own, just made) with the smallest and largest position of each joint over it,
+    ``q_range`` (n, 2) or (B, n, 2) in q's dtype, which the sampler found while it wrote q; returns ``motion``.
+    :func:`recorded_position_range` gives it back while ``motion.q`` is the array it was recorded for."""
+    motion.__dict__["_position_range"] = (motion.q, q_range)
+    return motion
+
+
+def recorded_position_range(motion: Motion) -> FloatArray | None:
+    """The range of :func:`with_position_range`, or None when ``motion`` has none or its ``q`` is no longer the
+    array the range was recorded for (a copy that changed q: ask q itself then)."""
+    recorded = motion.__dict__.get("_position_range")
+    if recorded is None or recorded[0] is not motion.q:
+        return None
+    q_range: FloatArray = recorded[1]
+    return q_range
+
+
 def with_hand(motion: Motion, hand: FloatArray | DeferredHand | None) -> Motion:
     """``dataclasses.replace(motion, hand=hand)`` without the frozen ``__init__`` (a copy of its entries: 1 us
     instead of 10-20), for planners attaching a hand path to a motion they made."""

@@ -17,7 +17,7 @@ import numpy as np
 from mvreach._checks import FloatArray
 from mvreach._recent import Recent
 from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, joints_key, lag_unit_final_state, lag_unit_profile
-from mvreach.core.motion import Motion, motion_of
+from mvreach.core.motion import Motion, motion_of, with_position_range
 from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
 from mvreach.core.steady import (
@@ -265,11 +265,36 @@ def _aim_joints(kappa, b, start, goal, land, target, residual, amplitude, offset
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
+@nb.njit(cache=True, inline="always")
+def _position(goal, amplitude, e, offset):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The position [rad] of a joint whose unit profile is at ``e``: the one expression of :func:`_write_motion`
+    and its position range (so that the range holds the written values to the bit)."""
+    return goal + amplitude * (e - offset)
+
+
+@nb.njit(cache=True, nogil=True)
+def _unit_range(units, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The smallest and largest unit position e of each joint over the samples after the first, ``out`` (n, 2),
+    from the unit profiles ``units`` (n, 4, N) (the first sample of a motion is its start, written as given)."""
+    for j in range(units.shape[0]):
+        lowest, highest = math.inf, -math.inf
+        for k in range(1, units.shape[2]):
+            value = units[j, 0, k]
+            lowest = value if value < lowest else lowest
+            highest = value if value > highest else highest
+        out[j, 0], out[j, 1] = lowest, highest
+
+
 @nb.njit(cache=True)
-def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual, e_range, q_range):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
     """Batch entry b of the motion from the unit profiles of its joints: q = goal + amplitude (e - offset),
     which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit.
-    Returns False when a value overflowed (inf or NaN)."""
+    Returns False when a value overflowed (inf or NaN).
+
+    Also the smallest and largest position of each joint over the motion into ``q_range[b]`` (n, 2), in q's
+    dtype, from ``e_range`` (n, 2) (:func:`_unit_range` of ``units``) and the start: the position is a monotone
+    function of e in rounded arithmetic (a subtraction, a product and a sum, each rounded to nearest, as is
+    the cast to float32), so its extremes over the samples are the positions of e's extremes, to the bit."""
     n_joints = start.shape[1]
     amplitude, offset = np.empty(n_joints), np.empty(n_joints)
     _aim_joints(kappa, b, start, goal, land, target, residual, amplitude, offset)
@@ -282,7 +307,7 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
         for j in range(n_joints):
             # locals, not reads of what was just stored: the check then waits on no store (a third faster)
             a = amplitude[j]
-            x0 = goal_b[j] + a * (units[j, 0, k] - offset[j])
+            x0 = _position(goal_b[j], a, units[j, 0, k], offset[j])
             x1, x2, x3 = a * units[j, 1, k], a * units[j, 2, k], a * units[j, 3, k]
             q_b[k, j], qd_b[k, j], qdd_b[k, j], qddd_b[k, j] = x0, x1, x2, x3
             check += 0.0 * (x0 + x1 + x2 + x3)
@@ -290,6 +315,12 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
                 peak = max(peak, max(abs(x0), abs(x1), abs(x2), abs(x3)))
     for j in range(n_joints):  # e(0) = 1 exactly: the start as given, not within rounding of it
         q_b[0, j] = start[b, j]
+        lowest = highest = start[b, j]
+        if units.shape[2] > 1:
+            ends = (_position(goal_b[j], amplitude[j], e_range[j, 0], offset[j]),
+                    _position(goal_b[j], amplitude[j], e_range[j, 1], offset[j]))  # fmt: skip
+            lowest, highest = min(lowest, ends[0], ends[1]), max(highest, ends[0], ends[1])
+        q_range[b, j, 0], q_range[b, j, 1] = lowest, highest
     return check == 0.0 and peak <= _FLOAT32_MAX
 
 
@@ -298,7 +329,7 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
 #: At most 8 (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB): a control loop's or an evaluation's few durations. More
 #: keep megabytes alive, and the motion of a new duration is then written into memory that left the caches long
 #: ago (64 made the human preset's p50 for a new goal about 5 % slower, its unit profiles' kernel 15 %).
-_RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(8)
+_RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = Recent(8)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -328,32 +359,39 @@ def _reach_kernel(  # type: ignore[no-untyped-def]
     target,
     residual,
     finite,
+    q_range,
 ):  # noqa: E501  # pragma: no cover
     """Batch entries first ... last - 1, without the GIL (threads of :func:`mvreach.core.threads.share_out` share a
     batch)."""
     units, kappa = np.empty((start.shape[1], 4, t_out.shape[0])), np.empty(start.shape[1])
+    e_range = np.empty((start.shape[1], 2))
     for b in range(first, last):
         _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, curves, t_out, dt,
                        t_f, settle, units, kappa)  # fmt: skip
-        finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual)
+        _unit_range(units, e_range)
+        finite[b] = _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, residual, e_range,
+                                  q_range)  # fmt: skip
 
 
 @nb.njit(cache=True, nogil=True)
-def _profiles_kernel(first, last, rows, s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curves, t_out, dt, t_f, settle, units, kappas):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
-    """The unit profiles of the batch entries ``rows[first:last]`` into ``units[first:last]`` and their residuals,
-    without the GIL (one per distinct setting of a batch, see :func:`sample_motion`)."""
+def _profiles_kernel(first, last, rows, s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curves, t_out, dt, t_f, settle, units, kappas, e_ranges):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
+    """The unit profiles of the batch entries ``rows[first:last]`` into ``units[first:last]``, their residuals and
+    their ranges (:func:`_unit_range`), without the GIL (one per distinct setting of a batch, see
+    :func:`sample_motion`)."""
     for u in range(first, last):
         b = rows[u]
         _unit_profiles(s[b], p0[b], c0[b], lag[b], substeps[b], tails[b], tail_mats, tail_times, curves, t_out, dt,
                        t_f, settle, units[u], kappas[u])  # fmt: skip
+        _unit_range(units[u], e_ranges[u])
 
 
 @nb.njit(cache=True, nogil=True)
-def _write_kernel(first, last, which, units, kappas, start, goal, land, q, qd, qdd, qddd, target, residual, finite):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
+def _write_kernel(first, last, which, units, kappas, e_ranges, start, goal, land, q, qd, qdd, qddd, target, residual, finite, q_range):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover  # fmt: skip
     """Batch entries first ... last - 1 from the unit profiles ``units[which[b]]``, without the GIL."""
     for b in range(first, last):
         u = which[b]
-        finite[b] = _write_motion(units[u], kappas[u], b, start, goal, land, q, qd, qdd, qddd, target, residual)
+        finite[b] = _write_motion(units[u], kappas[u], b, start, goal, land, q, qd, qdd, qddd, target, residual,
+                                  e_ranges[u], q_range)  # fmt: skip
 
 
 def _horizons(duration: float, sigma: FloatArray, tails: np.ndarray, tail_times: FloatArray) -> FloatArray:
@@ -487,45 +525,54 @@ def sample_motion(
     target = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
     finite = np.empty(batch, dtype=np.bool_)
+    q_range: FloatArray = np.empty((batch, n_joints, 2), dtype=dtype)  # each joint's smallest and largest position
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
-        units, kappas, t_out = _single_profiles(start, duration, settle, rate, sigma, weights, lag)
+        units, kappas, t_out, e_range = _single_profiles(start, duration, settle, rate, sigma, weights, lag)
         outputs: list[FloatArray] = [np.empty((1, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         q, qd, qdd, qddd = outputs
-        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, target, kappa)
+        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, target, kappa, e_range,
+                                  q_range)  # fmt: skip
     else:
-        p0, c0, t_out = _prepare(start, duration, settle, rate, sigma, weights)
-        tails, tail_mats, tail_times = steady_tails(sigma, p0, c0, lag, duration, rate)
-        substeps = substeps_per_sample(sigma, p0, rate, lag, tails)
+        # motions with the same settings (a preset's batch) have the same unit profiles: integrated once each
+        keys = np.concatenate([sigma, weights, lag], axis=1)
+        # one setting for the whole batch (a preset's), found without sorting: its parameters from the first row
+        # alone (the others are the same numbers, so are their checks and errors)
+        one_setting = bool((keys == keys[:1]).all())
+        rows_of = slice(0, 1) if one_setting else slice(None)
+        sigma_p, lag_p = sigma[rows_of], lag[rows_of]
+        p0, c0, t_out = _prepare(start, duration, settle, rate, sigma_p, weights[rows_of])
+        tails, tail_mats, tail_times = steady_tails(sigma_p, p0, c0, lag_p, duration, rate)
+        substeps = substeps_per_sample(sigma_p, p0, rate, lag_p, tails)
         # computed in float64 anyway, stored in dtype
         outputs = [np.empty((batch, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         postures = (np.ascontiguousarray(start), np.ascontiguousarray(goal))
-        parameters = (sigma, np.ascontiguousarray(p0), np.ascontiguousarray(c0), lag, substeps, tails, tail_mats,
+        parameters = (sigma_p, np.ascontiguousarray(p0), np.ascontiguousarray(c0), lag_p, substeps, tails, tail_mats,
                       tail_times, _built_here(n_joints), t_out, 1.0 / rate, duration, settle)  # fmt: skip
-        work = int(substeps.sum()) * t_out.shape[0]
-        # motions with the same settings (a preset's batch) have the same unit profiles: integrated once each
-        keys = np.concatenate([sigma, weights, lag], axis=1)
-        if (keys == keys[:1]).all():  # one setting for the whole batch (a preset's), without sorting
+        work = int(substeps.sum()) * t_out.shape[0] * (batch if one_setting else 1)  # the whole batch's steps
+        if one_setting:
             first, which = np.zeros(1, dtype=np.int64), np.zeros(batch, dtype=np.int64)
         else:
             first, which = np.unique(keys, axis=0, return_index=True, return_inverse=True)[1:]
         if first.shape[0] <= batch // 2:
             units = np.empty((first.shape[0], n_joints, 4, t_out.shape[0]))
-            kappas = np.empty((first.shape[0], n_joints))
+            kappas, e_ranges = np.empty((first.shape[0], n_joints)), np.empty((first.shape[0], n_joints, 2))
             rows = first.astype(np.int64)
             share_out(_profiles_kernel, rows.shape[0], work * rows.shape[0] > PARALLEL_WORK * batch, rows,
-                      *parameters, units, kappas)  # fmt: skip
+                      *parameters, units, kappas, e_ranges)  # fmt: skip
             share_out(_write_kernel, batch, batch * n_joints * t_out.shape[0] > PARALLEL_WORK,
-                      np.ravel(which).astype(np.int64), units, kappas, *postures, land, *outputs, target, kappa,
-                      finite)  # fmt: skip
+                      np.ravel(which).astype(np.int64), units, kappas, e_ranges, *postures, land, *outputs, target,
+                      kappa, finite, q_range)  # fmt: skip
         else:
             share_out(_reach_kernel, batch, work > PARALLEL_WORK, *postures, *parameters, land, *outputs, target,
-                      kappa, finite)  # fmt: skip
+                      kappa, finite, q_range)  # fmt: skip
     _check_landing(start, goal, duration, sigma, lag, land, kappa, finite)
     q, qd, qdd, qddd = outputs
     if single:
-        return motion_of(t_out, q[0], qd[0], qdd[0], qddd[0], target[0], sigma[0], duration, settle, lag[0],
-                         weights[0], None, joint_names)  # fmt: skip
-    return motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
+        motion = motion_of(t_out, q[0], qd[0], qdd[0], qddd[0], target[0], sigma[0], duration, settle, lag[0],
+                           weights[0], None, joint_names)  # fmt: skip
+        return with_position_range(motion, q_range[0])
+    motion = motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
+    return with_position_range(motion, q_range)
 
 
 def _settings_key(sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> bytes:
@@ -597,9 +644,9 @@ def _single_profiles(
     sigma: FloatArray,
     weights: FloatArray,
     lag: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,)) of one motion (parameters (1, n)),
-    remembered by every parameter but start and goal."""
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,), the profiles' range (n, 2) of
+    :func:`_unit_range`) of one motion (parameters (1, n)), remembered by every parameter but start and goal."""
     settings = _settings_key(sigma, weights, lag)
     key = _profiles_key(settings, duration, settle, rate)
     profiles = _RECENT_PROFILES.get(key)
@@ -619,7 +666,9 @@ def _single_profiles(
             curves = _built_here(sigma.shape[1])
         parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
         _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
-        profiles = _RECENT_PROFILES.keep(key, (units, kappas, t_out))
+        e_range = np.empty((sigma.shape[1], 2))
+        _unit_range(units, e_range)
+        profiles = _RECENT_PROFILES.keep(key, (units, kappas, t_out, e_range))
     return profiles
 
 

@@ -18,9 +18,9 @@ from numpy.typing import ArrayLike
 
 from mvreach._checks import FloatArray
 from mvreach._warn import warn
-from mvreach.arms.ik import leaves_limits, limit_violations
+from mvreach.arms.ik import leaves_limits, limit_violations, range_leaves_limits
 from mvreach.arms.protocols import Arm
-from mvreach.core.motion import DeferredHand, Motion, with_hand
+from mvreach.core.motion import DeferredHand, Motion, recorded_position_range, with_hand
 from mvreach.core.rollout import DEFAULT_RATE, Rollout
 from mvreach.core.sampling import sample_count
 from mvreach.planning.limits import KINDS, UNITS, RateLimits, continuous_peaks, plan_within_limits
@@ -366,7 +366,7 @@ class ReachProblem:
             motion = plan_within_limits(plan, peaks, self.timing, self.limits, rollout.joint_names)
         if self.arm is not None:
             motion = with_hand(motion, _hand_path(self.arm, motion.q))
-            _warn_limit_violations(self.arm, motion.q)
+            _warn_limit_violations(self.arm, motion.q, recorded_position_range(motion))
         return motion if rollout.batched or single else motion.first()
 
     def law_settings(self) -> LawSettings:
@@ -460,9 +460,13 @@ def _hand_path(arm: object, q: FloatArray) -> DeferredHand:
     return DeferredHand(fk, q)
 
 
-def _warn_limit_violations(arm: Arm, q: FloatArray) -> None:
+def _warn_limit_violations(arm: Arm, q: FloatArray, q_range: FloatArray | None = None) -> None:
+    """A :class:`JointLimitWarning` naming the joints whose positions ``q`` (..., n) leave the arm's limits;
+    ``q_range`` (..., n, 2), if known, their extremes (:func:`mvreach.core.motion.recorded_position_range`)."""
     tolerance = 1e-9  # [rad]: rounding, not a violation
-    if not leaves_limits(arm, q, tolerance):  # the usual case, in one pass: no report to build
+    # the usual case: no report to build; from the range the sampler recorded (a batch's positions are not read
+    # again), else in one pass over q
+    if not (leaves_limits(arm, q, tolerance) if q_range is None else range_leaves_limits(arm, q_range, tolerance)):
         return
     report = limit_violations(arm, q, tolerance)  # some joint leaves (leaves_limits is report.any, exactly)
     worst = np.max(report.overshoot.reshape(-1, q.shape[-1]), axis=0)
