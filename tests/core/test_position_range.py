@@ -29,18 +29,18 @@ def test_the_recorded_range_is_the_extremes_of_q_to_the_bit(dtype: str, lag: flo
     own = rng.uniform(0.08, 0.4, (batch, n))
     few = own[rng.integers(0, 3, batch)]  # three settings among 40 motions: profiles shared
     for sigma in (own, few, own[0]):  # all different, a few, one setting (a preset's)
-        for count in (batch, 1):
+        for count in (batch, 2):
             motion = mr.reach(starts[:count], goals[:count], 0.7, sigma=sigma[:count] if sigma.ndim == 2 else sigma,
                               lag=lag, settle=settle, rate=137.0, dtype=dtype)  # fmt: skip
             recorded = recorded_position_range(motion)
             assert recorded is not None and recorded.dtype == motion.q.dtype
             np.testing.assert_array_equal(recorded, extremes(motion.q))
-    single = mr.reach(starts[7], goals[7], 0.7, sigma=own[7], lag=lag, settle=settle, rate=137.0, dtype=dtype)
-    np.testing.assert_array_equal(recorded_position_range(single), extremes(single.q))
+    # a single motion records none: its warning reads its positions (fewer than a batch's)
+    assert recorded_position_range(mr.reach(starts[7], goals[7], 0.7, sigma=own[7], lag=lag, dtype=dtype)) is None
 
 
 def test_a_range_travels_only_with_its_own_q() -> None:
-    motion = mr.reach([0.0, 1.0], [0.5, 1.4], 0.8, sigma=0.2)
+    motion = mr.reach([[0.0, 1.0], [0.1, 1.0]], [[0.5, 1.4], [0.4, 1.3]], 0.8, sigma=0.2)
     assert recorded_position_range(with_hand(motion, None)) is recorded_position_range(motion)  # same q
     moved = dataclasses.replace(motion, q=motion.q + 1.0)
     assert recorded_position_range(moved) is None  # a copy with another q: the range is not carried over
@@ -51,19 +51,19 @@ def test_a_range_travels_only_with_its_own_q() -> None:
 
 
 def test_the_limit_warning_reads_the_recorded_range(monkeypatch: pytest.MonkeyPatch) -> None:
-    """reach() with an arm checks the motion against the limits from the range the sampler recorded (the same
-    answer as a pass over q: tests/arms/test_ik.py), for a batch and for one motion; q is not read again."""
+    """reach() with an arm checks a batch against the limits from the range the sampler recorded (the same
+    answer as a pass over q: tests/arms/test_ik.py), without reading q again; a single motion by its q."""
     import mvreach.planning.problem as problem
 
     seen: list[np.ndarray] = []
     monkeypatch.setattr(problem, "range_leaves_limits", lambda arm, q_range, tol: seen.append(q_range) or False)
-    monkeypatch.setattr(problem, "leaves_limits", lambda *args: pytest.fail("q was read again"))
+    monkeypatch.setattr(problem, "leaves_limits", lambda arm, q, tol: seen.append(q) or False)
     arm = mr.PlanarArm([0.3, 0.3], limits=[[-1.0, 1.0], [0.0, 2.0]])
     batch = mr.reach([[0.0, 0.5], [0.2, 0.5]], [[0.9, 1.5], [0.5, 1.0]], 0.8, sigma=0.2, arm=arm)
     single = mr.reach([0.0, 0.5], [0.9, 1.5], 0.8, sigma=0.2, arm=arm)
     assert len(seen) == 2
     np.testing.assert_array_equal(seen[0], extremes(batch.q))
-    np.testing.assert_array_equal(seen[1], extremes(single.q))
+    assert seen[1] is single.q
 
 
 @pytest.mark.parametrize("dtype", [np.float64, np.float32])

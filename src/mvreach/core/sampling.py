@@ -272,16 +272,29 @@ def _position(goal, amplitude, e, offset):  # type: ignore[no-untyped-def]  # pr
     return goal + amplitude * (e - offset)
 
 
+#: Samples of a block of :func:`_unit_range`.
+_RANGE_LANES = 8
+
+
 @nb.njit(cache=True, nogil=True)
 def _unit_range(units, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """The smallest and largest unit position e of each joint over the samples after the first, ``out`` (n, 2),
-    from the unit profiles ``units`` (n, 4, N) (the first sample of a motion is its start, written as given)."""
+    from the unit profiles ``units`` (n, 4, N) (the first sample of a motion is its start, written as given).
+    Blocks of :data:`_RANGE_LANES` samples at once, one running extreme per lane (a loop of fixed length without
+    a carried dependence, which the compiler vectorizes), then over the lanes and the samples left over."""
+    low, high = np.empty(_RANGE_LANES), np.empty(_RANGE_LANES)
     for j in range(units.shape[0]):
-        lowest, highest = math.inf, -math.inf
-        for k in range(1, units.shape[2]):
-            value = units[j, 0, k]
-            lowest = value if value < lowest else lowest
-            highest = value if value > highest else highest
+        row = units[j, 0, 1:]
+        low[:], high[:] = math.inf, -math.inf
+        blocks = row.shape[0] // _RANGE_LANES
+        for b in range(blocks):
+            for i in range(_RANGE_LANES):
+                value = row[b * _RANGE_LANES + i]
+                low[i] = value if value < low[i] else low[i]
+                high[i] = value if value > high[i] else high[i]
+        lowest, highest = low.min(), high.max()
+        for k in range(blocks * _RANGE_LANES, row.shape[0]):
+            lowest, highest = min(lowest, row[k]), max(highest, row[k])
         out[j, 0], out[j, 1] = lowest, highest
 
 
@@ -291,10 +304,11 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
     which lands when e ends at offset = kappa (to rounding). The first sample is the start, bit for bit.
     Returns False when a value overflowed (inf or NaN).
 
-    Also the smallest and largest position of each joint over the motion into ``q_range[b]`` (n, 2), in q's
-    dtype, from ``e_range`` (n, 2) (:func:`_unit_range` of ``units``) and the start: the position is a monotone
-    function of e in rounded arithmetic (a subtraction, a product and a sum, each rounded to nearest, as is
-    the cast to float32), so its extremes over the samples are the positions of e's extremes, to the bit."""
+    With ``q_range`` (not None) also the smallest and largest position of each joint over the motion into
+    ``q_range[b]`` (n, 2), in q's dtype, from ``e_range`` (n, 2) (:func:`_unit_range` of ``units``) and the start
+    (batches: a single motion's warning reads its few positions again, which costs less): the position is a
+    monotone function of e in rounded arithmetic (a subtraction, a product and a sum, each rounded to nearest, as
+    is the cast to float32), so its extremes over the samples are the positions of e's extremes, to the bit."""
     n_joints = start.shape[1]
     amplitude, offset = np.empty(n_joints), np.empty(n_joints)
     _aim_joints(kappa, b, start, goal, land, target, residual, amplitude, offset)
@@ -315,6 +329,9 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
                 peak = max(peak, max(abs(x0), abs(x1), abs(x2), abs(x3)))
     for j in range(n_joints):  # e(0) = 1 exactly: the start as given, not within rounding of it
         q_b[0, j] = start[b, j]
+    if q_range is None:
+        return check == 0.0 and peak <= _FLOAT32_MAX
+    for j in range(n_joints):
         lowest = highest = start[b, j]
         if units.shape[2] > 1:
             ends = (_position(goal_b[j], amplitude[j], e_range[j, 0], offset[j]),
@@ -329,7 +346,7 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
 #: At most 8 (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB): a control loop's or an evaluation's few durations. More
 #: keep megabytes alive, and the motion of a new duration is then written into memory that left the caches long
 #: ago (64 made the human preset's p50 for a new goal about 5 % slower, its unit profiles' kernel 15 %).
-_RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = Recent(8)
+_RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(8)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -525,14 +542,14 @@ def sample_motion(
     target = np.empty((batch, n_joints))
     kappa = np.empty((batch, n_joints))
     finite = np.empty(batch, dtype=np.bool_)
-    q_range: FloatArray = np.empty((batch, n_joints, 2), dtype=dtype)  # each joint's smallest and largest position
+    q_range: FloatArray | None = None  # a batch's: each joint's smallest and largest position
     if batch == 1:  # a control loop replans with the same settings: the unit profiles repeat exactly
-        units, kappas, t_out, e_range = _single_profiles(start, duration, settle, rate, sigma, weights, lag)
+        units, kappas, t_out = _single_profiles(start, duration, settle, rate, sigma, weights, lag)
         outputs: list[FloatArray] = [np.empty((1, t_out.shape[0], n_joints), dtype=dtype) for _ in range(4)]
         q, qd, qdd, qddd = outputs
-        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, target, kappa, e_range,
-                                  q_range)  # fmt: skip
+        finite[0] = _write_motion(units, kappas, 0, start, goal, land, q, qd, qdd, qddd, target, kappa, None, None)
     else:
+        q_range = np.empty((batch, n_joints, 2), dtype=dtype)
         # motions with the same settings (a preset's batch) have the same unit profiles: integrated once each
         keys = np.concatenate([sigma, weights, lag], axis=1)
         # one setting for the whole batch (a preset's), found without sorting: its parameters from the first row
@@ -568,11 +585,10 @@ def sample_motion(
     _check_landing(start, goal, duration, sigma, lag, land, kappa, finite)
     q, qd, qdd, qddd = outputs
     if single:
-        motion = motion_of(t_out, q[0], qd[0], qdd[0], qddd[0], target[0], sigma[0], duration, settle, lag[0],
-                           weights[0], None, joint_names)  # fmt: skip
-        return with_position_range(motion, q_range[0])
+        return motion_of(t_out, q[0], qd[0], qdd[0], qddd[0], target[0], sigma[0], duration, settle, lag[0],
+                         weights[0], None, joint_names)  # fmt: skip
     motion = motion_of(t_out, q, qd, qdd, qddd, target, sigma, duration, settle, lag, weights, None, joint_names)
-    return with_position_range(motion, q_range)
+    return motion if q_range is None else with_position_range(motion, q_range)
 
 
 def _settings_key(sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> bytes:
@@ -644,9 +660,9 @@ def _single_profiles(
     sigma: FloatArray,
     weights: FloatArray,
     lag: FloatArray,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,), the profiles' range (n, 2) of
-    :func:`_unit_range`) of one motion (parameters (1, n)), remembered by every parameter but start and goal."""
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(unit profiles (n, 4, N), residuals kappa (n,), sample times (N,)) of one motion (parameters (1, n)),
+    remembered by every parameter but start and goal."""
     settings = _settings_key(sigma, weights, lag)
     key = _profiles_key(settings, duration, settle, rate)
     profiles = _RECENT_PROFILES.get(key)
@@ -666,9 +682,7 @@ def _single_profiles(
             curves = _built_here(sigma.shape[1])
         parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
         _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
-        e_range = np.empty((sigma.shape[1], 2))
-        _unit_range(units, e_range)
-        profiles = _RECENT_PROFILES.keep(key, (units, kappas, t_out, e_range))
+        profiles = _RECENT_PROFILES.keep(key, (units, kappas, t_out))
     return profiles
 
 
