@@ -195,12 +195,22 @@ def sizes() -> dict[str, Any]:
     }
 
 
-def bench() -> dict[str, Any]:
-    """benchmarks/run.py's table as ``make bench`` measures it: idle, then with cores + 1 busy loops."""
+def _run_module() -> Any:
+    """benchmarks/run.py, loaded as a module."""
     spec = importlib.util.spec_from_file_location("mvreach_benchmarks", ROOT / "benchmarks" / "run.py")
     assert spec is not None and spec.loader is not None
     run = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(run)
+    return run
+
+
+#: benchmarks/run.py's suffix of the rows of a call over Ruckig's plan + sample, one call of each in turn.
+OVER_RUCKIG: str = _run_module().OVER_RUCKIG
+
+
+def bench() -> dict[str, Any]:
+    """benchmarks/run.py's table as ``make bench`` measures it: idle, then with cores + 1 busy loops."""
+    run = _run_module()
     idle = run._in_fresh_process()
     loops = run._busy_processes()
     try:
@@ -272,6 +282,8 @@ def bench_value(name: str, value: float) -> str:
     """A benchmark figure: a rate [motions/s] for the batch rows, else a time [s] in us, ms or s."""
     if name.endswith("[motions/s]"):
         return f"{value:,.0f} motions/s"
+    if name.endswith(OVER_RUCKIG):
+        return f"{value:.2f} x"
     if value >= 1.0:
         return f"{value:.2f} s"
     return f"{value * 1e6:,.1f} us" if value < 1e-3 else f"{value * 1e3:,.2f} ms"
@@ -414,10 +426,14 @@ def render_speed(measured: dict[str, Any]) -> str:
     lines = ["| one 7-joint motion at 1 kHz | p50 | over Ruckig, p50 (busy) | p99 over Ruckig's p99, busy |",
              "|---|---|---|---|"]  # fmt: skip
     for key, label in SPEED_ROWS.items():
-        if key in idle and RUCKIG_ROW in idle:
+        if key + OVER_RUCKIG in idle:  # one call of each in turn: the ratio of the same moments
+            ratio, loaded, tail = idle[key + OVER_RUCKIG][0], busy[key + OVER_RUCKIG][0], busy[key + OVER_RUCKIG][1]
+        elif key in idle and RUCKIG_ROW in idle:  # an earlier record: ratios of separate blocks
             ratio, loaded = idle[key][0] / idle[RUCKIG_ROW][0], busy[key][0] / busy[RUCKIG_ROW][0]
             tail = busy[key][1] / busy[RUCKIG_ROW][1]
-            lines.append(f"| {label} | {bench_value(key, idle[key][0])} | {ratio:.2f} ({loaded:.2f}) | {tail:.2f} |")
+        else:
+            continue
+        lines.append(f"| {label} | {bench_value(key, idle[key][0])} | {ratio:.2f} ({loaded:.2f}) | {tail:.2f} |")
     lines.append(
         f"| Ruckig calculate + sampling, the same move | {bench_value(RUCKIG_ROW, idle[RUCKIG_ROW][0])} | 1 | 1 |"
     )

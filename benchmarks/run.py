@@ -47,6 +47,33 @@ def timings(function: Callable[[], object], repeats: int, seconds: float = 2.0) 
     return float(np.percentile(samples, 50)), float(np.percentile(samples, 99))
 
 
+def paired_timings(
+    function: Callable[[], object], reference: Callable[[], object], repeats: int, seconds: float = 4.0
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """(p50, p99) wall times [s] of warm single calls of ``function`` and of ``reference``, one call of each in
+    turn (``repeats`` pairs or ``seconds``, whichever ends first): both see the machine as it was at the same
+    moments, so their ratio does not depend on when a block of either happened to run (this host's speed drifts
+    by a third and more over minutes)."""
+    for call in (function, reference, function, reference):
+        call()
+    ours: list[float] = []
+    theirs: list[float] = []
+    deadline = time.perf_counter() + seconds
+    while len(ours) < repeats and time.perf_counter() < deadline:
+        for call, samples in ((function, ours), (reference, theirs)):
+            start = time.perf_counter()
+            call()
+            samples.append(time.perf_counter() - start)
+    return (float(np.percentile(ours, 50)), float(np.percentile(ours, 99))), (
+        float(np.percentile(theirs, 50)),
+        float(np.percentile(theirs, 99)),
+    )
+
+
+#: Suffix of the rows of a call's p50 and p99 over Ruckig's plan + sample, measured in turn (:func:`paired_timings`).
+OVER_RUCKIG = " [x Ruckig, in turn]"
+
+
 #: Row groups of the table, for ``--only``.
 GROUPS = ("gains", "planning", "ruckig", "noise", "posture", "ros")
 
@@ -75,7 +102,8 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
         return mr.reach(start, goal, 1.0, sigma=sigma * (1.0 + 1e-9 * k), settle=0.3)
 
     if "planning" in groups:
-        results.update(_human_arm_rows(rng))
+        human_calls = _human_arm_calls(rng)
+        results.update({name: timings(call, 2000) for name, call in human_calls.items()})
         results["reach, one 7-joint motion, 1 kHz, 1.3 s"] = timings(replan, 2000)
         results["reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call"] = timings(cold, 2000)
         results["reach, one 7-joint motion with lag 0.05 s, 1 kHz, 1.3 s, new sigma each call"] = timings(
@@ -88,6 +116,13 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
     if "ruckig" in groups:
         try:
             results.update(_ruckig(start, goal, plan()))
+            if "planning" in groups:  # the calls users make, each in turn with Ruckig's plan + sample
+                ruckig = _ruckig_calls(start, goal, plan())[1]
+                calls = {**human_calls, "reach, one 7-joint motion, 1 kHz, 1.3 s": replan,
+                         "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": cold}  # fmt: skip
+                for name, call in calls.items():
+                    ours, theirs = paired_timings(call, ruckig, 2000)
+                    results[name + OVER_RUCKIG] = (ours[0] / theirs[0], ours[1] / theirs[1])
         except ImportError:
             pass
     batch = 1000
@@ -172,8 +207,8 @@ def _human_postures(rng: np.random.Generator, count: int = 4096) -> tuple[object
     return arm, low + (high - low) * rng.uniform(0.3, 0.7, (count, 2, arm.n_joints))
 
 
-def _human_arm_rows(rng: np.random.Generator) -> dict[str, tuple[float, float]]:
-    """The human preset and sigma='auto' on the HumanArm, a new start and goal each call."""
+def _human_arm_calls(rng: np.random.Generator) -> dict[str, Callable[[], object]]:
+    """The human preset and sigma='auto' on the HumanArm, a new start and goal each call, by row name."""
     import warnings
 
     import mvreach as mr
@@ -191,7 +226,7 @@ def _human_arm_rows(rng: np.random.Generator) -> dict[str, tuple[float, float]]:
             warnings.simplefilter("ignore")  # the sigma table's range warning
             return mr.reach(start, goal, 1.0, sigma="auto", arm=arm)
 
-    return {PRESET_REACH: timings(preset, 2000), AUTO_REACH: timings(auto, 2000)}
+    return {PRESET_REACH: preset, AUTO_REACH: auto}
 
 
 def _thread_rows(ceiling: bool = True) -> dict[str, tuple[float, float]]:
@@ -329,6 +364,15 @@ def _gains_rows(start: np.ndarray, goal: np.ndarray, sigma: np.ndarray) -> dict[
 
 def _ruckig(start: np.ndarray, goal: np.ndarray, motion: object) -> dict[str, tuple[float, float]]:
     """Ruckig's calculate + sampling at every 1 kHz step, with the peaks of mvreach's motion as its limits."""
+    calculate, plan_and_sample = _ruckig_calls(start, goal, motion)
+    return {
+        "Ruckig calculate, 7 joints": timings(calculate, 5000),
+        "Ruckig calculate + 1,301 at_time samples, 7 joints": timings(plan_and_sample, 2000),
+    }
+
+
+def _ruckig_calls(start: np.ndarray, goal: np.ndarray, motion: object) -> tuple[Callable[[], None], Callable[[], None]]:
+    """Ruckig's calculate, and calculate + sampling at the times of ``motion``, with its peaks as the limits."""
     from ruckig import InputParameter, Ruckig, Trajectory
 
     n = start.shape[0]
@@ -339,15 +383,15 @@ def _ruckig(start: np.ndarray, goal: np.ndarray, motion: object) -> dict[str, tu
     parameters.max_jerk = (10.0 * np.abs(motion.qdd).max(axis=0)).tolist()  # type: ignore[attr-defined]
     times = np.asarray(motion.t)  # type: ignore[attr-defined]
 
+    def calculate() -> None:
+        planner.calculate(parameters, trajectory)
+
     def plan_and_sample() -> None:
         planner.calculate(parameters, trajectory)
         for t in times:
             trajectory.at_time(float(t))
 
-    return {
-        "Ruckig calculate, 7 joints": timings(lambda: planner.calculate(parameters, trajectory), 5000),
-        "Ruckig calculate + 1,301 at_time samples, 7 joints": timings(plan_and_sample, 2000),
-    }
+    return calculate, plan_and_sample
 
 
 def ruckig_duration_ratios(count: int = 20) -> list[float]:
@@ -416,6 +460,8 @@ def _busy_processes() -> list[subprocess.Popen[bytes]]:
 def _shown(name: str, value: float) -> str:
     if name.endswith("[motions/s]"):
         return f"{value:,.0f}"
+    if name.endswith(OVER_RUCKIG):
+        return f"{value:.2f} x"
     return f"{value * 1e6:,.1f} us" if value < 1e-3 else f"{value * 1e3:,.3f} ms"
 
 
@@ -472,6 +518,9 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
                 ratio50 = table[name][0] / table[ruckig_name][0]
                 ratio99 = table[name][1] / table[ruckig_name][1]
                 print(f"{name} / Ruckig plan+sample, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
+                if name + OVER_RUCKIG in table:
+                    in_turn = table[name + OVER_RUCKIG]
+                    print(f"  the same, one call of each in turn, {label}: p50 {in_turn[0]:.2f}, p99 {in_turn[1]:.2f}")
         whole, movement = ruckig_ratios()
         for label, ratios in (("whole motion t_f + T_s", whole), ("movement t_f only", movement)):
             print(
