@@ -204,7 +204,7 @@ def _run_module() -> Any:
     return run
 
 
-#: benchmarks/run.py's suffix of the rows of a call over Ruckig's plan + sample, one call of each in turn.
+#: benchmarks/run.py's suffix of the rows of a call over Ruckig's plan + sample, in short blocks in turn.
 OVER_RUCKIG: str = _run_module().OVER_RUCKIG
 
 
@@ -426,7 +426,7 @@ def render_speed(measured: dict[str, Any]) -> str:
     lines = ["| one 7-joint motion at 1 kHz | p50 | over Ruckig, p50 (busy) | p99 over Ruckig's p99, busy |",
              "|---|---|---|---|"]  # fmt: skip
     for key, label in SPEED_ROWS.items():
-        if key + OVER_RUCKIG in idle:  # one call of each in turn: the ratio of the same moments
+        if key + OVER_RUCKIG in idle:  # in short blocks in turn: the ratio of the same moments
             ratio, loaded, tail = idle[key + OVER_RUCKIG][0], busy[key + OVER_RUCKIG][0], busy[key + OVER_RUCKIG][1]
         elif key in idle and RUCKIG_ROW in idle:  # an earlier record: ratios of separate blocks
             ratio, loaded = idle[key][0] / idle[RUCKIG_ROW][0], busy[key][0] / busy[RUCKIG_ROW][0]

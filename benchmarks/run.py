@@ -48,29 +48,35 @@ def timings(function: Callable[[], object], repeats: int, seconds: float = 2.0) 
 
 
 def paired_timings(
-    function: Callable[[], object], reference: Callable[[], object], repeats: int, seconds: float = 4.0
+    function: Callable[[], object],
+    reference: Callable[[], object],
+    repeats: int,
+    seconds: float = 6.0,
+    block: int = 25,
 ) -> tuple[tuple[float, float], tuple[float, float]]:
-    """(p50, p99) wall times [s] of warm single calls of ``function`` and of ``reference``, one call of each in
-    turn (``repeats`` pairs or ``seconds``, whichever ends first): both see the machine as it was at the same
-    moments, so their ratio does not depend on when a block of either happened to run (this host's speed drifts
-    by a third and more over minutes)."""
-    for call in (function, reference, function, reference):
-        call()
+    """(p50, p99) wall times [s] of warm single calls of ``function`` and of ``reference``, in short blocks of
+    ``block`` calls each in turn (``repeats`` calls of each or ``seconds``, whichever ends first), the first call of
+    each block not counted: both see the machine as it was at the same moments, so their ratio does not depend
+    on when a long block of either happened to run (this host's speed drifts by half over minutes, and
+    Ruckig's plan + sample has two speeds, 0.55 and 1.0-1.1 ms), and each runs warm, as in a block of its own
+    (one call of each in turn made both slower, each evicting the other's caches)."""
     ours: list[float] = []
     theirs: list[float] = []
     deadline = time.perf_counter() + seconds
     while len(ours) < repeats and time.perf_counter() < deadline:
         for call, samples in ((function, ours), (reference, theirs)):
-            start = time.perf_counter()
-            call()
-            samples.append(time.perf_counter() - start)
+            call()  # the block's warm-up
+            for _ in range(block):
+                start = time.perf_counter()
+                call()
+                samples.append(time.perf_counter() - start)
     return (float(np.percentile(ours, 50)), float(np.percentile(ours, 99))), (
         float(np.percentile(theirs, 50)),
         float(np.percentile(theirs, 99)),
     )
 
 
-#: Suffix of the rows of a call's p50 and p99 over Ruckig's plan + sample, measured in turn (:func:`paired_timings`).
+#: Suffix of the rows of a call's p50 and p99 over Ruckig's plan + sample, in blocks in turn (:func:`paired_timings`).
 OVER_RUCKIG = " [x Ruckig, in turn]"
 
 
@@ -116,11 +122,11 @@ def measure(groups: tuple[str, ...] = GROUPS) -> dict[str, tuple[float, float]]:
     if "ruckig" in groups:
         try:
             results.update(_ruckig(start, goal, plan()))
-            if "planning" in groups:  # the calls users make, each in turn with Ruckig's plan + sample
+            if "planning" in groups:  # the calls users make, in blocks in turn with Ruckig's plan + sample
                 ruckig = _ruckig_calls(start, goal, plan())[1]
-                calls = {**human_calls, "reach, one 7-joint motion, 1 kHz, 1.3 s": replan,
-                         "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": cold}  # fmt: skip
-                for name, call in calls.items():
+                in_turn = {**human_calls, "reach, one 7-joint motion, 1 kHz, 1.3 s": replan,
+                           "reach, one 7-joint motion, 1 kHz, 1.3 s, new sigma each call": cold}  # fmt: skip
+                for name, call in in_turn.items():
                     ours, theirs = paired_timings(call, ruckig, 2000)
                     results[name + OVER_RUCKIG] = (ours[0] / theirs[0], ours[1] / theirs[1])
         except ImportError:
@@ -520,7 +526,7 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
                 print(f"{name} / Ruckig plan+sample, {label}: p50 {ratio50:.2f}, p99 {ratio99:.2f}")
                 if name + OVER_RUCKIG in table:
                     in_turn = table[name + OVER_RUCKIG]
-                    print(f"  the same, one call of each in turn, {label}: p50 {in_turn[0]:.2f}, p99 {in_turn[1]:.2f}")
+                    print(f"  the same, in short blocks in turn, {label}: p50 {in_turn[0]:.2f}, p99 {in_turn[1]:.2f}")
         whole, movement = ruckig_ratios()
         for label, ratios in (("whole motion t_f + T_s", whole), ("movement t_f only", movement)):
             print(
