@@ -204,23 +204,24 @@ def _run_module() -> Any:
     return run
 
 
-#: benchmarks/run.py's suffix of the rows of a call over Ruckig's plan + sample, in short blocks in turn.
-OVER_RUCKIG: str = _run_module().OVER_RUCKIG
+#: benchmarks/run.py, loaded once.
+RUN = _run_module()
+#: Its suffix of the rows of a call over Ruckig's plan + sample, in short blocks in turn.
+OVER_RUCKIG: str = RUN.OVER_RUCKIG
 
 
 def bench() -> dict[str, Any]:
     """benchmarks/run.py's table as ``make bench`` measures it: idle, then with cores + 1 busy loops."""
-    run = _run_module()
-    idle = run._in_fresh_process()
-    loops = run._busy_processes()
+    idle = RUN._in_fresh_process()
+    loops = RUN._busy_processes()
     try:
         time.sleep(0.5)
-        busy = run._in_fresh_process()
+        busy = RUN._in_fresh_process()
     finally:
         for process in loops:
             process.kill()
             process.wait()
-    return {"idle": idle, "busy": busy, "busy_loops": len(loops), **ruckig_ratio_entries(run)}
+    return {"idle": idle, "busy": busy, "busy_loops": len(loops), **ruckig_ratio_entries(RUN)}
 
 
 def ruckig_ratio_entries(run: Any) -> dict[str, dict[str, float]]:

@@ -6,7 +6,9 @@ with ``cores + 1`` busy-loop processes running, each started in a session of its
 benchmark's own session would hide the effect. p50 and p99 of single calls; rates for the batch rows.
 
 Ruckig (the optional ``bench`` extra) runs in the same process: ``calculate`` plus sampling its trajectory at
-every 1 kHz time step, for the same 7-joint rest-to-rest move, with the limits mvreach's motion reaches.
+every 1 kHz time step, for the same 7-joint rest-to-rest move, with the limits mvreach's motion reaches. The
+calls users make are measured once more in short blocks in turn with it (rows ``... [x Ruckig, in turn]``: their
+p50 and p99 over Ruckig's, :func:`paired_timings`), which is where the README's ratios come from.
 
 Run: python benchmarks/run.py        (or make bench)
      python benchmarks/run.py --only planning --no-load    (the reach rows, idle only: for an A/B of two trees,
@@ -57,9 +59,9 @@ def paired_timings(
     """(p50, p99) wall times [s] of warm single calls of ``function`` and of ``reference``, in short blocks of
     ``block`` calls each in turn (``repeats`` calls of each or ``seconds``, whichever ends first), the first call of
     each block not counted: both see the machine as it was at the same moments, so their ratio does not depend
-    on when a long block of either happened to run (this host's speed drifts by half over minutes, and
-    Ruckig's plan + sample has two speeds, 0.55 and 1.0-1.1 ms), and each runs warm, as in a block of its own
-    (one call of each in turn made both slower, each evicting the other's caches)."""
+    on when a long block of either happened to run (a shared host's speed drifts over minutes, and Ruckig's plan
+    + sample alone has episodes of seconds at about twice its usual time), and each runs warm, as in a block of
+    its own (one call of each in turn made both slower, each evicting the other's caches)."""
     ours: list[float] = []
     theirs: list[float] = []
     deadline = time.perf_counter() + seconds
