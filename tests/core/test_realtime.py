@@ -121,16 +121,58 @@ def test_joints_with_equal_settings_share_a_profile_and_keep_their_own_motion(la
 
 
 def test_twins_of_the_paper_s_law_are_integrated_once():
-    """Paper's-law joints with one substep count are integrated side by side, and a joint whose settings equal one
-    already integrated (sigma="auto"'s shoulder and distal joints) is not integrated again: it is marked done and
-    left out of the group (its units are copied from its twin's). A joint with other settings joins the group."""
+    """Paper's-law joints with one substep count are integrated side by side, and a joint whose settings equal an
+    earlier one's (sigma="auto"'s shoulder and distal joints) is left out of the group (the caller marks it done and
+    copies its twin's units). A joint with other settings joins the group."""
     side_by_side = mvreach.core.sampling._side_by_side
     sigma = np.array([0.08, 0.08, 0.5, 0.08, 0.5, 0.2])
     p0, c0, lag = sigma**2, np.zeros(6), np.zeros(6)
     substeps, tails = np.ones(6, dtype=np.int64), np.full(6, -1, dtype=np.int64)
     done, group = np.zeros(6, dtype=np.bool_), np.empty(6, dtype=np.int64)
-    count = side_by_side(0, done, sigma, p0, c0, lag, substeps, tails, group)
-    assert group[:count].tolist() == [0, 2, 5] and done.all()
-    substeps[5], done[:] = 2, False  # another substep count: integrated in a group of its own
-    count = side_by_side(0, done, sigma, p0, c0, lag, substeps, tails, group)
-    assert group[:count].tolist() == [0, 2] and done.tolist() == [True] * 5 + [False]
+    count, grid = side_by_side(0, done, sigma, p0, c0, lag, substeps, tails, group)
+    assert group[:count].tolist() == [0, 2, 5] and grid == 1
+    assert done.tolist() == [True, False, True, False, False, True]
+
+
+def _grouping(substeps, lag=None, tails=None):
+    """(group, grid substep count) of :func:`mvreach.core.sampling._side_by_side` from joint 0 for distinct
+    joints with these substep counts."""
+    n = len(substeps)
+    sigma = np.linspace(0.1, 0.2, n)
+    lag = np.zeros(n) if lag is None else np.asarray(lag, dtype=float)
+    tails = np.full(n, -1, dtype=np.int64) if tails is None else np.asarray(tails, dtype=np.int64)
+    done, group = np.zeros(n, dtype=np.bool_), np.empty(n, dtype=np.int64)
+    count, grid = mvreach.core.sampling._side_by_side(
+        0, done, sigma, sigma**2, np.zeros(n), lag, np.asarray(substeps, dtype=np.int64), tails, group
+    )
+    assert done.tolist() == [j in group[:count] for j in range(n)]
+    return group[:count].tolist(), grid
+
+
+def test_joints_of_other_substep_counts_share_the_grid_where_it_costs_less():
+    """One joint alone leaves the core mostly idle (its steps are a chain of dependent operations), so a joint
+    with fewer or more substeps shares the grid of the finest when that costs less than a grid of its own
+    (:func:`mvreach.core.sampling._lanes_cost`); many joints with few substeps do not take on one joint's many."""
+    assert _grouping([2, 1]) == ([0, 1], 2)  # sigma="auto" on the HumanArm: a distal group and one other joint
+    assert _grouping([1, 3]) == ([0, 1], 3)
+    assert _grouping([1, 1, 1, 1, 8]) == ([0, 1, 2, 3], 1)
+    assert _grouping([8, 1, 1, 1, 1]) == ([0], 8)
+    assert _grouping([2, 2, 1, 1, 1, 1, 1]) == ([0, 1], 2)
+    # only the paper's law without a tail joins: lagged joints and joints with a tail are integrated alone
+    assert _grouping([2, 1, 1], lag=[0.0, 0.05, 0.0]) == ([0, 2], 2)
+    assert _grouping([2, 1, 1], tails=[0, -1, -1]) == ([0], 2)
+    assert _grouping([2, 1, 1], tails=[-1, 0, -1]) == ([0, 2], 2)
+
+
+def test_a_joint_on_a_shared_finer_grid_moves_as_planned_alone_to_the_integration_accuracy():
+    """Sharing a finer grid only shortens a joint's steps: its motion stays within the integration accuracy (1e-9 of
+    the amplitude, tests/core/test_profile.py) of the one it has planned alone, and it still lands exactly."""
+    sigma = np.array([0.08, 0.5])  # substep counts 2 and 1 at 1 kHz: one grid
+    start, goal = np.array([0.3, -0.2]), np.array([-0.5, 0.6])
+    motion = mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3)
+    for j in range(2):
+        alone = mr.reach(start[j : j + 1], goal[j : j + 1], 1.0, sigma=sigma[j : j + 1], settle=0.3)
+        amplitude = abs(goal[j] - start[j])
+        np.testing.assert_allclose(motion.q[:, j], alone.q[:, 0], rtol=0, atol=1e-9 * amplitude)
+        assert motion.q[-1, j] == pytest.approx(goal[j], abs=1e-12)
+    assert not np.array_equal(motion.q[:, 1], alone.q[:, 0])  # the grids differ: the shared one is finer

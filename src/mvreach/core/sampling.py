@@ -146,30 +146,75 @@ def _steady_samples(mats, times, s, profile):  # type: ignore[no-untyped-def]  #
 
 
 @nb.njit(cache=True, inline="always")
+def _same(i, j, s, p0, c0, lag, substeps, tails):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Whether joints i and j have the same settings (so the same unit profile)."""
+    if s[i] == s[j] and p0[i] == p0[j] and c0[i] == c0[j] and lag[i] == lag[j]:
+        return substeps[i] == substeps[j] and tails[i] == tails[j]
+    return False
+
+
+@nb.njit(cache=True, inline="always")
 def _twin(j, done, s, p0, c0, lag, substeps, tails):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """An earlier joint already integrated whose settings equal joint j's, or -1."""
     for i in range(j):
-        if done[i] and s[i] == s[j] and p0[i] == p0[j] and c0[i] == c0[j] and lag[i] == lag[j]:
-            if substeps[i] == substeps[j] and tails[i] == tails[j]:
-                return i
+        if done[i] and _same(i, j, s, p0, c0, lag, substeps, tails):
+            return i
     return -1
+
+
+#: Cost of integrating k joints side by side on one node grid, in units of one joint alone: max(1 + LANE_FILL
+#: (k - 1), LANE_COST k). One joint's steps are a chain of dependent operations that leaves the core mostly idle,
+#: so a second and third joint run almost free; from about four on each joint costs its own work. Both are ratios
+#: from timing :func:`_unit_profiles` with 1 to 7 joints of one substep count (benchmarks/lanes.py prints them).
+LANE_FILL, LANE_COST = 0.13, 0.42
+
+
+@nb.njit(cache=True, inline="always")
+def _lanes_cost(k):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The cost of k joints side by side on one grid per node (:data:`LANE_FILL`, :data:`LANE_COST`)."""
+    return max(1.0 + LANE_FILL * (k - 1), LANE_COST * k)
 
 
 @nb.njit(cache=True)
 def _side_by_side(j, done, s, p0, c0, lag, substeps, tails, group):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """The paper's-law joints integrated side by side with joint j (j itself, then the joints after it not yet done
-    with its substep count and no tail) into ``group``, marked done; returns how many. A twin of a joint integrated
-    here or before (:func:`_twin`: sigma="auto"'s shoulder and distal joints share one sigma) is marked done but not
-    integrated again: its units are its twin's, copied afterwards."""
-    k = 0
-    for jj in range(j, s.shape[0]):
-        same = lag[jj] == 0.0 and substeps[jj] == substeps[j] and tails[jj] < 0 and tails[j] < 0
-        if jj == j or not done[jj] and same:
-            done[jj] = True
-            if jj == j or _twin(jj, done, s, p0, c0, lag, substeps, tails) < 0:
-                group[k] = jj
+    """The paper's-law joints integrated side by side with joint j into ``group``, marked done: j itself, then the
+    joints after it not yet done without a tail whose substep counts make the shared grid cheaper than their own
+    (:func:`_lanes_cost`: a joint alone wastes most of the core). Returns (how many, the substep count of the
+    grid, the largest of theirs: each joint is integrated with steps no longer than its own). A joint with a tail
+    is integrated alone. A twin of an earlier joint (:func:`_same`: sigma="auto"'s shoulder and distal joints share
+    one sigma) is not integrated again: the caller marks it done once its twin is (:func:`_twin`) and copies its
+    twin's units afterwards."""
+    n_joints = s.shape[0]
+    done[j], group[0], k, grid = True, j, 1, substeps[j]
+    if lag[j] != 0.0 or tails[j] >= 0:
+        return k, grid
+    # the other candidates: one joint per setting (a twin of an earlier joint is left to the caller, which marks it
+    # done once its twin is integrated)
+    candidate = np.zeros(n_joints, dtype=np.bool_)
+    for jj in range(j + 1, n_joints):
+        candidate[jj] = not done[jj] and lag[jj] == 0.0 and tails[jj] < 0
+        for i in range(jj):
+            candidate[jj] = candidate[jj] and not _same(i, jj, s, p0, c0, lag, substeps, tails)
+    for jj in range(j + 1, n_joints):  # j's own substep count: always cheaper together
+        if candidate[jj] and substeps[jj] == grid:
+            group[k], done[jj], candidate[jj] = jj, True, False
+            k += 1
+    while True:  # then the other counts, largest first, while joining the grid costs less than a grid of their own
+        count, lanes = -1, 0
+        for jj in range(j + 1, n_joints):
+            if candidate[jj] and substeps[jj] > count:
+                count, lanes = substeps[jj], 0
+            lanes += candidate[jj] and substeps[jj] == count
+        if count < 0:
+            return k, grid
+        joined = max(grid, count)
+        if joined * _lanes_cost(k + lanes) > grid * _lanes_cost(k) + count * _lanes_cost(lanes):
+            return k, grid  # smaller counts cost less on their own still
+        for jj in range(j + 1, n_joints):
+            if candidate[jj] and substeps[jj] == count:
+                group[k], done[jj], candidate[jj] = jj, True, False
                 k += 1
-    return k
+        grid = joined
 
 
 @nb.njit(cache=True)
@@ -209,7 +254,9 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
         if twin >= 0:  # a joint with the same settings (a preset's group): its twin's units, copied below
             done[j] = True
             continue
-        t_start, first, h_max = 0.0, 0, dt / substeps[j]
+        group = np.empty(n_joints, dtype=np.int64)
+        k, grid = _side_by_side(j, done, s, p0, c0, lag, substeps, tails, group)
+        t_start, first, h_max = 0.0, 0, dt / grid
         if tails[j] >= 0:
             times = tail_times[tails[j]]
             state[j] = _steady_samples(tail_mats[tails[j]], times, s[j], move[j])
@@ -220,8 +267,6 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
             done[j] = True
             continue
         node_t, outputs = _movement_nodes(t_start, first, h_max, dt, t_f)
-        group = np.empty(n_joints, dtype=np.int64)
-        k = _side_by_side(j, done, s, p0, c0, lag, substeps, tails, group)
         scratch = np.empty((2, node_t.shape[0], k))
         unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, first)
     for j in range(n_joints):
