@@ -232,6 +232,35 @@ def test_no_joint_looks_for_a_tail_up_to_the_tail_free_duration():
                 assert wanted[1, 2] and duration < 1e-3 * steady.TAIL_MIN_TAU * sigma[1, 2]
 
 
+def test_a_new_paper_setting_is_known_tail_free_exactly_where_no_joint_looks_for_a_tail(monkeypatch):
+    """The shortcut of a single motion's new settings (sampling._known_tail_free: no lag and t_f / sigma at most
+    PAPER_TAIL_MIN_TAU) says "no tail" only where steady.tails_wanted marks no joint, at t_f / sigma at the threshold
+    exactly and one ulp either side, at any accepted P0 (up to MAX_P0, whose step is the smallest); it leaves
+    settings with a lag to the search, and reads the threshold at each call."""
+    sampling = mvreach.core.sampling
+    rng = np.random.default_rng(5)
+    decided = set()
+    for _ in range(600):
+        sigma = rng.uniform(0.01, 1.0, (1, 3))
+        p0 = np.where(rng.random((1, 3)) < 0.2, MAX_P0 * (1.0 - 1e-9), 10.0 ** rng.uniform(-4.0, 4.0, (1, 3)))
+        lag = np.where(rng.random() < 0.2, sigma * 0.5, 0.0 * sigma)
+        edge = float(steady.PAPER_TAIL_MIN_TAU * sigma.min())
+        duration = float(rng.choice([rng.uniform(0.1, 120.0), edge, np.nextafter(edge, 0.0), np.nextafter(edge, 1e9)]))
+        weights = np.concatenate([p0 / sigma**2, np.ones((1, 3))], axis=1)
+        joints = sampling._single_joints(sampling._settings_key(sigma, weights, lag), sigma, weights, lag)
+        assert joints.tail_free is None  # new settings: no record, the shortcut decides
+        known = sampling._known_tail_free(joints, sigma, duration)
+        wanted = steady.tails_wanted(sigma, joints.p0, lag, duration, np.empty(sigma.shape, dtype=np.bool_))
+        assert not (known and wanted)
+        assert known == (not wanted) or lag.any()
+        decided.add(known)
+    assert decided == {False, True}
+    joints = sampling._single_joints(b"patched", np.full((1, 2), 0.1), np.ones((1, 4)), np.zeros((1, 2)))
+    assert sampling._known_tail_free(joints, np.full((1, 2), 0.1), 1.0)
+    monkeypatch.setattr(steady, "PAPER_TAIL_MIN_TAU", 5.0)
+    assert not sampling._known_tail_free(joints, np.full((1, 2), 0.1), 1.0)
+
+
 def test_substeps_per_sample_is_its_rule():
     """The compiled count of Runge-Kutta steps per sample interval against the rule written in numpy: the sample
     period over the accurate step, ceil(1 / rate / (sigma step) - 1e-9), at least 1, 1 for a joint with a tail;

@@ -176,3 +176,17 @@ def test_a_joint_on_a_shared_finer_grid_moves_as_planned_alone_to_the_integratio
         np.testing.assert_allclose(motion.q[:, j], alone.q[:, 0], rtol=0, atol=1e-9 * amplitude)
         assert motion.q[-1, j] == pytest.approx(goal[j], abs=1e-12)
     assert not np.array_equal(motion.q[:, 1], alone.q[:, 0])  # the grids differ: the shared one is finer
+
+
+@pytest.mark.parametrize("sigma", [0.2, [0.2, 0.31]])
+def test_the_shared_times_of_single_motions_cannot_be_changed_in_place(sigma):
+    """Single motions of one timing share their sample times (a replanning loop's, sigma="auto"'s): they are
+    read-only, so shifting one motion's t in place is refused instead of shifting every later motion's (it did:
+    ``a.t[:] += 5`` moved the times of the next motions with those settings). A shifted copy is the way."""
+    first = mr.reach([0.1, 0.2], [0.5, 0.6], 1.0, sigma=sigma)
+    with pytest.raises(ValueError, match="read-only"):
+        first.t[:] += 5.0
+    shifted = first.t + 5.0
+    again = mr.reach([0.3, -0.2], [0.5, -0.6], 1.0, sigma=sigma)
+    np.testing.assert_array_equal(again.t, mvreach.core.sampling.sample_times(1.0, again.settle, 1000.0))
+    assert shifted[0] == 5.0

@@ -61,7 +61,8 @@ class Motion:
     ----------
     t : ndarray, shape (N,)
         Sample times [s]: ``k / rate`` up to the end, whose exact time ``duration + settle`` is the last; the
-        last interval is 0.5 to 1.5 sample periods long (:func:`mvreach.core.sampling.sample_times`).
+        last interval is 0.5 to 1.5 sample periods long (:func:`mvreach.core.sampling.sample_times`). Read-only
+        for single motions, which share it with the other motions of their timing (``t + offset`` shifts a copy).
     q, qd, qdd, qddd : ndarray, shape (N, n) or (B, N, n)
         Joint positions [rad], velocities [rad/s], accelerations [rad/s^2] and jerks [rad/s^3]. With
         ``lag > 0`` the acceleration starts at 0 and is continuous everywhere, and the jerk is finite. With

@@ -16,9 +16,10 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach._recent import Recent
+from mvreach.core import steady
 from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, joints_key, lag_unit_final_state, lag_unit_profile
 from mvreach.core.motion import Motion, motion_of, with_position_range
-from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
+from mvreach.core.profile import MAX_P0, check_p0, lag_breakdown_message, tau_step_of, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
 from mvreach.core.steady import (
     MAX_STEPS,
@@ -386,6 +387,22 @@ def _write_motion(units, kappa, b, start, goal, land, q, qd, qdd, qddd, target, 
     return check == 0.0 and peak <= _FLOAT32_MAX
 
 
+def _shared_times(duration: float, settle: float, rate: float) -> FloatArray:
+    """:func:`sample_times`, read-only and remembered for a few timings: the motions of single plans share them
+    (their ``t``; a change in place would change every motion of that timing, so none is allowed)."""
+    key = (duration, settle, rate)
+    times = _RECENT_TIMES.get(key)
+    if times is None:
+        times = sample_times(duration, settle, rate)
+        times.flags.writeable = False
+        _RECENT_TIMES.keep(key, times)
+    return times
+
+
+#: Read-only sample times of recent single motions' timings (see _shared_times).
+_RECENT_TIMES: Recent[tuple[float, float, float], FloatArray] = Recent(8)
+
+
 #: Unit profiles, residuals and sample times of recent single motions, keyed by every parameter but start and
 #: goal (see sample_motion).
 #: At most 8 (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB): a control loop's or an evaluation's few durations. More
@@ -683,16 +700,28 @@ def _single_joints(key: bytes, sigma: FloatArray, weights: FloatArray, lag: Floa
 _RECENT_JOINTS: Recent[bytes, _Joints] = Recent(64)
 
 
-def _known_tail_free(joints: _Joints, duration: float) -> bool:
-    """Whether the record of the settings says that no joint has a steady tail at ``duration`` [s] (no search)."""
-    return joints.tail_free is not None and duration <= joints.tail_free
+def _known_tail_free(joints: _Joints, sigma: FloatArray, duration: float) -> bool:
+    """Whether no joint of one motion's settings (``sigma`` (1, n)) has a steady tail at ``duration`` [s], without
+    the search: the record of the settings says so, or no joint has a lag and t_f / sigma is at most
+    :data:`mvreach.core.steady.PAPER_TAIL_MIN_TAU` for all, and its step count t_f / (sigma step) below
+    :data:`mvreach.core.steady.MAX_STEPS` at the smallest step of any P0 that check_p0 accepts (the rule of
+    :func:`mvreach.core.steady.tails_wanted`: the paper's law then looks for no tail; the largest quotient is the
+    smallest sigma's, as rounded division is monotone)."""
+    if joints.tail_free is not None:
+        return duration <= joints.tail_free
+    span_free = min(steady.PAPER_TAIL_MIN_TAU, MAX_STEPS * _SMALLEST_TAU_STEP * (1.0 - 1e-9))
+    return joints.curves_key is None and duration / float(sigma.min()) <= span_free
+
+
+#: The paper's-law Runge-Kutta step [tau] at the largest P0 check_p0 accepts: the smallest of any accepted joint.
+_SMALLEST_TAU_STEP = float(tau_step_of(MAX_P0))
 
 
 def _single_tails(
     joints: _Joints, sigma: FloatArray, lag: FloatArray, duration: float, rate: float
 ) -> tuple[np.ndarray, FloatArray, FloatArray]:
     """:func:`mvreach.core.steady.steady_tails` of one motion, at once where its duration is tail-free."""
-    if _known_tail_free(joints, duration):
+    if _known_tail_free(joints, sigma, duration):
         return no_tails(sigma.shape)
     return steady_tails(sigma, joints.p0, joints.c0, lag, duration, rate)
 
@@ -714,7 +743,7 @@ def _single_profiles(
     if profiles is None:
         joints = _single_joints(settings, sigma, weights, lag)  # the checks of _prepare, in its order
         check_output_size(duration + settle, rate, 1, sigma.shape[1])
-        t_out = sample_times(duration, settle, rate)
+        t_out = _shared_times(duration, settle, rate)
         p0, c0 = joints.p0, joints.c0
         tails, tail_mats, tail_times = _single_tails(joints, sigma, lag, duration, rate)
         # lag joints walk their curves whatever the rate: substeps only for the paper's law
@@ -751,7 +780,7 @@ def _single_residuals(
     if joints.lagged:
         check_output_size(duration + settle, rate, 1, sigma.shape[1])
         # tail-free as the record knows it, else by the search of the tails (what _single_tails does, as a yes/no)
-        tail_free = _known_tail_free(joints, duration)
+        tail_free = _known_tail_free(joints, sigma, duration)
         if tail_free or max(steady_tails(sigma, joints.p0, joints.c0, lag, duration, rate)[0].ravel().tolist()) < 0:
             kappas = np.empty(sigma.shape[1])
             curves = CURVES.offsets(
