@@ -233,10 +233,10 @@ def test_no_joint_looks_for_a_tail_up_to_the_tail_free_duration():
 
 
 def test_a_new_paper_setting_is_known_tail_free_exactly_where_no_joint_looks_for_a_tail(monkeypatch):
-    """The shortcut of a single motion's new settings (sampling._known_tail_free: no lag and t_f / sigma at most
-    PAPER_TAIL_MIN_TAU) says "no tail" only where steady.tails_wanted marks no joint, at t_f / sigma at the threshold
-    exactly and one ulp either side, at any accepted P0 (up to MAX_P0, whose step is the smallest); it leaves
-    settings with a lag to the search, and reads the threshold at each call."""
+    """The shortcut of a single motion's new settings (sampling._known_tail_free: no lag and steady.paper_tail_free,
+    t_f / sigma at most PAPER_TAIL_MIN_TAU) says "no tail" only where steady.tails_wanted marks no joint, at t_f /
+    sigma at the threshold exactly and one ulp either side, at any accepted P0 (up to MAX_P0, whose step is the
+    smallest); it leaves settings with a lag to the search, and reads the threshold at each call."""
     sampling = mvreach.core.sampling
     rng = np.random.default_rng(5)
     decided = set()

@@ -16,16 +16,16 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach._recent import Recent
-from mvreach.core import steady
 from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, joints_key, lag_unit_final_state, lag_unit_profile
 from mvreach.core.motion import Motion, motion_of, with_position_range
-from mvreach.core.profile import MAX_P0, check_p0, lag_breakdown_message, tau_step_of, unit_motions
+from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
 from mvreach.core.steady import (
     MAX_STEPS,
     integration_step_of,
     integration_steps,
     no_tails,
+    paper_tail_free,
     steady_tails,
     tail_free_duration,
 )
@@ -702,19 +702,11 @@ _RECENT_JOINTS: Recent[bytes, _Joints] = Recent(64)
 
 def _known_tail_free(joints: _Joints, sigma: FloatArray, duration: float) -> bool:
     """Whether no joint of one motion's settings (``sigma`` (1, n)) has a steady tail at ``duration`` [s], without
-    the search: the record of the settings says so, or no joint has a lag and t_f / sigma is at most
-    :data:`mvreach.core.steady.PAPER_TAIL_MIN_TAU` for all, and its step count t_f / (sigma step) below
-    :data:`mvreach.core.steady.MAX_STEPS` at the smallest step of any P0 that check_p0 accepts (the rule of
-    :func:`mvreach.core.steady.tails_wanted`: the paper's law then looks for no tail; the largest quotient is the
-    smallest sigma's, as rounded division is monotone)."""
+    the search: the record of the settings says so, or they have no lag and
+    :func:`mvreach.core.steady.paper_tail_free` holds."""
     if joints.tail_free is not None:
         return duration <= joints.tail_free
-    span_free = min(steady.PAPER_TAIL_MIN_TAU, MAX_STEPS * _SMALLEST_TAU_STEP * (1.0 - 1e-9))
-    return joints.curves_key is None and duration / float(sigma.min()) <= span_free
-
-
-#: The paper's-law Runge-Kutta step [tau] at the largest P0 check_p0 accepts: the smallest of any accepted joint.
-_SMALLEST_TAU_STEP = float(tau_step_of(MAX_P0))
+    return joints.curves_key is None and paper_tail_free(sigma, duration)
 
 
 def _single_tails(

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from mvreach._checks import FloatArray
-from mvreach.core.profile import lag_breakdown_message, lag_tau_step_of, tau_step_of
+from mvreach.core.profile import MAX_P0, lag_breakdown_message, lag_tau_step_of, tau_step_of
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.threads import one_blas_thread
 from mvreach.core.universal import steady_point
@@ -91,6 +91,21 @@ def tail_free_duration(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> fl
     threshold = np.where(lag > 0.0, TAIL_MIN_TAU, PAPER_TAIL_MIN_TAU)
     limit = sigma * np.minimum(threshold, MAX_STEPS * integration_steps(sigma, p0, lag))
     return float(limit.min()) * (1.0 - 1e-9)
+
+
+def paper_tail_free(sigma: FloatArray, duration: float) -> bool:
+    """Whether no joint of the paper's law (no lag) with variance scales ``sigma`` (accepted P0, any shape) looks
+    for a steady tail at ``duration`` [s], by the rule of :func:`tails_wanted` without its per-joint pass: t_f /
+    sigma at most :data:`PAPER_TAIL_MIN_TAU` for all, and the step count t_f / (sigma step) at most
+    :data:`MAX_STEPS` even at the smallest step of any accepted P0 (the largest quotient is the smallest sigma's:
+    rounded division is monotone). For a single motion's new settings (sigma="auto"'s), where the search costs
+    more than the motion's other checks."""
+    span_free = min(PAPER_TAIL_MIN_TAU, MAX_STEPS * _SMALLEST_TAU_STEP * (1.0 - 1e-9))
+    return duration / float(sigma.min()) <= span_free
+
+
+#: The paper's-law Runge-Kutta step [tau] at the largest accepted P0: the smallest step of any accepted joint.
+_SMALLEST_TAU_STEP = float(tau_step_of(MAX_P0))
 
 
 #: The ``mats`` and ``times`` of :func:`steady_tails` without tails (empty, so shared).
