@@ -190,3 +190,51 @@ def test_the_shared_times_of_single_motions_cannot_be_changed_in_place(sigma):
     again = mr.reach([0.3, -0.2], [0.5, -0.6], 1.0, sigma=sigma)
     np.testing.assert_array_equal(again.t, mvreach.core.sampling.sample_times(1.0, again.settle, 1000.0))
     assert shifted[0] == 5.0
+
+
+def test_new_paper_settings_plan_as_the_general_path_to_the_bit(monkeypatch):
+    """A single motion's new settings of the paper's law take one compiled check (sampling._new_paper_profiles)
+    instead of the general path's records: the same unit profiles, residuals and times to the bit, over joint
+    counts, weights, durations, settling and rates; settings it does not take (a steady tail, a lag, acceleration
+    weights) go the general way."""
+    sampling = mvreach.core.sampling
+    taken = []
+    fused = sampling._new_paper_profiles
+    monkeypatch.setattr(sampling, "_new_paper_profiles", lambda *a: taken.append(fused(*a)) or taken[-1])
+    rng = np.random.default_rng(17)
+    for trial in range(80):
+        n = int(rng.integers(1, 8))
+        sigma = rng.uniform(0.005, 0.6, (1, n))
+        weights = np.concatenate([rng.uniform(0.5, 2.0, (1, n)), rng.uniform(0.02, 1.0, (1, n))], axis=1)
+        lag = np.zeros((1, n)) if trial % 10 else np.full((1, n), 0.05)
+        if trial % 15 == 0:
+            weights = np.concatenate([weights, np.full((1, n), 0.01)], axis=1)
+        duration, settle = float(rng.uniform(0.2, 1.5)), float(rng.choice([0.0, 0.3]))
+        rate = float(rng.choice([100.0, 1000.0, 333.0]))
+        start = np.zeros((1, n))
+        taken.clear()
+        sampling._RECENT_PROFILES.clear()
+        first = sampling._single_profiles(start, duration, settle, rate, sigma, weights, lag)
+        sampling._RECENT_PROFILES.clear()
+        sampling._single_joints(sampling._settings_key(sigma, weights, lag), sigma, weights, lag)  # now recorded
+        general = sampling._single_profiles(start, duration, settle, rate, sigma, weights, lag)
+        for a, b in zip(first, general, strict=True):
+            np.testing.assert_array_equal(a, b)
+        tailed = duration / sigma.min() > mvreach.core.steady.PAPER_TAIL_MIN_TAU
+        ordinary = not lag.any() and weights.shape[1] == 2 * n and not tailed
+        assert (bool(taken) and taken[0] is not None) == ordinary
+    assert sampling._new_paper_profiles is not fused
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"sigma": 2.0, "weights": [1e4, 1.0]}, "P0 = sigma"),  # P0 above MAX_P0: check_p0's message
+        ({"sigma": 0.01, "rate": 0.001}, "too low for sigma"),  # too many substeps: substeps_per_sample's
+    ],
+)
+def test_new_paper_settings_are_refused_as_before(kwargs, message):
+    """Settings the compiled check refuses go the general way, which names the problem as it did."""
+    arguments = {"duration": 1.0, **kwargs}
+    with pytest.raises(ValueError, match=message):
+        mr.reach([0.1], [0.5], **arguments)

@@ -16,12 +16,14 @@ import numpy as np
 
 from mvreach._checks import FloatArray
 from mvreach._recent import Recent
+from mvreach.core import steady
 from mvreach.core.lag_curves import CURVES, GAIN_COLUMNS, joints_key, lag_unit_final_state, lag_unit_profile
 from mvreach.core.motion import Motion, motion_of, with_position_range
-from mvreach.core.profile import check_p0, lag_breakdown_message, unit_motions
+from mvreach.core.profile import MAX_P0, check_p0, lag_breakdown_message, unit_motions
 from mvreach.core.settle import settle_order, settle_sample, settle_travel
 from mvreach.core.steady import (
     MAX_STEPS,
+    _tails_wanted,
     integration_step_of,
     integration_steps,
     no_tails,
@@ -732,6 +734,8 @@ def _single_profiles(
     settings = _settings_key(sigma, weights, lag)
     key = _profiles_key(settings, duration, settle, rate)
     profiles = _RECENT_PROFILES.get(key)
+    if profiles is None and _RECENT_JOINTS.get(settings) is None and weights.shape[1] == 2 * sigma.shape[1]:
+        profiles = _new_paper_profiles(key, duration, settle, rate, sigma, weights, lag)
     if profiles is None:
         joints = _single_joints(settings, sigma, weights, lag)  # the checks of _prepare, in its order
         check_output_size(duration + settle, rate, 1, sigma.shape[1])
@@ -750,6 +754,47 @@ def _single_profiles(
         _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
         profiles = _RECENT_PROFILES.keep(key, (units, kappas, t_out))
     return profiles
+
+
+def _new_paper_profiles(
+    key: bytes, duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray, lag: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray] | None:
+    """:func:`_single_profiles` of new settings (1, n) of the paper's law (no lag, no acceleration weights) whose
+    joints have no steady tail, kept under ``key``, with their checks in one compiled call
+    (:func:`_paper_settings`) instead of the records of :func:`_single_joints` (sigma="auto" brings new settings
+    every call); None for anything else (a lag, a P0 out of range, a tail, too many substeps), which the general
+    path then plans or refuses with its messages, in its order."""
+    n_joints = sigma.shape[1]
+    p0, substeps = np.empty((1, n_joints)), np.empty((1, n_joints), dtype=np.int64)
+    thresholds = (steady.PAPER_TAIL_MIN_TAU, steady.TAIL_MIN_TAU)  # read at each call, as tails_wanted does
+    if not _paper_settings(sigma, weights, lag, duration, 1.0 / rate, *thresholds, p0, substeps):
+        return None
+    check_output_size(duration + settle, rate, 1, n_joints)  # the next check of _prepare's order
+    t_out = _shared_times(duration, settle, rate)
+    tails, tail_mats, tail_times = no_tails(sigma.shape)
+    units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
+    _unit_profiles(sigma[0], p0[0], p0[0] * 0.0, lag[0], substeps[0], tails[0], tail_mats, tail_times,
+                   _built_here(n_joints), t_out, 1.0 / rate, duration, settle, units, kappas)  # fmt: skip
+    return _RECENT_PROFILES.keep(key, (units, kappas, t_out))
+
+
+@nb.njit(cache=True)
+def _paper_settings(sigma, weights, lag, duration, period, paper_min_tau, lag_min_tau, p0, substeps):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
+    """Whether settings (1, n) with weights (1, 2n) are the paper's law (no lag) with every P0 accepted
+    (:func:`mvreach.core.profile.check_p0`), no joint looking for a steady tail (the rule of
+    :func:`mvreach.core.steady.tails_wanted`, its thresholds given) and at most MAX_STEPS substeps per sample
+    (:func:`_substeps`); P0 (:func:`dimensionless_weights`, the same operations in the same order: the same bits)
+    into ``p0`` and the substeps into ``substeps`` (1, n)."""
+    n = sigma.shape[1]
+    for j in range(n):
+        if lag[0, j] != 0.0:
+            return False
+        p0[0, j] = sigma[0, j] * sigma[0, j] * weights[0, j] / weights[0, n + j]
+        if not 0.0 < p0[0, j] <= MAX_P0:  # NaN fails too
+            return False
+    if _tails_wanted(sigma, p0, lag, duration, np.empty(sigma.shape, dtype=np.bool_), paper_min_tau, lag_min_tau):
+        return False
+    return _substeps(sigma, p0, _NO_LAG, _NO_TAIL_ROWS, period, substeps) <= MAX_STEPS
 
 
 def _single_residuals(
