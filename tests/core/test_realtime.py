@@ -238,3 +238,26 @@ def test_new_paper_settings_are_refused_as_before(kwargs, message):
     arguments = {"duration": 1.0, **kwargs}
     with pytest.raises(ValueError, match=message):
         mr.reach([0.1], [0.5], **arguments)
+
+
+def test_a_single_motion_keeps_its_profiles_from_the_second_time_its_settings_come(monkeypatch):
+    """A replanning loop (same settings and timing, new start and goal) integrates its unit profiles twice and then
+    reads them; settings that come once (sigma="auto"'s, a preset's natural duration) are not kept, so their
+    memory serves the next call. Every call gives the motion planned afresh, to the bit."""
+    sampling = mvreach.core.sampling
+    integrated = []
+    kernel = sampling._unit_profiles
+    monkeypatch.setattr(sampling, "_unit_profiles", lambda *a: integrated.append(1) or kernel(*a))
+    sigma = np.array([0.2137, 0.3319])  # settings no other test plans
+    goals = np.array([[0.4, -0.3], [0.1, 0.5], [-0.2, 0.2], [0.6, 0.0]])
+    motions = [mr.reach([0.0, 0.1], goal, 0.8, sigma=sigma) for goal in goals]
+    assert len(integrated) == 2
+    assert sampling._RECENT_PROFILES.get(sampling._profiles_key(
+        sampling._settings_key(sigma[None], mr.default_weights(2)[None], np.zeros((1, 2))), 0.8,
+        motions[0].settle, 1000.0)) is not None  # fmt: skip
+    for goal, motion in zip(goals, motions, strict=True):
+        sampling._RECENT_PROFILES.clear()
+        sampling._SEEN_PROFILES.clear()
+        afresh = mr.reach([0.0, 0.1], goal, 0.8, sigma=sigma)
+        np.testing.assert_array_equal(motion.q, afresh.q)
+        np.testing.assert_array_equal(motion.qddd, afresh.qddd)

@@ -410,7 +410,24 @@ _RECENT_TIMES: Recent[tuple[float, float, float], FloatArray] = Recent(8)
 #: At most 8 (a 7-joint 1.3 s motion at 1 kHz takes 0.3 MB): a control loop's or an evaluation's few durations. More
 #: keep megabytes alive, and the motion of a new duration is then written into memory that left the caches long
 #: ago (64 made the human preset's p50 for a new goal about 5 % slower, its unit profiles' kernel 15 %).
+#: Kept only from the second time a key comes (:func:`_kept_profiles`): sigma="auto" and a preset's natural duration
+#: bring a new key every call, and keeping those filled the caches with profiles no call read again.
 _RECENT_PROFILES: Recent[bytes, tuple[FloatArray, FloatArray, FloatArray]] = Recent(8)
+#: Keys of :data:`_RECENT_PROFILES` seen once (see _kept_profiles).
+_SEEN_PROFILES: Recent[bytes, bool] = Recent(64)
+
+
+def _kept_profiles(
+    key: bytes, profiles: tuple[FloatArray, FloatArray, FloatArray]
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``profiles`` of a single motion, kept in :data:`_RECENT_PROFILES` if their key came before (a control loop's
+    replanning: its second call keeps them, the next ones read them); a key seen for the first time is only noted,
+    so that the profiles' memory is free for the next call's (warm in the caches: about 7 % of a sigma="auto" call
+    beside Ruckig)."""
+    if _SEEN_PROFILES.get(key) is None:
+        _SEEN_PROFILES.keep(key, True)
+        return profiles
+    return _RECENT_PROFILES.keep(key, profiles)
 
 
 @nb.njit(cache=True, nogil=True)
@@ -752,7 +769,7 @@ def _single_profiles(
             curves = _built_here(sigma.shape[1])
         parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
         _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
-        profiles = _RECENT_PROFILES.keep(key, (units, kappas, t_out))
+        profiles = _kept_profiles(key, (units, kappas, t_out))
     return profiles
 
 
@@ -775,7 +792,7 @@ def _new_paper_profiles(
     units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
     _unit_profiles(sigma[0], p0[0], p0[0] * 0.0, lag[0], substeps[0], tails[0], tail_mats, tail_times,
                    _built_here(n_joints), t_out, 1.0 / rate, duration, settle, units, kappas)  # fmt: skip
-    return _RECENT_PROFILES.keep(key, (units, kappas, t_out))
+    return _kept_profiles(key, (units, kappas, t_out))
 
 
 @nb.njit(cache=True)
