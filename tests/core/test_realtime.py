@@ -261,3 +261,24 @@ def test_a_single_motion_keeps_its_profiles_from_the_second_time_its_settings_co
         afresh = mr.reach([0.0, 0.1], goal, 0.8, sigma=sigma)
         np.testing.assert_array_equal(motion.q, afresh.q)
         np.testing.assert_array_equal(motion.qddd, afresh.qddd)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+@pytest.mark.parametrize("off_grid", [0.0, 0.2e-3, 0.7e-3])
+def test_the_movement_is_the_same_whatever_the_settling_after_it(off_grid, lag):
+    """The unit profiles up to t_f do not depend on the settling after it: with settle = 0 and t_f less than half a
+    sample period past a grid time, the end merges into that sample and the kernel integrates beside the unit
+    profiles; otherwise it writes them in place. Both give the same samples, to the bit (the motions differ by
+    their landing, whose residual includes the settling's travel)."""
+    sampling = mvreach.core.sampling
+    duration = 0.8 + off_grid
+    sigma, lags = np.array([[0.08, 0.2, 0.35]]), np.full((1, 3), lag)
+    weights, start = mr.default_weights(3)[None], np.zeros((1, 3))
+    settled = sampling._single_profiles(start, duration, 0.3, 1000.0, sigma, weights, lags)
+    plain = sampling._single_profiles(start, duration, 0.0, 1000.0, sigma, weights, lags)
+    grid = int(np.floor(duration * 1000.0 + 1e-9))  # the last grid sample at or before t_f
+    merged = 0.0 < off_grid < 0.5e-3  # with settle = 0 that sample became the end
+    shared = grid if merged else grid + 1
+    assert plain[0].shape[2] == (grid + 2 if off_grid >= 0.5e-3 else grid + 1)  # merged: t_f itself is the end
+    np.testing.assert_array_equal(settled[0][:, :, :shared], plain[0][:, :, :shared])
+    np.testing.assert_array_equal(settled[2][:shared], plain[2][:shared])

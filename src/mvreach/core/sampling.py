@@ -242,7 +242,11 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     has_tail = t_f - last_on_grid * dt > 1e-12 * max(1.0, t_f)
     n_move = last_on_grid + 1 + (1 if has_tail else 0)
-    move = np.empty((n_joints, 4, n_move))
+    # the movement's columns straight into the units where they fit (the samples up to t_f, then t_f itself as the
+    # next column, which the settling samples overwrite after reading it); else beside them (an end merged into
+    # the last grid sample before t_f)
+    direct = n_move <= n_samples
+    move = units if direct else np.empty((n_joints, 4, n_move))
     state = np.zeros((n_joints, 3))  # (e, de/dT, d2e/dT2) where each joint's integration starts
     state[:, 0] = 1.0  # at rest at t = 0; joints with a tail start from their switch state instead
     done = np.zeros(n_joints, dtype=np.bool_)
@@ -289,8 +293,9 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
         unit = units[j]
         for k in range(n_samples):
             if k <= last_on_grid and (k < n_samples - 1 or settle == 0.0 and not has_tail):
-                for c in range(4):
-                    unit[c, k] = move[j, c, k]
+                if not direct:
+                    for c in range(4):
+                        unit[c, k] = move[j, c, k]
             elif settle == 0.0:
                 unit[0, k], unit[1, k], unit[2, k], unit[3, k] = e_f, v_f, a_f, j_f
             else:
