@@ -226,7 +226,7 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
     settling included) and their residuals ``kappa`` (n,) = e(t_f + settle) of one motion's joints, from the
     parameters (n,) of its joints. e(0) = 1 at rest, law aimed at 0: every motion is ``goal + amplitude (e -
     offset)`` (:func:`_aim`). A joint whose settings equal an earlier joint's copies its profile; joints of the
-    paper's law with the same substep count are integrated side by side (:func:`unit_motions`); lagged joints
+    paper's law are integrated side by side on shared grids (:func:`unit_motions`, :func:`_side_by_side`); lagged joints
     one by one on their universal curves (:func:`mvreach.core.lag_curves.lag_unit_profile`; ``curves`` = (gains,
     mats, at) of :meth:`mvreach.core.lag_curves.KeptCurves.offsets`, ``at[j, 0]`` -1 where joint j's curve is
     built here). Paper's-law joints with ``tails[j] >= 0`` have a steady-state
