@@ -6,7 +6,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mvreach.core.weights import MAX_LAG_RATIO, MIN_LAG_RATIO, check_lag, check_lag_ratio, check_weights
+import mvreach.core.gains
+import mvreach.core.sampling
+from mvreach.core.weights import (
+    MAX_LAG_RATIO,
+    MIN_LAG_RATIO,
+    check_lag,
+    check_lag_ratio,
+    check_weights,
+    dimensionless_weights,
+)
 
 N = 4
 
@@ -74,3 +83,23 @@ def test_the_fast_paths_hand_back_the_callers_arrays(lag: np.ndarray) -> None:
     weights = np.linspace(0.5, 1.0, 3 * N) if lag.any() else np.linspace(0.5, 1.0, 2 * N)
     if lag.any():
         assert check_weights(weights, N, lag=lag) is weights
+
+
+@pytest.mark.parametrize("shape", [(3,), (1, 3), (4, 3)])
+@pytest.mark.parametrize("acceleration", [False, True])
+def test_dimensionless_weights_are_p0_and_c0_over_any_leading_axes(shape, acceleration):
+    """P0 = sigma^2 a / b and C0 = c / (a sigma^4) per joint, for one joint set (n,) or a batch (B, n); C0 is 0
+    without acceleration weights. The sampler and the gains take it from here (one place of the formulas)."""
+    rng = np.random.default_rng(3)
+    sigma = rng.uniform(0.05, 0.5, shape)
+    a, b, c = (rng.uniform(0.1, 2.0, shape) for _ in range(3))
+    weights = np.concatenate([a, b, c] if acceleration else [a, b], axis=-1)
+    p0, c0 = dimensionless_weights(sigma, weights)
+    np.testing.assert_allclose(p0, sigma * sigma * a / b, rtol=1e-15)
+    np.testing.assert_allclose(c0, c / (a * sigma**4) if acceleration else 0.0 * sigma, rtol=1e-15)
+    assert p0.shape == c0.shape == shape
+    assert mvreach.core.sampling.dimensionless_weights is dimensionless_weights
+    if len(shape) == 1:
+        gains_p0, gains_c0 = mvreach.core.gains._dimensionless_weights(sigma, weights, acceleration)
+        np.testing.assert_array_equal(gains_p0, p0)
+        np.testing.assert_array_equal(gains_c0, c0)  # 0 without a lag: the paper's law has no acceleration state

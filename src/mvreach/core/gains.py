@@ -22,7 +22,7 @@ from mvreach.core.p0_table import TABLE
 from mvreach.core.profile import check_p0, lag_breakdown_message, lag_tau_step, tau_step
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.universal import LAGGED, PAPER, Curves, integrate_curves
-from mvreach.core.weights import check_lag, check_lag_ratio, check_weights, plain_vector
+from mvreach.core.weights import check_lag, check_lag_ratio, check_weights, dimensionless_weights, plain_vector
 
 #: Fewest grid intervals solve_gains uses.
 MIN_INTERVALS = 200
@@ -396,10 +396,10 @@ def _time_grid(intervals: int, duration: float) -> FloatArray:
 
 
 def _dimensionless_weights(s: FloatArray, d: FloatArray, lagged: bool) -> tuple[FloatArray, FloatArray]:
-    """P0 = s^2 a / b and C0 = c / (a s^4) of every joint (C0 = 0 without a lag)."""
-    n = s.shape[0]
-    p0 = s**2 * d[:n] / d[n : 2 * n]
-    return p0, (d[2 * n :] / (d[:n] * s**4) if lagged else np.zeros(n))
+    """P0 and C0 (n,) of every joint (:func:`mvreach.core.weights.dimensionless_weights`), C0 = 0 without a lag:
+    the paper's law has no acceleration state."""
+    p0, c0 = dimensionless_weights(s, d)
+    return p0, (c0 if lagged else np.zeros(s.shape[0]))
 
 
 #: The banked curves of a parameter set (:func:`_banked_curves`): the curves, the tau (n,) where each lag curve

@@ -32,6 +32,7 @@ from mvreach.core.steady import (
     tail_free_duration,
 )
 from mvreach.core.threads import share_out
+from mvreach.core.weights import dimensionless_weights
 
 #: Smallest accepted ``1 - kappa``: below it the motion barely moves and landing is ill-posed.
 _MIN_TRAVEL_FRACTION = 1e-6
@@ -584,17 +585,6 @@ def _checked_weights(
 
 #: (P0, C0) of recent (sigma, weights) of a few joints, checked (see _checked_weights).
 _RECENT_WEIGHTS: Recent[bytes, tuple[FloatArray, FloatArray]] = Recent(64)
-
-
-def dimensionless_weights(sigma: FloatArray, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """(P0, C0) = (sigma^2 a / b, c / (a sigma^4)), (B, n), from sigma (B, n) and ``diag(D)`` (B, 2n | 3n); C0 is
-    0 without acceleration weights."""
-    n_joints = sigma.shape[1]
-    p0 = sigma**2 * weights[:, :n_joints] / weights[:, n_joints : 2 * n_joints]
-    c0 = p0 * 0.0
-    if weights.shape[1] == 3 * n_joints:
-        c0 = weights[:, 2 * n_joints :] / (weights[:, :n_joints] * sigma**4)
-    return p0, c0
 
 
 def accurate_step(sigma: FloatArray, weights: FloatArray, lag: FloatArray) -> FloatArray:

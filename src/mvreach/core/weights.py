@@ -151,3 +151,16 @@ def check_lag_ratio(lag: FloatArray, sigma: FloatArray) -> None:
             f"{sigma[short][np.argmin(lag[short])]:g}: so short a lag is the paper's law to within about 1e-4 of "
             "the amplitude; use lag=0"
         )
+
+
+def dimensionless_weights(sigma: FloatArray, weights: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The dimensionless weights of every joint: P0 = sigma^2 a / b and C0 = c / (a sigma^4), shape (..., n), from
+    sigma (..., n) and ``diag(D)`` (..., 2n | 3n) with position weights a, velocity weights b and acceleration
+    weights c (the lag law's); C0 is 0 without acceleration weights. The one place of these formulas (compiled
+    kernels that need P0 repeat its operations in its order, so they get its bits)."""
+    n_joints = sigma.shape[-1]
+    p0 = sigma**2 * weights[..., :n_joints] / weights[..., n_joints : 2 * n_joints]
+    c0 = p0 * 0.0
+    if weights.shape[-1] == 3 * n_joints:
+        c0 = weights[..., 2 * n_joints :] / (weights[..., :n_joints] * sigma**4)
+    return p0, c0
