@@ -193,14 +193,14 @@ def test_the_shared_times_of_single_motions_cannot_be_changed_in_place(sigma):
 
 
 def test_new_paper_settings_plan_as_the_general_path_to_the_bit(monkeypatch):
-    """A single motion's new settings of the paper's law take one compiled check (sampling._new_paper_profiles)
+    """A single motion's new settings of the paper's law take one compiled check (sampling._new_paper_settings)
     instead of the general path's records: the same unit profiles, residuals and times to the bit, over joint
     counts, weights, durations, settling and rates; settings it does not take (a steady tail, a lag, acceleration
     weights) go the general way."""
     sampling = mvreach.core.sampling
     taken = []
-    fused = sampling._new_paper_profiles
-    monkeypatch.setattr(sampling, "_new_paper_profiles", lambda *a: taken.append(fused(*a)) or taken[-1])
+    fused = sampling._new_paper_settings
+    monkeypatch.setattr(sampling, "_new_paper_settings", lambda *a: taken.append(fused(*a)) or taken[-1])
     rng = np.random.default_rng(17)
     for trial in range(80):
         n = int(rng.integers(1, 8))
@@ -223,7 +223,7 @@ def test_new_paper_settings_plan_as_the_general_path_to_the_bit(monkeypatch):
         tailed = duration / sigma.min() > mvreach.core.steady.PAPER_TAIL_MIN_TAU
         ordinary = not lag.any() and weights.shape[1] == 2 * n and not tailed
         assert (bool(taken) and taken[0] is not None) == ordinary
-    assert sampling._new_paper_profiles is not fused
+    assert sampling._new_paper_settings is not fused
 
 
 @pytest.mark.parametrize(

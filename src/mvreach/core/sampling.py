@@ -428,8 +428,7 @@ def _kept_profiles(
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``profiles`` of a single motion, kept in :data:`_RECENT_PROFILES` if their key came before (a control loop's
     replanning: its second call keeps them, the next ones read them); a key seen for the first time is only noted,
-    so that the profiles' memory is free for the next call's (warm in the caches: about 7 % of a sigma="auto" call
-    beside Ruckig)."""
+    so that the profiles' memory is free for the next call's, still warm in the caches."""
     if _SEEN_PROFILES.get(key) is None:
         _SEEN_PROFILES.keep(key, True)
         return profiles
@@ -746,48 +745,52 @@ def _single_profiles(
     settings = _settings_key(sigma, weights, lag)
     key = _profiles_key(settings, duration, settle, rate)
     profiles = _RECENT_PROFILES.get(key)
-    if profiles is None and _RECENT_JOINTS.get(settings) is None and weights.shape[1] == 2 * sigma.shape[1]:
-        profiles = _new_paper_profiles(key, duration, settle, rate, sigma, weights, lag)
     if profiles is None:
-        joints = _single_joints(settings, sigma, weights, lag)  # the checks of _prepare, in its order
-        check_output_size(duration + settle, rate, 1, sigma.shape[1])
+        n_joints = sigma.shape[1]
+        paper = None  # new settings of the paper's law: their checks in one compiled call, no record
+        if _RECENT_JOINTS.get(settings) is None and weights.shape[1] == 2 * n_joints:
+            paper = _new_paper_settings(duration, rate, sigma, weights, lag)
+        joints = None if paper is not None else _single_joints(settings, sigma, weights, lag)  # _prepare's order
+        check_output_size(duration + settle, rate, 1, n_joints)
         t_out = _shared_times(duration, settle, rate)
-        p0, c0 = joints.p0, joints.c0
-        tails, tail_mats, tail_times = _single_tails(joints, sigma, lag, duration, rate)
-        # lag joints walk their curves whatever the rate: substeps only for the paper's law
-        substeps = np.ones(sigma.shape, np.int64) if joints.lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
-        units, kappas = np.empty((sigma.shape[1], 4, t_out.shape[0])), np.empty(sigma.shape[1])
-        if joints.curves_key is not None:  # some joint has a lag
-            horizons = _horizons(duration, sigma, tails, tail_times)
-            curves = CURVES.offsets(p0[0], c0[0], joints.lag_ratio, horizons, joints.curves_key)
+        if joints is None:
+            assert paper is not None
+            p0, substeps = paper
+            c0 = p0 * 0.0
+            tails, tail_mats, tail_times = no_tails(sigma.shape)
+            curves = _built_here(n_joints)
         else:
-            curves = _built_here(sigma.shape[1])
+            p0, c0 = joints.p0, joints.c0
+            tails, tail_mats, tail_times = _single_tails(joints, sigma, lag, duration, rate)
+            # lag joints walk their curves whatever the rate: substeps only for the paper's law
+            lagged = joints.lagged
+            substeps = np.ones(sigma.shape, np.int64) if lagged else substeps_per_sample(sigma, p0, rate, lag, tails)
+            if joints.curves_key is not None:  # some joint has a lag
+                horizons = _horizons(duration, sigma, tails, tail_times)
+                curves = CURVES.offsets(p0[0], c0[0], joints.lag_ratio, horizons, joints.curves_key)
+            else:
+                curves = _built_here(n_joints)
+        units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
         parameters = (sigma[0], p0[0], c0[0], lag[0], substeps[0], tails[0], tail_mats, tail_times, curves)
         _unit_profiles(*parameters, t_out, 1.0 / rate, duration, settle, units, kappas)
         profiles = _kept_profiles(key, (units, kappas, t_out))
     return profiles
 
 
-def _new_paper_profiles(
-    key: bytes, duration: float, settle: float, rate: float, sigma: FloatArray, weights: FloatArray, lag: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray] | None:
-    """:func:`_single_profiles` of new settings (1, n) of the paper's law (no lag, no acceleration weights) whose
-    joints have no steady tail, kept under ``key``, with their checks in one compiled call
-    (:func:`_paper_settings`) instead of the records of :func:`_single_joints` (sigma="auto" brings new settings
-    every call); None for anything else (a lag, a P0 out of range, a tail, too many substeps), which the general
-    path then plans or refuses with its messages, in its order."""
+def _new_paper_settings(
+    duration: float, rate: float, sigma: FloatArray, weights: FloatArray, lag: FloatArray
+) -> tuple[FloatArray, np.ndarray] | None:
+    """(P0, substeps) (1, n) of new settings (1, n) of the paper's law (no lag, no acceleration weights) whose
+    joints have no steady tail, checked in one compiled call (:func:`_paper_settings`) instead of the records of
+    :func:`_single_joints` (sigma="auto" brings new settings every call); None for anything else (a lag, a P0 out
+    of range, a tail, too many substeps), which the general path then plans or refuses with its messages, in its
+    order."""
     n_joints = sigma.shape[1]
     p0, substeps = np.empty((1, n_joints)), np.empty((1, n_joints), dtype=np.int64)
     thresholds = (steady.PAPER_TAIL_MIN_TAU, steady.TAIL_MIN_TAU)  # read at each call, as tails_wanted does
     if not _paper_settings(sigma, weights, lag, duration, 1.0 / rate, *thresholds, p0, substeps):
         return None
-    check_output_size(duration + settle, rate, 1, n_joints)  # the next check of _prepare's order
-    t_out = _shared_times(duration, settle, rate)
-    tails, tail_mats, tail_times = no_tails(sigma.shape)
-    units, kappas = np.empty((n_joints, 4, t_out.shape[0])), np.empty(n_joints)
-    _unit_profiles(sigma[0], p0[0], p0[0] * 0.0, lag[0], substeps[0], tails[0], tail_mats, tail_times,
-                   _built_here(n_joints), t_out, 1.0 / rate, duration, settle, units, kappas)  # fmt: skip
-    return _kept_profiles(key, (units, kappas, t_out))
+    return p0, substeps
 
 
 @nb.njit(cache=True)
