@@ -62,7 +62,7 @@ def test_the_profile_is_the_direct_integration_over_the_motion_nodes(case):
     times = _times(duration, 1000.0)
     new = _profile(sigma, p0, c0, lag, times)
     h = float(lag_tau_step(p0, lag / sigma)) * sigma
-    node_t, outputs = _movement_nodes(0.0, 0, min(h / 4.0, 1e-3), 1e-3, duration)
+    node_t, outputs, _ = _movement_nodes(0.0, 0, min(h / 4.0, 1e-3), 1e-3, duration, 1)
     direct = np.empty((4, outputs.shape[0]))
     buf = np.empty((node_t.shape[0], 6))
     unit_motion_lag(node_t, sigma, p0, c0, sigma / lag, np.array([1.0, 0.0, 0.0]), buf, direct, outputs, 0)

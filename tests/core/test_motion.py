@@ -28,16 +28,17 @@ def test_at_returns_the_samples_exactly_at_sample_times() -> None:
 
 
 def test_at_matches_a_finer_plan_with_sixth_order_during_the_movement() -> None:
-    """The reference is the law sampled at 8 kHz (exact at its own samples, not interpolated)."""
+    """The reference is the law sampled at 8 kHz: exact to its integration's error (about 2e-11 rad here), which
+    bounds what the comparison can see; at 20 and 40 Hz the interpolation's own error stands above it."""
     fine = plan(8000.0)
     moving = fine.t < 0.78
     errors = []
-    for rate in (50.0, 100.0):
+    for rate in (20.0, 40.0):
         state = plan(rate).at(fine.t)
         errors.append(np.abs(state.q - fine.q)[moving].max())
         assert np.abs(state.qd - fine.qd)[moving].max() < 1e-5
-    # halving h divides a sixth-order error by 64; measured 3.2e-9 -> 1.2e-12 (rounding floor near 1e-12)
-    assert errors[1] < 2e-12 or errors[0] / errors[1] > 32.0, errors
+    # halving h divides a sixth-order error by 64; measured 2.8e-9 -> 4.6e-11 (the reference's floor near 2e-11)
+    assert errors[0] / errors[1] > 32.0, errors
     assert errors[1] < 1e-10
     whole = plan(100.0).at(fine.t)
     assert np.abs(whole.q - fine.q).max() < 1e-8  # settling phase included: measured 5.7e-10

@@ -63,7 +63,7 @@ def run_unit_motions(s, p0, duration, step_scale=1.0, state=None):
     r_buf, p_buf = np.empty((count, n)), np.empty((count, n))
     profiles = np.full((n, 4, count), np.nan)
     outputs = np.arange(count, dtype=np.int64)
-    written = profile.unit_motions(node_t, s, p0, joints, start, r_buf, p_buf, profiles, outputs, 0)
+    written = profile.unit_motions(node_t, s, p0, joints, start, r_buf, p_buf, profiles, outputs, outputs, 1.0)
     assert written == count
     return node_t, r_buf, p_buf, profiles
 
@@ -83,24 +83,52 @@ def test_riccati_buffers_match_solve_ivp(tau_f, p0):
     assert r_buf[-1, 0] == 0.0 and p_buf[-1, 0] == p0  # the terminal conditions at t_f
 
 
-@pytest.mark.parametrize("tau_f, p0", CASES)
-def test_unit_motion_matches_solve_ivp(tau_f, p0):
-    """Position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] of the unit profile from rest."""
-    s = 0.3
-    node_t, _, _, profiles = run_unit_motions([s], [p0], tau_f * s)
-    big_t = node_t / s
+def assert_matches_reference(got, big_t, s, p0, tau_f):
+    """Position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] of a unit profile ``got`` (4, M) at the
+    times ``big_t`` = t / s against the tight references, within the documented accuracy."""
     motion, riccati = reference_motion(p0, tau_f)
     e, ed = motion(big_t)
     r, pn = riccati(tau_f - big_t)
     edd = -0.5 * r * e - ed
     jerk = (pn - 0.25 * r * r) * e - 0.5 * r * ed - edd  # d/dT of e'', with dR/dT = -(2 Pn - R^2 / 2)
     scale = max(1.0, np.abs(r).max())  # the acceleration and jerk scale with the largest gain
-    got = profiles[0]
     np.testing.assert_allclose(got[0], e, rtol=0, atol=PROFILE_TOL)
     np.testing.assert_allclose(got[1] * s, ed, rtol=0, atol=PROFILE_TOL)
     np.testing.assert_allclose(got[2] * s**2, edd, rtol=0, atol=PROFILE_TOL * scale)
     np.testing.assert_allclose(got[3] * s**3, jerk, rtol=0, atol=10 * PROFILE_TOL * scale**2)
-    assert got[0, 0] == 1.0 and got[1, 0] == 0.0  # starts at rest at the unit error
+
+
+@pytest.mark.parametrize("tau_f, p0", CASES)
+def test_unit_motion_matches_solve_ivp(tau_f, p0):
+    """Position, velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] of the unit profile from rest."""
+    s = 0.3
+    node_t, _, _, profiles = run_unit_motions([s], [p0], tau_f * s)
+    assert_matches_reference(profiles[0], node_t / s, s, p0, tau_f)
+    assert profiles[0, 0, 0] == 1.0 and profiles[0, 1, 0] == 0.0  # starts at rest at the unit error
+
+
+@pytest.mark.parametrize("tau_f, p0", CASES)
+def test_samples_between_nodes_match_solve_ivp(tau_f, p0):
+    """Nodes at the motion's own step through every fourth sample, and t_f between two samples: the samples
+    between nodes (the nodes' quintic Hermite interpolants, the last interval ending at t_f its own) meet the
+    accuracy of the nodes, and every sample is written."""
+    s = 0.3
+    duration = tau_f * s
+    dt = float(profile.motion_tau_step_of(p0)) * s / (4.0 + 1.0 / math.pi)  # four sample intervals per step
+    last = math.floor(duration / dt)
+    assert duration - last * dt > 1e-3 * dt  # t_f falls between two samples
+    columns = np.append(np.arange(0, last + 1, 4), last + 1).astype(np.int64)
+    node_t = np.append(columns[:-1] * dt, duration)
+    outputs = np.arange(columns.shape[0], dtype=np.int64)
+    profiles = np.full((1, 4, last + 2), np.nan)
+    r_buf, p_buf = np.empty((node_t.shape[0], 1)), np.empty((node_t.shape[0], 1))
+    state = np.array([[1.0, 0.0]])
+    joints = np.zeros(1, dtype=np.int64)
+    written = profile.unit_motions(node_t, np.array([s]), np.array([p0]), joints, state, r_buf, p_buf, profiles,
+                                   outputs, columns, dt)  # fmt: skip
+    assert written == columns.shape[0] and not np.isnan(profiles).any()
+    times = np.append(np.arange(last + 1) * dt, duration)
+    assert_matches_reference(profiles[0], times / s, s, p0, tau_f)
 
 
 def test_joints_on_shared_nodes_are_independent_and_equal_their_single_profiles():
@@ -126,7 +154,8 @@ def test_outputs_may_share_a_node_and_start_at_an_offset():
     profiles = np.full((1, 4, 7), np.nan)
     state = np.array([[1.0, 0.0]])
     r_buf, p_buf = np.empty((401, 1)), np.empty((401, 1))
-    assert profile.unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 2) == 5
+    columns = np.arange(2, 7, dtype=np.int64)
+    assert profile.unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, columns, 1.0) == 5
     assert np.isnan(profiles[0, :, :2]).all()  # before ``first``: untouched
     np.testing.assert_array_equal(profiles[0, :, 2], profiles[0, :, 3])
     np.testing.assert_array_equal(profiles[0, :, 4], profiles[0, :, 5])
@@ -158,14 +187,16 @@ def test_long_horizon_reaches_the_riccati_fixed_point():
 
 
 def test_the_documented_step_is_needed_for_the_documented_accuracy():
-    """At tau_step the profile meets 1e-9; at eight times the step it does not (the test can see the step)."""
+    """At tau_step and at a motion's step (MOTION_STEP_FACTOR times it) the profile meets 1e-9; at eight times
+    tau_step it does not (the test can see the step)."""
     tau_f, p0, s = 6.0, 100.0, 0.2
     motion, _ = reference_motion(p0, tau_f)
     errors = []
-    for scale in (1.0, 8.0):
+    for scale in (1.0, profile.MOTION_STEP_FACTOR, 8.0):
         node_t, _, _, profiles = run_unit_motions([s], [p0], tau_f * s, step_scale=scale)
         errors.append(np.abs(profiles[0, 0] - motion(node_t / s)[0]).max())
-    assert errors[0] <= PROFILE_TOL < errors[1]
+    assert errors[0] <= errors[1] <= PROFILE_TOL < errors[2]
+    assert float(profile.motion_tau_step_of(p0)) == profile.MOTION_STEP_FACTOR * float(profile.tau_step(p0))
 
 
 def test_universality_one_profile_per_duration_ratio_and_p0():

@@ -167,7 +167,7 @@ def test_joints_of_other_substep_counts_share_the_grid_where_it_costs_less():
 def test_a_joint_on_a_shared_finer_grid_moves_as_planned_alone_to_the_integration_accuracy():
     """Sharing a finer grid only shortens a joint's steps: its motion stays within the integration accuracy (1e-9 of
     the amplitude, tests/core/test_profile.py) of the one it has planned alone, and it still lands exactly."""
-    sigma = np.array([0.08, 0.5])  # substep counts 2 and 1 at 1 kHz: one grid
+    sigma = np.array([0.04, 0.5])  # substep counts 2 and 1 at 1 kHz: one grid
     start, goal = np.array([0.3, -0.2]), np.array([-0.5, 0.6])
     motion = mr.reach(start, goal, 1.0, sigma=sigma, settle=0.3)
     for j in range(2):
@@ -282,3 +282,20 @@ def test_the_movement_is_the_same_whatever_the_settling_after_it(off_grid, lag):
     assert plain[0].shape[2] == (grid + 2 if off_grid >= 0.5e-3 else grid + 1)  # merged: t_f itself is the end
     np.testing.assert_array_equal(settled[0][:, :, :shared], plain[0][:, :, :shared])
     np.testing.assert_array_equal(settled[2][:shared], plain[2][:shared])
+
+
+@pytest.mark.parametrize("stride", [1, 3])
+@pytest.mark.parametrize("t_f", [1.0, 1.0003, 0.9997])
+def test_the_nodes_pass_through_every_stride_th_sample_and_t_f(t_f, stride):
+    """A joint whose step spans several sample intervals is integrated on every stride-th sample (and t_f, which may
+    fall between two samples); :func:`mvreach.core.profile.unit_motions` fills the samples between them."""
+    dt = 1e-3
+    node_t, outputs, columns = mvreach.core.sampling._movement_nodes(0.0, 0, stride * dt, dt, t_f, stride)
+    last = int(np.floor(t_f / dt + 1e-9))
+    end = last + (1 if t_f - last * dt > 1e-12 else 0)
+    np.testing.assert_array_equal(columns[:-1], np.arange(0, end, stride))
+    assert columns[-1] == end and node_t[outputs[-1]] == t_f == node_t[-1]
+    np.testing.assert_array_equal(node_t[outputs[:-1]], columns[:-1] * dt)
+    assert np.diff(node_t).max() <= stride * dt * (1.0 + 1e-9) and (np.diff(node_t) > 0.0).all()
+    if stride == 1:  # every sample is a node
+        np.testing.assert_array_equal(outputs, np.arange(node_t.shape[0]))

@@ -4,10 +4,11 @@ integration over the motion's nodes (docs/architecture.md, "The numerical core")
 :func:`mvreach.solve_gains` (and so FeedbackLaw and ReachController) reads the curves of
 :mod:`mvreach.core.universal`, integrated once to their steady state and interpolated between rows (cubic
 Hermite); :func:`mvreach.rollout` (and so reach) integrates the same right-hand side (core/riccati.py) with the
-same RK4 step (core/rk4.py) over t_f / sigma only, on nodes through the sample times. Both are fourth order, with
-dimensionless steps of at most ``h = tau_step(P0)`` (lag_tau_step for lagged joints), so they must agree to
-``h^4`` (1e-8 at the largest step, 0.01): ONE tolerance for both checks, relative to the largest position gain
-and to the amplitude of the motion. Measured: 1e-10 and below.
+same RK4 step (core/rk4.py) over t_f / sigma only, on nodes through the sample times (or every few of them at a
+high rate, the samples between from quintic Hermite interpolants). Both are fourth order, with dimensionless
+steps of at most ``h = motion_tau_step_of(P0)`` (twice the bank's tau_step; lag_tau_step for lagged joints, both
+paths), so they must agree to ``h^4`` (1.6e-7 at the largest step, 0.02): ONE tolerance for both checks,
+relative to the largest position gain and to the amplitude of the motion. Measured: 1e-9 and below.
 
 1. The position gain g = R / (2 sigma^2) read off the motion (its samples obey qdd = -g (q - qbar) - qd / sigma
    with the motion path's own R at every sample) against ``solve_gains(...).position_gain`` on the same times.
@@ -21,7 +22,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import mvreach as mr
-from mvreach.core.profile import lag_tau_step, tau_step
+from mvreach.core.profile import lag_tau_step, motion_tau_step_of
 
 #: (sigma (n,), velocity over position weight, t_f [s], rate [Hz], lag [s]).
 CASES = [
@@ -36,7 +37,7 @@ def tolerance(sigma: np.ndarray, weights: np.ndarray, lag: float) -> float:
     """``h^4`` for the largest dimensionless RK4 step h either path may take (the method's global error)."""
     n = sigma.shape[0]
     p0 = sigma**2 * weights[:n] / weights[n : 2 * n]
-    step = lag_tau_step(p0, lag / sigma) if lag > 0.0 else tau_step(p0)
+    step = lag_tau_step(p0, lag / sigma) if lag > 0.0 else motion_tau_step_of(p0)
     return float(np.max(step)) ** 4
 
 

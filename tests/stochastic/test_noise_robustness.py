@@ -424,3 +424,13 @@ def test_simulate_is_finite_and_unbiased_and_the_covariance_psd(seed):
     bias = em_mean - mean
     assert np.all(np.abs(bias) <= 0.02 * scale), (bias, scale)  # measured: up to 0.5 % and 1.2 % (stochastic.simulate)
     assert_mean_within(endpoint, mean, np.diag(em_cov), bias)
+
+
+@pytest.mark.parametrize("lag", [0.0, 0.05])
+def test_every_path_starts_at_the_start_as_given(lag):
+    """The first stored sample is the start to the bit, as a Motion's is: the loop integrates in units of the
+    amplitude, and (start - target) / scale * scale + target rounds the start where start - target is inexact."""
+    start, goal = np.array([0.1, -0.41002590435142094, 0.07638745932064966]), np.array([0.7, 0.3, -0.9])
+    ensemble = mr.simulate(start, goal, 0.6, [0.2, 0.3, 0.15], n_samples=5, seed=1, dt=0.01, lag=lag)
+    np.testing.assert_array_equal(ensemble.q[:, 0], np.broadcast_to(start, (5, 3)))
+    assert (ensemble.qd[:, 0] == 0.0).all()

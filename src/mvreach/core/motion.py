@@ -144,9 +144,10 @@ class Motion:
         quintic Hermite interpolant through the exact q, qd and qdd at both ends. During the movement its error is
         of sixth order in the sample period; in the settling phase, whose velocity ends like ``(1 - x)^c`` with a
         non-integer order c >= 2 when the joint brakes hard (:mod:`mvreach.core.settle`), the order drops near
-        the end. Measured on a 0.8 s two-link reach against an 8 kHz plan (tests): at 100 Hz the position error is
-        1.2e-12 rad during the movement and 5.7e-10 rad in the settling phase, 4.4e-12 rad at 400 Hz. Before 0
-        the arm is at rest at the start, after the end at rest at the goal.
+        the end. Measured on a 0.8 s two-link reach against an 8 kHz plan (tests): at 40 Hz the position error is
+        4.6e-11 rad during the movement; at 100 Hz it is below the plans' own integration error (2e-11 rad) during
+        the movement and 5.7e-10 rad in the settling phase. Before 0 the arm is at rest at the start, after the end
+        at rest at the goal.
 
         Parameters
         ----------

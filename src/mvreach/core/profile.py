@@ -25,9 +25,10 @@ so in forward dimensionless time the error e = q - qbar obeys e'' = -(R / 2) e -
 per (t_f / s, P0) scaled by the amplitude.
 
 All integrations take the one classical fourth-order Runge-Kutta step of :mod:`mvreach.core.rk4` on a node
-grid chosen by the caller (:func:`tau_step`), with the right-hand sides of :mod:`mvreach.core.riccati`; the
-forward motion takes R at interval midpoints from the cubic Hermite interpolant of R and dR/dtau
-(:mod:`mvreach.core.hermite`), which keeps the fourth order.
+grid chosen by the caller (:func:`tau_step`; a motion's :func:`motion_tau_step_of`), with the right-hand sides
+of :mod:`mvreach.core.riccati`; the forward motion takes R at interval midpoints from the cubic Hermite
+interpolant of R and dR/dtau (:mod:`mvreach.core.hermite`), which keeps the fourth order, and its samples
+between nodes from quintic Hermite interpolants of the nodes' derivatives (:func:`unit_motions`).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ import numba as nb
 import numpy as np
 
 from mvreach._checks import FloatArray
-from mvreach.core.hermite import cubic_hermite_kernel
+from mvreach.core.hermite import cubic_hermite_kernel, quintic_hermite_weights_kernel
 from mvreach.core.riccati import (
     LAG_STATES,
     lag_breaks_down,
@@ -61,6 +62,20 @@ MAX_TAU_STEP = 0.01
 def tau_step_of(p0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`tau_step` as a numpy ufunc, also callable on a float inside compiled kernels."""
     return MAX_TAU_STEP / max(1.0, 2.0 * math.sqrt(p0))
+
+
+#: The Runge-Kutta step of a motion of the paper's law over :func:`tau_step` (the universal curves of the gains keep
+#: tau_step itself). A motion's global error grows like the step's fourth power: twice the step keeps it below
+#: 2e-10 of the amplitude (tests/core/test_profile.py), a fifth of the 1e-9 promised, and halves the steps of a
+#: motion; its samples between nodes come from the nodes' quintic Hermite interpolants (:func:`unit_motions`).
+MOTION_STEP_FACTOR = 2.0
+
+
+@nb.vectorize(["float64(float64)"], cache=True)  # type: ignore[no-untyped-call]
+def motion_tau_step_of(p0):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The step of a motion of the paper's law in dimensionless time, :data:`MOTION_STEP_FACTOR` x
+    :func:`tau_step`, as a ufunc also callable on a float inside compiled kernels."""
+    return MOTION_STEP_FACTOR * tau_step_of(p0)
 
 
 def tau_step(p0: FloatArray | float) -> FloatArray:
@@ -102,20 +117,38 @@ def check_p0(p0: FloatArray, sigma: FloatArray, weights: FloatArray) -> None:
         )
 
 
+@nb.njit(cache=True, inline="always")
+def _derivatives(e, ed, r, p):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The second to fifth derivatives of e in forward dimensionless time T at a node, from e, de/dT and the Riccati
+    states (R, Pn) there: e'' = -(R/2) e - e' differentiated, e^(n+2) = -(1/2) sum_k C(n, k) R^(k) e^(n-k) -
+    e^(n+1), with R' = -(2 Pn - R^2/2) and Pn' = -Pn (1 - 2 R) in forward time (:func:`riccati_rhs` reversed)."""
+    r1 = -(2.0 * p - 0.5 * r * r)
+    p1 = -p * (1.0 - 2.0 * r)
+    r2 = -2.0 * p1 + r * r1
+    r3 = -2.0 * (-p1 * (1.0 - 2.0 * r) + 2.0 * p * r1) + r1 * r1 + r * r2
+    e2 = -0.5 * r * e - ed
+    e3 = -0.5 * (r1 * e + r * ed) - e2
+    e4 = -0.5 * (r2 * e + 2.0 * r1 * ed + r * e2) - e3
+    e5 = -0.5 * (r3 * e + 3.0 * r2 * ed + 3.0 * r1 * e2 + r * e3) - e4
+    return e2, e3, e4, e5
+
+
 @nb.njit(cache=True)
-def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, first):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, columns, dt):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
     """Noise-free motions of e = q - qbar of the joints ``joints`` on shared nodes, the law aimed at 0.
 
     ``node_t`` holds ascending nodes [s] ending at ``node_t[-1] = t_f``; ``s`` and ``p0`` (n,) are every
     joint's sigma and P0, ``joints`` (k,) the indices integrated here, ``state`` (n, >= 2) every joint's e and
     de/dT (T = t / sigma) at ``node_t[0]`` (1 and 0 for the unit profile from rest at t = 0). Writes position,
     velocity [1/s], acceleration [1/s^2] and jerk [1/s^3] of joint j at node ``outputs[o]`` into ``profiles[j,
-    0:4, first + o]`` (``profiles`` (n, 4, M)). The jerk at t = 0 is the right-sided one: the acceleration steps
-    from 0 to ``profiles[j, 2, 0]`` there. ``r_buf``, ``p_buf`` are (len(node_t), k) scratch. The joints are
-    integrated side by side (independent dependency chains in one loop), which is what makes a many-joint
-    motion cheap.
+    0:4, columns[o]]`` (``profiles`` (n, 4, M), ``columns`` ascending). The columns strictly between two
+    consecutive outputs' are samples at the times ``column dt`` [s] between their nodes (:func:`_fill_between`:
+    quintic Hermite interpolants, an O(h^6) error far below the steps' own), so that the nodes need not pass
+    through every sample of a high rate. The jerk at t = 0 is the right-sided one: the acceleration steps from 0
+    to ``profiles[j, 2, 0]`` there. ``r_buf``, ``p_buf`` are (len(node_t), k) scratch. The joints are integrated
+    side by side (independent dependency chains in one loop), which is what makes a many-joint motion cheap.
     """
-    n_nodes, k = node_t.shape[0], joints.shape[0]
+    n_nodes, k, n_out = node_t.shape[0], joints.shape[0], outputs.shape[0]
     inv_s, e, ed = np.empty(k), np.empty(k), np.empty(k)  # ed is de/dtau in forward dimensionless time
     for jj in range(k):
         inv_s[jj] = 1.0 / s[joints[jj]]
@@ -128,18 +161,25 @@ def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 
             r, p = rk4_step(riccati_rhs, (r_buf[i + 1, jj], p_buf[i + 1, jj]), step * inv_s[jj], 0.0, 0.0, 0.0, 0.0)
             r_buf[i, jj] = r
             p_buf[i, jj] = p
+    between = columns[n_out - 1] - columns[0] + 1 > n_out  # samples between outputs
+    states = np.empty((k, 4, n_out if between else 0))  # e, de/dT, R and Pn at every output node, for those samples
     out = 0
     for i in range(n_nodes):
-        while out < outputs.shape[0] and outputs[out] == i:  # several outputs may share a node
+        while out < n_out and outputs[out] == i:  # several outputs may share a node
+            column = columns[out]
             for jj in range(k):
                 j, r0, w = joints[jj], r_buf[i, jj], inv_s[jj]
                 edd = -0.5 * r0 * e[jj] - ed[jj]
-                profiles[j, 0, first + out] = e[jj]
-                profiles[j, 1, first + out] = ed[jj] * w
-                profiles[j, 2, first + out] = edd * w * w
+                profiles[j, 0, column] = e[jj]
+                profiles[j, 1, column] = ed[jj] * w
+                profiles[j, 2, column] = edd * w * w
                 # third derivative: -(dR/dT) e / 2 - R e' / 2 - e'', dR/dT = -(2 Pn - R^2 / 2) in forward time
                 jerk = (p_buf[i, jj] - 0.25 * r0 * r0) * e[jj] - 0.5 * r0 * ed[jj] - edd
-                profiles[j, 3, first + out] = jerk * w * w * w
+                profiles[j, 3, column] = jerk * w * w * w
+            if between:
+                for jj in range(k):
+                    states[jj, 0, out], states[jj, 1, out] = e[jj], ed[jj]
+                    states[jj, 2, out], states[jj, 3, out] = r_buf[i, jj], p_buf[i, jj]
             out += 1
         if i == n_nodes - 1:
             break
@@ -151,7 +191,77 @@ def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 
             rd1 = -riccati_rhs((r1, p_buf[i + 1, jj]), 0.0, 0.0)[0]
             rm = cubic_hermite_kernel(r0, rd0, r1, rd1, h, 0.5)
             e[jj], ed[jj] = rk4_step(motion_rhs, (e[jj], ed[jj]), h, r0, rm, r1, 0.0)
+    if between:
+        _fill_between(states, node_t, outputs, columns, dt, inv_s, joints, profiles)
     return out
+
+
+@nb.njit(cache=True)
+def _fill_between(states, node_t, outputs, columns, dt, inv_s, joints, profiles):  # type: ignore[no-untyped-def]  # noqa: E501  # pragma: no cover - numba
+    """The samples between the outputs of :func:`unit_motions`: column c strictly between ``columns[o - 1]`` and
+    ``columns[o]``, at c dt [s] between their nodes. Quantity q (e and its first three derivatives) of joint
+    ``joints[jj]`` is the quintic Hermite interpolant of e^(q), e^(q+1), e^(q+2) at both nodes (from the output
+    nodes' ``states`` (k, 4, outputs): e, de/dT, R and Pn; :func:`_derivatives`), scaled to seconds. The output
+    nodes before the last are at their columns' times (column dt): intervals of the first one's width (all but
+    the last where the nodes pass through every stride-th sample, :func:`mvreach.core.sampling._movement_nodes`)
+    share its weights; the last one, which ends at t_f, and any other take their own."""
+    n_out, k = outputs.shape[0], joints.shape[0]
+    derivatives = np.empty((6, n_out))  # of one joint's e in T at the output nodes
+    width = columns[1] - columns[0]
+    weights = np.empty((6, width))
+    for jj in range(k):
+        j, rate = joints[jj], inv_s[jj]
+        for o in range(n_out):  # no carried dependence
+            e, ed = states[jj, 0, o], states[jj, 1, o]
+            derivatives[0, o], derivatives[1, o] = e, ed
+            derivatives[2, o], derivatives[3, o], derivatives[4, o], derivatives[5, o] = _derivatives(
+                e, ed, states[jj, 2, o], states[jj, 3, o]
+            )
+        for m in range(1, width):  # at the fractions m / width, with this joint's powers of the length in T
+            w = quintic_hermite_weights_kernel(width * dt * rate, m / width)
+            for c in range(6):
+                weights[c, m] = w[c]
+        rate2 = rate * rate
+        rate3 = rate2 * rate
+        for o in range(1, n_out - 1):  # the intervals of the first one's width: its weights
+            if columns[o] - columns[o - 1] == width:
+                a, b = _at_node(derivatives, o - 1), _at_node(derivatives, o)
+                for m in range(1, width):
+                    w = (weights[0, m], weights[1, m], weights[2, m], weights[3, m], weights[4, m], weights[5, m])
+                    c = columns[o - 1] + m
+                    profiles[j, 0, c], x1, x2, x3 = _hermite_samples(w, a, b)
+                    profiles[j, 1, c], profiles[j, 2, c], profiles[j, 3, c] = x1 * rate, x2 * rate2, x3 * rate3
+        for o in range(1, n_out):  # the last interval, ending at t_f, and any other: their own weights
+            c0, gap = columns[o - 1], columns[o] - columns[o - 1]
+            if gap <= 1 or gap == width and o < n_out - 1:
+                continue
+            t0 = node_t[outputs[o - 1]]
+            length = node_t[outputs[o]] - t0
+            a, b = _at_node(derivatives, o - 1), _at_node(derivatives, o)
+            for m in range(1, gap):
+                w = quintic_hermite_weights_kernel(length * rate, ((c0 + m) * dt - t0) / length)
+                c = c0 + m
+                profiles[j, 0, c], x1, x2, x3 = _hermite_samples(w, a, b)
+                profiles[j, 1, c], profiles[j, 2, c], profiles[j, 3, c] = x1 * rate, x2 * rate2, x3 * rate3
+
+
+@nb.njit(cache=True, inline="always")
+def _at_node(derivatives, o):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Column o of ``derivatives`` (6, outputs) as a tuple (held in registers by :func:`_hermite_samples`)."""
+    return (derivatives[0, o], derivatives[1, o], derivatives[2, o], derivatives[3, o], derivatives[4, o],
+            derivatives[5, o])  # fmt: skip
+
+
+@nb.njit(cache=True, inline="always")
+def _hermite_samples(w, a, b):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """e and its first three derivatives (in T) at one sample from the quintic Hermite weights ``w`` (6,) and the
+    derivatives ``a``, ``b`` (6,) of e at the two nodes (tuples: held in registers)."""
+    return (
+        w[0] * a[0] + w[1] * a[1] + w[2] * a[2] + w[3] * b[0] + w[4] * b[1] + w[5] * b[2],
+        w[0] * a[1] + w[1] * a[2] + w[2] * a[3] + w[3] * b[1] + w[4] * b[2] + w[5] * b[3],
+        w[0] * a[2] + w[1] * a[3] + w[2] * a[4] + w[3] * b[2] + w[4] * b[3] + w[5] * b[4],
+        w[0] * a[3] + w[1] * a[4] + w[2] * a[5] + w[3] * b[3] + w[4] * b[4] + w[5] * b[5],
+    )
 
 
 # ---------------------------------------------------------------------------------------------------------

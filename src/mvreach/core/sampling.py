@@ -101,16 +101,20 @@ def _aim(kappa, start, goal, land):  # type: ignore[no-untyped-def]  # pragma: n
 
 
 @nb.njit(cache=True)
-def _movement_nodes(t_start, first, h_max, dt, t_f):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """Integration nodes [s] from ``t_start`` to t_f, at most ``h_max`` apart, through the sample times
-    ``k dt`` for ``first <= k <= t_f / dt`` and t_f itself: (nodes, node index of each of those outputs)."""
+def _movement_nodes(t_start, first, h_max, dt, t_f, stride):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """Integration nodes [s] from ``t_start`` to t_f, at most ``h_max`` apart, through every ``stride``-th sample
+    time ``k dt`` for ``first <= k < t_f / dt`` (k - first a multiple of ``stride``) and t_f itself: (nodes, node
+    index of each of those outputs, their columns k; t_f's is the last, ``floor(t_f / dt)`` or one more where t_f
+    falls between samples). :func:`mvreach.core.profile.unit_motions` fills the samples between outputs."""
     last_on_grid = int(math.floor(t_f / dt + 1e-9))
     has_tail = t_f - last_on_grid * dt > 1e-12 * max(1.0, t_f)
-    n_out = last_on_grid + 1 - first + (1 if has_tail else 0)
-    ends = np.empty(n_out)
+    end_column = last_on_grid + (1 if has_tail else 0)
+    n_out = (end_column - first + stride - 1) // stride + 1
+    ends, columns = np.empty(n_out), np.empty(n_out, dtype=np.int64)
     for o in range(n_out):
-        ends[o] = (first + o) * dt
-    ends[n_out - 1] = t_f
+        columns[o] = first + o * stride
+        ends[o] = columns[o] * dt
+    ends[n_out - 1], columns[n_out - 1] = t_f, end_column
     counts = np.empty(n_out, dtype=np.int64)
     previous, n_nodes = t_start, 1
     for o in range(n_out):
@@ -127,7 +131,18 @@ def _movement_nodes(t_start, first, h_max, dt, t_f):  # type: ignore[no-untyped-
         node_t[i] = ends[o]
         outputs[o] = i
         previous = ends[o]
-    return node_t, outputs
+    return node_t, outputs, columns
+
+
+@nb.njit(cache=True, inline="always")
+def _samples_per_node(s, p0, group, k, dt):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """How many sample intervals one Runge-Kutta step of the joints ``group[:k]`` (one substep per sample) may span:
+    the fewest whole intervals within any of their accurate steps (:func:`integration_step_of`), at least 1."""
+    stride = 1 << 62
+    for jj in range(k):
+        j = group[jj]
+        stride = min(stride, int(math.floor(s[j] * integration_step_of(s[j], p0[j], 0.0) / dt + 1e-9)))
+    return max(1, stride)
 
 
 @nb.njit(cache=True)
@@ -274,9 +289,10 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
             lag_unit_profile(s[j], p0[j], c0[j], lag[j], t_start, start, t_move, move[j], first, curves, j)
             done[j] = True
             continue
-        node_t, outputs = _movement_nodes(t_start, first, h_max, dt, t_f)
+        stride = _samples_per_node(s, p0, group, k, dt) if grid == 1 and tails[j] < 0 else 1
+        node_t, outputs, columns = _movement_nodes(t_start, first, h_max * stride, dt, t_f, stride)
         scratch = np.empty((2, node_t.shape[0], k))
-        unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, first)
+        unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, columns, dt)
     for j in range(n_joints):
         twin = _twin(j, done, s, p0, c0, lag, substeps, tails)
         if twin >= 0:  # the same settings: the same unit profile, settling included

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.linalg
 
 from mvreach._checks import FloatArray
-from mvreach.core.profile import MAX_P0, lag_breakdown_message, lag_tau_step_of, tau_step_of
+from mvreach.core.profile import MAX_P0, lag_breakdown_message, lag_tau_step_of, motion_tau_step_of
 from mvreach.core.riccati import LAG_STATES
 from mvreach.core.threads import one_blas_thread
 from mvreach.core.universal import steady_point
@@ -42,7 +42,7 @@ MAX_STEPS = 4_000_000
 @nb.njit(cache=True, inline="always")
 def integration_step_of(sigma, p0, lag):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """:func:`integration_steps` of one joint (floats), inside compiled kernels: the one rule."""
-    return lag_tau_step_of(p0, lag / sigma) if lag > 0.0 else tau_step_of(p0)
+    return lag_tau_step_of(p0, lag / sigma) if lag > 0.0 else motion_tau_step_of(p0)
 
 
 @nb.njit(cache=True)
@@ -54,8 +54,9 @@ def _integration_steps(sigma, p0, lag, steps):  # type: ignore[no-untyped-def]  
 
 
 def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> FloatArray:
-    """The accurate Runge-Kutta step in dimensionless time of every joint (:func:`mvreach.core.profile.tau_step`,
-    :func:`mvreach.core.profile.lag_tau_step` for lagged joints); arrays of one shape."""
+    """The accurate Runge-Kutta step in dimensionless time of every joint's motion
+    (:func:`mvreach.core.profile.motion_tau_step_of`, :func:`mvreach.core.profile.lag_tau_step` for lagged joints);
+    arrays of one shape."""
     sigma_c, p0_c, lag_c = (np.ascontiguousarray(a, dtype=np.float64) for a in (sigma, p0, lag))
     steps = np.empty(sigma_c.shape)
     _integration_steps(sigma_c, p0_c, lag_c, steps)
@@ -65,7 +66,7 @@ def integration_steps(sigma: FloatArray, p0: FloatArray, lag: FloatArray) -> Flo
 def tails_wanted(sigma: FloatArray, p0: FloatArray, lag: FloatArray, duration: float, wanted: np.ndarray) -> bool:
     """Mark in ``wanted`` (B, n) the joints of parameters (B, n) that look for a tail in :func:`steady_tails`:
     t_f / sigma above :data:`PAPER_TAIL_MIN_TAU` (:data:`TAIL_MIN_TAU` for lagged joints), or more than
-    :data:`MAX_STEPS` steps of their accurate step (:func:`integration_steps`: ``tau_step_of``,
+    :data:`MAX_STEPS` steps of their accurate step (:func:`integration_steps`: ``motion_tau_step_of``,
     ``lag_tau_step_of``). Returns whether any does. The thresholds are read here, at each call."""
     return bool(_tails_wanted(sigma, p0, lag, duration, wanted, PAPER_TAIL_MIN_TAU, TAIL_MIN_TAU))
 
@@ -105,7 +106,7 @@ def paper_tail_free(sigma: FloatArray, duration: float) -> bool:
 
 
 #: The paper's-law Runge-Kutta step [tau] at the largest accepted P0: the smallest step of any accepted joint.
-_SMALLEST_TAU_STEP = float(tau_step_of(MAX_P0))
+_SMALLEST_TAU_STEP = float(motion_tau_step_of(MAX_P0))
 
 
 #: The ``mats`` and ``times`` of :func:`steady_tails` without tails (empty, so shared).

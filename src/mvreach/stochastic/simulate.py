@@ -289,7 +289,8 @@ def simulate(
                 bar.update(end - k)
                 k = end
             with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported below, by name
-                q_out[:, slot] = error * scale + target
+                # the start as given, bit for bit (error * scale + target rounds it where q0 - target is inexact)
+                q_out[:, slot] = q0 if k == 0 else error * scale + target
                 qd_out[:, slot] = velocity * scale
                 if qdd_out is not None:
                     qdd_out[:, slot] = acceleration * scale
