@@ -216,11 +216,18 @@ def _human_postures(rng: np.random.Generator, count: int = 4096) -> tuple[object
 
 
 def _human_arm_calls(rng: np.random.Generator) -> dict[str, Callable[[], object]]:
-    """The human preset and sigma='auto' on the HumanArm, a new start and goal each call, by row name."""
+    """The human preset and sigma='auto' on the HumanArm, a new start and goal each call, by row name.
+
+    The sigma table's range warning (about half of these postures' amplitudes lie outside its range) is ignored
+    for the rest of this measuring process, once, as a user who expects it would silence it: a
+    ``warnings.catch_warnings`` around each call cost 2.6 us of the timed call, the harness's and not the library's.
+    """
     import warnings
 
     import mvreach as mr
+    from mvreach.sigma import SigmaRangeWarning
 
+    warnings.filterwarnings("ignore", category=SigmaRangeWarning)
     arm, pairs = _human_postures(rng)
     calls = iter(range(10**9))
 
@@ -230,9 +237,7 @@ def _human_arm_calls(rng: np.random.Generator) -> dict[str, Callable[[], object]
 
     def auto() -> object:
         start, goal = pairs[next(calls) % len(pairs)]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # the sigma table's range warning
-            return mr.reach(start, goal, 1.0, sigma="auto", arm=arm)
+        return mr.reach(start, goal, 1.0, sigma="auto", arm=arm)
 
     return {PRESET_REACH: preset, AUTO_REACH: auto}
 
