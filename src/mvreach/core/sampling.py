@@ -181,6 +181,13 @@ def _twin(j, done, s, p0, c0, lag, substeps, tails):  # type: ignore[no-untyped-
     return -1
 
 
+#: Fewest Runge-Kutta steps over a movement. A short one (t_f / sigma well below 1) barely moves: landing scales its
+#: unit profile by 1 / (1 - kappa), its travel, down to :data:`_MIN_TRAVEL_FRACTION`, and so the integration's
+#: error too. Its few steps of the accurate length (:func:`integration_step_of`) left errors of 5e-7 of the motion
+#: (t_f / sigma = 0.07, a travel of 7e-6, 5 steps); 64 bring them below 1e-10 for a few dozen steps more.
+MIN_MOVEMENT_NODES = 64
+
+
 #: Cost of integrating k joints side by side on one node grid, in units of one joint alone: max(1 + LANE_FILL
 #: (k - 1), LANE_COST k). One joint's steps are a chain of dependent operations that leaves the core mostly idle,
 #: so a second and third joint run almost free; from about four on each joint costs its own work. Both are ratios
@@ -290,7 +297,10 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
             done[j] = True
             continue
         stride = _samples_per_node(s, p0, group, k, dt) if grid == 1 and tails[j] < 0 else 1
-        node_t, outputs, columns = _movement_nodes(t_start, first, h_max * stride, dt, t_f, stride)
+        # a short movement takes at least MIN_MOVEMENT_NODES steps (through every stride-th sample still)
+        h_node = min(h_max * stride, (t_f - t_start) / MIN_MOVEMENT_NODES)
+        stride = max(1, min(stride, int(math.floor(h_node / dt + 1e-9))))
+        node_t, outputs, columns = _movement_nodes(t_start, first, h_node, dt, t_f, stride)
         scratch = np.empty((2, node_t.shape[0], k))
         unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, columns, dt)
     for j in range(n_joints):
