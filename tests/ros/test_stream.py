@@ -102,7 +102,10 @@ def test_stream_200_hz_pushed_lands_at_the_goal_and_rests(
     serve, client_for, record_property, interface, velocities, options, late
 ):
     duration = [] if options else ["--duration", "1"]  # the preset's natural duration
-    served = serve(["--arm", "human", *duration, *options, "--stream", "--rate", str(RATE), "--interface", interface])
+    # a state timeout above the default 0.5 s: a loaded 2-core host once held this test's robot thread for 0.503 s,
+    # and the pause that logs is the behaviour test_node.py's stale-state test checks, not this one's
+    served = serve(["--arm", "human", *duration, *options, "--stream", "--rate", str(RATE), "--interface", interface,
+                    "--state-timeout", "2"])  # fmt: skip
     client = client_for(served.domain)
     robot = KinematicRobot(client, Q0, interface, velocities, late)
     _reach_the_goal(client, robot, within=4.3, since=1.8)
