@@ -15,38 +15,13 @@ import math
 
 import numpy as np
 import pytest
+from references.profiles import RTOL, reference_motion, reference_riccati
 from scipy.integrate import solve_ivp
 
 from mvreach.core import profile, riccati
 
-RTOL = 1e-12
 #: Global error of the RK4 profiles at tau_step, of the unit amplitude (module docstring of profile.py).
 PROFILE_TOL = 1e-9
-
-
-def reference_riccati(p0: float, tau_f: float):
-    """Dense DOP853 solution of (R, Pn) in reverse dimensionless time tau on [0, tau_f]."""
-
-    def rhs(_tau, y):
-        r, p = y
-        return [2.0 * p - 0.5 * r * r, p * (1.0 - 2.0 * r)]
-
-    sol = solve_ivp(rhs, (0.0, tau_f), [0.0, p0], method="DOP853", rtol=RTOL, atol=1e-30, dense_output=True)
-    assert sol.success, sol.message
-    return sol.sol
-
-
-def reference_motion(p0: float, tau_f: float, state=(1.0, 0.0)):
-    """Dense solution of e'' = -(R(tau_f - T) / 2) e - e' on T in [0, tau_f], and the Riccati solution."""
-    riccati = reference_riccati(p0, tau_f)
-
-    def rhs(big_t, y):
-        r = riccati(tau_f - big_t)[0]
-        return [y[1], -0.5 * r * y[0] - y[1]]
-
-    sol = solve_ivp(rhs, (0.0, tau_f), list(state), method="DOP853", rtol=RTOL, atol=1e-14, dense_output=True)
-    assert sol.success, sol.message
-    return sol.sol, riccati
 
 
 def run_unit_motions(s, p0, duration, step_scale=1.0, state=None):

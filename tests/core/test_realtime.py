@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from references.profiles import travelled_fraction
 
 import mvreach as mr
 import mvreach.core.sampling
@@ -301,26 +302,6 @@ def test_the_nodes_pass_through_every_stride_th_sample_and_t_f(t_f, stride):
         np.testing.assert_array_equal(outputs, np.arange(node_t.shape[0]))
 
 
-def _travelled_fraction(p0: float, tau_f: float, big_t: np.ndarray) -> np.ndarray:
-    """d = 1 - e of the unit profile at the times T = t / sigma by a tight DOP853 solve of d'' = (R/2)(1 - d) - d'
-    (R from its own solve of R' = 2 Pn - R^2/2, Pn' = Pn (1 - 2 R) in tau = tau_f - T): d itself, not 1 - e, so
-    that its relative accuracy holds for a motion that barely moves."""
-    from scipy.integrate import solve_ivp
-
-    solved = solve_ivp(lambda _tau, y: [2.0 * y[1] - 0.5 * y[0] ** 2, y[1] * (1.0 - 2.0 * y[0])], (0.0, tau_f),
-                       [0.0, p0], method="DOP853", rtol=1e-13, atol=1e-30, dense_output=True)  # fmt: skip
-    assert solved.success, solved.message
-    riccati = solved.sol
-
-    def rhs(t, y):
-        r = riccati(tau_f - t)[0]
-        return [y[1], 0.5 * r * (1.0 - y[0]) - y[1]]
-
-    d = solve_ivp(rhs, (0.0, tau_f), [0.0, 0.0], method="DOP853", rtol=1e-13, atol=1e-30, dense_output=True)
-    assert d.success, d.message
-    return d.sol(np.minimum(big_t, tau_f))[0]
-
-
 @pytest.mark.parametrize("rate", [1000.0, 3233.0])
 def test_a_short_movement_that_barely_moves_is_accurate_relative_to_its_travel(rate):
     """Landing divides the unit profile by its travel 1 - kappa (here 7e-6: t_f / sigma = 0.07), and its error
@@ -331,7 +312,7 @@ def test_a_short_movement_that_barely_moves_is_accurate_relative_to_its_travel(r
     start, goal = np.array([-0.7543166]), np.array([0.61755239])
     motion = mr.reach(start, goal, duration, sigma=sigma, weights=weights, rate=rate, settle=0.0)
     p0 = sigma**2 * weights[0] / weights[1]
-    d = _travelled_fraction(p0, duration / sigma, motion.t / sigma)
+    d = travelled_fraction(p0, duration / sigma, motion.t / sigma)
     assert d[-1] < 1e-5  # it barely moves
     expected = start + (goal - start) * d[:, None] / d[-1]  # q = goal + A (e - kappa), A = (start - goal) / d_f
     np.testing.assert_allclose(motion.q, expected, rtol=0, atol=1e-9 * abs(goal - start).max())

@@ -162,7 +162,9 @@ def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 
             r_buf[i, jj] = r
             p_buf[i, jj] = p
     between = columns[n_out - 1] - columns[0] + 1 > n_out  # samples between outputs
-    states = np.empty((k, 4, n_out if between else 0))  # e, de/dT, R and Pn at every output node, for those samples
+    # e, de/dT, R and Pn at every output node, for those samples: side by side per joint, so that the derivatives
+    # at the nodes are one pass without a carried dependence (R and Pn read through outputs were not vectorized)
+    states = np.empty((k, 4, n_out if between else 0))
     out = 0
     for i in range(n_nodes):
         while out < n_out and outputs[out] == i:  # several outputs may share a node
@@ -221,16 +223,12 @@ def _fill_between(states, node_t, outputs, columns, dt, inv_s, joints, profiles)
             w = quintic_hermite_weights_kernel(width * dt * rate, m / width)
             for c in range(6):
                 weights[c, m] = w[c]
-        rate2 = rate * rate
-        rate3 = rate2 * rate
         for o in range(1, n_out - 1):  # the intervals of the first one's width: its weights
             if columns[o] - columns[o - 1] == width:
                 a, b = _at_node(derivatives, o - 1), _at_node(derivatives, o)
                 for m in range(1, width):
                     w = (weights[0, m], weights[1, m], weights[2, m], weights[3, m], weights[4, m], weights[5, m])
-                    c = columns[o - 1] + m
-                    profiles[j, 0, c], x1, x2, x3 = _hermite_samples(w, a, b)
-                    profiles[j, 1, c], profiles[j, 2, c], profiles[j, 3, c] = x1 * rate, x2 * rate2, x3 * rate3
+                    _store_sample(profiles, j, columns[o - 1] + m, _hermite_samples(w, a, b), rate)
         for o in range(1, n_out):  # the last interval, ending at t_f, and any other: their own weights
             c0, gap = columns[o - 1], columns[o] - columns[o - 1]
             if gap <= 1 or gap == width and o < n_out - 1:
@@ -240,9 +238,7 @@ def _fill_between(states, node_t, outputs, columns, dt, inv_s, joints, profiles)
             a, b = _at_node(derivatives, o - 1), _at_node(derivatives, o)
             for m in range(1, gap):
                 w = quintic_hermite_weights_kernel(length * rate, ((c0 + m) * dt - t0) / length)
-                c = c0 + m
-                profiles[j, 0, c], x1, x2, x3 = _hermite_samples(w, a, b)
-                profiles[j, 1, c], profiles[j, 2, c], profiles[j, 3, c] = x1 * rate, x2 * rate2, x3 * rate3
+                _store_sample(profiles, j, c0 + m, _hermite_samples(w, a, b), rate)
 
 
 @nb.njit(cache=True, inline="always")
@@ -250,6 +246,16 @@ def _at_node(derivatives, o):  # type: ignore[no-untyped-def]  # pragma: no cove
     """Column o of ``derivatives`` (6, outputs) as a tuple (held in registers by :func:`_hermite_samples`)."""
     return (derivatives[0, o], derivatives[1, o], derivatives[2, o], derivatives[3, o], derivatives[4, o],
             derivatives[5, o])  # fmt: skip
+
+
+@nb.njit(cache=True, inline="always")
+def _store_sample(profiles, j, c, values, rate):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """e and its first three derivatives in T, ``values``, into column c of joint j's profile, in seconds (``rate``
+    = 1 / sigma)."""
+    profiles[j, 0, c] = values[0]
+    profiles[j, 1, c] = values[1] * rate
+    profiles[j, 2, c] = values[2] * (rate * rate)
+    profiles[j, 3, c] = values[3] * (rate * rate * rate)
 
 
 @nb.njit(cache=True, inline="always")

@@ -135,14 +135,14 @@ def _movement_nodes(t_start, first, h_max, dt, t_f, stride):  # type: ignore[no-
 
 
 @nb.njit(cache=True, inline="always")
-def _samples_per_node(s, p0, group, k, dt):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-    """How many sample intervals one Runge-Kutta step of the joints ``group[:k]`` (one substep per sample) may span:
-    the fewest whole intervals within any of their accurate steps (:func:`integration_step_of`), at least 1."""
-    stride = 1 << 62
+def _group_step(s, p0, group, k):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+    """The longest Runge-Kutta step [s] accurate for all the paper's-law joints ``group[:k]``: the shortest of their
+    accurate steps (:func:`integration_step_of`) in seconds."""
+    step = math.inf
     for jj in range(k):
         j = group[jj]
-        stride = min(stride, int(math.floor(s[j] * integration_step_of(s[j], p0[j], 0.0) / dt + 1e-9)))
-    return max(1, stride)
+        step = min(step, s[j] * integration_step_of(s[j], p0[j], 0.0))
+    return step
 
 
 @nb.njit(cache=True)
@@ -296,10 +296,11 @@ def _unit_profiles(s, p0, c0, lag, substeps, tails, tail_mats, tail_times, curve
             lag_unit_profile(s[j], p0[j], c0[j], lag[j], t_start, start, t_move, move[j], first, curves, j)
             done[j] = True
             continue
-        stride = _samples_per_node(s, p0, group, k, dt) if grid == 1 and tails[j] < 0 else 1
-        # a short movement takes at least MIN_MOVEMENT_NODES steps (through every stride-th sample still)
-        h_node = min(h_max * stride, (t_f - t_start) / MIN_MOVEMENT_NODES)
-        stride = max(1, min(stride, int(math.floor(h_node / dt + 1e-9))))
+        # one substep per sample and no tail: the nodes may skip samples, through every stride-th one; a short
+        # movement takes at least MIN_MOVEMENT_NODES steps
+        skips = grid == 1 and tails[j] < 0
+        h_node = min(_group_step(s, p0, group, k) if skips else h_max, (t_f - t_start) / MIN_MOVEMENT_NODES)
+        stride = max(1, int(math.floor(h_node / dt + 1e-9))) if skips else 1
         node_t, outputs, columns = _movement_nodes(t_start, first, h_node, dt, t_f, stride)
         scratch = np.empty((2, node_t.shape[0], k))
         unit_motions(node_t, s, p0, group[:k], state, scratch[0], scratch[1], move, outputs, columns, dt)
