@@ -220,7 +220,7 @@ def _human_arm_calls(rng: np.random.Generator) -> dict[str, Callable[[], object]
 
     The sigma table's range warning (about half of these postures' amplitudes lie outside its range) is ignored
     for the rest of this measuring process, once, as a user who expects it would silence it: a
-    ``warnings.catch_warnings`` around each call cost 2.6 us of the timed call, the harness's and not the library's.
+    ``warnings.catch_warnings`` around each call added microseconds of the harness's own to the timed call.
     """
     import warnings
 
