@@ -193,6 +193,27 @@ def test_the_shared_times_of_single_motions_cannot_be_changed_in_place(sigma):
     assert shifted[0] == 5.0
 
 
+def test_the_shared_constants_of_single_motions_stay_as_they_were():
+    """A single motion's constant arguments are one array per joint count, shared by every plan (no tail index,
+    the curves built in the kernel, zero acceleration weights): plans of every path (sigma="auto"'s new paper's
+    settings, known settings, a lag, acceleration weights, a batch, a steady tail) leave them as they were."""
+    from mvreach.core import steady
+
+    n = 3
+    start, goal = np.array([0.1, 0.2, -0.3]), np.array([0.5, 0.6, 0.4])
+    for _ in range(2):  # new settings, then the same again (their record)
+        mr.reach(start, goal, 1.0, sigma=[0.1, 0.2, 0.3])
+    mr.reach(start, goal, 1.0, sigma=0.2, lag=0.05)
+    mr.reach(start, goal, 1.0, sigma=0.2, lag=0.05, weights=[1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 0.01, 0.01, 0.01])
+    mr.reach(np.stack([start, goal]), np.stack([goal, start]), 1.0, sigma=[[0.1, 0.2, 0.3], [0.3, 0.2, 0.1]])
+    mr.reach(start, goal, 40.0, sigma=0.05, rate=100.0)  # a steady tail
+    np.testing.assert_array_equal(steady.no_tails((1, n))[0], np.full((1, n), -1))
+    gains, mats, at = mvreach.core.sampling._built_here(n)
+    assert gains.size == mats.size == 0
+    np.testing.assert_array_equal(at, np.full((n, 2), -1))
+    np.testing.assert_array_equal(mvreach.core.sampling._no_acceleration_weights(n), np.zeros((1, n)))
+
+
 def test_new_paper_settings_plan_as_the_general_path_to_the_bit(monkeypatch):
     """A single motion's new settings of the paper's law take one compiled check (sampling._new_paper_settings)
     instead of the general path's records: the same unit profiles, residuals and times to the bit, over joint

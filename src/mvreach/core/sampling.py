@@ -7,6 +7,7 @@ for exact landing (the landing rule: :mod:`mvreach.core.rollout`).
 
 from __future__ import annotations
 
+import functools
 import math
 import struct
 from typing import NamedTuple
@@ -535,10 +536,18 @@ def _horizons(duration: float, sigma: FloatArray, tails: np.ndarray, tail_times:
     return horizon
 
 
+@functools.lru_cache(maxsize=64)
 def _built_here(n_joints: int) -> tuple[FloatArray, FloatArray, np.ndarray]:
     """The ``curves`` argument of :func:`_unit_profiles` where every lag joint's curve is built in the kernel (a
-    batch's: its threads do not share the kept curves)."""
+    batch's: its threads do not share the kept curves). One per joint count, shared by every call: the kernels
+    read it, never write it."""
     return _NO_GAINS, _NO_MATS, np.full((n_joints, 2), -1, dtype=np.int64)
+
+
+@functools.lru_cache(maxsize=64)
+def _no_acceleration_weights(n_joints: int) -> FloatArray:
+    """C0 (1, n) of a motion without acceleration weights, all 0 (shared as :func:`_built_here`'s arrays are)."""
+    return np.zeros((1, n_joints))
 
 
 _NO_GAINS, _NO_MATS = np.empty((0, GAIN_COLUMNS)), np.empty((0, 3, 3))
@@ -783,7 +792,7 @@ def _single_profiles(
         if joints is None:
             assert paper is not None
             p0, substeps = paper
-            c0 = p0 * 0.0
+            c0 = _no_acceleration_weights(n_joints)  # p0 * 0: P0 is finite and positive here
             tails, tail_mats, tail_times = no_tails(sigma.shape)
             curves = _built_here(n_joints)
         else:
