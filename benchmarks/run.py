@@ -196,8 +196,10 @@ def _limits_rows(
 PRESET_REACH = "reach(preset='human', arm=HumanArm()), new goal each call, 1 kHz"
 AUTO_REACH = "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each call, 1 kHz"
 BATCH_THREADS = "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, {} thread(s) [motions/s]"
-#: The machine's ceiling for that row: only writing the batch's four output arrays into fresh memory.
+#: The machine's ceiling for that row: only writing the batch's four output arrays into fresh memory, and into
+#: the same four arrays again (memory faulted in already: the memory bandwidth alone).
 BATCH_CEILING = "  its output alone (q, qd, qdd, qddd) written to fresh memory, {} thread(s) [motions/s]"
+BATCH_BANDWIDTH = "  the same written again into the same arrays, {} thread(s) [motions/s]"
 #: The same batch in a fresh process of its own, with glibc's default heap or after mr.tune_heap() (as the
 #: dataset's workers do: the outputs reuse earlier calls' memory instead of being faulted in afresh).
 BATCH_FRESH = "reach, the same batch in a fresh process, {heap}, {} thread(s) [motions/s]"
@@ -244,7 +246,8 @@ def _human_arm_calls(rng: np.random.Generator) -> dict[str, Callable[[], object]
 
 def _thread_rows(ceiling: bool = True) -> dict[str, tuple[float, float]]:
     """Batches of 1,000 human-preset motions (1 s, 100 Hz) on 1 and on 2 threads of mvreach's pool, and (with
-    ``ceiling``) their output alone written to fresh memory: each timed call on 1 thread followed by one on 2
+    ``ceiling``) their output alone written to fresh memory and again into the same arrays (the page faults and
+    zeroing of new memory, then the memory bandwidth alone): each timed call on 1 thread followed by one on 2
     (alternating, so that what changes during the run, glibc's own heap thresholds among it, weighs on both
     alike)."""
     import mvreach as mr
@@ -259,7 +262,10 @@ def _thread_rows(ceiling: bool = True) -> dict[str, tuple[float, float]]:
     rows = {}
     saved = threads.THREADS
     try:
-        calls = [(BATCH_THREADS, batch)] + ([(BATCH_CEILING, lambda: _fresh_outputs(shape))] if ceiling else [])
+        calls = [(BATCH_THREADS, batch)]
+        if ceiling:
+            written = _fresh_outputs(shape)
+            calls += [(BATCH_CEILING, lambda: _fresh_outputs(shape)), (BATCH_BANDWIDTH, lambda: _fill(written))]
         for name, call in calls:
             samples: dict[int, list[float]] = {1: [], 2: []}
             deadline = time.perf_counter() + 40.0
@@ -305,10 +311,14 @@ def _fresh_outputs(shape: tuple[int, ...]) -> list[np.ndarray]:
     """Four new float64 arrays of ``shape`` (B, N, n), every value written, on mvreach's threads as the batch
     kernels share them (:func:`mvreach.core.threads.share_out`): the memory traffic and page faults of a batch's
     output without any of its computation."""
+    return _fill([np.empty(shape) for _ in range(4)])
+
+
+def _fill(outputs: list[np.ndarray]) -> list[np.ndarray]:
+    """Every value of the four arrays ``outputs`` (B, N, n) written, on mvreach's threads (:func:`_fresh_outputs`)."""
     from mvreach.core.threads import share_out
 
-    outputs = [np.empty(shape) for _ in range(4)]
-    share_out(_fill_kernel(), shape[0], True, *outputs)
+    share_out(_fill_kernel(), outputs[0].shape[0], True, *outputs)
     return outputs
 
 
@@ -517,7 +527,8 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
         "reach, one 7-joint motion, 1 kHz, 1.3 s",
         "Ruckig calculate + 1,301 at_time samples, 7 joints",
     )
-    rows = [("batch of 1,000 human-preset motions", BATCH_THREADS), ("its output alone", BATCH_CEILING)]
+    rows = [("batch of 1,000 human-preset motions", BATCH_THREADS), ("its output alone", BATCH_CEILING),
+            ("its output written again into the same arrays", BATCH_BANDWIDTH)]  # fmt: skip
     rows += [(f"the batch in a fresh process, {heap}", BATCH_FRESH.replace("{heap}", heap)) for heap in HEAPS]
     for what, row in rows:
         one, two = row.format(1), row.format(2)
