@@ -71,6 +71,25 @@ def test_the_profile_is_the_direct_integration_over_the_motion_nodes(case):
         np.testing.assert_allclose(new[c], direct[c], rtol=0.0, atol=2e-9 * rate**c)
 
 
+@pytest.mark.parametrize("case", [case[:4] for case in CASES[:4]] + [CASES[5][:4]])
+@pytest.mark.parametrize("tau_f", [0.3, 0.5, 1.0])
+def test_a_motion_that_barely_moves_is_accurate_relative_to_its_travel(case, tau_f):
+    """Landing scales a unit profile by 1 / its travel 1 - kappa, down to 1e-6 (sampling._MIN_TRAVEL_FRACTION), so
+    its errors too: a short lag motion (t_f / sigma 0.3 to 1, travels from 3e-6 to 0.07) must hold its travelled
+    fraction d = 1 - e to 1e-7 of the travel (a landed motion of up to 10 rad within 1e-6 rad). Against a DOP853
+    solve of d itself (tests/references/lag.py); what is left is e's rounding near 1, about 3e-14 (a four times
+    coarser curve step, LAG_STEP_FACTOR 8, gives 7e-6 of the travel)."""
+    from references.lag import travelled_fraction
+
+    sigma, p0, c0, lag = case
+    times = _times(tau_f * sigma, 1000.0)
+    reference = travelled_fraction(sigma, p0, c0, lag, tau_f * sigma, times)
+    travel = reference[-1]
+    assert 1e-6 <= travel < 0.1  # landed (not refused), and short
+    moved = 1.0 - _profile(sigma, p0, c0, lag, times)[0]
+    np.testing.assert_allclose(moved, reference, rtol=0.0, atol=1e-7 * travel)
+
+
 def test_the_profile_against_a_tight_solve_ivp_of_the_closed_loop():
     """An independent reference: the raw Riccati (L6) and the closed loop (L2) with u = -K x integrated together
     backward then forward by DOP853 at rtol 1e-12, for a case where (L6) is well conditioned (lag / sigma 0.25)."""
