@@ -117,7 +117,7 @@ _NO_TAIL_MATS, _NO_TAIL_TIMES = np.zeros((0, 3, 3, 3)), np.zeros((0, 3))
 def no_tails(shape: tuple[int, ...]) -> tuple[np.ndarray, FloatArray, FloatArray]:
     """What :func:`steady_tails` returns for parameters of ``shape`` (B, n) where no joint has a tail. A single
     motion's index (B = 1) is one array per joint count, shared by every call (sigma="auto" and a preset plan one
-    motion after another, and a new array was a tenth of their checks): it is read, never written."""
+    motion after another, and a new array each time was a measurable part of a call): it is read, never written."""
     if shape[0] == 1:
         return _single_motion_no_tails(shape[1]), _NO_TAIL_MATS, _NO_TAIL_TIMES
     return np.full(shape, -1, dtype=np.int64), _NO_TAIL_MATS, _NO_TAIL_TIMES
