@@ -147,17 +147,15 @@ def raw_riccati(sigma, lag, duration, a, b, c, rtol=REF_RTOL):
 def travelled_fraction(sigma, p0, c0, lag, duration, times):
     """d = 1 - e of the lag law's unit motion from rest (e = 1, at rest, zero acceleration) at ``times`` (K,) [s],
     with the dimensionless weights P0 and C0 (a = 1, b = sigma^2 / P0, c = C0 sigma^4): the raw Riccati (L6) by
-    :func:`raw_riccati` (short horizons here), then the closed loop of (L2) in d itself, not 1 - e, so that its
-    relative accuracy holds for a motion that barely moves."""
-    big_a, big_b = plant(lag)
+    :func:`raw_riccati` (short horizons here) and its gains (:func:`lag_feedback`), then the closed loop of
+    :func:`lag_closed_loop` in d itself, not 1 - e, so that its relative accuracy holds for a motion that barely
+    moves."""
     p_of = raw_riccati(sigma, lag, duration, 1.0, sigma**2 / p0, c0 * sigma**4)
 
-    def loop(t, y):  # y = (d, e', e''): the state (1 - d, e', e'') of the closed loop
-        p = p_of(t)[:, :, 0]
-        pb = p @ big_b
-        x = np.array([1.0 - y[0], y[1], y[2]])
-        dx = big_a @ x - big_b * (pb @ x) / (sigma * big_b @ pb)
-        return [-dx[0], dx[1], dx[2]]
+    def loop(t, y):  # y = (d, qd, qdd), e = 1 - d: the closed loop of lag_closed_loop, in d
+        gain_e, gain_v = lag_feedback(p_of, sigma, lag, [t])[0]
+        u = -(gain_e * (1.0 - y[0]) + gain_v * y[1] + (lag / sigma) * y[2])
+        return [-y[1], y[2], (u - y[2]) / lag]
 
     solution = solve_ivp(loop, (0.0, duration), [0.0, 0.0, 0.0], method="DOP853", rtol=REF_RTOL, atol=1e-30,
                          t_eval=times)  # fmt: skip

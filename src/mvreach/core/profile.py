@@ -121,13 +121,14 @@ def check_p0(p0: FloatArray, sigma: FloatArray, weights: FloatArray) -> None:
 def _derivatives(e, ed, r, p):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
     """The second to fifth derivatives of e in forward dimensionless time T at a node, from e, de/dT and the Riccati
     states (R, Pn) there: e'' = -(R/2) e - e' differentiated, e^(n+2) = -(1/2) sum_k C(n, k) R^(k) e^(n-k) -
-    e^(n+1), with R' = -(2 Pn - R^2/2) and Pn' = -Pn (1 - 2 R) in forward time (:func:`riccati_rhs` reversed)."""
-    r1 = -(2.0 * p - 0.5 * r * r)
-    p1 = -p * (1.0 - 2.0 * r)
+    e^(n+1), with R' and Pn' in forward time (:func:`riccati_rhs` reversed). The acceleration and jerk that
+    :func:`unit_motions` writes at its nodes are these e'' and e''' (inlined there, e^(4) and e^(5) go unused)."""
+    reverse_r, reverse_p = riccati_rhs((r, p), 0.0, 0.0)
+    r1, p1 = -reverse_r, -reverse_p
     r2 = -2.0 * p1 + r * r1
     r3 = -2.0 * (-p1 * (1.0 - 2.0 * r) + 2.0 * p * r1) + r1 * r1 + r * r2
     e2 = -0.5 * r * e - ed
-    e3 = -0.5 * (r1 * e + r * ed) - e2
+    e3 = (p - 0.25 * r * r) * e - 0.5 * r * ed - e2  # -(R'/2) e - (R/2) e' - e'' with R' = -(2 Pn - R^2/2)
     e4 = -0.5 * (r2 * e + 2.0 * r1 * ed + r * e2) - e3
     e5 = -0.5 * (r3 * e + 3.0 * r2 * ed + 3.0 * r1 * e2 + r * e3) - e4
     return e2, e3, e4, e5
@@ -170,13 +171,11 @@ def unit_motions(node_t, s, p0, joints, state, r_buf, p_buf, profiles, outputs, 
         while out < n_out and outputs[out] == i:  # several outputs may share a node
             column = columns[out]
             for jj in range(k):
-                j, r0, w = joints[jj], r_buf[i, jj], inv_s[jj]
-                edd = -0.5 * r0 * e[jj] - ed[jj]
+                j, w = joints[jj], inv_s[jj]
+                edd, jerk, _, _ = _derivatives(e[jj], ed[jj], r_buf[i, jj], p_buf[i, jj])
                 profiles[j, 0, column] = e[jj]
                 profiles[j, 1, column] = ed[jj] * w
                 profiles[j, 2, column] = edd * w * w
-                # third derivative: -(dR/dT) e / 2 - R e' / 2 - e'', dR/dT = -(2 Pn - R^2 / 2) in forward time
-                jerk = (p_buf[i, jj] - 0.25 * r0 * r0) * e[jj] - 0.5 * r0 * ed[jj] - edd
                 profiles[j, 3, column] = jerk * w * w * w
             if between:
                 for jj in range(k):
