@@ -280,9 +280,10 @@ def gigabytes(value: float) -> str:
 
 
 def bench_value(name: str, value: float) -> str:
-    """A benchmark figure: a rate [motions/s] for the batch rows, else a time [s] in us, ms or s."""
-    if name.endswith("[motions/s]"):
-        return f"{value:,.0f} motions/s"
+    """A benchmark figure: a rate for the rows named "... [unit/s]" (the batch rows' motions/s), else a time [s]
+    in us, ms or s."""
+    if name.endswith("/s]"):
+        return f"{value:,.0f} {name[name.rindex('[') + 1 : -1]}"
     if name.endswith(OVER_RUCKIG):
         return f"{value:.2f} x"
     if value >= 1.0:

@@ -196,10 +196,6 @@ def _limits_rows(
 PRESET_REACH = "reach(preset='human', arm=HumanArm()), new goal each call, 1 kHz"
 AUTO_REACH = "reach(duration=1, sigma='auto', arm=HumanArm()), new goal each call, 1 kHz"
 BATCH_THREADS = "reach, batch of 1,000 human-preset motions, 1 s, 100 Hz, {} thread(s) [motions/s]"
-#: The machine's ceiling for that row: only writing the batch's four output arrays into fresh memory, and into
-#: the same four arrays again (memory faulted in already: the memory bandwidth alone).
-BATCH_CEILING = "  its output alone (q, qd, qdd, qddd) written to fresh memory, {} thread(s) [motions/s]"
-BATCH_BANDWIDTH = "  the same written again into the same arrays, {} thread(s) [motions/s]"
 #: The same batch in a fresh process of its own, with glibc's default heap or after mr.tune_heap() (as the
 #: dataset's workers do: the outputs reuse earlier calls' memory instead of being faulted in afresh).
 BATCH_FRESH = "reach, the same batch in a fresh process, {heap}, {} thread(s) [motions/s]"
@@ -246,10 +242,10 @@ def _human_arm_calls(rng: np.random.Generator) -> dict[str, Callable[[], object]
 
 def _thread_rows(ceiling: bool = True) -> dict[str, tuple[float, float]]:
     """Batches of 1,000 human-preset motions (1 s, 100 Hz) on 1 and on 2 threads of mvreach's pool, and (with
-    ``ceiling``) their output alone written to fresh memory and again into the same arrays (the page faults and
-    zeroing of new memory, then the memory bandwidth alone): each timed call on 1 thread followed by one on 2
-    (alternating, so that what changes during the run, glibc's own heap thresholds among it, weighs on both
-    alike)."""
+    ``ceiling``) what the machine gives a second thread without the batch (:mod:`ceilings`: its output alone,
+    its write kernel with and without memory traffic, loops of multiply-adds): each timed call on 1 thread
+    followed by one on 2 (alternating, so that what changes during the run, glibc's own heap thresholds among it,
+    weighs on both alike)."""
     import mvreach as mr
     import mvreach.core.threads as threads
 
@@ -263,9 +259,11 @@ def _thread_rows(ceiling: bool = True) -> dict[str, tuple[float, float]]:
     saved = threads.THREADS
     try:
         calls = [(BATCH_THREADS, batch)]
-        if ceiling:
-            written = _fresh_outputs(shape)
-            calls += [(BATCH_CEILING, lambda: _fresh_outputs(shape)), (BATCH_BANDWIDTH, lambda: _fill(written))]
+        if ceiling:  # what the machine gives a second thread (benchmarks/ceilings.py)
+            sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+            from ceilings import ceiling_calls
+
+            calls += ceiling_calls(shape)
         for name, call in calls:
             samples: dict[int, list[float]] = {1: [], 2: []}
             deadline = time.perf_counter() + 40.0
@@ -305,41 +303,6 @@ def _fresh_batch(heap: str) -> dict[str, tuple[float, float]]:
         mr.tune_heap()
     rows = _thread_rows(ceiling=False)
     return {BATCH_FRESH.format(count, heap=heap): rows[BATCH_THREADS.format(count)] for count in (1, 2)}
-
-
-def _fresh_outputs(shape: tuple[int, ...]) -> list[np.ndarray]:
-    """Four new float64 arrays of ``shape`` (B, N, n), every value written, on mvreach's threads as the batch
-    kernels share them (:func:`mvreach.core.threads.share_out`): the memory traffic and page faults of a batch's
-    output without any of its computation."""
-    return _fill([np.empty(shape) for _ in range(4)])
-
-
-def _fill(outputs: list[np.ndarray]) -> list[np.ndarray]:
-    """Every value of the four arrays ``outputs`` (B, N, n) written, on mvreach's threads (:func:`_fresh_outputs`)."""
-    from mvreach.core.threads import share_out
-
-    share_out(_fill_kernel(), outputs[0].shape[0], True, *outputs)
-    return outputs
-
-
-def _fill_kernel() -> Callable[..., None]:
-    import numba as nb
-
-    global _FILL
-    if _FILL is None:
-
-        @nb.njit(nogil=True)
-        def fill(first: int, last: int, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, qddd: np.ndarray) -> None:
-            for b in range(first, last):
-                for k in range(q.shape[1]):
-                    for j in range(q.shape[2]):
-                        q[b, k, j], qd[b, k, j], qdd[b, k, j], qddd[b, k, j] = 1.0, 2.0, 3.0, 4.0
-
-        _FILL = fill
-    return _FILL
-
-
-_FILL: Callable[..., None] | None = None
 
 
 def _gains_rows(start: np.ndarray, goal: np.ndarray, sigma: np.ndarray) -> dict[str, tuple[float, float]]:
@@ -481,7 +444,7 @@ def _busy_processes() -> list[subprocess.Popen[bytes]]:
 
 
 def _shown(name: str, value: float) -> str:
-    if name.endswith("[motions/s]"):
+    if name.endswith("/s]"):  # a rate
         return f"{value:,.0f}"
     if name.endswith(OVER_RUCKIG):
         return f"{value:.2f} x"
@@ -527,8 +490,10 @@ def main(groups: tuple[str, ...] = GROUPS, load: bool = True) -> None:
         "reach, one 7-joint motion, 1 kHz, 1.3 s",
         "Ruckig calculate + 1,301 at_time samples, 7 joints",
     )
-    rows = [("batch of 1,000 human-preset motions", BATCH_THREADS), ("its output alone", BATCH_CEILING),
-            ("its output written again into the same arrays", BATCH_BANDWIDTH)]  # fmt: skip
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from ceilings import RATIOS
+
+    rows = [("batch of 1,000 human-preset motions", BATCH_THREADS), *RATIOS]
     rows += [(f"the batch in a fresh process, {heap}", BATCH_FRESH.replace("{heap}", heap)) for heap in HEAPS]
     for what, row in rows:
         one, two = row.format(1), row.format(2)

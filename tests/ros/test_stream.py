@@ -150,7 +150,10 @@ def test_a_position_stream_stays_near_an_arm_that_does_not_follow(serve, client_
     once free the arm lands at the goal."""
     from mvreach.ros.node import REFERENCE_LEAD
 
-    served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE), "--interface", "position"])
+    # the state timeout above the default, as in the test above (a loaded host held this test's robot thread for
+    # 0.503 s once here too)
+    served = serve(["--arm", "human", "--duration", "1", "--stream", "--rate", str(RATE), "--interface", "position",
+                    "--state-timeout", "2"])  # fmt: skip
     client = client_for(served.domain)
     robot = KinematicRobot(client, Q0, "position", True, late=True, blocked=(0.3, 2.3))
     _reach_the_goal(client, robot, within=6.0, since=3.0)

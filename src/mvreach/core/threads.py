@@ -14,13 +14,13 @@ from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 
-import numpy as np
 from threadpoolctl import ThreadpoolController
 
-#: Threads of the pool: the CPUs this process may run on, or the environment variable ``MVREACH_NUM_THREADS``.
+#: Threads that share a batch, the calling thread and ``THREADS - 1`` of the pool: the CPUs this process may run
+#: on, or the environment variable ``MVREACH_NUM_THREADS``.
 THREADS = int(os.environ.get("MVREACH_NUM_THREADS", "0") or 0) or len(os.sched_getaffinity(0))
-#: Chunks per thread, so that threads finishing early take more work.
-_CHUNKS_PER_THREAD = 4
+#: The smallest chunk of :func:`chunk_bounds` is 1 / (this x threads) of the items.
+_SMALLEST_CHUNK = 16
 
 _pool: ThreadPoolExecutor | None = None
 _pool_lock = threading.Lock()
@@ -46,7 +46,7 @@ def _thread_pool() -> ThreadPoolExecutor:
     global _pool
     with _pool_lock:
         if _pool is None:
-            _pool = ThreadPoolExecutor(THREADS, thread_name_prefix="mvreach")
+            _pool = ThreadPoolExecutor(max(1, THREADS - 1), thread_name_prefix="mvreach")  # the caller works too
         return _pool
 
 
@@ -87,18 +87,53 @@ def share_out(kernel: Callable[..., None], n_items: int, parallel: bool, *args: 
     """Run ``kernel(first, last, *args)`` over the items ``0 ... n_items - 1``.
 
     With ``parallel`` False, or one thread, or one item, or inside :func:`serial`, the calling thread runs
-    ``kernel(0, n_items, *args)``;
-    otherwise contiguous chunks run on the pool and this returns when all are done (re-raising the first
-    error). The kernel must release the GIL and write only to the items of its range.
+    ``kernel(0, n_items, *args)``. Otherwise the calling thread and ``THREADS - 1`` threads of the pool take the
+    chunks of :func:`chunk_bounds` one at a time, in order, until none is left, and this returns when all are done
+    (re-raising the first error, after which no new chunk starts). The calling thread starts at once and the
+    chunks shrink towards the end: a pool thread that slept takes a while to wake (about 0.1 ms on a virtual
+    machine whose idle CPUs halt), and a batch of a few milliseconds waited that out on every thread before, and
+    then on the last large chunk. The kernel must release the GIL and write only to the items of its range.
     """
     threads = min(THREADS, n_items)
     if not parallel or threads <= 1 or getattr(_calling_thread_only, "active", False):
         kernel(0, n_items, *args)
         return
-    bounds = np.linspace(0, n_items, _CHUNKS_PER_THREAD * threads + 1).astype(np.int64)
+    bounds = chunk_bounds(n_items, threads)
+    claim, failed = threading.Lock(), threading.Event()
+    claimed = 0
+
+    def work() -> None:
+        nonlocal claimed
+        while True:
+            with claim:
+                chunk, claimed = claimed, claimed + 1
+            if chunk >= len(bounds) - 1 or failed.is_set():
+                return
+            try:
+                kernel(bounds[chunk], bounds[chunk + 1], *args)
+            except BaseException:
+                failed.set()
+                raise
+
     pool = _thread_pool()
-    futures = [
-        pool.submit(kernel, int(a), int(b), *args) for a, b in zip(bounds[:-1], bounds[1:], strict=True) if b > a
-    ]
-    for future in futures:
-        future.result()
+    helpers = [pool.submit(work) for _ in range(threads - 1)]
+    try:
+        work()
+    finally:  # every helper done (or stopped) before this returns or raises: the arrays are the caller's again
+        for helper in helpers:
+            helper.exception()
+    for helper in helpers:
+        helper.result()
+
+
+def chunk_bounds(n_items: int, threads: int) -> list[int]:
+    """The bounds of :func:`share_out`'s chunks of ``n_items`` items over ``threads`` threads, ascending from 0
+    to ``n_items``: each chunk is 1 / (2 threads) of the items left (guided self-scheduling), at least
+    1 / (:data:`_SMALLEST_CHUNK` threads) of all of them, so that the threads finish close together with few
+    chunks (each one a kernel call from Python)."""
+    smallest = max(1, n_items // (_SMALLEST_CHUNK * threads))
+    bounds = [0]
+    while bounds[-1] < n_items:
+        left = n_items - bounds[-1]
+        bounds.append(bounds[-1] + min(left, max(smallest, left // (2 * threads))))
+    return bounds
