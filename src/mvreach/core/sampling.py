@@ -84,9 +84,13 @@ def check_output_size(end: float, rate: float, batch: int, n_joints: int, itemsi
 
 
 #: Integration steps (joints x samples x substeps) above which a batch is shared out over threads
-#: (:func:`mvreach.core.threads.share_out`); below it the calling thread does all the work (measured crossover,
-#: benchmarks/run.py: see README "Speed").
-PARALLEL_WORK = 200_000
+#: (:func:`mvreach.core.threads.share_out`); below it the calling thread does all the work. Set above the
+#: crossover that ``benchmarks/crossover.py`` measures (where threads start to gain: a few 7-joint motions of
+#: their own sigma at 100 Hz).
+PARALLEL_WORK = 25_000
+#: Written joint samples that count as one integration step there: writing a motion from its unit profiles (a
+#: preset's batch) costs this much less per sample than integrating it (the same script's second crossover).
+SAMPLES_PER_STEP = 6
 
 
 @nb.njit(cache=True, inline="always")
@@ -687,7 +691,7 @@ def sample_motion(
             rows = first.astype(np.int64)
             share_out(_profiles_kernel, rows.shape[0], work * rows.shape[0] > PARALLEL_WORK * batch, rows,
                       *parameters, units, kappas, e_ranges)  # fmt: skip
-            share_out(_write_kernel, batch, batch * n_joints * t_out.shape[0] > PARALLEL_WORK,
+            share_out(_write_kernel, batch, batch * n_joints * t_out.shape[0] > PARALLEL_WORK * SAMPLES_PER_STEP,
                       np.ravel(which).astype(np.int64), units, kappas, e_ranges, *postures, land, *outputs, target,
                       kappa, finite, q_range)  # fmt: skip
         else:
