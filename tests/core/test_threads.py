@@ -101,6 +101,22 @@ def test_an_error_in_a_chunk_is_raised_after_every_chunk_has_ended() -> None:
 
 
 @pytest.mark.usefixtures("two_threads")
+def test_a_helper_that_has_not_started_is_not_waited_for() -> None:
+    """With the pool's one thread busy elsewhere, the calling thread takes every chunk and returns at once: the
+    helper still queued for the pool is called off (not awaited until the pool thread is free)."""
+    calls, kernel = recording_kernel()
+    release = threading.Event()
+    busy = threads._thread_pool().submit(release.wait, DEADLINE)
+    try:
+        threads.share_out(kernel, 100, True)
+        assert not busy.done(), "share_out waited for the pool's busy thread"
+    finally:
+        release.set()
+    assert chunks_of(calls) == threads.chunk_bounds(100, 2)
+    assert {name for _, _, name in calls} == {threading.current_thread().name}
+
+
+@pytest.mark.usefixtures("two_threads")
 def test_serial_keeps_all_work_on_the_calling_thread_and_nests() -> None:
     calls, kernel = recording_kernel()
     with threads.serial():

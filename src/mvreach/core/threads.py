@@ -119,10 +119,13 @@ def share_out(kernel: Callable[..., None], n_items: int, parallel: bool, *args: 
     helpers = [pool.submit(work) for _ in range(threads - 1)]
     try:
         work()
-    finally:  # every helper done (or stopped) before this returns or raises: the arrays are the caller's again
-        for helper in helpers:
+    finally:  # every helper done, stopped or never started before this returns or raises: the arrays are the
+        # caller's again (a helper still waiting for a pool thread, asleep or busy with another call's work, is
+        # called off: the calling thread has taken every chunk)
+        started = [helper for helper in helpers if not helper.cancel()]
+        for helper in started:
             helper.exception()
-    for helper in helpers:
+    for helper in started:
         helper.result()
 
 
