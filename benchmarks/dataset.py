@@ -3,10 +3,10 @@
 100,000 motions of the 7-DOF human arm, 1 s at 100 Hz, sigma "auto", in shards of 2,000 (the template spec),
 samples stored in float32 (the default; ``--dtype float64`` for the planner's precision, the batch API then
 returns float64 too).
-The batch API references plan the same motions (hand paths included) with ``mr.reach`` in chunks of 2,000,
-each in a fresh process (as a worker is), without metrics or files. A reference's processes import mvreach and
-draw their motions first, then start planning together; its rate is all the motions over the time from that
-start to the last process's end:
+The batch API references plan the same motions with ``mr.reach`` in chunks of 2,000, each in a fresh process
+(as a worker is), without hand paths (a motion's is computed when first read), metrics or files. A reference's
+processes import mvreach and draw their motions first, then start planning together; its rate is all the
+motions over the time from that start to the last process's end:
 
 - ``batch API, 1 thread``: one process whose thread pool has one thread (``MVREACH_NUM_THREADS=1``), in the
   environment a Dask nanny gives its workers (``distributed.nanny.pre-spawn-environ``: one OpenBLAS, OpenMP and
@@ -26,12 +26,14 @@ their warm-up (numba's compiled code loaded in the first chunk), about 1 % of th
 This machine's speed drifts over minutes, so the runs are interleaved in rounds and every ratio is taken within a
 round; the table gives the medians over rounds.
 
-Run: ``.venv/bin/python benchmarks/dataset.py [--count N] [--shard-size N] [--rounds R] [--dtype float64]``.
+Run: ``.venv/bin/python benchmarks/dataset.py [--count N] [--shard-size N] [--rounds R] [--dtype float64]
+[--json FILE]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shutil
 import statistics
@@ -42,6 +44,7 @@ import time
 import tomllib
 import warnings
 from pathlib import Path
+from typing import Any
 
 import mvreach as mr
 import mvreach.dataset as ds
@@ -175,6 +178,7 @@ def main() -> None:
     parser.add_argument("--shard-size", type=int, default=2_000)
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--dtype", default="float32", choices=["float32", "float64"], help="of the stored samples")
+    parser.add_argument("--json", help="also write the results to this file (benchmarks/measure_docs.py reads it)")
     parser.add_argument("--batch-part", help=argparse.SUPPRESS)
     args = parser.parse_args()
     spec = ds.parse_spec(spec_data(args))
@@ -185,6 +189,18 @@ def main() -> None:
         part, parts = (int(x) for x in args.batch_part.split("/"))
         print(batch_run(spec, range(part, spec.n_shards, parts)))
         return
+    results = measure(spec, args)
+    print()
+    print_table(results)
+    if args.json:
+        Path(args.json).write_text(json.dumps(results, indent=1) + "\n")
+
+
+def measure(spec: ds.DatasetSpec, args: argparse.Namespace) -> dict[str, Any]:
+    """The rates of every run (motions/s, medians over ``args.rounds`` interleaved rounds), their ratios to the
+    batch API references within each round, the rates after start-up and one shard's stages: what
+    :func:`print_table` prints and ``--json`` writes (``benchmarks/measure_docs.py`` renders docs/users/datasets.md's
+    throughput from it)."""
     runs: dict[str, list[float]] = {}
     sizes = []
     steady: dict[str, list[float]] = {}  # after start-up, over the reference of the same round
@@ -202,8 +218,7 @@ def main() -> None:
         for name, rate in measured.items():
             runs.setdefault(name, []).append(rate)
         print(f"round {round_ + 1}: " + ", ".join(f"{name} {rate:,.0f}" for name, rate in measured.items()), flush=True)
-    references = ("batch API, 1 thread", "batch API, thread pool", "2 x batch API, 1 thread")
-    one, pool, two = (runs[name] for name in references)
+    one, pool, two = (runs[name] for name in REFERENCES)
     ratios = {
         "dataset, 1 worker": {"1t": [d / b for d, b in zip(runs["dataset, 1 worker"], one, strict=True)]},
         "dataset, 2 workers": {
@@ -212,36 +227,54 @@ def main() -> None:
             "pool": [d / b for d, b in zip(runs["dataset, 2 workers"], pool, strict=True)],
         },
     }
-    print()
+    return {
+        "count": spec.count, "shard_size": spec.shard_size, "dtype": spec.dtype, "rounds": args.rounds,
+        "cores": os.cpu_count(), "parquet_mb": statistics.median(sizes),
+        "rates": {name: statistics.median(rates) for name, rates in runs.items()},
+        "ratios": {name: {key: statistics.median(values) for key, values in cells.items()}
+                   for name, cells in ratios.items()},
+        "round_ratios": {"1 worker / 1-thread batch": ratios["dataset, 1 worker"]["1t"],
+                         "2 workers / 2 x 1-thread batch": ratios["dataset, 2 workers"]["2x1t"]},
+        "after_startup": {name: statistics.median(values) for name, values in steady.items()},
+        "stages": shard_stages(spec),
+    }  # fmt: skip
+
+
+#: The batch API references, in the order of :func:`measure`'s ratios (1 thread, thread pool, 2 x 1 thread).
+REFERENCES = ("batch API, 1 thread", "batch API, thread pool", "2 x batch API, 1 thread")
+
+
+def print_table(results: dict[str, Any]) -> None:
+    """The table of :func:`measure`'s ``results``."""
     print(
-        f"{spec.count:,} motions (7-DOF human arm, 1 s at 100 Hz, shards of {spec.shard_size:,}, {spec.dtype}, "
-        f"{statistics.median(sizes):,.0f} MB of Parquet), {os.cpu_count()} cores, median of {args.rounds} rounds"
+        f"{results['count']:,} motions (7-DOF human arm, 1 s at 100 Hz, shards of {results['shard_size']:,}, "
+        f"{results['dtype']}, {results['parquet_mb']:,.0f} MB of Parquet), {results['cores']} cores, median of "
+        f"{results['rounds']} rounds"
     )
     header = ["run", "motions/s", "per worker / 1-thread batch", "/ 2 x 1-thread batch", "/ thread-pool batch"]
     print(f"{header[0]:<26} {header[1]:>10} {header[2]:>28} {header[3]:>21} {header[4]:>20}")
-    for name, rates in runs.items():
-        cells = ratios.get(name, {})
-        shown = [f"{statistics.median(cells[key]):.0%}" if key in cells else "" for key in ("1t", "2x1t", "pool")]
-        print(f"{name:<26} {statistics.median(rates):>10,.0f} {shown[0]:>28} {shown[1]:>21} {shown[2]:>20}")
+    for name, rate in results["rates"].items():
+        cells = results["ratios"].get(name, {})
+        shown = [f"{cells[key]:.0%}" if key in cells else "" for key in ("1t", "2x1t", "pool")]
+        print(f"{name:<26} {rate:>10,.0f} {shown[0]:>28} {shown[1]:>21} {shown[2]:>20}")
     print("per round, dataset / reference: " + "; ".join(
-        f"{name} {', '.join(f'{value:.0%}' for value in values)}"
-        for name, values in (("1 worker / 1-thread batch", ratios["dataset, 1 worker"]["1t"]),
-                             ("2 workers / 2 x 1-thread batch", ratios["dataset, 2 workers"]["2x1t"]))
+        f"{name} {', '.join(f'{value:.0%}' for value in values)}" for name, values in results["round_ratios"].items()
     ))  # fmt: skip
+    steady = results["after_startup"]
     print(
         "after start-up (the shard files after the first one, over the time from the first to the last): "
-        f"1 worker {statistics.median(steady['1 worker']):.0%} of the 1-thread batch, 2 workers "
-        f"{statistics.median(steady['2 workers']):.0%} of 2 x 1-thread batch"
+        f"1 worker {steady['1 worker']:.0%} of the 1-thread batch, 2 workers {steady['2 workers']:.0%} of 2 x "
+        "1-thread batch"
     )
-    stages = shard_stages(spec)
+    stages = results["stages"]
     plan, arrays, parquet = (stages[name] for name in ("batch API", "shard arrays", "Parquet file"))
     measured = f"median of {stages['measured']:.0f}"
-    print(f"\none shard of {spec.shard_size:,} motions, in this process on one thread ({measured}):")
+    print(f"\none shard of {results['shard_size']:,} motions, in this process on one thread ({measured}):")
     print(f"  planned by the batch API     {plan * 1e3:7.0f} ms")
     print(f"  its arrays (+ metrics)       {arrays * 1e3:7.0f} ms  (+{arrays / plan - 1:.0%})")
     print(f"  its Parquet file (+ sha256)  {parquet * 1e3:7.0f} ms  (+{parquet / plan:.0%})")
-    whole = spec.count / statistics.median(runs["dataset, 1 worker"])
-    per_shard = (arrays + parquet) * spec.n_shards
+    whole = results["count"] / results["rates"]["dataset, 1 worker"]
+    per_shard = (arrays + parquet) * results["count"] / results["shard_size"]
     print(
         f"  1-worker run: {whole:.1f} s, of which {per_shard:.1f} s these stages and {whole - per_shard:.1f} s the "
         "rest (cluster start and close, the worker's imports and warm-up, Dask)"

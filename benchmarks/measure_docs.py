@@ -11,11 +11,13 @@ and tests/test_docs.py checks that every region matches what :func:`render` make
 Measuring runs the commands the docs time (``mvreach reproduce``, ``compare``, ``validate-human``,
 ``fit-preset``, ``sigma-table``, the first motion after an install with an empty numba cache, the batch
 example of docs/users/datasets.md), the speed benchmarks of ``benchmarks/run.py`` (idle and with busy loops,
-as ``make bench``) and the installed size of every extra (from the installed distributions' file lists). The
+as ``make bench``), the dataset throughput of ``benchmarks/dataset.py`` and the installed size of every extra
+(from the installed distributions' file lists). The
 machine it runs on, its load and the date go into the file's ``meta``.
 
 Run: ``.venv/bin/python benchmarks/measure_docs.py`` (``make measured``): measure (several minutes), write
-docs/measured.json, render the pages. ``--render`` only renders the pages from the existing file.
+docs/measured.json, render the pages. ``--render`` only renders the pages from the existing file;
+``--bench-only`` and ``--dataset-only`` measure one part anew and keep the rest.
 ``--data DIR``: the UE-ADL folder (default ``../shared/data/ue-adl``; without it the human-data rows are left
 out).
 """
@@ -224,6 +226,21 @@ def bench() -> dict[str, Any]:
     return {"idle": idle, "busy": busy, "busy_loops": len(loops), **ruckig_ratio_entries(RUN)}
 
 
+#: benchmarks/dataset.py's arguments for the docs: fewer motions and rounds than its defaults, a few minutes.
+DATASET_ARGUMENTS = ["--count", "40000", "--rounds", "2"]
+
+
+def dataset_throughput() -> dict[str, Any]:
+    """benchmarks/dataset.py's results (:func:`dataset.measure`) for :data:`DATASET_ARGUMENTS`, in a process of
+    its own (it starts local Dask clusters)."""
+    with tempfile.TemporaryDirectory() as folder:
+        results = Path(folder) / "dataset.json"
+        command = [sys.executable, str(ROOT / "benchmarks" / "dataset.py"), *DATASET_ARGUMENTS, "--json", str(results)]
+        subprocess.run(command, check=True, cwd=ROOT)
+        found: dict[str, Any] = json.loads(results.read_text())
+    return found
+
+
 def ruckig_ratio_entries(run: Any) -> dict[str, dict[str, float]]:
     """Median and range of mvreach's natural motion under limits over Ruckig's time-optimal duration (benchmarks/
     run.py ``ruckig_ratios``): the whole motion and the movement alone."""
@@ -257,6 +274,7 @@ def measure(data: Path | None) -> dict[str, Any]:
         "timings": timings,
         "sizes": sizes(),
         "bench": bench(),
+        "dataset": dataset_throughput(),
     }  # fmt: skip
     result["meta"]["load_average_after"] = [round(x, 2) for x in load()]
     result["meta"]["minutes"] = round((datetime.datetime.now(datetime.UTC) - started).total_seconds() / 60, 1)
@@ -465,6 +483,35 @@ def render_compare(measured: dict[str, Any]) -> str:
     return body + f"\n*`mvreach compare` run by `make measured` on {date}; the runtimes [s] are that machine's.*\n"
 
 
+def render_dataset(measured: dict[str, Any]) -> str:
+    """docs/users/datasets.md's throughput: benchmarks/dataset.py's rates and ratios, and one shard's stages."""
+    found = measured["dataset"]
+    rates, ratios, steady, stages = found["rates"], found["ratios"], found["after_startup"], found["stages"]
+    plan, arrays, parquet = (stages[name] * 1e3 for name in ("batch API", "shard arrays", "Parquet file"))
+    lines = [
+        f"`benchmarks/dataset.py {' '.join(DATASET_ARGUMENTS)}`: {found['count']:,} human-arm motions of 1 s at "
+        f"100 Hz, {found['dtype']}, in shards of {found['shard_size']:,}; the whole `generate` call timed, the "
+        f"cluster's start and close included; medians of {found['rounds']} interleaved rounds.",
+        "",
+        "| run | motions/s | over its batch API reference (after start-up) |",
+        "|---|---|---|",
+        f"| batch API, 1 thread | {rates['batch API, 1 thread']:,.0f} | |",
+        f"| batch API, its thread pool | {rates['batch API, thread pool']:,.0f} | |",
+        f"| 2 x batch API, 1 thread each, side by side | {rates['2 x batch API, 1 thread']:,.0f} | |",
+        f"| dataset, 1 worker | {rates['dataset, 1 worker']:,.0f} | {ratios['dataset, 1 worker']['1t']:.0%} of "
+        f"the 1-thread batch ({steady['1 worker']:.0%}) |",
+        f"| dataset, 2 workers | {rates['dataset, 2 workers']:,.0f} | {ratios['dataset, 2 workers']['2x1t']:.0%} "
+        f"of 2 x 1-thread ({steady['2 workers']:.0%}) |",
+        "",
+        f"A shard of {found['shard_size']:,} motions takes {plan:.0f} ms to plan with the batch API on one "
+        f"thread, {arrays - plan:.0f} ms more for its hand paths, metrics and arrays, and {parquet:.0f} ms for "
+        "its Parquet file (encoding, sha256, writing into the page cache).",
+        "",
+        conditions(measured, "dataset"),
+    ]
+    return "\n".join(lines) + "\n"
+
+
 RENDERERS: dict[str, Callable[[dict[str, Any]], str]] = {
     "timings": render_timings,
     "sizes": render_sizes,
@@ -472,6 +519,7 @@ RENDERERS: dict[str, Callable[[dict[str, Any]], str]] = {
     "compare": render_compare,
     "ruckig": render_ruckig,
     "speed": render_speed,
+    "dataset": render_dataset,
 }
 
 
@@ -499,29 +547,37 @@ def render_pages(measured: dict[str, Any]) -> list[Path]:
     return changed
 
 
+def remeasure(part: str, measure_part: Callable[[], dict[str, Any]], command: str, note: str) -> None:
+    """Measure ``part`` of docs/measured.json anew with ``measure_part`` (the rest kept), with its own meta: when,
+    at which commit, how busy the machine was, and the ``command`` that measured it."""
+    measured = json.loads(MEASURED.read_text())
+    started, load_before = datetime.datetime.now(datetime.UTC), load()
+    measured[part] = measure_part()
+    measured[part]["meta"] = {
+        "date": started.strftime("%Y-%m-%d %H:%M UTC"),
+        "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                                 text=True).stdout.strip(),
+        "mvreach": importlib.metadata.version("mvreach"),
+        "load_average_before": [round(x, 2) for x in load_before],
+        "load_average_after": [round(x, 2) for x in load()],
+        "conditions": note,
+        "command": command,
+    }  # fmt: skip
+    MEASURED.write_text(json.dumps(measured, indent=1) + "\n")
+    print(f"wrote the {part} part of {MEASURED.relative_to(ROOT)}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--render", action="store_true", help="only render the pages from docs/measured.json")
     parser.add_argument("--data", type=Path, default=DEFAULT_DATA, help="the UE-ADL folder")
     parser.add_argument("--conditions", default="", help="a note on the machine's state, stored in meta")
     parser.add_argument("--bench-only", action="store_true", help="re-measure only the benchmark table (make bench)")
+    parser.add_argument("--dataset-only", action="store_true", help="re-measure only the dataset throughput")
     args = parser.parse_args()
-    if args.bench_only:
-        measured = json.loads(MEASURED.read_text())
-        started, load_before = datetime.datetime.now(datetime.UTC), load()
-        measured["bench"] = bench()
-        measured["bench"]["meta"] = {
-            "date": started.strftime("%Y-%m-%d %H:%M UTC"),
-            "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                                     text=True).stdout.strip(),
-            "mvreach": importlib.metadata.version("mvreach"),
-            "load_average_before": [round(x, 2) for x in load_before],
-            "load_average_after": [round(x, 2) for x in load()],
-            "conditions": args.conditions,
-            "command": "python benchmarks/measure_docs.py --bench-only",
-        }  # fmt: skip
-        MEASURED.write_text(json.dumps(measured, indent=1) + "\n")
-        print(f"wrote the bench part of {MEASURED.relative_to(ROOT)}")
+    if args.bench_only or args.dataset_only:
+        part, measure_part = ("bench", bench) if args.bench_only else ("dataset", dataset_throughput)
+        remeasure(part, measure_part, f"python benchmarks/measure_docs.py --{part}-only", args.conditions)
     elif not args.render:
         data = args.data.resolve() if args.data.is_dir() else None
         measured = measure(data)
