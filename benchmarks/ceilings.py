@@ -4,7 +4,7 @@ pool, :func:`mvreach.core.threads.share_out`, as the batch kernels share their w
 
 - Memory: the batch's four output arrays (q, qd, qdd, qddd) written alone, into fresh memory (page faults and
   zeroing included) and again into the same arrays (the memory bandwidth alone).
-- The batch's own write kernel (:func:`mvreach.core.sampling._write_motion`, every motion of the batch from one
+- The batch's own write kernel (:func:`mvreach.core.sampling._write_kernel`, every motion of the batch from one
   set of unit profiles, as a preset's batch) into the batch's output, and the same kernel with every motion
   written into one small buffer per thread, which stays in the caches: the same computation without its memory
   traffic.
@@ -88,7 +88,7 @@ def _kernels() -> SimpleNamespace:
     row names above are read by the process that prints the table too)."""
     import numba as nb
 
-    from mvreach.core.sampling import _write_motion
+    from mvreach.core.sampling import _write_kernel, _write_motion
 
     @nb.njit(nogil=True)
     def fill(first: int, last: int, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, qddd: np.ndarray) -> None:
@@ -98,17 +98,10 @@ def _kernels() -> SimpleNamespace:
                     q[b, k, j], qd[b, k, j], qdd[b, k, j], qddd[b, k, j] = 1.0, 2.0, 3.0, 4.0
 
     @nb.njit(nogil=True)
-    def write_batch(first, last, which, units, kappas, e_ranges, start, goal, land, q, qd, qdd, qddd, target, residual, finite, q_range):  # type: ignore[no-untyped-def]  # noqa: E501  # fmt: skip
-        """Motions first ... last - 1 from the unit profiles ``units[which[b]]``, as the batch's write kernel."""
-        for b in range(first, last):
-            u = which[b]
-            finite[b] = _write_motion(units[u], kappas[u], b, start, goal, land, q, qd, qdd, qddd, target, residual,
-                                      e_ranges[u], q_range)  # fmt: skip
-
-    @nb.njit(nogil=True)
     def write_cached(first, last, which, units, kappas, e_ranges, start, goal, land, q, qd, qdd, qddd, target, residual, finite, q_range):  # type: ignore[no-untyped-def]  # noqa: E501  # fmt: skip
-        """``write_batch`` with every motion into the same buffer of one motion (this thread's): the kernel's
-        work with outputs that stay in the caches (``q`` ... ``qddd`` give the shape only)."""
+        """The batch's write kernel (:func:`mvreach.core.sampling._write_kernel`) with every motion into the same
+        buffer of one motion (this thread's): the kernel's work with outputs that stay in the caches (``q`` ...
+        ``qddd`` give the shape only)."""
         buffers = [np.empty((1, q.shape[1], q.shape[2])) for _ in range(4)]
         for b in range(first, last):
             u = which[b]
@@ -134,5 +127,5 @@ def _kernels() -> SimpleNamespace:
                     lanes[i] = lanes[i] * 0.9999999 + 1e-7
             out[b] = lanes.sum()
 
-    return SimpleNamespace(fill=fill, write_batch=write_batch, write_cached=write_cached, scalar_loop=scalar_loop,
+    return SimpleNamespace(fill=fill, write_batch=_write_kernel, write_cached=write_cached, scalar_loop=scalar_loop,
                            vector_loop=vector_loop)  # fmt: skip

@@ -228,7 +228,8 @@ def measure(spec: ds.DatasetSpec, args: argparse.Namespace) -> dict[str, Any]:
         },
     }
     return {
-        "count": spec.count, "shard_size": spec.shard_size, "dtype": spec.dtype, "rounds": args.rounds,
+        "count": spec.count, "shard_size": spec.shard_size, "n_shards": spec.n_shards, "dtype": spec.dtype,
+        "rounds": args.rounds,
         "cores": os.cpu_count(), "parquet_mb": statistics.median(sizes),
         "rates": {name: statistics.median(rates) for name, rates in runs.items()},
         "ratios": {name: {key: statistics.median(values) for key, values in cells.items()}
@@ -274,7 +275,7 @@ def print_table(results: dict[str, Any]) -> None:
     print(f"  its arrays (+ metrics)       {arrays * 1e3:7.0f} ms  (+{arrays / plan - 1:.0%})")
     print(f"  its Parquet file (+ sha256)  {parquet * 1e3:7.0f} ms  (+{parquet / plan:.0%})")
     whole = results["count"] / results["rates"]["dataset, 1 worker"]
-    per_shard = (arrays + parquet) * results["count"] / results["shard_size"]
+    per_shard = (arrays + parquet) * results["n_shards"]
     print(
         f"  1-worker run: {whole:.1f} s, of which {per_shard:.1f} s these stages and {whole - per_shard:.1f} s the "
         "rest (cluster start and close, the worker's imports and warm-up, Dask)"

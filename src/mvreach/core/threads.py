@@ -91,8 +91,9 @@ def share_out(kernel: Callable[..., None], n_items: int, parallel: bool, *args: 
     chunks of :func:`chunk_bounds` one at a time, in order, until none is left, and this returns when all are done
     (re-raising the first error, after which no new chunk starts). The calling thread starts at once and the
     chunks shrink towards the end: a pool thread that slept takes a while to wake (about 0.1 ms on the 2-core
-    virtual machine this was measured on), and a batch of a few milliseconds waited that out on every thread before, and
-    then on the last large chunk. The kernel must release the GIL and write only to the items of its range.
+    virtual machine this was measured on), and a batch of a few milliseconds waited that out on every thread
+    before, and then on the last large chunk. The kernel must release the GIL and write only to the items of its
+    range.
     """
     threads = min(THREADS, n_items)
     if not parallel or threads <= 1 or getattr(_calling_thread_only, "active", False):
